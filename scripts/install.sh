@@ -7,4 +7,4 @@ command -v cargo >/dev/null || { echo "install.sh: cargo not found; install a Ru
 [ -x .venv/bin/python ] || python3 -m venv .venv
 .venv/bin/python -m pip install --quiet --upgrade pip
 .venv/bin/python -m pip install --quiet "maturin>=1.5,<2" numpy pytest
-.venv/bin/maturin develop --release --quiet
+.venv/bin/maturin develop --release --quiet --extras test,dask

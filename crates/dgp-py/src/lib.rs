@@ -17,12 +17,16 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use std::panic::{catch_unwind, AssertUnwindSafe};
 
-fn value_error(msg: impl Into<String>) -> PyErr {
+// Each feature beyond the DGP keeps its bindings in a file of its own, registered below.
+mod igp;
+mod realsearch;
+
+pub(crate) fn value_error(msg: impl Into<String>) -> PyErr {
     PyValueError::new_err(msg.into())
 }
 
 /// A shape written the way numpy prints it: (3,), (2, 3).
-fn shape_text(shape: &[usize]) -> String {
+pub(crate) fn shape_text(shape: &[usize]) -> String {
     match shape {
         [n] => format!("({n},)"),
         _ => format!("({})", shape.iter().map(|d| d.to_string()).collect::<Vec<_>>().join(", ")),
@@ -30,7 +34,7 @@ fn shape_text(shape: &[usize]) -> String {
 }
 
 /// Any array-like as a float64 array: its shape and its entries in C order.
-fn float_array(py: Python<'_>, obj: &Bound<'_, PyAny>, name: &str) -> PyResult<(Vec<usize>, Vec<f64>)> {
+pub(crate) fn float_array(py: Python<'_>, obj: &Bound<'_, PyAny>, name: &str) -> PyResult<(Vec<usize>, Vec<f64>)> {
     let numpy = py.import_bound("numpy")?;
     let converted = numpy
         .call_method1("asarray", (obj, "float64"))
@@ -41,7 +45,7 @@ fn float_array(py: Python<'_>, obj: &Bound<'_, PyAny>, name: &str) -> PyResult<(
 }
 
 /// Rows of an (n, 3) array. An empty input means no cables, which the engine reports.
-fn points(py: Python<'_>, obj: &Bound<'_, PyAny>, name: &str) -> PyResult<Vec<[f64; 3]>> {
+pub(crate) fn points(py: Python<'_>, obj: &Bound<'_, PyAny>, name: &str) -> PyResult<Vec<[f64; 3]>> {
     let (shape, data) = float_array(py, obj, name)?;
     if shape == [0] {
         return Ok(Vec::new());
@@ -52,7 +56,7 @@ fn points(py: Python<'_>, obj: &Bound<'_, PyAny>, name: &str) -> PyResult<Vec<[f
     Ok(data.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect())
 }
 
-fn vector3(py: Python<'_>, obj: &Bound<'_, PyAny>, name: &str) -> PyResult<[f64; 3]> {
+pub(crate) fn vector3(py: Python<'_>, obj: &Bound<'_, PyAny>, name: &str) -> PyResult<[f64; 3]> {
     let (shape, data) = float_array(py, obj, name)?;
     if shape != [3] {
         return Err(value_error(format!("{name} must have shape (3,), got shape {}", shape_text(&shape))));
@@ -60,7 +64,7 @@ fn vector3(py: Python<'_>, obj: &Bound<'_, PyAny>, name: &str) -> PyResult<[f64;
     Ok([data[0], data[1], data[2]])
 }
 
-fn vector(py: Python<'_>, obj: &Bound<'_, PyAny>, name: &str) -> PyResult<Vec<f64>> {
+pub(crate) fn vector(py: Python<'_>, obj: &Bound<'_, PyAny>, name: &str) -> PyResult<Vec<f64>> {
     let (shape, data) = float_array(py, obj, name)?;
     if shape.len() != 1 {
         return Err(value_error(format!("{name} must have shape (n,), got shape {}", shape_text(&shape))));
@@ -69,7 +73,7 @@ fn vector(py: Python<'_>, obj: &Bound<'_, PyAny>, name: &str) -> PyResult<Vec<f6
 }
 
 /// 0-based cable indices from any iterable of integers.
-fn cable_group(obj: &Bound<'_, PyAny>) -> PyResult<Vec<usize>> {
+pub(crate) fn cable_group(obj: &Bound<'_, PyAny>) -> PyResult<Vec<usize>> {
     let not_indices = || value_error("group must be a sequence of integer cable indices (0-based)");
     let mut group = Vec::new();
     for item in obj.iter().map_err(|_| not_indices())? {
@@ -82,7 +86,7 @@ fn cable_group(obj: &Bound<'_, PyAny>) -> PyResult<Vec<usize>> {
 }
 
 /// Why a solve did not produce a report.
-enum Failure {
+pub(crate) enum Failure {
     Engine(DgpError),
     Pool(String),
     Panic(String),
@@ -98,7 +102,7 @@ impl From<Failure> for PyErr {
     }
 }
 
-fn panic_message(payload: Box<dyn std::any::Any + Send>) -> String {
+pub(crate) fn panic_message(payload: Box<dyn std::any::Any + Send>) -> String {
     if let Some(s) = payload.downcast_ref::<&str>() {
         s.to_string()
     } else if let Some(s) = payload.downcast_ref::<String>() {
@@ -109,7 +113,7 @@ fn panic_message(payload: Box<dyn std::any::Any + Send>) -> String {
 }
 
 /// Run an engine call on a dedicated pool of `threads` workers (default: the shared pool).
-fn run_engine<T: Send>(
+pub(crate) fn run_engine<T: Send>(
     threads: Option<usize>,
     solve: impl FnOnce() -> dgp_core::Result<T> + Send,
 ) -> Result<T, Failure> {
@@ -126,7 +130,7 @@ fn run_engine<T: Send>(
     .unwrap_or_else(|payload| Err(Failure::Panic(panic_message(payload))))
 }
 
-fn thread_count(threads: Option<i64>) -> PyResult<Option<usize>> {
+pub(crate) fn thread_count(threads: Option<i64>) -> PyResult<Option<usize>> {
     match threads {
         None => Ok(None),
         Some(n) if n >= 1 => Ok(Some(n as usize)),
@@ -165,7 +169,7 @@ fn solution_set<'py>(py: Python<'py>, solutions: &[TautSolution], cables: usize)
     Ok(d)
 }
 
-fn robot_from_arrays<'py>(
+pub(crate) fn robot_from_arrays<'py>(
     py: Python<'py>,
     a: &Bound<'py, PyAny>,
     b: &Bound<'py, PyAny>,
@@ -247,7 +251,7 @@ fn report_counts<'py>(py: Python<'py>, report: &TautReport) -> PyResult<Bound<'p
     Ok(d)
 }
 
-fn equilibrium_dict<'py>(py: Python<'py>, e: &Equilibrium) -> PyResult<Bound<'py, PyDict>> {
+pub(crate) fn equilibrium_dict<'py>(py: Python<'py>, e: &Equilibrium) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new_bound(py);
     d.set_item("flag", e.flag as i32)?;
     d.set_item("position", e.position.to_vec())?;
@@ -277,7 +281,7 @@ fn group_result_dict<'py>(py: Python<'py>, r: &GroupResult) -> PyResult<Bound<'p
 }
 
 /// Path-tracking settings over the defaults; unknown keys and non-positive values are refused.
-fn tracker_options(settings: Option<&Bound<'_, PyDict>>) -> PyResult<TrackerOptions> {
+pub(crate) fn tracker_options(settings: Option<&Bound<'_, PyDict>>) -> PyResult<TrackerOptions> {
     let mut t = TrackerOptions::default();
     let Some(settings) = settings else { return Ok(t) };
     for (key, value) in settings.iter() {
@@ -362,5 +366,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(validate_robot, m)?)?;
     m.add_function(wrap_pyfunction!(solve_group_equilibria, m)?)?;
     m.add_function(wrap_pyfunction!(cable_groups, m)?)?;
+    igp::register(m)?;
+    realsearch::register(m)?;
     Ok(())
 }
