@@ -134,16 +134,30 @@ fn slack_cables_fit(robot: &Robot, group: &[usize], x: &Vector3<f64>, rot: &Matr
 fn classify(robot: &Robot, group: &[usize], s: &TautSolution) -> Equilibrium {
     let x = Vector3::new(s.position[0].re, s.position[1].re, s.position[2].re);
     let rot = Matrix3::from_fn(|r, c| s.rotation[r][c].re);
+    let taut_tensions: Vec<f64> = s.tensions.iter().map(|t| t.re).collect();
+    classify_pose(robot, group, &x, &rot, s.quaternion.map(|c| c.re), &taut_tensions, s.residual)
+}
+
+/// Flag, stability and tensions of a real pose with the cables of `group` taut (tensions in
+/// group order).
+pub fn classify_pose(
+    robot: &Robot,
+    group: &[usize],
+    x: &Vector3<f64>,
+    rot: &Matrix3<f64>,
+    quaternion: [f64; 4],
+    taut_tensions: &[f64],
+    residual: f64,
+) -> Equilibrium {
     let g = v3(robot.g);
     let a: Vec<Vector3<f64>> = group.iter().map(|&i| v3(robot.a[i])).collect();
     let b: Vec<Vector3<f64>> = group.iter().map(|&i| v3(robot.b[i]) - g).collect();
-    let taut_tensions: Vec<f64> = s.tensions.iter().map(|t| t.re).collect();
-    let lambda: Vec<f64> = group.iter().zip(&taut_tensions).map(|(&i, t)| t / robot.lengths[i]).collect();
+    let lambda: Vec<f64> = group.iter().zip(taut_tensions).map(|(&i, t)| t / robot.lengths[i]).collect();
     let load = v3(robot.load).norm();
-    let eq = TautEquilibrium { x, rotation: rot, a: &a, b: &b, lambda: &lambda };
+    let eq = TautEquilibrium { x: *x, rotation: *rot, a: &a, b: &b, lambda: &lambda };
     let eigenvalues = eq.reduced_hessian_eigenvalues(load / robot.length_scale());
     let stable = is_stable(&eigenvalues);
-    let admissible = slack_cables_fit(robot, group, &x, &rot);
+    let admissible = slack_cables_fit(robot, group, x, rot);
     let nonnegative = taut_tensions.iter().all(|&t| t >= -CLASSIFY_TOLERANCE * load);
     let flag = match (admissible, nonnegative, stable) {
         (false, _, _) => Flag::NotAdmissible,
@@ -152,18 +166,18 @@ fn classify(robot: &Robot, group: &[usize], s: &TautSolution) -> Equilibrium {
         (true, true, true) => Flag::Feasible,
     };
     let mut tensions = vec![0.0; robot.cables()];
-    for (&i, t) in group.iter().zip(&taut_tensions) {
+    for (&i, t) in group.iter().zip(taut_tensions) {
         tensions[i] = *t;
     }
     Equilibrium {
         flag,
         position: [x[0], x[1], x[2]],
         rotation: Some(std::array::from_fn(|r| std::array::from_fn(|c| rot[(r, c)]))),
-        quaternion: Some(std::array::from_fn(|k| s.quaternion[k].re)),
+        quaternion: Some(quaternion),
         tensions,
         hessian_eigenvalues: eigenvalues,
         stable,
-        residual: s.residual,
+        residual,
         admissible_fraction: None,
     }
 }

@@ -2,12 +2,16 @@
 //!
 //! Layout: `model` (the polynomial system and its Jacobians), `tracker` (predictor-corrector
 //! path tracking), `homotopy` (parameter homotopy), `monodromy` (solving from scratch and the
-//! start systems), `solve` (a robot's all-taut subproblems, with retries and reporting).
+//! start systems), `solve` (a robot's all-taut subproblems, with retries and reporting),
+//! `equilibria` and `stability` (every group of taut cables, classified), `family` and `igp`
+//! (generic homotopy tools and the inverse problems on them).
 
 pub mod endpoints;
 pub mod equilibria;
 pub mod error;
+pub mod family;
 pub mod homotopy;
+pub mod igp;
 pub mod linalg;
 pub mod model;
 pub mod monodromy;

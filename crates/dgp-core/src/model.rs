@@ -121,7 +121,7 @@ pub fn skew(u: &Vec3) -> Matrix3<C> {
 
 /// The four matrices dR/dq_k (R is homogeneous quadratic, so R(q) = sum_k q_k dR/dq_k / 2).
 #[inline(always)]
-fn rotation_derivatives(q: &Vector4<C>) -> [[[C; 3]; 3]; 4] {
+pub(crate) fn rotation_derivatives(q: &Vector4<C>) -> [[[C; 3]; 3]; 4] {
     let t = |v: C| v * 2.0;
     let (a, b, c, d) = (t(q[0]), t(q[1]), t(q[2]), t(q[3]));
     [

@@ -20,7 +20,7 @@ pub fn random_complex(rng: &mut ChaCha8Rng, scale: f64) -> C {
     C::new(rng.gen_range(-1.0..1.0) * scale, rng.gen_range(-1.0..1.0) * scale)
 }
 
-fn random_vec3(rng: &mut ChaCha8Rng, scale: f64) -> Vec3 {
+pub fn random_vec3(rng: &mut ChaCha8Rng, scale: f64) -> Vec3 {
     Vec3::new(random_complex(rng, scale), random_complex(rng, scale), random_complex(rng, scale))
 }
 
@@ -47,20 +47,12 @@ pub fn seed_pair<const M: usize, const N: usize>(rng: &mut ChaCha8Rng, slack: Op
     let rot = rotation(&q);
     let arm: [Vec3; M] = std::array::from_fn(|i| rot * b[i]);
 
-    // Moment balance about G: sum lambda_i p_i x (a_i - x) = 0, linear in the a_i.
     let taut: Vec<usize> = (0..M).filter(|&i| Some(i) != slack).collect();
     if taut.len() == 1 {
         let j = taut[0];
         a[j] = x + arm[j] * (C::from(2.5) + random_complex(rng, 0.5));
     } else {
-        let moment: Vec3 = taut.iter().map(|&i| arm[i].cross(&(a[i] - x)) * lambda[i]).sum();
-        // Minimum-norm correction: delta = -A^H (A A^H)^-1 moment, A = [lambda_i skew(p_i)].
-        let blocks: Vec<Matrix3<C>> = taut.iter().map(|&i| skew(&arm[i]) * lambda[i]).collect();
-        let gram: Matrix3<C> = blocks.iter().map(|blk| blk * blk.adjoint()).sum();
-        let y = crate::linalg::solve(gram, &moment).expect("generic seed has an invertible Gram matrix");
-        for (blk, &i) in blocks.iter().zip(&taut) {
-            a[i] -= blk.adjoint() * y;
-        }
+        balance_moment(&x, &arm, &lambda, &mut a, &taut);
     }
     let d: [Vec3; M] = std::array::from_fn(|i| a[i] - x - arm[i]);
     let load = -(0..M).map(|i| d[i] * lambda[i]).sum::<Vec3>();
@@ -72,6 +64,19 @@ pub fn seed_pair<const M: usize, const N: usize>(rng: &mut ChaCha8Rng, slack: Op
         z[7 + i] = lambda[i];
     }
     (Params { a, b, load, r }, z)
+}
+
+/// Move the base anchors `a_i` (i in `taut`) by the smallest amount that balances the
+/// moment about G, sum lambda_i p_i x (a_i - x) = 0 with p_i = R b_i (linear in the a_i):
+/// delta = -A^H (A A^H)^-1 moment, A = [lambda_i skew(p_i)].
+pub fn balance_moment(x: &Vec3, arm: &[Vec3], lambda: &[C], a: &mut [Vec3], taut: &[usize]) {
+    let moment: Vec3 = taut.iter().map(|&i| arm[i].cross(&(a[i] - x)) * lambda[i]).sum();
+    let blocks: Vec<Matrix3<C>> = taut.iter().map(|&i| skew(&arm[i]) * lambda[i]).collect();
+    let gram: Matrix3<C> = blocks.iter().map(|blk| blk * blk.adjoint()).sum();
+    let y = crate::linalg::solve(gram, &moment).expect("generic seed has an invertible Gram matrix");
+    for (blk, &i) in blocks.iter().zip(taut) {
+        a[i] -= blk.adjoint() * y;
+    }
 }
 
 #[derive(Clone, Debug)]

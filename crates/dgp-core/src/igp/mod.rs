@@ -1,0 +1,664 @@
+//! Inverse geometrico-static problems (thesis sections 3.1, 4.1.1-4.1.3): n pose variables of
+//! an n-cable robot are assigned; find every equilibrium compatible with them, with its cable
+//! lengths (3.8) and tensions.
+//!
+//! Assignments:
+//! * spatial (3 to 6 cables, and 2 cables with G assigned as a check of the planar case): an
+//!   optional rotation (3 variables) plus platform points constrained to planes, as many as
+//!   the cables left: position of G = three planes through G; a fourth platform point on a
+//!   plane; G on a line = two planes. Solved by monodromy at a random point of the same
+//!   family, then parameter homotopy to the user's data (see `families`).
+//! * planar (2 cables, section 4.1.1): theta and x, theta and z, theta and a wanted G
+//!   (nearest equilibrium), or G (see `planar`).
+//!
+//! Generic counts of non-trivial complex solutions (trivial ones, B_i = A_i, are discarded):
+//!
+//! | cables | assigned                          | solutions | established by |
+//! |--------|-----------------------------------|-----------|----------------|
+//! | 2      | theta, x / theta, z / G           | 1 / 2 / 8 | thesis 4.1.1   |
+//! | 3      | orientation / G                   | 1 / 24    | thesis 4.1.2   |
+//! | 4      | orientation, G on a plane         | 5 (4 for a plane parallel to the load) | thesis 4.1.3.1 |
+//! | 4      | G, a fifth point on a plane       | 32        | thesis 4.1.3.2 |
+//! | 5      | orientation, G on a line          | 3         | monodromy here, and the degree of det M(t) (tests) |
+//! | 6      | the whole pose                    | 1         | a linear system in the tensions |
+
+pub mod families;
+pub mod planar;
+
+use crate::equilibria::{classify_pose, solve_equilibria, Equilibrium, Flag};
+use crate::error::{DgpError, Result};
+use crate::family::{self, Family};
+use crate::model::{rotation, Vec3};
+use crate::robot::Robot;
+use crate::solve::SolveOptions;
+use crate::tracker::{condition_number, TrackerOptions};
+use families::{FixedOrientation, FixedParams, FreeOrientation, FreeParams};
+use nalgebra::{Matrix3, SVector, Vector3, Vector4};
+use num_complex::Complex64 as C;
+use planar::{Mode, PlanarRobot, PlanarSolution};
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use serde::{Deserialize, Serialize};
+use std::collections::HashMap;
+use std::sync::{Arc, Mutex, OnceLock};
+
+/// A robot without cable lengths: those are outputs of the inverse problem.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct Geometry {
+    pub a: Vec<[f64; 3]>,
+    /// Platform anchors in the platform frame.
+    pub b: Vec<[f64; 3]>,
+    /// The load point G in the platform frame.
+    pub g: [f64; 3],
+    pub load: [f64; 3],
+}
+
+/// A platform point (platform frame, like b) constrained to the plane normal . P = offset
+/// (fixed frame).
+#[derive(Clone, Copy, Debug, Serialize, Deserialize)]
+pub struct PointOnPlane {
+    pub point: [f64; 3],
+    pub normal: [f64; 3],
+    pub offset: f64,
+}
+
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub enum Assignment {
+    /// An optional rotation matrix (rows; maps platform vectors to the fixed frame) and
+    /// points on planes: 3 for the rotation plus one per plane must equal the cables.
+    Spatial { rotation: Option<[[f64; 3]; 3]>, planes: Vec<PointOnPlane> },
+    /// Two cables: theta (radians) in operation mode I or II, and x or z of G in the plane frame.
+    AngleAndX { theta: f64, mode: Mode, x: f64 },
+    AngleAndZ { theta: f64, mode: Mode, z: f64 },
+    /// Two cables: theta and a wanted (x, z) of G; the stationary points of the distance.
+    AngleAndNearest { theta: f64, mode: Mode, x: f64, z: f64 },
+    /// Two cables: (x, z) of G in the plane frame; both modes.
+    PlanarPosition { x: f64, z: f64 },
+}
+
+/// One potential configuration, in the user's units.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct IgpSolution {
+    pub position: [C; 3],
+    pub quaternion: [C; 4],
+    pub rotation: [[C; 3]; 3],
+    pub lengths: Vec<C>,
+    pub tensions: Vec<C>,
+    pub is_real: bool,
+    /// Largest relative residual of the unscaled equilibrium and constraint equations.
+    pub residual: f64,
+    pub condition: f64,
+    /// Two cables: the operation mode and theta.
+    pub mode: Option<Mode>,
+    pub theta: Option<C>,
+    /// Nearest-equilibrium case: distance of G to the wanted position.
+    pub distance: Option<f64>,
+    /// For real solutions with positive lengths: flag (-1 negative tension, 0 nonnegative,
+    /// 1 also stable), reduced-Hessian eigenvalues and stability.
+    pub equilibrium: Option<Equilibrium>,
+}
+
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct IgpReport {
+    pub case: String,
+    /// Known generic count for this assignment (None when not established).
+    pub expected: Option<usize>,
+    /// Count at a random complex point of the same family (monodromy), spatial cases only.
+    pub generic: Option<usize>,
+    pub found: usize,
+    /// Real solutions first.
+    pub solutions: Vec<IgpSolution>,
+    /// End points discarded because some B_i = A_i (zero cable length).
+    pub trivial: usize,
+    pub paths_tracked: usize,
+    pub complete: bool,
+}
+
+fn v3(p: [f64; 3]) -> Vector3<f64> {
+    Vector3::new(p[0], p[1], p[2])
+}
+fn c3(p: Vector3<f64>) -> Vec3 {
+    p.map(C::from)
+}
+fn finite(values: &[f64], what: &str) -> Result<()> {
+    if values.iter().all(|v| v.is_finite()) {
+        Ok(())
+    } else {
+        Err(DgpError::InvalidOption(format!("{what} has a non-finite value")))
+    }
+}
+
+impl Geometry {
+    pub fn cables(&self) -> usize {
+        self.a.len()
+    }
+
+    pub fn validate(&self) -> Result<()> {
+        // A robot with unit placeholder lengths checks everything but the lengths.
+        Robot { a: self.a.clone(), b: self.b.clone(), g: self.g, load: self.load, lengths: vec![1.0; self.a.len()] }.validate()?;
+        if self.a.len() < 2 {
+            return Err(DgpError::InvalidRobot("the inverse problem needs 2 to 6 cables".into()));
+        }
+        Ok(())
+    }
+
+    /// Internal frame: origin at the centroid of the base anchors, lengths divided by the
+    /// RMS distance of the anchors to it, forces by |F|.
+    fn scaling(&self) -> (Vector3<f64>, f64, f64) {
+        let n = self.a.len() as f64;
+        let centre = self.a.iter().map(|&p| v3(p)).sum::<Vector3<f64>>() / n;
+        let spread = (self.a.iter().map(|&p| (v3(p) - centre).norm_squared()).sum::<f64>() / n).sqrt();
+        (centre, spread, v3(self.load).norm())
+    }
+}
+
+fn check_rotation(r: &[[f64; 3]; 3]) -> Result<Matrix3<f64>> {
+    finite(&r.concat(), "the rotation")?;
+    let m = Matrix3::from_fn(|i, j| r[i][j]);
+    let error = (m.transpose() * m - Matrix3::identity()).abs().max();
+    if error > 1e-6 || m.determinant() < 0.0 {
+        return Err(DgpError::InvalidOption(format!(
+            "the orientation is not a rotation matrix (|R^T R - I| = {error:.1e}, det R = {:.6})",
+            m.determinant()
+        )));
+    }
+    // Re-orthonormalise the rounding away (polar factor).
+    let svd = m.svd(true, true);
+    Ok(svd.u.unwrap() * svd.v_t.unwrap())
+}
+
+fn check_plane(k: usize, plane: &PointOnPlane) -> Result<Vector3<f64>> {
+    finite(&[plane.point.as_slice(), plane.normal.as_slice(), &[plane.offset]].concat(), &format!("plane {}", k + 1))?;
+    let n = v3(plane.normal);
+    if n.norm() == 0.0 {
+        return Err(DgpError::InvalidOption(format!("plane {}: the normal has zero length", k + 1)));
+    }
+    Ok(n)
+}
+
+/// Solve the inverse problem.
+pub fn solve_igp(geometry: &Geometry, assignment: &Assignment, opts: &SolveOptions) -> Result<IgpReport> {
+    geometry.validate()?;
+    let m = geometry.cables();
+    match assignment {
+        Assignment::Spatial { rotation, planes } => {
+            let rotation = rotation.as_ref().map(check_rotation).transpose()?;
+            let normals = planes.iter().enumerate().map(|(k, p)| check_plane(k, p)).collect::<Result<Vec<_>>>()?;
+            let assigned = 3 * rotation.is_some() as usize + planes.len();
+            if assigned != m {
+                return Err(DgpError::InvalidOption(format!(
+                    "a {m}-cable robot needs {m} assigned pose variables, got {assigned} ({}{} plane constraint{})",
+                    if rotation.is_some() { "3 for the rotation and " } else { "" },
+                    planes.len(),
+                    if planes.len() == 1 { "" } else { "s" }
+                )));
+            }
+            if rotation.is_some() && m < 3 {
+                return Err(DgpError::InvalidOption("with 2 cables give the in-plane angle theta, not a rotation matrix".into()));
+            }
+            spatial(geometry, rotation, planes, &normals, opts)
+        }
+        _ => {
+            if m != 2 {
+                return Err(DgpError::InvalidOption(format!("the planar assignments are for 2 cables, the robot has {m}")));
+            }
+            planar_case(geometry, assignment)
+        }
+    }
+}
+
+/// The known count of an assignment (see the table in the module documentation).
+fn expected_count(geometry: &Geometry, rotation: bool, planes: &[PointOnPlane]) -> Option<usize> {
+    let m = geometry.cables();
+    let at_g = |p: &PointOnPlane| p.point == geometry.g;
+    match (m, rotation) {
+        (3, true) | (6, true) => Some(1),
+        (4, true) => {
+            let n = v3(planes[0].normal).normalize();
+            let vertical = n.dot(&v3(geometry.load).normalize()).abs() < 1e-9;
+            Some(if vertical { 4 } else { 5 })
+        }
+        (5, true) => Some(3),
+        (3, false) if planes.iter().all(at_g) && independent_normals(planes) => Some(24),
+        (4, false) if planes.iter().filter(|p| at_g(p)).count() == 3 && independent_normals(&planes.iter().filter(|p| at_g(p)).copied().collect::<Vec<_>>()) => {
+            Some(32)
+        }
+        _ => None,
+    }
+}
+
+fn independent_normals(planes: &[PointOnPlane]) -> bool {
+    planes.len() == 3 && Matrix3::from_columns(&[v3(planes[0].normal), v3(planes[1].normal), v3(planes[2].normal)]).determinant().abs() > 1e-9
+}
+
+/// Generic solution sets, computed once per family structure and reused.
+type Cached = Arc<dyn std::any::Any + Send + Sync>;
+fn generic_cache() -> &'static Mutex<HashMap<String, Cached>> {
+    static CACHE: OnceLock<Mutex<HashMap<String, Cached>>> = OnceLock::new();
+    CACHE.get_or_init(|| Mutex::new(HashMap::new()))
+}
+
+/// Monodromy loops in a row that find nothing new before the generic set is complete.
+const STALL_LOOPS: usize = 10;
+
+fn generic_set<F, const N: usize, const N1: usize>(family: &F, key: String, seed: u64, opts: &TrackerOptions) -> Arc<(F::P, Vec<SVector<C, N>>)>
+where
+    F: Family<N>,
+    F::P: 'static,
+{
+    let key = format!("{key}/{seed}");
+    if let Some(hit) = generic_cache().lock().unwrap().get(&key) {
+        if let Ok(set) = hit.clone().downcast::<(F::P, Vec<SVector<C, N>>)>() {
+            return set;
+        }
+    }
+    let mut rng = ChaCha8Rng::seed_from_u64(seed ^ 0x1f9_2014);
+    let set = Arc::new(family::monodromy::<F, N, N1>(family, &mut rng, STALL_LOOPS, 400, &opts.cautious()));
+    generic_cache().lock().unwrap().insert(key, set.clone());
+    set
+}
+
+/// Relative length below which a cable counts as zero (a trivial solution B_i = A_i).
+const TRIVIAL_LENGTH: f64 = 1e-7;
+
+fn spatial(
+    geometry: &Geometry,
+    rotation_given: Option<Matrix3<f64>>,
+    planes: &[PointOnPlane],
+    normals: &[Vector3<f64>],
+    opts: &SolveOptions,
+) -> Result<IgpReport> {
+    let m = geometry.cables();
+    let (centre, length, force) = geometry.scaling();
+    let g = v3(geometry.g);
+    let scaled_a: Vec<Vec3> = geometry.a.iter().map(|&p| c3((v3(p) - centre) / length)).collect();
+    let scaled_b: Vec<Vec3> = geometry.b.iter().map(|&p| c3((v3(p) - g) / length)).collect();
+    let load = c3(v3(geometry.load) / force);
+    // Plane k in internal units: n.(x + R p) = d with |n| = 1.
+    let scaled_planes: Vec<(Vec3, Vec3, C)> = planes
+        .iter()
+        .zip(normals)
+        .map(|(p, n)| {
+            let unit = n / n.norm();
+            (c3(unit), c3((v3(p.point) - g) / length), C::from((p.offset / n.norm() - unit.dot(&centre)) / length))
+        })
+        .collect();
+    let expected = expected_count(geometry, rotation_given.is_some(), planes);
+    let case = match rotation_given {
+        Some(_) => format!("{m} cables, orientation and {} plane constraint(s) on G", planes.len()),
+        None => format!("{m} cables, {} platform point(s) on planes", planes.len()),
+    };
+    let ends = match (rotation_given, m) {
+        (Some(r), 3) => fixed::<3, 6, 7>(&scaled_a, &scaled_b, load, &r, &scaled_planes, opts),
+        (Some(r), 4) => fixed::<4, 7, 8>(&scaled_a, &scaled_b, load, &r, &scaled_planes, opts),
+        (Some(r), 5) => fixed::<5, 8, 9>(&scaled_a, &scaled_b, load, &r, &scaled_planes, opts),
+        (Some(r), 6) => fixed::<6, 9, 10>(&scaled_a, &scaled_b, load, &r, &scaled_planes, opts),
+        (None, 2) => free::<2, 9, 10>(&scaled_a, &scaled_b, load, &scaled_planes, opts),
+        (None, 3) => free::<3, 10, 11>(&scaled_a, &scaled_b, load, &scaled_planes, opts),
+        (None, 4) => free::<4, 11, 12>(&scaled_a, &scaled_b, load, &scaled_planes, opts),
+        (None, 5) => free::<5, 12, 13>(&scaled_a, &scaled_b, load, &scaled_planes, opts),
+        (None, 6) => free::<6, 13, 14>(&scaled_a, &scaled_b, load, &scaled_planes, opts),
+        _ => unreachable!("checked by the caller"),
+    };
+    let mut trivial = 0;
+    let mut solutions = Vec::new();
+    for end in &ends.points {
+        let x = end.x * C::from(length) + c3(centre);
+        let lambda: Vec<C> = end.lambda.iter().map(|&l| l * (force / length)).collect();
+        match user_solution(geometry, x, end.q, &lambda, end.condition, planes) {
+            Some(s) => solutions.push(s),
+            None => trivial += 1,
+        }
+    }
+    sort_solutions(&mut solutions);
+    let found = solutions.len();
+    Ok(IgpReport {
+        case,
+        expected,
+        generic: Some(ends.generic),
+        found,
+        solutions,
+        trivial,
+        paths_tracked: ends.paths,
+        complete: expected.map_or(found == ends.generic, |e| found == e),
+    })
+}
+
+/// End points of a spatial solve in internal units.
+struct Ends {
+    points: Vec<EndPoint>,
+    generic: usize,
+    paths: usize,
+}
+
+struct EndPoint {
+    x: Vec3,
+    q: Vector4<C>,
+    lambda: Vec<C>,
+    condition: f64,
+}
+
+fn fixed<const M: usize, const N: usize, const N1: usize>(
+    a: &[Vec3],
+    b: &[Vec3],
+    load: Vec3,
+    r: &Matrix3<f64>,
+    planes: &[(Vec3, Vec3, C)],
+    opts: &SolveOptions,
+) -> Ends {
+    let rot = r.map(C::from);
+    let q = quaternion_of(&rot);
+    let target = FixedParams::<M> {
+        a: std::array::from_fn(|i| a[i]),
+        arm: std::array::from_fn(|i| rot * b[i]),
+        load,
+        n: std::array::from_fn(|k| planes.get(k).map_or(Vec3::zeros(), |p| p.0)),
+        // With the rotation known, a point P on a plane puts G on the shifted plane.
+        d: std::array::from_fn(|k| planes.get(k).map_or(C::from(0.0), |p| p.2 - p.0.dot(&(rot * p.1)))),
+    };
+    let family = FixedOrientation::<M>;
+    let generic = generic_set::<_, N, N1>(&family, format!("fixed{M}"), opts.seed, &opts.tracker);
+    let mut rng = ChaCha8Rng::seed_from_u64(opts.seed);
+    let expected = Some(generic.1.len());
+    let harvest = family::solve_target::<_, N, N1>(&family, &generic.0, &generic.1, &target, true, expected, opts.retries, &mut rng, &opts.tracker);
+    let points = harvest
+        .solutions
+        .iter()
+        .map(|z| EndPoint {
+            x: Vec3::new(z[0], z[1], z[2]),
+            q,
+            lambda: (0..M).map(|i| z[3 + i]).collect(),
+            condition: condition_number(&family.residual_and_jacobian(z, &target).1),
+        })
+        .collect();
+    Ends { points, generic: generic.1.len(), paths: harvest.paths_tracked }
+}
+
+fn free<const M: usize, const N: usize, const N1: usize>(
+    a: &[Vec3],
+    b: &[Vec3],
+    load: Vec3,
+    planes: &[(Vec3, Vec3, C)],
+    opts: &SolveOptions,
+) -> Ends {
+    let at_g: [bool; M] = std::array::from_fn(|k| planes[k].1.norm() == 0.0);
+    let target = FreeParams::<M> {
+        a: std::array::from_fn(|i| a[i]),
+        b: std::array::from_fn(|i| b[i]),
+        load,
+        n: std::array::from_fn(|k| planes[k].0),
+        p: std::array::from_fn(|k| planes[k].1),
+        d: std::array::from_fn(|k| planes[k].2),
+    };
+    let family = FreeOrientation::<M> { at_g };
+    let key = format!("free{M}:{}", at_g.iter().map(|&g| if g { 'g' } else { 'p' }).collect::<String>());
+    let generic = generic_set::<_, N, N1>(&family, key, opts.seed, &opts.tracker);
+    let mut rng = ChaCha8Rng::seed_from_u64(opts.seed);
+    let expected = Some(generic.1.len());
+    let harvest = family::solve_target::<_, N, N1>(&family, &generic.0, &generic.1, &target, true, expected, opts.retries, &mut rng, &opts.tracker);
+    let points = harvest
+        .solutions
+        .iter()
+        .map(|z| EndPoint {
+            x: Vec3::new(z[0], z[1], z[2]),
+            q: Vector4::new(z[3], z[4], z[5], z[6]),
+            lambda: (0..M).map(|i| z[7 + i]).collect(),
+            condition: condition_number(&family.residual_and_jacobian(z, &target).1),
+        })
+        .collect();
+    Ends { points, generic: generic.1.len(), paths: harvest.paths_tracked }
+}
+
+/// A solution in the user's units with lengths, tensions, residual and classification; None
+/// for a trivial one (some cable of zero length).
+fn user_solution(geometry: &Geometry, x: Vec3, q: Vector4<C>, lambda: &[C], condition: f64, planes: &[PointOnPlane]) -> Option<IgpSolution> {
+    let (_, scale, force) = geometry.scaling();
+    let rot = rotation(&q);
+    let g = c3(v3(geometry.g));
+    let mut lengths = Vec::new();
+    for (i, &a) in geometry.a.iter().enumerate() {
+        let d = c3(v3(a)) - x - rot * (c3(v3(geometry.b[i])) - g);
+        let length = d.dot(&d).sqrt();
+        if length.norm() < TRIVIAL_LENGTH * scale {
+            return None;
+        }
+        lengths.push(if length.re < 0.0 { -length } else { length });
+    }
+    let tensions: Vec<C> = lambda.iter().zip(&lengths).map(|(l, r)| l * r).collect();
+    let size = 1.0 + x.norm() / scale + lambda.iter().map(|l| l.norm() * scale / force).fold(0.0, f64::max);
+    let imaginary = x.iter().map(|c| c.im.abs() / scale).chain(q.iter().map(|c| c.im.abs())).chain(lambda.iter().map(|l| l.im.abs() * scale / force));
+    let is_real = imaginary.fold(0.0, f64::max) <= crate::endpoints::REAL_TOLERANCE * size;
+    let residual = user_residual(geometry, &x, &rot, lambda, planes);
+    let quaternion = [q[0], q[1], q[2], q[3]];
+    let equilibrium = is_real.then(|| {
+        let robot = Robot { a: geometry.a.clone(), b: geometry.b.clone(), g: geometry.g, load: geometry.load, lengths: lengths.iter().map(|l| l.re).collect() };
+        let group: Vec<usize> = (0..geometry.cables()).collect();
+        let real_rot = rot.map(|c| c.re);
+        let taut: Vec<f64> = tensions.iter().map(|t| t.re).collect();
+        classify_pose(&robot, &group, &x.map(|c| c.re), &real_rot, quaternion.map(|c| c.re), &taut, residual)
+    });
+    Some(IgpSolution {
+        position: [x[0], x[1], x[2]],
+        quaternion,
+        rotation: std::array::from_fn(|r| std::array::from_fn(|c| rot[(r, c)])),
+        lengths,
+        tensions,
+        is_real,
+        residual,
+        condition,
+        mode: None,
+        theta: None,
+        distance: None,
+        equilibrium,
+    })
+}
+
+/// Largest relative residual of force and moment balance and of the plane constraints, in
+/// the user's units.
+fn user_residual(geometry: &Geometry, x: &Vec3, rot: &Matrix3<C>, lambda: &[C], planes: &[PointOnPlane]) -> f64 {
+    let g = c3(v3(geometry.g));
+    let load = c3(v3(geometry.load));
+    let (mut force, mut moment) = (load, x.cross(&load));
+    let (mut force_scale, mut moment_scale) = (load.norm(), x.norm() * load.norm());
+    for (i, &a) in geometry.a.iter().enumerate() {
+        let a = c3(v3(a));
+        let arm = rot * (c3(v3(geometry.b[i])) - g);
+        force += (a - x - arm) * lambda[i];
+        moment += (x + arm).cross(&a) * lambda[i];
+        force_scale += lambda[i].norm() * (a.norm() + x.norm() + arm.norm());
+        moment_scale += lambda[i].norm() * (x.norm() + arm.norm()) * a.norm();
+    }
+    let mut worst = (force.norm() / force_scale).max(moment.norm() / moment_scale.max(f64::MIN_POSITIVE));
+    for p in planes {
+        let n = c3(v3(p.normal));
+        let point = x + rot * (c3(v3(p.point)) - g);
+        let value = n.dot(&point) - p.offset;
+        let scale = n.norm() * point.norm() + p.offset.abs();
+        worst = worst.max(value.norm() / scale.max(f64::MIN_POSITIVE));
+    }
+    worst
+}
+
+/// Real solutions first, then by position and orientation: an order that does not depend on
+/// the order in which paths finished.
+fn sort_solutions(solutions: &mut [IgpSolution]) {
+    let key = |s: &IgpSolution| {
+        let mut k = vec![if s.is_real { 0.0 } else { 1.0 }];
+        let values = s.position.iter().chain(s.quaternion.iter());
+        k.extend(values.clone().map(|c| (c.re * 1e8).round()));
+        k.extend(values.map(|c| (c.im * 1e8).round()));
+        k
+    };
+    solutions.sort_by(|u, v| {
+        let (ku, kv) = (key(u), key(v));
+        ku.iter().zip(&kv).map(|(a, b)| a.total_cmp(b)).find(|o| o.is_ne()).unwrap_or(std::cmp::Ordering::Equal)
+    });
+}
+
+/// The plane frame of a 2-cable robot (columns x, y, z in fixed coordinates; origin A_1) and
+/// the platform's (columns x', y', z' in platform coordinates; origin G).
+pub struct PlanarFrames {
+    pub plane: Matrix3<f64>,
+    pub platform: Matrix3<f64>,
+}
+
+pub fn planar_frames(geometry: &Geometry) -> Result<PlanarFrames> {
+    let down = v3(geometry.load).normalize();
+    let span = v3(geometry.a[1]) - v3(geometry.a[0]);
+    let horizontal = span - down * span.dot(&down);
+    if horizontal.norm() <= 1e-9 * span.norm() {
+        return Err(DgpError::InvalidRobot("A_1 A_2 is parallel to the load: the plane of the cables is undetermined".into()));
+    }
+    let ex = horizontal.normalize();
+    let plane = Matrix3::from_columns(&[ex, down.cross(&ex), down]);
+    let g = v3(geometry.g);
+    let (b1, b2) = (v3(geometry.b[0]) - g, v3(geometry.b[1]) - g);
+    let normal = b1.cross(&b2);
+    if normal.norm() <= 1e-9 * b1.norm().max(b2.norm()).max(f64::MIN_POSITIVE).powi(2) {
+        return Err(DgpError::InvalidRobot("G, B_1 and B_2 are collinear: the platform plane is undetermined".into()));
+    }
+    let ey = normal.normalize();
+    let ex = (b2 - b1).normalize();
+    let platform = Matrix3::from_columns(&[ex, ey, ex.cross(&ey)]);
+    Ok(PlanarFrames { plane, platform })
+}
+
+fn planar_case(geometry: &Geometry, assignment: &Assignment) -> Result<IgpReport> {
+    let frames = planar_frames(geometry)?;
+    let (_, length, _) = geometry.scaling();
+    let a1 = v3(geometry.a[0]);
+    let g = v3(geometry.g);
+    let in_plane = |v: Vector3<f64>| [v.dot(&frames.plane.column(0)) / length, v.dot(&frames.plane.column(2)) / length];
+    let on_platform = |v: Vector3<f64>| [v.dot(&frames.platform.column(0)) / length, v.dot(&frames.platform.column(2)) / length];
+    let robot = PlanarRobot {
+        a2: in_plane(v3(geometry.a[1]) - a1),
+        b: [on_platform(v3(geometry.b[0]) - g), on_platform(v3(geometry.b[1]) - g)],
+    };
+    let check = |v: f64, what: &str| finite(&[v], what);
+    let (case, expected, found): (&str, usize, Vec<(PlanarSolution, Option<f64>)>) = match *assignment {
+        Assignment::AngleAndX { theta, mode, x } => {
+            check(theta, "theta")?;
+            check(x, "x")?;
+            ("2 cables, theta and x of G", 1, planar::angle_and_x(&robot, mode, theta, x / length)?.into_iter().map(|s| (s, None)).collect())
+        }
+        Assignment::AngleAndZ { theta, mode, z } => {
+            check(theta, "theta")?;
+            check(z, "z")?;
+            ("2 cables, theta and z of G", 2, planar::angle_and_z(&robot, mode, theta, z / length)?.into_iter().map(|s| (s, None)).collect())
+        }
+        Assignment::AngleAndNearest { theta, mode, x, z } => {
+            check(theta, "theta")?;
+            check(x, "x")?;
+            check(z, "z")?;
+            let out = planar::angle_and_nearest(&robot, mode, theta, x / length, z / length)?;
+            ("2 cables, theta and the equilibrium nearest to a wanted G", 4, out.into_iter().map(|(s, d)| (s, Some(d * length))).collect())
+        }
+        Assignment::PlanarPosition { x, z } => {
+            check(x, "x")?;
+            check(z, "z")?;
+            ("2 cables, position of G", 8, planar::position(&robot, x / length, z / length)?.into_iter().map(|s| (s, None)).collect())
+        }
+        Assignment::Spatial { .. } => unreachable!("handled by the caller"),
+    };
+    let mut solutions = Vec::new();
+    let mut trivial = 0;
+    for (s, distance) in &found {
+        let plane = frames.plane.map(C::from);
+        let x = c3(a1) + plane * Vec3::new(s.x * length, C::from(0.0), s.z * length);
+        let local = match s.mode {
+            Mode::I => Matrix3::new(s.cos, C::from(0.0), s.sin, C::from(0.0), C::from(1.0), C::from(0.0), -s.sin, C::from(0.0), s.cos),
+            Mode::II => Matrix3::new(s.cos, C::from(0.0), s.sin, C::from(0.0), C::from(-1.0), C::from(0.0), s.sin, C::from(0.0), -s.cos),
+        };
+        let rot = plane * local * frames.platform.map(C::from).transpose();
+        let q = quaternion_of(&rot);
+        let lambda: Vec<C> = s.lambda.iter().map(|&l| l * (v3(geometry.load).norm() / length)).collect();
+        match user_solution(geometry, x, q, &lambda, f64::NAN, &[]) {
+            Some(mut sol) => {
+                sol.mode = Some(s.mode);
+                sol.theta = Some(atan2(s.sin, s.cos));
+                sol.distance = *distance;
+                solutions.push(sol);
+            }
+            None => trivial += 1,
+        }
+    }
+    if !matches!(assignment, Assignment::AngleAndNearest { .. }) {
+        sort_solutions(&mut solutions);
+    }
+    let found = solutions.len();
+    Ok(IgpReport { case: case.into(), expected: Some(expected), generic: None, found, solutions, trivial, paths_tracked: 0, complete: found == expected })
+}
+
+/// Complex angle from (cos, sin): -i log(cos + i sin).
+fn atan2(s: C, c: C) -> C {
+    -C::i() * (c + C::i() * s).ln()
+}
+
+/// The unit quaternion of a (possibly complex) rotation matrix, of canonical sign: Shepperd's
+/// method, with the branch chosen on the real parts and continued analytically.
+pub fn quaternion_of(r: &Matrix3<C>) -> Vector4<C> {
+    let re = r.map(|c| c.re);
+    let t = re.trace();
+    let q = if t > re[(0, 0)].max(re[(1, 1)]).max(re[(2, 2)]) {
+        let s = (C::from(1.0) + r.trace()).sqrt() * 2.0;
+        Vector4::new(s / 4.0, (r[(2, 1)] - r[(1, 2)]) / s, (r[(0, 2)] - r[(2, 0)]) / s, (r[(1, 0)] - r[(0, 1)]) / s)
+    } else if re[(0, 0)] >= re[(1, 1)] && re[(0, 0)] >= re[(2, 2)] {
+        let s = (C::from(1.0) + r[(0, 0)] - r[(1, 1)] - r[(2, 2)]).sqrt() * 2.0;
+        Vector4::new((r[(2, 1)] - r[(1, 2)]) / s, s / 4.0, (r[(0, 1)] + r[(1, 0)]) / s, (r[(0, 2)] + r[(2, 0)]) / s)
+    } else if re[(1, 1)] >= re[(2, 2)] {
+        let s = (C::from(1.0) + r[(1, 1)] - r[(0, 0)] - r[(2, 2)]).sqrt() * 2.0;
+        Vector4::new((r[(0, 2)] - r[(2, 0)]) / s, (r[(0, 1)] + r[(1, 0)]) / s, s / 4.0, (r[(1, 2)] + r[(2, 1)]) / s)
+    } else {
+        let s = (C::from(1.0) + r[(2, 2)] - r[(0, 0)] - r[(1, 1)]).sqrt() * 2.0;
+        Vector4::new((r[(1, 0)] - r[(0, 1)]) / s, (r[(0, 2)] + r[(2, 0)]) / s, (r[(1, 2)] + r[(2, 1)]) / s, s / 4.0)
+    };
+    let zv = SVector::<C, 7>::from_fn(|k, _| if k >= 3 { q[k - 3] } else { C::from(0.0) });
+    let zv = crate::endpoints::canonical(&zv);
+    Vector4::new(zv[3], zv[4], zv[5], zv[6])
+}
+
+/// The DGP at an IGP solution's lengths: every feasible equilibrium there, whether the
+/// assigned pose is among them, and whether it is the only one (section 3.1: fed these
+/// lengths, the robot may settle elsewhere).
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct FeasibilityCheck {
+    /// (group, equilibrium) of every feasible configuration at these lengths.
+    pub feasible: Vec<(Vec<usize>, Equilibrium)>,
+    /// The assigned pose is an equilibrium of the full group found by the DGP.
+    pub assigned_found: bool,
+    /// The assigned pose is feasible and no other feasible configuration exists.
+    pub unique: bool,
+    /// Every group of the DGP was solved completely.
+    pub complete: bool,
+}
+
+/// Relative pose distance below which a DGP solution is the assigned pose.
+const SAME_POSE: f64 = 1e-6;
+
+pub fn check_feasibility(geometry: &Geometry, solution: &IgpSolution, opts: &SolveOptions) -> Result<FeasibilityCheck> {
+    if !solution.is_real {
+        return Err(DgpError::InvalidOption("only a real solution can be checked by the DGP".into()));
+    }
+    let robot = Robot {
+        a: geometry.a.clone(),
+        b: geometry.b.clone(),
+        g: geometry.g,
+        load: geometry.load,
+        lengths: solution.lengths.iter().map(|l| l.re).collect(),
+    };
+    let results = solve_equilibria(&robot, None, opts)?;
+    let scale = robot.length_scale();
+    let x0 = solution.position.map(|c| c.re);
+    let r0 = solution.rotation.map(|row| row.map(|c| c.re));
+    let is_assigned = |e: &Equilibrium| {
+        let dx = (0..3).map(|k| (e.position[k] - x0[k]).powi(2)).sum::<f64>().sqrt() / scale;
+        let dr = e.rotation.map_or(f64::INFINITY, |r| (0..9).map(|k| (r[k / 3][k % 3] - r0[k / 3][k % 3]).powi(2)).sum::<f64>().sqrt());
+        dx < SAME_POSE && dr < SAME_POSE
+    };
+    let full = robot.cables();
+    let assigned_found = results.iter().filter(|g| g.group.len() == full).flat_map(|g| g.real.iter()).any(is_assigned);
+    let feasible: Vec<(Vec<usize>, Equilibrium)> =
+        results.iter().flat_map(|g| g.real.iter().filter(|e| e.flag == Flag::Feasible).map(move |e| (g.group.clone(), e.clone()))).collect();
+    let unique = feasible.len() == 1 && feasible[0].0.len() == full && is_assigned(&feasible[0].1);
+    Ok(FeasibilityCheck { feasible, assigned_found, unique, complete: results.iter().all(|g| g.complete()) })
+}
