@@ -18,6 +18,7 @@ import numpy as np
 from . import __version__
 from .config import read_config
 from .dgp import DgpResult, solve
+from .igp import add_igp_command
 from .output import check_output_folder, dumps, result_document, write_results
 from .robot import Robot
 from .taut import METHODS, SolutionSet, TautResult, solve_taut
@@ -303,8 +304,8 @@ def size_table(result: DgpResult) -> list[str]:
     return ["counts per number of taut cables"] + _aligned(header, rows)
 
 
-# Each entry adds one subcommand to the parser; new subcommands (igp, study) go here.
-SUBCOMMANDS: list[Callable[["argparse._SubParsersAction[_Parser]"], None]] = [_add_taut, _add_solve]
+# Each entry adds one subcommand to the parser.
+SUBCOMMANDS: list[Callable[["argparse._SubParsersAction[_Parser]"], None]] = [_add_taut, _add_solve, add_igp_command]
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -1,7 +1,64 @@
-//! Bindings of the igp feature.
+//! Bindings of the inverse problems. The assignment and the results cross as JSON documents
+//! (the engine's serde types), so the Python layer builds and reads plain dictionaries.
 
+use crate::{points, run_engine, thread_count, value_error, vector3};
+use dgp_core::igp::{check_feasibility, solve_igp, Assignment, Geometry, IgpSolution};
+use dgp_core::solve::SolveOptions;
 use pyo3::prelude::*;
 
-pub(crate) fn register(_m: &Bound<'_, PyModule>) -> PyResult<()> {
+fn geometry<'py>(py: Python<'py>, a: &Bound<'py, PyAny>, b: &Bound<'py, PyAny>, g: &Bound<'py, PyAny>, load: &Bound<'py, PyAny>) -> PyResult<Geometry> {
+    Ok(Geometry { a: points(py, a, "a")?, b: points(py, b, "b")?, g: vector3(py, g, "g")?, load: vector3(py, load, "load")? })
+}
+
+fn options(seed: u64) -> SolveOptions {
+    SolveOptions { seed, ..Default::default() }
+}
+
+/// Every solution of an inverse problem; `assignment` is the JSON of the engine's
+/// `Assignment`. Returns the JSON of the report.
+#[pyfunction]
+#[pyo3(signature = (a, b, g, load, assignment, seed=1, threads=None))]
+#[allow(clippy::too_many_arguments)]
+fn solve_igp_json<'py>(
+    py: Python<'py>,
+    a: &Bound<'py, PyAny>,
+    b: &Bound<'py, PyAny>,
+    g: &Bound<'py, PyAny>,
+    load: &Bound<'py, PyAny>,
+    assignment: &str,
+    seed: u64,
+    threads: Option<i64>,
+) -> PyResult<String> {
+    let geometry = geometry(py, a, b, g, load)?;
+    let assignment: Assignment = serde_json::from_str(assignment).map_err(|e| value_error(format!("assignment: {e}")))?;
+    let threads = thread_count(threads)?;
+    let report = py.allow_threads(|| run_engine(threads, || solve_igp(&geometry, &assignment, &options(seed))))?;
+    serde_json::to_string(&report).map_err(|e| value_error(e.to_string()))
+}
+
+/// The DGP at the lengths of one IGP solution (JSON of `IgpSolution`): JSON of the check.
+#[pyfunction]
+#[pyo3(signature = (a, b, g, load, solution, seed=1, threads=None))]
+#[allow(clippy::too_many_arguments)]
+fn check_igp_json<'py>(
+    py: Python<'py>,
+    a: &Bound<'py, PyAny>,
+    b: &Bound<'py, PyAny>,
+    g: &Bound<'py, PyAny>,
+    load: &Bound<'py, PyAny>,
+    solution: &str,
+    seed: u64,
+    threads: Option<i64>,
+) -> PyResult<String> {
+    let geometry = geometry(py, a, b, g, load)?;
+    let solution: IgpSolution = serde_json::from_str(solution).map_err(|e| value_error(format!("solution: {e}")))?;
+    let threads = thread_count(threads)?;
+    let check = py.allow_threads(|| run_engine(threads, || check_feasibility(&geometry, &solution, &options(seed))))?;
+    serde_json::to_string(&check).map_err(|e| value_error(e.to_string()))
+}
+
+pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_function(wrap_pyfunction!(solve_igp_json, m)?)?;
+    m.add_function(wrap_pyfunction!(check_igp_json, m)?)?;
     Ok(())
 }

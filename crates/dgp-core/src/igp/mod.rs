@@ -87,7 +87,8 @@ pub struct IgpSolution {
     pub is_real: bool,
     /// Largest relative residual of the unscaled equilibrium and constraint equations.
     pub residual: f64,
-    pub condition: f64,
+    /// Condition number of the Jacobian (dimensionless frame); spatial cases only.
+    pub condition: Option<f64>,
     /// Two cables: the operation mode and theta.
     pub mode: Option<Mode>,
     pub theta: Option<C>,
@@ -305,7 +306,7 @@ fn spatial(
     for end in &ends.points {
         let x = end.x * C::from(length) + c3(centre);
         let lambda: Vec<C> = end.lambda.iter().map(|&l| l * (force / length)).collect();
-        match user_solution(geometry, x, end.q, &lambda, end.condition, planes) {
+        match user_solution(geometry, x, end.q, &lambda, Some(end.condition), planes) {
             Some(s) => solutions.push(s),
             None => trivial += 1,
         }
@@ -411,7 +412,7 @@ fn free<const M: usize, const N: usize, const N1: usize>(
 
 /// A solution in the user's units with lengths, tensions, residual and classification; None
 /// for a trivial one (some cable of zero length).
-fn user_solution(geometry: &Geometry, x: Vec3, q: Vector4<C>, lambda: &[C], condition: f64, planes: &[PointOnPlane]) -> Option<IgpSolution> {
+fn user_solution(geometry: &Geometry, x: Vec3, q: Vector4<C>, lambda: &[C], condition: Option<f64>, planes: &[PointOnPlane]) -> Option<IgpSolution> {
     let (_, scale, force) = geometry.scaling();
     let rot = rotation(&q);
     let g = c3(v3(geometry.g));
@@ -572,7 +573,7 @@ fn planar_case(geometry: &Geometry, assignment: &Assignment) -> Result<IgpReport
         let rot = plane * local * frames.platform.map(C::from).transpose();
         let q = quaternion_of(&rot);
         let lambda: Vec<C> = s.lambda.iter().map(|&l| l * (v3(geometry.load).norm() / length)).collect();
-        match user_solution(geometry, x, q, &lambda, f64::NAN, &[]) {
+        match user_solution(geometry, x, q, &lambda, None, &[]) {
             Some(mut sol) => {
                 sol.mode = Some(s.mode);
                 sol.theta = Some(atan2(s.sin, s.cos));

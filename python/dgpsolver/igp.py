@@ -1,0 +1,420 @@
+"""Inverse geometrico-static problems (IGP): assign n pose variables of an n-cable robot, get
+every compatible equilibrium with its cable lengths and tensions (thesis sections 3.1, 4.1).
+
+Input file (TOML or JSON; `examples/igp_*.toml`)::
+
+    a = [[0, 0, 0], [8, 0, 5], [9, 7, 6], [1, 8, 4]]   # base anchors, fixed frame
+    b = [[-3, 4, 3], [3, -2, 1], [2, 1, 0], [3, 1, 2]] # platform anchors, platform frame
+    g = [0, 0, 0]                                      # load point G, platform frame (default 0)
+    load = [0, 0, 10]                                  # load vector, fixed frame
+
+    [assign]
+    # 3 to 6 cables: an orientation (3 variables) and/or constraints on points (1 each)
+    rotation = [[1, 0, 0], [0, 1, 0], [0, 0, 1]]  # or rodrigues = [e1, e2, e3], quaternion = [q0, q1, q2, q3]
+    position = [x, y, z]                          # G assigned (3 variables)
+    line = { point = [..], direction = [..] }     # G on a line (2)
+    planes = [{ normal = [..], offset = d, point = [..] }]  # point (platform frame, default G) on n.P = d (1 each)
+
+    # 2 cables (section 4.1.1), in the vertical plane through A_1 and A_2: x horizontal
+    # from A_1 towards A_2, z along the load; theta turns the platform about y.
+    theta_deg = 10          # or theta (radians); with mode = "I" or "II" and one of
+    x = 4.0                 #   x, z or nearest = [x, z]
+    plane_position = [x, z] # instead: G assigned (both modes, no theta)
+
+Every problem in a file is a ValueError "<file>: <where>: <problem>".
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+from dataclasses import dataclass, field
+from typing import Any, Mapping, Optional, Sequence
+
+import numpy as np
+
+from . import _core
+from .robot import PathLike, _float_array
+
+FLAG_NAMES = {-2: "not admissible", -1: "negative tension", 0: "nonnegative tensions", 1: "feasible"}
+
+
+# ---- orientations ---------------------------------------------------------------------
+
+def rotation_from_rodrigues(e: Sequence[float]) -> np.ndarray:
+    """R = (I - S)^-1 (I + S), S = skew(e): the thesis' Rodrigues parameters (e0 = 1)."""
+    e = np.asarray(e, dtype=float)
+    s = np.array([[0, -e[2], e[1]], [e[2], 0, -e[0]], [-e[1], e[0], 0]])
+    return np.linalg.solve(np.eye(3) - s, np.eye(3) + s)
+
+
+def rotation_from_quaternion(q: Sequence[float]) -> np.ndarray:
+    q0, q1, q2, q3 = np.asarray(q, dtype=float) / np.linalg.norm(q)
+    return np.array([
+        [q0 * q0 + q1 * q1 - q2 * q2 - q3 * q3, 2 * (q1 * q2 - q0 * q3), 2 * (q1 * q3 + q0 * q2)],
+        [2 * (q1 * q2 + q0 * q3), q0 * q0 - q1 * q1 + q2 * q2 - q3 * q3, 2 * (q2 * q3 - q0 * q1)],
+        [2 * (q1 * q3 - q0 * q2), 2 * (q2 * q3 + q0 * q1), q0 * q0 - q1 * q1 - q2 * q2 + q3 * q3],
+    ])
+
+
+# ---- the problem ----------------------------------------------------------------------
+
+@dataclass(frozen=True, eq=False)
+class IgpProblem:
+    """A robot without lengths and its assignment, in the engine's form (`assignment`)."""
+
+    a: np.ndarray
+    b: np.ndarray
+    g: np.ndarray
+    load: np.ndarray
+    assignment: dict
+    source: str = "<memory>"
+
+    @property
+    def cables(self) -> int:
+        return int(self.a.shape[0])
+
+
+def _vector(value: Any, where: str, size: int = 3) -> list[float]:
+    array = _float_array(value, where)
+    if array.shape != (size,):
+        raise ValueError(f"{where} must have {size} numbers, got shape {array.shape}")
+    if not np.all(np.isfinite(array)):
+        raise ValueError(f"{where} has a non-finite value")
+    return array.tolist()
+
+
+def _number(value: Any, where: str) -> float:
+    array = _float_array(value, where)
+    if array.shape != () or not math.isfinite(float(array)):
+        raise ValueError(f"{where} must be one finite number")
+    return float(array)
+
+
+def _plane_through(point: Sequence[float], normal: Sequence[float], on: Sequence[float]) -> dict:
+    """The platform point `on` constrained to the plane through `point` with `normal`."""
+    return {"point": list(on), "normal": list(normal), "offset": float(np.dot(normal, point))}
+
+
+def _assignment(spec: Mapping[str, Any], g: list[float], cables: int) -> dict:
+    known = {"rotation", "rodrigues", "quaternion", "position", "line", "planes",
+             "theta", "theta_deg", "mode", "x", "z", "nearest", "plane_position"}
+    unknown = sorted(set(spec) - known)
+    if unknown:
+        raise ValueError(f"[assign]: unknown key '{unknown[0]}' (known: {', '.join(sorted(known))})")
+    planar_keys = {"theta", "theta_deg", "mode", "x", "z", "nearest", "plane_position"} & set(spec)
+    if planar_keys:
+        spatial_keys = set(spec) - planar_keys
+        if spatial_keys:
+            raise ValueError(f"[assign]: '{sorted(spatial_keys)[0]}' cannot be combined with the two-cable keys")
+        return _planar_assignment(spec)
+    orientations = [k for k in ("rotation", "rodrigues", "quaternion") if k in spec]
+    if len(orientations) > 1:
+        raise ValueError(f"[assign]: give one orientation, not both '{orientations[0]}' and '{orientations[1]}'")
+    rotation = None
+    if orientations:
+        key = orientations[0]
+        if key == "rotation":
+            r = _float_array(spec[key], "[assign] rotation")
+            if r.shape != (3, 3):
+                raise ValueError(f"[assign] rotation must be a 3 x 3 matrix (rows), got shape {r.shape}")
+            error = float(np.abs(r.T @ r - np.eye(3)).max()) if np.all(np.isfinite(r)) else math.inf
+            if error > 1e-6 or np.linalg.det(r) < 0:
+                raise ValueError(f"[assign] rotation is not a rotation matrix (|R^T R - I| = {error:.1e},"
+                                 f" det R = {np.linalg.det(r):.6f})")
+            rotation = r
+        elif key == "rodrigues":
+            rotation = rotation_from_rodrigues(_vector(spec[key], "[assign] rodrigues"))
+        else:
+            q = _vector(spec[key], "[assign] quaternion", 4)
+            if np.linalg.norm(q) == 0:
+                raise ValueError("[assign] quaternion is zero")
+            rotation = rotation_from_quaternion(q)
+    planes: list[dict] = []
+    if "position" in spec:
+        p = _vector(spec["position"], "[assign] position")
+        planes += [_plane_through(p, np.eye(3)[k], g) for k in range(3)]
+    if "line" in spec:
+        line = spec["line"]
+        if not isinstance(line, Mapping) or "point" not in line or "direction" not in line:
+            raise ValueError("[assign] line needs 'point' and 'direction'")
+        p = _vector(line["point"], "[assign] line.point")
+        u = np.asarray(_vector(line["direction"], "[assign] line.direction"))
+        if np.linalg.norm(u) == 0:
+            raise ValueError("[assign] line.direction has zero length")
+        u = u / np.linalg.norm(u)
+        helper = np.eye(3)[int(np.argmin(np.abs(u)))]
+        n1 = np.cross(u, helper)
+        n1 /= np.linalg.norm(n1)
+        planes += [_plane_through(p, n, g) for n in (n1, np.cross(u, n1))]
+    for k, plane in enumerate(spec.get("planes", [])):
+        where = f"[assign] planes[{k}]"
+        if not isinstance(plane, Mapping):
+            raise ValueError(f"{where} must be a table with normal, offset and (optionally) point")
+        for key in ("normal", "offset"):
+            if key not in plane:
+                raise ValueError(f"{where}: missing '{key}'")
+        normal = _vector(plane["normal"], f"{where}.normal")
+        if not any(normal):
+            raise ValueError(f"{where}.normal has zero length")
+        point = _vector(plane["point"], f"{where}.point") if "point" in plane else list(g)
+        planes.append({"point": point, "normal": normal, "offset": _number(plane["offset"], f"{where}.offset")})
+    assigned = 3 * (rotation is not None) + len(planes)
+    if assigned != cables:
+        raise ValueError(f"[assign]: a {cables}-cable robot needs {cables} assigned pose variables, got {assigned}"
+                         " (orientation 3, position 3, line 2, each plane 1)")
+    return {"Spatial": {"rotation": None if rotation is None else rotation.tolist(), "planes": planes}}
+
+
+def _planar_assignment(spec: Mapping[str, Any]) -> dict:
+    if "plane_position" in spec:
+        extra = sorted(set(spec) - {"plane_position"})
+        if extra:
+            raise ValueError(f"[assign]: plane_position assigns G; '{extra[0]}' is not needed")
+        x, z = _vector(spec["plane_position"], "[assign] plane_position", 2)
+        return {"PlanarPosition": {"x": x, "z": z}}
+    if ("theta" in spec) == ("theta_deg" in spec):
+        raise ValueError("[assign]: give the angle as theta (radians) or theta_deg")
+    theta = _number(spec["theta"], "[assign] theta") if "theta" in spec else math.radians(_number(spec["theta_deg"], "[assign] theta_deg"))
+    mode = spec.get("mode")
+    if mode not in ("I", "II"):
+        raise ValueError(f"[assign] mode must be \"I\" or \"II\" (operation mode), got {mode!r}")
+    given = [k for k in ("x", "z", "nearest") if k in spec]
+    if len(given) != 1:
+        raise ValueError("[assign]: with theta give exactly one of x, z or nearest = [x, z]")
+    if given[0] == "x":
+        return {"AngleAndX": {"theta": theta, "mode": mode, "x": _number(spec["x"], "[assign] x")}}
+    if given[0] == "z":
+        return {"AngleAndZ": {"theta": theta, "mode": mode, "z": _number(spec["z"], "[assign] z")}}
+    x, z = _vector(spec["nearest"], "[assign] nearest", 2)
+    return {"AngleAndNearest": {"theta": theta, "mode": mode, "x": x, "z": z}}
+
+
+def igp_problem(a: Any, b: Any, load: Any, assign: Mapping[str, Any], g: Any = (0.0, 0.0, 0.0),
+                source: str = "<memory>") -> IgpProblem:
+    """A problem from arrays and an assignment written as in the file's [assign] table."""
+    arrays = {name: _float_array(value, name) for name, value in (("a", a), ("b", b), ("g", g), ("load", load))}
+    if arrays["a"].ndim != 2 or arrays["a"].shape[1] != 3:
+        raise ValueError(f"a must have shape (n, 3), got shape {arrays['a'].shape}")
+    if not isinstance(assign, Mapping):
+        raise ValueError("[assign] must be a table")
+    assignment = _assignment(assign, arrays["g"].tolist(), arrays["a"].shape[0])
+    return IgpProblem(assignment=assignment, source=source, **arrays)
+
+
+def read_igp(path: PathLike) -> IgpProblem:
+    """Read an IGP file (.toml or .json)."""
+    name = os.fspath(path)
+    try:
+        with open(path, "rb") as f:
+            raw = f.read()
+    except OSError as exc:
+        raise ValueError(f"{name}: cannot read: {exc.strerror or exc}") from None
+    try:
+        if name.endswith(".json"):
+            data = json.loads(raw.decode("utf-8"))
+        else:
+            try:
+                import tomllib
+            except ModuleNotFoundError:  # Python < 3.11
+                import tomli as tomllib  # type: ignore[no-redef]
+            data = tomllib.loads(raw.decode("utf-8"))
+    except UnicodeDecodeError as exc:
+        raise ValueError(f"{name}: not UTF-8 text ({exc.reason} at byte {exc.start})") from None
+    except json.JSONDecodeError as exc:
+        raise ValueError(f"{name}: line {exc.lineno}: not valid JSON: {exc.msg}") from None
+    except Exception as exc:  # tomllib.TOMLDecodeError carries "(at line L, column C)"
+        raise ValueError(f"{name}: not valid TOML: {exc}") from None
+    try:
+        if not isinstance(data, Mapping):
+            raise ValueError("expected a table with a, b, load and [assign]")
+        for key in ("a", "b", "load", "assign"):
+            if key not in data:
+                raise ValueError(f"missing '{key}'")
+        return igp_problem(data["a"], data["b"], data["load"], data["assign"], data.get("g", [0.0, 0.0, 0.0]), source=name)
+    except ValueError as exc:
+        raise ValueError(f"{name}: {exc}") from None
+
+
+# ---- results --------------------------------------------------------------------------
+
+def _complex(values: Any) -> np.ndarray:
+    """The engine's [re, im] pairs (nested) as a complex array."""
+    array = np.asarray(values, dtype=float)
+    return array[..., 0] + 1j * array[..., 1]
+
+
+@dataclass
+class IgpSolution:
+    """One potential configuration (complex in general; check `is_real`)."""
+
+    position: np.ndarray
+    rotation: np.ndarray
+    quaternion: np.ndarray
+    lengths: np.ndarray
+    tensions: np.ndarray
+    is_real: bool
+    residual: float
+    condition: Optional[float]
+    mode: Optional[str]
+    theta: Optional[complex]
+    distance: Optional[float]
+    flag: Optional[int]
+    stable: Optional[bool]
+    hessian_eigenvalues: Optional[np.ndarray]
+    raw: dict = field(repr=False)
+
+    @classmethod
+    def from_engine(cls, d: dict) -> "IgpSolution":
+        eq = d.get("equilibrium")
+        flags = {"NotAdmissible": -2, "Admissible": -1, "NonnegativeTensions": 0, "Feasible": 1}
+        theta = d.get("theta")
+        return cls(
+            position=_complex(d["position"]), rotation=_complex(d["rotation"]), quaternion=_complex(d["quaternion"]),
+            lengths=_complex(d["lengths"]), tensions=_complex(d["tensions"]), is_real=bool(d["is_real"]),
+            residual=float(d["residual"]), condition=d.get("condition"), mode=d.get("mode"),
+            theta=None if theta is None else complex(theta[0], theta[1]), distance=d.get("distance"),
+            flag=None if eq is None else flags[eq["flag"]], stable=None if eq is None else bool(eq["stable"]),
+            hessian_eigenvalues=None if eq is None else np.asarray(eq["hessian_eigenvalues"]), raw=d,
+        )
+
+
+@dataclass
+class IgpCheck:
+    """The DGP at one solution's lengths (section 3.1: the robot may settle elsewhere)."""
+
+    feasible: list[tuple[tuple[int, ...], np.ndarray, Optional[np.ndarray]]]
+    assigned_found: bool
+    unique: bool
+    complete: bool
+
+
+@dataclass
+class IgpResult:
+    problem: IgpProblem
+    case: str
+    expected: Optional[int]
+    generic: Optional[int]
+    solutions: list[IgpSolution]
+    trivial: int
+    paths_tracked: int
+    complete: bool
+    seed: int = 1
+
+    @property
+    def found(self) -> int:
+        return len(self.solutions)
+
+    @property
+    def real(self) -> list[IgpSolution]:
+        return [s for s in self.solutions if s.is_real]
+
+    def summary(self) -> str:
+        expected = "?" if self.expected is None else str(self.expected)
+        text = (f"{self.case}: {self.found} of {expected} solutions in the complex field, {len(self.real)} real"
+                + (f", {self.trivial} trivial (B_i = A_i) discarded" if self.trivial else ""))
+        if self.expected is None and self.generic is not None:
+            text += f" (no established count; {self.generic} at a random complex point of this family)"
+        if not self.complete:
+            text += "; INCOMPLETE: solutions are missing"
+        return text
+
+    def check(self, index: int, threads: Optional[int] = None) -> IgpCheck:
+        """Solve the DGP at the lengths of real solution `index` (of `solutions`): every
+        feasible equilibrium there, whether the assigned pose is among them and unique."""
+        s = self.solutions[index]
+        if not s.is_real:
+            raise ValueError(f"solution {index + 1} is complex: only real solutions can be checked")
+        p = self.problem
+        doc = json.loads(_core.check_igp_json(p.a, p.b, p.g, p.load, json.dumps(s.raw), seed=self.seed, threads=threads))
+        feasible = [(tuple(group), np.asarray(e["position"]), None if e["rotation"] is None else np.asarray(e["rotation"]))
+                    for group, e in doc["feasible"]]
+        return IgpCheck(feasible=feasible, assigned_found=doc["assigned_found"], unique=doc["unique"], complete=doc["complete"])
+
+
+def solve_igp(problem: IgpProblem, seed: int = 1, threads: Optional[int] = None) -> IgpResult:
+    """Every solution of the inverse problem, real ones first."""
+    doc = json.loads(_core.solve_igp_json(problem.a, problem.b, problem.g, problem.load,
+                                          json.dumps(problem.assignment), seed=seed, threads=threads))
+    return IgpResult(
+        problem=problem, case=doc["case"], expected=doc["expected"], generic=doc["generic"],
+        solutions=[IgpSolution.from_engine(s) for s in doc["solutions"]], trivial=doc["trivial"],
+        paths_tracked=doc["paths_tracked"], complete=doc["complete"], seed=seed,
+    )
+
+
+# ---- command line ---------------------------------------------------------------------
+
+def solution_table(result: IgpResult) -> list[str]:
+    """The real solutions: pose, lengths, tensions, flag and stability."""
+    n = result.problem.cables
+    header = ["sol", "x", "y", "z", "q0", "q1", "q2", "q3"] + [f"rho{i + 1}" for i in range(n)] \
+        + [f"tau{i + 1}" for i in range(n)] + ["flag", "Hr"]
+    if any(s.mode for s in result.solutions):
+        header += ["mode", "theta_deg"]
+    if any(s.distance is not None for s in result.solutions):
+        header += ["distance"]
+    rows = []
+    for k, s in enumerate(result.real, start=1):
+        row = [str(k)] + [f"{v.real:.4f}" for v in s.position] + [f"{v.real:.4f}" for v in s.quaternion] \
+            + [f"{v.real:.4f}" for v in s.lengths] + [f"{v.real:.2f}" for v in s.tensions] \
+            + [str(s.flag), ">" if s.stable else "<>"]
+        if "mode" in header:
+            row += [s.mode or "-", f"{math.degrees(s.theta.real):.3f}" if s.theta is not None else "-"]
+        if "distance" in header:
+            row += [f"{s.distance:.4f}" if s.distance is not None else "-"]
+        rows.append(row)
+    widths = [max([len(h)] + [len(r[c]) for r in rows]) for c, h in enumerate(header)]
+    line = lambda cells: "  ".join(c.rjust(w) for c, w in zip(cells, widths))  # noqa: E731
+    title = f"real solutions: {len(rows)} (flag 1 feasible = nonnegative tensions and stable, Hr >)"
+    return [title] + ([line(header)] + [line(r) for r in rows] if rows else [])
+
+
+def add_igp_command(sub: Any) -> None:
+    from .cli import EXIT_INCOMPLETE, EXIT_OK  # noqa: F401  (imported for the handler)
+
+    p = sub.add_parser("igp", help="inverse problem: equilibria for assigned pose variables",
+                       description="Every equilibrium compatible with n assigned pose variables of an n-cable"
+                                   " robot (thesis sections 3.1 and 4.1), with cable lengths, tensions,"
+                                   " flag and stability. File format: python/dgpsolver/igp.py or docs/igp.md.")
+    p.add_argument("problem", metavar="PROBLEM", help="IGP file (.toml or .json), see examples/igp_*.toml")
+    p.add_argument("--check", action="store_true",
+                   help="solve the DGP at each real solution's lengths: is the assigned pose the only feasible one?")
+    p.add_argument("--threads", type=int, help="worker threads (default: all cores)")
+    p.add_argument("--seed", type=int, default=1, help="seed of the random choices (default 1)")
+    p.add_argument("--json", action="store_true", help="print one JSON document instead of the table")
+    p.set_defaults(handler=_run_igp)
+
+
+def _run_igp(args: Any) -> int:
+    from .cli import EXIT_INCOMPLETE, EXIT_OK
+
+    problem = read_igp(args.problem)
+    result = solve_igp(problem, seed=args.seed, threads=args.threads)
+    checks = {}
+    if args.check:
+        for k, s in enumerate(result.solutions):
+            if s.is_real:
+                checks[k] = result.check(k, threads=args.threads)
+    if args.json:
+        doc = {
+            "problem": args.problem, "case": result.case, "expected": result.expected, "found": result.found,
+            "generic": result.generic, "complete": result.complete, "trivial": result.trivial,
+            "solutions": [dict(s.raw, check=None if k not in checks else {
+                "assigned_found": checks[k].assigned_found, "unique": checks[k].unique,
+                "feasible": len(checks[k].feasible), "complete": checks[k].complete})
+                for k, s in enumerate(result.solutions)],
+        }
+        print(json.dumps(doc, indent=1, allow_nan=False))
+    else:
+        lines = [result.summary(), ""] + solution_table(result)
+        if checks:
+            lines += ["", "DGP at each real solution's lengths:"]
+            for rank, (k, c) in enumerate(checks.items(), start=1):
+                verdict = "the only feasible equilibrium" if c.unique else (
+                    "found, with other feasible equilibria" if c.assigned_found else "not found by the DGP")
+                lines.append(f"  sol {rank}: {len(c.feasible)} feasible configuration(s); assigned pose {verdict}"
+                             + ("" if c.complete else " (DGP INCOMPLETE)"))
+        print("\n".join(lines))
+    return EXIT_OK if result.complete else EXIT_INCOMPLETE
