@@ -83,6 +83,52 @@ const FINISH_BY_NEWTON_AFTER: f64 = 0.9;
 /// Largest relative residual accepted for an end point.
 const END_RESIDUAL: f64 = 1e-9;
 
+/// How one leg of a path ended.
+#[derive(Clone, Debug)]
+pub enum LegEnd<const N: usize> {
+    /// A finite end point, Newton-refined in affine coordinates.
+    Finite(SVector<C, N>),
+    /// The path reached (or stalled next to) the hyperplane at infinity: |s| / |w| at its end.
+    AtInfinity(f64),
+    /// The tracker stopped at time t, or the end point failed the residual test; with |s| / |w|
+    /// where it stopped.
+    Failed { t: f64, status: PathStatus, residual: f64, at_infinity: f64 },
+}
+
+/// Track z0 from `from` to `to` in projective coordinates on the patch through z0.
+pub fn track_leg<const M: usize, const N: usize, const N1: usize>(
+    from: &Params<M>,
+    to: &Params<M>,
+    gamma: C,
+    z0: &SVector<C, N>,
+    opts: &TrackerOptions,
+) -> LegEnd<N> {
+    debug_assert_eq!(N1, N + 1);
+    let w0 = SVector::<C, N1>::from_fn(|i, _| if i < N { z0[i] } else { C::from(1.0) });
+    let patch = w0.map(|c| c.conj()) * C::from(1.0 / w0.norm_squared());
+    let h = ProjectiveParameterHomotopy { affine: ParameterHomotopy::new(from, to, gamma), patch };
+    let res = track(&h, w0, opts);
+    let finished = res.status == PathStatus::Success || res.t >= FINISH_BY_NEWTON_AFTER;
+    let at_infinity = res.z[N].norm() / res.z.norm();
+    if !finished {
+        return LegEnd::Failed { t: res.t, status: res.status, residual: f64::NAN, at_infinity };
+    }
+    if at_infinity < AT_INFINITY {
+        return LegEnd::AtInfinity(at_infinity);
+    }
+    // A path that stalled is finished by Newton's method at t = 1, first on the projective
+    // system (well conditioned near infinity, where such paths end), then on the affine one.
+    let w = if res.status == PathStatus::Success { res.z } else { refine(&h, res.z, 1.0, 30).0 };
+    let affine = SVector::<C, N>::from_fn(|i, _| w[i] / w[N]);
+    let iterations = if res.status == PathStatus::Success { 4 } else { 30 };
+    let (refined, _) = refine(&h.affine, affine, 1.0, iterations);
+    let residual = model::relative_residual::<M, N>(&refined, to);
+    if residual > END_RESIDUAL {
+        return LegEnd::Failed { t: res.t, status: res.status, residual, at_infinity };
+    }
+    LegEnd::Finite(refined)
+}
+
 /// Track a solution z0 at `chain[0]` through the chain of parameter points, in projective
 /// coordinates, and return the end point at the last one, Newton-refined in affine
 /// coordinates with q of canonical sign. None when a leg fails or ends at infinity.
@@ -92,24 +138,12 @@ pub fn track_through<const M: usize, const N: usize, const N1: usize>(
     z0: SVector<C, N>,
     opts: &TrackerOptions,
 ) -> Option<SVector<C, N>> {
-    debug_assert_eq!(N1, N + 1);
     let mut z = z0;
     for leg in chain.windows(2) {
-        let w0 = SVector::<C, N1>::from_fn(|i, _| if i < N { z[i] } else { C::from(1.0) });
-        let patch = w0.map(|c| c.conj()) * C::from(1.0 / w0.norm_squared());
-        let h = ProjectiveParameterHomotopy { affine: ParameterHomotopy::new(leg[0], leg[1], gamma), patch };
-        let res = track(&h, w0, opts);
-        let finished = res.status == PathStatus::Success || res.t >= FINISH_BY_NEWTON_AFTER;
-        if !finished || res.z[N].norm() < AT_INFINITY * res.z.norm() {
-            return None;
+        match track_leg::<M, N, N1>(leg[0], leg[1], gamma, &z, opts) {
+            LegEnd::Finite(end) => z = end,
+            _ => return None,
         }
-        let affine = SVector::<C, N>::from_fn(|i, _| res.z[i] / res.z[N]);
-        let iterations = if res.status == PathStatus::Success { 4 } else { 30 };
-        let (refined, _) = refine(&h.affine, affine, 1.0, iterations);
-        if model::relative_residual::<M, N>(&refined, leg[1]) > END_RESIDUAL {
-            return None;
-        }
-        z = refined;
     }
     Some(canonical(&z))
 }

@@ -153,9 +153,14 @@ impl<const N: usize> Harvest<N> {
             if self.points.iter().any(|p| same_solution(p, &w)) {
                 continue;
             }
+            // The conjugate's residual is the conjugate of the solution's, so it is accepted
+            // as it is; refinement only polishes it, and must not carry an ill-conditioned
+            // point away (Newton steps there are as large as cond * residual).
             let (refined, _) = refine(&h, w, 1.0, 8);
             if model::relative_residual::<M, N>(&refined, target) <= 1e-9 && same_solution(&refined, &w) {
                 self.add(canonical(&refined));
+            } else if model::relative_residual::<M, N>(&w, target) <= 1e-9 {
+                self.add(canonical(&w));
             }
         }
     }

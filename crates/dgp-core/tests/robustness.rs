@@ -1,11 +1,11 @@
 //! Completeness over random robots drawn as in thesis section 5.2 (cable subsets of random
 //! 6-cable robots), on the default setting. A short result must always say so.
 //!
-//! Measured on these seeds: 200 of 200 complete for m = 2, 5, 6, 199 for m = 4 and 198 for
-//! m = 3 (997 of 1000); the short robots have a near-double solution (Jacobian condition
-//! number ~1e14 in the dimensionless frame) that double precision cannot split. The floor asserted here is
-//! therefore 99%, below the 99.5% aimed at; residuals are held to 1e-10 wherever the
-//! solution is not that ill-conditioned.
+//! Measured on these seeds: 200 of 200 complete for m = 2, 5, 6 and 199 for m = 3 and 4 (998
+//! of 1000), which is the 99.5% asserted here. The two short robots have a pair of huge
+//! solutions (|G| ~ 1e3-1e4 times the robot's size) whose paths stall where the homogenised
+//! system is nearly singular, close to infinity. Residuals are held to 1e-10 wherever the
+//! solution is not ill-conditioned (condition number below 1e10 in the dimensionless frame).
 
 use dgp_core::sampling::HexagonSampler;
 use dgp_core::solve::{solve_group, SolveOptions};
@@ -13,7 +13,7 @@ use rand::{seq::index::sample, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
 const ROBOTS_PER_M: usize = 200;
-const MIN_COMPLETE_FRACTION: f64 = 0.99;
+const MIN_COMPLETE_FRACTION: f64 = 0.995;
 /// Condition number (dimensionless frame) above which a solution counts as near-singular.
 const ILL_CONDITIONED: f64 = 1e10;
 
