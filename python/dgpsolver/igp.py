@@ -204,7 +204,9 @@ def igp_problem(a: Any, b: Any, load: Any, assign: Mapping[str, Any], g: Any = (
 
 
 def read_igp(path: PathLike) -> IgpProblem:
-    """Read an IGP file (.toml or .json)."""
+    """Read an IGP file (.json, else TOML); problems are ValueErrors "<file>[:<line>]: ..."."""
+    from .config import _load_json, _load_toml, _Problem
+
     name = os.fspath(path)
     try:
         with open(path, "rb") as f:
@@ -212,20 +214,9 @@ def read_igp(path: PathLike) -> IgpProblem:
     except OSError as exc:
         raise ValueError(f"{name}: cannot read: {exc.strerror or exc}") from None
     try:
-        if name.endswith(".json"):
-            data = json.loads(raw.decode("utf-8"))
-        else:
-            try:
-                import tomllib
-            except ModuleNotFoundError:  # Python < 3.11
-                import tomli as tomllib  # type: ignore[no-redef]
-            data = tomllib.loads(raw.decode("utf-8"))
-    except UnicodeDecodeError as exc:
-        raise ValueError(f"{name}: not UTF-8 text ({exc.reason} at byte {exc.start})") from None
-    except json.JSONDecodeError as exc:
-        raise ValueError(f"{name}: line {exc.lineno}: not valid JSON: {exc.msg}") from None
-    except Exception as exc:  # tomllib.TOMLDecodeError carries "(at line L, column C)"
-        raise ValueError(f"{name}: not valid TOML: {exc}") from None
+        data = _load_json(raw) if name.lower().endswith(".json") else _load_toml(raw)
+    except _Problem as p:
+        raise ValueError(f"{name}:{p.line}: {p.message}") from None
     try:
         if not isinstance(data, Mapping):
             raise ValueError("expected a table with a, b, load and [assign]")

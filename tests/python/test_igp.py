@@ -137,4 +137,4 @@ def test_missing_section_and_bad_toml(tmp_path, capsys):
     path.write_text("a = [[0, 0, 0]]\nb = = 1\n")
     assert main(["igp", str(path)]) == 2
     err = capsys.readouterr().err
-    assert "not valid TOML" in err and "line 2" in err
+    assert "not valid TOML" in err and "bad.toml:2:" in err

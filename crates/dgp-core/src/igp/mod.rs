@@ -357,19 +357,34 @@ fn fixed<const M: usize, const N: usize, const N1: usize>(
         // With the rotation known, a point P on a plane puts G on the shifted plane.
         d: std::array::from_fn(|k| planes.get(k).map_or(C::from(0.0), |p| p.2 - p.0.dot(&(rot * p.1)))),
     };
-    let family = FixedOrientation::<M>;
-    let generic = generic_set::<_, N, N1>(&family, format!("fixed{M}"), opts.seed, &opts.tracker);
+    solve_in_family::<_, N, N1>(&FixedOrientation::<M>, format!("fixed{M}"), &target, opts, |z| {
+        (Vec3::new(z[0], z[1], z[2]), q, (0..M).map(|i| z[3 + i]).collect())
+    })
+}
+
+/// Track the family's generic solution set (monodromy, cached) to the target, and read the
+/// pose and lambdas off each end point with `split`.
+fn solve_in_family<F, const N: usize, const N1: usize>(
+    family: &F,
+    key: String,
+    target: &F::P,
+    opts: &SolveOptions,
+    split: impl Fn(&SVector<C, N>) -> (Vec3, Vector4<C>, Vec<C>),
+) -> Ends
+where
+    F: Family<N>,
+    F::P: 'static,
+{
+    let generic = generic_set::<F, N, N1>(family, key, opts.seed, &opts.tracker);
     let mut rng = ChaCha8Rng::seed_from_u64(opts.seed);
     let expected = Some(generic.1.len());
-    let harvest = family::solve_target::<_, N, N1>(&family, &generic.0, &generic.1, &target, true, expected, opts.retries, &mut rng, &opts.tracker);
+    let harvest = family::solve_target::<F, N, N1>(family, &generic.0, &generic.1, target, true, expected, opts.retries, &mut rng, &opts.tracker);
     let points = harvest
         .solutions
         .iter()
-        .map(|z| EndPoint {
-            x: Vec3::new(z[0], z[1], z[2]),
-            q,
-            lambda: (0..M).map(|i| z[3 + i]).collect(),
-            condition: condition_number(&family.residual_and_jacobian(z, &target).1),
+        .map(|z| {
+            let (x, q, lambda) = split(z);
+            EndPoint { x, q, lambda, condition: condition_number(&family.residual_and_jacobian(z, target).1) }
         })
         .collect();
     Ends { points, generic: generic.1.len(), paths: harvest.paths_tracked }
@@ -393,21 +408,9 @@ fn free<const M: usize, const N: usize, const N1: usize>(
     };
     let family = FreeOrientation::<M> { at_g };
     let key = format!("free{M}:{}", at_g.iter().map(|&g| if g { 'g' } else { 'p' }).collect::<String>());
-    let generic = generic_set::<_, N, N1>(&family, key, opts.seed, &opts.tracker);
-    let mut rng = ChaCha8Rng::seed_from_u64(opts.seed);
-    let expected = Some(generic.1.len());
-    let harvest = family::solve_target::<_, N, N1>(&family, &generic.0, &generic.1, &target, true, expected, opts.retries, &mut rng, &opts.tracker);
-    let points = harvest
-        .solutions
-        .iter()
-        .map(|z| EndPoint {
-            x: Vec3::new(z[0], z[1], z[2]),
-            q: Vector4::new(z[3], z[4], z[5], z[6]),
-            lambda: (0..M).map(|i| z[7 + i]).collect(),
-            condition: condition_number(&family.residual_and_jacobian(z, &target).1),
-        })
-        .collect();
-    Ends { points, generic: generic.1.len(), paths: harvest.paths_tracked }
+    solve_in_family::<_, N, N1>(&family, key, &target, opts, |z| {
+        (Vec3::new(z[0], z[1], z[2]), Vector4::new(z[3], z[4], z[5], z[6]), (0..M).map(|i| z[7 + i]).collect())
+    })
 }
 
 /// A solution in the user's units with lengths, tensions, residual and classification; None
