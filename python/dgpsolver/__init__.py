@@ -9,6 +9,8 @@
     >>> result = solve(cfg.robot)             # every group of taut cables
     >>> result.configurations(min_flag=0)     # admissible, nonnegative tensions
 
+Robots with the most real equilibria (thesis section 4.3): `dgpsolver.realsearch.search`.
+
 The numerical engine is the compiled module `dgpsolver._core` (Rust, dgp-core).
 """
 
@@ -16,6 +18,7 @@ from ._core import __version__
 from .config import RunConfig, read_config
 from .dgp import Configuration, DgpResult, GroupResult, cable_groups, group_name, solve
 from .igp import IgpProblem, IgpResult, igp_problem, read_igp, solve_igp
+from . import realsearch
 from .robot import Robot
 from .taut import METHODS, SolutionSet, TautResult, solve_taut
 

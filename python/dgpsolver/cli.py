@@ -22,6 +22,7 @@ from .igp import add_igp_command
 from .output import check_output_folder, dumps, result_document, write_results
 from .robot import Robot
 from .taut import METHODS, SolutionSet, TautResult, solve_taut
+from .realsearch import add_search_parser
 
 EXIT_OK = 0
 EXIT_INTERNAL = 1
@@ -305,7 +306,7 @@ def size_table(result: DgpResult) -> list[str]:
 
 
 # Each entry adds one subcommand to the parser.
-SUBCOMMANDS: list[Callable[["argparse._SubParsersAction[_Parser]"], None]] = [_add_taut, _add_solve, add_igp_command]
+SUBCOMMANDS: list[Callable[["argparse._SubParsersAction[_Parser]"], None]] = [_add_taut, _add_solve, add_igp_command, add_search_parser]
 
 
 def build_parser() -> argparse.ArgumentParser:

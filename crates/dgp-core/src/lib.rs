@@ -15,6 +15,7 @@ pub mod igp;
 pub mod linalg;
 pub mod model;
 pub mod monodromy;
+pub mod realsearch;
 pub mod robot;
 pub mod sampling;
 pub mod solve;

@@ -1,0 +1,164 @@
+"""The search for robots with many real solutions (Dietmaier's algorithm), on small budgets.
+
+Every claim is checked against an independent computation: first-order decrease of the
+imaginary-part distance against the LP's prediction, real solutions against full solves of
+the robot from scratch, the reduced frame against the original robot's solutions.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from conftest import EXAMPLES
+from dgpsolver import Robot, read_config, solve_taut
+from dgpsolver import realsearch as rs
+from dgpsolver.cli import main
+
+
+def _real_poses(robot: Robot, method: str = "parameter", seed: int = 5) -> np.ndarray:
+    result = solve_taut(robot, method=method, seed=seed)
+    assert result.complete
+    real = result.solutions.real()
+    return np.hstack([real.position, real.quaternion])
+
+
+def _same_sets(u: np.ndarray, v: np.ndarray) -> bool:
+    return len(u) == len(v) and all(np.min(rs.pose_distance(np.tile(x, (len(v), 1)), v)) < 1e-6 for x in u)
+
+
+def test_reduced_frame_is_the_same_robot():
+    # thesis Table 4.4 robot (3 cables): moved to the frames of section 4.3.1 and scaled,
+    # it has the same real equilibria up to that rigid motion and scale
+    robot = Robot.from_json(EXAMPLES / "table_4_4.json")
+    p = rs.reduce_robot(robot)
+    assert len(p) == rs.parameter_count(3) == 13
+    original = solve_taut(robot, seed=5)
+    reduced = solve_taut(rs.reduced_robot(3, p), seed=5)
+    assert original.complete and reduced.complete
+    assert len(original.solutions.real()) == len(reduced.solutions.real())
+    # distances between the anchors are invariant
+    r = rs.reduced_robot(3, p)
+    scale = robot.lengths[0]
+    for pts, new in ((robot.a, r.a), (robot.b, r.b)):
+        d0 = np.linalg.norm(pts[:, None] - pts[None], axis=2) / scale
+        assert np.allclose(np.linalg.norm(new[:, None] - new[None], axis=2), d0, atol=1e-12)
+    assert np.allclose(r.lengths, robot.lengths / scale)
+
+
+def _state(m: int, seed: int) -> rs.SearchState:
+    return rs.new_state(m, seed)
+
+
+def test_lp_step_decreases_the_imaginary_distance_to_first_order():
+    state = _state(3, 11)
+    p, z = np.array(state.p), state.z
+    real = rs.real_mask(z)
+    pairs = rs.conjugate_pairs(z, real)
+    h, _ = min(pairs, key=lambda hk: rs.imaginary_distance(z[hk[0]]))
+    j = rs.sensitivities(3, p, z)
+    objective = rs.imaginary_gradient(z[h], j[h])
+    errors = []
+    for dp_max in (1e-5, 1e-6):
+        dp = rs.lp_step(objective, np.zeros((0, len(p))), rs.parameter_bounds(3, p, dp_max))
+        assert dp is not None and np.abs(dp).max() <= dp_max * (1 + 1e-12)
+        predicted = float(objective @ dp)                       # (2.34)
+        assert predicted < 0
+        out = rs.newton(3, p + dp, z + j @ dp)
+        assert out["converged"].all() and rs.all_distinct(out["z"])
+        actual = rs.imaginary_distance(out["z"][h]) - rs.imaginary_distance(z[h])
+        assert actual < 0
+        errors.append(abs(actual - predicted) / abs(predicted))
+    # first order: the relative error is small and shrinks in proportion to the step
+    assert errors[0] < 0.05 and errors[1] < 0.2 * errors[0]
+
+
+def test_split_turns_a_merged_pair_into_two_distinct_real_solutions():
+    # a step of 1e-3 takes the closest complex pair of this robot across the fold: Newton
+    # from the predicted points lands both on one real point; split_pair finds the two
+    state = _state(3, 11)
+    p, z = np.array(state.p), state.z
+    real = rs.real_mask(z)
+    h, k = min(rs.conjugate_pairs(z, real), key=lambda hk: rs.imaginary_distance(z[hk[0]]))
+    j = rs.sensitivities(3, p, z)
+    dp = rs.lp_step(rs.imaginary_gradient(z[h], j[h]), np.zeros((0, len(p))), rs.parameter_bounds(3, p, 1e-3))
+    p_new = p + dp
+    merged = rs.newton(3, p_new, (z + j @ dp)[[h, k]])["z"]
+    assert rs.pose_distance(merged[0], merged[1]) < 1e-9
+    two = rs.split_pair(3, p_new, z[h])
+    assert len(two) == 2 and rs.pose_distance(two[0], two[1]) > 1e-3
+    assert np.all(rs.real_mask(two.astype(complex)))
+    others = rs.newton(3, p_new, (z + j @ dp)[[i for i in range(len(z)) if i not in (h, k)]])["z"]
+    poses = np.vstack([others[rs.real_mask(others)], two])[:, :rs.POSE].real
+    independent = _real_poses(rs.reduced_robot(3, p_new), seed=2)
+    assert len(independent) == real.sum() + 2
+    assert _same_sets(poses, independent)
+
+
+def test_search_turns_a_pair_real():
+    # 2 cables: run until a pair merges and splits; the two new real solutions are distinct
+    # and, with all the others, exactly the real solutions of an independent full solve
+    state = _state(2, 3)
+    search = rs.Search(state)
+    for _ in range(60):
+        before = search.real
+        search.step()
+        if search.real > before:
+            break
+    else:
+        pytest.fail("no pair became real in 60 iterations")
+    z = state.z
+    real = rs.real_mask(z)
+    assert real.sum() == before + 2
+    poses = z[real][:, :rs.POSE].real
+    assert rs.all_distinct(z[real])
+    robot = rs.reduced_robot(2, state.p)
+    assert _same_sets(poses, _real_poses(robot, method="general", seed=9))
+
+
+def test_no_real_solution_is_lost_across_accepted_steps():
+    state = _state(3, 2)
+    search = rs.Search(state)
+    accepted = 0
+    for _ in range(16):
+        p_before, real_before = list(state.p), search.real
+        search.step()
+        if state.p == p_before:
+            continue
+        accepted += 1
+        assert search.real >= real_before
+        # the search's real solutions are those of an independent solve of the new robot
+        z = state.z
+        poses = z[rs.real_mask(z)][:, :rs.POSE].real
+        assert _same_sets(poses, _real_poses(rs.reduced_robot(3, state.p), seed=accepted))
+    assert accepted >= 8
+
+
+def test_checkpoint_resume_reproduces_an_uninterrupted_run(tmp_path):
+    whole = rs.search(2, 24, seed=4, polish=0)
+    ck = str(tmp_path / "ck.json")
+    rs.search(2, 10, seed=4, checkpoint=ck, polish=0)
+    resumed = rs.search(2, 24, seed=4, checkpoint=ck, polish=0)
+    assert resumed.history == whole.history
+    assert resumed.best_p == whole.best_p
+    with pytest.raises(ValueError, match="checkpoint of another run"):
+        rs.search(2, 30, seed=5, checkpoint=ck)
+
+
+def test_cli_two_cables_reaches_24_confirmed(tmp_path, capsys):
+    out = tmp_path / "out"
+    code = main(["search", "--cables", "2", "--budget", "300", "--seed", "1", "-o", str(out), "--quiet"])
+    text = capsys.readouterr().out
+    assert code == 0, text
+    assert "24 real solutions, confirmed" in text
+    for name in ("best_robot.txt", "real_solutions.txt", "history.png", "summary.json"):
+        assert (out / name).exists()
+    # the written robot is a valid solve input, and independently has 24 real solutions
+    robot = read_config(out / "best_robot.txt").robot
+    assert len(_real_poses(robot, method="general", seed=3)) == 24
+    assert main(["solve", str(out / "best_robot.txt"), "--quiet"]) == 0
+
+
+def test_cli_bad_input(capsys):
+    assert main(["search", "--cables", "7"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "2 to 6" in err
