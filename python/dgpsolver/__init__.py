@@ -9,6 +9,7 @@
     >>> result = solve(cfg.robot)             # every group of taut cables
     >>> result.configurations(min_flag=0)     # admissible, nonnegative tensions
 
+Design studies (thesis section 5.2): `dgpsolver.study.run_study`.
 Robots with the most real equilibria (thesis section 4.3): `dgpsolver.realsearch.search`.
 
 The numerical engine is the compiled module `dgpsolver._core` (Rust, dgp-core).
@@ -18,6 +19,7 @@ from ._core import __version__
 from .config import RunConfig, read_config
 from .dgp import Configuration, DgpResult, GroupResult, cable_groups, group_name, solve
 from .igp import IgpProblem, IgpResult, igp_problem, read_igp, solve_igp
+from . import study
 from . import realsearch
 from .robot import Robot
 from .taut import METHODS, SolutionSet, TautResult, solve_taut
@@ -25,5 +27,5 @@ from .taut import METHODS, SolutionSet, TautResult, solve_taut
 __all__ = [
     "__version__", "METHODS", "Configuration", "DgpResult", "GroupResult", "Robot", "RunConfig",
     "SolutionSet", "TautResult", "cable_groups", "group_name", "read_config", "solve", "solve_taut",
-    "IgpProblem", "IgpResult", "igp_problem", "read_igp", "solve_igp",
+    "study", "IgpProblem", "IgpResult", "igp_problem", "read_igp", "solve_igp",
 ]

@@ -21,6 +21,7 @@ from .dgp import DgpResult, solve
 from .igp import add_igp_command
 from .output import check_output_folder, dumps, result_document, write_results
 from .robot import Robot
+from .study.cli import add_study
 from .taut import METHODS, SolutionSet, TautResult, solve_taut
 from .realsearch import add_search_parser
 
@@ -306,7 +307,7 @@ def size_table(result: DgpResult) -> list[str]:
 
 
 # Each entry adds one subcommand to the parser.
-SUBCOMMANDS: list[Callable[["argparse._SubParsersAction[_Parser]"], None]] = [_add_taut, _add_solve, add_igp_command, add_search_parser]
+SUBCOMMANDS: list[Callable[["argparse._SubParsersAction[_Parser]"], None]] = [_add_taut, _add_solve, add_igp_command, add_study, add_search_parser]
 
 
 def build_parser() -> argparse.ArgumentParser:

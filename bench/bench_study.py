@@ -1,0 +1,71 @@
+"""Speed of design studies: 6-cable robots per second (all 63 groups, every derived robot of
+2..6 cables), on one core and on all cores, and optionally the wall time of a whole study.
+
+    .venv/bin/python bench/bench_study.py [--samples-one 3] [--samples-all 6] [--study 500]
+    .venv/bin/python bench/bench_study.py --from-log bench/out/study_500   # a study already run
+
+Each measurement runs `run_study` in a fresh folder, so nothing is reused; the samples are
+those of seed 1 (the ones `dgpsolver study` draws by default). Results are printed and
+written to bench/out/bench_study.json. A busy machine gives lower figures: the load
+average is recorded beside them.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+from dgpsolver.study import load_study, run_study
+
+ROOT = Path(__file__).resolve().parent.parent
+OUT = ROOT / "bench" / "out" / "bench_study.json"
+
+
+def rate(samples: int, workers: int) -> dict:
+    with tempfile.TemporaryDirectory() as tmp:
+        start = time.perf_counter()
+        result = run_study(os.path.join(tmp, "study"), samples=samples, seed=1, workers=workers)
+        seconds = time.perf_counter() - start
+    return {"workers": workers, "samples": samples, "seconds": round(seconds, 2),
+            "robots_per_second": round(samples / seconds, 4), "incomplete_rows": result.incomplete,
+            "load_average": os.getloadavg()}
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--samples-one", type=int, default=3, help="samples timed on one core (default 3)")
+    parser.add_argument("--samples-all", type=int, default=6, help="samples timed on all cores (default 6)")
+    parser.add_argument("--study", type=int, help="also time a whole study of this many samples")
+    parser.add_argument("--from-log", metavar="DIR",
+                        help="instead, report a study folder already run: its size and the span between"
+                             " study.json and results.parquet")
+    args = parser.parse_args()
+    report: dict = {"cores": os.cpu_count()}
+    if args.from_log:
+        folder = Path(args.from_log)
+        result = load_study(str(folder))
+        span = (folder / "results.parquet").stat().st_mtime - (folder / "study.json").stat().st_mtime
+        report["study"] = {"folder": str(folder), "samples": result.samples, "wall_seconds": round(span, 1)}
+    else:
+        if args.samples_one:
+            report["one_core"] = rate(args.samples_one, 1)
+            print(f"one core: {report['one_core']}", file=sys.stderr)
+        if args.samples_all:
+            report["all_cores"] = rate(args.samples_all, os.cpu_count() or 1)
+            print(f"all cores: {report['all_cores']}", file=sys.stderr)
+        if args.study:
+            report["study"] = rate(args.study, os.cpu_count() or 1)
+    OUT.parent.mkdir(parents=True, exist_ok=True)
+    previous = json.loads(OUT.read_text()) if OUT.exists() else {}
+    previous.update(report)
+    OUT.write_text(json.dumps(previous, indent=1) + "\n")
+    print(json.dumps(report, indent=1))
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,61 @@
+"""`dgpsolver study`: run or resume a design study and write its tables."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from typing import Any
+
+from ..taut import METHODS
+from .derived import DEFAULT_SIZES
+
+EXIT_OK, EXIT_INCOMPLETE, EXIT_INTERRUPTED = 0, 3, 130
+
+
+def add_study(sub: "argparse._SubParsersAction[Any]") -> None:
+    p = sub.add_parser(
+        "study", help="Monte-Carlo design study (thesis section 5.2): Tables 5.5 and 5.6",
+        description="Solve random robots (section 5.2's sampler, or --robots) and every robot derived from"
+                    " them by keeping some cables; write the rows to DIR incrementally (a stopped run"
+                    " resumes where it stopped) and the thesis' Tables 5.5 and 5.6 beside ours.")
+    p.add_argument("folder", metavar="DIR", help="study folder (created, or resumed when it holds the same study)")
+    p.add_argument("--samples", type=int, default=500, help="number of samples (default 500)")
+    p.add_argument("--seed", type=int, default=1, help="seed of the sampler and the engine (default 1)")
+    p.add_argument("--sizes", default=",".join(map(str, DEFAULT_SIZES)),
+                   help="numbers of cables of the derived robots, comma separated (default 2,3,4,5,6)")
+    p.add_argument("--robots", metavar="ROBOTS.json", help="a JSON list of robots to use instead of the sampler")
+    p.add_argument("--method", choices=METHODS, default="parameter-then-general")
+    p.add_argument("--workers", type=int, help="local worker threads (default: all cores)")
+    p.add_argument("--scheduler", metavar="ADDRESS",
+                   help="run on a dask.distributed cluster, e.g. tcp://host:8786 (see docs/study.md)")
+    p.add_argument("--no-plots", action="store_true", help="skip the bar plots")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.set_defaults(handler=run)
+
+
+def _sizes(text: str) -> list[int]:
+    try:
+        return [int(part) for part in text.split(",")]
+    except ValueError:
+        raise ValueError(f"--sizes: '{text}' is not a list of numbers of cables (use e.g. --sizes 2,3)") from None
+
+
+def run(args: argparse.Namespace) -> int:
+    from .run import ProgressBar, run_study  # pyarrow and friends only when a study runs
+    from .sampling import robots_from_json
+
+    robots = robots_from_json(args.robots) if args.robots else None
+    try:
+        result = run_study(
+            args.folder, samples=args.samples, seed=args.seed, sizes=_sizes(args.sizes), robots=robots,
+            method=args.method, workers=args.workers, scheduler=args.scheduler,
+            progress=None if args.quiet else ProgressBar(sys.stderr),
+        )
+    except KeyboardInterrupt:
+        print(f"\ndgpsolver study: interrupted; the completed samples are kept in {args.folder},"
+              " run the same command again to resume", file=sys.stderr)
+        return EXIT_INTERRUPTED
+    paths = result.write_report(plots=not args.no_plots)
+    print(result.text())
+    print(f"\nrows in {result.folder}/results.parquet; tables in {', '.join(paths)}")
+    return EXIT_INCOMPLETE if result.incomplete else EXIT_OK

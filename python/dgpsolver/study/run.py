@@ -1,0 +1,217 @@
+"""Running a study: on local threads by default, on a dask.distributed cluster on request.
+
+The engine releases the GIL, so local samples run on a pool of threads, each solving one
+sample with one engine thread (no inter-thread synchronisation inside a solve, and no
+process start-up). On a cluster each sample is one task; dask re-runs the tasks of a worker
+that is lost. In both cases the client collects the rows and writes them to the study
+folder, so workers need no shared file system.
+"""
+
+from __future__ import annotations
+
+import concurrent.futures
+import os
+import sys
+import time
+from typing import Any, Callable, Optional, Sequence, TextIO
+
+from ..taut import METHODS
+from .derived import DEFAULT_SIZES, MAX_CABLES, solve_sample
+from .report import StudyResult
+from .sampling import RobotSource, Sampler
+from .store import StudyFolder
+
+# progress(done, total, rate, seconds_left): after each completed sample; rate in samples
+# per second over this run, seconds_left None until a rate is known.
+StudyProgress = Callable[[int, int, float, Optional[float]], None]
+
+
+def run_study(
+    folder: str,
+    samples: int = 500,
+    seed: int = 1,
+    sizes: Sequence[int] = DEFAULT_SIZES,
+    sampler: Optional[Sampler] = None,
+    robots: Optional[Sequence[Any]] = None,
+    method: str = "parameter-then-general",
+    workers: Optional[int] = None,
+    scheduler: Optional[Any] = None,
+    progress: Optional[StudyProgress] = None,
+    flush_samples: int = 16,
+    flush_seconds: float = 60.0,
+) -> StudyResult:
+    """Solve samples 0..samples-1 not yet in `folder` and return the study's result.
+
+    Each sample is a robot (drawn by `sampler`, default HexagonSampler(), from
+    default_rng([seed, i]), or robots[i]); each of its derived robots with a number of cables
+    in `sizes` gets one row. `seed` also seeds the engine. workers: local threads (default
+    all cores); scheduler: a dask.distributed scheduler address ("tcp://host:8786") or a
+    distributed.Client, to run the samples on that cluster instead. Rows are flushed to the
+    folder every `flush_samples` samples or `flush_seconds`, and whatever was completed is
+    flushed when the run stops early (an exception, Ctrl-C); running again resumes.
+    """
+    sizes = _check_sizes(sizes)
+    if method not in METHODS:
+        raise ValueError(f"invalid option: unknown method {method!r} (use {', '.join(METHODS)})")
+    if isinstance(samples, bool) or not isinstance(samples, int) or samples < 1:
+        raise ValueError(f"invalid option: samples must be a positive integer, got {samples!r}")
+    if isinstance(seed, bool) or not isinstance(seed, int) or not 0 <= seed < 2**63:
+        raise ValueError(f"invalid option: seed must be a nonnegative integer, got {seed!r}")
+    if workers is not None and (not isinstance(workers, int) or workers < 1):
+        raise ValueError(f"invalid option: workers must be a positive integer, got {workers!r}")
+    source = RobotSource(sampler=sampler, robots=robots, seed=seed)
+    if source.available is not None and samples > source.available:
+        raise ValueError(f"invalid option: {samples} samples asked for, the list holds {source.available} robots")
+
+    store = StudyFolder(folder)
+    store.open({"seed": seed, "sizes": sizes, "method": method, "source": source.describe()})
+    todo = sorted(set(range(samples)) - store.done_samples())
+    if todo:
+        pool = _DaskPool(scheduler) if scheduler is not None else _LocalPool(workers)
+        try:
+            _run(store, source, todo, samples, sizes, method, seed, pool, progress, flush_samples, flush_seconds)
+        finally:
+            pool.close()
+    table = store.table(samples)
+    store.write_results(table)
+    return StudyResult(table=table, samples=samples, sizes=sizes, folder=store.path)
+
+
+def _check_sizes(sizes: Sequence[int]) -> tuple[int, ...]:
+    out = sorted({int(s) for s in sizes})
+    if not out or any(not 1 <= s <= MAX_CABLES for s in out):
+        raise ValueError(f"invalid option: robot sizes must be numbers of cables between 1 and {MAX_CABLES},"
+                         f" got {list(sizes)}")
+    return tuple(out)
+
+
+def _run(store: StudyFolder, source: RobotSource, todo: list[int], total: int, sizes: tuple[int, ...],
+         method: str, seed: int, pool: "_LocalPool | _DaskPool", progress: Optional[StudyProgress],
+         flush_samples: int, flush_seconds: float) -> None:
+    start = time.monotonic()
+    pending: dict[Any, int] = {}
+    queue = iter(todo)
+    buffer: dict[str, list[Any]] = {}
+    last_flush = start
+    done = total - len(todo)
+
+    def flush() -> None:
+        nonlocal buffer, last_flush
+        if buffer:
+            store.write_part(buffer)
+        buffer, last_flush = {}, time.monotonic()
+
+    def submit_more() -> None:
+        for index in queue:
+            robot = source.robot(index)  # drawn here, so a sampler need not travel to workers
+            pending[pool.submit(solve_sample, robot, index, sizes, method, seed)] = index
+            if len(pending) >= pool.window:
+                return
+
+    try:
+        submit_more()
+        solved = 0
+        while pending:
+            finished = pool.wait_first(list(pending))
+            for future in finished:
+                index = pending.pop(future)
+                try:
+                    rows = future.result()
+                except ValueError as exc:
+                    raise ValueError(f"sample {index}: {exc}") from None
+                for key, values in rows.items():
+                    buffer.setdefault(key, []).extend(values)
+                solved += 1
+                done += 1
+                if progress:
+                    rate = solved / max(time.monotonic() - start, 1e-9)
+                    progress(done, total, rate, (total - done) / rate if rate > 0 else None)
+            if len(set(buffer.get("sample", ()))) >= flush_samples or time.monotonic() - last_flush >= flush_seconds:
+                flush()
+            submit_more()
+    finally:
+        flush()  # whatever is complete is kept, however the run ends
+
+
+class _LocalPool:
+    def __init__(self, workers: Optional[int]):
+        self.workers = workers or os.cpu_count() or 1
+        self.executor = concurrent.futures.ThreadPoolExecutor(self.workers, thread_name_prefix="dgpsolver-study")
+        self.window = 2 * self.workers
+
+    def submit(self, fn: Callable[..., Any], *args: Any) -> Any:
+        return self.executor.submit(fn, *args)
+
+    def wait_first(self, futures: list[Any]) -> set[Any]:
+        done, _ = concurrent.futures.wait(futures, return_when=concurrent.futures.FIRST_COMPLETED)
+        return done
+
+    def close(self) -> None:
+        # Running solves cannot be interrupted; queued ones are dropped.
+        self.executor.shutdown(wait=True, cancel_futures=True)
+
+
+class _DaskPool:
+    def __init__(self, scheduler: Any):
+        try:
+            import distributed
+        except ImportError:
+            raise ValueError("invalid option: a scheduler needs dask.distributed"
+                             " (pip install 'dgpsolver[dask]')") from None
+        self.distributed = distributed
+        if isinstance(scheduler, distributed.Client):
+            self.client, self.own = scheduler, False
+        else:
+            try:
+                self.client, self.own = distributed.Client(str(scheduler), timeout="30s"), True
+            except (OSError, TimeoutError) as exc:
+                raise ValueError(f"cannot reach the dask scheduler {scheduler}: {exc}") from None
+        threads = sum(self.client.nthreads().values()) or 1
+        # Enough tasks queued for workers that join later, few enough to stay light.
+        self.window = max(64, 4 * threads)
+
+    def submit(self, fn: Callable[..., Any], *args: Any) -> Any:
+        return self.client.submit(fn, *args, pure=False)
+
+    def wait_first(self, futures: list[Any]) -> set[Any]:
+        return set(self.distributed.wait(futures, return_when="FIRST_COMPLETED").done)
+
+    def close(self) -> None:
+        if self.own:
+            self.client.close()
+
+
+class ProgressBar:
+    """Samples done, rate and time left on a stream: redrawn in place on a terminal, a line
+    every `every` seconds otherwise (logs)."""
+
+    WIDTH = 30
+
+    def __init__(self, stream: TextIO = sys.stderr, every: float = 30.0):
+        self.stream = stream
+        self.tty = stream.isatty()
+        self.every = every
+        self.last = -float("inf")
+
+    def __call__(self, done: int, total: int, rate: float, left: Optional[float]) -> None:
+        now = time.monotonic()
+        text = (f"{done}/{total} samples, {rate:.3g} samples/s, "
+                f"{_duration(left) + ' left' if left is not None else 'time left unknown'}")
+        if self.tty:
+            filled = self.WIDTH * done // max(total, 1)
+            self.stream.write(f"\r[{'#' * filled}{'.' * (self.WIDTH - filled)}] {text}\033[K")
+            if done == total:
+                self.stream.write("\n")
+            self.stream.flush()
+        elif now - self.last >= self.every or done == total:
+            print(f"dgpsolver study: {text}", file=self.stream, flush=True)
+            self.last = now
+
+
+def _duration(seconds: float) -> str:
+    seconds = int(round(seconds))
+    if seconds < 60:
+        return f"{seconds} s"
+    if seconds < 3600:
+        return f"{seconds // 60} min {seconds % 60:02d} s"
+    return f"{seconds // 3600} h {seconds % 3600 // 60:02d} min"

@@ -1,0 +1,111 @@
+"""The study folder: parameters, incremental Parquet parts, the consolidated table.
+
+    DIR/study.json            what defines the study (seed, sizes, method, robots); checked on resume
+    DIR/parts/part-*.parquet  rows of completed samples, one file per flush, each written whole
+    DIR/results.parquet       every row of samples 0..N-1, sorted; rewritten at the end of a run
+
+A part is written under a temporary name and renamed, so it is complete or absent: a run
+that stops loses at most the samples not yet flushed, and a resume solves exactly the
+samples that no part holds.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import uuid
+from typing import Any, Mapping, Optional
+
+import numpy as np
+import pyarrow as pa
+import pyarrow.compute as pc
+import pyarrow.parquet as pq
+
+from .derived import COLUMNS, MAX_CABLES
+
+STUDY_FORMAT = "dgpsolver-study"
+STUDY_VERSION = 1
+
+SCHEMA = pa.schema(
+    [("sample", pa.int64()), ("cables", pa.string()), ("n", pa.int8()), ("complete", pa.bool_())]
+    + [(k, pa.int32()) for k in ("real", "admissible", "nonnegative", "feasible")]
+    + [(f"feasible_{m}", pa.int32()) for m in range(1, MAX_CABLES + 1)]
+    + [("feasible_groups", pa.string()), ("robot", pa.string())]
+)
+assert SCHEMA.names == COLUMNS
+
+
+class StudyFolder:
+    def __init__(self, path: str):
+        self.path = os.fspath(path)
+        self.parts = os.path.join(self.path, "parts")
+
+    def open(self, definition: Mapping[str, Any]) -> None:
+        """Create the folder, or check that an existing one holds the same study."""
+        meta = os.path.join(self.path, "study.json")
+        if os.path.exists(meta):
+            with open(meta, encoding="utf-8") as f:
+                stored = json.load(f)
+            if stored.get("format") != STUDY_FORMAT:
+                raise ValueError(f"{meta}: not a dgpsolver study (format {stored.get('format')!r})")
+            for key, value in definition.items():
+                if stored.get(key) != _plain(value):
+                    raise ValueError(f"{meta}: the folder holds a study with {key} = {json.dumps(stored.get(key))},"
+                                     f" not {json.dumps(_plain(value))}; use another folder")
+        else:
+            if os.path.exists(self.path) and os.listdir(self.path):
+                raise ValueError(f"{self.path}: the folder exists and is not a study folder")
+            os.makedirs(self.parts, exist_ok=True)
+            doc = {"format": STUDY_FORMAT, "version": STUDY_VERSION, **_plain(dict(definition))}
+            _write_atomic(meta, json.dumps(doc, indent=1) + "\n")
+        os.makedirs(self.parts, exist_ok=True)
+
+    def part_files(self) -> list[str]:
+        if not os.path.isdir(self.parts):
+            return []
+        return sorted(os.path.join(self.parts, f) for f in os.listdir(self.parts) if f.endswith(".parquet"))
+
+    def done_samples(self) -> set[int]:
+        done: set[int] = set()
+        for f in self.part_files():
+            done.update(pq.read_table(f, columns=["sample"]).column("sample").to_pylist())
+        return done
+
+    def write_part(self, columns: Mapping[str, list[Any]]) -> None:
+        table = pa.Table.from_pydict(dict(columns), schema=SCHEMA)
+        first = min(columns["sample"])
+        name = os.path.join(self.parts, f"part-{first:09d}-{uuid.uuid4().hex[:8]}.parquet")
+        tmp = name + ".tmp"
+        pq.write_table(table, tmp)
+        os.replace(tmp, name)
+
+    def table(self, samples: Optional[int] = None) -> pa.Table:
+        """Every stored row (of samples 0..samples-1), sorted by sample then derived robot."""
+        files = self.part_files()
+        table = pa.concat_tables([pq.read_table(f, schema=SCHEMA) for f in files]) if files else SCHEMA.empty_table()
+        if samples is not None:
+            table = table.filter(pc.less(table.column("sample"), samples))
+        table = table.sort_by([("sample", "ascending"), ("n", "ascending"), ("cables", "ascending")])
+        # A sample is never stored twice by a run; keep the first copy should a user copy parts.
+        keys = [f"{s}/{c}" for s, c in zip(table.column("sample").to_pylist(), table.column("cables").to_pylist())]
+        _, first = np.unique(np.array(keys, dtype=object), return_index=True)
+        if len(first) < len(keys):
+            table = table.take(pa.array(np.sort(first)))
+        return table
+
+    def write_results(self, table: pa.Table) -> str:
+        path = os.path.join(self.path, "results.parquet")
+        pq.write_table(table, path + ".tmp")
+        os.replace(path + ".tmp", path)
+        return path
+
+
+def _plain(value: Any) -> Any:
+    """JSON-comparable form (tuples as lists)."""
+    return json.loads(json.dumps(value))
+
+
+def _write_atomic(path: str, text: str) -> None:
+    with open(path + ".tmp", "w", encoding="utf-8") as f:
+        f.write(text)
+    os.replace(path + ".tmp", path)
