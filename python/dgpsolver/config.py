@@ -152,12 +152,7 @@ class _Problem(ValueError):
 
 def read_config(path: PathLike) -> RunConfig:
     """Read a RobotConfig.txt, .json or .toml file; raises ValueError "<file>:<line>: <problem>"."""
-    name = os.fspath(path)
-    try:
-        with open(path, "rb") as f:
-            raw = f.read()
-    except OSError as exc:
-        raise ValueError(f"{name}: cannot read: {exc.strerror or exc}") from None
+    name, raw = read_bytes(path)
     suffix = os.path.splitext(name)[1].lower()
     try:
         if suffix == ".json":
@@ -168,6 +163,16 @@ def read_config(path: PathLike) -> RunConfig:
     except _Problem as p:
         where = name if p.line is None else f"{name}:{p.line}"
         raise ValueError(f"{where}: {p.message}") from None
+
+
+def read_bytes(path: PathLike) -> tuple[str, bytes]:
+    """The file's name and contents; a file that cannot be read is a ValueError naming it."""
+    name = os.fspath(path)
+    try:
+        with open(path, "rb") as f:
+            return name, f.read()
+    except OSError as exc:
+        raise ValueError(f"{name}: cannot read: {exc.strerror or exc}") from None
 
 
 def _decode(raw: bytes) -> str:

@@ -205,14 +205,9 @@ def igp_problem(a: Any, b: Any, load: Any, assign: Mapping[str, Any], g: Any = (
 
 def read_igp(path: PathLike) -> IgpProblem:
     """Read an IGP file (.json, else TOML); problems are ValueErrors "<file>[:<line>]: ..."."""
-    from .config import _load_json, _load_toml, _Problem
+    from .config import _load_json, _load_toml, _Problem, read_bytes
 
-    name = os.fspath(path)
-    try:
-        with open(path, "rb") as f:
-            raw = f.read()
-    except OSError as exc:
-        raise ValueError(f"{name}: cannot read: {exc.strerror or exc}") from None
+    name, raw = read_bytes(path)
     try:
         data = _load_json(raw) if name.lower().endswith(".json") else _load_toml(raw)
     except _Problem as p:
