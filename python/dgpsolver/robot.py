@@ -47,6 +47,17 @@ def _float_array(value: Any, name: str) -> np.ndarray:
     return array
 
 
+def read_json(path: PathLike) -> Any:
+    """A JSON file's contents; a file that cannot be read or parsed is a ValueError naming it."""
+    try:
+        with open(path, encoding="utf-8") as f:
+            return json.load(f)
+    except OSError as exc:
+        raise ValueError(f"{os.fspath(path)}: cannot read: {exc.strerror or exc}") from None
+    except (json.JSONDecodeError, UnicodeDecodeError) as exc:
+        raise ValueError(f"{os.fspath(path)}: not valid JSON: {exc}") from None
+
+
 @dataclass(frozen=True, eq=False)
 class Robot:
     """An n-cable robot (1 <= n <= 6).
@@ -115,13 +126,7 @@ class Robot:
     @classmethod
     def from_json(cls, path: PathLike) -> "Robot":
         """Read a robot file; every problem is a ValueError "<path>: <problem>"."""
-        try:
-            with open(path, encoding="utf-8") as f:
-                data = json.load(f)
-        except OSError as exc:
-            raise ValueError(f"{os.fspath(path)}: cannot read: {exc.strerror or exc}") from None
-        except (json.JSONDecodeError, UnicodeDecodeError) as exc:
-            raise ValueError(f"{os.fspath(path)}: not valid JSON: {exc}") from None
+        data = read_json(path)
         try:
             return cls.from_dict(data)
         except ValueError as exc:

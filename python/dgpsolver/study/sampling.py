@@ -25,7 +25,7 @@ from typing import Any, Callable, Mapping, Optional, Sequence, Union
 
 import numpy as np
 
-from ..robot import Robot
+from ..robot import Robot, read_json
 
 
 @dataclass(frozen=True)
@@ -134,13 +134,7 @@ def in_hexagon_support(robot: Robot, sampler: HexagonSampler = HexagonSampler(),
 
 def robots_from_json(path: str) -> list[Robot]:
     """A JSON file holding a list of robots (each as in `dgpsolver taut`'s robot file)."""
-    try:
-        with open(path, encoding="utf-8") as f:
-            data = json.load(f)
-    except OSError as exc:
-        raise ValueError(f"{path}: cannot read: {exc.strerror or exc}") from None
-    except (json.JSONDecodeError, UnicodeDecodeError) as exc:
-        raise ValueError(f"{path}: not valid JSON: {exc}") from None
+    data = read_json(path)
     if isinstance(data, Mapping) and "robots" in data:
         data = data["robots"]
     if not isinstance(data, list) or not data:

@@ -221,9 +221,7 @@ fn expected_count(geometry: &Geometry, rotation: bool, planes: &[PointOnPlane]) 
         }
         (5, true) => Some(3),
         (3, false) if planes.iter().all(at_g) && independent_normals(planes) => Some(24),
-        (4, false) if planes.iter().filter(|p| at_g(p)).count() == 3 && independent_normals(&planes.iter().filter(|p| at_g(p)).copied().collect::<Vec<_>>()) => {
-            Some(32)
-        }
+        (4, false) if independent_normals(&planes.iter().filter(|p| at_g(p)).copied().collect::<Vec<_>>()) => Some(32),
         _ => None,
     }
 }
