@@ -7,8 +7,9 @@
 //! one end point is a random complex parameter.
 
 use crate::endpoints::canonical;
-use crate::model::{self, Params};
-use crate::tracker::{refine, track, Homotopy, PathStatus, TrackerOptions};
+use crate::model::{self, Params, RingParams, Vec3};
+use crate::series::{Affine, Series};
+use crate::tracker::{refine, track_pade, Homotopy, PathStatus, TaylorHomotopy, TrackerOptions};
 use nalgebra::{SMatrix, SVector};
 use num_complex::Complex64 as C;
 
@@ -61,6 +62,17 @@ pub struct ProjectiveParameterHomotopy<const M: usize, const N1: usize> {
     patch: SVector<C, N1>,
 }
 
+impl<const M: usize, const N1: usize> ProjectiveParameterHomotopy<M, N1> {
+    /// The homotopy from `from` to `to` on the patch through the affine start point z0,
+    /// with z0's homogeneous coordinates.
+    pub fn through<const N: usize>(from: &Params<M>, to: &Params<M>, gamma: C, z0: &SVector<C, N>) -> (Self, SVector<C, N1>) {
+        debug_assert_eq!(N1, N + 1);
+        let w0 = SVector::<C, N1>::from_fn(|i, _| if i < N { z0[i] } else { C::from(1.0) });
+        let patch = w0.map(|c| c.conj()) * C::from(1.0 / w0.norm_squared());
+        (ProjectiveParameterHomotopy { affine: ParameterHomotopy::new(from, to, gamma), patch }, w0)
+    }
+}
+
 impl<const M: usize, const N1: usize> Homotopy<N1> for ProjectiveParameterHomotopy<M, N1> {
     fn residual_and_jacobian(&self, w: &SVector<C, N1>, t: f64) -> (SVector<C, N1>, SMatrix<C, N1, N1>) {
         model::homogeneous_residual_and_jacobian::<M, N1>(w, &self.affine.params_at(t), &self.patch)
@@ -69,6 +81,28 @@ impl<const M: usize, const N1: usize> Homotopy<N1> for ProjectiveParameterHomoto
     fn t_derivative(&self, w: &SVector<C, N1>, t: f64) -> SVector<C, N1> {
         model::homogeneous_parameter_derivative::<M, N1>(w, &self.affine.params_at(t), &self.affine.direction)
             * self.affine.ds_dt(t)
+    }
+}
+
+/// Paths are expanded in s, in which the parameters move linearly.
+impl<const M: usize, const N1: usize> TaylorHomotopy<N1> for ProjectiveParameterHomotopy<M, N1> {
+    fn local_step(&self, t: f64, dt: f64) -> C {
+        self.affine.s(t + dt) - self.affine.s(t)
+    }
+
+    fn taylor_coefficient<const K: usize>(&self, x: &[SVector<C, N1>; K], t: f64) -> SVector<C, N1> {
+        let w: [Series<K>; N1] = std::array::from_fn(|i| Series(std::array::from_fn(|k| x[k][i])));
+        let (at, dir) = (self.affine.params_at(t), &self.affine.direction);
+        let moving = |c0: C, c1: C| Affine { c0, c1 };
+        let vec3 = |p: &Vec3, dp: &Vec3| std::array::from_fn(|r| moving(p[r], dp[r]));
+        let params = RingParams {
+            a: std::array::from_fn(|i| vec3(&at.a[i], &dir.a[i])),
+            b: std::array::from_fn(|i| vec3(&at.b[i], &dir.b[i])),
+            load: vec3(&at.load, &dir.load),
+            r: std::array::from_fn(|i| moving(at.r[i], dir.r[i])),
+        };
+        let f = model::homogeneous_residual_on::<Series<K>, Affine, M, N1>(&w, &params, &self.patch);
+        SVector::from_fn(|i, _| f[i].0[K - 1])
     }
 }
 
@@ -103,11 +137,8 @@ pub fn track_leg<const M: usize, const N: usize, const N1: usize>(
     z0: &SVector<C, N>,
     opts: &TrackerOptions,
 ) -> LegEnd<N> {
-    debug_assert_eq!(N1, N + 1);
-    let w0 = SVector::<C, N1>::from_fn(|i, _| if i < N { z0[i] } else { C::from(1.0) });
-    let patch = w0.map(|c| c.conj()) * C::from(1.0 / w0.norm_squared());
-    let h = ProjectiveParameterHomotopy { affine: ParameterHomotopy::new(from, to, gamma), patch };
-    let res = track(&h, w0, opts);
+    let (h, w0) = ProjectiveParameterHomotopy::<M, N1>::through(from, to, gamma, z0);
+    let res = track_pade(&h, w0, opts);
     let finished = res.status == PathStatus::Success || res.t >= FINISH_BY_NEWTON_AFTER;
     let at_infinity = res.z[N].norm() / res.z.norm();
     if !finished {

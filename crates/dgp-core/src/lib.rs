@@ -18,6 +18,7 @@ pub mod monodromy;
 pub mod realsearch;
 pub mod robot;
 pub mod sampling;
+pub mod series;
 pub mod solve;
 pub mod stability;
 pub mod start_systems;

@@ -21,6 +21,8 @@
 //! complex start system and the real target robot.
 
 use nalgebra::{Matrix3, SMatrix, SVector, Vector3, Vector4};
+use crate::series::Ring;
+use std::ops::Mul;
 use num_complex::Complex64 as C;
 
 pub type Vec3 = Vector3<C>;
@@ -410,4 +412,71 @@ pub fn homogeneous_parameter_derivative<const M: usize, const N1: usize>(
     g.fixed_rows_mut::<3>(1 + M).copy_from(&force);
     g.fixed_rows_mut::<3>(4 + M).copy_from(&moment);
     g
+}
+
+/// Robot parameters on a ring (numbers, or parameters moving along a homotopy).
+pub struct RingParams<P, const M: usize> {
+    pub a: [[P; 3]; M],
+    pub b: [[P; 3]; M],
+    pub load: [P; 3],
+    pub r: [P; M],
+}
+
+/// u x v for u on the ring of the unknowns and v on that of the parameters.
+#[inline(always)]
+fn cross_with<T: Ring + Mul<P, Output = T>, P: Copy>(u: &[T; 3], v: &[P; 3]) -> [T; 3] {
+    [u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0]]
+}
+
+/// The homogenised residual of `homogeneous_residual_and_jacobian` (patch row included),
+/// with the unknowns on a ring T and the parameters on a ring P that multiplies it. On
+/// power series it gives the Taylor coefficients of the residual along a path, which the
+/// tracker's predictor needs.
+pub fn homogeneous_residual_on<T: Ring + Mul<P, Output = T>, P: Copy, const M: usize, const N1: usize>(
+    w: &[T; N1],
+    p: &RingParams<P, M>,
+    patch: &SVector<C, N1>,
+) -> [T; N1] {
+    debug_assert_eq!(N1, M + 8);
+    let x = [w[0], w[1], w[2]];
+    let (q0, q1, q2, q3) = (w[3], w[4], w[5], w[6]);
+    let s = w[M + 7];
+    let (s2, two) = (s * s, C::new(2.0, 0.0));
+    let (s3, s4) = (s2 * s, s2 * s2);
+    let (q00, q11, q22, q33) = (q0 * q0, q1 * q1, q2 * q2, q3 * q3);
+    let (q01, q02, q03, q12, q13, q23) = (q0 * q1, q0 * q2, q0 * q3, q1 * q2, q1 * q3, q2 * q3);
+    let rot = [
+        [q00 + q11 - q22 - q33, (q12 - q03).scale(two), (q13 + q02).scale(two)],
+        [(q12 + q03).scale(two), q00 - q11 + q22 - q33, (q23 - q01).scale(two)],
+        [(q13 - q02).scale(two), (q23 + q01).scale(two), q00 - q11 - q22 + q33],
+    ];
+    let zero = T::constant(C::new(0.0, 0.0));
+    let mut f = [zero; N1];
+    f[0] = q00 + q11 + q22 + q33 - s2;
+    let xs: [T; 3] = std::array::from_fn(|r| x[r] * s);
+    let x_cross_load = cross_with(&x, &p.load);
+    let mut force: [T; 3] = std::array::from_fn(|r| s3 * p.load[r]);
+    let mut moment: [T; 3] = std::array::from_fn(|r| x_cross_load[r] * s2);
+    for i in 0..M {
+        let li = w[7 + i];
+        let (a, b) = (&p.a[i], &p.b[i]);
+        let arm: [T; 3] = std::array::from_fn(|r| xs[r] + rot[r][0] * b[0] + rot[r][1] * b[1] + rot[r][2] * b[2]);
+        let d: [T; 3] = std::array::from_fn(|r| s2 * a[r] - arm[r]);
+        f[1 + i] = d[0] * d[0] + d[1] * d[1] + d[2] * d[2] - s4 * p.r[i];
+        let torque = cross_with(&arm, a);
+        for r in 0..3 {
+            force[r] = force[r] + d[r] * li;
+            moment[r] = moment[r] + torque[r] * li;
+        }
+    }
+    for r in 0..3 {
+        f[1 + M + r] = force[r];
+        f[4 + M + r] = moment[r];
+    }
+    let mut constraint = T::constant(C::new(-1.0, 0.0));
+    for c in 0..N1 {
+        constraint = constraint + w[c].scale(patch[c]);
+    }
+    f[7 + M] = constraint;
+    f
 }

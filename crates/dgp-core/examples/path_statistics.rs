@@ -1,0 +1,57 @@
+//! Steps per path of the parameter homotopy from the stored start systems to random
+//! section-5.2 robots: the figure that the tracker's speed depends on.
+//! Run: cargo run --release -p dgp-core --example path_statistics [robots]
+
+use dgp_core::homotopy::ProjectiveParameterHomotopy;
+use dgp_core::sampling::HexagonSampler;
+use dgp_core::start_systems::embedded_data;
+use dgp_core::tracker::{track, track_pade, PathStatus, TrackerOptions};
+use num_complex::Complex64 as C;
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use std::time::Instant;
+
+fn statistics<const M: usize, const N: usize, const N1: usize>(robots: u64) {
+    let start = embedded_data(M).unwrap().to_system::<M, N>().unwrap();
+    let env = |name: &str, default: f64| std::env::var(name).map_or(default, |v| v.parse().unwrap());
+    let defaults = TrackerOptions::default();
+    let opts = TrackerOptions {
+        target_predictor_error: env("TARGET", defaults.target_predictor_error),
+        max_predictor_error: env("MAXERR", defaults.max_predictor_error),
+        max_step: env("MAXSTEP", defaults.max_step),
+        ..defaults
+    };
+    let group: Vec<usize> = (0..M).collect();
+    let (mut paths, mut accepted, mut rejected, mut failed) = (0usize, 0usize, 0usize, 0usize);
+    let mut most = 0usize;
+    let clock = Instant::now();
+    for seed in 0..robots {
+        let robot = HexagonSampler::default().sample(&mut ChaCha8Rng::seed_from_u64(seed));
+        let target = robot.scaled_params::<M>(&group);
+        for z0 in &start.solutions {
+            let (h, w0) = ProjectiveParameterHomotopy::<M, N1>::through(&start.params, &target, C::from_polar(1.0, 0.7), z0);
+            let res = if std::env::var("RK4").is_ok() { track(&h, w0, &opts) } else { track_pade(&h, w0, &opts) };
+            paths += 1;
+            accepted += res.accepted_steps;
+            rejected += res.rejected_steps;
+            most = most.max(res.accepted_steps + res.rejected_steps);
+            failed += usize::from(res.status != PathStatus::Success);
+        }
+    }
+    let seconds = clock.elapsed().as_secs_f64();
+    println!(
+        "m={M}: {paths} paths, {:.1} accepted + {:.1} rejected steps per path (most {most}), {failed} failed, {:.0} us per path",
+        accepted as f64 / paths as f64,
+        rejected as f64 / paths as f64,
+        1e6 * seconds / paths as f64
+    );
+}
+
+fn main() {
+    let robots = std::env::args().nth(1).map_or(3, |s| s.parse().expect("number of robots"));
+    statistics::<2, 9, 10>(robots);
+    statistics::<3, 10, 11>(robots);
+    statistics::<4, 11, 12>(robots);
+    statistics::<5, 12, 13>(robots);
+    statistics::<6, 13, 14>(robots);
+}

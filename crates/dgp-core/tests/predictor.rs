@@ -1,0 +1,90 @@
+//! The Pade predictor's power series against independent evaluations: the series residual
+//! against the numeric residual and the analytic parameter derivative, and the expansion of
+//! a path against points of the path found by Newton's method.
+
+use dgp_core::homotopy::ProjectiveParameterHomotopy;
+use dgp_core::linalg::Lu;
+use dgp_core::model::{homogeneous_parameter_derivative, homogeneous_residual_and_jacobian, homogeneous_residual_on, Params, RingParams};
+use dgp_core::monodromy::random_params;
+use dgp_core::sampling::HexagonSampler;
+use dgp_core::series::{Affine, Series};
+use dgp_core::start_systems::embedded_data;
+use dgp_core::tracker::{pade_prediction, refine, taylor_coefficients, Homotopy, TaylorHomotopy};
+use nalgebra::SVector;
+use num_complex::Complex64 as C;
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+
+fn ring_params<P: Copy, const M: usize>(p: &Params<M>, dp: &Params<M>, make: impl Fn(C, C) -> P) -> RingParams<P, M> {
+    RingParams {
+        a: std::array::from_fn(|i| std::array::from_fn(|r| make(p.a[i][r], dp.a[i][r]))),
+        b: std::array::from_fn(|i| std::array::from_fn(|r| make(p.b[i][r], dp.b[i][r]))),
+        load: std::array::from_fn(|r| make(p.load[r], dp.load[r])),
+        r: std::array::from_fn(|i| make(p.r[i], dp.r[i])),
+    }
+}
+
+fn series_residual<const M: usize, const N1: usize>() {
+    let mut rng = ChaCha8Rng::seed_from_u64(M as u64);
+    let (p, dp) = (random_params::<M>(&mut rng), random_params::<M>(&mut rng));
+    let w = SVector::<C, N1>::from_fn(|i, _| C::new(0.4 - 0.07 * i as f64, 0.1 + 0.03 * i as f64));
+    let patch = SVector::<C, N1>::from_fn(|i, _| C::new(0.1 * i as f64, -0.2));
+    let (f, jac) = homogeneous_residual_and_jacobian::<M, N1>(&w, &p, &patch);
+    let numbers = homogeneous_residual_on::<C, C, M, N1>(&w.into(), &ring_params(&p, &dp, |c0, _| c0), &patch);
+    assert!((SVector::from(numbers) - f).norm() < 1e-13 * (1.0 + f.norm()));
+
+    // On the series w + v u with the parameters p + dp u, the coefficient of u is
+    // H_w v + H_p dp.
+    let v = SVector::<C, N1>::from_fn(|i, _| C::new(0.05 * i as f64, 0.3));
+    let series: [Series<2>; N1] = std::array::from_fn(|i| Series([w[i], v[i]]));
+    let out = homogeneous_residual_on::<Series<2>, Affine, M, N1>(&series, &ring_params(&p, &dp, |c0, c1| Affine { c0, c1 }), &patch);
+    let mut expected = jac * v + homogeneous_parameter_derivative::<M, N1>(&w, &p, &dp);
+    expected[M + 7] = patch.dot(&v); // the patch row does not depend on the parameters
+    for i in 0..N1 {
+        assert!((out[i].0[0] - f[i]).norm() < 1e-13 * (1.0 + f.norm()));
+        assert!((out[i].0[1] - expected[i]).norm() < 1e-12 * (1.0 + expected.norm()), "m = {M}, row {i}");
+    }
+}
+
+#[test]
+fn series_residual_matches_the_numeric_residual_and_its_derivatives() {
+    series_residual::<2, 10>();
+    series_residual::<3, 11>();
+    series_residual::<6, 14>();
+}
+
+/// Distance from the path point at t0 + dt (Newton from the prediction) to the Taylor
+/// polynomial of degree 4 and to the Pade approximant.
+fn errors<H: TaylorHomotopy<N1>, const N1: usize>(h: &H, x: &[SVector<C, N1>; 5], t0: f64, dt: f64) -> (f64, f64) {
+    let u = h.local_step(t0, dt);
+    let taylor = x.iter().rev().fold(SVector::<C, N1>::zeros(), |acc, xk| acc * u + xk);
+    let pade = pade_prediction(x, u);
+    let (exact, residual) = refine(h, pade, t0 + dt, 20);
+    assert!(residual < 1e-13, "Newton did not converge on the path");
+    ((exact - taylor).norm(), (exact - pade).norm())
+}
+
+fn expansion<const M: usize, const N: usize, const N1: usize>() {
+    let start = embedded_data(M).unwrap().to_system::<M, N>().unwrap();
+    let robot = HexagonSampler::default().sample(&mut ChaCha8Rng::seed_from_u64(3));
+    let group: Vec<usize> = (0..M).collect();
+    let target = robot.scaled_params::<M>(&group);
+    let (h, w0) = ProjectiveParameterHomotopy::<M, N1>::through(&start.params, &target, C::from_polar(1.0, 0.9), &start.solutions[5]);
+    let lu = Lu::new(h.residual_and_jacobian(&w0, 0.0).1).unwrap();
+    let x = taylor_coefficients(&h, &w0, 0.0, &lu);
+    // Both approximations match the path to order 4: halving the step divides the error by
+    // about 2^5 = 32.
+    let dt = 2e-2;
+    let (taylor_big, pade_big) = errors(&h, &x, 0.0, dt);
+    let (taylor_small, pade_small) = errors(&h, &x, 0.0, dt / 2.0);
+    for (name, big, small) in [("Taylor", taylor_big, taylor_small), ("Pade", pade_big, pade_small)] {
+        let ratio = big / small;
+        assert!((22.0..46.0).contains(&ratio), "m = {M}: {name} error ratio {ratio} ({big:.1e} / {small:.1e})");
+    }
+}
+
+#[test]
+fn path_expansion_has_order_four() {
+    expansion::<3, 10, 11>();
+    expansion::<6, 13, 14>();
+}
