@@ -17,7 +17,7 @@ The numerical engine is the compiled module `dgpsolver._core` (Rust, dgp-core).
 
 from ._core import __version__
 from .config import RunConfig, read_config
-from .dgp import Configuration, DgpResult, GroupResult, cable_groups, group_name, solve
+from .dgp import Configuration, DgpResult, FamilyStarts, GroupResult, cable_groups, family_starts, group_name, solve
 from .igp import IgpProblem, IgpResult, igp_problem, read_igp, solve_igp
 from . import study
 from . import realsearch
@@ -26,6 +26,6 @@ from .taut import METHODS, SolutionSet, TautResult, solve_taut
 
 __all__ = [
     "__version__", "METHODS", "Configuration", "DgpResult", "GroupResult", "Robot", "RunConfig",
-    "SolutionSet", "TautResult", "cable_groups", "group_name", "read_config", "solve", "solve_taut",
+    "SolutionSet", "TautResult", "FamilyStarts", "cable_groups", "family_starts", "group_name", "read_config", "solve", "solve_taut",
     "study", "IgpProblem", "IgpResult", "igp_problem", "read_igp", "solve_igp",
 ]

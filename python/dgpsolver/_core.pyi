@@ -33,6 +33,25 @@ def solve_group_equilibria(
     threads: Optional[int] = None,
     seed: int = 1,
     tracker: Optional[dict[str, float]] = None,
+    starts: Optional[FamilyStarts] = None,
 ) -> dict[str, Any]: ...
+
+class FamilyStarts:
+    @property
+    def groups(self) -> list[list[int]]: ...
+    def to_json(self) -> str: ...
+    @staticmethod
+    def from_json(text: str) -> FamilyStarts: ...
+
+def family_starts_for(
+    a: npt.ArrayLike,
+    b: npt.ArrayLike,
+    g: npt.ArrayLike,
+    load: npt.ArrayLike,
+    lengths: npt.ArrayLike,
+    groups: Sequence[Sequence[int]],
+    threads: Optional[int] = None,
+    seed: int = 1,
+) -> FamilyStarts: ...
 
 def cable_groups(n: int, sizes: Optional[Sequence[int]] = None) -> list[list[int]]: ...

@@ -225,6 +225,26 @@ def cable_groups(n: int, sizes: Optional[Sequence[int]] = None) -> list[list[int
     return _core.cable_groups(n, None if sizes is None else [int(s) for s in sizes])
 
 
+FamilyStarts = _core.FamilyStarts
+
+
+def family_starts(centre: Robot, sizes: Optional[Sequence[int]] = None, seed: int = 1,
+                  threads: Optional[int] = None) -> "_core.FamilyStarts":
+    """Start systems adapted to the family of robots around `centre`, for `solve(starts=...)`.
+
+    For each group of taut cables (sizes 2..6 of `sizes`, default all), every solution at a
+    complex parameter point 10% away from `centre`'s. Robots of the family (the samples of a
+    design study around it) then solve several times faster, with the same solutions. It
+    costs about one solve of `centre`; groups whose adapted set would be incomplete are left
+    out and keep the generic start. The object pickles, so it can be sent to workers.
+    """
+    if not isinstance(centre, Robot):
+        raise TypeError(f"centre must be a dgpsolver.Robot, got {type(centre).__name__}")
+    groups = [g for g in cable_groups(centre.cables, sizes) if len(g) >= 2]
+    return _core.family_starts_for(centre.a, centre.b, centre.g, centre.load, centre.lengths, groups,
+                                   threads=threads, seed=int(seed))
+
+
 def solve(
     robot: Robot,
     sizes: Optional[Sequence[int]] = None,
@@ -234,6 +254,7 @@ def solve(
     progress: Optional[Progress] = None,
     nsolmiss: int = 1,
     tracker: Optional[Mapping[str, float]] = None,
+    starts: Optional["_core.FamilyStarts"] = None,
 ) -> DgpResult:
     """Every equilibrium of `robot`: each group of taut cables with a size in `sizes` (default all).
 
@@ -242,7 +263,8 @@ def solve(
     parameter homotopy misses at least `nsolmiss` solutions (DGP-Solver's NSolMiss). threads:
     worker threads of each group's solve (default all cores); seed: the engine's random
     choices (same seed, same result, whatever the threads); tracker: path-tracking settings
-    (max_steps, max_corrector_iterations, corrector_tolerance, min_step, max_step).
+    (max_steps, max_corrector_iterations, corrector_tolerance, min_step, max_step); starts:
+    start systems adapted to the robot's family (`family_starts`), for faster solves.
     Raises ValueError for an invalid robot or option.
     """
     if not isinstance(robot, Robot):
@@ -259,7 +281,7 @@ def solve(
     def solve_group(group: list[int], group_method: str) -> GroupResult:
         d = _core.solve_group_equilibria(
             robot.a, robot.b, robot.g, robot.load, robot.lengths, group,
-            method=group_method, threads=threads, seed=int(seed), tracker=tracker_dict,
+            method=group_method, threads=threads, seed=int(seed), tracker=tracker_dict, starts=starts,
         )
         return GroupResult._from_core(d)
 

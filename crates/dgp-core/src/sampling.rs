@@ -37,15 +37,28 @@ impl Default for HexagonSampler {
     }
 }
 
+fn vertex(radius: f64, i: usize, z: f64) -> [f64; 3] {
+    let angle = i as f64 * std::f64::consts::FRAC_PI_3;
+    [radius * angle.cos(), radius * angle.sin(), z]
+}
+
 impl HexagonSampler {
+    /// The centre of the distribution: every anchor at its cube's centre, every cable of
+    /// the mean length. Its family starts (`solve::family_starts`) serve every sample.
+    pub fn centre(&self) -> Robot {
+        Robot {
+            a: (0..6).map(|i| vertex(self.base_radius, i, 0.0)).collect(),
+            b: (0..6).map(|i| vertex(self.platform_radius, i, self.platform_offset)).collect(),
+            g: [0.0; 3],
+            load: [0.0, 0.0, self.load],
+            lengths: vec![0.5 * (self.min_length + self.max_length); 6],
+        }
+    }
+
     /// A 6-cable robot; anchor i sits near hexagon vertex i.
     pub fn sample<R: Rng>(&self, rng: &mut R) -> Robot {
         let mut cube = |centre: [f64; 3], side: f64| -> [f64; 3] {
             std::array::from_fn(|k| centre[k] + side * (rng.gen::<f64>() - 0.5))
-        };
-        let vertex = |radius: f64, i: usize, z: f64| {
-            let angle = i as f64 * std::f64::consts::FRAC_PI_3;
-            [radius * angle.cos(), radius * angle.sin(), z]
         };
         let a = (0..6).map(|i| cube(vertex(self.base_radius, i, 0.0), self.base_cube)).collect();
         let b = (0..6)

@@ -9,7 +9,7 @@ use crate::homotopy::{track_through, ParameterHomotopy};
 use crate::model::{self, rotation, Params};
 use crate::monodromy::{self, MonodromyOptions};
 use crate::robot::Robot;
-use crate::start_systems::{embedded_data, EXPECTED_BOUNDARY_SOLUTIONS, EXPECTED_SOLUTIONS};
+use crate::start_systems::{embedded_data, StartSystem, StartSystemData, EXPECTED_BOUNDARY_SOLUTIONS, EXPECTED_SOLUTIONS};
 use crate::tracker::{condition_number, refine, TrackerOptions};
 use nalgebra::SVector;
 use num_complex::Complex64 as C;
@@ -17,6 +17,7 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
+use std::sync::Arc;
 
 /// DGP-Solver's "Method Type".
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -47,6 +48,9 @@ impl std::str::FromStr for Method {
 #[derive(Clone, Debug)]
 pub struct SolveOptions {
     pub method: Method,
+    /// Start systems adapted to a family of robots (see `family_starts`); groups it does not
+    /// hold start from the stored generic point.
+    pub starts: Option<Arc<FamilyStarts>>,
     pub tracker: TrackerOptions,
     /// Re-tracking rounds of the parameter homotopy before it gives up on missing solutions.
     pub retries: usize,
@@ -56,7 +60,7 @@ pub struct SolveOptions {
 
 impl Default for SolveOptions {
     fn default() -> Self {
-        SolveOptions { method: Method::ParameterThenGeneral, tracker: TrackerOptions::default(), retries: 3, seed: 1 }
+        SolveOptions { method: Method::ParameterThenGeneral, starts: None, tracker: TrackerOptions::default(), retries: 3, seed: 1 }
     }
 }
 
@@ -170,6 +174,13 @@ fn random_gamma(rng: &mut ChaCha8Rng) -> C {
     C::from_polar(1.0, rng.gen_range(0.0..std::f64::consts::TAU))
 }
 
+/// Gamma of the first round: close to 1. The start point is complex, so the straight
+/// segment is already generic; a gamma of large angle swings the path s(t) far out into
+/// the complex plane (through infinity for gamma = -1), which made paths up to twice as long.
+fn first_gamma(rng: &mut ChaCha8Rng) -> C {
+    C::from_polar(1.0, rng.gen_range(-0.5..0.5))
+}
+
 /// Track the start solutions `indices` along the chain of parameter points.
 fn track_all<const M: usize, const N: usize, const N1: usize>(
     chain: &[&Params<M>],
@@ -205,7 +216,7 @@ fn harvest_from<const M: usize, const N: usize, const N1: usize>(
     effort: &mut Effort,
 ) {
     let all: Vec<usize> = (0..starts.len()).collect();
-    let gamma = random_gamma(rng);
+    let gamma = first_gamma(rng);
     let ends = track_all::<M, N, N1>(&[start, target], gamma, starts, &all, &opts.tracker);
     effort.paths += all.len();
     effort.rounds += 1;
@@ -254,7 +265,8 @@ fn solve_m<const M: usize, const N: usize, const N1: usize>(robot: &Robot, group
     let mut effort = Effort::default();
 
     if opts.method != Method::General {
-        let start = embedded_data(M)?.to_system::<M, N>()?;
+        let data = opts.starts.as_ref().and_then(|f| f.get(group)).map_or_else(|| embedded_data(M), Ok)?;
+        let start = data.to_system::<M, N>()?;
         harvest_from::<M, N, N1>(&start.params, &start.solutions, &target, expected_total, opts, &mut rng, &mut harvest, &mut effort);
     }
     let used_general = match opts.method {
@@ -346,4 +358,89 @@ fn report_solution<const M: usize, const N: usize>(robot: &Robot, group: &[usize
         condition,
         zero_tension_cable,
     }
+}
+
+/// Start systems adapted to a family of similar robots, such as the samples of a design
+/// study: for each group of taut cables, every solution at a complex parameter point close
+/// to the family's centre robot.
+///
+/// A path of the parameter homotopy is long when its end points are far apart in parameter
+/// space: from the stored generic point to a section-5.2 robot a path takes 25-55 steps,
+/// from a point 10% away from the family's centre 7-20. Computing the starts costs about
+/// one solve of the centre robot; every member of the family then solves several times
+/// faster. The solutions found are the same: only the paths change.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct FamilyStarts {
+    pub groups: Vec<FamilyStart>,
+}
+
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct FamilyStart {
+    /// 0-based cables of the group.
+    pub group: Vec<usize>,
+    pub start: StartSystemData,
+}
+
+impl FamilyStarts {
+    pub fn get(&self, group: &[usize]) -> Option<&StartSystemData> {
+        self.groups.iter().find(|g| g.group == group).map(|g| &g.start)
+    }
+}
+
+/// Relative size of the complex perturbation that moves a family's start point off its
+/// real centre robot: large enough to keep the start solutions well conditioned (a real
+/// robot may be close to a singular one), small enough to keep paths short.
+const FAMILY_PERTURBATION: f64 = 0.1;
+
+/// Attempts, each at a new perturbation, before a group keeps the generic start.
+const FAMILY_ATTEMPTS: u64 = 3;
+
+/// Start systems for the groups of `centre`'s family. A group whose adapted solution set is
+/// not complete after a few attempts is left out, so that it keeps the generic start: an
+/// adapted start is always complete.
+pub fn family_starts(centre: &Robot, groups: &[Vec<usize>], opts: &SolveOptions) -> Result<FamilyStarts> {
+    centre.validate()?;
+    let mut out = Vec::new();
+    for (index, group) in groups.iter().enumerate() {
+        validate_group(centre, group)?;
+        let found = match group.len() {
+            2 => family_start::<2, 9, 10>(centre, group, index as u64, opts)?,
+            3 => family_start::<3, 10, 11>(centre, group, index as u64, opts)?,
+            4 => family_start::<4, 11, 12>(centre, group, index as u64, opts)?,
+            5 => family_start::<5, 12, 13>(centre, group, index as u64, opts)?,
+            6 => family_start::<6, 13, 14>(centre, group, index as u64, opts)?,
+            _ => None,
+        };
+        if let Some(start) = found {
+            out.push(FamilyStart { group: group.clone(), start });
+        }
+    }
+    Ok(FamilyStarts { groups: out })
+}
+
+fn family_start<const M: usize, const N: usize, const N1: usize>(
+    centre: &Robot,
+    group: &[usize],
+    index: u64,
+    opts: &SolveOptions,
+) -> Result<Option<StartSystemData>> {
+    let generic = embedded_data(M)?.to_system::<M, N>()?;
+    let expected_total = EXPECTED_SOLUTIONS[M] + EXPECTED_BOUNDARY_SOLUTIONS[M];
+    let real = centre.scaled_params::<M>(group).to_flat();
+    for attempt in 0..FAMILY_ATTEMPTS {
+        let seed = opts.seed ^ (index << 8 | attempt).wrapping_mul(0x9E37_79B9_7F4A_7C15);
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        let moved: Vec<C> = real.iter().map(|&v| v + monodromy::random_complex(&mut rng, FAMILY_PERTURBATION) * (1.0 + v.norm())).collect();
+        let target = Params::<M>::from_flat(&moved);
+        // The target is complex, so no conjugate is a solution: the harvest's conjugate
+        // completion finds nothing to add and only the tracked end points count.
+        let mut harvest = Harvest { points: Vec::new() };
+        let mut effort = Effort::default();
+        harvest_from::<M, N, N1>(&generic.params, &generic.solutions, &target, expected_total, opts, &mut rng, &mut harvest, &mut effort);
+        if harvest.points.len() == expected_total {
+            let system = StartSystem { params: target, solutions: harvest.points };
+            return Ok(Some(StartSystemData::from_system(seed, 0, effort.paths, &system)));
+        }
+    }
+    Ok(None)
 }

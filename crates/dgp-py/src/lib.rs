@@ -20,6 +20,7 @@ use std::panic::{catch_unwind, AssertUnwindSafe};
 // Each feature beyond the DGP keeps its bindings in a file of its own, registered below.
 mod igp;
 mod realsearch;
+mod starts;
 
 pub(crate) fn value_error(msg: impl Into<String>) -> PyErr {
     PyValueError::new_err(msg.into())
@@ -326,7 +327,7 @@ pub(crate) fn tracker_options(settings: Option<&Bound<'_, PyDict>>) -> PyResult<
 /// path-tracking settings: max_steps, max_corrector_iterations, corrector_tolerance,
 /// min_step, max_step.
 #[pyfunction]
-#[pyo3(signature = (a, b, g, load, lengths, group, method="parameter-then-general", threads=None, seed=1, tracker=None))]
+#[pyo3(signature = (a, b, g, load, lengths, group, method="parameter-then-general", threads=None, seed=1, tracker=None, starts=None))]
 #[allow(clippy::too_many_arguments)]
 fn solve_group_equilibria<'py>(
     py: Python<'py>,
@@ -340,12 +341,14 @@ fn solve_group_equilibria<'py>(
     threads: Option<i64>,
     seed: u64,
     tracker: Option<&Bound<'py, PyDict>>,
+    starts: Option<&Bound<'py, starts::PyFamilyStarts>>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let robot = robot_from_arrays(py, a, b, g, load, lengths)?;
     let group = cable_group(group)?;
     let method: Method = method.parse().map_err(|e: DgpError| value_error(e.to_string()))?;
     let threads = thread_count(threads)?;
-    let opts = SolveOptions { method, seed, tracker: tracker_options(tracker)?, ..SolveOptions::default() };
+    let starts = starts.map(|s| s.get().0.clone());
+    let opts = SolveOptions { method, seed, starts, tracker: tracker_options(tracker)?, ..SolveOptions::default() };
     let solve = || solve_one_group(&robot, &group, &opts);
     let result = py.allow_threads(|| run_engine(threads, solve))?;
     group_result_dict(py, &result)
@@ -367,6 +370,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(solve_group_equilibria, m)?)?;
     m.add_function(wrap_pyfunction!(cable_groups, m)?)?;
     igp::register(m)?;
+    starts::register(m)?;
     realsearch::register(m)?;
     Ok(())
 }

@@ -28,6 +28,9 @@ def add_study(sub: "argparse._SubParsersAction[Any]") -> None:
     p.add_argument("--workers", type=int, help="local worker threads (default: all cores)")
     p.add_argument("--scheduler", metavar="ADDRESS",
                    help="run on a dask.distributed cluster, e.g. tcp://host:8786 (see docs/study.md)")
+    p.add_argument("--generic-starts", action="store_true",
+                   help="start every solve from the stored generic point instead of start systems adapted to"
+                        " the family's centre robot (slower, same solutions)")
     p.add_argument("--no-plots", action="store_true", help="skip the bar plots")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(handler=run)
@@ -49,7 +52,7 @@ def run(args: argparse.Namespace) -> int:
         result = run_study(
             args.folder, samples=args.samples, seed=args.seed, sizes=_sizes(args.sizes), robots=robots,
             method=args.method, workers=args.workers, scheduler=args.scheduler,
-            progress=None if args.quiet else ProgressBar(sys.stderr),
+            family_starts=not args.generic_starts, progress=None if args.quiet else ProgressBar(sys.stderr),
         )
     except KeyboardInterrupt:
         print(f"\ndgpsolver study: interrupted; the completed samples are kept in {args.folder},"

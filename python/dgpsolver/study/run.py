@@ -15,6 +15,7 @@ import sys
 import time
 from typing import Any, Callable, Optional, Sequence, TextIO
 
+from ..dgp import family_starts as adapted_starts
 from ..taut import METHODS
 from .derived import DEFAULT_SIZES, MAX_CABLES, solve_sample
 from .report import StudyResult
@@ -39,6 +40,7 @@ def run_study(
     progress: Optional[StudyProgress] = None,
     flush_samples: int = 16,
     flush_seconds: float = 60.0,
+    family_starts: bool = True,
 ) -> StudyResult:
     """Solve samples 0..samples-1 not yet in `folder` and return the study's result.
 
@@ -49,6 +51,9 @@ def run_study(
     distributed.Client, to run the samples on that cluster instead. Rows are flushed to the
     folder every `flush_samples` samples or `flush_seconds`, and whatever was completed is
     flushed when the run stops early (an exception, Ctrl-C); running again resumes.
+    family_starts: first adapt the engine's start systems to the family's centre robot (the
+    sampler's centre(), or the first robot of a list): it costs about one sample and makes
+    every sample several times faster, with the same solutions.
     """
     sizes = _check_sizes(sizes)
     if method not in METHODS:
@@ -69,7 +74,12 @@ def run_study(
     if todo:
         pool = _DaskPool(scheduler) if scheduler is not None else _LocalPool(workers)
         try:
-            _run(store, source, todo, samples, sizes, method, seed, pool, progress, flush_samples, flush_seconds)
+            centre = source.centre() if family_starts else None
+            starts = None
+            if centre is not None and max(sizes) >= 2:
+                starts = pool.share(adapted_starts(centre, sizes=range(2, max(sizes) + 1), seed=seed))
+            _run(store, source, todo, samples, sizes, method, seed, pool, progress, flush_samples, flush_seconds,
+                 starts)
         finally:
             pool.close()
     table = store.table(samples)
@@ -87,7 +97,7 @@ def _check_sizes(sizes: Sequence[int]) -> tuple[int, ...]:
 
 def _run(store: StudyFolder, source: RobotSource, todo: list[int], total: int, sizes: tuple[int, ...],
          method: str, seed: int, pool: "_LocalPool | _DaskPool", progress: Optional[StudyProgress],
-         flush_samples: int, flush_seconds: float) -> None:
+         flush_samples: int, flush_seconds: float, starts: Any) -> None:
     start = time.monotonic()
     pending: dict[Any, int] = {}
     queue = iter(todo)
@@ -104,7 +114,7 @@ def _run(store: StudyFolder, source: RobotSource, todo: list[int], total: int, s
     def submit_more() -> None:
         for index in queue:
             robot = source.robot(index)  # drawn here, so a sampler need not travel to workers
-            pending[pool.submit(solve_sample, robot, index, sizes, method, seed)] = index
+            pending[pool.submit(solve_sample, robot, index, sizes, method, seed, 1, starts)] = index
             if len(pending) >= pool.window:
                 return
 
@@ -142,6 +152,9 @@ class _LocalPool:
     def submit(self, fn: Callable[..., Any], *args: Any) -> Any:
         return self.executor.submit(fn, *args)
 
+    def share(self, value: Any) -> Any:
+        return value  # the threads share the process
+
     def wait_first(self, futures: list[Any]) -> set[Any]:
         done, _ = concurrent.futures.wait(futures, return_when=concurrent.futures.FIRST_COMPLETED)
         return done
@@ -172,6 +185,10 @@ class _DaskPool:
 
     def submit(self, fn: Callable[..., Any], *args: Any) -> Any:
         return self.client.submit(fn, *args, pure=False)
+
+    def share(self, value: Any) -> Any:
+        # Sent to every worker once, not with each task (the family starts weigh a few MB).
+        return self.client.scatter(value, broadcast=True)
 
     def wait_first(self, futures: list[Any]) -> set[Any]:
         return set(self.distributed.wait(futures, return_when="FIRST_COMPLETED").done)

@@ -62,6 +62,13 @@ class HexagonSampler:
         lengths = rng.uniform(self.min_length, self.max_length, n)
         return Robot(a=a, b=b, g=[0.0, 0.0, 0.0], load=[0.0, 0.0, self.load], lengths=lengths)
 
+    def centre(self) -> Robot:
+        """The centre of the distribution: anchors at the cube centres, lengths at mid-range."""
+        n = self.cables
+        return Robot(a=self.vertices(self.base_radius, 0.0), b=self.vertices(self.platform_radius, self.platform_offset),
+                     g=[0.0, 0.0, 0.0], load=[0.0, 0.0, self.load],
+                     lengths=np.full(n, 0.5 * (self.min_length + self.max_length)))
+
     def describe(self) -> dict[str, Any]:
         return {"name": "HexagonSampler", **asdict(self)}
 
@@ -103,6 +110,15 @@ class RobotSource:
         if not isinstance(robot, Robot):
             raise ValueError(f"the sampler returned a {type(robot).__name__} for sample {index}, not a dgpsolver.Robot")
         return robot
+
+    def centre(self) -> Optional[Robot]:
+        """The robot the study's start systems are adapted to: the sampler's centre() when it
+        has one, else the first robot of a list; None for a sampler without a centre."""
+        if self.robots is not None:
+            return self.robots[0] if self.robots else None
+        centre = getattr(self.sampler, "centre", None)
+        robot = centre() if callable(centre) else None
+        return robot if isinstance(robot, Robot) else None
 
     def describe(self) -> dict[str, Any]:
         """What identifies the robots, recorded with the study so a resume uses the same ones."""

@@ -1,0 +1,31 @@
+use dgp_core::sampling::HexagonSampler;
+use dgp_core::solve::{family_starts, solve_group, SolveOptions};
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use std::sync::Arc;
+use std::time::Instant;
+
+fn main() {
+    let sampler = HexagonSampler::default();
+    let groups: Vec<Vec<usize>> = (2..=6).flat_map(|m| (0u32..64).filter(move |g| g.count_ones() as usize == m).map(|g| (0..6).filter(|i| g >> i & 1 == 1).collect())).collect();
+    let opts = SolveOptions::default();
+    let clock = Instant::now();
+    let starts = family_starts(&sampler.centre(), &groups, &opts).unwrap();
+    println!("family starts: {:.2} s, {} groups", clock.elapsed().as_secs_f64(), starts.groups.len());
+    let family = SolveOptions { starts: Some(Arc::new(starts)), ..SolveOptions::default() };
+    let robot = sampler.sample(&mut ChaCha8Rng::seed_from_u64(1));
+    for (name, o) in [("generic", &opts), ("family", &family)] {
+        let mut per_m = [0.0f64; 7];
+        let mut paths = [0usize; 7];
+        let mut rounds = [0usize; 7];
+        for g in &groups {
+            let c = Instant::now();
+            let r = solve_group(&robot, g, o).unwrap();
+            per_m[g.len()] += c.elapsed().as_secs_f64();
+            paths[g.len()] += r.paths_tracked;
+            rounds[g.len()] += r.rounds;
+            assert!(r.complete);
+        }
+        println!("{name}: total {:.2} s; by m {:?}; paths {:?}; rounds {:?}", per_m.iter().sum::<f64>(), per_m.map(|x| (x * 100.0).round() / 100.0), paths, rounds);
+    }
+}

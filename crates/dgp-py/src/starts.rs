@@ -1,0 +1,68 @@
+//! Bindings of the start systems adapted to a family of robots (dgp_core::solve::family_starts).
+
+use crate::{cable_group, robot_from_arrays, run_engine, thread_count, value_error};
+use dgp_core::solve::{family_starts, FamilyStarts, SolveOptions};
+use pyo3::prelude::*;
+use std::sync::Arc;
+
+/// Start systems adapted to a family of robots: pass to `solve_group_equilibria(starts=...)`.
+/// Pickles as JSON, so it travels to worker processes.
+#[pyclass(name = "FamilyStarts", module = "dgpsolver._core", frozen)]
+pub(crate) struct PyFamilyStarts(pub(crate) Arc<FamilyStarts>);
+
+#[pymethods]
+impl PyFamilyStarts {
+    /// The groups (0-based cables) that have an adapted start.
+    #[getter]
+    fn groups(&self) -> Vec<Vec<usize>> {
+        self.0.groups.iter().map(|g| g.group.clone()).collect()
+    }
+
+    fn to_json(&self) -> PyResult<String> {
+        serde_json::to_string(&*self.0).map_err(|e| value_error(e.to_string()))
+    }
+
+    #[staticmethod]
+    fn from_json(text: &str) -> PyResult<Self> {
+        let starts: FamilyStarts = serde_json::from_str(text).map_err(|e| value_error(format!("family starts: {e}")))?;
+        Ok(PyFamilyStarts(Arc::new(starts)))
+    }
+
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<(PyObject, (String,))> {
+        let from_json = slf.get_type().getattr("from_json")?.unbind();
+        Ok((from_json, (slf.get().to_json()?,)))
+    }
+
+    fn __repr__(&self) -> String {
+        format!("FamilyStarts({} groups)", self.0.groups.len())
+    }
+}
+
+/// Start systems for `groups` of the family of the robot (a, b, g, load, lengths).
+#[pyfunction]
+#[pyo3(signature = (a, b, g, load, lengths, groups, threads=None, seed=1))]
+#[allow(clippy::too_many_arguments)]
+fn family_starts_for<'py>(
+    py: Python<'py>,
+    a: &Bound<'py, PyAny>,
+    b: &Bound<'py, PyAny>,
+    g: &Bound<'py, PyAny>,
+    load: &Bound<'py, PyAny>,
+    lengths: &Bound<'py, PyAny>,
+    groups: Vec<Bound<'py, PyAny>>,
+    threads: Option<i64>,
+    seed: u64,
+) -> PyResult<PyFamilyStarts> {
+    let robot = robot_from_arrays(py, a, b, g, load, lengths)?;
+    let groups: Vec<Vec<usize>> = groups.iter().map(cable_group).collect::<PyResult<_>>()?;
+    let threads = thread_count(threads)?;
+    let opts = SolveOptions { seed, ..SolveOptions::default() };
+    let starts = py.allow_threads(|| run_engine(threads, || family_starts(&robot, &groups, &opts)))?;
+    Ok(PyFamilyStarts(Arc::new(starts)))
+}
+
+pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<PyFamilyStarts>()?;
+    m.add_function(wrap_pyfunction!(family_starts_for, m)?)?;
+    Ok(())
+}
