@@ -1,6 +1,10 @@
 """Speed of design studies: 6-cable robots per second (all 63 groups, every derived robot of
 2..6 cables), on one core and on all cores, and optionally the wall time of a whole study.
 
+Studies start their solves from start systems adapted to the sampler's centre robot (the
+default); the same samples are also timed from the generic stored start (--generic-starts),
+side by side, with the cost of adapting the starts, which a study pays once.
+
     .venv/bin/python bench/bench_study.py [--samples-one 3] [--samples-all 6] [--study 500]
     .venv/bin/python bench/bench_study.py --from-log bench/out/study_500   # a study already run
 
@@ -20,20 +24,42 @@ import tempfile
 import time
 from pathlib import Path
 
+import dgpsolver
 from dgpsolver.study import load_study, run_study
+from dgpsolver.study.sampling import HexagonSampler
 
 ROOT = Path(__file__).resolve().parent.parent
 OUT = ROOT / "bench" / "out" / "bench_study.json"
 
 
-def rate(samples: int, workers: int) -> dict:
+def rate(samples: int, workers: int, family: bool = True) -> dict:
+    # The one-off adaptation of the starts is timed apart: a long study pays it once.
+    starts = family_starts(workers) if family else False
     with tempfile.TemporaryDirectory() as tmp:
         start = time.perf_counter()
-        result = run_study(os.path.join(tmp, "study"), samples=samples, seed=1, workers=workers)
+        result = run_study(os.path.join(tmp, "study"), samples=samples, seed=1, workers=workers, family_starts=starts)
         seconds = time.perf_counter() - start
-    return {"workers": workers, "samples": samples, "seconds": round(seconds, 2),
+    return {"workers": workers, "samples": samples, "starts": "family" if family else "generic",
+            "seconds": round(seconds, 2),
             "robots_per_second": round(samples / seconds, 4), "incomplete_rows": result.incomplete,
             "load_average": os.getloadavg()}
+
+
+_SETUP: dict[int, tuple[float, dgpsolver.FamilyStarts]] = {}
+
+
+def family_starts(workers: int) -> dgpsolver.FamilyStarts:
+    """The start systems a study adapts to the sampler's centre robot, made on `workers` cores."""
+    if workers not in _SETUP:
+        start = time.perf_counter()
+        starts = dgpsolver.family_starts(HexagonSampler().centre(), sizes=range(2, 7), seed=1, threads=workers)
+        _SETUP[workers] = (time.perf_counter() - start, starts)
+    return _SETUP[workers][1]
+
+
+def setup_seconds(workers: int) -> float:
+    family_starts(workers)
+    return _SETUP[workers][0]
 
 
 def main() -> None:
@@ -52,12 +78,13 @@ def main() -> None:
         span = (folder / "results.parquet").stat().st_mtime - (folder / "study.json").stat().st_mtime
         report["study"] = {"folder": str(folder), "samples": result.samples, "wall_seconds": round(span, 1)}
     else:
-        if args.samples_one:
-            report["one_core"] = rate(args.samples_one, 1)
-            print(f"one core: {report['one_core']}", file=sys.stderr)
-        if args.samples_all:
-            report["all_cores"] = rate(args.samples_all, os.cpu_count() or 1)
-            print(f"all cores: {report['all_cores']}", file=sys.stderr)
+        cores = os.cpu_count() or 1
+        for key, samples, workers in [("one_core", args.samples_one, 1), ("all_cores", args.samples_all, cores)]:
+            if samples:
+                family, generic = rate(samples, workers, True), rate(samples, workers, False)
+                report[key] = {"family": family, "generic": generic, "setup_seconds": round(setup_seconds(workers), 2),
+                               "speedup": round(family["robots_per_second"] / generic["robots_per_second"], 2)}
+                print(f"{key}: {report[key]}", file=sys.stderr)
         if args.study:
             report["study"] = rate(args.study, os.cpu_count() or 1)
     OUT.parent.mkdir(parents=True, exist_ok=True)

@@ -26,6 +26,7 @@ from pathlib import Path
 import numpy as np
 
 import dgpsolver
+from dgpsolver.study.sampling import HexagonSampler
 
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE))
@@ -57,9 +58,9 @@ def sub_robot(robot: dgpsolver.Robot, group) -> dgpsolver.Robot:
     return dgpsolver.Robot(a=robot.a[g], b=robot.b[g], g=robot.g, load=robot.load, lengths=robot.lengths[g])
 
 
-def timed_solve(robot, group=None, method=DEFAULT, threads=1):
+def timed_solve(robot, group=None, method=DEFAULT, threads=1, starts=None):
     t0 = time.perf_counter()
-    res = dgpsolver.solve_taut(robot, group=group, method=method, threads=threads, seed=SOLVER_SEED)
+    res = dgpsolver.solve_taut(robot, group=group, method=method, threads=threads, seed=SOLVER_SEED, starts=starts)
     return time.perf_counter() - t0, res
 
 
@@ -107,15 +108,19 @@ def bench_subproblems(robots, n_general, thread_counts):
     return recs, rows
 
 
-def bench_all_groups(robot, thread_counts):
+def bench_all_groups(robot, thread_counts, starts=None):
+    """Every group of robot 0 from the generic start, and from `starts` (family starts) when given."""
     groups = [g for m in range(2, 7) for g in itertools.combinations(range(6), m)]
     recs, totals = [], {}
-    for threads in thread_counts:
-        rs = [record(*timed_solve(robot, list(g), DEFAULT, threads),
-                     method=DEFAULT, m=len(g), group=list(g), threads=threads) for g in groups]
-        recs += rs
-        totals[threads] = {"groups": len(rs), "seconds": sum(r["seconds"] for r in rs),
-                           "paths": sum(r["paths"] for r in rs), "complete": sum(r["complete"] for r in rs)}
+    for label, start in [("generic", None)] + ([("family", starts)] if starts is not None else []):
+        for threads in thread_counts:
+            rs = [record(*timed_solve(robot, list(g), DEFAULT, threads, start),
+                         method=DEFAULT, m=len(g), group=list(g), threads=threads, starts=label) for g in groups]
+            recs += rs
+            totals[f"{label} {threads}"] = {"starts": label, "threads": threads, "groups": len(rs),
+                                            "seconds": sum(r["seconds"] for r in rs),
+                                            "paths": sum(r["paths"] for r in rs),
+                                            "complete": sum(r["complete"] for r in rs)}
     return recs, totals
 
 
@@ -160,7 +165,11 @@ def main():
     load0 = os.getloadavg()
 
     sub_recs, rows = bench_subproblems(robots, args.general_robots, thread_counts)
-    grp_recs, totals = bench_all_groups(robots[0], thread_counts)
+    # Start systems adapted to the sampler's centre robot, as a design study makes them once.
+    t0 = time.perf_counter()
+    starts = dgpsolver.family_starts(HexagonSampler().centre(), sizes=range(2, 7), seed=SOLVER_SEED)
+    setup = time.perf_counter() - t0
+    grp_recs, totals = bench_all_groups(robots[0], thread_counts, starts)
     phc = [] if args.no_phc else bench_phc(
         robots, [int(s) for s in args.phc_m.split(",") if s],
         [args.phc_threads] if args.phc_threads else [])
@@ -186,11 +195,14 @@ def main():
     for line in incomplete_lines(sub_recs):
         p(line)
     p()
-    p(f"2. Robot 0, all {totals[1]['groups']} groups of 2..6 taut cables ({DEFAULT})")
-    p(f"{'threads':>7} {'total s':>9} {'paths':>7} {'complete':>9}")
-    for t in thread_counts:
-        tot = totals[t]
-        p(f"{t:>7} {tot['seconds']:9.2f} {tot['paths']:>7} {tot['complete']:>5}/{tot['groups']}")
+    p(f"2. Robot 0, all {totals['generic 1']['groups']} groups of 2..6 taut cables ({DEFAULT}),"
+      " from the generic stored start and from family starts")
+    p(f"   (family starts: adapted once to the sampler's centre robot, {setup:.1f} s on all cores, as a study does)")
+    p(f"{'starts':>8} {'threads':>7} {'total s':>9} {'paths':>7} {'complete':>9}")
+    for tot in totals.values():
+        p(f"{tot['starts']:>8} {tot['threads']:>7} {tot['seconds']:9.2f} {tot['paths']:>7}"
+          f" {tot['complete']:>5}/{tot['groups']}")
+    p(f"  family / generic, one thread: {totals['generic 1']['seconds'] / totals['family 1']['seconds']:.2f}x faster")
     for line in incomplete_lines(grp_recs):
         p(line)
     if phc:
@@ -220,7 +232,7 @@ def main():
             "load_average": [load0[0], load1[0]], "seed": SEED, "solver_seed": SOLVER_SEED,
             "args": vars(args), "robots": [r.to_dict() for r in robots],
             "subproblems": {"summary": summary, "solves": sub_recs},
-            "six_cable_total": {"robot": 0, "by_threads": {str(t): totals[t] for t in thread_counts},
+            "six_cable_total": {"robot": 0, "family_setup_seconds": setup, "runs": list(totals.values()),
                                 "solves": grp_recs},
             "phc": phc}
     out.write_text(json.dumps(data, indent=1) + "\n")

@@ -20,6 +20,7 @@ def solve_taut(
     method: str = "parameter-then-general",
     threads: Optional[int] = None,
     seed: int = 1,
+    starts: Optional[FamilyStarts] = None,
 ) -> dict[str, Any]: ...
 
 def solve_group_equilibria(

@@ -130,12 +130,14 @@ def solve_taut(
     method: str = "parameter-then-general",
     threads: Optional[int] = None,
     seed: int = 1,
+    starts: Any = None,
 ) -> TautResult:
     """Every equilibrium of `robot` with exactly the cables of `group` (0-based, default all) taut.
 
     method: "parameter", "parameter-then-general" or "general"; threads: size of a dedicated
     thread pool (default: the shared pool); seed: seed of the engine's random choices, so a
-    given seed gives the same result whatever the number of threads.
+    given seed gives the same result whatever the number of threads; starts: start systems
+    adapted to the robot's family (dgpsolver.family_starts), for faster solves.
     Raises ValueError for an invalid robot, group or option.
     """
     if not isinstance(robot, Robot):
@@ -145,7 +147,7 @@ def solve_taut(
         raise ValueError(f"invalid option: seed must be an integer between 0 and 2**64 - 1, got {seed!r}")
     d = _core.solve_taut(
         robot.a, robot.b, robot.g, robot.load, robot.lengths,
-        group=group_list, method=method, threads=threads, seed=seed,
+        group=group_list, method=method, threads=threads, seed=seed, starts=starts,
     )
     return TautResult._from_core(d)
 

@@ -1,3 +1,7 @@
+//! Time of all 57 groups of a section-5.2 robot from the generic stored start and from start
+//! systems adapted to the sampler's centre robot (`solve::family_starts`).
+//! Run: RAYON_NUM_THREADS=1 cargo run --release -p dgp-core --example family_speed
+
 use dgp_core::sampling::HexagonSampler;
 use dgp_core::solve::{family_starts, solve_group, SolveOptions};
 use rand::SeedableRng;

@@ -206,7 +206,7 @@ fn validate_robot<'py>(
 /// platform frame; load: (3,) load vector; lengths: (n,) cable lengths. Returns a dict of the
 /// report's counts and, under "solutions" and "zero_tension", dicts of numpy arrays.
 #[pyfunction]
-#[pyo3(signature = (a, b, g, load, lengths, group=None, method="parameter-then-general", threads=None, seed=1))]
+#[pyo3(signature = (a, b, g, load, lengths, group=None, method="parameter-then-general", threads=None, seed=1, starts=None))]
 #[allow(clippy::too_many_arguments)]
 fn solve_taut<'py>(
     py: Python<'py>,
@@ -219,6 +219,7 @@ fn solve_taut<'py>(
     method: &str,
     threads: Option<i64>,
     seed: u64,
+    starts: Option<&Bound<'py, starts::PyFamilyStarts>>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let robot = robot_from_arrays(py, a, b, g, load, lengths)?;
     let group = match group {
@@ -227,7 +228,8 @@ fn solve_taut<'py>(
     };
     let method: Method = method.parse().map_err(|e: DgpError| value_error(e.to_string()))?;
     let threads = thread_count(threads)?;
-    let opts = SolveOptions { method, seed, ..SolveOptions::default() };
+    let starts = starts.map(|s| s.get().0.clone());
+    let opts = SolveOptions { method, seed, starts, ..SolveOptions::default() };
 
     let report = py.allow_threads(|| run_engine(threads, || solve_group(&robot, &group, &opts)))?;
 

@@ -15,7 +15,7 @@ import sys
 import time
 from typing import Any, Callable, Optional, Sequence, TextIO
 
-from ..dgp import family_starts as adapted_starts
+from ..dgp import FamilyStarts, family_starts as adapted_starts
 from ..taut import METHODS
 from .derived import DEFAULT_SIZES, MAX_CABLES, solve_sample
 from .report import StudyResult
@@ -40,7 +40,7 @@ def run_study(
     progress: Optional[StudyProgress] = None,
     flush_samples: int = 16,
     flush_seconds: float = 60.0,
-    family_starts: bool = True,
+    family_starts: "bool | FamilyStarts" = True,
 ) -> StudyResult:
     """Solve samples 0..samples-1 not yet in `folder` and return the study's result.
 
@@ -53,7 +53,8 @@ def run_study(
     flushed when the run stops early (an exception, Ctrl-C); running again resumes.
     family_starts: first adapt the engine's start systems to the family's centre robot (the
     sampler's centre(), or the first robot of a list): it costs about one sample and makes
-    every sample several times faster, with the same solutions.
+    every sample several times faster, with the same solutions. A FamilyStarts object
+    (dgpsolver.family_starts) is used as it is.
     """
     sizes = _check_sizes(sizes)
     if method not in METHODS:
@@ -74,10 +75,12 @@ def run_study(
     if todo:
         pool = _DaskPool(scheduler) if scheduler is not None else _LocalPool(workers)
         try:
-            centre = source.centre() if family_starts else None
-            starts = None
+            starts = family_starts if isinstance(family_starts, FamilyStarts) else None
+            centre = source.centre() if family_starts is True else None
             if centre is not None and max(sizes) >= 2:
-                starts = pool.share(adapted_starts(centre, sizes=range(2, max(sizes) + 1), seed=seed))
+                starts = adapted_starts(centre, sizes=range(2, max(sizes) + 1), seed=seed)
+            if starts is not None:
+                starts = pool.share(starts)
             _run(store, source, todo, samples, sizes, method, seed, pool, progress, flush_samples, flush_seconds,
                  starts)
         finally:
