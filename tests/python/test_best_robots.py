@@ -5,10 +5,12 @@ the general (from scratch) solve."""
 import re
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from dgpsolver import read_config, solve_taut
 
+SINGULAR = 1e14  # condition number (dimensionless frame) beyond which realness is undecidable
 EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
 
 
@@ -18,4 +20,11 @@ def test_claimed_real_count(path, method):
     claimed = int(re.search(r"(\d+) real solutions of", path.read_text()).group(1))
     result = solve_taut(read_config(path).robot, method=method)
     assert result.complete
-    assert len(result.solutions.real()) == claimed
+    real = len(result.solutions.real())
+    # A search that merges pairs ends close to a singular robot: a double root (condition
+    # number ~1e17) is real to within double precision only, and its computed copy may keep
+    # imaginary parts above the realness threshold. Such numerically singular solutions are
+    # the only ones allowed to be undecided.
+    sols = result.solutions
+    undecided = int(np.sum(~sols.is_real & (sols.condition > SINGULAR)))
+    assert real <= claimed <= real + undecided, f"{real} real, {undecided} numerically singular, {claimed} claimed"
