@@ -1,6 +1,8 @@
 //! Predictor-corrector path tracker for square homotopies H(z, t) = 0, t in [0, 1].
 //!
-//! Predictor: classical Runge-Kutta 4 on the Davidenko equation dz/dt = -H_z^{-1} H_t.
+//! Predictors: a Pade approximant built from the path's power series (`track_pade`, for
+//! homotopies that evaluate on series: the robots' parameter homotopies), or classical
+//! Runge-Kutta 4 on the Davidenko equation dz/dt = -H_z^{-1} H_t (`track`, any homotopy).
 //! Corrector: at most a few Newton iterations that must contract; a step whose corrector
 //! does not converge, or whose predictor error is too large, is rejected and halved; the
 //! next step size follows the predictor error. The tracker is generic over the homotopy and
