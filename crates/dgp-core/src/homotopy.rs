@@ -90,18 +90,23 @@ impl<const M: usize, const N1: usize> TaylorHomotopy<N1> for ProjectiveParameter
         self.affine.s(t + dt) - self.affine.s(t)
     }
 
-    fn taylor_coefficient<const K: usize>(&self, x: &[SVector<C, N1>; K], t: f64) -> SVector<C, N1> {
-        let w: [Series<K>; N1] = std::array::from_fn(|i| Series(std::array::from_fn(|k| x[k][i])));
+    type Expansion = RingParams<Affine, M>;
+
+    /// The parameters at t, moving with s: p(t) + (s - s(t)) dp.
+    fn expansion_at(&self, t: f64) -> RingParams<Affine, M> {
         let (at, dir) = (self.affine.params_at(t), &self.affine.direction);
-        let moving = |c0: C, c1: C| Affine { c0, c1 };
-        let vec3 = |p: &Vec3, dp: &Vec3| std::array::from_fn(|r| moving(p[r], dp[r]));
-        let params = RingParams {
+        let vec3 = |p: &Vec3, dp: &Vec3| std::array::from_fn(|r| Affine { c0: p[r], c1: dp[r] });
+        RingParams {
             a: std::array::from_fn(|i| vec3(&at.a[i], &dir.a[i])),
             b: std::array::from_fn(|i| vec3(&at.b[i], &dir.b[i])),
             load: vec3(&at.load, &dir.load),
-            r: std::array::from_fn(|i| moving(at.r[i], dir.r[i])),
-        };
-        let f = model::homogeneous_residual_on::<Series<K>, Affine, M, N1>(&w, &params, &self.patch);
+            r: std::array::from_fn(|i| Affine { c0: at.r[i], c1: dir.r[i] }),
+        }
+    }
+
+    fn taylor_coefficient<const K: usize>(&self, at: &RingParams<Affine, M>, x: &[SVector<C, N1>; K]) -> SVector<C, N1> {
+        let w: [Series<K>; N1] = std::array::from_fn(|i| Series(std::array::from_fn(|k| x[k][i])));
+        let f = model::homogeneous_residual_on::<Series<K>, Affine, M, N1>(&w, at, &self.patch);
         SVector::from_fn(|i, _| f[i].0[K - 1])
     }
 }

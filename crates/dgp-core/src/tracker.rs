@@ -24,10 +24,14 @@ pub trait Homotopy<const N: usize>: Sync {
 /// expansion variable u is the homotopy's own (a parameter homotopy moves its parameters
 /// linearly in it, which keeps the series arithmetic cheap).
 pub trait TaylorHomotopy<const N: usize>: Homotopy<N> {
+    /// What every expansion at path time t shares (a parameter homotopy's parameters there),
+    /// computed once for the four coefficients of a step.
+    type Expansion;
+    fn expansion_at(&self, t: f64) -> Self::Expansion;
     /// u(t + dt) - u(t).
     fn local_step(&self, t: f64, dt: f64) -> C;
-    /// The coefficient of u^(K-1) in H(x_0 + x_1 u + ... + x_{K-1} u^(K-1)) expanded at path time t.
-    fn taylor_coefficient<const K: usize>(&self, x: &[SVector<C, N>; K], t: f64) -> SVector<C, N>;
+    /// The coefficient of u^(K-1) in H(x_0 + x_1 u + ... + x_{K-1} u^(K-1)) expanded at `at`.
+    fn taylor_coefficient<const K: usize>(&self, at: &Self::Expansion, x: &[SVector<C, N>; K]) -> SVector<C, N>;
 }
 
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -150,48 +154,47 @@ fn correct<H: Homotopy<N>, const N: usize>(
     Correction::Failed
 }
 
-/// The last accepted point of a path with its tangent.
-#[derive(Clone, Copy)]
-struct Node<const N: usize> {
-    t: f64,
-    z: SVector<C, N>,
-    dz: SVector<C, N>,
-}
-
-fn runge_kutta<H: Homotopy<N>, const N: usize>(h: &H, n: &Node<N>, t_next: f64) -> Option<SVector<C, N>> {
-    let dt = t_next - n.t;
+fn runge_kutta<H: Homotopy<N>, const N: usize>(h: &H, z: &SVector<C, N>, dz: &SVector<C, N>, t: f64, t_next: f64) -> Option<SVector<C, N>> {
+    let dt = t_next - t;
     let half = C::from(0.5 * dt);
-    let k2 = tangent(h, &(n.z + n.dz * half), n.t + 0.5 * dt)?;
-    let k3 = tangent(h, &(n.z + k2 * half), n.t + 0.5 * dt)?;
-    let k4 = tangent(h, &(n.z + k3 * C::from(dt)), t_next)?;
-    Some(n.z + (n.dz + k2 * C::from(2.0) + k3 * C::from(2.0) + k4) * C::from(dt / 6.0))
+    let k2 = tangent(h, &(z + dz * half), t + 0.5 * dt)?;
+    let k3 = tangent(h, &(z + k2 * half), t + 0.5 * dt)?;
+    let k4 = tangent(h, &(z + k3 * C::from(dt)), t_next)?;
+    Some(z + (dz + k2 * C::from(2.0) + k3 * C::from(2.0) + k4) * C::from(dt / 6.0))
 }
 
-/// Track the solution `z0` of H(., 0) = 0 to t = 1.
+/// The predictor-corrector loop shared by both predictors. `prepare` derives, at each
+/// accepted point (z, t) and from the Jacobian factorisation left there, what the predictor
+/// needs; `predict` then proposes the point at t_next (None where H_z is singular), and a
+/// rejected step retries from the same prepared data.
 ///
-/// Predictor: Runge-Kutta 4, whose first stage reuses the corrector's last factorisation
-/// (a cubic Hermite extrapolation through the last two points, which needs no extra
-/// factorisation, took 3 to 5 times as many steps and was slower). Step control: the first
-/// Newton update measures the predictor error e, which grows like h^5, so the next step is
-/// h (target / e)^(1/5), limited to [h/2, 2h]. A step whose predictor error exceeds the acceptance bound is
-/// rejected even when Newton would converge, which keeps the corrector in the basin of the
-/// path being followed.
-pub fn track<H: Homotopy<N>, const N: usize>(h: &H, z0: SVector<C, N>, opts: &TrackerOptions) -> PathResult<N> {
+/// Step control: the first Newton update measures the predictor error e, which grows like
+/// h^5 for both predictors, so the next step is h (target / e)^(1/5), limited to [h/2, 2h].
+/// A step whose predictor error exceeds the acceptance bound is rejected even when Newton
+/// would converge, which keeps the corrector in the basin of the path being followed.
+fn track_with<H: Homotopy<N>, S, const N: usize>(
+    h: &H,
+    z0: SVector<C, N>,
+    opts: &TrackerOptions,
+    prepare: impl Fn(&SVector<C, N>, f64, &Lu<N>) -> S,
+    predict: impl Fn(&S, &SVector<C, N>, f64, f64) -> Option<SVector<C, N>>,
+) -> PathResult<N> {
     let mut step = opts.initial_step;
     let (mut accepted, mut rejected) = (0usize, 0usize);
     let finish = |z, t, status, a, r| PathResult { z, t, status, accepted_steps: a, rejected_steps: r };
-    let Some(dz0) = tangent(h, &z0, 0.0) else {
+    let Some(lu) = Lu::new(h.residual_and_jacobian(&z0, 0.0).1) else {
         return finish(z0, 0.0, PathStatus::SingularJacobian, 0, 0);
     };
-    let mut current = Node { t: 0.0, z: z0, dz: dz0 };
+    let (mut t, mut z) = (0.0, z0);
+    let mut prepared = prepare(&z, t, &lu);
 
-    while current.t < 1.0 {
+    while t < 1.0 {
         if accepted + rejected >= opts.max_steps {
-            return finish(current.z, current.t, PathStatus::TooManySteps, accepted, rejected);
+            return finish(z, t, PathStatus::TooManySteps, accepted, rejected);
         }
-        let t_next = if step >= 1.0 - current.t { 1.0 } else { current.t + step };
-        let dt = t_next - current.t;
-        let predicted = runge_kutta(h, &current, t_next);
+        let t_next = if step >= 1.0 - t { 1.0 } else { t + step };
+        let dt = t_next - t;
+        let predicted = predict(&prepared, &z, t, t_next);
         let outcome = match predicted {
             Some(zp) => correct(h, zp, t_next, opts.max_corrector_iterations, opts.corrector_tolerance),
             None => Correction::Failed,
@@ -201,8 +204,8 @@ pub fn track<H: Homotopy<N>, const N: usize>(h: &H, z0: SVector<C, N>, opts: &Tr
                 if zc.norm() > opts.divergence_norm {
                     return finish(zc, t_next, PathStatus::Diverged, accepted + 1, rejected);
                 }
-                let dz = lu.solve(&(-h.t_derivative(&zc, t_next)));
-                current = Node { t: t_next, z: zc, dz };
+                prepared = prepare(&zc, t_next, &lu);
+                (t, z) = (t_next, zc);
                 accepted += 1;
                 let factor = (opts.target_predictor_error / error.max(1e-300)).powf(0.2);
                 step = (dt * factor.clamp(0.5, 2.0)).min(opts.max_step);
@@ -212,23 +215,33 @@ pub fn track<H: Homotopy<N>, const N: usize>(h: &H, z0: SVector<C, N>, opts: &Tr
                 step = dt * 0.5;
                 if step < opts.min_step {
                     let status = if predicted.is_none() { PathStatus::SingularJacobian } else { PathStatus::StepSizeTooSmall };
-                    return finish(current.z, current.t, status, accepted, rejected);
+                    return finish(z, t, status, accepted, rejected);
                 }
             }
         }
     }
-    finish(current.z, current.t, PathStatus::Success, accepted, rejected)
+    finish(z, t, PathStatus::Success, accepted, rejected)
+}
+
+/// Track the solution `z0` of H(., 0) = 0 to t = 1 with a Runge-Kutta 4 predictor, whose
+/// first stage is the tangent from the corrector's last factorisation (a cubic Hermite
+/// extrapolation through the last two points, which needs no extra factorisation, took 3 to
+/// 5 times as many steps and was slower). Works for any homotopy.
+pub fn track<H: Homotopy<N>, const N: usize>(h: &H, z0: SVector<C, N>, opts: &TrackerOptions) -> PathResult<N> {
+    let tangent_at = |z: &SVector<C, N>, t: f64, lu: &Lu<N>| lu.solve(&(-h.t_derivative(z, t)));
+    track_with(h, z0, opts, tangent_at, |dz, z, t, t_next| runge_kutta(h, z, dz, t, t_next))
 }
 
 /// Taylor coefficients x_0 = z, x_1, .., x_4 of the path through (z, t) in the homotopy's
 /// variable u, from the factorised H_z there:
 /// x_k = -H_z^{-1} [coefficient of u^k in H(x_0 + .. + x_{k-1} u^{k-1})].
 pub fn taylor_coefficients<H: TaylorHomotopy<N>, const N: usize>(h: &H, z: &SVector<C, N>, t: f64, lu: &Lu<N>) -> [SVector<C, N>; 5] {
+    let at = h.expansion_at(t);
     let o = SVector::<C, N>::zeros();
-    let x1 = lu.solve(&-h.taylor_coefficient::<2>(&[*z, o], t));
-    let x2 = lu.solve(&-h.taylor_coefficient::<3>(&[*z, x1, o], t));
-    let x3 = lu.solve(&-h.taylor_coefficient::<4>(&[*z, x1, x2, o], t));
-    let x4 = lu.solve(&-h.taylor_coefficient::<5>(&[*z, x1, x2, x3, o], t));
+    let x1 = lu.solve(&-h.taylor_coefficient::<2>(&at, &[*z, o]));
+    let x2 = lu.solve(&-h.taylor_coefficient::<3>(&at, &[*z, x1, o]));
+    let x3 = lu.solve(&-h.taylor_coefficient::<4>(&at, &[*z, x1, x2, o]));
+    let x4 = lu.solve(&-h.taylor_coefficient::<5>(&at, &[*z, x1, x2, x3, o]));
     [*z, x1, x2, x3, x4]
 }
 
@@ -253,46 +266,11 @@ pub fn pade_prediction<const N: usize>(x: &[SVector<C, N>; 5], u: C) -> SVector<
 /// The predictor's coefficients come from evaluating H on power series at the last
 /// accepted point, with the Jacobian factorisation the corrector left there: one
 /// factorisation per step instead of the three of Runge-Kutta's extra stages, and a rejected
-/// step retries from the same coefficients. Step control and acceptance are those of `track`
-/// (the predictor error grows like h^5 here too). With the same tolerances it takes about
-/// a third fewer steps than Runge-Kutta 4 on the parameter homotopies of the robots.
+/// step retries from the same coefficients. With the same tolerances it takes about a third
+/// fewer steps than Runge-Kutta 4 on the parameter homotopies of the robots.
 pub fn track_pade<H: TaylorHomotopy<N>, const N: usize>(h: &H, z0: SVector<C, N>, opts: &TrackerOptions) -> PathResult<N> {
-    let mut step = opts.initial_step;
-    let (mut accepted, mut rejected) = (0usize, 0usize);
-    let finish = |z, t, status, a, r| PathResult { z, t, status, accepted_steps: a, rejected_steps: r };
-    let Some(lu) = Lu::new(h.residual_and_jacobian(&z0, 0.0).1) else {
-        return finish(z0, 0.0, PathStatus::SingularJacobian, 0, 0);
-    };
-    let (mut t, mut coefficients) = (0.0, taylor_coefficients(h, &z0, 0.0, &lu));
-
-    while t < 1.0 {
-        if accepted + rejected >= opts.max_steps {
-            return finish(coefficients[0], t, PathStatus::TooManySteps, accepted, rejected);
-        }
-        let t_next = if step >= 1.0 - t { 1.0 } else { t + step };
-        let dt = t_next - t;
-        let predicted = pade_prediction(&coefficients, h.local_step(t, dt));
-        match correct(h, predicted, t_next, opts.max_corrector_iterations, opts.corrector_tolerance) {
-            Correction::Converged(zc, error, lu) if error <= opts.max_predictor_error => {
-                if zc.norm() > opts.divergence_norm {
-                    return finish(zc, t_next, PathStatus::Diverged, accepted + 1, rejected);
-                }
-                coefficients = taylor_coefficients(h, &zc, t_next, &lu);
-                t = t_next;
-                accepted += 1;
-                let factor = (opts.target_predictor_error / error.max(1e-300)).powf(0.2);
-                step = (dt * factor.clamp(0.5, 2.0)).min(opts.max_step);
-            }
-            _ => {
-                rejected += 1;
-                step = dt * 0.5;
-                if step < opts.min_step {
-                    return finish(coefficients[0], t, PathStatus::StepSizeTooSmall, accepted, rejected);
-                }
-            }
-        }
-    }
-    finish(coefficients[0], t, PathStatus::Success, accepted, rejected)
+    let expand = |z: &SVector<C, N>, t: f64, lu: &Lu<N>| taylor_coefficients(h, z, t, lu);
+    track_with(h, z0, opts, expand, |x, _, t, t_next| Some(pade_prediction(x, h.local_step(t, t_next - t))))
 }
 
 /// Newton refinement of a point of H(., t) = 0 to (near) machine precision. Keeps the
