@@ -21,8 +21,10 @@ pub trait Family<const N: usize>: Sync {
     fn parameter_derivative(&self, z: &SVector<C, N>, p: &Self::P, dp: &Self::P) -> SVector<C, N>;
     /// `p + s dp`.
     fn shifted(&self, p: &Self::P, dp: &Self::P, s: C) -> Self::P;
-    /// `p1 - p0`.
-    fn delta(&self, p0: &Self::P, p1: &Self::P) -> Self::P;
+    /// `p1 - p0`, as `p1 + (-1) p0` (exact: the product by -1 only flips signs).
+    fn delta(&self, p0: &Self::P, p1: &Self::P) -> Self::P {
+        self.shifted(p1, p0, C::from(-1.0))
+    }
     /// Largest residual, each equation relative to the size of its terms.
     fn relative_residual(&self, z: &SVector<C, N>, p: &Self::P) -> f64;
     /// A random complex parameter point (for monodromy loops and detours).

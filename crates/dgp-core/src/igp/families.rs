@@ -155,17 +155,6 @@ impl<const M: usize, const N: usize> Family<N> for FreeOrientation<M> {
         }
     }
 
-    fn delta(&self, p0: &FreeParams<M>, p1: &FreeParams<M>) -> FreeParams<M> {
-        FreeParams {
-            a: std::array::from_fn(|i| p1.a[i] - p0.a[i]),
-            b: std::array::from_fn(|i| p1.b[i] - p0.b[i]),
-            load: p1.load - p0.load,
-            n: std::array::from_fn(|i| p1.n[i] - p0.n[i]),
-            p: std::array::from_fn(|i| p1.p[i] - p0.p[i]),
-            d: std::array::from_fn(|i| p1.d[i] - p0.d[i]),
-        }
-    }
-
     fn relative_residual(&self, z: &SVector<C, N>, p: &FreeParams<M>) -> f64 {
         let (f, _) = self.residual_and_jacobian(z, p);
         let (x, q, lambda) = Self::parts(z);
@@ -306,16 +295,6 @@ impl<const M: usize, const N: usize> Family<N> for FixedOrientation<M> {
             load: p.load + dp.load * s,
             n: std::array::from_fn(|i| p.n[i] + dp.n[i] * s),
             d: std::array::from_fn(|i| p.d[i] + dp.d[i] * s),
-        }
-    }
-
-    fn delta(&self, p0: &FixedParams<M>, p1: &FixedParams<M>) -> FixedParams<M> {
-        FixedParams {
-            a: std::array::from_fn(|i| p1.a[i] - p0.a[i]),
-            arm: std::array::from_fn(|i| p1.arm[i] - p0.arm[i]),
-            load: p1.load - p0.load,
-            n: std::array::from_fn(|i| p1.n[i] - p0.n[i]),
-            d: std::array::from_fn(|i| p1.d[i] - p0.d[i]),
         }
     }
 
