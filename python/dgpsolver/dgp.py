@@ -233,7 +233,7 @@ def family_starts(centre: Robot, sizes: Optional[Sequence[int]] = None, seed: in
     """Start systems adapted to the family of robots around `centre`, for `solve(starts=...)`.
 
     For each group of taut cables (sizes 2..6 of `sizes`, default all), every solution at a
-    complex parameter point 10% away from `centre`'s. Robots of the family (the samples of a
+    complex parameter point 3% away from `centre`'s. Robots of the family (the samples of a
     design study around it) then solve several times faster, with the same solutions. It
     costs about one solve of `centre`; groups whose adapted set would be incomplete are left
     out and keep the generic start. The object pickles, so it can be sent to workers.

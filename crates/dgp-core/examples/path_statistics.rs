@@ -1,9 +1,12 @@
 //! Steps per path of the parameter homotopy from the stored start systems to random
 //! section-5.2 robots: the figure that the tracker's speed depends on.
 //! Run: cargo run --release -p dgp-core --example path_statistics [robots]
+//! With FAMILY set, the paths start from the start system adapted to the sampler's centre
+//! robot (`solve::family_starts`) instead of the stored generic one.
 
 use dgp_core::homotopy::ProjectiveParameterHomotopy;
 use dgp_core::sampling::HexagonSampler;
+use dgp_core::solve::{family_starts, SolveOptions};
 use dgp_core::start_systems::embedded_data;
 use dgp_core::tracker::{track, track_pade, PathStatus, TrackerOptions};
 use num_complex::Complex64 as C;
@@ -12,16 +15,24 @@ use rand_chacha::ChaCha8Rng;
 use std::time::Instant;
 
 fn statistics<const M: usize, const N: usize, const N1: usize>(robots: u64) {
-    let start = embedded_data(M).unwrap().to_system::<M, N>().unwrap();
+    let group: Vec<usize> = (0..M).collect();
+    let data = if std::env::var("FAMILY").is_ok() {
+        let centre = HexagonSampler::default().centre();
+        let starts = family_starts(&centre, &[group.clone()], &SolveOptions::default()).unwrap();
+        starts.groups[0].start.clone()
+    } else {
+        embedded_data(M).unwrap().clone()
+    };
+    let start = data.to_system::<M, N>().unwrap();
     let env = |name: &str, default: f64| std::env::var(name).map_or(default, |v| v.parse().unwrap());
     let defaults = TrackerOptions::default();
     let opts = TrackerOptions {
         target_predictor_error: env("TARGET", defaults.target_predictor_error),
         max_predictor_error: env("MAXERR", defaults.max_predictor_error),
         max_step: env("MAXSTEP", defaults.max_step),
+        initial_step: env("INITIAL", defaults.initial_step),
         ..defaults
     };
-    let group: Vec<usize> = (0..M).collect();
     let (mut paths, mut accepted, mut rejected, mut failed) = (0usize, 0usize, 0usize, 0usize);
     let mut most = 0usize;
     let clock = Instant::now();

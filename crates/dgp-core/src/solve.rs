@@ -366,7 +366,7 @@ fn report_solution<const M: usize, const N: usize>(robot: &Robot, group: &[usize
 ///
 /// A path of the parameter homotopy is long when its end points are far apart in parameter
 /// space: from the stored generic point to a section-5.2 robot a path takes 25-55 steps,
-/// from a point 10% away from the family's centre 7-20. Computing the starts costs about
+/// from a point 3% away from the family's centre 6-20. Computing the starts costs about
 /// one solve of the centre robot; every member of the family then solves several times
 /// faster. The solutions found are the same: only the paths change.
 #[derive(Clone, Debug, Serialize, Deserialize)]
@@ -389,8 +389,9 @@ impl FamilyStarts {
 
 /// Relative size of the complex perturbation that moves a family's start point off its
 /// real centre robot: large enough to keep the start solutions well conditioned (a real
-/// robot may be close to a singular one), small enough to keep paths short.
-const FAMILY_PERTURBATION: f64 = 0.1;
+/// robot may be close to a singular one), small enough to keep paths short. On section-5.2
+/// robots 3% takes a quarter fewer steps per path than 10%, and 1-2% no fewer than 3%.
+const FAMILY_PERTURBATION: f64 = 0.03;
 
 /// Attempts, each at a new perturbation, before a group keeps the generic start.
 const FAMILY_ATTEMPTS: u64 = 3;
