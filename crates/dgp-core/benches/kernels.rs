@@ -1,5 +1,5 @@
 //! Criterion benchmarks of the tracker's kernels: the homogenised residual and Jacobian,
-//! the LU solve, and one whole path of the parameter homotopy (m = 3 and m = 6).
+//! the LU solve, the Taylor coefficients of a step, and one whole path of the parameter homotopy (m = 3 and m = 6).
 //! Run: cargo bench -p dgp-core --bench kernels
 
 use criterion::{black_box, criterion_group, criterion_main, Criterion};
@@ -8,7 +8,8 @@ use dgp_core::linalg::Lu;
 use dgp_core::model::homogeneous_residual_and_jacobian;
 use dgp_core::sampling::HexagonSampler;
 use dgp_core::start_systems::embedded_data;
-use dgp_core::tracker::TrackerOptions;
+use dgp_core::homotopy::ProjectiveParameterHomotopy;
+use dgp_core::tracker::{taylor_coefficients, Homotopy, TaylorHomotopy, TrackerOptions};
 use nalgebra::SVector;
 use num_complex::Complex64 as C;
 use rand::SeedableRng;
@@ -29,6 +30,12 @@ fn kernels<const M: usize, const N: usize, const N1: usize>(c: &mut Criterion) {
     let (f, jac) = homogeneous_residual_and_jacobian::<M, N1>(&w, &start.params, &patch);
     c.bench_function(&format!("m={M} LU factor+solve (N={N1})"), |b| {
         b.iter(|| Lu::new(black_box(jac)).map(|lu| lu.solve(&f)))
+    });
+    let (h, w0) = ProjectiveParameterHomotopy::<M, N1>::through(&start.params, &target, C::from(1.0), &z);
+    let lu = Lu::new(h.residual_and_jacobian(&w0, 0.3).1).unwrap();
+    let mut expansion = h.new_expansion();
+    c.bench_function(&format!("m={M} Taylor coefficients of a step"), |b| {
+        b.iter(|| taylor_coefficients(&h, &mut expansion, black_box(&w0), 0.3, &lu))
     });
     let opts = TrackerOptions::default();
     c.bench_function(&format!("m={M} one path to a random robot"), |b| {

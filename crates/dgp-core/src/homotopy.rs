@@ -8,7 +8,8 @@
 
 use crate::endpoints::canonical;
 use crate::model::{self, Params, RingParams, Vec3};
-use crate::series::{Affine, Series};
+use crate::expansion::ResidualExpansion;
+use crate::series::Affine;
 use crate::tracker::{refine, track_pade, Homotopy, PathStatus, TaylorHomotopy, TrackerOptions};
 use nalgebra::{SMatrix, SVector};
 use num_complex::Complex64 as C;
@@ -73,6 +74,20 @@ impl<const M: usize, const N1: usize> ProjectiveParameterHomotopy<M, N1> {
     }
 }
 
+impl<const M: usize, const N1: usize> ProjectiveParameterHomotopy<M, N1> {
+    /// The parameters at t, moving with s: p(t) + (s - s(t)) dp.
+    fn moving_params(&self, t: f64) -> RingParams<Affine, M> {
+        let (at, dir) = (self.affine.params_at(t), &self.affine.direction);
+        let vec3 = |p: &Vec3, dp: &Vec3| std::array::from_fn(|r| Affine { c0: p[r], c1: dp[r] });
+        RingParams {
+            a: std::array::from_fn(|i| vec3(&at.a[i], &dir.a[i])),
+            b: std::array::from_fn(|i| vec3(&at.b[i], &dir.b[i])),
+            load: vec3(&at.load, &dir.load),
+            r: std::array::from_fn(|i| Affine { c0: at.r[i], c1: dir.r[i] }),
+        }
+    }
+}
+
 impl<const M: usize, const N1: usize> Homotopy<N1> for ProjectiveParameterHomotopy<M, N1> {
     fn residual_and_jacobian(&self, w: &SVector<C, N1>, t: f64) -> (SVector<C, N1>, SMatrix<C, N1, N1>) {
         model::homogeneous_residual_and_jacobian::<M, N1>(w, &self.affine.params_at(t), &self.patch)
@@ -86,28 +101,18 @@ impl<const M: usize, const N1: usize> Homotopy<N1> for ProjectiveParameterHomoto
 
 /// Paths are expanded in s, in which the parameters move linearly.
 impl<const M: usize, const N1: usize> TaylorHomotopy<N1> for ProjectiveParameterHomotopy<M, N1> {
+    type Expansion = ResidualExpansion<M, N1>;
+
+    fn new_expansion(&self) -> ResidualExpansion<M, N1> {
+        ResidualExpansion::new(&self.patch, self.moving_params(0.0))
+    }
+
+    fn expand_at(&self, expansion: &mut ResidualExpansion<M, N1>, w: &SVector<C, N1>, t: f64) {
+        expansion.restart(w, self.moving_params(t));
+    }
+
     fn local_step(&self, t: f64, dt: f64) -> C {
         self.affine.s(t + dt) - self.affine.s(t)
-    }
-
-    type Expansion = RingParams<Affine, M>;
-
-    /// The parameters at t, moving with s: p(t) + (s - s(t)) dp.
-    fn expansion_at(&self, t: f64) -> RingParams<Affine, M> {
-        let (at, dir) = (self.affine.params_at(t), &self.affine.direction);
-        let vec3 = |p: &Vec3, dp: &Vec3| std::array::from_fn(|r| Affine { c0: p[r], c1: dp[r] });
-        RingParams {
-            a: std::array::from_fn(|i| vec3(&at.a[i], &dir.a[i])),
-            b: std::array::from_fn(|i| vec3(&at.b[i], &dir.b[i])),
-            load: vec3(&at.load, &dir.load),
-            r: std::array::from_fn(|i| Affine { c0: at.r[i], c1: dir.r[i] }),
-        }
-    }
-
-    fn taylor_coefficient<const K: usize>(&self, at: &RingParams<Affine, M>, x: &[SVector<C, N1>; K]) -> SVector<C, N1> {
-        let w: [Series<K>; N1] = std::array::from_fn(|i| Series(std::array::from_fn(|k| x[k][i])));
-        let f = model::homogeneous_residual_on::<Series<K>, Affine, M, N1>(&w, at, &self.patch);
-        SVector::from_fn(|i, _| f[i].0[K - 1])
     }
 }
 
@@ -119,8 +124,12 @@ const AT_INFINITY: f64 = 1e-10;
 /// the end point itself is still a regular solution.
 const FINISH_BY_NEWTON_AFTER: f64 = 0.9;
 
-/// Largest relative residual accepted for an end point.
+/// Largest relative residual accepted for an end point finished by Newton's method, and for
+/// one the tracker reached: a path followed to its end cannot have left its solution, so
+/// only rounding limits that residual (about 1e-9 at the huge, ill-conditioned solutions,
+/// |G| ~ 1e4 times the robot's size, of some robots).
 const END_RESIDUAL: f64 = 1e-9;
+const TRACKED_END_RESIDUAL: f64 = 1e-8;
 
 /// How one leg of a path ended.
 #[derive(Clone, Debug)]
@@ -159,7 +168,8 @@ pub fn track_leg<const M: usize, const N: usize, const N1: usize>(
     let iterations = if res.status == PathStatus::Success { 4 } else { 30 };
     let (refined, _) = refine(&h.affine, affine, 1.0, iterations);
     let residual = model::relative_residual::<M, N>(&refined, to);
-    if residual > END_RESIDUAL {
+    let bound = if res.status == PathStatus::Success { TRACKED_END_RESIDUAL } else { END_RESIDUAL };
+    if residual > bound {
         return LegEnd::Failed { t: res.t, status: res.status, residual, at_infinity };
     }
     LegEnd::Finite(refined)

@@ -430,8 +430,8 @@ fn cross_with<T: Ring + Mul<P, Output = T>, P: Copy>(u: &[T; 3], v: &[P; 3]) -> 
 
 /// The homogenised residual of `homogeneous_residual_and_jacobian` (patch row included),
 /// with the unknowns on a ring T and the parameters on a ring P that multiplies it. On
-/// power series it gives the Taylor coefficients of the residual along a path, which the
-/// tracker's predictor needs.
+/// power series it gives the Taylor coefficients of the residual along a path: the reference
+/// for `expansion::ResidualExpansion`, which computes them order by order for the tracker.
 pub fn homogeneous_residual_on<T: Ring + Mul<P, Output = T>, P: Copy, const M: usize, const N1: usize>(
     w: &[T; N1],
     p: &RingParams<P, M>,

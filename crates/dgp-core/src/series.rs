@@ -3,8 +3,9 @@
 //!
 //! The tracker's predictor needs the Taylor coefficients of a solution path x(t). They
 //! follow order by order from H(x(t), t) = 0: with x_0..x_{k-1} known, the coefficient of
-//! h^k of H(x_0 + ... + x_{k-1} h^{k-1}, t + h) equals -H_x x_k. Evaluating the homotopy
-//! on series gives those coefficients exactly, without finite differences.
+//! h^k of H(x_0 + ... + x_{k-1} h^{k-1}, t + h) equals -H_x x_k. Evaluating the model's
+//! formula on series gives those coefficients exactly: it is the reference against which
+//! the faster order-by-order expansion of `expansion` is tested.
 
 use num_complex::Complex64 as C;
 use std::ops::{Add, Mul, Neg, Sub};

@@ -24,14 +24,22 @@ pub trait Homotopy<const N: usize>: Sync {
 /// expansion variable u is the homotopy's own (a parameter homotopy moves its parameters
 /// linearly in it, which keeps the series arithmetic cheap).
 pub trait TaylorHomotopy<const N: usize>: Homotopy<N> {
-    /// What every expansion at path time t shares (a parameter homotopy's parameters there),
-    /// computed once for the four coefficients of a step.
-    type Expansion;
-    fn expansion_at(&self, t: f64) -> Self::Expansion;
+    type Expansion: PathExpansion<N>;
+    /// An expansion for `expand_at`; one serves every step of a path.
+    fn new_expansion(&self) -> Self::Expansion;
+    /// Start `expansion` on the path through (z, t), with x_0 = z known.
+    fn expand_at(&self, expansion: &mut Self::Expansion, z: &SVector<C, N>, t: f64);
     /// u(t + dt) - u(t).
     fn local_step(&self, t: f64, dt: f64) -> C;
-    /// The coefficient of u^(K-1) in H(x_0 + x_1 u + ... + x_{K-1} u^(K-1)) expanded at `at`.
-    fn taylor_coefficient<const K: usize>(&self, at: &Self::Expansion, x: &[SVector<C, N>; K]) -> SVector<C, N>;
+}
+
+/// H along a path x(u) = x_0 + x_1 u + ..., built one coefficient at a time.
+pub trait PathExpansion<const N: usize> {
+    /// The coefficient of u^k of H(x_0 + .. + x_{k-1} u^{k-1}), k the number of coefficients
+    /// pushed so far (x_0 included).
+    fn next_residual(&mut self) -> SVector<C, N>;
+    /// Append x_k.
+    fn push(&mut self, x: &SVector<C, N>);
 }
 
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -176,7 +184,7 @@ fn track_with<H: Homotopy<N>, S, const N: usize>(
     h: &H,
     z0: SVector<C, N>,
     opts: &TrackerOptions,
-    prepare: impl Fn(&SVector<C, N>, f64, &Lu<N>) -> S,
+    mut prepare: impl FnMut(&SVector<C, N>, f64, &Lu<N>) -> S,
     predict: impl Fn(&S, &SVector<C, N>, f64, f64) -> Option<SVector<C, N>>,
 ) -> PathResult<N> {
     let mut step = opts.initial_step;
@@ -235,14 +243,22 @@ pub fn track<H: Homotopy<N>, const N: usize>(h: &H, z0: SVector<C, N>, opts: &Tr
 /// Taylor coefficients x_0 = z, x_1, .., x_4 of the path through (z, t) in the homotopy's
 /// variable u, from the factorised H_z there:
 /// x_k = -H_z^{-1} [coefficient of u^k in H(x_0 + .. + x_{k-1} u^{k-1})].
-pub fn taylor_coefficients<H: TaylorHomotopy<N>, const N: usize>(h: &H, z: &SVector<C, N>, t: f64, lu: &Lu<N>) -> [SVector<C, N>; 5] {
-    let at = h.expansion_at(t);
-    let o = SVector::<C, N>::zeros();
-    let x1 = lu.solve(&-h.taylor_coefficient::<2>(&at, &[*z, o]));
-    let x2 = lu.solve(&-h.taylor_coefficient::<3>(&at, &[*z, x1, o]));
-    let x3 = lu.solve(&-h.taylor_coefficient::<4>(&at, &[*z, x1, x2, o]));
-    let x4 = lu.solve(&-h.taylor_coefficient::<5>(&at, &[*z, x1, x2, x3, o]));
-    [*z, x1, x2, x3, x4]
+pub fn taylor_coefficients<H: TaylorHomotopy<N>, const N: usize>(
+    h: &H,
+    expansion: &mut H::Expansion,
+    z: &SVector<C, N>,
+    t: f64,
+    lu: &Lu<N>,
+) -> [SVector<C, N>; 5] {
+    h.expand_at(expansion, z, t);
+    let mut x = [*z; 5];
+    for k in 1..5 {
+        x[k] = lu.solve(&-expansion.next_residual());
+        if k < 4 {
+            expansion.push(&x[k]);
+        }
+    }
+    x
 }
 
 /// The Pade approximant of type (3, 1) of each coordinate at u: it matches the Taylor
@@ -269,7 +285,8 @@ pub fn pade_prediction<const N: usize>(x: &[SVector<C, N>; 5], u: C) -> SVector<
 /// step retries from the same coefficients. With the same tolerances it takes about a third
 /// fewer steps than Runge-Kutta 4 on the parameter homotopies of the robots.
 pub fn track_pade<H: TaylorHomotopy<N>, const N: usize>(h: &H, z0: SVector<C, N>, opts: &TrackerOptions) -> PathResult<N> {
-    let expand = |z: &SVector<C, N>, t: f64, lu: &Lu<N>| taylor_coefficients(h, z, t, lu);
+    let mut expansion = h.new_expansion();
+    let expand = |z: &SVector<C, N>, t: f64, lu: &Lu<N>| taylor_coefficients(h, &mut expansion, z, t, lu);
     track_with(h, z0, opts, expand, |x, _, t, t_next| Some(pade_prediction(x, h.local_step(t, t_next - t))))
 }
 

@@ -1,15 +1,17 @@
 //! The Pade predictor's power series against independent evaluations: the series residual
-//! against the numeric residual and the analytic parameter derivative, and the expansion of
-//! a path against points of the path found by Newton's method.
+//! against the numeric residual and the analytic parameter derivative, the order-by-order
+//! expansion against the series residual, and the expansion of a path against points of the
+//! path found by Newton's method.
 
 use dgp_core::homotopy::ProjectiveParameterHomotopy;
+use dgp_core::expansion::ResidualExpansion;
 use dgp_core::linalg::Lu;
 use dgp_core::model::{homogeneous_parameter_derivative, homogeneous_residual_and_jacobian, homogeneous_residual_on, Params, RingParams};
 use dgp_core::monodromy::random_params;
 use dgp_core::sampling::HexagonSampler;
 use dgp_core::series::{Affine, Series};
 use dgp_core::start_systems::embedded_data;
-use dgp_core::tracker::{pade_prediction, refine, taylor_coefficients, Homotopy, TaylorHomotopy};
+use dgp_core::tracker::{pade_prediction, refine, taylor_coefficients, Homotopy, PathExpansion, TaylorHomotopy};
 use nalgebra::SVector;
 use num_complex::Complex64 as C;
 use rand::SeedableRng;
@@ -46,6 +48,45 @@ fn series_residual<const M: usize, const N1: usize>() {
     }
 }
 
+/// The order-by-order expansion against the whole formula evaluated on power series: with
+/// x_1..x_{k-1} pushed, its next residual is the coefficient of u^k of the series residual
+/// at x_0 + .. + x_{k-1} u^{k-1}.
+fn expansion_matches_series<const M: usize, const N1: usize>() {
+    let mut rng = ChaCha8Rng::seed_from_u64(10 + M as u64);
+    let (p, dp) = (random_params::<M>(&mut rng), random_params::<M>(&mut rng));
+    let x: [SVector<C, N1>; 5] = std::array::from_fn(|k| {
+        SVector::from_fn(|i, _| C::new(0.4 - 0.07 * i as f64 + 0.1 * k as f64, 0.1 + 0.03 * (i * k) as f64) / (1.0 + k as f64))
+    });
+    let patch = SVector::<C, N1>::from_fn(|i, _| C::new(0.1 * i as f64, -0.2));
+    let affine = ring_params(&p, &dp, |c0, c1| Affine { c0, c1 });
+    let mut expansion = ResidualExpansion::<M, N1>::new(&patch, ring_params(&p, &dp, |c0, c1| Affine { c0, c1 }));
+    for round in 0..2 {
+        // A second round checks that a restarted expansion forgets the first path.
+        let shift = C::new(0.01 * round as f64, 0.0);
+        expansion.restart(&x[0].add_scalar(shift), ring_params(&p, &dp, |c0, c1| Affine { c0, c1 }));
+        let series: [Series<5>; N1] = std::array::from_fn(|i| Series(std::array::from_fn(|k| if k == 0 { x[0][i] + shift } else { x[k][i] })));
+        for k in 1..5 {
+            let truncated: [Series<5>; N1] = std::array::from_fn(|i| Series(std::array::from_fn(|j| if j < k { series[i].0[j] } else { C::from(0.0) })));
+            let reference = homogeneous_residual_on::<Series<5>, Affine, M, N1>(&truncated, &affine, &patch);
+            let next = expansion.next_residual();
+            for i in 0..N1 {
+                let expected = reference[i].0[k];
+                assert!((next[i] - expected).norm() < 1e-12 * (1.0 + expected.norm()), "m = {M}, order {k}, row {i}");
+            }
+            if k < 4 {
+                expansion.push(&x[k]);
+            }
+        }
+    }
+}
+
+#[test]
+fn order_by_order_expansion_matches_the_series_residual() {
+    expansion_matches_series::<2, 10>();
+    expansion_matches_series::<4, 12>();
+    expansion_matches_series::<6, 14>();
+}
+
 #[test]
 fn series_residual_matches_the_numeric_residual_and_its_derivatives() {
     series_residual::<2, 10>();
@@ -71,7 +112,7 @@ fn expansion<const M: usize, const N: usize, const N1: usize>() {
     let target = robot.scaled_params::<M>(&group);
     let (h, w0) = ProjectiveParameterHomotopy::<M, N1>::through(&start.params, &target, C::from_polar(1.0, 0.9), &start.solutions[5]);
     let lu = Lu::new(h.residual_and_jacobian(&w0, 0.0).1).unwrap();
-    let x = taylor_coefficients(&h, &w0, 0.0, &lu);
+    let x = taylor_coefficients(&h, &mut h.new_expansion(), &w0, 0.0, &lu);
     // Both approximations match the path to order 4: halving the step divides the error by
     // about 2^5 = 32.
     let dt = 2e-2;
