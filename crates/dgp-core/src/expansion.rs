@@ -7,9 +7,10 @@
 //! (`model::homogeneous_residual_on` on `Series<k + 1>`) recomputes every lower coefficient
 //! of every intermediate quantity at each order. Here the intermediates keep their
 //! coefficients, and raising the order computes one new coefficient of each: a product
-//! costs k + 1 multiplications at order k instead of (k + 1)(k + 2) / 2, which makes the
-//! four coefficients of a step about twice as cheap. The formula is the one of
-//! `model::homogeneous_residual_on`, which the tests hold it to.
+//! costs k + 1 multiplications at order k (once with x_k = 0 for the residual, once more
+//! when x_k is appended) instead of (k + 1)(k + 2) / 2. The four coefficients of a step,
+//! with their solves, take 4.3 instead of 5.7 microseconds for m = 3. The formula is the
+//! one of `model::homogeneous_residual_on`, which the tests hold it to.
 
 use crate::model::RingParams;
 use crate::series::Affine;
