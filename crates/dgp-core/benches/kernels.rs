@@ -1,14 +1,14 @@
 //! Criterion benchmarks of the tracker's kernels: the homogenised residual and Jacobian,
-//! the LU solve, the Taylor coefficients of a step, and one whole path of the parameter homotopy (m = 3 and m = 6).
+//! the LU solve, the Taylor coefficients of a step, and one whole path of the parameter
+//! homotopy (m = 3 and m = 6).
 //! Run: cargo bench -p dgp-core --bench kernels
 
 use criterion::{black_box, criterion_group, criterion_main, Criterion};
-use dgp_core::homotopy::track_through;
+use dgp_core::homotopy::{track_through, ProjectiveParameterHomotopy};
 use dgp_core::linalg::Lu;
 use dgp_core::model::homogeneous_residual_and_jacobian;
 use dgp_core::sampling::HexagonSampler;
 use dgp_core::start_systems::embedded_data;
-use dgp_core::homotopy::ProjectiveParameterHomotopy;
 use dgp_core::tracker::{taylor_coefficients, Homotopy, TaylorHomotopy, TrackerOptions};
 use nalgebra::SVector;
 use num_complex::Complex64 as C;

@@ -72,9 +72,7 @@ impl<const M: usize, const N1: usize> ProjectiveParameterHomotopy<M, N1> {
         let patch = w0.map(|c| c.conj()) * C::from(1.0 / w0.norm_squared());
         (ProjectiveParameterHomotopy { affine: ParameterHomotopy::new(from, to, gamma), patch }, w0)
     }
-}
 
-impl<const M: usize, const N1: usize> ProjectiveParameterHomotopy<M, N1> {
     /// The parameters at t, moving with s: p(t) + (s - s(t)) dp.
     fn moving_params(&self, t: f64) -> RingParams<Affine, M> {
         let (at, dir) = (self.affine.params_at(t), &self.affine.direction);
@@ -124,11 +122,12 @@ const AT_INFINITY: f64 = 1e-10;
 /// the end point itself is still a regular solution.
 const FINISH_BY_NEWTON_AFTER: f64 = 0.9;
 
-/// Largest relative residual accepted for an end point finished by Newton's method, and for
-/// one the tracker reached: a path followed to its end cannot have left its solution, so
-/// only rounding limits that residual (about 1e-9 at the huge, ill-conditioned solutions,
-/// |G| ~ 1e4 times the robot's size, of some robots).
+/// Largest relative residual accepted for an end point that Newton's method finished after
+/// the tracker stalled.
 const END_RESIDUAL: f64 = 1e-9;
+/// The same for an end point the tracker reached: that path cannot have left its solution,
+/// so only rounding limits the residual, which is ~1e-9 at the huge, ill-conditioned
+/// solutions (|G| ~ 1e4 times the robot's size) of some robots.
 const TRACKED_END_RESIDUAL: f64 = 1e-8;
 
 /// How one leg of a path ended.
