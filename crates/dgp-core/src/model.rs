@@ -415,6 +415,7 @@ pub fn homogeneous_parameter_derivative<const M: usize, const N1: usize>(
 }
 
 /// Robot parameters on a ring (numbers, or parameters moving along a homotopy).
+#[derive(Clone)]
 pub struct RingParams<P, const M: usize> {
     pub a: [[P; 3]; M],
     pub b: [[P; 3]; M],

@@ -59,11 +59,11 @@ fn expansion_matches_series<const M: usize, const N1: usize>() {
     });
     let patch = SVector::<C, N1>::from_fn(|i, _| C::new(0.1 * i as f64, -0.2));
     let affine = ring_params(&p, &dp, |c0, c1| Affine { c0, c1 });
-    let mut expansion = ResidualExpansion::<M, N1>::new(&patch, ring_params(&p, &dp, |c0, c1| Affine { c0, c1 }));
+    let mut expansion = ResidualExpansion::<M, N1>::new(&patch, affine.clone());
     for round in 0..2 {
         // A second round checks that a restarted expansion forgets the first path.
         let shift = C::new(0.01 * round as f64, 0.0);
-        expansion.restart(&x[0].add_scalar(shift), ring_params(&p, &dp, |c0, c1| Affine { c0, c1 }));
+        expansion.restart(&x[0].add_scalar(shift), affine.clone());
         let series: [Series<5>; N1] = std::array::from_fn(|i| Series(std::array::from_fn(|k| if k == 0 { x[0][i] + shift } else { x[k][i] })));
         for k in 1..5 {
             let truncated: [Series<5>; N1] = std::array::from_fn(|i| Series(std::array::from_fn(|j| if j < k { series[i].0[j] } else { C::from(0.0) })));
