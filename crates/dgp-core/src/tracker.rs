@@ -65,7 +65,7 @@ impl Default for TrackerOptions {
         TrackerOptions {
             initial_step: 0.05,
             min_step: 1e-9,
-            max_step: 0.25,
+            max_step: 0.5,
             max_corrector_iterations: 3,
             corrector_tolerance: 1e-7,
             max_steps: 20_000,
@@ -81,7 +81,7 @@ impl TrackerOptions {
     pub fn cautious(&self) -> Self {
         TrackerOptions {
             initial_step: self.initial_step * 0.2,
-            max_step: self.max_step * 0.2,
+            max_step: self.max_step * 0.1,
             corrector_tolerance: self.corrector_tolerance * 1e-2,
             target_predictor_error: self.target_predictor_error * 1e-2,
             max_predictor_error: self.max_predictor_error * 1e-2,
@@ -174,7 +174,8 @@ fn runge_kutta<H: Homotopy<N>, const N: usize>(h: &H, z: &SVector<C, N>, dz: &SV
 /// The predictor-corrector loop shared by both predictors. `prepare` derives, at each
 /// accepted point (z, t) and from the Jacobian factorisation left there, what the predictor
 /// needs; `predict` then proposes the point at t_next (None where H_z is singular), and a
-/// rejected step retries from the same prepared data.
+/// rejected step retries from the same prepared data; `first_step` chooses the first step
+/// from the data prepared at the start.
 ///
 /// Step control: the first Newton update measures the predictor error e, which grows like
 /// h^5 for both predictors, so the next step is h (target / e)^(1/5), limited to [h/2, 2h].
@@ -186,8 +187,8 @@ fn track_with<H: Homotopy<N>, S, const N: usize>(
     opts: &TrackerOptions,
     mut prepare: impl FnMut(&SVector<C, N>, f64, &Lu<N>) -> S,
     predict: impl Fn(&S, &SVector<C, N>, f64, f64) -> Option<SVector<C, N>>,
+    first_step: impl Fn(&S) -> f64,
 ) -> PathResult<N> {
-    let mut step = opts.initial_step;
     let (mut accepted, mut rejected) = (0usize, 0usize);
     let finish = |z, t, status, a, r| PathResult { z, t, status, accepted_steps: a, rejected_steps: r };
     let Some(lu) = Lu::new(h.residual_and_jacobian(&z0, 0.0).1) else {
@@ -195,6 +196,7 @@ fn track_with<H: Homotopy<N>, S, const N: usize>(
     };
     let (mut t, mut z) = (0.0, z0);
     let mut prepared = prepare(&z, t, &lu);
+    let mut step = first_step(&prepared);
 
     while t < 1.0 {
         if accepted + rejected >= opts.max_steps {
@@ -237,7 +239,7 @@ fn track_with<H: Homotopy<N>, S, const N: usize>(
 /// 5 times as many steps and was slower). Works for any homotopy.
 pub fn track<H: Homotopy<N>, const N: usize>(h: &H, z0: SVector<C, N>, opts: &TrackerOptions) -> PathResult<N> {
     let tangent_at = |z: &SVector<C, N>, t: f64, lu: &Lu<N>| lu.solve(&(-h.t_derivative(z, t)));
-    track_with(h, z0, opts, tangent_at, |dz, z, t, t_next| runge_kutta(h, z, dz, t, t_next))
+    track_with(h, z0, opts, tangent_at, |dz, z, t, t_next| runge_kutta(h, z, dz, t, t_next), |_| opts.initial_step)
 }
 
 /// Taylor coefficients x_0 = z, x_1, .., x_4 of the path through (z, t) in the homotopy's
@@ -287,7 +289,23 @@ pub fn pade_prediction<const N: usize>(x: &[SVector<C, N>; 5], u: C) -> SVector<
 pub fn track_pade<H: TaylorHomotopy<N>, const N: usize>(h: &H, z0: SVector<C, N>, opts: &TrackerOptions) -> PathResult<N> {
     let mut expansion = h.new_expansion();
     let expand = |z: &SVector<C, N>, t: f64, lu: &Lu<N>| taylor_coefficients(h, &mut expansion, z, t, lu);
-    track_with(h, z0, opts, expand, |x, _, t, t_next| Some(pade_prediction(x, h.local_step(t, t_next - t))))
+    let predict = |x: &[SVector<C, N>; 5], _: &SVector<C, N>, t, t_next: f64| Some(pade_prediction(x, h.local_step(t, t_next - t)));
+    track_with(h, z0, opts, expand, predict, |x| taylor_first_step(h, x, opts))
+}
+
+/// The first step of a Pade-tracked path: where the Taylor polynomial's last term reaches the
+/// target predictor error, |x_4| |u|^4 = target (1 + |z|), converted from u to t, within
+/// [initial_step, max_step]. A fixed first step would spend three or four steps doubling up
+/// to the size a smooth path allows; a path that needs smaller steps starts as before.
+fn taylor_first_step<H: TaylorHomotopy<N>, const N: usize>(h: &H, x: &[SVector<C, N>; 5], opts: &TrackerOptions) -> f64 {
+    let probe = opts.initial_step;
+    let speed = h.local_step(0.0, probe).norm() / probe;
+    let u = (opts.target_predictor_error * (1.0 + x[0].norm()) / x[4].norm()).powf(0.25);
+    let step = u / speed;
+    if step.is_nan() {
+        return opts.initial_step;
+    }
+    step.clamp(opts.initial_step, opts.max_step)
 }
 
 /// Newton refinement of a point of H(., t) = 0 to (near) machine precision. Keeps the
