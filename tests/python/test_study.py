@@ -223,6 +223,22 @@ def test_share_interval_is_wilsons_for_independent_draws_and_wider_for_clusters(
     assert p == 0 and lo == 0 and 0.05 < hi < 0.1
 
 
+def test_thesis_z_score_counts_both_studies_sampling_errors():
+    from dgpsolver.study.report import Share
+
+    # the thesis' share at the edge of our 95 % interval, both from 500 samples: the
+    # difference is 1.96 of our standard errors and sqrt(2) of ours of the difference
+    edge = Share(150, 500, 30.0, 26.0, 34.0, thesis_count=170, thesis_total=500, samples=500)
+    assert edge.thesis_in_interval and abs(edge.thesis_z + 1.959964 / 2 ** 0.5) < 1e-6
+    # the same share from 20 times more samples: a 4.47 times narrower interval excludes it,
+    # but the thesis' own error keeps the z-score within sqrt(21 / 2) of it
+    narrow = Share(3000, 10000, 30.0, 29.105, 30.895, thesis_count=170, thesis_total=500, samples=10000)
+    assert not narrow.thesis_in_interval
+    se = (30.895 - 29.105) / (2 * 1.959964)
+    assert abs(narrow.thesis_z - (30.0 - 34.0) / (se * 21 ** 0.5)) < 1e-6
+    assert -1.96 < narrow.thesis_z < 0
+
+
 def test_tables_from_a_study_and_the_thesis_side_by_side(tmp_path, reference):
     result = run_study(tmp_path / "s", workers=1, **SMALL)
     t55 = result.table_5_5()[2]
@@ -235,7 +251,9 @@ def test_tables_from_a_study_and_the_thesis_side_by_side(tmp_path, reference):
     paths = result.write_report(str(tmp_path / "report"))
     assert [os.path.basename(p) for p in paths] == ["tables.txt", "tables.csv", "table_5_5.png", "table_5_6.png"]
     text = Path(paths[0]).read_text()
-    assert "Table 5.5" in text and "Table 5.6" in text and "6715" in text
+    assert "Table 5.5" in text and "Table 5.6" in text and "6715" in text and " z " in text
+    with open(paths[1], encoding="utf-8") as f:
+        assert "thesis_z" in f.readline()
 
 
 def test_thesis_table_5_6_five_cable_denominator():

@@ -14,6 +14,13 @@ its variance is the ratio estimator's, var = n/(n-1) sum_i (X_i - p Y_i)^2 / (su
 and the interval is Wilson's score interval with the effective size N / deff, where
 deff = max(1, var / (p (1 - p) / N)) is the design effect (N = sum_i Y_i). Wilson's interval
 stays inside [0, 1] and is not empty when p is 0 or 1.
+
+Against the thesis. Its figures are themselves estimates from 500 samples, so beside "in CI"
+(the thesis' share lies in our interval, which narrows as our study grows) each share gets
+the z-score of the difference, z = (p - p_thesis) / sqrt(se^2 + se_thesis^2): se is our
+standard error (the half-width of our interval over 1.96) and se_thesis = se sqrt(n / 500)
+the error of the same estimator on the thesis' 500 samples. |z| <= 1.96: the two agree
+within their sampling errors (a two-sided test at 5 %).
 """
 
 from __future__ import annotations
@@ -28,6 +35,7 @@ import numpy as np
 import pyarrow as pa
 
 Z95 = 1.959963984540054
+THESIS_SAMPLES = 500
 
 # Thesis Tables 5.5 and 5.6 (500 samples): per n, the counts as printed. Table 5.6 prints
 # 4000 samples for n = 5 and divides by it, but 500 x C(6, 5) = 3000 and its counts add up to
@@ -85,6 +93,7 @@ class Share:
     thesis_count: Optional[int] = None
     thesis_total: Optional[int] = None
     thesis_printed: Optional[float] = None
+    samples: int = THESIS_SAMPLES
 
     @property
     def thesis_percent(self) -> Optional[float]:
@@ -96,6 +105,19 @@ class Share:
     def thesis_in_interval(self) -> Optional[bool]:
         t = self.thesis_percent
         return None if t is None else bool(self.low - 5e-3 <= t <= self.high + 5e-3)
+
+    @property
+    def thesis_z(self) -> Optional[float]:
+        """z-score of our share against the thesis' (both with their sampling errors)."""
+        t = self.thesis_percent
+        if t is None or math.isnan(self.percent):
+            return None
+        se = (self.high - self.low) / (2 * Z95)
+        se_both = se * math.sqrt(1.0 + self.samples / THESIS_SAMPLES)
+        difference = self.percent - t
+        if se_both == 0.0:
+            return 0.0 if abs(difference) < 5e-3 else math.copysign(math.inf, difference)
+        return difference / se_both
 
 
 @dataclass(frozen=True, eq=False)
@@ -135,7 +157,7 @@ class StudyResult:
                 p, lo, hi = share_interval(x, y)
                 active[m] = Share(int(x.sum()), int(y.sum()), 100 * p, 100 * lo, 100 * hi,
                                   thesis["active"].get(m) if thesis else None, thesis["feasible"] if thesis else None,
-                                  THESIS_TABLE_5_5_PRINTED_PERCENT[n].get(m) if thesis else None)
+                                  THESIS_TABLE_5_5_PRINTED_PERCENT[n].get(m) if thesis else None, self.samples)
             out[n] = {"robots": int(mask.sum()), "feasible": int(y.sum()), "active": active,
                       "thesis": thesis, "incomplete": int(np.sum(mask & ~self.column("complete")))}
         return out
@@ -159,7 +181,7 @@ class StudyResult:
                 cases[case] = Share(int(x.sum()), int(y.sum()), 100 * p, 100 * lo, 100 * hi,
                                     thesis["cases"][case] if in_thesis else None,
                                     thesis["samples"] if in_thesis else None,
-                                    THESIS_TABLE_5_6_PRINTED_PERCENT[n][case] if in_thesis else None)
+                                    THESIS_TABLE_5_6_PRINTED_PERCENT[n][case] if in_thesis else None, self.samples)
             out[n] = {"robots": int(mask.sum()), "cases": cases, "thesis": thesis}
         return out
 
@@ -167,7 +189,8 @@ class StudyResult:
 
     def text(self) -> str:
         lines = [f"Design study: {self.samples} samples, derived robots with {', '.join(map(str, self.sizes))}"
-                 f" cables; shares with 95 % confidence intervals; 'in CI': the thesis' share lies in ours."]
+                 f" cables; shares with 95 % confidence intervals; 'in CI': the thesis' share lies in ours;"
+                 " z: the difference over both studies' sampling errors (|z| <= 1.96: they agree)."]
         if self.incomplete:
             lines.append(f"{self.incomplete} derived robot(s) have a group whose solution set was not found whole"
                          " (column complete); they are counted with the solutions found.")
@@ -206,6 +229,7 @@ class StudyResult:
                         "thesis_count": s.thesis_count, "thesis_total": s.thesis_total,
                         "thesis_percent": None if s.thesis_percent is None else round(s.thesis_percent, 4),
                         "thesis_printed_percent": s.thesis_printed, "thesis_in_ci": s.thesis_in_interval,
+                        "thesis_z": None if s.thesis_z is None else round(s.thesis_z, 3),
                     })
         return out
 
@@ -271,4 +295,6 @@ def _share_line(label: str, s: Share) -> str:
     printed = "" if s.thesis_printed is None or abs(s.thesis_printed - s.thesis_percent) < 0.015 \
         else f", printed {s.thesis_printed:.2f} %"
     verdict = "in CI" if s.thesis_in_interval else "outside CI"
-    return f"    {label:<24}{ours}   thesis {s.thesis_count:>6} ({s.thesis_percent:6.2f} %{printed})  {verdict}"
+    z = s.thesis_z
+    return (f"    {label:<24}{ours}   thesis {s.thesis_count:>6} ({s.thesis_percent:6.2f} %{printed})"
+            f"  {verdict:<10}  z {z:+5.1f}")
