@@ -91,6 +91,10 @@ impl<const M: usize, const N1: usize> Homotopy<N1> for ProjectiveParameterHomoto
         model::homogeneous_residual_and_jacobian::<M, N1>(w, &self.affine.params_at(t), &self.patch)
     }
 
+    fn residual_and_jacobian_into(&self, w: &SVector<C, N1>, t: f64, f: &mut SVector<C, N1>, jac: &mut SMatrix<C, N1, N1>) {
+        model::homogeneous_residual_and_jacobian_into::<M, N1>(w, &self.affine.params_at(t), &self.patch, f, jac)
+    }
+
     fn t_derivative(&self, w: &SVector<C, N1>, t: f64) -> SVector<C, N1> {
         model::homogeneous_parameter_derivative::<M, N1>(w, &self.affine.params_at(t), &self.affine.direction)
             * self.affine.ds_dt(t)

@@ -15,9 +15,27 @@ pub struct Lu<const N: usize> {
 
 impl<const N: usize> Lu<N> {
     /// Factorise; None when a pivot is exactly zero or not finite.
-    pub fn new(mut a: SMatrix<C, N, N>) -> Option<Self> {
-        let mut perm = [0usize; N];
-        let data = a.as_mut_slice(); // column-major: entry (i, j) at j * N + i
+    pub fn new(a: SMatrix<C, N, N>) -> Option<Self> {
+        let mut lu = Lu { lu: a, perm: [0; N] };
+        lu.factorise_in_place().then_some(lu)
+    }
+
+    /// Storage for `matrix_mut` and `factorise_in_place`: the tracker writes each Jacobian
+    /// straight into it, which spares copying the matrix in and the factorisation out.
+    pub fn workspace() -> Self {
+        Lu { lu: SMatrix::zeros(), perm: [0; N] }
+    }
+
+    /// The matrix to factorise next.
+    pub fn matrix_mut(&mut self) -> &mut SMatrix<C, N, N> {
+        &mut self.lu
+    }
+
+    /// Factorise the matrix held; false when a pivot is exactly zero or not finite (the
+    /// content is then unusable until a new matrix is written).
+    pub fn factorise_in_place(&mut self) -> bool {
+        let perm = &mut self.perm;
+        let data = self.lu.as_mut_slice(); // column-major: entry (i, j) at j * N + i
         for k in 0..N {
             let col_k = &data[k * N..(k + 1) * N];
             let (mut p, mut best) = (k, col_k[k].norm_sqr());
@@ -29,7 +47,7 @@ impl<const N: usize> Lu<N> {
                 }
             }
             if best == 0.0 || !best.is_finite() {
-                return None;
+                return false;
             }
             perm[k] = p;
             if p != k {
@@ -51,7 +69,7 @@ impl<const N: usize> Lu<N> {
                 }
             }
         }
-        Some(Lu { lu: a, perm })
+        true
     }
 
     pub fn solve(&self, b: &SVector<C, N>) -> SVector<C, N> {

@@ -295,6 +295,20 @@ pub fn homogeneous_residual_and_jacobian<const M: usize, const N1: usize>(
     p: &Params<M>,
     patch: &SVector<C, N1>,
 ) -> (SVector<C, N1>, SMatrix<C, N1, N1>) {
+    let mut f = SVector::<C, N1>::zeros();
+    let mut jac = SMatrix::<C, N1, N1>::zeros();
+    homogeneous_residual_and_jacobian_into(w, p, patch, &mut f, &mut jac);
+    (f, jac)
+}
+
+/// `homogeneous_residual_and_jacobian` written into `f` and `jac`.
+pub fn homogeneous_residual_and_jacobian_into<const M: usize, const N1: usize>(
+    w: &SVector<C, N1>,
+    p: &Params<M>,
+    patch: &SVector<C, N1>,
+    f: &mut SVector<C, N1>,
+    jac: &mut SMatrix<C, N1, N1>,
+) {
     debug_assert_eq!(N1, M + 8);
     let x = [w[0], w[1], w[2]];
     let q = Vector4::new(w[3], w[4], w[5], w[6]);
@@ -302,8 +316,7 @@ pub fn homogeneous_residual_and_jacobian<const M: usize, const N1: usize>(
     let s = w[sc];
     let (s2, s3) = (s * s, s * s * s);
     let dr = rotation_derivatives(&q);
-    let mut f = SVector::<C, N1>::zeros();
-    let mut jac = SMatrix::<C, N1, N1>::zeros();
+    jac.fill(C::new(0.0, 0.0));
     let (fr, mr, pr) = (1 + M, 4 + M, 7 + M); // first rows of force, moment, and the patch row
 
     f[0] = q.dot(&q) - s2;
@@ -385,7 +398,6 @@ pub fn homogeneous_residual_and_jacobian<const M: usize, const N1: usize>(
     for c in 0..N1 {
         jac[(pr, c)] = patch[c];
     }
-    (f, jac)
 }
 
 /// Derivative of the homogenised residual along the parameter direction `dp`.

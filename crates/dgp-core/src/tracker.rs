@@ -16,6 +16,10 @@ use num_complex::Complex64 as C;
 pub trait Homotopy<const N: usize>: Sync {
     /// H(z, t) and its Jacobian with respect to z.
     fn residual_and_jacobian(&self, z: &SVector<C, N>, t: f64) -> (SVector<C, N>, SMatrix<C, N, N>);
+    /// The same written into `f` and `jac`, which an implementation may fill in place.
+    fn residual_and_jacobian_into(&self, z: &SVector<C, N>, t: f64, f: &mut SVector<C, N>, jac: &mut SMatrix<C, N, N>) {
+        (*f, *jac) = self.residual_and_jacobian(z, t);
+    }
     /// dH/dt at (z, t).
     fn t_derivative(&self, z: &SVector<C, N>, t: f64) -> SVector<C, N>;
 }
@@ -120,28 +124,26 @@ fn tangent<H: Homotopy<N>, const N: usize>(h: &H, z: &SVector<C, N>, t: f64) -> 
     linalg::solve(jac, &rhs)
 }
 
-enum Correction<const N: usize> {
-    /// Converged point, the relative size of the first Newton update (the predictor error)
-    /// and the factorised Jacobian of the last iteration, reused for the next tangent.
-    Converged(SVector<C, N>, f64, Lu<N>),
-    Failed,
-}
-
-/// Newton's method at fixed t, requiring contraction at every iteration.
+/// Newton's method at fixed t, requiring contraction at every iteration. Returns the
+/// converged point and the relative size of the first Newton update (the predictor error);
+/// `lu` is left with the factorised Jacobian of the last iteration, reused for the next
+/// tangent.
 fn correct<H: Homotopy<N>, const N: usize>(
     h: &H,
     mut z: SVector<C, N>,
     t: f64,
     max_iterations: usize,
     tolerance: f64,
-) -> Correction<N> {
+    lu: &mut Lu<N>,
+) -> Option<(SVector<C, N>, f64)> {
     let mut previous = f64::INFINITY;
     let mut first = 0.0;
+    let mut f = SVector::<C, N>::zeros();
     for k in 1..=max_iterations {
-        let (f, jac) = h.residual_and_jacobian(&z, t);
-        let Some(lu) = Lu::new(jac) else {
-            return Correction::Failed;
-        };
+        h.residual_and_jacobian_into(&z, t, &mut f, lu.matrix_mut());
+        if !lu.factorise_in_place() {
+            return None;
+        }
         let dz = lu.solve(&(-f));
         z += dz;
         let size = rel_norm(&dz, &z);
@@ -149,17 +151,17 @@ fn correct<H: Homotopy<N>, const N: usize>(
             first = size;
         }
         if !size.is_finite() || (k > 1 && size > 0.25 * previous) {
-            return Correction::Failed;
+            return None;
         }
         // Converged when this update is below the tolerance, or when Newton's quadratic
         // convergence (next update ~ size^2 / previous^2 * size) puts the error of the
         // updated point below it: that saves the iteration that would only confirm it.
         if size < tolerance || (k > 1 && size * size * size < tolerance * previous * previous) {
-            return Correction::Converged(z, first, lu);
+            return Some((z, first));
         }
         previous = size;
     }
-    Correction::Failed
+    None
 }
 
 fn runge_kutta<H: Homotopy<N>, const N: usize>(h: &H, z: &SVector<C, N>, dz: &SVector<C, N>, t: f64, t_next: f64) -> Option<SVector<C, N>> {
@@ -191,9 +193,11 @@ fn track_with<H: Homotopy<N>, S, const N: usize>(
 ) -> PathResult<N> {
     let (mut accepted, mut rejected) = (0usize, 0usize);
     let finish = |z, t, status, a, r| PathResult { z, t, status, accepted_steps: a, rejected_steps: r };
-    let Some(lu) = Lu::new(h.residual_and_jacobian(&z0, 0.0).1) else {
+    let mut lu = Lu::workspace();
+    h.residual_and_jacobian_into(&z0, 0.0, &mut SVector::zeros(), lu.matrix_mut());
+    if !lu.factorise_in_place() {
         return finish(z0, 0.0, PathStatus::SingularJacobian, 0, 0);
-    };
+    }
     let (mut t, mut z) = (0.0, z0);
     let mut prepared = prepare(&z, t, &lu);
     let mut step = first_step(&prepared);
@@ -205,12 +209,9 @@ fn track_with<H: Homotopy<N>, S, const N: usize>(
         let t_next = if step >= 1.0 - t { 1.0 } else { t + step };
         let dt = t_next - t;
         let predicted = predict(&prepared, &z, t, t_next);
-        let outcome = match predicted {
-            Some(zp) => correct(h, zp, t_next, opts.max_corrector_iterations, opts.corrector_tolerance),
-            None => Correction::Failed,
-        };
+        let outcome = predicted.and_then(|zp| correct(h, zp, t_next, opts.max_corrector_iterations, opts.corrector_tolerance, &mut lu));
         match outcome {
-            Correction::Converged(zc, error, lu) if error <= opts.max_predictor_error => {
+            Some((zc, error)) if error <= opts.max_predictor_error => {
                 if zc.norm() > opts.divergence_norm {
                     return finish(zc, t_next, PathStatus::Diverged, accepted + 1, rejected);
                 }
