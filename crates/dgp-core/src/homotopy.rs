@@ -9,8 +9,9 @@
 use crate::endpoints::canonical;
 use crate::model::{self, Params, RingParams, Vec3};
 use crate::expansion::ResidualExpansion;
+use crate::extended::ComplexDD;
 use crate::series::Affine;
-use crate::tracker::{refine, track_pade, Homotopy, PathStatus, TaylorHomotopy, TrackerOptions};
+use crate::tracker::{refine, refine_extended, track_pade, Homotopy, PathStatus, TaylorHomotopy, TrackerOptions};
 use nalgebra::{SMatrix, SVector};
 use num_complex::Complex64 as C;
 
@@ -99,6 +100,21 @@ impl<const M: usize, const N1: usize> Homotopy<N1> for ProjectiveParameterHomoto
         model::homogeneous_parameter_derivative::<M, N1>(w, &self.affine.params_at(t), &self.affine.direction)
             * self.affine.ds_dt(t)
     }
+
+    /// The same formula on double-double numbers (the parameters at t stay doubles).
+    fn extended_residual(&self, w: &SVector<C, N1>, t: f64) -> Option<SVector<C, N1>> {
+        let p = self.affine.params_at(t);
+        let vec3 = |v: &Vec3| std::array::from_fn(|r| v[r]);
+        let ring = RingParams {
+            a: std::array::from_fn(|i| vec3(&p.a[i])),
+            b: std::array::from_fn(|i| vec3(&p.b[i])),
+            load: vec3(&p.load),
+            r: p.r,
+        };
+        let wide: [ComplexDD; N1] = std::array::from_fn(|i| ComplexDD::new(w[i]));
+        let f = model::homogeneous_residual_on::<ComplexDD, C, M, N1>(&wide, &ring, &self.patch);
+        Some(SVector::from_fn(|i, _| f[i].to_c()))
+    }
 }
 
 /// Paths are expanded in s, in which the parameters move linearly.
@@ -164,14 +180,23 @@ pub fn track_leg<const M: usize, const N: usize, const N1: usize>(
     if at_infinity < AT_INFINITY {
         return LegEnd::AtInfinity(at_infinity);
     }
-    // A path that stalled is finished by Newton's method at t = 1, first on the projective
-    // system (well conditioned near infinity, where such paths end), then on the affine one.
-    let w = if res.status == PathStatus::Success { res.z } else { refine(&h, res.z, 1.0, 30).0 };
-    let affine = SVector::<C, N>::from_fn(|i, _| w[i] / w[N]);
-    let iterations = if res.status == PathStatus::Success { 4 } else { 30 };
-    let (refined, _) = refine(&h.affine, affine, 1.0, iterations);
+    let affine = |w: &SVector<C, N1>| SVector::<C, N>::from_fn(|i, _| w[i] / w[N]);
+    let (refined, bound) = if res.extended {
+        // Double precision ran out on the way (a huge, ill-conditioned solution): the end
+        // point is polished in projective coordinates with extended residuals and kept as
+        // it is, since affine Newton steps in double precision would move it by rounding
+        // (cond ~ 1e16 there); its double-precision residual is only rounding-limited.
+        (affine(&refine_extended(&h, res.z, 1.0, 30).0), TRACKED_END_RESIDUAL)
+    } else {
+        // A path that stalled is finished by Newton's method at t = 1, first on the
+        // projective system (well conditioned near infinity, where such paths end), then on
+        // the affine one.
+        let tracked = res.status == PathStatus::Success;
+        let w = if tracked { res.z } else { refine(&h, res.z, 1.0, 30).0 };
+        let iterations = if tracked { 4 } else { 30 };
+        (refine(&h.affine, affine(&w), 1.0, iterations).0, if tracked { TRACKED_END_RESIDUAL } else { END_RESIDUAL })
+    };
     let residual = model::relative_residual::<M, N>(&refined, to);
-    let bound = if res.status == PathStatus::Success { TRACKED_END_RESIDUAL } else { END_RESIDUAL };
     if residual > bound {
         return LegEnd::Failed { t: res.t, status: res.status, residual, at_infinity };
     }

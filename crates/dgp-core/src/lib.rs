@@ -1,7 +1,8 @@
 //! dgp-core: every equilibrium of an under-constrained cable-driven parallel robot.
 //!
 //! Layout: `model` (the polynomial system and its Jacobians), `expansion` (its power series
-//! along a path), `tracker` (predictor-corrector path tracking), `homotopy` (parameter homotopy), `monodromy` (solving from scratch and the
+//! along a path), `tracker` (predictor-corrector path tracking, with `extended` double-double
+//! residuals where double precision runs out), `homotopy` (parameter homotopy), `monodromy` (solving from scratch and the
 //! start systems), `solve` (a robot's all-taut subproblems, with retries and reporting),
 //! `equilibria` and `stability` (every group of taut cables, classified), `family` and `igp`
 //! (generic homotopy tools and the inverse problems on them).
@@ -10,6 +11,7 @@ pub mod endpoints;
 pub mod equilibria;
 pub mod error;
 pub mod expansion;
+pub mod extended;
 pub mod family;
 pub mod homotopy;
 pub mod igp;

@@ -22,6 +22,10 @@ pub trait Homotopy<const N: usize>: Sync {
     }
     /// dH/dt at (z, t).
     fn t_derivative(&self, z: &SVector<C, N>, t: f64) -> SVector<C, N>;
+    /// H(z, t) evaluated in extended precision (then rounded), where the homotopy offers it.
+    fn extended_residual(&self, _z: &SVector<C, N>, _t: f64) -> Option<SVector<C, N>> {
+        None
+    }
 }
 
 /// A homotopy whose paths can be expanded in power series, for the Pade predictor. The
@@ -111,6 +115,8 @@ pub struct PathResult<const N: usize> {
     pub status: PathStatus,
     pub accepted_steps: usize,
     pub rejected_steps: usize,
+    /// The corrector switched to extended-precision residuals on the way.
+    pub extended: bool,
 }
 
 fn rel_norm<const N: usize>(dz: &SVector<C, N>, z: &SVector<C, N>) -> f64 {
@@ -124,25 +130,40 @@ fn tangent<H: Homotopy<N>, const N: usize>(h: &H, z: &SVector<C, N>, t: f64) -> 
     linalg::solve(jac, &rhs)
 }
 
-/// Newton's method at fixed t, requiring contraction at every iteration. Returns the
-/// converged point and the relative size of the first Newton update (the predictor error);
-/// `lu` is left with the factorised Jacobian of the last iteration, reused for the next
-/// tangent.
+/// Below this relative size, Newton updates that stop contracting are rounding noise: the
+/// residual's accuracy, not the step, limits the corrector there.
+const NOISE_FLOOR: f64 = 1e-5;
+
+enum Correction<const N: usize> {
+    /// The converged point and the relative size of the first Newton update (the predictor
+    /// error).
+    Converged(SVector<C, N>, f64),
+    /// Newton's updates stagnated below NOISE_FLOOR.
+    Stagnated,
+    Failed,
+}
+
+/// Newton's method at fixed t, requiring contraction at every iteration, with residuals in
+/// extended precision when `extended`. `lu` is left with the factorised Jacobian of the last
+/// iteration, reused for the next tangent.
 fn correct<H: Homotopy<N>, const N: usize>(
     h: &H,
     mut z: SVector<C, N>,
     t: f64,
-    max_iterations: usize,
-    tolerance: f64,
+    opts: &TrackerOptions,
+    extended: bool,
     lu: &mut Lu<N>,
-) -> Option<(SVector<C, N>, f64)> {
+) -> Correction<N> {
     let mut previous = f64::INFINITY;
     let mut first = 0.0;
     let mut f = SVector::<C, N>::zeros();
-    for k in 1..=max_iterations {
+    for k in 1..=opts.max_corrector_iterations {
         h.residual_and_jacobian_into(&z, t, &mut f, lu.matrix_mut());
+        if extended {
+            f = h.extended_residual(&z, t).unwrap_or(f);
+        }
         if !lu.factorise_in_place() {
-            return None;
+            return Correction::Failed;
         }
         let dz = lu.solve(&(-f));
         z += dz;
@@ -150,18 +171,22 @@ fn correct<H: Homotopy<N>, const N: usize>(
         if k == 1 {
             first = size;
         }
-        if !size.is_finite() || (k > 1 && size > 0.25 * previous) {
-            return None;
+        if !size.is_finite() {
+            return Correction::Failed;
+        }
+        if k > 1 && size > 0.25 * previous {
+            return if previous < NOISE_FLOOR { Correction::Stagnated } else { Correction::Failed };
         }
         // Converged when this update is below the tolerance, or when Newton's quadratic
         // convergence (next update ~ size^2 / previous^2 * size) puts the error of the
         // updated point below it: that saves the iteration that would only confirm it.
+        let tolerance = opts.corrector_tolerance;
         if size < tolerance || (k > 1 && size * size * size < tolerance * previous * previous) {
-            return Some((z, first));
+            return Correction::Converged(z, first);
         }
         previous = size;
     }
-    None
+    Correction::Failed
 }
 
 fn runge_kutta<H: Homotopy<N>, const N: usize>(h: &H, z: &SVector<C, N>, dz: &SVector<C, N>, t: f64, t_next: f64) -> Option<SVector<C, N>> {
@@ -192,11 +217,13 @@ fn track_with<H: Homotopy<N>, S, const N: usize>(
     first_step: impl Fn(&S) -> f64,
 ) -> PathResult<N> {
     let (mut accepted, mut rejected) = (0usize, 0usize);
-    let finish = |z, t, status, a, r| PathResult { z, t, status, accepted_steps: a, rejected_steps: r };
+    // switched on for the rest of the path when double-precision residuals run out
+    let mut extended = false;
+    let finish = |z, t, status, a, r, extended| PathResult { z, t, status, accepted_steps: a, rejected_steps: r, extended };
     let mut lu = Lu::workspace();
     h.residual_and_jacobian_into(&z0, 0.0, &mut SVector::zeros(), lu.matrix_mut());
     if !lu.factorise_in_place() {
-        return finish(z0, 0.0, PathStatus::SingularJacobian, 0, 0);
+        return finish(z0, 0.0, PathStatus::SingularJacobian, 0, 0, false);
     }
     let (mut t, mut z) = (0.0, z0);
     let mut prepared = prepare(&z, t, &lu);
@@ -204,16 +231,24 @@ fn track_with<H: Homotopy<N>, S, const N: usize>(
 
     while t < 1.0 {
         if accepted + rejected >= opts.max_steps {
-            return finish(z, t, PathStatus::TooManySteps, accepted, rejected);
+            return finish(z, t, PathStatus::TooManySteps, accepted, rejected, extended);
         }
         let t_next = if step >= 1.0 - t { 1.0 } else { t + step };
         let dt = t_next - t;
         let predicted = predict(&prepared, &z, t, t_next);
-        let outcome = predicted.and_then(|zp| correct(h, zp, t_next, opts.max_corrector_iterations, opts.corrector_tolerance, &mut lu));
+        let outcome = match predicted {
+            Some(zp) => correct(h, zp, t_next, opts, extended, &mut lu),
+            None => Correction::Failed,
+        };
         match outcome {
-            Some((zc, error)) if error <= opts.max_predictor_error => {
+            Correction::Stagnated if !extended && h.extended_residual(&z, t).is_some() => {
+                // the same step again, with accurate residuals
+                rejected += 1;
+                extended = true;
+            }
+            Correction::Converged(zc, error) if error <= opts.max_predictor_error => {
                 if zc.norm() > opts.divergence_norm {
-                    return finish(zc, t_next, PathStatus::Diverged, accepted + 1, rejected);
+                    return finish(zc, t_next, PathStatus::Diverged, accepted + 1, rejected, extended);
                 }
                 prepared = prepare(&zc, t_next, &lu);
                 (t, z) = (t_next, zc);
@@ -226,12 +261,12 @@ fn track_with<H: Homotopy<N>, S, const N: usize>(
                 step = dt * 0.5;
                 if step < opts.min_step {
                     let status = if predicted.is_none() { PathStatus::SingularJacobian } else { PathStatus::StepSizeTooSmall };
-                    return finish(z, t, status, accepted, rejected);
+                    return finish(z, t, status, accepted, rejected, extended);
                 }
             }
         }
     }
-    finish(z, t, PathStatus::Success, accepted, rejected)
+    finish(z, t, PathStatus::Success, accepted, rejected, extended)
 }
 
 /// Track the solution `z0` of H(., 0) = 0 to t = 1 with a Runge-Kutta 4 predictor, whose
@@ -313,13 +348,28 @@ fn taylor_first_step<H: TaylorHomotopy<N>, const N: usize>(h: &H, x: &[SVector<C
 /// iterate of smallest residual, so an ill-conditioned point is never made worse.
 /// Returns the refined point and its residual norm.
 pub fn refine<H: Homotopy<N>, const N: usize>(h: &H, z: SVector<C, N>, t: f64, iterations: usize) -> (SVector<C, N>, f64) {
-    let (mut f, mut jac) = h.residual_and_jacobian(&z, t);
+    refine_with(h, z, t, iterations, false)
+}
+
+/// `refine` with the residuals in extended precision where the homotopy offers it: for end
+/// points where double-precision residuals are mostly rounding (see `extended`).
+pub fn refine_extended<H: Homotopy<N>, const N: usize>(h: &H, z: SVector<C, N>, t: f64, iterations: usize) -> (SVector<C, N>, f64) {
+    refine_with(h, z, t, iterations, true)
+}
+
+fn refine_with<H: Homotopy<N>, const N: usize>(h: &H, z: SVector<C, N>, t: f64, iterations: usize, extended: bool) -> (SVector<C, N>, f64) {
+    let evaluate = |z: &SVector<C, N>| {
+        let (f, jac) = h.residual_and_jacobian(z, t);
+        let f = if extended { h.extended_residual(z, t).unwrap_or(f) } else { f };
+        (f, jac)
+    };
+    let (mut f, mut jac) = evaluate(&z);
     let (mut best, mut best_residual) = (z, f.norm());
     let mut current = z;
     for _ in 0..iterations {
         let Some(dz) = linalg::solve(jac, &(-f)) else { break };
         current += dz;
-        (f, jac) = h.residual_and_jacobian(&current, t);
+        (f, jac) = evaluate(&current);
         let residual = f.norm();
         if !residual.is_finite() {
             break;

@@ -1,12 +1,11 @@
 //! Completeness over random robots drawn as in thesis section 5.2 (cable subsets of random
 //! 6-cable robots), on the default setting. A short result must always say so.
 //!
-//! Measured on these seeds: 200 of 200 complete for m = 2, 4, 5, 6 and 199 for m = 3 (999 of
-//! 1000); 99.5% is asserted here. Short robots have a pair of huge solutions (|G| ~ 1e3-1e4
-//! times the robot's size) whose paths stall where the homogenised system is nearly
-//! singular, close to infinity; rounding decides which of them, so the figures move by a
-//! robot when the tracker's arithmetic changes. Residuals are held to 1e-10 wherever the
-//! solution is not ill-conditioned (condition number below 1e10 in the dimensionless frame).
+//! Measured on these seeds: 200 of 200 complete for every m (1000 of 1000); 99.5% is
+//! asserted here. The hardest robots have pairs of huge solutions (|G| ~ 1e3-1e4 times the
+//! robot's size), which need the corrector's extended-precision residuals
+//! (tests/extended_precision.rs). Residuals are held to 1e-10 wherever the solution is not
+//! ill-conditioned (condition number below 1e10 in the dimensionless frame).
 
 use dgp_core::sampling::HexagonSampler;
 use dgp_core::solve::{solve_group, SolveOptions};

@@ -1,0 +1,63 @@
+//! Groups whose solution sets include a pair of huge solutions (|G| over 1e4, a thousand
+//! times the robot's size): near them the residual evaluated in double precision is mostly rounding, Newton's
+//! updates stagnate at ~1e-6 and the paths used to stall at t ~ 0.99. Drawn by the
+//! 10,000-sample study (thesis section 5.2 sampler, seed 1), where every one of them was
+//! incomplete (154 or 155 of 156, 214 of 216) before the corrector switched to
+//! double-double residuals; the counts are the known generic ones.
+
+use dgp_core::extended::ComplexDD;
+use dgp_core::homotopy::ProjectiveParameterHomotopy;
+use dgp_core::robot::Robot;
+use dgp_core::sampling::HexagonSampler;
+use dgp_core::solve::{solve_group, SolveOptions};
+use dgp_core::start_systems::{embedded_data, EXPECTED_SOLUTIONS};
+use dgp_core::tracker::Homotopy;
+use num_complex::Complex64 as C;
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use rayon::prelude::*;
+use serde::Deserialize;
+
+#[derive(Deserialize)]
+struct Case {
+    robot: Robot,
+    group: Vec<usize>,
+}
+
+#[test]
+fn groups_with_huge_solutions_are_complete() {
+    let cases: Vec<Case> = serde_json::from_str(include_str!("data/near_infinity_groups.json")).unwrap();
+    let reports: Vec<_> = cases.par_iter().map(|c| solve_group(&c.robot, &c.group, &SolveOptions::default()).unwrap()).collect();
+    for (c, r) in cases.iter().zip(&reports) {
+        assert_eq!(r.expected, EXPECTED_SOLUTIONS[c.group.len()]);
+        assert!(r.complete, "group {:?}: {} of {}", c.group, r.found, r.expected);
+        let largest = r.solutions.iter().map(|s| s.position.iter().map(|x| x.norm()).fold(0.0, f64::max)).fold(0.0, f64::max);
+        assert!(largest > 1e4, "group {:?}: the largest solution has |G| {largest:.1e}", c.group);
+        for s in &r.solutions {
+            assert!(s.residual < if s.condition < 1e10 { 1e-10 } else { 1e-8 }, "residual {:.1e}", s.residual);
+        }
+    }
+}
+
+#[test]
+fn extended_residual_agrees_with_the_double_one_to_rounding() {
+    let robot = HexagonSampler::default().sample(&mut ChaCha8Rng::seed_from_u64(3));
+    let target = robot.scaled_params::<4>(&[0, 1, 2, 3]);
+    let start = embedded_data(4).unwrap().to_system::<4, 11>().unwrap();
+    for z0 in start.solutions.iter().take(20) {
+        let (h, w) = ProjectiveParameterHomotopy::<4, 12>::through(&start.params, &target, C::from_polar(1.0, 0.4), z0);
+        for t in [0.0, 0.3, 0.8] {
+            let (f, _) = h.residual_and_jacobian(&w, t);
+            let g = h.extended_residual(&w, t).unwrap();
+            // w solves H(., 0): at t = 0 both residuals are rounding-sized
+            let scale = 1.0 + w.norm().powi(4) * (1.0 + target.a.iter().map(|a| a.norm()).fold(0.0, f64::max)).powi(4);
+            assert!((f - g).norm() < 1e-12 * scale, "t = {t}: {:.1e}", (f - g).norm());
+            if t == 0.0 {
+                assert!(g.norm() < 1e-10 * scale);
+            }
+        }
+    }
+    let one = ComplexDD::new(C::new(1.0, 0.0));
+    let tiny = ComplexDD::new(C::new(1e-20, 0.0));
+    assert_eq!(((one + tiny) - one).to_c(), C::new(1e-20, 0.0));
+}
