@@ -14,6 +14,7 @@ from contextlib import redirect_stderr, redirect_stdout
 from pathlib import Path
 
 import numpy as np
+import pyarrow as pa
 import pyarrow.parquet as pq
 import pytest
 from conftest import solve_once, thesis_robot
@@ -170,6 +171,29 @@ def test_interrupted_run_resumes_without_losing_or_duplicating(tmp_path, referen
     assert pq.read_table(folder / "results.parquet").equals(reference.table)
     assert sorted(set(result.table.column("sample").to_pylist())) == list(range(6))
     assert result.table.num_rows == 6 * 15 and lost
+
+
+def test_resolving_incomplete_samples_solves_exactly_them_again(tmp_path, reference):
+    folder = tmp_path / "study"
+    run_study(folder, workers=1, **SMALL)
+    store = StudyFolder(folder)
+    # a part as an older engine might have left it: sample 2 with an incomplete group, and
+    # its counts off
+    from dgpsolver.study.store import SCHEMA
+
+    part = next(f for f in store.part_files() if 2 in pq.read_table(f).column("sample").to_pylist())
+    rows = pq.read_table(part).to_pylist()
+    for r in rows:
+        if r["sample"] == 2 and r["cables"] == "2-13":
+            r["complete"], r["feasible"] = False, r["feasible"] + 5
+    pq.write_table(pa.Table.from_pylist(rows, schema=SCHEMA), part)
+    assert not run_study(folder, workers=1, **SMALL).table.equals(reference.table)  # kept as stored
+    solved = []
+    result = run_study(folder, workers=1, resolve_incomplete=True,
+                       progress=lambda done, total, rate, left: solved.append(done), **SMALL)
+    assert solved == [6]  # one sample solved, and all six done
+    assert result.table.equals(reference.table)
+    assert store.forget_incomplete() == []
 
 
 def test_resume_refuses_another_study(tmp_path):

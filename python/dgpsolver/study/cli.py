@@ -31,6 +31,8 @@ def add_study(sub: "argparse._SubParsersAction[Any]") -> None:
     p.add_argument("--generic-starts", action="store_true",
                    help="start every solve from the stored generic point instead of start systems adapted to"
                         " the family's centre robot (slower, same solutions)")
+    p.add_argument("--resolve-incomplete", action="store_true",
+                   help="solve again the stored samples with an incomplete group (after an engine upgrade)")
     p.add_argument("--no-plots", action="store_true", help="skip the bar plots")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(handler=run)
@@ -53,6 +55,7 @@ def run(args: argparse.Namespace) -> int:
             args.folder, samples=args.samples, seed=args.seed, sizes=_sizes(args.sizes), robots=robots,
             method=args.method, workers=args.workers, scheduler=args.scheduler,
             family_starts=not args.generic_starts, progress=None if args.quiet else ProgressBar(sys.stderr),
+            resolve_incomplete=args.resolve_incomplete,
         )
     except KeyboardInterrupt:
         print(f"\ndgpsolver study: interrupted; the completed samples are kept in {args.folder},"

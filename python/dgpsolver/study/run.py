@@ -41,6 +41,7 @@ def run_study(
     flush_samples: int = 16,
     flush_seconds: float = 60.0,
     family_starts: "bool | FamilyStarts" = True,
+    resolve_incomplete: bool = False,
 ) -> StudyResult:
     """Solve samples 0..samples-1 not yet in `folder` and return the study's result.
 
@@ -54,7 +55,9 @@ def run_study(
     family_starts: first adapt the engine's start systems to the family's centre robot (the
     sampler's centre(), or the first robot of a list): it costs about one sample and makes
     every sample several times faster, with the same solutions. A FamilyStarts object
-    (dgpsolver.family_starts) is used as it is.
+    (dgpsolver.family_starts) is used as it is. resolve_incomplete: first forget the stored
+    samples that have a derived robot with an incomplete group, and solve them again (after
+    an engine upgrade, say).
     """
     sizes = _check_sizes(sizes)
     if method not in METHODS:
@@ -71,6 +74,8 @@ def run_study(
 
     store = StudyFolder(folder)
     store.open({"seed": seed, "sizes": sizes, "method": method, "source": source.describe()})
+    if resolve_incomplete:
+        store.forget_incomplete(samples)
     todo = sorted(set(range(samples)) - store.done_samples())
     if todo:
         pool = _DaskPool(scheduler) if scheduler is not None else _LocalPool(workers)

@@ -71,6 +71,30 @@ class StudyFolder:
             done.update(pq.read_table(f, columns=["sample"]).column("sample").to_pylist())
         return done
 
+    def forget_incomplete(self, samples: Optional[int] = None) -> list[int]:
+        """Remove the rows of every sample (below `samples`) that has a derived robot with an
+        incomplete group, so that the next run solves those samples again (for instance with
+        a newer engine). Each part is rewritten whole under a temporary name, or removed when
+        nothing is left of it; an interrupted call leaves samples removed or kept, never half.
+        Returns the samples forgotten."""
+        forgotten: set[int] = set()
+        for f in self.part_files():
+            table = pq.read_table(f, schema=SCHEMA)
+            incomplete = pc.invert(table.column("complete"))
+            if samples is not None:
+                incomplete = pc.and_(incomplete, pc.less(table.column("sample"), samples))
+            bad = set(table.filter(incomplete).column("sample").to_pylist())
+            if not bad:
+                continue
+            keep = table.filter(pc.invert(pc.is_in(table.column("sample"), pa.array(sorted(bad), pa.int64()))))
+            if keep.num_rows:
+                pq.write_table(keep, f + ".tmp")
+                os.replace(f + ".tmp", f)
+            else:
+                os.remove(f)
+            forgotten |= bad
+        return sorted(forgotten)
+
     def write_part(self, columns: Mapping[str, list[Any]]) -> None:
         table = pa.Table.from_pydict(dict(columns), schema=SCHEMA)
         first = min(columns["sample"])
