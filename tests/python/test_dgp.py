@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 from conftest import thesis_robot
-from dgpsolver import Configuration, cable_groups, group_name, solve
+from dgpsolver import Configuration, cable_groups, group_name, solve, solve_taut
 
 POSITION_TOL = 6e-4  # G printed with 4 decimals
 QUATERNION_TOL = 5e-4  # from Rodrigues parameters printed with 4 decimals
@@ -70,15 +70,14 @@ def test_table_5_4(thesis, dgp_solved):
     check_table(result, thesis["table_5_4"], stable={7, 10, 12, 13})
 
 
-def test_table_5_4_reports_its_one_incomplete_group(dgp_solved):
-    # Known engine limit: group 3-134 of this robot gives 154 of its 156 solutions.
+def test_table_5_4_every_group_is_complete(thesis, dgp_solved):
+    # Group 3-134 has a pair of huge complex solutions (|G| > 1e4), which need the
+    # corrector's extended-precision residuals: the parameter homotopy alone finds them.
     result = dgp_solved("table_5_4")
-    assert len(result.groups) == 31
-    assert [g.name for g in result.incomplete] == ["3-134"]
-    short = result.group("3-134")
-    assert (short.found, short.expected, short.complete) == (154, 156, False)
-    assert short.used_general
-    assert not result.complete
+    assert len(result.groups) == 31 and result.complete and not result.incomplete
+    assert (result.group("3-134").found, result.group("3-134").expected) == (156, 156)
+    taut = solve_taut(thesis_robot(thesis["table_5_4"]), group=[0, 2, 3], method="parameter", threads=2)
+    assert taut.complete and np.abs(taut.solutions.position).max() > 1e4
 
 
 @pytest.mark.parametrize("name", ["table_5_2", "table_5_3", "table_5_4"])
@@ -169,14 +168,14 @@ def test_tracker_settings_reach_the_engine(thesis):
     assert not result.complete and result.groups[0].found < 24
 
 
-def test_nsolmiss_waits_for_enough_missing_solutions(thesis, dgp_solved):
-    # The parameter homotopy misses 2 solutions of 3-134 of the 5.4 robot: the general solve
-    # runs with NSolMiss 1 (the default) but not with NSolMiss 3.
-    eager = dgp_solved("table_5_4").group("3-134")
-    patient = solve(thesis_robot(thesis["table_5_4"]), sizes=[3], nsolmiss=3, threads=2)
-    assert eager.used_general
-    assert [g.name for g in patient.groups if g.used_general] == []
-    assert (patient.group("3-134").found, patient.group("3-134").complete) == (154, False)
+def test_nsolmiss_waits_for_enough_missing_solutions(thesis):
+    # With 3 steps per path the parameter homotopy finds none of the 40 solutions of the 5.2
+    # robot's 2-cable group: the general solve runs with NSolMiss 40 but not with NSolMiss 41.
+    robot, short = thesis_robot(thesis["table_5_2"]), {"max_steps": 3}
+    eager = solve(robot, sizes=[2], nsolmiss=40, threads=1, tracker=short).groups[0]
+    patient = solve(robot, sizes=[2], nsolmiss=41, threads=1, tracker=short).groups[0]
+    assert eager.used_general and not patient.used_general
+    assert not patient.complete and patient.found + patient.found_zero_tension == 0
 
 
 @pytest.mark.parametrize("group,message", [

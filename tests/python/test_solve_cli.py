@@ -51,7 +51,7 @@ def close(a, b) -> bool:
 def test_solution_files_parse_back(cli_run, dgp_solved, name):
     code, _, folder = cli_run(name)
     result = dgp_solved(name)
-    assert code == (3 if name == "table_5_4" else 0)
+    assert code == 0
     expected_names = [g.name for g in result.groups] + ["Summary", "result.json"]
     assert sorted(p.name for p in folder.iterdir()) == sorted(expected_names)
     g = result.robot.g
@@ -116,14 +116,29 @@ def test_summary_files(cli_run):
     _, _, folder = cli_run("table_5_4")
     summary = (folder / "Summary").read_text()
     line = next(x for x in summary.splitlines() if x.startswith("3-134 "))
-    assert line.split()[1:] == ["10", "1", "0", "0", "144", "154/156", "INCOMPLETE"]
-    assert "INCOMPLETE: 1 group(s) short of the expected solutions: 3-134 (154 of 156)" in summary
-    assert sum("INCOMPLETE" in x for x in summary.splitlines()) == 2
+    assert line.split()[1:] == ["10", "1", "0", "0", "146", "156/156"]
+    assert "INCOMPLETE" not in summary
     five = (folder / "5-12345" / "Summary").read_text()
     assert "admissible solutions with nonnegative tensions: 2\n" in five
     assert "feasible solutions: 2\n" in five
     assert "solutions in the complex field: 140 found, 140 expected\n" in five
-    assert "INCOMPLETE: 2 solution(s) of 156 not found" in (folder / "3-134" / "Summary").read_text()
+    assert "solutions in the complex field: 156 found, 156 expected\n" in (folder / "3-134" / "Summary").read_text()
+
+
+def test_incomplete_solve_says_so(tmp_path):
+    # Three steps per path cannot reach the robot: every file and the exit code must say so.
+    text = (EXAMPLES / "table_5_2.txt").read_text() \
+        .replace("CONFIG\n", "CONFIG\nMaxNumberSteps: 3;\n")
+    config = tmp_path / "short.txt"
+    config.write_text(text)
+    out = io.StringIO()
+    with mock.patch("sys.stdout", out):
+        code = main(["solve", str(config), "-o", str(tmp_path / "Results"), "--quiet"])
+    assert code == 3
+    assert "INCOMPLETE: 1 group(s) short of the expected solutions: 2-12 (" in out.getvalue()
+    summary = (tmp_path / "Results" / "Summary").read_text()
+    assert "INCOMPLETE" in next(x for x in summary.splitlines() if x.startswith("2-12 "))
+    assert "INCOMPLETE" in (tmp_path / "Results" / "2-12" / "Summary").read_text()
 
 
 @pytest.mark.parametrize("name", TABLES)
@@ -141,11 +156,7 @@ def test_table_on_stdout(cli_run, thesis, name):
         assert row[-1] == (">" if ref["stable"] else "<>")
         assert row[5] == "1"  # e0
     assert "counts per number of taut cables" in out
-    if name == "table_5_4":
-        assert out.rstrip().endswith("INCOMPLETE: 1 group(s) short of the expected solutions: 3-134 (154 of 156)")
-        assert "1558/1560 INCOMPLETE" in out
-    else:
-        assert "INCOMPLETE" not in out
+    assert "INCOMPLETE" not in out
 
 
 def run(*args: str) -> subprocess.CompletedProcess:

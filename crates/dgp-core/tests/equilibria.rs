@@ -75,11 +75,11 @@ fn table_5_3_six_configurations_4_and_6_stable() {
     check_table("table_5_3", &[4, 6], &[]);
 }
 
-/// Group 3-134 of this robot has a pair of huge complex solutions (|G| ~ 1e4 times the
-/// robot's size) whose paths stall near infinity: 154 of 156 are found, and it says so.
+/// Every group complete, 3-134 included: its pair of huge complex solutions (|G| ~ 1e4 times
+/// the robot's size) needs the corrector's extended-precision residuals.
 #[test]
 fn table_5_4_thirteen_configurations_7_10_12_13_stable() {
-    check_table("table_5_4", &[7, 10, 12, 13], &["3-134"]);
+    check_table("table_5_4", &[7, 10, 12, 13], &[]);
 }
 
 #[test]
