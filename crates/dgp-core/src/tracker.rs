@@ -131,8 +131,14 @@ fn tangent<H: Homotopy<N>, const N: usize>(h: &H, z: &SVector<C, N>, t: f64) -> 
 }
 
 /// Below this relative size, Newton updates that stop contracting are rounding noise: the
-/// residual's accuracy, not the step, limits the corrector there.
+/// residual's accuracy, not the step, limits the corrector there. A path switches to
+/// extended-precision residuals when that happens at this many consecutive attempts (halving
+/// the step in between): a single stagnation is often only a step too long, which costs
+/// less to halve than to track on in double-double arithmetic.
 const NOISE_FLOOR: f64 = 1e-5;
+const STAGNATIONS_BEFORE_EXTENDED: usize = 3;
+/// Accepted steps after which an extended path tries double precision again.
+const EXTENDED_STEPS: usize = 8;
 
 enum Correction<const N: usize> {
     /// The converged point and the relative size of the first Newton update (the predictor
@@ -219,6 +225,7 @@ fn track_with<H: Homotopy<N>, S, const N: usize>(
     let (mut accepted, mut rejected) = (0usize, 0usize);
     // switched on for the rest of the path when double-precision residuals run out
     let mut extended = false;
+    let (mut stagnations, mut extended_steps, mut ever_extended) = (0usize, 0usize, false);
     let finish = |z, t, status, a, r, extended| PathResult { z, t, status, accepted_steps: a, rejected_steps: r, extended };
     let mut lu = Lu::workspace();
     h.residual_and_jacobian_into(&z0, 0.0, &mut SVector::zeros(), lu.matrix_mut());
@@ -231,7 +238,7 @@ fn track_with<H: Homotopy<N>, S, const N: usize>(
 
     while t < 1.0 {
         if accepted + rejected >= opts.max_steps {
-            return finish(z, t, PathStatus::TooManySteps, accepted, rejected, extended);
+            return finish(z, t, PathStatus::TooManySteps, accepted, rejected, ever_extended);
         }
         let t_next = if step >= 1.0 - t { 1.0 } else { t + step };
         let dt = t_next - t;
@@ -241,14 +248,23 @@ fn track_with<H: Homotopy<N>, S, const N: usize>(
             None => Correction::Failed,
         };
         match outcome {
-            Correction::Stagnated if !extended && h.extended_residual(&z, t).is_some() => {
+            Correction::Stagnated if !extended && stagnations + 1 >= STAGNATIONS_BEFORE_EXTENDED
+                && h.extended_residual(&z, t).is_some() => {
                 // the same step again, with accurate residuals
                 rejected += 1;
-                extended = true;
+                (extended, ever_extended) = (true, true);
             }
             Correction::Converged(zc, error) if error <= opts.max_predictor_error => {
+                stagnations = 0;
+                if extended {
+                    extended_steps += 1;
+                    if extended_steps >= EXTENDED_STEPS {
+                        // back to double precision: it comes back when needed
+                        (extended, extended_steps) = (false, 0);
+                    }
+                }
                 if zc.norm() > opts.divergence_norm {
-                    return finish(zc, t_next, PathStatus::Diverged, accepted + 1, rejected, extended);
+                    return finish(zc, t_next, PathStatus::Diverged, accepted + 1, rejected, ever_extended);
                 }
                 prepared = prepare(&zc, t_next, &lu);
                 (t, z) = (t_next, zc);
@@ -256,17 +272,20 @@ fn track_with<H: Homotopy<N>, S, const N: usize>(
                 let factor = (opts.target_predictor_error / error.max(1e-300)).powf(0.2);
                 step = (dt * factor.clamp(0.5, 2.0)).min(opts.max_step);
             }
-            _ => {
+            failed => {
+                if matches!(failed, Correction::Stagnated) {
+                    stagnations += 1;
+                }
                 rejected += 1;
                 step = dt * 0.5;
                 if step < opts.min_step {
                     let status = if predicted.is_none() { PathStatus::SingularJacobian } else { PathStatus::StepSizeTooSmall };
-                    return finish(z, t, status, accepted, rejected, extended);
+                    return finish(z, t, status, accepted, rejected, ever_extended);
                 }
             }
         }
     }
-    finish(z, t, PathStatus::Success, accepted, rejected, extended)
+    finish(z, t, PathStatus::Success, accepted, rejected, ever_extended)
 }
 
 /// Track the solution `z0` of H(., 0) = 0 to t = 1 with a Runge-Kutta 4 predictor, whose
