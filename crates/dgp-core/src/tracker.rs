@@ -132,9 +132,9 @@ fn tangent<H: Homotopy<N>, const N: usize>(h: &H, z: &SVector<C, N>, t: f64) -> 
 
 /// Below this relative size, Newton updates that stop contracting are rounding noise: the
 /// residual's accuracy, not the step, limits the corrector there. A path switches to
-/// extended-precision residuals when that happens at this many consecutive attempts (halving
-/// the step in between): a single stagnation is often only a step too long, which costs
-/// less to halve than to track on in double-double arithmetic.
+/// extended-precision residuals when that happens this many times without an accepted step
+/// in between (the step halved each time): a single stagnation is often only a step too
+/// long, which costs less to halve than to track on in double-double arithmetic.
 const NOISE_FLOOR: f64 = 1e-5;
 const STAGNATIONS_BEFORE_EXTENDED: usize = 3;
 /// Accepted steps after which an extended path tries double precision again.
@@ -223,7 +223,7 @@ fn track_with<H: Homotopy<N>, S, const N: usize>(
     first_step: impl Fn(&S) -> f64,
 ) -> PathResult<N> {
     let (mut accepted, mut rejected) = (0usize, 0usize);
-    // switched on for the rest of the path when double-precision residuals run out
+    // residuals in extended precision while double precision runs out (see NOISE_FLOOR)
     let mut extended = false;
     let (mut stagnations, mut extended_steps, mut ever_extended) = (0usize, 0usize, false);
     let finish = |z, t, status, a, r, extended| PathResult { z, t, status, accepted_steps: a, rejected_steps: r, extended };
