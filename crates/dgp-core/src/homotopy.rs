@@ -7,7 +7,7 @@
 //! one end point is a random complex parameter.
 
 use crate::endpoints::canonical;
-use crate::model::{self, Params, RingParams, Vec3};
+use crate::model::{self, Params, RingParams};
 use crate::expansion::ResidualExpansion;
 use crate::extended::ComplexDD;
 use crate::series::Affine;
@@ -76,14 +76,7 @@ impl<const M: usize, const N1: usize> ProjectiveParameterHomotopy<M, N1> {
 
     /// The parameters at t, moving with s: p(t) + (s - s(t)) dp.
     fn moving_params(&self, t: f64) -> RingParams<Affine, M> {
-        let (at, dir) = (self.affine.params_at(t), &self.affine.direction);
-        let vec3 = |p: &Vec3, dp: &Vec3| std::array::from_fn(|r| Affine { c0: p[r], c1: dp[r] });
-        RingParams {
-            a: std::array::from_fn(|i| vec3(&at.a[i], &dir.a[i])),
-            b: std::array::from_fn(|i| vec3(&at.b[i], &dir.b[i])),
-            load: vec3(&at.load, &dir.load),
-            r: std::array::from_fn(|i| Affine { c0: at.r[i], c1: dir.r[i] }),
-        }
+        RingParams::from_params(&self.affine.params_at(t), &self.affine.direction, |c0, c1| Affine { c0, c1 })
     }
 }
 
@@ -104,13 +97,7 @@ impl<const M: usize, const N1: usize> Homotopy<N1> for ProjectiveParameterHomoto
     /// The same formula on double-double numbers (the parameters at t stay doubles).
     fn extended_residual(&self, w: &SVector<C, N1>, t: f64) -> Option<SVector<C, N1>> {
         let p = self.affine.params_at(t);
-        let vec3 = |v: &Vec3| std::array::from_fn(|r| v[r]);
-        let ring = RingParams {
-            a: std::array::from_fn(|i| vec3(&p.a[i])),
-            b: std::array::from_fn(|i| vec3(&p.b[i])),
-            load: vec3(&p.load),
-            r: p.r,
-        };
+        let ring = RingParams::from_params(&p, &p, |c, _| c);
         let wide: [ComplexDD; N1] = std::array::from_fn(|i| ComplexDD::new(w[i]));
         let f = model::homogeneous_residual_on::<ComplexDD, C, M, N1>(&wide, &ring, &self.patch);
         Some(SVector::from_fn(|i, _| f[i].to_c()))

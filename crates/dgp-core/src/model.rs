@@ -435,6 +435,19 @@ pub struct RingParams<P, const M: usize> {
     pub r: [P; M],
 }
 
+impl<P, const M: usize> RingParams<P, M> {
+    /// Each entry `make(p, dp)` from the entries of p and of a direction dp.
+    pub fn from_params(p: &Params<M>, dp: &Params<M>, make: impl Fn(C, C) -> P) -> Self {
+        let vec3 = |v: &Vec3, dv: &Vec3| std::array::from_fn(|r| make(v[r], dv[r]));
+        RingParams {
+            a: std::array::from_fn(|i| vec3(&p.a[i], &dp.a[i])),
+            b: std::array::from_fn(|i| vec3(&p.b[i], &dp.b[i])),
+            load: vec3(&p.load, &dp.load),
+            r: std::array::from_fn(|i| make(p.r[i], dp.r[i])),
+        }
+    }
+}
+
 /// u x v for u on the ring of the unknowns and v on that of the parameters.
 #[inline(always)]
 fn cross_with<T: Ring + Mul<P, Output = T>, P: Copy>(u: &[T; 3], v: &[P; 3]) -> [T; 3] {

@@ -6,7 +6,7 @@
 use dgp_core::homotopy::ProjectiveParameterHomotopy;
 use dgp_core::expansion::ResidualExpansion;
 use dgp_core::linalg::Lu;
-use dgp_core::model::{homogeneous_parameter_derivative, homogeneous_residual_and_jacobian, homogeneous_residual_on, Params, RingParams};
+use dgp_core::model::{homogeneous_parameter_derivative, homogeneous_residual_and_jacobian, homogeneous_residual_on, RingParams};
 use dgp_core::monodromy::random_params;
 use dgp_core::sampling::HexagonSampler;
 use dgp_core::series::{Affine, Series};
@@ -17,29 +17,20 @@ use num_complex::Complex64 as C;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
-fn ring_params<P: Copy, const M: usize>(p: &Params<M>, dp: &Params<M>, make: impl Fn(C, C) -> P) -> RingParams<P, M> {
-    RingParams {
-        a: std::array::from_fn(|i| std::array::from_fn(|r| make(p.a[i][r], dp.a[i][r]))),
-        b: std::array::from_fn(|i| std::array::from_fn(|r| make(p.b[i][r], dp.b[i][r]))),
-        load: std::array::from_fn(|r| make(p.load[r], dp.load[r])),
-        r: std::array::from_fn(|i| make(p.r[i], dp.r[i])),
-    }
-}
-
 fn series_residual<const M: usize, const N1: usize>() {
     let mut rng = ChaCha8Rng::seed_from_u64(M as u64);
     let (p, dp) = (random_params::<M>(&mut rng), random_params::<M>(&mut rng));
     let w = SVector::<C, N1>::from_fn(|i, _| C::new(0.4 - 0.07 * i as f64, 0.1 + 0.03 * i as f64));
     let patch = SVector::<C, N1>::from_fn(|i, _| C::new(0.1 * i as f64, -0.2));
     let (f, jac) = homogeneous_residual_and_jacobian::<M, N1>(&w, &p, &patch);
-    let numbers = homogeneous_residual_on::<C, C, M, N1>(&w.into(), &ring_params(&p, &dp, |c0, _| c0), &patch);
+    let numbers = homogeneous_residual_on::<C, C, M, N1>(&w.into(), &RingParams::from_params(&p, &dp, |c0, _| c0), &patch);
     assert!((SVector::from(numbers) - f).norm() < 1e-13 * (1.0 + f.norm()));
 
     // On the series w + v u with the parameters p + dp u, the coefficient of u is
     // H_w v + H_p dp.
     let v = SVector::<C, N1>::from_fn(|i, _| C::new(0.05 * i as f64, 0.3));
     let series: [Series<2>; N1] = std::array::from_fn(|i| Series([w[i], v[i]]));
-    let out = homogeneous_residual_on::<Series<2>, Affine, M, N1>(&series, &ring_params(&p, &dp, |c0, c1| Affine { c0, c1 }), &patch);
+    let out = homogeneous_residual_on::<Series<2>, Affine, M, N1>(&series, &RingParams::from_params(&p, &dp, |c0, c1| Affine { c0, c1 }), &patch);
     let mut expected = jac * v + homogeneous_parameter_derivative::<M, N1>(&w, &p, &dp);
     expected[M + 7] = patch.dot(&v); // the patch row does not depend on the parameters
     for i in 0..N1 {
@@ -58,7 +49,7 @@ fn expansion_matches_series<const M: usize, const N1: usize>() {
         SVector::from_fn(|i, _| C::new(0.4 - 0.07 * i as f64 + 0.1 * k as f64, 0.1 + 0.03 * (i * k) as f64) / (1.0 + k as f64))
     });
     let patch = SVector::<C, N1>::from_fn(|i, _| C::new(0.1 * i as f64, -0.2));
-    let affine = ring_params(&p, &dp, |c0, c1| Affine { c0, c1 });
+    let affine = RingParams::from_params(&p, &dp, |c0, c1| Affine { c0, c1 });
     let mut expansion = ResidualExpansion::<M, N1>::new(&patch, affine.clone());
     for round in 0..2 {
         // A second round checks that a restarted expansion forgets the first path.
