@@ -88,8 +88,7 @@ class StudyFolder:
                 continue
             keep = table.filter(pc.invert(pc.is_in(table.column("sample"), pa.array(sorted(bad), pa.int64()))))
             if keep.num_rows:
-                pq.write_table(keep, f + ".tmp")
-                os.replace(f + ".tmp", f)
+                _write_table_atomic(keep, f)
             else:
                 os.remove(f)
             forgotten |= bad
@@ -99,9 +98,7 @@ class StudyFolder:
         table = pa.Table.from_pydict(dict(columns), schema=SCHEMA)
         first = min(columns["sample"])
         name = os.path.join(self.parts, f"part-{first:09d}-{uuid.uuid4().hex[:8]}.parquet")
-        tmp = name + ".tmp"
-        pq.write_table(table, tmp)
-        os.replace(tmp, name)
+        _write_table_atomic(table, name)
 
     def table(self, samples: Optional[int] = None) -> pa.Table:
         """Every stored row (of samples 0..samples-1), sorted by sample then derived robot."""
@@ -119,14 +116,19 @@ class StudyFolder:
 
     def write_results(self, table: pa.Table) -> str:
         path = os.path.join(self.path, "results.parquet")
-        pq.write_table(table, path + ".tmp")
-        os.replace(path + ".tmp", path)
+        _write_table_atomic(table, path)
         return path
 
 
 def _plain(value: Any) -> Any:
     """JSON-comparable form (tuples as lists)."""
     return json.loads(json.dumps(value))
+
+
+def _write_table_atomic(table: pa.Table, path: str) -> None:
+    """Write a Parquet file under a temporary name and rename it: whole or absent."""
+    pq.write_table(table, path + ".tmp")
+    os.replace(path + ".tmp", path)
 
 
 def _write_atomic(path: str, text: str) -> None:
