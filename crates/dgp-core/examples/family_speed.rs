@@ -1,6 +1,7 @@
 //! Time of all 57 groups of a section-5.2 robot from the generic stored start and from start
 //! systems adapted to the sampler's centre robot (`solve::family_starts`).
 //! Run: RAYON_NUM_THREADS=1 cargo run --release -p dgp-core --example family_speed
+//! With `-- --family N` only the family solve runs, N times (for profiling).
 
 use dgp_core::sampling::HexagonSampler;
 use dgp_core::solve::{family_starts, solve_group, SolveOptions};
@@ -18,7 +19,15 @@ fn main() {
     println!("family starts: {:.2} s, {} groups", clock.elapsed().as_secs_f64(), starts.groups.len());
     let family = SolveOptions { starts: Some(Arc::new(starts)), ..SolveOptions::default() };
     let robot = sampler.sample(&mut ChaCha8Rng::seed_from_u64(1));
-    for (name, o) in [("generic", &opts), ("family", &family)] {
+    let args: Vec<String> = std::env::args().collect();
+    let runs: Vec<(&str, &SolveOptions)> = match args.iter().position(|a| a == "--family") {
+        Some(i) => {
+            let repeat: usize = args.get(i + 1).and_then(|n| n.parse().ok()).expect("--family N");
+            vec![("family", &family); repeat]
+        }
+        None => vec![("generic", &opts), ("family", &family)],
+    };
+    for (name, o) in runs {
         let mut per_m = [0.0f64; 7];
         let mut paths = [0usize; 7];
         let mut rounds = [0usize; 7];

@@ -45,16 +45,104 @@ pub fn same_solution<const N: usize>(u: &SVector<C, N>, v: &SVector<C, N>) -> bo
 
 pub fn is_real<const N: usize>(z: &SVector<C, N>) -> bool {
     let z = canonical(z);
-    let size = 1.0 + z.iter().map(|c| c.norm()).fold(0.0, f64::max);
+    let size = 1.0 + z.iter().map(|c| c.norm_sqr().sqrt()).fold(0.0, f64::max);
     z.iter().all(|c| c.im.abs() <= REAL_TOLERANCE * size)
+}
+
+/// Generic weights of the sort key of `SolutionSet`, cycled over the coordinates other than q.
+const KEY_WEIGHTS: [f64; 4] = [0.571, -0.383, 0.467, 0.293];
+
+/// Solutions kept in the order of a key that q -> -q leaves unchanged (a fixed combination of
+/// the real parts of x and lambda), so that the stored solutions within
+/// SAME_SOLUTION_TOLERANCE of a point are found by a binary search over a window of keys
+/// instead of a scan of all of them: with a few hundred end points per group, the scans had
+/// cost a fifth of a family solve.
+pub struct SolutionSet<const N: usize> {
+    points: Vec<SVector<C, N>>,
+    /// (key, index into points), sorted by key then index.
+    by_key: Vec<(f64, usize)>,
+}
+
+impl<const N: usize> Default for SolutionSet<N> {
+    fn default() -> Self {
+        SolutionSet { points: Vec::new(), by_key: Vec::new() }
+    }
+}
+
+impl<const N: usize> SolutionSet<N> {
+    fn weight(k: usize) -> f64 {
+        if (3..7).contains(&k) { 0.0 } else { KEY_WEIGHTS[k % KEY_WEIGHTS.len()] }
+    }
+
+    fn key(z: &SVector<C, N>) -> f64 {
+        (0..N).map(|k| Self::weight(k) * z[k].re).sum()
+    }
+
+    /// Half-width of the key window that holds every solution within the tolerance of z:
+    /// |key(u) - key(v)| <= |weights| |u - v| for both signs of q, and
+    /// pose_distance(u, v) < tol bounds max(|u|, |v|) by (|u| + tol) / (1 - tol).
+    fn window(z: &SVector<C, N>) -> f64 {
+        let weights = (0..N).map(|k| Self::weight(k).powi(2)).sum::<f64>().sqrt();
+        let tol = SAME_SOLUTION_TOLERANCE;
+        weights * tol * (1.0 + (z.norm() + tol) / (1.0 - tol)) * (1.0 + 1e-12)
+    }
+
+    /// Index (in insertion order) of the earliest stored solution equal to z.
+    pub fn find(&self, z: &SVector<C, N>) -> Option<usize> {
+        let (key, window) = (Self::key(z), Self::window(z));
+        let first = self.by_key.partition_point(|&(k, _)| k < key - window);
+        self.by_key[first..]
+            .iter()
+            .take_while(|&&(k, _)| k <= key + window)
+            .filter(|&&(_, i)| same_solution(&self.points[i], z))
+            .map(|&(_, i)| i)
+            .min()
+    }
+
+    /// Store z unless an equal solution is stored; true when it was new.
+    pub fn insert(&mut self, z: SVector<C, N>) -> bool {
+        if self.find(&z).is_some() {
+            return false;
+        }
+        let entry = (Self::key(&z), self.points.len());
+        let at = self.by_key.partition_point(|&e| e.0 < entry.0 || (e.0 == entry.0 && e.1 < entry.1));
+        self.by_key.insert(at, entry);
+        self.points.push(z);
+        true
+    }
+
+    pub fn len(&self) -> usize {
+        self.points.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.points.is_empty()
+    }
+
+    /// The stored solutions, in insertion order.
+    pub fn points(&self) -> &[SVector<C, N>] {
+        &self.points
+    }
+
+    pub fn into_points(self) -> Vec<SVector<C, N>> {
+        self.points
+    }
 }
 
 /// Index of the first earlier point equal to each point (itself when it is new).
 pub fn first_occurrence<const N: usize>(points: &[SVector<C, N>]) -> Vec<usize> {
-    let mut owner = Vec::with_capacity(points.len());
-    for (i, p) in points.iter().enumerate() {
-        let j = (0..i).find(|&j| owner[j] == j && same_solution(&points[j], p)).unwrap_or(i);
-        owner.push(j);
-    }
-    owner
+    let mut distinct = SolutionSet::default();
+    let mut ids = Vec::new(); // index in `points` of each distinct solution
+    points
+        .iter()
+        .enumerate()
+        .map(|(i, p)| match distinct.find(p) {
+            Some(d) => ids[d],
+            None => {
+                distinct.insert(*p);
+                ids.push(i);
+                i
+            }
+        })
+        .collect()
 }

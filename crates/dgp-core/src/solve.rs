@@ -2,7 +2,7 @@
 //! the stored start system, automatic re-tracking of failed or jumped paths, an optional
 //! from-scratch solve when solutions are still missing, refinement and reporting.
 
-use crate::endpoints::{first_occurrence, is_real, same_solution};
+use crate::endpoints::{first_occurrence, is_real, same_solution, SolutionSet};
 use crate::error::{DgpError, Result};
 use crate::endpoints::canonical;
 use crate::homotopy::{track_through, ParameterHomotopy};
@@ -136,15 +136,14 @@ pub fn validate_group(robot: &Robot, group: &[usize]) -> Result<()> {
 }
 
 /// Distinct end points gathered over the rounds.
+#[derive(Default)]
 struct Harvest<const N: usize> {
-    points: Vec<SVector<C, N>>,
+    points: SolutionSet<N>,
 }
 
 impl<const N: usize> Harvest<N> {
     fn add(&mut self, z: SVector<C, N>) {
-        if !self.points.iter().any(|p| same_solution(p, &z)) {
-            self.points.push(z);
-        }
+        self.points.insert(z);
     }
 
     /// A robot's parameters are real, so the complex conjugate of a solution is a solution:
@@ -152,9 +151,9 @@ impl<const N: usize> Harvest<N> {
     /// solutions whose partner path failed), each Newton-refined and checked.
     fn add_conjugates<const M: usize>(&mut self, target: &Params<M>) {
         let h = ParameterHomotopy::new(target, target, C::from(1.0));
-        let conjugates: Vec<SVector<C, N>> = self.points.iter().map(|z| z.map(|c| c.conj())).collect();
+        let conjugates: Vec<SVector<C, N>> = self.points.points().iter().map(|z| z.map(|c| c.conj())).collect();
         for w in conjugates {
-            if self.points.iter().any(|p| same_solution(p, &w)) {
+            if self.points.find(&w).is_some() {
                 continue;
             }
             // The conjugate's residual is the conjugate of the solution's, so it is accepted
@@ -261,7 +260,7 @@ fn solve_m<const M: usize, const N: usize, const N1: usize>(robot: &Robot, group
     let target = robot.scaled_params::<M>(group);
     let expected_total = EXPECTED_SOLUTIONS[M] + EXPECTED_BOUNDARY_SOLUTIONS[M];
     let mut rng = ChaCha8Rng::seed_from_u64(opts.seed);
-    let mut harvest = Harvest { points: Vec::new() };
+    let mut harvest = Harvest::default();
     let mut effort = Effort::default();
 
     if opts.method != Method::General {
@@ -283,8 +282,8 @@ fn solve_m<const M: usize, const N: usize, const N1: usize>(robot: &Robot, group
     }
     let (paths, rounds) = (effort.paths, effort.rounds);
 
-    let mut solutions: Vec<TautSolution> = harvest.points.iter().map(|z| report_solution(robot, group, &target, z)).collect();
-    solutions.sort_by(solution_order);
+    let mut solutions: Vec<TautSolution> = harvest.points.points().iter().map(|z| report_solution(robot, group, &target, z)).collect();
+    sort_solutions(&mut solutions);
     let (zero_tension, solutions): (Vec<_>, Vec<_>) = solutions.into_iter().partition(|s| s.zero_tension_cable.is_some());
     let (expected, expected_zero_tension) = (EXPECTED_SOLUTIONS[M], EXPECTED_BOUNDARY_SOLUTIONS[M]);
     Ok(TautReport {
@@ -305,7 +304,7 @@ fn solve_m<const M: usize, const N: usize, const N1: usize>(robot: &Robot, group
 /// Real solutions first, then by position and orientation (rounded to 9 significant
 /// digits, so that rounding noise does not decide), then by imaginary parts: an order that
 /// depends neither on the order in which paths finished nor on the seed.
-fn solution_order(u: &TautSolution, v: &TautSolution) -> std::cmp::Ordering {
+fn sort_solutions(solutions: &mut Vec<TautSolution>) {
     let round = |x: f64| if x == 0.0 { 0.0 } else { let e = 10f64.powi(8 - x.abs().log10().floor() as i32); (x * e).round() / e };
     let key = |s: &TautSolution| {
         let values = s.position.iter().chain(s.quaternion.iter());
@@ -314,8 +313,11 @@ fn solution_order(u: &TautSolution, v: &TautSolution) -> std::cmp::Ordering {
         k.extend(values.map(|c| round(c.im)));
         k
     };
-    let (ku, kv) = (key(u), key(v));
-    ku.iter().zip(&kv).map(|(a, b)| a.total_cmp(b)).find(|o| o.is_ne()).unwrap_or(std::cmp::Ordering::Equal)
+    let order = |ku: &Vec<f64>, kv: &Vec<f64>| ku.iter().zip(kv).map(|(a, b)| a.total_cmp(b)).find(|o| o.is_ne()).unwrap_or(std::cmp::Ordering::Equal);
+    // keys computed once, not twice per comparison (their logarithms were 5 % of a solve)
+    let mut keyed: Vec<(Vec<f64>, TautSolution)> = solutions.drain(..).map(|s| (key(&s), s)).collect();
+    keyed.sort_by(|u, v| order(&u.0, &v.0));
+    solutions.extend(keyed.into_iter().map(|(_, s)| s));
 }
 
 /// Relative tension below which a cable of an m = 2 solution counts as slack.
@@ -435,11 +437,11 @@ fn family_start<const M: usize, const N: usize, const N1: usize>(
         let target = Params::<M>::from_flat(&moved);
         // The target is complex, so no conjugate is a solution: the harvest's conjugate
         // completion finds nothing to add and only the tracked end points count.
-        let mut harvest = Harvest { points: Vec::new() };
+        let mut harvest = Harvest::default();
         let mut effort = Effort::default();
         harvest_from::<M, N, N1>(&generic.params, &generic.solutions, &target, expected_total, opts, &mut rng, &mut harvest, &mut effort);
         if harvest.points.len() == expected_total {
-            let system = StartSystem { params: target, solutions: harvest.points };
+            let system = StartSystem { params: target, solutions: harvest.points.into_points() };
             return Ok(Some(StartSystemData::from_system(seed, 0, effort.paths, &system)));
         }
     }

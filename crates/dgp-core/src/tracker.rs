@@ -407,7 +407,8 @@ fn refine_with<H: Homotopy<N>, const N: usize>(h: &H, z: SVector<C, N>, t: f64, 
 /// Infinity-norm condition number of a square matrix (infinite when singular).
 pub fn condition_number<const N: usize>(jac: &SMatrix<C, N, N>) -> f64 {
     let inf_norm = |m: &SMatrix<C, N, N>| {
-        (0..N).map(|i| (0..N).map(|j| m[(i, j)].norm()).sum::<f64>()).fold(0.0, f64::max)
+        // |c| as sqrt(re^2 + im^2): Complex::norm's overflow-safe hypot is several times slower
+        (0..N).map(|i| (0..N).map(|j| m[(i, j)].norm_sqr().sqrt()).sum::<f64>()).fold(0.0, f64::max)
     };
     match Lu::new(*jac) {
         Some(lu) => inf_norm(jac) * inf_norm(&lu.inverse()),
