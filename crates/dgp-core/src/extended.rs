@@ -9,7 +9,7 @@
 //! |lo| <= ulp(hi) / 2; the error-free products use Dekker's splitting, so no fused
 //! multiply-add is needed.
 
-use crate::series::Ring;
+use crate::series::{Affine, Ring};
 use num_complex::Complex64 as C;
 use std::ops::{Add, Mul, Neg, Sub};
 
@@ -98,6 +98,19 @@ impl Mul for DoubleDouble {
     }
 }
 
+impl std::ops::Div for DoubleDouble {
+    type Output = DoubleDouble;
+    /// Long division: three quotient digits, each from the remainder of the previous ones.
+    fn div(self, o: DoubleDouble) -> DoubleDouble {
+        let q1 = self.hi / o.hi;
+        let r = self - o * DoubleDouble::new(q1);
+        let q2 = r.hi / o.hi;
+        let r = r - o * DoubleDouble::new(q2);
+        let q3 = r.hi / o.hi;
+        quick_two_sum(q1, q2) + DoubleDouble::new(q3)
+    }
+}
+
 /// A complex number with double-double parts.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ComplexDD {
@@ -113,6 +126,15 @@ impl ComplexDD {
     /// The nearest complex double.
     pub fn to_c(self) -> C {
         C::new(self.re.to_f64(), self.im.to_f64())
+    }
+
+    pub fn norm_sqr(self) -> DoubleDouble {
+        self.re * self.re + self.im * self.im
+    }
+
+    pub fn inv(self) -> ComplexDD {
+        let d = self.norm_sqr();
+        ComplexDD { re: self.re / d, im: -(self.im / d) }
     }
 }
 
@@ -167,6 +189,96 @@ impl Ring for ComplexDD {
     }
 }
 
+/// v + d e with e^2 = 0, on double-double parts: evaluating a formula on it gives its value
+/// and one directional derivative, in extended precision.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct DualDD {
+    pub v: ComplexDD,
+    pub d: ComplexDD,
+}
+
+impl Add for DualDD {
+    type Output = DualDD;
+    #[inline(always)]
+    fn add(self, o: DualDD) -> DualDD {
+        DualDD { v: self.v + o.v, d: self.d + o.d }
+    }
+}
+
+impl Sub for DualDD {
+    type Output = DualDD;
+    #[inline(always)]
+    fn sub(self, o: DualDD) -> DualDD {
+        DualDD { v: self.v - o.v, d: self.d - o.d }
+    }
+}
+
+impl Neg for DualDD {
+    type Output = DualDD;
+    #[inline(always)]
+    fn neg(self) -> DualDD {
+        DualDD { v: -self.v, d: -self.d }
+    }
+}
+
+impl Mul for DualDD {
+    type Output = DualDD;
+    #[inline(always)]
+    fn mul(self, o: DualDD) -> DualDD {
+        DualDD { v: self.v * o.v, d: self.v * o.d + self.d * o.v }
+    }
+}
+
+/// A parameter c0 + c1 e (its value and its derivative along the same direction).
+impl Mul<Affine> for DualDD {
+    type Output = DualDD;
+    #[inline(always)]
+    fn mul(self, p: Affine) -> DualDD {
+        DualDD { v: self.v * p.c0, d: self.d * p.c0 + self.v * p.c1 }
+    }
+}
+
+impl Ring for DualDD {
+    fn constant(c: C) -> Self {
+        DualDD { v: ComplexDD::new(c), d: ComplexDD::new(C::new(0.0, 0.0)) }
+    }
+    fn scale(self, c: C) -> Self {
+        DualDD { v: self.v * c, d: self.d * c }
+    }
+}
+
+/// Solve A x = b in double-double arithmetic by Gaussian elimination with partial
+/// pivoting (A column-major: `a[j][i]` is entry (i, j)); None when a pivot vanishes.
+pub fn solve_dd<const N: usize>(mut a: [[ComplexDD; N]; N], mut b: [ComplexDD; N]) -> Option<[ComplexDD; N]> {
+    for k in 0..N {
+        let p = (k..N).max_by(|&i, &j| a[k][i].to_c().norm_sqr().total_cmp(&a[k][j].to_c().norm_sqr()))?;
+        let pivot = a[k][p].to_c().norm_sqr();
+        if pivot == 0.0 || !pivot.is_finite() {
+            return None;
+        }
+        for column in a.iter_mut() {
+            column.swap(k, p);
+        }
+        b.swap(k, p);
+        let inv = a[k][k].inv();
+        for i in k + 1..N {
+            let l = a[k][i] * inv;
+            for j in k + 1..N {
+                a[j][i] = a[j][i] - l * a[j][k];
+            }
+            b[i] = b[i] - l * b[k];
+        }
+    }
+    for k in (0..N).rev() {
+        let mut v = b[k];
+        for j in k + 1..N {
+            v = v - a[j][k] * b[j];
+        }
+        b[k] = v * a[k][k].inv();
+    }
+    Some(b)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -181,6 +293,20 @@ mod tests {
         let p = DoubleDouble::new(a as f64) * DoubleDouble::new(b as f64);
         assert_eq!(p.hi as u128 as i128 + p.lo as i128, (a as u128 * b as u128) as i128);
         assert_ne!((a as f64 * b as f64) as u128, a as u128 * b as u128);
+    }
+
+    #[test]
+    fn division_and_solve_keep_double_double_accuracy() {
+        let (a, b) = (DoubleDouble::new(1.0), DoubleDouble::new(3.0));
+        let third = a / b;
+        let back = third * b - a;
+        assert!(back.to_f64().abs() < 1e-31, "{:e}", back.to_f64());
+        // a 2 x 2 system whose determinant is 1e-20 relative: hopeless in doubles
+        let e = 1e-10;
+        let m = |x: f64| ComplexDD::new(C::new(x, 0.0));
+        let a = [[m(1.0), m(1.0)], [m(1.0), m(1.0) + m(e) * m(e)]]; // columns
+        let x = solve_dd(a, [m(2.0), m(2.0) + m(e) * m(e)]).unwrap();
+        assert!((x[0].to_c() - C::new(1.0, 0.0)).norm() < 1e-10 && (x[1].to_c() - C::new(1.0, 0.0)).norm() < 1e-10, "{x:?}");
     }
 
     #[test]

@@ -9,7 +9,8 @@
 use crate::endpoints::canonical;
 use crate::model::{self, Params, RingParams};
 use crate::expansion::ResidualExpansion;
-use crate::extended::ComplexDD;
+use crate::extended::{ComplexDD, DualDD};
+use crate::extended_newton::{polish_extended, ExtendedSystem};
 use crate::series::Affine;
 use crate::tracker::{refine, refine_extended, track_pade, Homotopy, PathStatus, TaylorHomotopy, TrackerOptions};
 use nalgebra::{SMatrix, SVector};
@@ -104,6 +105,25 @@ impl<const M: usize, const N1: usize> Homotopy<N1> for ProjectiveParameterHomoto
     }
 }
 
+/// The system in double-double arithmetic throughout, by dual numbers on the same formula.
+impl<const M: usize, const N1: usize> ExtendedSystem<N1> for ProjectiveParameterHomotopy<M, N1> {
+    fn extended_system(&self, w: &[ComplexDD; N1], t: f64) -> ([ComplexDD; N1], [[ComplexDD; N1]; N1]) {
+        let p = self.affine.params_at(t);
+        let zero = ComplexDD::new(C::new(0.0, 0.0));
+        let fixed = RingParams::from_params(&p, &p, |c0, _| Affine { c0, c1: C::new(0.0, 0.0) });
+        let mut f = [zero; N1];
+        let jac = std::array::from_fn(|k| {
+            let along: [DualDD; N1] = std::array::from_fn(|i| DualDD { v: w[i], d: if i == k { ComplexDD::new(C::new(1.0, 0.0)) } else { zero } });
+            let column = model::homogeneous_residual_on::<DualDD, Affine, M, N1>(&along, &fixed, &self.patch);
+            if k == 0 {
+                f = column.map(|c| c.v);
+            }
+            column.map(|c| c.d)
+        });
+        (f, jac)
+    }
+}
+
 /// Paths are expanded in s, in which the parameters move linearly.
 impl<const M: usize, const N1: usize> TaylorHomotopy<N1> for ProjectiveParameterHomotopy<M, N1> {
     type Expansion = ResidualExpansion<M, N1>;
@@ -123,6 +143,9 @@ impl<const M: usize, const N1: usize> TaylorHomotopy<N1> for ProjectiveParameter
 
 /// Below this |s| / |w| an end point is at infinity.
 const AT_INFINITY: f64 = 1e-10;
+/// Below this |s| / |w| (|G| over a thousand times the robot's size) a finite end point is
+/// polished in double-double arithmetic.
+const NEAR_INFINITY: f64 = 1e-3;
 
 /// A path that fails this close to its end may be finished by Newton's method at t = 1:
 /// near an ill-conditioned end point the corrector cannot meet the tracking tolerance, but
@@ -168,20 +191,25 @@ pub fn track_leg<const M: usize, const N: usize, const N1: usize>(
         return LegEnd::AtInfinity(at_infinity);
     }
     let affine = |w: &SVector<C, N1>| SVector::<C, N>::from_fn(|i, _| w[i] / w[N]);
-    let (refined, bound) = if res.extended {
-        // Double precision ran out on the way (a huge, ill-conditioned solution): the end
-        // point is polished in projective coordinates with extended residuals and kept as
-        // it is, since affine Newton steps in double precision would move it by rounding
-        // (cond ~ 1e16 there); its double-precision residual is only rounding-limited.
-        (affine(&refine_extended(&h, res.z, 1.0, 30).0), TRACKED_END_RESIDUAL)
-    } else {
-        // A path that stalled is finished by Newton's method at t = 1, first on the
-        // projective system (well conditioned near infinity, where such paths end), then on
-        // the affine one.
-        let tracked = res.status == PathStatus::Success;
-        let w = if tracked { res.z } else { refine(&h, res.z, 1.0, 30).0 };
-        let iterations = if tracked { 4 } else { 30 };
-        (refine(&h.affine, affine(&w), 1.0, iterations).0, if tracked { TRACKED_END_RESIDUAL } else { END_RESIDUAL })
+    // Near infinity the Jacobian may be too ill-conditioned for double precision (see
+    // `extended_newton`): the end point is polished with double-double Newton steps and kept
+    // as it is, since affine Newton steps in double precision would move it by rounding; its
+    // double-precision residual is only rounding-limited.
+    let near_infinity = res.extended || at_infinity < NEAR_INFINITY;
+    let polished = if near_infinity { polish_extended(&h, &res.z, 1.0) } else { None };
+    let (refined, bound) = match polished {
+        Some(w) => (affine(&w), TRACKED_END_RESIDUAL),
+        // Double precision ran out on the way: extended residuals at least.
+        None if res.extended => (affine(&refine_extended(&h, res.z, 1.0, 30).0), TRACKED_END_RESIDUAL),
+        None => {
+            // A path that stalled is finished by Newton's method at t = 1, first on the
+            // projective system (well conditioned near infinity, where such paths end), then
+            // on the affine one.
+            let tracked = res.status == PathStatus::Success;
+            let w = if tracked { res.z } else { refine(&h, res.z, 1.0, 30).0 };
+            let iterations = if tracked { 4 } else { 30 };
+            (refine(&h.affine, affine(&w), 1.0, iterations).0, if tracked { TRACKED_END_RESIDUAL } else { END_RESIDUAL })
+        }
     };
     let residual = model::relative_residual::<M, N>(&refined, to);
     if residual > bound {

@@ -12,6 +12,7 @@ pub mod equilibria;
 pub mod error;
 pub mod expansion;
 pub mod extended;
+pub mod extended_newton;
 pub mod family;
 pub mod homotopy;
 pub mod igp;

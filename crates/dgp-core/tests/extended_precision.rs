@@ -6,10 +6,12 @@
 //! double-double residuals; the counts are the known generic ones.
 
 use dgp_core::extended::ComplexDD;
+use dgp_core::extended_newton::ExtendedSystem;
 use dgp_core::homotopy::ProjectiveParameterHomotopy;
 use dgp_core::robot::Robot;
 use dgp_core::sampling::HexagonSampler;
-use dgp_core::solve::{solve_group, SolveOptions};
+use dgp_core::solve::{family_starts, solve_group, Method, SolveOptions};
+use std::sync::Arc;
 use dgp_core::start_systems::{embedded_data, EXPECTED_SOLUTIONS};
 use dgp_core::tracker::Homotopy;
 use num_complex::Complex64 as C;
@@ -49,6 +51,16 @@ fn extended_residual_agrees_with_the_double_one_to_rounding() {
         for t in [0.0, 0.3, 0.8] {
             let (f, _) = h.residual_and_jacobian(&w, t);
             let g = h.extended_residual(&w, t).unwrap();
+            // the double-double Jacobian (by dual numbers) is the analytic one, to rounding
+            let wide: [ComplexDD; 12] = std::array::from_fn(|i| ComplexDD::new(w[i]));
+            let (g_wide, jac_wide) = h.extended_system(&wide, t);
+            let (_, jac) = h.residual_and_jacobian(&w, t);
+            for k in 0..12 {
+                assert!((g_wide[k].to_c() - g[k]).norm() <= 1e-15 * (1.0 + g[k].norm()));
+                for i in 0..12 {
+                    assert!((jac_wide[k][i].to_c() - jac[(i, k)]).norm() < 1e-13 * (1.0 + jac.norm()), "t = {t}: entry ({i}, {k})");
+                }
+            }
             // w solves H(., 0): at t = 0 both residuals are rounding-sized
             let scale = 1.0 + w.norm().powi(4) * (1.0 + target.a.iter().map(|a| a.norm()).fold(0.0, f64::max)).powi(4);
             assert!((f - g).norm() < 1e-12 * scale, "t = {t}: {:.1e}", (f - g).norm());
@@ -60,4 +72,29 @@ fn extended_residual_agrees_with_the_double_one_to_rounding() {
     let one = ComplexDD::new(C::new(1.0, 0.0));
     let tiny = ComplexDD::new(C::new(1e-20, 0.0));
     assert_eq!(((one + tiny) - one).to_c(), C::new(1e-20, 0.0));
+}
+
+#[derive(Deserialize)]
+struct StudyCase {
+    sample: usize,
+    robot: Robot,
+    group: Vec<usize>,
+}
+
+/// Groups in which two paths end at one huge solution (condition number ~1e16 and more):
+/// with double-precision polishing their end points stayed farther apart than the
+/// deduplication's tolerance and the solve reported 217 of 216 (or 218). Drawn by the
+/// 10,000-sample study (seed 1) with its start systems adapted to the sampler's centre.
+#[test]
+fn end_points_of_one_huge_solution_are_merged() {
+    let cases: Vec<StudyCase> = serde_json::from_str(include_str!("data/duplicate_groups.json")).unwrap();
+    let groups: Vec<Vec<usize>> = cases.iter().map(|c| c.group.clone()).collect();
+    let starts = family_starts(&HexagonSampler::default().centre(), &groups, &SolveOptions::default()).unwrap();
+    let opts = SolveOptions { method: Method::Parameter, starts: Some(Arc::new(starts)), ..SolveOptions::default() };
+    let reports: Vec<_> = cases.par_iter().map(|c| solve_group(&c.robot, &c.group, &opts).unwrap()).collect();
+    for (c, r) in cases.iter().zip(&reports) {
+        assert_eq!(r.found, r.expected, "sample {} group {:?}", c.sample, c.group);
+        let largest = r.solutions.iter().map(|s| s.condition).fold(0.0, f64::max);
+        assert!(largest > 1e14, "sample {} group {:?}: largest condition number {largest:.1e}", c.sample, c.group);
+    }
 }
