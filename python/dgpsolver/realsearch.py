@@ -244,7 +244,10 @@ class SearchOptions:
     falls by less than 20% in stall_iterations has D_min relaxed, twice, then is given up; a
     real pair with D_rs below max(crowded, D_min / 10) is pushed apart before anything else;
     when every pair has been given up they are all retried, skip_resets times; trust: largest
-    predicted move of a solution in one step, relative to its size."""
+    predicted move of a solution in one step, relative to its size; patience: a start stops
+    when its best count has not grown for this many iterations (0: never). The longest wait
+    before a new best in our runs was 1,100 iterations; one m = 4 start spent its last 29,000
+    cycling between two pairs."""
 
     dp_max: float = 0.01
     dp_min: float = 1e-6
@@ -258,6 +261,7 @@ class SearchOptions:
     crowded: float = 1e-4
     skip_resets: int = 5
     fallback_method: str = "parameter"
+    patience: int = 3000
 
 
 @dataclass
@@ -273,6 +277,7 @@ class SearchState:
     history: list[int] = field(default_factory=list)
     best_real: int = 0
     best_p: list[float] = field(default_factory=list)
+    best_iteration: int = 0         # when best_real was reached
     dp_max: float = 0.01
     trust: float = 0.05
     d_min: float = 0.0
@@ -336,7 +341,11 @@ def save_state(state: SearchState, path: str) -> None:
 def load_state(path: str) -> SearchState:
     try:
         with open(path, encoding="utf-8") as f:
-            return SearchState(**json.load(f))
+            data = json.load(f)
+        if "best_iteration" not in data and data.get("history"):
+            # a checkpoint from before the stop rule: when its best was first reached
+            data["best_iteration"] = data["history"].index(max(data["history"]))
+        return SearchState(**data)
     except (OSError, json.JSONDecodeError, TypeError) as exc:
         raise ValueError(f"{path}: not a search checkpoint ({exc})") from None
 
@@ -360,7 +369,7 @@ class Search:
         s.set_z(z)
         real = int(real_mask(z).sum())
         if real > s.best_real:
-            s.best_real, s.best_p = real, p.tolist()
+            s.best_real, s.best_p, s.best_iteration = real, p.tolist(), s.iteration
         if real > s.history[-1]:
             s.skipped = []          # a new real pair changes the landscape: retry every pair
             s.unseparable = []
@@ -444,6 +453,9 @@ class Search:
     def step(self) -> None:
         s, opts = self.state, self.opts
         if s.done:
+            return
+        if opts.patience and s.iteration - s.best_iteration >= opts.patience:
+            s.done, s.note = True, f"no new best in {opts.patience} iterations"
             return
         s.iteration += 1
         p, z = np.array(s.p), s.z
@@ -899,6 +911,9 @@ def add_search_parser(sub: Any) -> None:
     p.add_argument("--checkpoint", metavar="DIR", help="checkpoint folder: a stopped run resumes from it")
     p.add_argument("-o", "--output", metavar="DIR",
                    help="write best_robot.txt, real_solutions.txt, history.png and summary.json to DIR")
+    p.add_argument("--patience", type=int, default=SearchOptions.patience,
+                   help="a start stops when its best count has not grown for this many iterations"
+                        f" (default {SearchOptions.patience}; 0: never)")
     p.add_argument("--quiet", action="store_true", help="no progress lines")
     p.set_defaults(handler=run_search_cli)
 
@@ -907,8 +922,9 @@ def run_search_cli(args: argparse.Namespace) -> int:
     m = args.cables
     if m not in EXPECTED:
         raise ValueError(f"--cables: {m} cables, the search handles 2 to 6")
-    if args.budget < 0 or args.starts < 1 or args.workers < 1:
-        raise ValueError("--budget must be nonnegative, --starts and --workers at least 1")
+    if args.budget < 0 or args.starts < 1 or args.workers < 1 or args.patience < 0:
+        raise ValueError("--budget and --patience must be nonnegative, --starts and --workers at least 1")
+    options = SearchOptions(patience=args.patience)
     report = None if args.quiet else (lambda line: print(line, file=sys.stderr, flush=True))
     if args.start:
         from .config import read_config
@@ -920,11 +936,11 @@ def run_search_cli(args: argparse.Namespace) -> int:
         if args.checkpoint:
             os.makedirs(args.checkpoint, exist_ok=True)
         runs = [search(m, args.budget, seed=args.seed, start=reduce_robot(robot), checkpoint=ck,
-                       progress=report, time_limit=args.time_limit)]
+                       options=options, progress=report, time_limit=args.time_limit)]
     else:
         seeds = [args.seed + i for i in range(args.starts)]
         runs = search_many(m, args.budget, seeds, workers=args.workers, checkpoint_dir=args.checkpoint,
-                           time_limit=args.time_limit, verbose=report is not None)
+                           options=options, time_limit=args.time_limit, verbose=report is not None)
     best = max(runs, key=lambda r: r.best_real)
     check = confirm(m, best.best_p)
     status = "confirmed" if check.confirmed else "NOT confirmed"

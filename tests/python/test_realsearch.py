@@ -144,6 +144,21 @@ def test_checkpoint_resume_reproduces_an_uninterrupted_run(tmp_path):
         rs.search(2, 30, seed=5, checkpoint=ck)
 
 
+def test_a_start_stops_when_its_best_count_stops_growing():
+    # m = 3 from seed 2 gains real pairs in its first iterations, then waits longer than 3
+    # iterations for the next one: the start stops exactly 3 iterations after its last new best
+    patience = 3
+    run = rs.search(3, 200, seed=2, options=rs.SearchOptions(patience=patience), polish=0)
+    history = run.history
+    reached = history.index(max(history))
+    assert run.note == f"no new best in {patience} iterations"
+    assert run.best_real == max(history) > history[0]
+    assert len(history) - 1 == reached + patience == run.iterations
+    # without the rule the same start goes on and its history begins the same way
+    longer = rs.search(3, run.iterations + 5, seed=2, options=rs.SearchOptions(patience=0), polish=0)
+    assert longer.history[:len(history)] == history and longer.iterations == run.iterations + 5
+
+
 def test_cli_two_cables_reaches_24_confirmed(tmp_path, capsys):
     out = tmp_path / "out"
     code = main(["search", "--cables", "2", "--budget", "300", "--seed", "1", "-o", str(out), "--quiet"])
