@@ -16,8 +16,6 @@ use serde::{Deserialize, Serialize};
 /// Relative tolerance of the admissibility and tension-sign tests.
 pub const CLASSIFY_TOLERANCE: f64 = 1e-9;
 
-/// Orientations sampled on the free rotation of a one-cable equilibrium.
-const ONE_CABLE_SAMPLES: usize = 3600;
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Serialize, Deserialize)]
 pub enum Flag {
@@ -205,15 +203,8 @@ fn one_cable(robot: &Robot, h: usize) -> GroupResult {
                 .unwrap_or_else(|| Rotation3::from_axis_angle(&Unit::new_normalize(any_perpendicular(&arm)), std::f64::consts::PI))
                 .into_inner()
         };
-        let fitting = (0..ONE_CABLE_SAMPLES)
-            .filter(|&k| {
-                let angle = std::f64::consts::TAU * k as f64 / ONE_CABLE_SAMPLES as f64;
-                let spin = Rotation3::from_axis_angle(&Unit::new_normalize(down), angle).into_inner();
-                slack_cables_fit(robot, &[h], &x, &(spin * base))
-            })
-            .count();
-        let fraction = fitting as f64 / ONE_CABLE_SAMPLES as f64;
-        let flag = match (fitting > 0, below || reach == 0.0) {
+        let fraction = admissible_fraction(robot, h, &x, &base, &down);
+        let flag = match (fraction > 0.0, below || reach == 0.0) {
             (false, _) => Flag::NotAdmissible,
             (true, true) => Flag::Feasible,
             (true, false) => Flag::NonnegativeTensions,
@@ -236,6 +227,50 @@ fn one_cable(robot: &Robot, h: usize) -> GroupResult {
         }
     }
     GroupResult { group: vec![h], taut: None, real, complex: 0 }
+}
+
+/// The fraction of the free rotation about the cable line `down` (through x) of a one-cable
+/// equilibrium, with orientation `spin(theta) * base`, in which every other cable is no
+/// longer than its length. Turning by theta moves B_k on a circle about the line, so
+/// |A_k - B_k|^2 = c - 2 (u cos theta + v sin theta): each cable allows one arc, found in
+/// closed form, and the fraction is the measure of the arcs' intersection (exact, where
+/// sampling the rotation would cost thousands of poses and miss arcs narrower than a step).
+pub fn admissible_fraction(robot: &Robot, h: usize, x: &Vector3<f64>, base: &Matrix3<f64>, down: &Vector3<f64>) -> f64 {
+    use std::f64::consts::TAU;
+    let g = v3(robot.g);
+    // each cable's allowed arc as (centre, half-width); None when it allows no angle
+    let mut arcs = Vec::new();
+    for k in (0..robot.cables()).filter(|&k| k != h) {
+        let p = base * (v3(robot.b[k]) - g);
+        let along = down * p.dot(down);
+        let radial = p - along;
+        let e = v3(robot.a[k]) - x - along;
+        let (u, v) = (e.dot(&radial), e.dot(&down.cross(&radial)));
+        let limit = robot.lengths[k] + length_tolerance(robot);
+        // |A_k - B_k|^2 <= limit^2  <=>  u cos theta + v sin theta >= bound
+        let bound = (e.norm_squared() + radial.norm_squared() - limit * limit) / 2.0;
+        let amplitude = u.hypot(v);
+        if bound <= -amplitude {
+            continue; // slack at every angle
+        }
+        if bound > amplitude {
+            return 0.0;
+        }
+        arcs.push((v.atan2(u), (bound / amplitude).clamp(-1.0, 1.0).acos()));
+    }
+    if arcs.is_empty() {
+        return 1.0;
+    }
+    let inside = |theta: f64, &(centre, half): &(f64, f64)| {
+        let offset = (theta - centre).rem_euclid(TAU);
+        offset <= half || TAU - offset <= half
+    };
+    // the arcs' end points cut the circle into pieces, each inside every arc or not
+    let mut cuts: Vec<f64> = arcs.iter().flat_map(|&(c, w)| [(c - w).rem_euclid(TAU), (c + w).rem_euclid(TAU)]).collect();
+    cuts.sort_by(f64::total_cmp);
+    let pieces = cuts.iter().zip(cuts.iter().cycle().skip(1)).map(|(&from, &to)| (from, if to > from { to - from } else { to + TAU - from }));
+    let total: f64 = pieces.filter(|&(from, length)| arcs.iter().all(|a| inside(from + length / 2.0, a))).map(|(_, length)| length).sum();
+    (total / TAU).min(1.0)
 }
 
 fn any_perpendicular(v: &Vector3<f64>) -> Vector3<f64> {

@@ -183,3 +183,50 @@ fn reduced_hessian_matches_finite_differences_of_the_energy() {
     }
     assert!(checked > 20);
 }
+
+/// The share of the free rotation of a one-cable equilibrium in which every other cable is
+/// slack, computed by arcs in closed form, against a dense sampling of the rotation built
+/// independently (a quaternion turning the platform arm G -> B onto the cable line). The
+/// other cables' lengths are set within the range their distance sweeps over the turn, so
+/// that each binds for part of it.
+#[test]
+fn one_cable_admissible_fraction_matches_dense_sampling() {
+    use dgp_core::equilibria::solve_one_group;
+    use dgp_core::sampling::HexagonSampler;
+    use nalgebra::{Unit, UnitQuaternion};
+    use rand::{Rng, SeedableRng};
+    let samples = 20_000;
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
+    let (mut partial, mut checked) = (0, 0);
+    for seed in 0..4 {
+        let robot = HexagonSampler::default().sample(&mut rand_chacha::ChaCha8Rng::seed_from_u64(seed));
+        let down = Unit::new_normalize(Vector3::from(robot.load));
+        let g = Vector3::from(robot.g);
+        for h in 0..robot.cables() {
+            let arm = Vector3::from(robot.b[h]) - g;
+            let b_h = Vector3::from(robot.a[h]) + down.into_inner() * robot.lengths[h];
+            for x in [b_h + down.into_inner() * arm.norm(), b_h - down.into_inner() * arm.norm()] {
+                let base = UnitQuaternion::rotation_between(&arm, &(b_h - x)).unwrap();
+                let turns: Vec<UnitQuaternion<f64>> = (0..samples)
+                    .map(|i| UnitQuaternion::from_axis_angle(&down, std::f64::consts::TAU * (i as f64 + 0.5) / samples as f64) * base)
+                    .collect();
+                let distance = |r: &Robot, k: usize, turn: &UnitQuaternion<f64>| (Vector3::from(r.a[k]) - x - turn * (Vector3::from(r.b[k]) - g)).norm();
+                let mut r = robot.clone();
+                for k in (0..r.cables()).filter(|&k| k != h) {
+                    let (low, high) = turns.iter().map(|t| distance(&robot, k, t)).fold((f64::INFINITY, 0.0f64), |(l, u), d| (l.min(d), u.max(d)));
+                    r.lengths[k] = low + (high - low) * rng.gen_range(0.7..1.05);
+                }
+                let fitting = turns.iter().filter(|t| (0..r.cables()).filter(|&k| k != h).all(|k| distance(&r, k, t) <= r.lengths[k])).count();
+                let sampled = fitting as f64 / samples as f64;
+                let result = solve_one_group(&r, &[h], &SolveOptions::default()).unwrap();
+                let e = result.real.iter().find(|e| (Vector3::from(e.position) - x).norm() < 1e-9 * x.norm()).expect("the equilibrium at x");
+                let exact = e.admissible_fraction.unwrap();
+                assert!((exact - sampled).abs() < 5.0 / samples as f64, "seed {seed} cable {h}: {exact} against {sampled}");
+                assert_eq!(e.flag != Flag::NotAdmissible, exact > 0.0);
+                checked += 1;
+                partial += usize::from(exact > 0.01 && exact < 0.99);
+            }
+        }
+    }
+    assert!(checked == 48 && partial >= 10, "{partial} of {checked} equilibria with a partly admissible turn");
+}
