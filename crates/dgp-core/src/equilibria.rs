@@ -16,7 +16,6 @@ use serde::{Deserialize, Serialize};
 /// Relative tolerance of the admissibility and tension-sign tests.
 pub const CLASSIFY_TOLERANCE: f64 = 1e-9;
 
-
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Serialize, Deserialize)]
 pub enum Flag {
     Complex = -3,
@@ -235,10 +234,10 @@ fn one_cable(robot: &Robot, h: usize) -> GroupResult {
 /// |A_k - B_k|^2 = c - 2 (u cos theta + v sin theta): each cable allows one arc, found in
 /// closed form, and the fraction is the measure of the arcs' intersection (exact, where
 /// sampling the rotation would cost thousands of poses and miss arcs narrower than a step).
-pub fn admissible_fraction(robot: &Robot, h: usize, x: &Vector3<f64>, base: &Matrix3<f64>, down: &Vector3<f64>) -> f64 {
+fn admissible_fraction(robot: &Robot, h: usize, x: &Vector3<f64>, base: &Matrix3<f64>, down: &Vector3<f64>) -> f64 {
     use std::f64::consts::TAU;
     let g = v3(robot.g);
-    // each cable's allowed arc as (centre, half-width); None when it allows no angle
+    // each binding cable's allowed arc, as (centre, half-width)
     let mut arcs = Vec::new();
     for k in (0..robot.cables()).filter(|&k| k != h) {
         let p = base * (v3(robot.b[k]) - g);
@@ -268,7 +267,10 @@ pub fn admissible_fraction(robot: &Robot, h: usize, x: &Vector3<f64>, base: &Mat
     // the arcs' end points cut the circle into pieces, each inside every arc or not
     let mut cuts: Vec<f64> = arcs.iter().flat_map(|&(c, w)| [(c - w).rem_euclid(TAU), (c + w).rem_euclid(TAU)]).collect();
     cuts.sort_by(f64::total_cmp);
-    let pieces = cuts.iter().zip(cuts.iter().cycle().skip(1)).map(|(&from, &to)| (from, if to > from { to - from } else { to + TAU - from }));
+    let pieces = (0..cuts.len()).map(|i| {
+        let to = if i + 1 < cuts.len() { cuts[i + 1] } else { cuts[0] + TAU };
+        (cuts[i], to - cuts[i])
+    });
     let total: f64 = pieces.filter(|&(from, length)| arcs.iter().all(|a| inside(from + length / 2.0, a))).map(|(_, length)| length).sum();
     (total / TAU).min(1.0)
 }
