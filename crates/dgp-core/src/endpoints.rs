@@ -99,16 +99,17 @@ impl<const N: usize> SolutionSet<N> {
             .min()
     }
 
-    /// Store z unless an equal solution is stored; true when it was new.
-    pub fn insert(&mut self, z: SVector<C, N>) -> bool {
-        if self.find(&z).is_some() {
-            return false;
+    /// Store z unless an equal solution is stored: None when it was new, else the index of
+    /// the earliest equal one.
+    pub fn insert(&mut self, z: SVector<C, N>) -> Option<usize> {
+        if let Some(existing) = self.find(&z) {
+            return Some(existing);
         }
         let entry = (Self::key(&z), self.points.len());
         let at = self.by_key.partition_point(|&e| e.0 < entry.0 || (e.0 == entry.0 && e.1 < entry.1));
         self.by_key.insert(at, entry);
         self.points.push(z);
-        true
+        None
     }
 
     pub fn len(&self) -> usize {
@@ -136,10 +137,9 @@ pub fn first_occurrence<const N: usize>(points: &[SVector<C, N>]) -> Vec<usize> 
     points
         .iter()
         .enumerate()
-        .map(|(i, p)| match distinct.find(p) {
+        .map(|(i, p)| match distinct.insert(*p) {
             Some(d) => ids[d],
             None => {
-                distinct.insert(*p);
                 ids.push(i);
                 i
             }

@@ -45,9 +45,9 @@ fn indexed_lookup_agrees_with_a_full_scan() {
     for p in &points {
         let by_scan = scanned.iter().position(|q| same_solution(q, p));
         assert_eq!(set.find(p), by_scan);
-        let new = set.insert(*p);
-        assert_eq!(new, by_scan.is_none());
-        if new {
+        let existing = set.insert(*p);
+        assert_eq!(existing, by_scan);
+        if existing.is_none() {
             scanned.push(*p);
             kept += 1;
         } else {
