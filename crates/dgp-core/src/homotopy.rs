@@ -158,7 +158,7 @@ const END_RESIDUAL: f64 = 1e-9;
 /// The same for an end point the tracker reached: that path cannot have left its solution,
 /// so only rounding limits the residual, which is ~1e-9 at the huge, ill-conditioned
 /// solutions (|G| ~ 1e4 times the robot's size) of some robots.
-const TRACKED_END_RESIDUAL: f64 = 1e-8;
+pub const TRACKED_END_RESIDUAL: f64 = 1e-8;
 
 /// How one leg of a path ended.
 #[derive(Clone, Debug)]

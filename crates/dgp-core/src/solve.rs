@@ -5,7 +5,7 @@
 use crate::endpoints::{first_occurrence, is_real, same_solution, SolutionSet};
 use crate::error::{DgpError, Result};
 use crate::endpoints::canonical;
-use crate::homotopy::{track_through, ParameterHomotopy};
+use crate::homotopy::{track_through, ParameterHomotopy, TRACKED_END_RESIDUAL};
 use crate::model::{self, rotation, Params};
 use crate::monodromy::{self, MonodromyOptions};
 use crate::robot::Robot;
@@ -151,18 +151,23 @@ impl<const N: usize> Harvest<N> {
     /// solutions whose partner path failed), each Newton-refined and checked.
     fn add_conjugates<const M: usize>(&mut self, target: &Params<M>) {
         let h = ParameterHomotopy::new(target, target, C::from(1.0));
-        let conjugates: Vec<SVector<C, N>> = self.points.points().iter().map(|z| z.map(|c| c.conj())).collect();
-        for w in conjugates {
+        let originals: Vec<SVector<C, N>> = self.points.points().to_vec();
+        for z in originals {
+            let w = z.map(|c| c.conj());
             if self.points.find(&w).is_some() {
                 continue;
             }
             // The conjugate's residual is the conjugate of the solution's, so it is accepted
-            // as it is; refinement only polishes it, and must not carry an ill-conditioned
-            // point away (Newton steps there are as large as cond * residual).
+            // whenever the solution was: by the tracked end points' bound, or by its own
+            // residual when that is larger (a huge solution polished in double-double
+            // arithmetic, whose double-precision residual is rounding-limited). Refinement
+            // only polishes it, and must not carry an ill-conditioned point away (Newton
+            // steps there are as large as cond * residual).
+            let bound = TRACKED_END_RESIDUAL.max(1.5 * model::relative_residual::<M, N>(&z, target));
             let (refined, _) = refine(&h, w, 1.0, 8);
-            if model::relative_residual::<M, N>(&refined, target) <= 1e-9 && same_solution(&refined, &w) {
+            if model::relative_residual::<M, N>(&refined, target) <= bound && same_solution(&refined, &w) {
                 self.add(canonical(&refined));
-            } else if model::relative_residual::<M, N>(&w, target) <= 1e-9 {
+            } else if model::relative_residual::<M, N>(&w, target) <= bound {
                 self.add(canonical(&w));
             }
         }

@@ -98,3 +98,25 @@ fn end_points_of_one_huge_solution_are_merged() {
         assert!(largest > 1e14, "sample {} group {:?}: largest condition number {largest:.1e}", c.sample, c.group);
     }
 }
+
+/// Groups in which one path reaches a huge solution (|G| ~ 1e6, condition number ~1e18)
+/// and its partner path stalls: the missing solution is the first one's complex conjugate.
+/// Its double-precision residual (3e-9 to 1e-8) is as rounding-limited as the tracked
+/// one's, so the conjugate completion must accept it by the same bound; with a bound of
+/// 1e-9 these groups gave 215 of 216 and 155 of 156. Drawn by a 500-sample study (seed 1).
+#[test]
+fn the_conjugate_of_a_huge_solution_is_accepted_like_the_solution() {
+    let cases: Vec<StudyCase> = serde_json::from_str(include_str!("data/conjugate_groups.json")).unwrap();
+    let groups: Vec<Vec<usize>> = cases.iter().map(|c| c.group.clone()).collect();
+    let starts = family_starts(&HexagonSampler::default().centre(), &groups, &SolveOptions::default()).unwrap();
+    let opts = SolveOptions { method: Method::Parameter, starts: Some(Arc::new(starts)), ..SolveOptions::default() };
+    for c in &cases {
+        let r = solve_group(&c.robot, &c.group, &opts).unwrap();
+        assert_eq!(r.found, r.expected, "sample {} group {:?}", c.sample, c.group);
+        // the case still exercises the bound: a conjugate pair of huge solutions whose
+        // residuals exceed 1e-9
+        let huge: Vec<_> = r.solutions.iter().filter(|s| s.residual > 1e-9 && s.position[0].norm() > 1e5).collect();
+        let pair = huge.iter().any(|u| huge.iter().any(|v| (0..3).all(|k| (u.position[k] - v.position[k].conj()).norm() < 1e-6 * u.position[k].norm())));
+        assert!(pair, "sample {} group {:?}: no conjugate pair of huge solutions with residual above 1e-9", c.sample, c.group);
+    }
+}
