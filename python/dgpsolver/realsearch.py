@@ -798,6 +798,29 @@ def search_many(m: int, budget: int, seeds: Sequence[int], workers: int = 1, che
         return list(pool.map(_search_job, jobs))
 
 
+def search_chain(m: int, budget: int, seeds: Sequence[int], start: Optional[Sequence[float]] = None,
+                 checkpoint_dir: Optional[str] = None, options: Optional[SearchOptions] = None,
+                 time_limit: Optional[float] = None, verbose: bool = False) -> list[SearchRun]:
+    """Runs one after another, one per seed, each from the best robot of the runs before it
+    (the first from `start`, or its seed's random robot). A robot with many real solutions
+    is a better start than a random one: a new seed takes other pairs in another order, and
+    the records of m = 4 and 5 grew this way after a first run had levelled off."""
+    if checkpoint_dir:
+        os.makedirs(checkpoint_dir, exist_ok=True)
+    report = (lambda line: print(line, file=sys.stderr, flush=True)) if verbose else None
+    runs: list[SearchRun] = []
+    best_real, best_p = -1, None if start is None else list(start)
+    for seed in seeds:
+        ck = os.path.join(checkpoint_dir, f"m{m}_chain_seed{seed}.json") if checkpoint_dir else None
+        run = search(m, budget, seed=seed, start=best_p, checkpoint=ck, options=options, progress=report,
+                     time_limit=time_limit)
+        runs.append(run)
+        if run.best_real >= best_real:
+            # ties go to the newer robot: its real pairs have been pushed apart again
+            best_real, best_p = run.best_real, run.best_p
+    return runs
+
+
 # ---- confirmation and outputs ------------------------------------------------------------
 
 @dataclass
@@ -914,6 +937,9 @@ def add_search_parser(sub: Any) -> None:
     p.add_argument("--patience", type=int, default=SearchOptions.patience,
                    help="a start stops when its best count has not grown for this many iterations"
                         f" (default {SearchOptions.patience}; 0: never)")
+    p.add_argument("--chain", action="store_true",
+                   help="run the starts one after another, each from the best robot of the ones before"
+                        " (the first from --start or its random robot)")
     p.add_argument("--quiet", action="store_true", help="no progress lines")
     p.set_defaults(handler=run_search_cli)
 
@@ -926,22 +952,32 @@ def run_search_cli(args: argparse.Namespace) -> int:
         raise ValueError("--budget and --patience must be nonnegative, --starts and --workers at least 1")
     options = SearchOptions(patience=args.patience)
     report = None if args.quiet else (lambda line: print(line, file=sys.stderr, flush=True))
+    if args.chain and args.workers > 1:
+        raise ValueError("--chain runs its starts one after another: --workers must be 1")
+    start = None
     if args.start:
         from .config import read_config
 
         robot = read_config(args.start).robot
         if robot.cables != m:
             raise ValueError(f"{args.start}: the robot has {robot.cables} cables, --cables is {m}")
+        start = reduce_robot(robot)
+    if args.chain:
+        seeds = [args.seed + i for i in range(args.starts)]
+        runs = search_chain(m, args.budget, seeds, start=start, checkpoint_dir=args.checkpoint, options=options,
+                            time_limit=args.time_limit, verbose=report is not None)
+    elif start is not None:
         ck = os.path.join(args.checkpoint, f"m{m}_start.json") if args.checkpoint else None
         if args.checkpoint:
             os.makedirs(args.checkpoint, exist_ok=True)
-        runs = [search(m, args.budget, seed=args.seed, start=reduce_robot(robot), checkpoint=ck,
+        runs = [search(m, args.budget, seed=args.seed, start=start, checkpoint=ck,
                        options=options, progress=report, time_limit=args.time_limit)]
     else:
         seeds = [args.seed + i for i in range(args.starts)]
         runs = search_many(m, args.budget, seeds, workers=args.workers, checkpoint_dir=args.checkpoint,
                            options=options, time_limit=args.time_limit, verbose=report is not None)
-    best = max(runs, key=lambda r: r.best_real)
+    # in a chain a later run that ties holds the same robot with its pairs pushed apart again
+    best = max(reversed(runs) if args.chain else runs, key=lambda r: r.best_real)
     check = confirm(m, best.best_p)
     status = "confirmed" if check.confirmed else "NOT confirmed"
     lines = [f"{r.m} cables, seed {r.seed}: best {r.best_real} real of {EXPECTED[m]} after {r.iterations}"

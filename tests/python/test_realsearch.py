@@ -159,6 +159,23 @@ def test_a_start_stops_when_its_best_count_stops_growing():
     assert longer.history[:len(history)] == history and longer.iterations == run.iterations + 5
 
 
+def test_a_chain_starts_each_run_from_the_best_robot_before_it(tmp_path):
+    first = rs.search(3, 12, seed=2, polish=0)
+    chain = rs.search_chain(3, 12, seeds=[2, 3], options=rs.SearchOptions(), verbose=False)
+    assert chain[0].history == first.history
+    # the second run begins where the first one's best robot is: its real solutions, counted
+    # by the second run's own full solve, are the first run's best count
+    assert first.best_real > first.history[0]
+    assert chain[1].history[0] == chain[0].best_real  # seed 3 alone starts from a robot with 16
+    assert chain[1].best_real >= chain[0].best_real
+    # a chain stopped after its first run resumes as an uninterrupted one
+    ck = str(tmp_path / "ck")
+    rs.search_chain(3, 12, seeds=[2], checkpoint_dir=ck)
+    resumed = rs.search_chain(3, 12, seeds=[2, 3], checkpoint_dir=ck)
+    assert [r.history for r in resumed] == [r.history for r in chain]
+    assert resumed[1].best_p == chain[1].best_p
+
+
 def test_cli_two_cables_reaches_24_confirmed(tmp_path, capsys):
     out = tmp_path / "out"
     code = main(["search", "--cables", "2", "--budget", "300", "--seed", "1", "-o", str(out), "--quiet"])
@@ -177,3 +194,6 @@ def test_cli_bad_input(capsys):
     assert main(["search", "--cables", "7"]) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "2 to 6" in err
+    assert main(["search", "--cables", "3", "--chain", "--starts", "2", "--workers", "2"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "--workers must be 1" in err
