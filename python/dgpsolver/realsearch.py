@@ -316,10 +316,12 @@ def new_state(m: int, seed: int, p: Optional[Sequence[float]] = None, options: O
     if m not in EXPECTED:
         raise ValueError(f"{m} cables: the search handles 2 to 6")
     rng = np.random.default_rng(seed)
-    for _ in range(20):
+    for attempt in range(20):
+        # a random start is drawn again; a given one (often nearly singular: the best robot of
+        # an earlier run) is solved again with other engine seeds
         start = np.asarray(p, dtype=float) if p is not None else random_start(m, rng)
-        z, complete = solution_vectors(m, start, seed=seed)
-        if complete or p is not None:
+        z, complete = solution_vectors(m, start, seed=seed + (attempt if p is not None else 0))
+        if complete or (p is not None and attempt >= 4):
             break
     if not complete:
         raise ValueError("the start robot's solution set is incomplete: choose another start")

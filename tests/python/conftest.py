@@ -12,7 +12,8 @@ from dgpsolver import Robot, TautResult, solve_taut
 
 ROOT = Path(__file__).resolve().parents[2]
 EXAMPLES = ROOT / "examples"
-THESIS_TABLES = ROOT / "tests" / "data" / "thesis-tables.json"
+DATA = ROOT / "tests" / "data"
+THESIS_TABLES = DATA / "thesis-tables.json"
 
 
 @pytest.fixture(scope="session")

@@ -7,9 +7,11 @@ the robot from scratch, the reduced frame against the original robot's solutions
 
 from __future__ import annotations
 
+import json
+
 import numpy as np
 import pytest
-from conftest import EXAMPLES
+from conftest import DATA, EXAMPLES
 from dgpsolver import Robot, read_config, solve_taut
 from dgpsolver import realsearch as rs
 from dgpsolver.cli import main
@@ -131,6 +133,32 @@ def test_no_real_solution_is_lost_across_accepted_steps():
         poses = z[rs.real_mask(z)][:, :rs.POSE].real
         assert _same_sets(poses, _real_poses(rs.reduced_robot(3, state.p), seed=accepted))
     assert accepted >= 8
+
+
+def test_newton_does_not_take_a_flat_residual_for_a_solution():
+    # Real points next to a complex pair that has almost merged (m = 5, a robot the search
+    # reached): their residuals are ~1e-10, yet no real solution is there; the search had
+    # counted them as a new real pair. Newton's updates do not vanish there, so they do not
+    # converge, while the genuine real solutions of the same robot do.
+    data = json.loads((DATA / "flat_residual_pair.json").read_text())
+    m, p = data["m"], np.array(data["p"])
+    flat = np.array([re for re, _ in data["flat"]]) + 1j * np.array([im for _, im in data["flat"]])
+    genuine = np.array([re for re, _ in data["genuine"]]) + 1j * np.array([im for _, im in data["genuine"]])
+    out = rs.newton(m, p, flat)
+    assert np.all(out["residual"] < 1e-9) and np.all(out["update"] > 1e-6)
+    assert not out["converged"].any()
+    good = rs.newton(m, p, genuine)
+    assert good["converged"].all() and good["is_real"].all()
+    # the independent solve: nothing real near the flat points, the genuine ones found real
+    z, complete = rs.solution_vectors(m, p, method="general", seed=3)
+    assert complete
+    for x in flat:
+        d = rs.pose_distance(np.tile(x, (len(z), 1)), z)
+        near = z[d < 1e-4]
+        assert len(near) == 2 and not rs.real_mask(near).any()
+    for x in genuine:
+        d = rs.pose_distance(np.tile(x, (len(z), 1)), z)
+        assert d.min() < 1e-8 and rs.real_mask(z[[int(np.argmin(d))]])[0]
 
 
 def test_checkpoint_resume_reproduces_an_uninterrupted_run(tmp_path):

@@ -163,10 +163,12 @@ fn sensitivities_m<const M: usize, const N: usize>(p: &[f64], zs: &[Vec<C>]) -> 
 pub struct NewtonPoint {
     /// The last iterate, q of canonical sign.
     pub z: Vec<C>,
-    /// Relative residual (`model::relative_residual`) below 1e-8.
+    /// Relative residual (`model::relative_residual`) below 1e-8 and last update below 1e-8.
     pub converged: bool,
     pub is_real: bool,
     pub residual: f64,
+    /// Relative size of the last Newton update.
+    pub update: f64,
 }
 
 /// Newton's method from every start point at the parameters `p`.
@@ -178,21 +180,36 @@ pub fn newton(m: usize, p: &[f64], starts: &[Vec<C>]) -> Result<Vec<NewtonPoint>
 const NEWTON_ITERATIONS: usize = 30;
 // Huge solutions (|z| ~ 1e4, near infinity) reach only ~1e-9 in double precision.
 const CONVERGED_RESIDUAL: f64 = 1e-8;
+/// A converged point is also a fixed point of Newton's method: its last update is below
+/// this (relative). Near a complex pair that has almost merged the residual is flat, and
+/// real points a few 1e-6 from the pair have residuals below 1e-10 while Newton's updates
+/// there stay at ~5e-6; the search had counted such points as two real solutions. Genuine
+/// solutions end with updates of 1e-10 or less.
+const CONVERGED_UPDATE: f64 = 1e-8;
 
-fn newton_one<const M: usize, const N: usize>(params: &Params<M>, mut z: SVector<C, N>) -> (SVector<C, N>, f64) {
+fn converged(residual: f64, update: f64) -> bool {
+    residual <= CONVERGED_RESIDUAL && update <= CONVERGED_UPDATE
+}
+
+/// Newton's method from z: the last iterate, its relative residual and the relative size of
+/// the last update (infinite when the Jacobian was singular or the update not finite).
+fn newton_one<const M: usize, const N: usize>(params: &Params<M>, mut z: SVector<C, N>) -> (SVector<C, N>, f64, f64) {
+    let mut update = f64::INFINITY;
     for _ in 0..NEWTON_ITERATIONS {
         let (f, jac) = model::residual_and_jacobian::<M, N>(&z, params);
-        let Some(dz) = linalg::solve(jac, &(-f)) else { break };
+        let Some(dz) = linalg::solve(jac, &(-f)) else { update = f64::INFINITY; break };
         if !dz.iter().all(|c| c.re.is_finite() && c.im.is_finite()) {
+            update = f64::INFINITY;
             break;
         }
         z += dz;
-        if dz.norm() <= 1e-15 * (1.0 + z.norm()) {
+        update = dz.norm() / (1.0 + z.norm());
+        if update <= 1e-15 {
             break;
         }
     }
     let residual = model::relative_residual::<M, N>(&z, params);
-    (z, if residual.is_finite() { residual } else { f64::INFINITY })
+    (z, if residual.is_finite() { residual } else { f64::INFINITY }, update)
 }
 
 fn newton_m<const M: usize, const N: usize>(p: &[f64], starts: &[Vec<C>]) -> Result<Vec<NewtonPoint>> {
@@ -200,9 +217,9 @@ fn newton_m<const M: usize, const N: usize>(p: &[f64], starts: &[Vec<C>]) -> Res
     starts
         .iter()
         .map(|s| {
-            let (z, residual) = newton_one::<M, N>(&params, to_vector::<N>(s)?);
+            let (z, residual, update) = newton_one::<M, N>(&params, to_vector::<N>(s)?);
             let z = canonical(&z);
-            Ok(NewtonPoint { z: z.iter().copied().collect(), converged: residual <= CONVERGED_RESIDUAL, is_real: is_real(&z), residual })
+            Ok(NewtonPoint { z: z.iter().copied().collect(), converged: converged(residual, update), is_real: is_real(&z), residual, update })
         })
         .collect()
 }
@@ -227,11 +244,11 @@ fn split_m<const M: usize, const N: usize>(p: &[f64], z: &[C]) -> Result<Vec<Vec
     let mut found: Vec<SVector<C, N>> = Vec::new();
     for t in [1.0, 2.0, 4.0, 0.5, 8.0, 16.0, 0.25].map(|f| f * size.max(1e-8 * scale)) {
         for sign in [1.0, -1.0] {
-            let (w, residual) = newton_one::<M, N>(&params, centre + direction * C::from(sign * t));
+            let (w, residual, update) = newton_one::<M, N>(&params, centre + direction * C::from(sign * t));
             let w = canonical(&w);
             // Near the centre only: a far real solution is another solution of the set.
             let near = pose_distance(&w, &canonical(&centre)) < 10.0 * t / scale + 1e-6;
-            if residual <= CONVERGED_RESIDUAL && is_real(&w) && near && !found.iter().any(|u| pose_distance(u, &w) < 1e-9) {
+            if converged(residual, update) && is_real(&w) && near && !found.iter().any(|u| pose_distance(u, &w) < 1e-9) {
                 found.push(w);
             }
         }

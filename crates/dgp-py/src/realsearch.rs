@@ -94,6 +94,7 @@ fn realsearch_newton<'py>(
     d.set_item("converged", Array1::from_iter(points.iter().map(|q| q.converged)).into_pyarray_bound(py))?;
     d.set_item("is_real", Array1::from_iter(points.iter().map(|q| q.is_real)).into_pyarray_bound(py))?;
     d.set_item("residual", Array1::from_iter(points.iter().map(|q| q.residual)).into_pyarray_bound(py))?;
+    d.set_item("update", Array1::from_iter(points.iter().map(|q| q.update)).into_pyarray_bound(py))?;
     Ok(d)
 }
 
