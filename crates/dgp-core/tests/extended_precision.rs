@@ -10,7 +10,7 @@ use dgp_core::extended_newton::ExtendedSystem;
 use dgp_core::homotopy::ProjectiveParameterHomotopy;
 use dgp_core::robot::Robot;
 use dgp_core::sampling::HexagonSampler;
-use dgp_core::solve::{family_starts, solve_group, Method, SolveOptions};
+use dgp_core::solve::{family_starts, solve_group, Method, SolveOptions, TautReport};
 use std::sync::Arc;
 use dgp_core::start_systems::{embedded_data, EXPECTED_SOLUTIONS};
 use dgp_core::tracker::Homotopy;
@@ -81,6 +81,15 @@ struct StudyCase {
     group: Vec<usize>,
 }
 
+/// The parameter homotopy of each case from the study's start systems, adapted to the
+/// sampler's centre robot.
+fn solve_as_the_study_did(cases: &[StudyCase]) -> Vec<TautReport> {
+    let groups: Vec<Vec<usize>> = cases.iter().map(|c| c.group.clone()).collect();
+    let starts = family_starts(&HexagonSampler::default().centre(), &groups, &SolveOptions::default()).unwrap();
+    let opts = SolveOptions { method: Method::Parameter, starts: Some(Arc::new(starts)), ..SolveOptions::default() };
+    cases.par_iter().map(|c| solve_group(&c.robot, &c.group, &opts).unwrap()).collect()
+}
+
 /// Groups in which two paths end at one huge solution (condition number ~1e16 and more):
 /// with double-precision polishing their end points stayed farther apart than the
 /// deduplication's tolerance and the solve reported 217 of 216 (or 218). Drawn by the
@@ -88,11 +97,7 @@ struct StudyCase {
 #[test]
 fn end_points_of_one_huge_solution_are_merged() {
     let cases: Vec<StudyCase> = serde_json::from_str(include_str!("data/duplicate_groups.json")).unwrap();
-    let groups: Vec<Vec<usize>> = cases.iter().map(|c| c.group.clone()).collect();
-    let starts = family_starts(&HexagonSampler::default().centre(), &groups, &SolveOptions::default()).unwrap();
-    let opts = SolveOptions { method: Method::Parameter, starts: Some(Arc::new(starts)), ..SolveOptions::default() };
-    let reports: Vec<_> = cases.par_iter().map(|c| solve_group(&c.robot, &c.group, &opts).unwrap()).collect();
-    for (c, r) in cases.iter().zip(&reports) {
+    for (c, r) in cases.iter().zip(&solve_as_the_study_did(&cases)) {
         assert_eq!(r.found, r.expected, "sample {} group {:?}", c.sample, c.group);
         let largest = r.solutions.iter().map(|s| s.condition).fold(0.0, f64::max);
         assert!(largest > 1e14, "sample {} group {:?}: largest condition number {largest:.1e}", c.sample, c.group);
@@ -107,11 +112,7 @@ fn end_points_of_one_huge_solution_are_merged() {
 #[test]
 fn the_conjugate_of_a_huge_solution_is_accepted_like_the_solution() {
     let cases: Vec<StudyCase> = serde_json::from_str(include_str!("data/conjugate_groups.json")).unwrap();
-    let groups: Vec<Vec<usize>> = cases.iter().map(|c| c.group.clone()).collect();
-    let starts = family_starts(&HexagonSampler::default().centre(), &groups, &SolveOptions::default()).unwrap();
-    let opts = SolveOptions { method: Method::Parameter, starts: Some(Arc::new(starts)), ..SolveOptions::default() };
-    for c in &cases {
-        let r = solve_group(&c.robot, &c.group, &opts).unwrap();
+    for (c, r) in cases.iter().zip(&solve_as_the_study_did(&cases)) {
         assert_eq!(r.found, r.expected, "sample {} group {:?}", c.sample, c.group);
         // the case still exercises the bound: a conjugate pair of huge solutions whose
         // residuals exceed 1e-9
