@@ -5,9 +5,12 @@
 //! with their size and condition number, and those it found with a condition above 1e12.
 //! Run: cargo run --release -p dgp-core --example hard_groups -- groups.json
 
+use dgp_core::endpoints::same_solution;
 use dgp_core::robot::Robot;
 use dgp_core::sampling::HexagonSampler;
 use dgp_core::solve::{family_starts, solve_group, Method, SolveOptions, TautSolution};
+use nalgebra::SVector;
+use num_complex::Complex64;
 use serde::Deserialize;
 use std::sync::Arc;
 use std::time::Instant;
@@ -16,16 +19,12 @@ use std::time::Instant;
 struct Case { sample: usize, group: Vec<usize>, robot: Robot }
 
 /// Position and quaternion: what tells two solutions apart.
-fn key(s: &TautSolution) -> Vec<num_complex::Complex64> {
-    s.position.iter().chain(s.quaternion.iter()).copied().collect()
+fn pose(s: &TautSolution) -> SVector<Complex64, 7> {
+    SVector::from_iterator(s.position.iter().chain(s.quaternion.iter()).copied())
 }
-/// The same pose (q ~ -q) within a relative 1e-6.
+
 fn same(u: &TautSolution, v: &TautSolution) -> bool {
-    let (a, b) = (key(u), key(v));
-    let size = 1.0 + a.iter().chain(b.iter()).map(|c| c.norm()).fold(0.0, f64::max);
-    let d1: f64 = a.iter().zip(&b).map(|(x, y)| (x - y).norm_sqr()).sum::<f64>().sqrt();
-    let d2: f64 = a.iter().zip(&b).enumerate().map(|(i, (x, y))| if i >= 3 { (x + y).norm_sqr() } else { (x - y).norm_sqr() }).sum::<f64>().sqrt();
-    d1.min(d2) / size < 1e-6
+    same_solution(&pose(u), &pose(v))
 }
 
 fn main() {
