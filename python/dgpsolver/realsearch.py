@@ -780,9 +780,13 @@ def search(m: int, budget: int, seed: int = 1, start: Optional[Sequence[float]] 
                      iterations=state.iteration, fallbacks=state.fallbacks, note=state.note)
 
 
+def _print_progress(line: str) -> None:
+    print(line, file=sys.stderr, flush=True)
+
+
 def _search_job(args: tuple) -> SearchRun:
     m, budget, seed, checkpoint, options, time_limit, verbose = args
-    report = (lambda line: print(line, file=sys.stderr, flush=True)) if verbose else None
+    report = _print_progress if verbose else None
     return search(m, budget, seed=seed, checkpoint=checkpoint, options=options, progress=report, time_limit=time_limit)
 
 
@@ -809,7 +813,7 @@ def search_chain(m: int, budget: int, seeds: Sequence[int], start: Optional[Sequ
     the records of m = 4 and 5 grew this way after a first run had levelled off."""
     if checkpoint_dir:
         os.makedirs(checkpoint_dir, exist_ok=True)
-    report = (lambda line: print(line, file=sys.stderr, flush=True)) if verbose else None
+    report = _print_progress if verbose else None
     runs: list[SearchRun] = []
     best_real, best_p = -1, None if start is None else list(start)
     for seed in seeds:
@@ -953,7 +957,7 @@ def run_search_cli(args: argparse.Namespace) -> int:
     if args.budget < 0 or args.starts < 1 or args.workers < 1 or args.patience < 0:
         raise ValueError("--budget and --patience must be nonnegative, --starts and --workers at least 1")
     options = SearchOptions(patience=args.patience)
-    report = None if args.quiet else (lambda line: print(line, file=sys.stderr, flush=True))
+    report = None if args.quiet else _print_progress
     if args.chain and args.workers > 1:
         raise ValueError("--chain runs its starts one after another: --workers must be 1")
     start = None
@@ -964,8 +968,8 @@ def run_search_cli(args: argparse.Namespace) -> int:
         if robot.cables != m:
             raise ValueError(f"{args.start}: the robot has {robot.cables} cables, --cables is {m}")
         start = reduce_robot(robot)
+    seeds = [args.seed + i for i in range(args.starts)]
     if args.chain:
-        seeds = [args.seed + i for i in range(args.starts)]
         runs = search_chain(m, args.budget, seeds, start=start, checkpoint_dir=args.checkpoint, options=options,
                             time_limit=args.time_limit, verbose=report is not None)
     elif start is not None:
@@ -975,7 +979,6 @@ def run_search_cli(args: argparse.Namespace) -> int:
         runs = [search(m, args.budget, seed=args.seed, start=start, checkpoint=ck,
                        options=options, progress=report, time_limit=args.time_limit)]
     else:
-        seeds = [args.seed + i for i in range(args.starts)]
         runs = search_many(m, args.budget, seeds, workers=args.workers, checkpoint_dir=args.checkpoint,
                            options=options, time_limit=args.time_limit, verbose=report is not None)
     # in a chain a later run that ties holds the same robot with its pairs pushed apart again
