@@ -247,7 +247,10 @@ class SearchOptions:
     predicted move of a solution in one step, relative to its size; patience: a start stops
     when its best count has not grown for this many iterations (0: never). The longest wait
     before a new best in our runs was 1,100 iterations; one m = 4 start spent its last 29,000
-    cycling between two pairs."""
+    cycling between two pairs. pair_pool: a new pair is drawn (with the run's seed) among this
+    many pairs of shortest S_h, and kept until it is given up or made real; 1 is the thesis'
+    rule, the shortest pair at every iteration, under which runs from the same start robot
+    differ only by the seeds of their full solves and end alike."""
 
     dp_max: float = 0.01
     dp_min: float = 1e-6
@@ -262,6 +265,7 @@ class SearchOptions:
     skip_resets: int = 5
     fallback_method: str = "parameter"
     patience: int = 3000
+    pair_pool: int = 1
 
 
 @dataclass
@@ -439,17 +443,26 @@ class Search:
         self.state.d_min = self.opts.d_min_fraction * float(np.mean(dist)) if len(dist) else 0.0
 
     def _choose_pair(self, z: np.ndarray, pairs: list[tuple[int, int]]) -> Optional[tuple[int, int]]:
-        """The pair of shortest S_h that has not been given up."""
+        """The pair of shortest S_h that has not been given up; with a pool of several, the
+        current pair while it lasts, else one drawn among the pool's shortest."""
         skipped = np.array(self.state.skipped).reshape(-1, POSE)
-        best, best_s = None, math.inf
+        candidates = []
         for h, k in pairs:
             centre = z[h, :POSE].real
             if len(skipped) and np.min(np.linalg.norm(skipped - centre, axis=1)) < 0.05 * (1 + np.linalg.norm(centre)):
                 continue
-            s_h = imaginary_distance(z[h])
-            if s_h < best_s:
-                best, best_s = (h, k), s_h
-        return best
+            candidates.append((imaginary_distance(z[h]), (h, k)))
+        if not candidates:
+            return None
+        pool = self.opts.pair_pool
+        if pool <= 1:
+            return min(candidates, key=lambda c: c[0])[1]
+        for _, pair in candidates:
+            if sorted(pair) == self.state.pair_key:
+                return pair
+        candidates.sort(key=lambda c: c[0])
+        rng = np.random.default_rng([self.state.seed, self.state.iteration])
+        return candidates[int(rng.integers(min(pool, len(candidates))))][1]
 
     # -- one iteration
     def step(self) -> None:
@@ -943,6 +956,9 @@ def add_search_parser(sub: Any) -> None:
     p.add_argument("--patience", type=int, default=SearchOptions.patience,
                    help="a start stops when its best count has not grown for this many iterations"
                         f" (default {SearchOptions.patience}; 0: never)")
+    p.add_argument("--pair-pool", type=int, default=SearchOptions.pair_pool, metavar="K",
+                   help="draw each new complex pair among the K of shortest imaginary distance (default 1:"
+                        " always the shortest, the thesis' rule); with K > 1 the seeds of a chain explore")
     p.add_argument("--chain", action="store_true",
                    help="run the starts one after another, each from the best robot of the ones before"
                         " (the first from --start or its random robot)")
@@ -954,9 +970,9 @@ def run_search_cli(args: argparse.Namespace) -> int:
     m = args.cables
     if m not in EXPECTED:
         raise ValueError(f"--cables: {m} cables, the search handles 2 to 6")
-    if args.budget < 0 or args.starts < 1 or args.workers < 1 or args.patience < 0:
-        raise ValueError("--budget and --patience must be nonnegative, --starts and --workers at least 1")
-    options = SearchOptions(patience=args.patience)
+    if args.budget < 0 or args.starts < 1 or args.workers < 1 or args.patience < 0 or args.pair_pool < 1:
+        raise ValueError("--budget and --patience must be nonnegative, --starts, --workers and --pair-pool at least 1")
+    options = SearchOptions(patience=args.patience, pair_pool=args.pair_pool)
     report = None if args.quiet else _print_progress
     if args.chain and args.workers > 1:
         raise ValueError("--chain runs its starts one after another: --workers must be 1")

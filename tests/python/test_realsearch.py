@@ -161,6 +161,36 @@ def test_newton_does_not_take_a_flat_residual_for_a_solution():
         assert d.min() < 1e-8 and rs.real_mask(z[[int(np.argmin(d))]])[0]
 
 
+def test_a_pool_of_pairs_draws_among_the_shortest_and_keeps_its_pair():
+    # eight conjugate pairs of S_h 1..8 (pair j: rows 2j, 2j + 1), on a 3-cable solution layout
+    m, count = 3, 8
+    z = np.zeros((2 * count, rs.POSE + m), dtype=complex)
+    for j in range(count):
+        z[2 * j, 0] = j + 1j * (j + 1)             # centres far apart, S_h = j + 1
+        z[2 * j + 1] = np.conj(z[2 * j])
+    pairs = [(2 * j, 2 * j + 1) for j in range(count)]
+    rng = np.random.default_rng(0)
+    pairs = [pairs[i] for i in rng.permutation(count)]   # the order of the list must not matter
+
+    def choose(pool: int, seed: int = 1, iteration: int = 0, key=None, skipped=()) -> int:
+        state = rs.SearchState(m=m, seed=seed, p=[], z_re=[], z_im=[], iteration=iteration, pair_key=key,
+                               skipped=[z[2 * j, :rs.POSE].real.tolist() for j in skipped])
+        h, k = rs.Search(state, rs.SearchOptions(pair_pool=pool))._choose_pair(z, pairs)
+        assert k == h + 1
+        return h // 2
+
+    # the thesis' rule: the shortest pair, whatever pair was worked on before
+    assert choose(1) == 0 and choose(1, key=[6, 7]) == 0 and choose(1, skipped=[0]) == 1
+    # a pool of 3: every draw is one of the 3 shortest, and the draws do vary
+    drawn = {choose(3, seed=seed, iteration=it) for seed in range(5) for it in range(10)}
+    assert drawn == {0, 1, 2}
+    assert {choose(3, iteration=it, skipped=[1]) for it in range(30)} == {0, 2, 3}
+    # reproducible, and the current pair is kept while it is not given up
+    assert choose(3, seed=4, iteration=7) == choose(3, seed=4, iteration=7)
+    assert choose(3, key=[10, 11]) == 5
+    assert choose(3, key=[10, 11], skipped=[5]) in {0, 1, 2}
+
+
 def test_checkpoint_resume_reproduces_an_uninterrupted_run(tmp_path):
     whole = rs.search(2, 24, seed=4, polish=0)
     ck = str(tmp_path / "ck.json")
