@@ -16,6 +16,7 @@ use crate::model::{self, Params, Vec3};
 use crate::robot::Robot;
 use nalgebra::{DMatrix, SVector};
 use num_complex::Complex64 as C;
+use rayon::prelude::*;
 
 /// Number of pose coordinates (x, q) at the front of a solution vector.
 pub const POSE_LEN: usize = 7;
@@ -146,7 +147,7 @@ pub fn sensitivities(m: usize, p: &[f64], zs: &[Vec<C>]) -> Result<Vec<DMatrix<C
 fn sensitivities_m<const M: usize, const N: usize>(p: &[f64], zs: &[Vec<C>]) -> Result<Vec<DMatrix<C>>> {
     let params = params::<M>(p)?;
     let e = chain::<M>(p);
-    zs.iter()
+    zs.par_iter()
         .enumerate()
         .map(|(h, z)| {
             let z = to_vector::<N>(z)?;
@@ -191,11 +192,18 @@ fn converged(residual: f64, update: f64) -> bool {
     residual <= CONVERGED_RESIDUAL && update <= CONVERGED_UPDATE
 }
 
+/// Below this relative size, an update that shrinks by less than a factor 4 is rounding
+/// noise: Newton's quadratic convergence would have taken it far lower. Iterating on (the
+/// updates of most solutions level off at 1e-15 to 1e-12, not below the 1e-15 that ends the
+/// loop) had cost 30 iterations per solution instead of 4 or 5.
+const ROUNDING_UPDATE: f64 = 1e-11;
+
 /// Newton's method from z: the last iterate, its relative residual and the relative size of
 /// the last update (infinite when the Jacobian was singular or the update not finite).
 fn newton_one<const M: usize, const N: usize>(params: &Params<M>, mut z: SVector<C, N>) -> (SVector<C, N>, f64, f64) {
     let mut update = f64::INFINITY;
     for _ in 0..NEWTON_ITERATIONS {
+        let previous = update;
         let (f, jac) = model::residual_and_jacobian::<M, N>(&z, params);
         let Some(dz) = linalg::solve(jac, &(-f)) else { update = f64::INFINITY; break };
         if !dz.iter().all(|c| c.re.is_finite() && c.im.is_finite()) {
@@ -204,7 +212,7 @@ fn newton_one<const M: usize, const N: usize>(params: &Params<M>, mut z: SVector
         }
         z += dz;
         update = dz.norm() / (1.0 + z.norm());
-        if update <= 1e-15 {
+        if update <= 1e-15 || (update <= ROUNDING_UPDATE && update > 0.25 * previous) {
             break;
         }
     }
@@ -215,7 +223,7 @@ fn newton_one<const M: usize, const N: usize>(params: &Params<M>, mut z: SVector
 fn newton_m<const M: usize, const N: usize>(p: &[f64], starts: &[Vec<C>]) -> Result<Vec<NewtonPoint>> {
     let params = params::<M>(p)?;
     starts
-        .iter()
+        .par_iter()
         .map(|s| {
             let (z, residual, update) = newton_one::<M, N>(&params, to_vector::<N>(s)?);
             let z = canonical(&z);
