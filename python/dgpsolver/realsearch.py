@@ -125,12 +125,33 @@ def pose_distance(u: np.ndarray, v: np.ndarray) -> np.ndarray:
     return d / (1.0 + np.maximum(np.linalg.norm(u, axis=-1), np.linalg.norm(v, axis=-1)))
 
 
+def pose_distance_matrix(u: np.ndarray, v: np.ndarray, relative: bool = True) -> np.ndarray:
+    """pose_distance between every row of u and every row of v, (len(u), len(v)), from Gram
+    matrices: one product instead of a difference per pair. The squared distances carry an
+    error of ~1e-16 |u|^2, far below the thresholds they are compared with (1e-6, 1e-4).
+    With `relative` False, the distances themselves (q ~ -q still)."""
+    nu, nv = np.sum(np.abs(u) ** 2, axis=1), np.sum(np.abs(v) ** 2, axis=1)
+    # einsum rather than BLAS: OpenBLAS threads on matrices this small cost more than the
+    # products, up to ten times more on a busy machine
+    def gram(a: np.ndarray, b: np.ndarray) -> np.ndarray:       # Re(a b^H), in real arithmetic
+        return np.einsum("ik,jk->ij", np.hstack([a.real, a.imag]), np.hstack([b.real, b.imag]))
+
+    position, quaternion = gram(u[:, :3], v[:, :3]), gram(u[:, 3:7], v[:, 3:7])
+    rest = gram(u[:, 7:], v[:, 7:]) if u.shape[1] > 7 else 0.0
+    total = nu[:, None] + nv[None, :]
+    near = np.minimum(total - 2 * (position + quaternion + rest), total - 2 * (position - quaternion + rest))
+    distance = np.sqrt(np.maximum(near, 0.0))
+    if not relative:
+        return distance
+    return distance / (1.0 + np.maximum(np.sqrt(nu)[:, None], np.sqrt(nv)[None, :]))
+
+
 def all_distinct(z: np.ndarray) -> bool:
     # poses only: near a singular wrench matrix the tensions are huge and would make two
     # distinct poses look relatively close
-    x = z[:, :POSE]
-    i, j = np.triu_indices(len(z), 1)
-    return bool(np.all(pose_distance(x[i], x[j]) > SAME))
+    d = pose_distance_matrix(z[:, :POSE], z[:, :POSE])
+    np.fill_diagonal(d, np.inf)
+    return bool(np.all(d > SAME))
 
 
 def real_mask(z: np.ndarray) -> np.ndarray:
@@ -140,20 +161,19 @@ def real_mask(z: np.ndarray) -> np.ndarray:
 
 def conjugate_pairs(z: np.ndarray, real: np.ndarray) -> Optional[list[tuple[int, int]]]:
     """Pairs (h, k) of complex-conjugate solutions, None when the complex ones do not pair up."""
-    complex_ = [h for h in range(len(z)) if not real[h]]
-    pairs, used = [], set()
-    for h in complex_:
-        if h in used:
+    complex_ = np.flatnonzero(~real)
+    d = pose_distance_matrix(np.conj(z[complex_, :POSE]), z[complex_, :POSE])
+    np.fill_diagonal(d, np.inf)
+    pairs, used = [], np.zeros(len(complex_), dtype=bool)
+    for a in range(len(complex_)):
+        if used[a]:
             continue
-        others = [k for k in complex_ if k != h and k not in used]
-        if not others:
+        row = np.where(used, np.inf, d[a])
+        b = int(np.argmin(row))
+        if not np.isfinite(row[b]) or row[b] > 1e-4:   # loose: huge solutions (|z| ~ 1e4) pair up only to ~1e-6
             return None
-        d = pose_distance(np.conj(z[h, :POSE])[None, :], z[others, :POSE])
-        k = others[int(np.argmin(d))]
-        if d.min() > 1e-4:         # loose: huge solutions (|z| ~ 1e4) pair up only to ~1e-6
-            return None
-        pairs.append((h, k))
-        used.update((h, k))
+        pairs.append((int(complex_[a]), int(complex_[b])))
+        used[[a, b]] = True
     return pairs
 
 
@@ -598,10 +618,7 @@ class Search:
         # pose part only: near a singular wrench matrix the tensions blow up, the pose does not
         x = z[:, :POSE]
         move = np.linalg.norm(j[:, :POSE] @ dp, axis=1)
-        diff = x[:, None, :] - x[None, :, :]
-        flipped = diff.copy()
-        flipped[..., 3:] = x[:, None, 3:] + x[None, :, 3:]
-        near = np.minimum(np.linalg.norm(diff, axis=2), np.linalg.norm(flipped, axis=2))
+        near = pose_distance_matrix(x, x, relative=False)
         np.fill_diagonal(near, np.inf)
         ex = list(exclude)
         if len(ex) == 2:

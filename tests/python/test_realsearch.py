@@ -161,6 +161,24 @@ def test_newton_does_not_take_a_flat_residual_for_a_solution():
         assert d.min() < 1e-8 and rs.real_mask(z[[int(np.argmin(d))]])[0]
 
 
+def test_the_distance_matrix_is_the_pairwise_pose_distance():
+    rng = np.random.default_rng(3)
+    x = rng.normal(size=(40, rs.POSE)) + 1j * rng.normal(size=(40, rs.POSE))
+    x[5] = x[4] * np.r_[1, 1, 1, -1, -1, -1, -1]      # the same pose with -q
+    x[6] = x[4] + 1e-7                                 # a pose next to it
+    x[7:10] *= 1e4                                     # huge solutions
+    i, j = np.triu_indices(len(x), 1)
+    pairwise = rs.pose_distance(x[i], x[j])
+    matrix = rs.pose_distance_matrix(x, x)[i, j]
+    # Gram matrices lose ~1e-16 of the squared norms: ~1e-9 on the distances near zero
+    assert np.allclose(matrix, pairwise, rtol=1e-6, atol=2e-9)
+    assert rs.pose_distance_matrix(x, x)[4, 5] < 1e-12 < rs.pose_distance_matrix(x, x)[4, 6] < 1e-6
+    absolute = rs.pose_distance_matrix(x, x, relative=False)[i, j]
+    assert np.allclose(absolute, pairwise * (1 + np.maximum(np.linalg.norm(x[i], axis=1), np.linalg.norm(x[j], axis=1))),
+                       rtol=1e-6, atol=1e-4)
+    assert rs.all_distinct(np.delete(x, [5, 6], axis=0)) and not rs.all_distinct(x)
+
+
 def test_a_pool_of_pairs_draws_among_the_shortest_and_keeps_its_pair():
     # eight conjugate pairs of S_h 1..8 (pair j: rows 2j, 2j + 1), on a 3-cable solution layout
     m, count = 3, 8
