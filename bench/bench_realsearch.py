@@ -8,6 +8,12 @@ bench/out/realsearch/ck (rerunning the same command resumes them), the outputs o
 one in bench/out/realsearch/m<m>/ (best_robot.txt, real_solutions.txt, history.png,
 summary.json). With --save-examples, a confirmed best robot is copied to
 examples/best_<m>_cables.txt with its table of real solutions appended as comments.
+
+    .venv/bin/python bench/bench_realsearch.py --iteration-speed [--cables 3 4 5] [--iterations 100]
+
+prints instead the iterations per second of the search from the record robots
+examples/best_<m>_cables.txt, where the solutions are many and crowded: the figure that the
+length of the long runs depends on.
 """
 
 from __future__ import annotations
@@ -34,7 +40,13 @@ def main() -> int:
     ap.add_argument("--budget", type=int, default=100000)
     ap.add_argument("--time-limit", type=float, default=600.0)
     ap.add_argument("--save-examples", action="store_true")
+    ap.add_argument("--iteration-speed", action="store_true")
+    ap.add_argument("--iterations", type=int, default=100)
     args = ap.parse_args()
+    if args.iteration_speed:
+        for m in args.cables:
+            iteration_speed(m, args.iterations)
+        return 0
 
     for m in args.cables:
         out = os.path.join(OUT, f"m{m}")
@@ -50,6 +62,21 @@ def main() -> int:
         if args.save_examples and code == 0:
             save_example(m, out)
     return 0
+
+
+def iteration_speed(m: int, iterations: int) -> None:
+    """Iterations per second of a search from the m-cable record robot (fixed seed)."""
+    from dgpsolver import realsearch as rs
+    from dgpsolver.config import read_config
+
+    p = rs.reduce_robot(read_config(os.path.join(ROOT, "examples", f"best_{m}_cables.txt")).robot)
+    run = rs.Search(rs.new_state(m, 9, p), rs.SearchOptions(patience=0))
+    began = time.monotonic()
+    for _ in range(iterations):
+        run.step()
+    seconds = time.monotonic() - began
+    print(f"m = {m}: {iterations / seconds:.1f} iterations/s from the {run.state.history[0]}-real record robot"
+          f" ({iterations} iterations, {run.state.fallbacks} full solves, {run.real} real at the end)", flush=True)
 
 
 def save_example(m: int, out: str) -> str:
