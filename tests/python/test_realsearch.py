@@ -209,6 +209,14 @@ def test_a_pool_of_pairs_draws_among_the_shortest_and_keeps_its_pair():
     assert choose(3, key=[10, 11], skipped=[5]) in {0, 1, 2}
 
 
+def test_a_pool_of_pairs_takes_another_route_to_24_for_two_cables():
+    shortest = rs.search(2, 300, seed=1, polish=0)
+    pooled = rs.search(2, 300, seed=1, options=rs.SearchOptions(pair_pool=3), polish=0)
+    assert shortest.best_real == pooled.best_real == 24
+    assert pooled.history != shortest.history       # the same start, the pairs in another order
+    assert rs.confirm(2, pooled.best_p).confirmed
+
+
 def test_checkpoint_resume_reproduces_an_uninterrupted_run(tmp_path):
     whole = rs.search(2, 24, seed=4, polish=0)
     ck = str(tmp_path / "ck.json")
@@ -273,3 +281,6 @@ def test_cli_bad_input(capsys):
     assert main(["search", "--cables", "3", "--chain", "--starts", "2", "--workers", "2"]) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "--workers must be 1" in err
+    assert main(["search", "--cables", "3", "--pair-pool", "0"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "--pair-pool at least 1" in err
