@@ -270,7 +270,13 @@ class SearchOptions:
     cycling between two pairs. pair_pool: a new pair is drawn (with the run's seed) among this
     many pairs of shortest S_h, and kept until it is given up or made real; 1 is the thesis'
     rule, the shortest pair at every iteration, under which runs from the same start robot
-    differ only by the seeds of their full solves and end alike."""
+    differ only by the seeds of their full solves and end alike. sacrifices: when every
+    complex pair has been given up (a plateau: none can be made real without losing real
+    ones), or when the real count has not changed for `plateau` iterations (two pairs of
+    huge solutions may take turns for ever, each resetting the other's stall count), the
+    closest real pair is brought together until it merges into a complex pair, and the
+    search goes on from there, at most this many times per start (0: the thesis' algorithm,
+    which stops there)."""
 
     dp_max: float = 0.01
     dp_min: float = 1e-6
@@ -286,6 +292,8 @@ class SearchOptions:
     fallback_method: str = "parameter"
     patience: int = 3000
     pair_pool: int = 1
+    sacrifices: int = 0
+    plateau: int = 300
 
 
 @dataclass
@@ -323,6 +331,11 @@ class SearchState:
     pair_s_since: float = 0.0
     pair_key: Optional[list[int]] = None          # the pair being worked on (indices), and its S_h
     pair_s: Optional[float] = None
+    sacrificing: Optional[list[int]] = None       # the real pair being merged, and the tally
+    sacrifices: int = 0
+    sacrifice_failures: int = 0
+    unmergeable: list[list[int]] = field(default_factory=list)
+    level_since: int = 0            # iteration when the real count last changed
     done: bool = False
     note: str = ""
 
@@ -396,6 +409,8 @@ class Search:
         real = int(real_mask(z).sum())
         if real > s.best_real:
             s.best_real, s.best_p, s.best_iteration = real, p.tolist(), s.iteration
+        if real != s.history[-1]:
+            s.level_since = s.iteration
         if real > s.history[-1]:
             s.skipped = []          # a new real pair changes the landscape: retry every pair
             s.unseparable = []
@@ -507,6 +522,10 @@ class Search:
             s.history.append(self.real)
             return
         j = sensitivities(self.m, p, z)
+        if s.sacrificing is not None:
+            self._sacrifice(p, z, j, real)
+            s.history.append(self.real)
+            return
         if s.separating is None or s.separate_left <= 0:
             # a near-double real pair stalls every step (huge sensitivities): push it apart first
             crowded = self._closest_real_pair(z, real)
@@ -527,6 +546,9 @@ class Search:
         """(2.38): bring the chosen complex pair closer, or make it real."""
         s, opts = self.state, self.opts
         pair = self._choose_pair(z, pairs)
+        stuck = pair is None or s.iteration - s.level_since >= opts.plateau
+        if stuck and s.sacrifices < opts.sacrifices and self._start_sacrifice(z, real):
+            return
         if pair is None and s.skip_resets < opts.skip_resets:
             # every pair given up: the parameters have moved since, so try them all again
             s.skipped, s.skip_resets = [], s.skip_resets + 1
@@ -607,6 +629,65 @@ class Search:
             if near is not None:
                 s.separating, s.separate_left = list(near), opts.separate_steps
                 s.separate_target = max(2 * s.d_min, 10 * opts.crowded)
+
+    # -- a step down from a plateau
+    def _start_sacrifice(self, z: np.ndarray, real: np.ndarray) -> bool:
+        """Choose the closest real pair not tried before to merge; False when none is left."""
+        s = self.state
+        r, t, _, dist, _ = self._real_pairs(z, real)
+        for n in np.argsort(dist):
+            pair = sorted((int(r[n]), int(t[n])))
+            if pair not in s.unmergeable:
+                s.sacrificing, s.sacrifice_failures, s.dp_max = pair, 0, self.opts.dp_max
+                return True
+        return False
+
+    def _sacrifice(self, p: np.ndarray, z: np.ndarray, j: np.ndarray, real: np.ndarray) -> None:
+        """(2.39) reversed: bring the real pair (u, v) together, every other real solution kept
+        apart, until the pair merges. Past the fold Newton's method from real points cannot
+        follow it into the complex plane, so the step that merges it ends in a full solve,
+        accepted when it counts exactly two real solutions fewer."""
+        s = self.state
+        u, v = s.sacrificing
+        if not (real[u] and real[v]):
+            s.sacrificing = None
+            return
+        gain = distance_gradient(z[u], z[v], j[u], j[v])
+        dp = lp_step(gain, self._keep_apart(z, j, real, skip=(u, v)), parameter_bounds(self.m, p, s.dp_max))
+        p_new = None if dp is None else p + self._trusted(z, j, dp, exclude=(u, v))
+        if p_new is None or not self._valid(p_new):
+            self._sacrifice_failed()
+            return
+        others = real.copy()
+        others[[u, v]] = False
+        z_new = self._resolve(p_new, z + j @ (p_new - p), others)
+        if z_new is not None and real_mask(z_new)[[u, v]].all():
+            if real_distance(z_new[u], z_new[v]) >= real_distance(z[u], z[v]):
+                self._sacrifice_failed()
+                return
+            s.newton_steps += 1
+            s.dp_max = min(s.dp_max * 1.5, self.opts.dp_grow_to)
+            self._record(p_new, z_new)
+            return
+        centre = 0.5 * (z[u, :POSE].real + _aligned(z[u], z[v], z[v, :POSE].real))
+        fresh = z_new if z_new is not None else self._full_solve(p_new)
+        if fresh is None or real_mask(fresh).sum() != real.sum() - 2:
+            self._sacrifice_failed()
+            return
+        self._record(p_new, fresh)
+        # the new complex pair waits until the others have been tried again
+        s.sacrificing, s.sacrifices, s.skip_resets, s.pair_key = None, s.sacrifices + 1, 0, None
+        s.skipped = [centre.tolist()]
+        s.reasons["sacrificed"] = s.reasons.get("sacrificed", 0) + 1
+
+    def _sacrifice_failed(self) -> None:
+        s = self.state
+        s.rejected += 1
+        s.dp_max *= 0.5
+        s.sacrifice_failures += 1
+        if s.dp_max < self.opts.dp_min or s.sacrifice_failures >= self.opts.skip_after:
+            s.unmergeable.append(list(s.sacrificing))
+            s.sacrificing = None
 
     def _trusted(self, z: np.ndarray, j: np.ndarray, dp: np.ndarray, exclude: tuple[int, ...] = ()) -> np.ndarray:
         """dP shortened (same direction, so still optimal and feasible) until no solution is
@@ -976,6 +1057,9 @@ def add_search_parser(sub: Any) -> None:
     p.add_argument("--pair-pool", type=int, default=SearchOptions.pair_pool, metavar="K",
                    help="draw each new complex pair among the K of shortest imaginary distance (default 1:"
                         " always the shortest, the thesis' rule); with K > 1 the seeds of a chain explore")
+    p.add_argument("--sacrifices", type=int, default=SearchOptions.sacrifices, metavar="N",
+                   help="when every complex pair has been given up, merge the closest real pair and go on,"
+                        " at most N times per start (default 0: stop there, as the thesis' algorithm)")
     p.add_argument("--chain", action="store_true",
                    help="run the starts one after another, each from the best robot of the ones before"
                         " (the first from --start or its random robot)")
@@ -987,9 +1071,10 @@ def run_search_cli(args: argparse.Namespace) -> int:
     m = args.cables
     if m not in EXPECTED:
         raise ValueError(f"--cables: {m} cables, the search handles 2 to 6")
-    if args.budget < 0 or args.starts < 1 or args.workers < 1 or args.patience < 0 or args.pair_pool < 1:
-        raise ValueError("--budget and --patience must be nonnegative, --starts, --workers and --pair-pool at least 1")
-    options = SearchOptions(patience=args.patience, pair_pool=args.pair_pool)
+    if min(args.budget, args.patience, args.sacrifices) < 0 or min(args.starts, args.workers, args.pair_pool) < 1:
+        raise ValueError("--budget, --patience and --sacrifices must be nonnegative, --starts, --workers and"
+                         " --pair-pool at least 1")
+    options = SearchOptions(patience=args.patience, pair_pool=args.pair_pool, sacrifices=args.sacrifices)
     report = None if args.quiet else _print_progress
     if args.chain and args.workers > 1:
         raise ValueError("--chain runs its starts one after another: --workers must be 1")

@@ -217,6 +217,27 @@ def test_a_pool_of_pairs_takes_another_route_to_24_for_two_cables():
     assert rs.confirm(2, pooled.best_p).confirmed
 
 
+def test_a_sacrifice_merges_the_closest_real_pair_and_keeps_the_best_robot():
+    # from the 66-real record: its closest real pair is brought together until it merges
+    p = rs.reduce_robot(read_config(EXAMPLES / "best_3_cables.txt").robot)
+    state = rs.new_state(3, 3, p)
+    run = rs.Search(state, rs.SearchOptions(sacrifices=1))
+    real = rs.real_mask(state.z)
+    assert run._start_sacrifice(state.z, real)
+    u, v = state.sacrificing
+    merged = 0.5 * (state.z[u, :rs.POSE].real + rs._aligned(state.z[u], state.z[v], state.z[v, :rs.POSE].real))
+    for _ in range(50):
+        run.step()
+        if state.sacrifices:
+            break
+    assert state.sacrifices == 1 and state.sacrificing is None
+    assert run.real == 64 and state.best_real == 66 and state.best_p == list(p)
+    # an independent solve of the new robot counts the same, and the merged pair waits
+    assert rs.confirm(3, state.p).real == 64
+    assert np.allclose(state.skipped[0], merged, atol=1e-2)
+    assert rs.conjugate_pairs(state.z, rs.real_mask(state.z)) is not None
+
+
 def test_checkpoint_resume_reproduces_an_uninterrupted_run(tmp_path):
     whole = rs.search(2, 24, seed=4, polish=0)
     ck = str(tmp_path / "ck.json")
