@@ -670,6 +670,12 @@ class Search:
             self._record(p_new, z_new)
             return
         centre = 0.5 * (z[u, :POSE].real + _aligned(z[u], z[v], z[v, :POSE].real))
+        # a full solve only where the pair is predicted to cross the fold: elsewhere Newton's
+        # failure means the step is too long
+        crossing = real_distance(z[u], z[v]) + 2 * gain @ (p_new - p) <= 0
+        if z_new is None and not crossing:
+            self._sacrifice_failed()
+            return
         fresh = z_new if z_new is not None else self._full_solve(p_new)
         if fresh is None or real_mask(fresh).sum() != real.sum() - 2:
             self._sacrifice_failed()
@@ -687,7 +693,8 @@ class Search:
         s.sacrifice_failures += 1
         if s.dp_max < self.opts.dp_min or s.sacrifice_failures >= self.opts.skip_after:
             s.unmergeable.append(list(s.sacrificing))
-            s.sacrificing = None
+            # back to the pairs for another `plateau` iterations before the next attempt
+            s.sacrificing, s.level_since, s.dp_max = None, s.iteration, self.opts.dp_max
 
     def _trusted(self, z: np.ndarray, j: np.ndarray, dp: np.ndarray, exclude: tuple[int, ...] = ()) -> np.ndarray:
         """dP shortened (same direction, so still optimal and feasible) until no solution is
