@@ -410,7 +410,7 @@ class Search:
         if real > s.best_real:
             s.best_real, s.best_p, s.best_iteration = real, p.tolist(), s.iteration
         if real != s.history[-1]:
-            s.level_since = s.iteration
+            s.level_since, s.unmergeable = s.iteration, []
         if real > s.history[-1]:
             s.skipped = []          # a new real pair changes the landscape: retry every pair
             s.unseparable = []
@@ -463,10 +463,11 @@ class Search:
         d = x[i] - sign * x[k]
         return idx[i], idx[k], d, np.sum(d * d, axis=1), sign
 
-    def _keep_apart(self, z: np.ndarray, j: np.ndarray, real: np.ndarray, skip: tuple[int, ...] = ()) -> np.ndarray:
-        """Rows of (2.37) for the real pairs closer than D_min, except the pair `skip`."""
+    def _keep_apart(self, z: np.ndarray, j: np.ndarray, real: np.ndarray, skip: tuple[int, ...] = (),
+                    d_min: Optional[float] = None) -> np.ndarray:
+        """Rows of (2.37) for the real pairs closer than D_min (or `d_min`), except the pair `skip`."""
         r, t, d, dist, sign = self._real_pairs(z, real)
-        close = dist < self.state.d_min
+        close = dist < (self.state.d_min if d_min is None else d_min)
         if skip:
             close &= ~(((r == skip[0]) & (t == skip[1])) | ((r == skip[1]) & (t == skip[0])))
         jr = j[r[close], :POSE].real
@@ -632,10 +633,12 @@ class Search:
 
     # -- a step down from a plateau
     def _start_sacrifice(self, z: np.ndarray, real: np.ndarray) -> bool:
-        """Choose the closest real pair not tried before to merge; False when none is left."""
+        """Choose the closest real pair not tried before to merge, among the `skip_after`
+        closest (past them the pairs are far apart, and trying each of the thousands of
+        pairs of a crowded set would only spin); False when none is left."""
         s = self.state
         r, t, _, dist, _ = self._real_pairs(z, real)
-        for n in np.argsort(dist):
+        for n in np.argsort(dist)[:self.opts.skip_after]:
             pair = sorted((int(r[n]), int(t[n])))
             if pair not in s.unmergeable:
                 s.sacrificing, s.sacrifice_failures, s.dp_max = pair, 0, self.opts.dp_max
@@ -653,7 +656,10 @@ class Search:
             s.sacrificing = None
             return
         gain = distance_gradient(z[u], z[v], j[u], j[v])
-        dp = lp_step(gain, self._keep_apart(z, j, real, skip=(u, v)), parameter_bounds(self.m, p, s.dp_max))
+        # the others are held only once closer than the pair itself: the approach's D_min
+        # holds most of them when the solutions are crowded, and no step would be left
+        keep = self._keep_apart(z, j, real, skip=(u, v), d_min=real_distance(z[u], z[v]))
+        dp = lp_step(gain, keep, parameter_bounds(self.m, p, s.dp_max))
         p_new = None if dp is None else p + self._trusted(z, j, dp, exclude=(u, v))
         if p_new is None or not self._valid(p_new):
             self._sacrifice_failed()
