@@ -646,10 +646,10 @@ class Search:
         return False
 
     def _sacrifice(self, p: np.ndarray, z: np.ndarray, j: np.ndarray, real: np.ndarray) -> None:
-        """(2.39) reversed: bring the real pair (u, v) together, every other real solution kept
-        apart, until the pair merges. Past the fold Newton's method from real points cannot
-        follow it into the complex plane, so the step that merges it ends in a full solve,
-        accepted when it counts exactly two real solutions fewer."""
+        """(2.39) reversed: bring the real pair (u, v) together, the other real pairs held by
+        (2.37) once closer than it, until the pair merges. Past the fold Newton's method from
+        real points cannot follow it into the complex plane, so the step that merges it ends
+        in a full solve, accepted when it counts exactly two real solutions fewer."""
         s = self.state
         u, v = s.sacrificing
         if not (real[u] and real[v]):
