@@ -655,10 +655,10 @@ class Search:
         if not (real[u] and real[v]):
             s.sacrificing = None
             return
-        gain = distance_gradient(z[u], z[v], j[u], j[v])
+        gain, distance = distance_gradient(z[u], z[v], j[u], j[v]), real_distance(z[u], z[v])
         # the others are held only once closer than the pair itself: the approach's D_min
         # holds most of them when the solutions are crowded, and no step would be left
-        keep = self._keep_apart(z, j, real, skip=(u, v), d_min=real_distance(z[u], z[v]))
+        keep = self._keep_apart(z, j, real, skip=(u, v), d_min=distance)
         dp = lp_step(gain, keep, parameter_bounds(self.m, p, s.dp_max))
         p_new = None if dp is None else p + self._trusted(z, j, dp, exclude=(u, v))
         if p_new is None or not self._valid(p_new):
@@ -668,7 +668,7 @@ class Search:
         others[[u, v]] = False
         z_new = self._resolve(p_new, z + j @ (p_new - p), others)
         if z_new is not None and real_mask(z_new)[[u, v]].all():
-            if real_distance(z_new[u], z_new[v]) >= real_distance(z[u], z[v]):
+            if real_distance(z_new[u], z_new[v]) >= distance:
                 self._sacrifice_failed()
                 return
             s.newton_steps += 1
@@ -678,7 +678,7 @@ class Search:
         centre = 0.5 * (z[u, :POSE].real + _aligned(z[u], z[v], z[v, :POSE].real))
         # a full solve only where the pair is predicted to cross the fold: elsewhere Newton's
         # failure means the step is too long
-        crossing = real_distance(z[u], z[v]) + 2 * gain @ (p_new - p) <= 0
+        crossing = distance + 2 * gain @ (p_new - p) <= 0
         if z_new is None and not crossing:
             self._sacrifice_failed()
             return
