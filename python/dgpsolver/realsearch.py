@@ -815,18 +815,12 @@ class Search:
         k = int(np.argmin(d))
         return k if d[k] < 0.05 else None
 
-    @staticmethod
-    def _closest_real_pair(z: np.ndarray, real: np.ndarray) -> Optional[tuple[int, int]]:
-        idx = np.flatnonzero(real)
-        if len(idx) < 2:
+    def _closest_real_pair(self, z: np.ndarray, real: np.ndarray) -> Optional[tuple[int, int]]:
+        r, t, _, dist, _ = self._real_pairs(z, real)
+        if len(dist) == 0:
             return None
-        x = z[idx, :POSE].real
-        i, k = np.triu_indices(len(idx), 1)
-        flip = x[k].copy()
-        flip[:, 3:] *= -1
-        d = np.minimum(np.sum((x[i] - x[k]) ** 2, axis=1), np.sum((x[i] - flip) ** 2, axis=1))
-        n = int(np.argmin(d))
-        return int(idx[i[n]]), int(idx[k[n]])
+        n = int(np.argmin(dist))
+        return int(r[n]), int(t[n])
 
     @staticmethod
     def _nearest_real_pair(z: np.ndarray, real: np.ndarray, centre: np.ndarray) -> Optional[tuple[int, int]]:
