@@ -14,6 +14,7 @@ use crate::error::{DgpError, Result};
 use crate::linalg;
 use crate::model::{self, Params, Vec3};
 use crate::robot::Robot;
+use crate::tracker::ROUNDING_UPDATE;
 use nalgebra::{DMatrix, SVector};
 use num_complex::Complex64 as C;
 use rayon::prelude::*;
@@ -191,12 +192,6 @@ const CONVERGED_UPDATE: f64 = 1e-8;
 fn converged(residual: f64, update: f64) -> bool {
     residual <= CONVERGED_RESIDUAL && update <= CONVERGED_UPDATE
 }
-
-/// Below this relative size, an update that shrinks by less than a factor 4 is rounding
-/// noise: Newton's quadratic convergence would have taken it far lower. Iterating on (the
-/// updates of most solutions level off at 1e-15 to 1e-12, not below the 1e-15 that ends the
-/// loop) had cost 30 iterations per solution instead of 4 or 5.
-const ROUNDING_UPDATE: f64 = 1e-11;
 
 /// Newton's method from z: the last iterate, its relative residual and the relative size of
 /// the last update (infinite when the Jacobian was singular or the update not finite).

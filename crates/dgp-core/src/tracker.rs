@@ -130,6 +130,11 @@ fn tangent<H: Homotopy<N>, const N: usize>(h: &H, z: &SVector<C, N>, t: f64) -> 
     linalg::solve(jac, &rhs)
 }
 
+/// Below this relative size, a Newton update that shrinks by less than a factor 4 is rounding
+/// noise: Newton's quadratic convergence would have taken it far lower. The updates of most
+/// solutions level off at 1e-15 to 1e-12, so a test against 1e-15 alone iterates on noise.
+pub(crate) const ROUNDING_UPDATE: f64 = 1e-11;
+
 /// Below this relative size, Newton updates that stop contracting are rounding noise: the
 /// residual's accuracy, not the step, limits the corrector there. A path switches to
 /// extended-precision residuals when that happens this many times without an accepted step
@@ -385,9 +390,16 @@ fn refine_with<H: Homotopy<N>, const N: usize>(h: &H, z: SVector<C, N>, t: f64, 
     let (mut f, mut jac) = evaluate(&z);
     let (mut best, mut best_residual) = (z, f.norm());
     let mut current = z;
+    let mut previous = f64::INFINITY;
     for _ in 0..iterations {
         let Some(dz) = linalg::solve(jac, &(-f)) else { break };
         current += dz;
+        let size = rel_norm(&dz, &current);
+        // The last update: it reached rounding, or Newton's quadratic convergence (next
+        // update ~ size^3 / previous^2) would only move the point by rounding.
+        let last = size < 1e-15
+            || (previous.is_finite() && size * size * size < 1e-16 * previous * previous)
+            || (size <= ROUNDING_UPDATE && size > 0.25 * previous);
         (f, jac) = evaluate(&current);
         let residual = f.norm();
         if !residual.is_finite() {
@@ -397,9 +409,10 @@ fn refine_with<H: Homotopy<N>, const N: usize>(h: &H, z: SVector<C, N>, t: f64, 
             best = current;
             best_residual = residual;
         }
-        if rel_norm(&dz, &current) < 1e-15 {
+        if last {
             break;
         }
+        previous = size;
     }
     (best, best_residual)
 }
