@@ -310,6 +310,7 @@ class SearchState:
     best_real: int = 0
     best_p: list[float] = field(default_factory=list)
     best_iteration: int = 0         # when best_real was reached
+    best_separation: float = 0.0    # D of the closest real pair at best_p
     dp_max: float = 0.01
     trust: float = 0.05
     d_min: float = 0.0
@@ -366,7 +367,14 @@ def new_state(m: int, seed: int, p: Optional[Sequence[float]] = None, options: O
     state = SearchState(m=m, seed=seed, p=start.tolist(), z_re=[], z_im=[], history=[real], best_real=real,
                         best_p=start.tolist(), dp_max=opts.dp_max)
     state.set_z(z)
+    state.best_separation = real_separation(z, real_mask(z))
     return state
+
+
+def real_separation(z: np.ndarray, real: np.ndarray) -> float:
+    """D (2.26) of the closest pair of real solutions (infinite with fewer than two)."""
+    dist = Search._real_pairs(z, real)[3]
+    return float(np.min(dist)) if len(dist) else math.inf
 
 
 def save_state(state: SearchState, path: str) -> None:
@@ -406,9 +414,17 @@ class Search:
         s = self.state
         s.p = p.tolist()
         s.set_z(z)
-        real = int(real_mask(z).sum())
-        if real > s.best_real:
-            s.best_real, s.best_p, s.best_iteration = real, p.tolist(), s.iteration
+        mask = real_mask(z)
+        real = int(mask.sum())
+        if real >= s.best_real:
+            # Of the robots with the most real solutions, the one whose closest real pair is
+            # farthest apart: where a pair has just become real it is nearly double, and an
+            # independent solve may see it as one double root.
+            separation = real_separation(z, mask)
+            if real > s.best_real:
+                s.best_iteration = s.iteration
+            if real > s.best_real or separation > s.best_separation:
+                s.best_real, s.best_p, s.best_separation = real, p.tolist(), separation
         if real != s.history[-1]:
             s.level_since, s.unmergeable = s.iteration, []
         if real > s.history[-1]:
@@ -451,7 +467,8 @@ class Search:
             return None
         return z
 
-    def _real_pairs(self, z: np.ndarray, real: np.ndarray, exclude: tuple[int, ...] = ()):
+    @staticmethod
+    def _real_pairs(z: np.ndarray, real: np.ndarray, exclude: tuple[int, ...] = ()):
         """For every pair of real solutions (r, s): X_r - X_s (q of s's sign nearest to r's),
         D_rs, and the sign pattern applied to s, vectorised over the pairs."""
         idx = np.array([h for h in np.flatnonzero(real) if h not in exclude], dtype=int)

@@ -209,6 +209,33 @@ def test_a_pool_of_pairs_draws_among_the_shortest_and_keeps_its_pair():
     assert choose(3, key=[10, 11], skipped=[5]) in {0, 1, 2}
 
 
+def test_the_best_robot_is_the_best_separated_of_those_with_the_most_real_solutions():
+    # four real solutions on the x axis, the closest two `gap` apart, and a complex pair
+    m = 3
+
+    def layout(gap: float, real: int = 4) -> np.ndarray:
+        z = np.zeros((6, rs.POSE + m), dtype=complex)
+        z[:, 3] = 1.0
+        z[:4, 0] = [0.0, 1.0, 2.0, 2.0 + gap]
+        z[4, 0], z[5, 0] = 5 + 1j, 5 - 1j
+        z[4 - (4 - real):4, 1] += 0.5j     # real < 4: the last ones made complex
+        return z
+
+    state = rs.SearchState(m=m, seed=1, p=[0.0], z_re=[], z_im=[], history=[0])
+    run = rs.Search(state)
+    state.iteration = 3
+    run._record(np.array([1.0]), layout(0.01))
+    assert (state.best_real, state.best_p, state.best_iteration) == (4, [1.0], 3)
+    assert np.isclose(state.best_separation, 0.01 ** 2)
+    state.iteration = 9
+    run._record(np.array([2.0]), layout(0.2))        # as many, farther apart: kept
+    assert (state.best_p, state.best_iteration) == ([2.0], 3)
+    run._record(np.array([3.0]), layout(0.1))        # closer: not kept
+    run._record(np.array([4.0]), layout(0.5, real=2))  # fewer real solutions
+    assert (state.best_real, state.best_p) == (4, [2.0])
+    assert state.p == [4.0]
+
+
 def test_a_pool_of_pairs_takes_another_route_to_24_for_two_cables():
     shortest = rs.search(2, 300, seed=1, polish=0)
     pooled = rs.search(2, 300, seed=1, options=rs.SearchOptions(pair_pool=3), polish=0)
