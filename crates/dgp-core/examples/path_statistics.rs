@@ -3,7 +3,8 @@
 //! Run: cargo run --release -p dgp-core --example path_statistics [robots]
 //! With FAMILY set, the paths start from the start system adapted to the sampler's centre
 //! robot (`solve::family_starts`) instead of the stored generic one; TARGET, MAXERR, MAXSTEP
-//! and INITIAL override the tracker's options, and RK4 selects the Runge-Kutta predictor.
+//! and INITIAL override the tracker's options, and RK4 selects the Runge-Kutta predictor;
+//! LONG=n lists the paths of more than n steps.
 
 use dgp_core::homotopy::ProjectiveParameterHomotopy;
 use dgp_core::sampling::HexagonSampler;
@@ -36,17 +37,22 @@ fn statistics<const M: usize, const N: usize, const N1: usize>(robots: u64) {
     };
     let (mut paths, mut accepted, mut rejected, mut failed) = (0usize, 0usize, 0usize, 0usize);
     let mut most = 0usize;
+    let long = env("LONG", f64::INFINITY) as usize;
     let clock = Instant::now();
     for seed in 0..robots {
         let robot = HexagonSampler::default().sample(&mut ChaCha8Rng::seed_from_u64(seed));
         let target = robot.scaled_params::<M>(&group);
-        for z0 in &start.solutions {
+        for (i, z0) in start.solutions.iter().enumerate() {
             let (h, w0) = ProjectiveParameterHomotopy::<M, N1>::through(&start.params, &target, C::from_polar(1.0, 0.7), z0);
             let res = if std::env::var("RK4").is_ok() { track(&h, w0, &opts) } else { track_pade(&h, w0, &opts) };
             paths += 1;
             accepted += res.accepted_steps;
             rejected += res.rejected_steps;
             most = most.max(res.accepted_steps + res.rejected_steps);
+            if res.accepted_steps + res.rejected_steps > long {
+                let at_infinity = res.z[N].norm() / res.z.norm();
+                println!("  m={M} robot {seed} path {i}: {} accepted + {} rejected, {:?}, extended {}, |s|/|w| {at_infinity:.1e}", res.accepted_steps, res.rejected_steps, res.status, res.extended);
+            }
             failed += usize::from(res.status != PathStatus::Success);
         }
     }
