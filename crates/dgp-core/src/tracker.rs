@@ -428,3 +428,44 @@ pub fn condition_number<const N: usize>(jac: &SMatrix<C, N, N>) -> f64 {
         None => f64::INFINITY,
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::sync::atomic::{AtomicUsize, Ordering};
+
+    /// (z - 1)^k (z + 1) = 0 in one unknown, counting its evaluations.
+    struct Counted {
+        multiplicity: i32,
+        evaluations: AtomicUsize,
+    }
+
+    impl Homotopy<1> for Counted {
+        fn residual_and_jacobian(&self, z: &SVector<C, 1>, _t: f64) -> (SVector<C, 1>, SMatrix<C, 1, 1>) {
+            self.evaluations.fetch_add(1, Ordering::Relaxed);
+            let (u, k) = (z[0] - 1.0, self.multiplicity);
+            let f = u.powi(k) * (z[0] + 1.0);
+            let df = u.powi(k - 1) * (z[0] + 1.0) * k as f64 + u.powi(k);
+            (SVector::from([f]), SMatrix::from([[df]]))
+        }
+        fn t_derivative(&self, _z: &SVector<C, 1>, _t: f64) -> SVector<C, 1> {
+            SVector::zeros()
+        }
+    }
+
+    #[test]
+    fn refine_stops_where_the_updates_reach_rounding() {
+        // a simple root 1e-8 away: two updates reach it, the third evaluation only confirms
+        let simple = Counted { multiplicity: 1, evaluations: AtomicUsize::new(0) };
+        let (z, residual) = refine(&simple, SVector::from([C::new(1.0 + 1e-8, 1e-8)]), 1.0, 30);
+        assert!((z[0] - 1.0).norm() < 1e-15 && residual < 1e-15);
+        assert!(simple.evaluations.load(Ordering::Relaxed) <= 3, "{} evaluations", simple.evaluations.load(Ordering::Relaxed));
+        // a double root: Newton halves the error at each update, and the loop ends at the
+        // first update below ROUNDING_UPDATE (24 updates) instead of going on to 1e-15 (36)
+        let double = Counted { multiplicity: 2, evaluations: AtomicUsize::new(0) };
+        let (z, _) = refine(&double, SVector::from([C::new(1.0 + 1e-4, 0.0)]), 1.0, 200);
+        assert!((z[0] - 1.0).norm() < 1e-10);
+        let used = double.evaluations.load(Ordering::Relaxed);
+        assert!(used <= 26, "{used} evaluations");
+    }
+}
