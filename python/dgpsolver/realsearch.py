@@ -1084,6 +1084,9 @@ def add_search_parser(sub: Any) -> None:
     p.add_argument("--sacrifices", type=int, default=SearchOptions.sacrifices, metavar="N",
                    help="when every complex pair has been given up, merge the closest real pair and go on,"
                         " at most N times per start (default 0: stop there, as the thesis' algorithm)")
+    p.add_argument("--plateau", type=int, default=SearchOptions.plateau, metavar="N",
+                   help="with --sacrifices: a sacrifice also starts when the real count has not changed for N"
+                        f" iterations (default {SearchOptions.plateau}; the records of m = 5 came with 1000)")
     p.add_argument("--chain", action="store_true",
                    help="run the starts one after another, each from the best robot of the ones before"
                         " (the first from --start or its random robot)")
@@ -1095,10 +1098,12 @@ def run_search_cli(args: argparse.Namespace) -> int:
     m = args.cables
     if m not in EXPECTED:
         raise ValueError(f"--cables: {m} cables, the search handles 2 to 6")
-    if min(args.budget, args.patience, args.sacrifices) < 0 or min(args.starts, args.workers, args.pair_pool) < 1:
-        raise ValueError("--budget, --patience and --sacrifices must be nonnegative, --starts, --workers and"
-                         " --pair-pool at least 1")
-    options = SearchOptions(patience=args.patience, pair_pool=args.pair_pool, sacrifices=args.sacrifices)
+    if min(args.budget, args.patience, args.sacrifices) < 0 or min(args.starts, args.workers, args.pair_pool,
+                                                                   args.plateau) < 1:
+        raise ValueError("--budget, --patience and --sacrifices must be nonnegative, --starts, --workers,"
+                         " --pair-pool and --plateau at least 1")
+    options = SearchOptions(patience=args.patience, pair_pool=args.pair_pool, sacrifices=args.sacrifices,
+                            plateau=args.plateau)
     report = None if args.quiet else _print_progress
     if args.chain and args.workers > 1:
         raise ValueError("--chain runs its starts one after another: --workers must be 1")

@@ -329,6 +329,21 @@ def test_cli_bad_input(capsys):
     assert main(["search", "--cables", "3", "--chain", "--starts", "2", "--workers", "2"]) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "--workers must be 1" in err
-    assert main(["search", "--cables", "3", "--pair-pool", "0"]) == 2
-    err = capsys.readouterr().err
-    assert err.count("\n") == 1 and "--pair-pool at least 1" in err
+    for option in ("--pair-pool", "--plateau"):
+        assert main(["search", "--cables", "3", option, "0"]) == 2
+        err = capsys.readouterr().err
+        assert err.count("\n") == 1 and "--pair-pool and --plateau at least 1" in err
+
+
+def test_cli_passes_the_sacrifice_options_on(monkeypatch):
+    class Captured(Exception):
+        pass
+
+    def capture(m, budget, seeds, options=None, **kwargs):
+        raise Captured(options)
+
+    monkeypatch.setattr(rs, "search_many", capture)
+    with pytest.raises(Captured) as got:
+        main(["search", "--cables", "4", "--sacrifices", "7", "--plateau", "1000", "--pair-pool", "3"])
+    options = got.value.args[0]
+    assert (options.sacrifices, options.plateau, options.pair_pool) == (7, 1000, 3)
