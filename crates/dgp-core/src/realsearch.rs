@@ -147,15 +147,21 @@ pub fn sensitivities(m: usize, p: &[f64], zs: &[Vec<C>]) -> Result<Vec<DMatrix<C
 
 fn sensitivities_m<const M: usize, const N: usize>(p: &[f64], zs: &[Vec<C>]) -> Result<Vec<DMatrix<C>>> {
     let params = params::<M>(p)?;
+    // one model derivative along each search parameter's direction, instead of the full
+    // parameter Jacobian times the sparse chain matrix
     let e = chain::<M>(p);
+    let directions: Vec<Params<M>> = e.column_iter().map(|c| Params::from_flat(&c.iter().copied().collect::<Vec<_>>())).collect();
     zs.par_iter()
         .enumerate()
         .map(|(h, z)| {
             let z = to_vector::<N>(z)?;
             let (_, fz) = model::residual_and_jacobian::<M, N>(&z, &params);
-            let fp = model::parameter_jacobian::<M, N>(&z, &params) * &e;
-            let lu = DMatrix::from_fn(N, N, |r, c| fz[(r, c)]).lu();
-            lu.solve(&(-fp)).ok_or_else(|| DgpError::InvalidRobot(format!("solution {h}: singular Jacobian")))
+            let lu = linalg::Lu::new(fz).ok_or_else(|| DgpError::InvalidRobot(format!("solution {h}: singular Jacobian")))?;
+            let mut dz = DMatrix::<C>::zeros(N, directions.len());
+            for (k, d) in directions.iter().enumerate() {
+                dz.set_column(k, &lu.solve(&-model::parameter_derivative::<M, N>(&z, &params, d)));
+            }
+            Ok(dz)
         })
         .collect()
 }
@@ -215,13 +221,25 @@ fn newton_one<const M: usize, const N: usize>(params: &Params<M>, mut z: SVector
     (z, if residual.is_finite() { residual } else { f64::INFINITY }, update)
 }
 
+/// Below this magnitude a real or imaginary part is set to zero. Newton's method at a real
+/// robot squares the imaginary parts of a real solution at every iteration, and the search
+/// applies it to the same solutions at every step: within a few hundred steps they were
+/// subnormal numbers (below 1e-308), on which every arithmetic operation is many times slower
+/// (the sensitivities took 26 ms instead of 3 ms for m = 4).
+const NEGLIGIBLE: f64 = 1e-150;
+
+fn flush_negligible(c: C) -> C {
+    let flush = |v: f64| if v.abs() < NEGLIGIBLE { 0.0 } else { v };
+    C::new(flush(c.re), flush(c.im))
+}
+
 fn newton_m<const M: usize, const N: usize>(p: &[f64], starts: &[Vec<C>]) -> Result<Vec<NewtonPoint>> {
     let params = params::<M>(p)?;
     starts
         .par_iter()
         .map(|s| {
             let (z, residual, update) = newton_one::<M, N>(&params, to_vector::<N>(s)?);
-            let z = canonical(&z);
+            let z = canonical(&z.map(flush_negligible));
             Ok(NewtonPoint { z: z.iter().copied().collect(), converged: converged(residual, update), is_real: is_real(&z), residual, update })
         })
         .collect()

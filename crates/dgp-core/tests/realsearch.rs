@@ -114,3 +114,18 @@ fn split_finds_nothing_real_near_a_well_separated_complex_pair() {
     let z = zs.iter().find(|z| z[..7].iter().map(|c| c.im.abs()).sum::<f64>() > 0.1).expect("a complex solution");
     assert!(split_pair(m, &p, z).unwrap().is_empty());
 }
+
+#[test]
+fn repeated_newton_leaves_no_subnormal_parts() {
+    // The search re-solves the same real solutions at every step: their imaginary parts, which
+    // Newton squares each time, must end at zero rather than as ever smaller subnormals (on
+    // which arithmetic is many times slower).
+    let (m, p) = (3, three_cables());
+    let mut zs: Vec<Vec<C>> = solutions(m, &p).into_iter().map(|z| z.iter().map(|c| c + C::new(0.0, 1e-9 * c.re.signum())).collect()).collect();
+    for _ in 0..12 {
+        zs = newton(m, &p, &zs).unwrap().into_iter().map(|pt| pt.z).collect();
+    }
+    let subnormal = zs.iter().flatten().filter(|c| c.re.is_subnormal() || c.im.is_subnormal()).count();
+    let tiny = zs.iter().flatten().filter(|c| (c.im != 0.0 && c.im.abs() < 1e-150) || (c.re != 0.0 && c.re.abs() < 1e-150)).count();
+    assert_eq!((subnormal, tiny), (0, 0));
+}
