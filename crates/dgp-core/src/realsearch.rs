@@ -223,7 +223,7 @@ fn newton_one<const M: usize, const N: usize>(params: &Params<M>, mut z: SVector
 
 /// Below this magnitude a real or imaginary part is set to zero. Newton's method at a real
 /// robot squares the imaginary parts of a real solution at every iteration, and the search
-/// applies it to the same solutions at every step: within a few hundred steps they were
+/// applies it to the same solutions at every step: within a few dozen steps they were
 /// subnormal numbers (below 1e-308), on which every arithmetic operation is many times slower
 /// (the sensitivities took 26 ms instead of 3 ms for m = 4).
 const NEGLIGIBLE: f64 = 1e-150;
