@@ -363,11 +363,12 @@ def new_state(m: int, seed: int, p: Optional[Sequence[float]] = None, options: O
             break
     if not complete:
         raise ValueError("the start robot's solution set is incomplete: choose another start")
-    real = int(real_mask(z).sum())
+    mask = real_mask(z)
+    real = int(mask.sum())
     state = SearchState(m=m, seed=seed, p=start.tolist(), z_re=[], z_im=[], history=[real], best_real=real,
                         best_p=start.tolist(), dp_max=opts.dp_max)
     state.set_z(z)
-    state.best_separation = real_separation(z, real_mask(z))
+    state.best_separation = real_separation(z, mask)
     return state
 
 

@@ -102,20 +102,23 @@ fn params<const M: usize>(p: &[f64]) -> Result<Params<M>> {
     })
 }
 
-/// d(model parameters)/dP: (7m + 3) x parameter_count(m).
-fn chain<const M: usize>(p: &[f64]) -> DMatrix<C> {
-    let s = slots(M);
-    let mut e = DMatrix::<C>::zeros(Params::<M>::LEN, s.len());
-    for (k, slot) in s.iter().enumerate() {
-        match *slot {
-            Slot::Length(i) => e[(6 * M + 3 + i, k)] = C::from(2.0 * p[k]),
-            Slot::Base(i, c) => e[(3 * i + c, k)] = C::from(1.0),
-            Slot::Platform(i, c) => e[(3 * M + 3 * i + c, k)] = C::from(1.0),
-            // b enters the model as B_i - G
-            Slot::LoadPoint(c) => (0..M).for_each(|i| e[(3 * M + 3 * i + c, k)] = C::from(-1.0)),
-        }
-    }
-    e
+/// d(model parameters)/dP_k for every search parameter P_k, as model parameter directions.
+fn slot_directions<const M: usize>(p: &[f64]) -> Vec<Params<M>> {
+    slots(M)
+        .iter()
+        .enumerate()
+        .map(|(k, slot)| {
+            let mut d = vec![C::new(0.0, 0.0); Params::<M>::LEN];
+            match *slot {
+                Slot::Length(i) => d[6 * M + 3 + i] = C::from(2.0 * p[k]),
+                Slot::Base(i, c) => d[3 * i + c] = C::from(1.0),
+                Slot::Platform(i, c) => d[3 * M + 3 * i + c] = C::from(1.0),
+                // b enters the model as B_i - G
+                Slot::LoadPoint(c) => (0..M).for_each(|i| d[3 * M + 3 * i + c] = C::from(-1.0)),
+            }
+            Params::from_flat(&d)
+        })
+        .collect()
 }
 
 fn to_vector<const N: usize>(z: &[C]) -> Result<SVector<C, N>> {
@@ -147,10 +150,8 @@ pub fn sensitivities(m: usize, p: &[f64], zs: &[Vec<C>]) -> Result<Vec<DMatrix<C
 
 fn sensitivities_m<const M: usize, const N: usize>(p: &[f64], zs: &[Vec<C>]) -> Result<Vec<DMatrix<C>>> {
     let params = params::<M>(p)?;
-    // one model derivative along each search parameter's direction, instead of the full
-    // parameter Jacobian times the sparse chain matrix
-    let e = chain::<M>(p);
-    let directions: Vec<Params<M>> = e.column_iter().map(|c| Params::from_flat(&c.iter().copied().collect::<Vec<_>>())).collect();
+    // one model derivative along each search parameter's direction
+    let directions = slot_directions::<M>(p);
     zs.par_iter()
         .enumerate()
         .map(|(h, z)| {
