@@ -11,6 +11,7 @@ use crate::model::{self, Params, RingParams};
 use crate::expansion::ResidualExpansion;
 use crate::extended::{ComplexDD, DualDD};
 use crate::extended_newton::{polish_extended, ExtendedSystem};
+use crate::linalg::{Layout, Lu};
 use crate::series::Affine;
 use crate::tracker::{refine, refine_extended, track_pade, Homotopy, PathStatus, TaylorHomotopy, TrackerOptions};
 use nalgebra::{SMatrix, SVector};
@@ -87,7 +88,15 @@ impl<const M: usize, const N1: usize> Homotopy<N1> for ProjectiveParameterHomoto
     }
 
     fn residual_and_jacobian_into(&self, w: &SVector<C, N1>, t: f64, f: &mut SVector<C, N1>, jac: &mut SMatrix<C, N1, N1>) {
-        model::homogeneous_residual_and_jacobian_into::<M, N1>(w, &self.affine.params_at(t), &self.patch, f, jac)
+        model::homogeneous_residual_and_jacobian_into::<M, N1, true>(w, &self.affine.params_at(t), &self.patch, f, jac)
+    }
+
+    fn jacobian_layout(&self) -> Layout<N1> {
+        model::solver_layout::<M, N1>()
+    }
+
+    fn factorise_jacobian(&self, lu: &mut Lu<N1>) -> bool {
+        lu.factorise_sparse_in_place::<M, { model::TENSION_ROWS }>()
     }
 
     fn t_derivative(&self, w: &SVector<C, N1>, t: f64) -> SVector<C, N1> {

@@ -21,6 +21,7 @@
 //! complex start system and the real target robot.
 
 use nalgebra::{Matrix3, SMatrix, SVector, Vector3, Vector4};
+use crate::linalg::Layout;
 use crate::series::Ring;
 use std::ops::Mul;
 use num_complex::Complex64 as C;
@@ -297,12 +298,47 @@ pub fn homogeneous_residual_and_jacobian<const M: usize, const N1: usize>(
 ) -> (SVector<C, N1>, SMatrix<C, N1, N1>) {
     let mut f = SVector::<C, N1>::zeros();
     let mut jac = SMatrix::<C, N1, N1>::zeros();
-    homogeneous_residual_and_jacobian_into(w, p, patch, &mut f, &mut jac);
+    homogeneous_residual_and_jacobian_into::<M, N1, false>(w, p, patch, &mut f, &mut jac);
     (f, jac)
 }
 
-/// `homogeneous_residual_and_jacobian` written into `f` and `jac`.
-pub fn homogeneous_residual_and_jacobian_into<const M: usize, const N1: usize>(
+/// The order in which the tracker stores the homogenised Jacobian for its LU (see
+/// `linalg::Layout`): the m tension columns first, and first the 7 rows with entries in
+/// them (force, moment, patch); the geometric rows (q.q, the cable lengths) do not contain
+/// the tensions. The factorisation then eliminates the tensions within 7 rows: 40% fewer
+/// operations for m = 4, 55% for m = 6.
+pub fn solver_layout<const M: usize, const N1: usize>() -> Layout<N1> {
+    debug_assert_eq!(N1, M + 8);
+    Layout {
+        row: std::array::from_fn(|r| solver_row::<M>(r)),
+        col: std::array::from_fn(|c| solver_col::<M>(c)),
+        sparse_columns: M,
+        sparse_rows: TENSION_ROWS,
+    }
+}
+
+/// The equations that contain the tensions: force, moment and the patch.
+pub const TENSION_ROWS: usize = 7;
+
+#[inline(always)]
+const fn solver_row<const M: usize>(r: usize) -> usize {
+    if r > M { r - (M + 1) } else { r + 7 }
+}
+
+#[inline(always)]
+const fn solver_col<const M: usize>(c: usize) -> usize {
+    if c < 7 { c + M } else if c < 7 + M { c - 7 } else { c }
+}
+
+/// Where the Jacobian entry (r, c) is stored.
+#[inline(always)]
+fn at<const M: usize, const SOLVER_ORDER: bool>(r: usize, c: usize) -> (usize, usize) {
+    if SOLVER_ORDER { (solver_row::<M>(r), solver_col::<M>(c)) } else { (r, c) }
+}
+
+/// `homogeneous_residual_and_jacobian` written into `f` and `jac`, the Jacobian in the
+/// order of its equations and unknowns, or with `SOLVER_ORDER` in that of `solver_layout`.
+pub fn homogeneous_residual_and_jacobian_into<const M: usize, const N1: usize, const SOLVER_ORDER: bool>(
     w: &SVector<C, N1>,
     p: &Params<M>,
     patch: &SVector<C, N1>,
@@ -321,9 +357,9 @@ pub fn homogeneous_residual_and_jacobian_into<const M: usize, const N1: usize>(
 
     f[0] = q.dot(&q) - s2;
     for k in 0..4 {
-        jac[(0, 3 + k)] = q[k] * 2.0;
+        jac[at::<M, SOLVER_ORDER>(0, 3 + k)] = q[k] * 2.0;
     }
-    jac[(0, sc)] = s * -2.0;
+    jac[at::<M, SOLVER_ORDER>(0, sc)] = s * -2.0;
 
     let load = [p.load[0], p.load[1], p.load[2]];
     let x_cross_load = cross(&x, &load);
@@ -351,12 +387,12 @@ pub fn homogeneous_residual_and_jacobian_into<const M: usize, const N1: usize>(
 
         f[1 + i] = dot(&d, &d) - p.r[i] * s2 * s2;
         for r in 0..3 {
-            jac[(1 + i, r)] = d[r] * s * -2.0;
+            jac[at::<M, SOLVER_ORDER>(1 + i, r)] = d[r] * s * -2.0;
         }
         for k in 0..4 {
-            jac[(1 + i, 3 + k)] = dot(&d, &cols[k]) * -2.0;
+            jac[at::<M, SOLVER_ORDER>(1 + i, 3 + k)] = dot(&d, &cols[k]) * -2.0;
         }
-        jac[(1 + i, sc)] = dot(&d, &d_ds) * 2.0 - p.r[i] * s3 * 4.0;
+        jac[at::<M, SOLVER_ORDER>(1 + i, sc)] = dot(&d, &d_ds) * 2.0 - p.r[i] * s3 * 4.0;
 
         lambda_sum += li;
         let torque = cross(&arm, &a);
@@ -366,8 +402,8 @@ pub fn homogeneous_residual_and_jacobian_into<const M: usize, const N1: usize>(
             force_ds[r] += d_ds[r] * li;
             moment[r] += torque[r] * li;
             moment_ds[r] += x_cross_a[r] * li;
-            jac[(fr + r, 7 + i)] = d[r];
-            jac[(mr + r, 7 + i)] = torque[r];
+            jac[at::<M, SOLVER_ORDER>(fr + r, 7 + i)] = d[r];
+            jac[at::<M, SOLVER_ORDER>(mr + r, 7 + i)] = torque[r];
             for c in 0..3 {
                 moment_dx[r][c] -= skew_entry(&a, r, c) * li * s;
             }
@@ -383,20 +419,20 @@ pub fn homogeneous_residual_and_jacobian_into<const M: usize, const N1: usize>(
     for r in 0..3 {
         f[fr + r] = force[r];
         f[mr + r] = moment[r];
-        jac[(fr + r, r)] = -lambda_sum * s;
-        jac[(fr + r, sc)] = force_ds[r];
-        jac[(mr + r, sc)] = moment_ds[r];
+        jac[at::<M, SOLVER_ORDER>(fr + r, r)] = -lambda_sum * s;
+        jac[at::<M, SOLVER_ORDER>(fr + r, sc)] = force_ds[r];
+        jac[at::<M, SOLVER_ORDER>(mr + r, sc)] = moment_ds[r];
         for c in 0..3 {
-            jac[(mr + r, c)] = moment_dx[r][c];
+            jac[at::<M, SOLVER_ORDER>(mr + r, c)] = moment_dx[r][c];
         }
         for k in 0..4 {
-            jac[(fr + r, 3 + k)] = force_dq[r][k];
-            jac[(mr + r, 3 + k)] = moment_dq[r][k];
+            jac[at::<M, SOLVER_ORDER>(fr + r, 3 + k)] = force_dq[r][k];
+            jac[at::<M, SOLVER_ORDER>(mr + r, 3 + k)] = moment_dq[r][k];
         }
     }
     f[pr] = patch.dot(w) - 1.0;
     for c in 0..N1 {
-        jac[(pr, c)] = patch[c];
+        jac[at::<M, SOLVER_ORDER>(pr, c)] = patch[c];
     }
 }
 

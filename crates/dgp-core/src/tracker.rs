@@ -8,7 +8,7 @@
 //! next step size follows the predictor error. The tracker is generic over the homotopy and
 //! works on fixed-size nalgebra vectors, so the small dense systems (N <= 14) stay on the stack.
 
-use crate::linalg::{self, Lu};
+use crate::linalg::{self, Layout, Lu};
 use nalgebra::{SMatrix, SVector};
 use num_complex::Complex64 as C;
 
@@ -16,9 +16,19 @@ use num_complex::Complex64 as C;
 pub trait Homotopy<const N: usize>: Sync {
     /// H(z, t) and its Jacobian with respect to z.
     fn residual_and_jacobian(&self, z: &SVector<C, N>, t: f64) -> (SVector<C, N>, SMatrix<C, N, N>);
-    /// The same written into `f` and `jac`, which an implementation may fill in place.
+    /// The same written into `f` and `jac`, which an implementation may fill in place; the
+    /// Jacobian is stored as `jacobian_layout` says.
     fn residual_and_jacobian_into(&self, z: &SVector<C, N>, t: f64, f: &mut SVector<C, N>, jac: &mut SMatrix<C, N, N>) {
         (*f, *jac) = self.residual_and_jacobian(z, t);
+    }
+    /// The order of the Jacobian's entries in `residual_and_jacobian_into`, with the block
+    /// of structural zeros that its LU may skip.
+    fn jacobian_layout(&self) -> Layout<N> {
+        Layout::dense()
+    }
+    /// Factorise a Jacobian written by `residual_and_jacobian_into` into `lu`'s matrix.
+    fn factorise_jacobian(&self, lu: &mut Lu<N>) -> bool {
+        lu.factorise_in_place()
     }
     /// dH/dt at (z, t).
     fn t_derivative(&self, z: &SVector<C, N>, t: f64) -> SVector<C, N>;
@@ -173,7 +183,7 @@ fn correct<H: Homotopy<N>, const N: usize>(
         if extended {
             f = h.extended_residual(&z, t).unwrap_or(f);
         }
-        if !lu.factorise_in_place() {
+        if !h.factorise_jacobian(lu) {
             return Correction::Failed;
         }
         let dz = lu.solve(&(-f));
@@ -232,9 +242,9 @@ fn track_with<H: Homotopy<N>, S, const N: usize>(
     let mut extended = false;
     let (mut stagnations, mut extended_steps, mut ever_extended) = (0usize, 0usize, false);
     let finish = |z, t, status, a, r, extended| PathResult { z, t, status, accepted_steps: a, rejected_steps: r, extended };
-    let mut lu = Lu::workspace();
+    let mut lu = Lu::workspace(h.jacobian_layout());
     h.residual_and_jacobian_into(&z0, 0.0, &mut SVector::zeros(), lu.matrix_mut());
-    if !lu.factorise_in_place() {
+    if !h.factorise_jacobian(&mut lu) {
         return finish(z0, 0.0, PathStatus::SingularJacobian, 0, 0, false);
     }
     let (mut t, mut z) = (0.0, z0);

@@ -104,11 +104,14 @@ fn end_points_of_one_huge_solution_are_merged() {
     }
 }
 
-/// Groups in which one path reaches a huge solution (|G| ~ 1e6, condition number ~1e18)
-/// and its partner path stalls: the missing solution is the first one's complex conjugate.
-/// Its double-precision residual (3e-9 to 1e-8) is as rounding-limited as the tracked
-/// one's, so the conjugate completion must accept it by the same bound; with a bound of
-/// 1e-9 these groups gave 215 of 216 and 155 of 156. Drawn by a 500-sample study (seed 1).
+/// Groups with a conjugate pair of huge solutions (|G| ~ 1e6, condition number ~1e18) whose
+/// double-precision residuals (3e-9 to 1e-8) are rounding-limited: both must be found. When
+/// one path reaches such a solution and its partner stalls, the conjugate completion
+/// accepts the conjugate by the bound the solution met (with a bound of 1e-9, sample 465
+/// gave 155 of 156 with the engine before the structured LU; sample 168's first round now
+/// needs that bound, a later round also reaches the partner). Drawn by a 500-sample study
+/// (seed 1). The group of sample 274 that this test held before now loses both paths of its
+/// pair (|G| 2.4e6, condition 1.7e20) and is among the study's incomplete rows.
 #[test]
 fn the_conjugate_of_a_huge_solution_is_accepted_like_the_solution() {
     let cases: Vec<StudyCase> = serde_json::from_str(include_str!("data/conjugate_groups.json")).unwrap();

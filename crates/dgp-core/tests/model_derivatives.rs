@@ -3,7 +3,7 @@
 
 use dgp_core::model::{parameter_derivative, parameter_jacobian, residual, residual_and_jacobian, Params};
 use dgp_core::monodromy::{random_params, seed_pair};
-use nalgebra::SVector;
+use nalgebra::{SMatrix, SVector};
 use num_complex::Complex64 as C;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -98,12 +98,48 @@ fn check_homogeneous<const M: usize, const N: usize, const N1: usize>(seed: u64)
     let affine = residual::<M, N>(&z, &p);
     let (fh, _) = eval(&w1, &p);
     assert!((affine - fh.fixed_rows::<N>(0)).norm() < 1e-12);
-    let _ = f;
+    check_solver_layout::<M, N1>(&w, &p, &patch, &f, &jac);
+}
+
+/// The Jacobian as the tracker stores it (`solver_layout`): the same entries, the block that
+/// its LU skips exactly zero, and that LU solving the system as a dense one does.
+fn check_solver_layout<const M: usize, const N1: usize>(
+    w: &SVector<C, N1>,
+    p: &Params<M>,
+    patch: &SVector<C, N1>,
+    f: &SVector<C, N1>,
+    jac: &SMatrix<C, N1, N1>,
+) {
+    use dgp_core::linalg::Lu;
+    use dgp_core::model::{homogeneous_residual_and_jacobian_into, solver_layout, TENSION_ROWS};
+    let layout = solver_layout::<M, N1>();
+    let mut lu = Lu::workspace(layout);
+    let mut f_stored = SVector::<C, N1>::zeros();
+    homogeneous_residual_and_jacobian_into::<M, N1, true>(w, p, patch, &mut f_stored, lu.matrix_mut());
+    assert_eq!(&f_stored, f, "m = {M}: the residual keeps the order of the equations");
+    for r in 0..N1 {
+        for c in 0..N1 {
+            assert_eq!(layout.entry(lu.matrix_mut(), r, c), jac[(r, c)], "m = {M}: entry ({r}, {c})");
+        }
+    }
+    let stored = *lu.matrix_mut();
+    for c in 0..M {
+        for r in TENSION_ROWS..N1 {
+            assert_eq!(stored[(r, c)], C::new(0.0, 0.0), "m = {M}: stored ({r}, {c}) is in the skipped block");
+        }
+    }
+    assert!(lu.factorise_sparse_in_place::<M, TENSION_ROWS>());
+    let x = lu.solve(f);
+    let dense = Lu::new(*jac).unwrap().solve(f);
+    assert!((jac * x - f).norm() < 1e-12 * (1.0 + jac.norm() * x.norm()), "m = {M}: J x = f");
+    assert!((x - dense).norm() < 1e-10 * (1.0 + dense.norm()), "m = {M}: as the dense solve");
 }
 
 #[test]
 fn homogeneous_jacobians_match_finite_differences() {
     check_homogeneous::<2, 9, 10>(11);
     check_homogeneous::<3, 10, 11>(12);
+    check_homogeneous::<4, 11, 12>(14);
+    check_homogeneous::<5, 12, 13>(15);
     check_homogeneous::<6, 13, 14>(13);
 }

@@ -92,7 +92,8 @@ fn errors<H: TaylorHomotopy<N1>, const N1: usize>(h: &H, x: &[SVector<C, N1>; 5]
     let taylor = x.iter().rev().fold(SVector::<C, N1>::zeros(), |acc, xk| acc * u + xk);
     let pade = pade_prediction(x, u);
     let (exact, residual) = refine(h, pade, t0 + dt, 20);
-    assert!(residual < 1e-13, "Newton did not converge on the path");
+    // converged: the residual is rounding, of the size of the largest terms (|w|^4)
+    assert!(residual < 1e-15 * (1.0 + exact.norm()).powi(4), "Newton did not converge on the path: residual {residual:.2e}, |w| {:.2e}", exact.norm());
     ((exact - taylor).norm(), (exact - pade).norm())
 }
 
