@@ -5,30 +5,25 @@
 //! nalgebra's stack matrices for any N and lets one factorisation serve several right-hand
 //! sides (tangent and Newton update at the same point).
 //!
-//! A `Layout` lets it skip a block of structural zeros: the robots' Jacobians have no
-//! entries in the tension columns outside the equilibrium rows (see `model::solver_layout`).
+//! A `Layout` stores a system permuted, so that `factorise_sparse_in_place` can skip a
+//! block of structural zeros: the robots' Jacobians have no entries in the tension columns
+//! outside the equilibrium rows (see `model::solver_layout`).
 
 use nalgebra::{SMatrix, SVector};
 use num_complex::Complex64 as C;
 
-/// Where the entries of an N x N system sit in the factorised matrix, and which of them are
-/// structurally zero: equation r is stored in row `row[r]`, unknown c in column `col[c]`,
-/// and the first `sparse_columns` stored columns have entries only in the first
-/// `sparse_rows` stored rows. Eliminating those columns first, the rows below never take
-/// part (their multipliers are exactly zero): the factorisation is that of the permuted
-/// matrix by partial pivoting, with fewer operations.
+/// Where the entries of an N x N system sit in the factorised matrix: equation r is stored
+/// in row `row[r]`, unknown c in column `col[c]`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Layout<const N: usize> {
     pub row: [usize; N],
     pub col: [usize; N],
-    pub sparse_columns: usize,
-    pub sparse_rows: usize,
 }
 
 impl<const N: usize> Layout<N> {
     /// The matrix as it is, every entry possibly nonzero.
     pub fn dense() -> Self {
-        Layout { row: std::array::from_fn(|i| i), col: std::array::from_fn(|i| i), sparse_columns: 0, sparse_rows: N }
+        Layout { row: std::array::from_fn(|i| i), col: std::array::from_fn(|i| i) }
     }
 
     /// The entry (r, c) of the system stored as the matrix `stored` of this layout.
@@ -59,7 +54,6 @@ impl<const N: usize> Lu<N> {
     /// Storage for `matrix_mut` and `factorise_in_place`: the tracker writes each Jacobian
     /// straight into it, which spares copying the matrix in and the factorisation out.
     pub fn workspace(layout: Layout<N>) -> Self {
-        debug_assert!(layout.sparse_columns <= layout.sparse_rows && layout.sparse_rows <= N);
         Lu { lu: SMatrix::zeros(), perm: [0; N], inverse_pivots: [C::new(0.0, 0.0); N], source: [0; N], layout }
     }
 
@@ -71,23 +65,18 @@ impl<const N: usize> Lu<N> {
     /// Factorise the matrix held; false when a pivot is exactly zero or not finite (the
     /// content is then unusable until a new matrix is written).
     pub fn factorise_in_place(&mut self) -> bool {
-        let data = self.lu.as_mut_slice(); // column-major: entry (i, j) at j * N + i
-        for k in 0..N {
-            if !eliminate::<N>(data, &mut self.perm, &mut self.inverse_pivots, k, N) {
-                return false;
-            }
-        }
-        self.set_source();
-        true
+        self.factorise_sparse_in_place::<0, N>()
     }
 
-    /// `factorise_in_place` for a matrix whose first `SPARSE_COLUMNS` columns have entries
-    /// only in the first `SPARSE_ROWS` rows (`Layout`): those columns are eliminated within
-    /// those rows, the rows below having no pivot there and nothing to eliminate. The block
-    /// is a constant so that the compiler unrolls the loops as it does the dense ones.
+    /// `factorise_in_place` for a stored matrix whose first `SPARSE_COLUMNS` columns have
+    /// entries only in the first `SPARSE_ROWS` rows: those columns are eliminated first,
+    /// within those rows. The rows below never take part (their multipliers are exactly
+    /// zero), so this is partial pivoting on the stored matrix with fewer operations. The
+    /// block is a constant so that the compiler unrolls the loops; with runtime bounds it
+    /// did not, and the saving was lost.
     pub fn factorise_sparse_in_place<const SPARSE_COLUMNS: usize, const SPARSE_ROWS: usize>(&mut self) -> bool {
-        debug_assert_eq!((self.layout.sparse_columns, self.layout.sparse_rows), (SPARSE_COLUMNS, SPARSE_ROWS));
-        let data = self.lu.as_mut_slice();
+        debug_assert!(SPARSE_COLUMNS <= SPARSE_ROWS && SPARSE_ROWS <= N);
+        let data = self.lu.as_mut_slice(); // column-major: entry (i, j) at j * N + i
         for k in 0..SPARSE_COLUMNS {
             if !eliminate::<N>(data, &mut self.perm, &mut self.inverse_pivots, k, SPARSE_ROWS) {
                 return false;
@@ -209,7 +198,7 @@ mod tests {
             }
         });
         let b = SVector::<C, 5>::from_fn(|i, _| C::new(i as f64 - 1.5, 0.5));
-        let layout = Layout { row: [0, 2, 1, 3, 4], col: [2, 3, 4, 0, 1], sparse_columns: 2, sparse_rows: 2 };
+        let layout = Layout { row: [0, 2, 1, 3, 4], col: [2, 3, 4, 0, 1] };
         let mut lu = Lu::workspace(layout);
         for r in 0..5 {
             for c in 0..5 {

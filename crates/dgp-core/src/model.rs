@@ -309,24 +309,21 @@ pub fn homogeneous_residual_and_jacobian<const M: usize, const N1: usize>(
 /// operations for m = 4, 55% for m = 6.
 pub fn solver_layout<const M: usize, const N1: usize>() -> Layout<N1> {
     debug_assert_eq!(N1, M + 8);
-    Layout {
-        row: std::array::from_fn(|r| solver_row::<M>(r)),
-        col: std::array::from_fn(|c| solver_col::<M>(c)),
-        sparse_columns: M,
-        sparse_rows: TENSION_ROWS,
-    }
+    Layout { row: std::array::from_fn(|r| solver_row::<M>(r)), col: std::array::from_fn(|c| solver_col::<M>(c)) }
 }
 
-/// The equations that contain the tensions: force, moment and the patch.
+/// The equations that contain the tensions: force, moment and the patch. Stored first, so
+/// the first m stored columns (the tensions) have entries only in these rows.
 pub const TENSION_ROWS: usize = 7;
 
 #[inline(always)]
 const fn solver_row<const M: usize>(r: usize) -> usize {
-    if r > M { r - (M + 1) } else { r + 7 }
+    if r > M { r - (M + 1) } else { r + TENSION_ROWS }
 }
 
 #[inline(always)]
 const fn solver_col<const M: usize>(c: usize) -> usize {
+    // x and q (7 unknowns) after the m tensions; s stays last
     if c < 7 { c + M } else if c < 7 + M { c - 7 } else { c }
 }
 
