@@ -98,23 +98,31 @@ def random_start(m: int, rng: np.random.Generator) -> np.ndarray:
 
 
 PARALLEL_PERTURBATION = (3e-3, 5e-2)       # range of the perturbation of a near-parallel robot (units of rho_1)
+PARALLEL_HEIGHT = (0.1, 0.1)               # range of the platform anchors' spread out of their plane
 
 
-def near_parallel_robot(m: int, rng: np.random.Generator) -> np.ndarray:
+def near_parallel_robot(m: int, rng: np.random.Generator,
+                        height: tuple[float, float] = PARALLEL_HEIGHT) -> np.ndarray:
     """A robot close to a degenerate one whose base anchors are its platform anchors (A_i = B_i
     with the platform frame on the base frame) and whose lengths are equal, in reduced
     parameters. At the degenerate robot every cable stays parallel to the others while the
     platform translates on a sphere, and near it many pairs of solutions are close to merging:
     the m = 4 record lies at 0.024 from one, and for m = 5 searches from such starts climb
     far faster than from the robots of section 5.2 (docs/realsearch.md). The platform anchors are a
-    random polygon about G (radius ~0.5, out of plane by ~0.1); anchors and lengths are then
-    moved by a random amount of size log-uniform in PARALLEL_PERTURBATION."""
+    random polygon about G (radius ~0.5, out of plane by a spread log-uniform in `height`, 0.1
+    by default); anchors and lengths are then moved by a random amount of size log-uniform in
+    PARALLEL_PERTURBATION."""
+    lo, hi = height
+    if not 0.0 < lo <= hi:
+        raise ValueError(f"near-parallel height range ({lo}, {hi}): need 0 < low <= high")
+    # a fixed spread draws nothing, so the default draws stay those of the runs in the docs
+    spread = lo if lo == hi else math.exp(rng.uniform(math.log(lo), math.log(hi)))
     if rng.random() < 0.5:
         angle = np.sort(rng.uniform(0.0, 2 * math.pi, m))
     else:
         angle = np.arange(m) * 2 * math.pi / m + 0.3 * rng.standard_normal(m)
     radius = 0.5 * (1.0 + 0.3 * rng.standard_normal(m))
-    b = np.stack([radius * np.cos(angle), radius * np.sin(angle), 0.1 * rng.standard_normal(m)], axis=1)
+    b = np.stack([radius * np.cos(angle), radius * np.sin(angle), spread * rng.standard_normal(m)], axis=1)
     b[:, :2] += 0.1 * rng.standard_normal(2)          # G away from the anchors' centroid
     size = math.exp(rng.uniform(*np.log(PARALLEL_PERTURBATION)))
     a = b + size * rng.standard_normal((m, 3))
@@ -122,13 +130,14 @@ def near_parallel_robot(m: int, rng: np.random.Generator) -> np.ndarray:
     return reduce_robot(Robot(a=a, b=b, g=[0.0, 0.0, 0.0], load=[0.0, 0.0, 1.0], lengths=lengths))
 
 
-def near_parallel_start(m: int, rng: np.random.Generator, samples: int) -> tuple[np.ndarray, np.ndarray]:
+def near_parallel_start(m: int, rng: np.random.Generator, samples: int,
+                        height: tuple[float, float] = PARALLEL_HEIGHT) -> tuple[np.ndarray, np.ndarray]:
     """Of `samples` robots drawn by near_parallel_robot, the one with the most real solutions
     (a complete solve), with its solutions: the draws' real counts vary widely, and the search
     climbs fastest from the best of them."""
     best: tuple[int, Optional[np.ndarray], Optional[np.ndarray]] = (-1, None, None)
     for _ in range(samples):
-        p = near_parallel_robot(m, rng)
+        p = near_parallel_robot(m, rng, height)
         z = complete_solution_set(m, p, method="parameter", seed=int(rng.integers(1 << 31)))
         if z is not None and int(real_mask(z).sum()) > best[0]:
             best = (int(real_mask(z).sum()), p, z)
@@ -328,7 +337,8 @@ class SearchOptions:
     search goes on from there, at most this many times per start (0: the thesis' algorithm,
     which stops there). parallel_samples: a start without a given robot is the best of this
     many robots near the degenerate parallel-cable robot (near_parallel_start) instead of a
-    robot of section 5.2 (0)."""
+    robot of section 5.2 (0); parallel_height: the range of their platform anchors' spread
+    out of plane (near_parallel_robot)."""
 
     dp_max: float = 0.01
     dp_min: float = 1e-6
@@ -347,6 +357,7 @@ class SearchOptions:
     sacrifices: int = 0
     plateau: int = 300
     parallel_samples: int = 0
+    parallel_height: tuple[float, float] = PARALLEL_HEIGHT
 
 
 @dataclass
@@ -408,7 +419,7 @@ def new_state(m: int, seed: int, p: Optional[Sequence[float]] = None, options: O
         raise ValueError(f"{m} cables: the search handles 2 to 6")
     rng = np.random.default_rng(seed)
     if p is None and opts.parallel_samples:
-        start, z = near_parallel_start(m, rng, opts.parallel_samples)
+        start, z = near_parallel_start(m, rng, opts.parallel_samples, tuple(opts.parallel_height))
         return _state_at(m, seed, start, z, opts)
     for attempt in range(20):
         # a random start is drawn again; a given one (often nearly singular: the best robot of
@@ -1190,6 +1201,9 @@ def add_search_parser(sub: Any) -> None:
                    help="a random start is the best of N robots near the degenerate parallel-cable robot"
                         " (base anchors = platform anchors, equal lengths) instead of a robot of section 5.2"
                         " (default 0); about 0.1 s per robot")
+    p.add_argument("--parallel-height", type=float, nargs="+", default=list(PARALLEL_HEIGHT), metavar="H",
+                   help="with --near-parallel: the spread of the platform anchors out of their plane, one value"
+                        f" or a range LOW HIGH drawn log-uniformly per robot (default {PARALLEL_HEIGHT[0]})")
     p.add_argument("--chain", action="store_true",
                    help="run the starts one after another, each from the best robot of the ones before"
                         " (the first from --start or its random robot)")
@@ -1205,8 +1219,12 @@ def run_search_cli(args: argparse.Namespace) -> int:
             args.starts, args.workers, args.pair_pool, args.plateau) < 1:
         raise ValueError("--budget, --patience, --sacrifices and --near-parallel must be nonnegative, --starts,"
                          " --workers, --pair-pool and --plateau at least 1")
+    height = args.parallel_height * 2 if len(args.parallel_height) == 1 else args.parallel_height
+    if len(height) != 2 or not 0.0 < height[0] <= height[1]:
+        raise ValueError("--parallel-height takes one positive value or a range LOW HIGH with 0 < LOW <= HIGH")
     options = SearchOptions(patience=args.patience, pair_pool=args.pair_pool, sacrifices=args.sacrifices,
-                            plateau=args.plateau, parallel_samples=args.near_parallel)
+                            plateau=args.plateau, parallel_samples=args.near_parallel,
+                            parallel_height=(height[0], height[1]))
     report = None if args.quiet else _print_progress
     if args.chain and args.workers > 1:
         raise ValueError("--chain runs its starts one after another: --workers must be 1")

@@ -348,9 +348,39 @@ def test_cli_passes_the_sacrifice_options_on(monkeypatch):
     monkeypatch.setattr(rs, "search_many", capture)
     with pytest.raises(Captured) as got:
         main(["search", "--cables", "4", "--sacrifices", "7", "--plateau", "1000", "--pair-pool", "3",
-              "--near-parallel", "50"])
+              "--near-parallel", "50", "--parallel-height", "0.01", "0.2"])
     options = got.value.args[0]
     assert (options.sacrifices, options.plateau, options.pair_pool, options.parallel_samples) == (7, 1000, 3, 50)
+    assert options.parallel_height == (0.01, 0.2)
+    with pytest.raises(Captured) as got:
+        main(["search", "--cables", "4", "--near-parallel", "50", "--parallel-height", "0.03"])
+    assert got.value.args[0].parallel_height == (0.03, 0.03)
+
+
+@pytest.mark.parametrize("height", [["0"], ["0.2", "0.1"], ["0.1", "0.2", "0.3"]])
+def test_cli_rejects_a_bad_parallel_height(height, capsys):
+    assert main(["search", "--cables", "4", "--near-parallel", "5", "--parallel-height", *height]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "--parallel-height" in err
+
+
+def test_near_parallel_height_sets_the_platform_anchors_spread_out_of_plane():
+    def out_of_plane(height):
+        # largest distance of a platform anchor from the plane fitted to all of them
+        rng = np.random.default_rng(5)
+        spreads = []
+        for _ in range(20):
+            b = rs.thesis_frame(6, rs.near_parallel_robot(6, rng, height)).b
+            b = b - b.mean(0)
+            spreads.append(np.abs(b @ np.linalg.svd(b)[2][2]).max())
+        return np.array(spreads)
+
+    assert out_of_plane((1e-3, 1e-3)).max() < 5e-3
+    assert np.median(out_of_plane((0.3, 0.3))) > 5e-2
+    ranged = out_of_plane((1e-3, 0.3))
+    assert ranged.min() < 5e-3 < 5e-2 < ranged.max()
+    with pytest.raises(ValueError, match="height"):
+        rs.near_parallel_robot(4, np.random.default_rng(1), (0.2, 0.1))
 
 
 def test_fragility_counts_the_perturbed_robots():
