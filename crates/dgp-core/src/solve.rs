@@ -452,3 +452,80 @@ fn family_start<const M: usize, const N: usize, const N1: usize>(
     }
     Ok(None)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const M: usize = 3;
+    const N: usize = 10;
+
+    /// The complete solution set of a generic real 3-cable robot, by parameter homotopy.
+    fn complete_set() -> (Params<M>, Vec<SVector<C, N>>) {
+        let robot = Robot {
+            a: vec![[10.0, 0.3, 0.0], [-5.2, 8.5, 0.6], [-4.8, -8.9, -0.4]],
+            b: vec![[3.4, 0.2, 1.5], [-1.6, 3.1, 1.3], [-1.9, -2.9, 1.7]],
+            g: [0.1, -0.2, 0.0],
+            load: [0.0, 0.0, 10.0],
+            lengths: vec![12.0, 13.1, 11.4],
+        };
+        let target = robot.scaled_params::<M>(&[0, 1, 2]);
+        let start = embedded_data(M).unwrap().to_system::<M, N>().unwrap();
+        let total = EXPECTED_SOLUTIONS[M] + EXPECTED_BOUNDARY_SOLUTIONS[M];
+        let (mut harvest, mut effort) = (Harvest::default(), Effort::default());
+        let mut rng = ChaCha8Rng::seed_from_u64(5);
+        harvest_from::<M, N, 11>(&start.params, &start.solutions, &target, total, &SolveOptions::default(), &mut rng,
+                                 &mut harvest, &mut effort);
+        assert_eq!(harvest.points.len(), total, "the parameter homotopy should find every solution");
+        (target, harvest.points.points().to_vec())
+    }
+
+    /// One of each conjugate pair (and the real solutions), and the conjugates left out.
+    fn halves(all: &[SVector<C, N>]) -> (Vec<SVector<C, N>>, Vec<SVector<C, N>>) {
+        let (mut kept, mut dropped) = (Vec::new(), Vec::new());
+        for z in all {
+            let w = canonical(&z.map(|c| c.conj()));
+            if is_real(z) || !dropped.iter().any(|d| same_solution(d, z)) {
+                kept.push(*z);
+                if !is_real(z) {
+                    dropped.push(w);
+                }
+            }
+        }
+        (kept, dropped)
+    }
+
+    #[test]
+    fn add_conjugates_restores_the_conjugates_no_path_reached() {
+        let (target, all) = complete_set();
+        let (kept, dropped) = halves(&all);
+        assert!(dropped.len() > 20 && kept.len() + dropped.len() == all.len());
+        let mut harvest = Harvest::default();
+        kept.iter().for_each(|z| harvest.add(*z));
+        harvest.add_conjugates(&target);
+        assert_eq!(harvest.points.len(), all.len(), "real solutions are not doubled, every conjugate is added");
+        for w in &dropped {
+            let found = harvest.points.find(w).expect("each left-out conjugate is found again");
+            let z = harvest.points.points()[found];
+            assert!(model::relative_residual::<M, N>(&z, &target) < 1e-10);
+        }
+    }
+
+    #[test]
+    fn a_conjugate_is_refined_not_copied() {
+        // A point accepted with a residual above the tracked end points' bound brings its
+        // conjugate, which refinement polishes onto the true conjugate solution.
+        let (target, all) = complete_set();
+        let z = *all.iter().find(|z| !is_real(z)).unwrap();
+        let noisy = z.map(|c| c * C::new(1.0 + 1e-7, 3e-8));
+        let residual = model::relative_residual::<M, N>(&noisy, &target);
+        assert!(residual > 10.0 * TRACKED_END_RESIDUAL, "the perturbation should exceed the tracked bound");
+        let mut harvest = Harvest::default();
+        harvest.add(noisy);
+        harvest.add_conjugates(&target);
+        assert_eq!(harvest.points.len(), 2);
+        let conjugate = harvest.points.points()[1];
+        assert!(same_solution(&conjugate, &canonical(&z.map(|c| c.conj()))));
+        assert!(model::relative_residual::<M, N>(&conjugate, &target) < 1e-10);
+    }
+}
