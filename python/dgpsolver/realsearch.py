@@ -806,7 +806,11 @@ class Search:
         limit = np.minimum(self.state.trust * (1.0 + np.linalg.norm(x, axis=1)), 0.25 * near.min(axis=1))
         if ex:
             limit[ex] = 0.25 * near[ex].min(axis=1)
-        ratio = float(np.max(move / limit)) if len(move) else 0.0
+        if not len(move):
+            return dp
+        if (limit <= 0.0).any():
+            return np.zeros_like(dp)     # two solutions coincide: no step can be trusted
+        ratio = float(np.max(move / limit))
         return dp / ratio if ratio > 1.0 else dp
 
     def _merge(self, p_new: np.ndarray, predicted: np.ndarray, z: np.ndarray, real: np.ndarray,

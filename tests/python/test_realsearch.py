@@ -417,3 +417,27 @@ def test_near_parallel_start_is_the_best_of_its_draws_and_near_a_parallel_robot(
     first = rs.near_parallel_robot(4, np.random.default_rng(11))
     z, complete = rs.solution_vectors(4, first, method="general", seed=3)
     assert complete and check.real >= int(rs.real_mask(z).sum())
+
+
+def test_trusted_step_is_shortened_and_none_is_trusted_where_solutions_coincide():
+    import warnings
+    from types import SimpleNamespace
+
+    holder = SimpleNamespace(state=SimpleNamespace(trust=0.3))
+    rng = np.random.default_rng(2)
+    z = rng.standard_normal((4, 10)) + 1j * rng.standard_normal((4, 10))
+    j = rng.standard_normal((4, 10, 3))
+    dp = np.array([1.0, -2.0, 0.5])
+    step = rs.Search._trusted(holder, z, j, dp)
+    # same direction, and no solution predicted to move by more than a quarter of its distance
+    # to the nearest other one, nor by more than `trust` of its size
+    assert np.allclose(step / np.linalg.norm(step), dp / np.linalg.norm(dp)) and np.linalg.norm(step) < np.linalg.norm(dp)
+    x = z[:, :rs.POSE]
+    move = np.linalg.norm(j[:, :rs.POSE] @ step, axis=1)
+    near = rs.pose_distance_matrix(x, x, relative=False) + np.diag([np.inf] * 4)
+    assert (move <= 1.000001 * np.minimum(0.3 * (1 + np.linalg.norm(x, axis=1)), 0.25 * near.min(1))).all()
+    z[1] = z[0]                         # a double solution: no step is safe
+    j[:2] = 0.0                         # ... even one predicted not to move it
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        assert not rs.Search._trusted(holder, z, j, dp).any()
