@@ -978,14 +978,27 @@ def search(m: int, budget: int, seed: int = 1, start: Optional[Sequence[float]] 
     if checkpoint:
         save_state(state, checkpoint)
     best_p = state.best_p
-    if polish and run.real == state.best_real:
+    if polish:
         # on a copy: a resumed run goes on from the unpolished state, as an uninterrupted one
-        copy = Search(SearchState(**json.loads(json.dumps(asdict(state)))), opts)
-        copy.polish(polish)
-        if copy.real >= state.best_real:
-            best_p = copy.state.p
+        copy = Search(SearchState(**json.loads(json.dumps(asdict(state)))), opts) if run.real == state.best_real \
+            else _best_robot_search(m, seed, state, opts)
+        if copy is not None:
+            copy.polish(polish)
+            if copy.real >= state.best_real:
+                best_p = copy.state.p
     return SearchRun(m=m, seed=seed, best_real=state.best_real, best_p=best_p, history=state.history,
                      iterations=state.iteration, fallbacks=state.fallbacks, note=state.note)
+
+
+def _best_robot_search(m: int, seed: int, state: SearchState, opts: SearchOptions) -> Optional[Search]:
+    """A search at the best robot of a run that has left it, from a full solve that counts
+    the run's best (its solutions were not kept): its newest real pairs are nearly double, and
+    pushed apart they are what an independent solve counts. None when no solve counts it."""
+    for method in ("parameter", "general"):
+        z = complete_solution_set(m, state.best_p, method=method, seed=seed)
+        if z is not None and int(real_mask(z).sum()) == state.best_real:
+            return Search(_state_at(m, seed, np.asarray(state.best_p), z, opts), opts)
+    return None
 
 
 def _print_progress(line: str) -> None:
@@ -1040,17 +1053,20 @@ def search_chain(m: int, budget: int, seeds: Sequence[int], start: Optional[Sequ
 @dataclass
 class Confirmation:
     """Independent full solves of a robot: real counts by parameter homotopy and by the
-    general (from scratch) solve, both complete and with the same real solutions."""
+    general (from scratch) solve, both complete, each one's complex solutions in conjugate
+    pairs (the robot is real: a complex solution left without its conjugate is a real one
+    misclassified, or a spurious point), and with the same real solutions."""
 
     real: int
     real_parameter: int
     real_general: int
     complete: bool
     agree: bool
+    paired: bool = True
 
     @property
     def confirmed(self) -> bool:
-        return self.complete and self.agree
+        return self.complete and self.agree and self.paired
 
 
 def confirm(m: int, p: Sequence[float], seed: int = 7, threads: Optional[int] = None) -> Confirmation:
@@ -1064,10 +1080,14 @@ def confirm(m: int, p: Sequence[float], seed: int = 7, threads: Optional[int] = 
     def poses(r: Any) -> np.ndarray:
         return np.hstack([r.position, r.quaternion])
 
+    def paired(s: Any) -> bool:
+        return conjugate_pairs(poses(s), np.asarray(s.is_real, dtype=bool)) is not None
+
     agree = len(rp) == len(rg) and all(
         np.min(pose_distance(np.tile(x, (len(rg), 1)), poses(rg))) < 1e-6 for x in poses(rp))
     return Confirmation(real=len(rp), real_parameter=len(rp), real_general=len(rg),
-                        complete=par.complete and gen.complete, agree=bool(agree))
+                        complete=par.complete and gen.complete, agree=bool(agree),
+                        paired=paired(par.solutions) and paired(gen.solutions))
 
 
 @dataclass

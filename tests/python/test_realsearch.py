@@ -441,3 +441,42 @@ def test_trusted_step_is_shortened_and_none_is_trusted_where_solutions_coincide(
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         assert not rs.Search._trusted(holder, z, j, dp).any()
+
+
+def test_confirm_refuses_a_solve_whose_complex_solutions_do_not_pair_up(monkeypatch):
+    # a robot is real, so its complex solutions come in conjugate pairs: a solve that leaves
+    # one without its conjugate has misclassified a real solution (or kept a spurious point),
+    # even when both solves are complete and agree on the real ones
+    import dataclasses
+
+    from dgpsolver.taut import SolutionSet
+
+    p = rs.reduce_robot(read_config(EXAMPLES / "best_3_cables.txt").robot)
+    assert rs.confirm(3, p).confirmed and rs.confirm(3, p).paired
+    true_solve = rs.solve_taut
+
+    def one_conjugate_lost(robot, method, seed, threads=None):
+        result = true_solve(robot, method=method, seed=seed, threads=threads)
+        if method != "parameter":
+            return result
+        keep = np.ones(len(result.solutions), dtype=bool)
+        keep[np.flatnonzero(~np.asarray(result.solutions.is_real, dtype=bool))[0]] = False
+        return dataclasses.replace(result, solutions=SolutionSet(**result.solutions._rows(keep)))
+
+    monkeypatch.setattr(rs, "solve_taut", one_conjugate_lost)
+    check = rs.confirm(3, p)
+    assert check.complete and check.agree and check.real == 66
+    assert not check.paired and not check.confirmed
+
+
+def test_the_best_robot_of_a_run_that_left_it_is_solved_again_and_polished():
+    # a run whose current count is below its best: the best robot is solved from scratch at
+    # its count, so that its newest real pairs can be pushed apart before it is reported
+    p = rs.reduce_robot(read_config(EXAMPLES / "best_3_cables.txt").robot)
+    state = rs.new_state(3, 4, p=p)
+    state.best_real, state.best_p = 66, list(p)
+    state.p = list(p + 1e-3)                           # the run has moved on
+    found = rs._best_robot_search(3, 4, state, rs.SearchOptions())
+    assert found is not None and found.real == 66 and np.allclose(found.state.p, p)
+    state.best_real = 68                                # a count no solve of it gives
+    assert rs._best_robot_search(3, 4, state, rs.SearchOptions()) is None

@@ -168,6 +168,9 @@ const END_RESIDUAL: f64 = 1e-9;
 /// so only rounding limits the residual, which is ~1e-9 at the huge, ill-conditioned
 /// solutions (|G| ~ 1e4 times the robot's size) of some robots.
 pub const TRACKED_END_RESIDUAL: f64 = 1e-8;
+/// Relative residual that Newton's method in double precision reaches at a well-conditioned
+/// solution (the residuals seen there are 1e-16 to 1e-15).
+const ROUNDING_RESIDUAL: f64 = 1e-13;
 
 /// How one leg of a path ended.
 #[derive(Clone, Debug)]
@@ -206,7 +209,7 @@ pub fn track_leg<const M: usize, const N: usize, const N1: usize>(
     // double-precision residual is only rounding-limited.
     let near_infinity = res.extended || at_infinity < NEAR_INFINITY;
     let polished = if near_infinity { polish_extended(&h, &res.z, 1.0) } else { None };
-    let (refined, bound) = match polished {
+    let (mut refined, bound) = match polished {
         Some(w) => (affine(&w), TRACKED_END_RESIDUAL),
         // Double precision ran out on the way: extended residuals at least.
         None if res.extended => (affine(&refine_extended(&h, res.z, 1.0, 30).0), TRACKED_END_RESIDUAL),
@@ -220,7 +223,27 @@ pub fn track_leg<const M: usize, const N: usize, const N1: usize>(
             (refine(&h.affine, affine(&w), 1.0, iterations).0, if tracked { TRACKED_END_RESIDUAL } else { END_RESIDUAL })
         }
     };
-    let residual = model::relative_residual::<M, N>(&refined, to);
+    let mut residual = model::relative_residual::<M, N>(&refined, to);
+    if residual > ROUNDING_RESIDUAL && polished.is_none() {
+        // A finite end point that Newton's method in double precision could not bring to
+        // rounding level is ill-conditioned (condition numbers of 1e15 at solutions with
+        // tensions ~1e4 times the load, next to a robot whose cables can all be parallel):
+        // its double-precision steps are noise, which left a real solution with an imaginary
+        // part of 1e-9, taken for complex, or two end points of one solution too far apart
+        // to be merged. Double-double Newton steps polish it, as near infinity; where they
+        // do not converge, the point is no solution but a stop short of one (a spurious
+        // complex pair beside a real solution with a condition number of 5e15 had passed
+        // the residual bound) and the path has failed: the recovery rounds track it again.
+        let w = SVector::<C, N1>::from_fn(|i, _| if i < N { refined[i] } else { C::from(1.0) });
+        let on_patch = w / h.patch.dot(&w);    // on the patch: patch . w = 1
+        match polish_extended(&h, &on_patch, 1.0) {
+            Some(w) => {
+                refined = affine(&w);
+                residual = model::relative_residual::<M, N>(&refined, to);
+            }
+            None => return LegEnd::Failed { t: res.t, status: res.status, residual, at_infinity },
+        }
+    }
     if residual > bound {
         return LegEnd::Failed { t: res.t, status: res.status, residual, at_infinity };
     }
