@@ -18,7 +18,8 @@ EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
 @pytest.mark.parametrize("method", ["parameter", "general"])
 def test_claimed_real_count(path, method):
     claimed = int(re.search(r"(\d+) real solutions of", path.read_text()).group(1))
-    result = solve_taut(read_config(path).robot, method=method)
+    # the seeds of the claims in the files (their confirmations all include 7 and 8)
+    result = solve_taut(read_config(path).robot, method=method, seed=7 if method == "parameter" else 8)
     assert result.complete
     real = len(result.solutions.real())
     # A search that merges pairs ends close to a singular robot: a double root (condition

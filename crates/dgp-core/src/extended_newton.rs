@@ -7,7 +7,10 @@
 //! deduplication's 1e-6, and were counted twice (217 of 216). With the Jacobian and its
 //! solve in double-double arithmetic too, Newton's method converges quadratically at these
 //! points (updates 8e-13, 1e-20 at a condition number of 2e18), so end points near infinity
-//! are polished this way before they are compared. A Jacobian costs N evaluations of the
+//! are polished this way before they are compared, as are finite end points whose residual
+//! double-precision Newton cannot bring to rounding level (condition numbers of 1e15 at
+//! solutions with tensions ~1e4 times the load, next to robots whose cables can all be
+//! parallel). A Jacobian costs N evaluations of the
 //! residual on dual numbers and a solve O(N^3) double-double operations, about a
 //! millisecond for the rare points that need it.
 

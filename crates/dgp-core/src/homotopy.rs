@@ -230,18 +230,15 @@ pub fn track_leg<const M: usize, const N: usize, const N1: usize>(
         // tensions ~1e4 times the load, next to a robot whose cables can all be parallel):
         // its double-precision steps are noise, which left a real solution with an imaginary
         // part of 1e-9, taken for complex, or two end points of one solution too far apart
-        // to be merged. Double-double Newton steps polish it, as near infinity; where they
-        // do not converge, the point is no solution but a stop short of one (a spurious
-        // complex pair beside a real solution with a condition number of 5e15 had passed
-        // the residual bound) and the path has failed: the recovery rounds track it again.
+        // to be merged. Double-double Newton steps polish it where they converge, as near
+        // infinity; elsewhere the point is kept as it was (rejecting it lost that real
+        // solution of some solves, when every path to it stopped outside the region where
+        // the double-double steps contract).
         let w = SVector::<C, N1>::from_fn(|i, _| if i < N { refined[i] } else { C::from(1.0) });
         let on_patch = w / h.patch.dot(&w);    // on the patch: patch . w = 1
-        match polish_extended(&h, &on_patch, 1.0) {
-            Some(w) => {
-                refined = affine(&w);
-                residual = model::relative_residual::<M, N>(&refined, to);
-            }
-            None => return LegEnd::Failed { t: res.t, status: res.status, residual, at_infinity },
+        if let Some(w) = polish_extended(&h, &on_patch, 1.0) {
+            refined = affine(&w);
+            residual = model::relative_residual::<M, N>(&refined, to);
         }
     }
     if residual > bound {
