@@ -107,7 +107,7 @@ def near_parallel_robot(m: int, rng: np.random.Generator,
     with the platform frame on the base frame) and whose lengths are equal, in reduced
     parameters. At the degenerate robot every cable stays parallel to the others while the
     platform translates on a sphere, and near it many pairs of solutions are close to merging:
-    the m = 4 record lies at 0.024 from one, and for m = 5 searches from such starts climb
+    the m = 4 records lie at 0.011 and 0.024 from one, and for m = 5 searches from such starts climb
     far faster than from the robots of section 5.2 (docs/realsearch.md). The platform anchors are a
     random polygon about G (radius ~0.5, out of plane by a spread log-uniform in `height`, 0.1
     by default); anchors and lengths are then moved by a random amount of size log-uniform in
