@@ -1098,8 +1098,8 @@ class Fragility:
 
     real: int                   # the robot's own count
     tolerance: float
-    counts: list[int]           # per perturbed robot whose solve was complete
-    incomplete: int             # perturbed robots whose solve fell short (not counted)
+    counts: list[int]           # per perturbed robot whose solve was complete, its complex solutions paired
+    incomplete: int             # perturbed robots whose solve fell short or left one unpaired (not counted)
 
     @property
     def kept(self) -> float:
@@ -1124,7 +1124,8 @@ def fragility(m: int, p: Sequence[float], tolerance: float, samples: int = 100, 
     for _ in range(samples):
         moved = p + tolerance * rng.uniform(-1.0, 1.0, len(p))
         z, complete = solution_vectors(m, moved, method="parameter", seed=int(rng.integers(1 << 31)), threads=threads)
-        if complete and len(z) == EXPECTED[m]:
+        # a complex solution without its conjugate is a real one misclassified (odd counts)
+        if complete and len(z) == EXPECTED[m] and conjugate_pairs(z, real_mask(z)) is not None:
             counts.append(int(real_mask(z).sum()))
         else:
             incomplete += 1

@@ -480,3 +480,23 @@ def test_the_best_robot_of_a_run_that_left_it_is_solved_again_and_polished():
     assert found is not None and found.real == 66 and np.allclose(found.state.p, p)
     state.best_real = 68                                # a count no solve of it gives
     assert rs._best_robot_search(3, 4, state, rs.SearchOptions()) is None
+
+
+def test_fragility_does_not_count_a_solve_with_an_unpaired_complex_solution(monkeypatch):
+    p = rs.reduce_robot(read_config(EXAMPLES / "best_3_cables.txt").robot)
+    true_vectors = rs.solution_vectors
+    calls = []
+
+    def every_other_misclassified(m, q, method="parameter", seed=1, threads=None):
+        z, complete = true_vectors(m, q, method=method, seed=seed, threads=threads)
+        calls.append(1)
+        if len(calls) % 2 == 0:         # a complex solution's conjugate made real: 155 + 1 "real"
+            k = int(np.flatnonzero(~rs.real_mask(z))[0])
+            z = z.copy()
+            z[k] = z[k].real
+        return z, complete
+
+    monkeypatch.setattr(rs, "solution_vectors", every_other_misclassified)
+    f = rs.fragility(3, p, 1e-11, samples=4, seed=3)
+    # calls: the robot itself, then the 4 perturbed ones; the 2nd and 4th are left unpaired
+    assert f.counts == [66, 66] and f.incomplete == 2
