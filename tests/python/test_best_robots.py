@@ -29,3 +29,16 @@ def test_claimed_real_count(path, method):
     sols = result.solutions
     undecided = int(np.sum(~sols.is_real & (sols.condition > SINGULAR)))
     assert real <= claimed <= real + undecided, f"{real} real, {undecided} numerically singular, {claimed} claimed"
+
+
+
+def test_the_ill_conditioned_real_solutions_of_the_6_cable_record_are_all_real():
+    # Its confirmation with seed 11 counted 39 real solutions of 40: the parameter homotopy
+    # left one of the solutions of condition ~1e17 with an imaginary part, until end points
+    # that double-precision Newton cannot bring to rounding level were polished in
+    # double-double arithmetic.
+    from dgpsolver import realsearch as rs
+
+    p = rs.reduce_robot(read_config(EXAMPLES / "best_6_cables.txt").robot)
+    check = rs.confirm(6, p, seed=11)
+    assert check.confirmed and check.real_parameter == check.real_general == 40
