@@ -18,7 +18,7 @@ import time
 import numpy as np
 
 from dgpsolver import read_config
-from dgpsolver import realsearch as rs
+from dgpsolver import search as rs
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 TOLERANCES = (1e-6, 1e-5, 1e-4, 1e-3, 1e-2)

@@ -10,7 +10,8 @@
     >>> result.configurations(min_flag=0)     # admissible, nonnegative tensions
 
 Design studies (thesis section 5.2): `dgpsolver.study.run_study`.
-Robots with the most real equilibria (thesis section 4.3): `dgpsolver.realsearch.search`.
+Robots with the most real equilibria (thesis section 4.3): `dgpsolver.search.search`
+(`dgpsolver.realsearch` is its former name).
 
 The numerical engine is the compiled module `dgpsolver._core` (Rust, dgp-core).
 """
@@ -20,7 +21,8 @@ from .config import RunConfig, read_config
 from .dgp import Configuration, DgpResult, FamilyStarts, GroupResult, cable_groups, family_starts, group_name, solve
 from .igp import IgpProblem, IgpResult, igp_problem, read_igp, solve_igp
 from . import study
-from . import realsearch
+from . import search
+from . import realsearch  # noqa: F401
 from .robot import Robot
 from .taut import METHODS, SolutionSet, TautResult, solve_taut
 

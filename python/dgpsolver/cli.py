@@ -23,7 +23,7 @@ from .output import check_output_folder, dumps, result_document, write_results
 from .robot import Robot
 from .study.cli import add_study
 from .taut import METHODS, SolutionSet, TautResult, solve_taut
-from .realsearch import add_search_parser
+from .search.cli import add_search_parser
 
 EXIT_OK = 0
 EXIT_INTERNAL = 1

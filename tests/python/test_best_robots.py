@@ -37,7 +37,7 @@ def test_the_ill_conditioned_real_solutions_of_the_6_cable_record_are_all_real()
     # left one of the solutions of condition ~1e17 with an imaginary part, until end points
     # that double-precision Newton cannot bring to rounding level were polished in
     # double-double arithmetic.
-    from dgpsolver import realsearch as rs
+    from dgpsolver import search as rs
 
     p = rs.reduce_robot(read_config(EXAMPLES / "best_6_cables.txt").robot)
     check = rs.confirm(6, p, seed=11)

@@ -13,8 +13,12 @@ import numpy as np
 import pytest
 from conftest import DATA, EXAMPLES
 from dgpsolver import Robot, read_config, solve_taut
-from dgpsolver import realsearch as rs
+from dgpsolver import search as rs
 from dgpsolver.cli import main
+from dgpsolver.search import cli as search_cli
+from dgpsolver.search import confirmation
+from dgpsolver.search.distances import _aligned
+from dgpsolver.search.run import _best_robot_search
 
 
 def _real_poses(robot: Robot, method: str = "parameter", seed: int = 5) -> np.ndarray:
@@ -252,7 +256,7 @@ def test_a_sacrifice_merges_the_closest_real_pair_and_keeps_the_best_robot():
     real = rs.real_mask(state.z)
     assert run._start_sacrifice(state.z, real)
     u, v = state.sacrificing
-    merged = 0.5 * (state.z[u, :rs.POSE].real + rs._aligned(state.z[u], state.z[v], state.z[v, :rs.POSE].real))
+    merged = 0.5 * (state.z[u, :rs.POSE].real + _aligned(state.z[u], state.z[v], state.z[v, :rs.POSE].real))
     for _ in range(50):
         run.step()
         if state.sacrifices:
@@ -345,7 +349,7 @@ def test_cli_passes_the_sacrifice_options_on(monkeypatch):
     def capture(m, budget, seeds, options=None, **kwargs):
         raise Captured(options)
 
-    monkeypatch.setattr(rs, "search_many", capture)
+    monkeypatch.setattr(search_cli, "search_many", capture)
     with pytest.raises(Captured) as got:
         main(["search", "--cables", "4", "--sacrifices", "7", "--plateau", "1000", "--pair-pool", "3",
               "--near-parallel", "50", "--parallel-height", "0.01", "0.2"])
@@ -453,7 +457,7 @@ def test_confirm_refuses_a_solve_whose_complex_solutions_do_not_pair_up(monkeypa
 
     p = rs.reduce_robot(read_config(EXAMPLES / "best_3_cables.txt").robot)
     assert rs.confirm(3, p).confirmed and rs.confirm(3, p).paired
-    true_solve = rs.solve_taut
+    true_solve = confirmation.solve_taut
 
     def one_conjugate_lost(robot, method, seed, threads=None):
         result = true_solve(robot, method=method, seed=seed, threads=threads)
@@ -463,7 +467,7 @@ def test_confirm_refuses_a_solve_whose_complex_solutions_do_not_pair_up(monkeypa
         keep[np.flatnonzero(~np.asarray(result.solutions.is_real, dtype=bool))[0]] = False
         return dataclasses.replace(result, solutions=SolutionSet(**result.solutions._rows(keep)))
 
-    monkeypatch.setattr(rs, "solve_taut", one_conjugate_lost)
+    monkeypatch.setattr(confirmation, "solve_taut", one_conjugate_lost)
     check = rs.confirm(3, p)
     assert check.complete and check.agree and check.real == 66
     assert not check.paired and not check.confirmed
@@ -476,10 +480,10 @@ def test_the_best_robot_of_a_run_that_left_it_is_solved_again_and_polished():
     state = rs.new_state(3, 4, p=p)
     state.best_real, state.best_p = 66, list(p)
     state.p = list(p + 1e-3)                           # the run has moved on
-    found = rs._best_robot_search(3, 4, state, rs.SearchOptions())
+    found = _best_robot_search(3, 4, state, rs.SearchOptions())
     assert found is not None and found.real == 66 and np.allclose(found.state.p, p)
     state.best_real = 68                                # a count no solve of it gives
-    assert rs._best_robot_search(3, 4, state, rs.SearchOptions()) is None
+    assert _best_robot_search(3, 4, state, rs.SearchOptions()) is None
 
 
 def test_fragility_does_not_count_a_solve_with_an_unpaired_complex_solution(monkeypatch):
@@ -496,7 +500,7 @@ def test_fragility_does_not_count_a_solve_with_an_unpaired_complex_solution(monk
             z[k] = z[k].real
         return z, complete
 
-    monkeypatch.setattr(rs, "solution_vectors", every_other_misclassified)
+    monkeypatch.setattr(confirmation, "solution_vectors", every_other_misclassified)
     f = rs.fragility(3, p, 1e-11, samples=4, seed=3)
     # calls: the robot itself, then the 4 perturbed ones; the 2nd and 4th are left unpaired
     assert f.counts == [66, 66] and f.incomplete == 2
