@@ -67,7 +67,7 @@ def main() -> int:
 def iteration_speed(m: int, iterations: int) -> None:
     """Iterations per second of a search from the m-cable record robot (fixed seed)."""
     from dgpsolver import search as rs
-    from dgpsolver.config import read_config
+    from dgpsolver.io.config import read_config
 
     p = rs.reduce_robot(read_config(os.path.join(ROOT, "examples", f"best_{m}_cables.txt")).robot)
     run = rs.Search(rs.new_state(m, 9, p), rs.SearchOptions(patience=0))

@@ -17,7 +17,7 @@ The numerical engine is the compiled module `dgpsolver._core` (Rust, dgp-core).
 """
 
 from ._core import __version__
-from .config import RunConfig, read_config
+from .io.config import RunConfig, read_config
 from .dgp import Configuration, DgpResult, FamilyStarts, GroupResult, cable_groups, family_starts, group_name, solve
 from .igp import IgpProblem, IgpResult, igp_problem, read_igp, solve_igp
 from . import study

@@ -10,31 +10,18 @@ import argparse
 import json
 import math
 import sys
-import time
-from typing import Any, Callable, Optional, Sequence, TextIO
+from typing import Any, Callable, Optional, Sequence
 
 import numpy as np
 
 from . import __version__
-from .config import read_config
-from .dgp import DgpResult, solve
+from .dgp.cli import add_solve_command
+from .errors import EXIT_BAD_INPUT, EXIT_INCOMPLETE, EXIT_INTERNAL, EXIT_OK, PROG, UsageError
 from .igp import add_igp_command
-from .output import check_output_folder, dumps, result_document, write_results
 from .robot import Robot
 from .study.cli import add_study
 from .taut import METHODS, SolutionSet, TautResult, solve_taut
 from .search.cli import add_search_parser
-
-EXIT_OK = 0
-EXIT_INTERNAL = 1
-EXIT_BAD_INPUT = 2
-EXIT_INCOMPLETE = 3
-
-PROG = "dgpsolver"
-
-
-class UsageError(Exception):
-    """Bad input found by the CLI itself (not by the robot file or the engine)."""
 
 
 class _Parser(argparse.ArgumentParser):
@@ -164,150 +151,8 @@ def _run_taut(args: argparse.Namespace) -> int:
     return EXIT_OK if result.complete else EXIT_INCOMPLETE
 
 
-def _add_solve(sub: "argparse._SubParsersAction[_Parser]") -> None:
-    p = sub.add_parser(
-        "solve", help="every equilibrium, over all groups of taut cables (DGP-Solver)",
-        description="Every equilibrium of the robot over all groups of taut cables (thesis section 5.1):"
-                    " a table of the admissible configurations with nonnegative tensions, counts per"
-                    " group size and, with -o, DGP-Solver's output folder.")
-    p.add_argument("config", metavar="CONFIG",
-                   help="RobotConfig.txt (DGP-Solver's format), or the same data as .json or .toml")
-    p.add_argument("-o", "--output", metavar="DIR",
-                   help="write the output folder DIR (must not exist): Summary, result.json, one folder per group")
-    p.add_argument("--groups", help="sizes of the groups of taut cables, comma separated, e.g. 2,3"
-                                    " (default: the file's Cable Groups, else all)")
-    p.add_argument("--method", choices=METHODS, help="default: the file's Method Type, else parameter-then-general")
-    p.add_argument("--threads", type=int, help="worker threads (default: the file's NCPUs, else all cores)")
-    p.add_argument("--seed", type=int, help="seed of the random choices (default: the file's RandomSeed, else 1)")
-    p.add_argument("--json", action="store_true", help="print the result.json document instead of the tables")
-    p.add_argument("--quiet", action="store_true", help="no progress bar")
-    p.add_argument("--plot", action="store_true",
-                   help="draw the configurations with nonnegative tensions as PNG files in DIR/plots (needs -o)")
-    p.set_defaults(handler=_run_solve)
-
-
-def _parse_sizes(text: str) -> list[int]:
-    sizes = []
-    for part in text.split(","):
-        try:
-            sizes.append(int(part.strip()))
-        except ValueError:
-            raise UsageError(f"--groups: '{part.strip()}' is not a group size (use e.g. --groups 2,3)") from None
-    return sizes
-
-
-class _ProgressBar:
-    """Progress over the groups on stderr: a bar redrawn in place on a terminal, otherwise a
-    line now and then once the run has lasted a while (so logs of short runs stay clean)."""
-
-    WIDTH = 30
-    QUIET_SECONDS = 10.0
-
-    def __init__(self, stream: TextIO):
-        self.stream = stream
-        self.tty = stream.isatty()
-        self.start = time.monotonic()
-        self.last_line = 0.0
-        self.shown = False
-
-    def __call__(self, done: int, total: int, current: Optional[str]) -> None:
-        elapsed = time.monotonic() - self.start
-        if self.tty:
-            filled = self.WIDTH * done // max(total, 1)
-            bar = "#" * filled + "." * (self.WIDTH - filled)
-            doing = f" {current}" if current else ""
-            self.stream.write(f"\r[{bar}] {done}/{total} groups{doing} {elapsed:.0f} s\033[K")
-            if current is None:
-                self.stream.write("\r\033[K")
-            self.stream.flush()
-        elif elapsed >= self.QUIET_SECONDS and (current is None or elapsed - self.last_line >= self.QUIET_SECONDS):
-            doing = f", solving {current}" if current else ""
-            print(f"{PROG}: {done}/{total} groups done{doing}, {elapsed:.0f} s", file=self.stream, flush=True)
-            self.last_line = elapsed
-
-
-def _warn(message: str) -> None:
-    print(f"{PROG}: " + " ".join(message.splitlines()), file=sys.stderr)
-
-
-def _run_solve(args: argparse.Namespace) -> int:
-    cfg = read_config(args.config)
-    for warning in cfg.warnings:
-        _warn(warning)
-    if args.plot and not args.output:
-        raise UsageError("--plot needs an output folder: add -o DIR")
-    if args.output:
-        check_output_folder(args.output)
-    sizes = _parse_sizes(args.groups) if args.groups is not None else cfg.sizes
-    seed = args.seed if args.seed is not None else (cfg.seed if cfg.seed is not None else 1)
-    result = solve(
-        cfg.robot, sizes=sizes, method=args.method or cfg.method,
-        threads=args.threads if args.threads is not None else cfg.threads, seed=seed,
-        progress=None if args.quiet else _ProgressBar(sys.stderr), nsolmiss=cfg.nsolmiss, tracker=cfg.tracker,
-    )
-    if args.output:
-        write_results(result, args.output, source=args.config, plots=args.plot)
-    short = [f"{g.name} ({g.found} of {g.expected})" for g in result.incomplete]
-    warning = f"INCOMPLETE: {len(short)} group(s) short of the expected solutions: {', '.join(short)}" if short else ""
-    if args.json:
-        print(dumps(result_document(result, args.config)))
-        if warning:
-            _warn(f"warning: {warning}")
-    else:
-        lines = configuration_table(result) + [""] + size_table(result)
-        if args.output:
-            lines += ["", f"results written to {args.output}"]
-        if warning:
-            lines += ["", warning]
-        print("\n".join(lines))
-    return EXIT_OK if result.complete else EXIT_INCOMPLETE
-
-
-def _aligned(header: list[str], rows: list[list[str]], left: int = 0) -> list[str]:
-    """Columns right-aligned, except the first `left` ones."""
-    widths = [max([len(h)] + [len(r[c]) for r in rows]) for c, h in enumerate(header)]
-
-    def line(cells: list[str]) -> str:
-        return "  ".join(c.ljust(w) if k < left else c.rjust(w) for k, (c, w) in enumerate(zip(cells, widths)))
-
-    return [line(header)] + [line(r) for r in rows]
-
-
-def configuration_table(result: DgpResult) -> list[str]:
-    """The admissible configurations with nonnegative tensions, as in the thesis' Tables 5.2-5.4."""
-    confs = result.configurations(min_flag=0)
-    n = result.robot.cables
-    header = ["conf", "group", "x", "y", "z", "e0", "e1", "e2", "e3"] + [f"tau{i + 1}" for i in range(n)] + ["Hr"]
-    rows = []
-    for k, c in enumerate(confs, start=1):
-        e = c.rodrigues
-        orientation = ["1"] + [f"{v:.4f}" for v in e] if e is not None else ["-"] * 4
-        tensions = [f"{t:.2f}" if i in c.group else "0" for i, t in enumerate(c.tensions)]
-        rows.append([str(k), c.name] + [f"{v:.4f}" for v in c.position] + orientation + tensions
-                    + [">" if c.stable else "<>"])
-    title = (f"admissible configurations with nonnegative tensions: {len(confs)}"
-             f" ({sum(c.stable for c in confs)} stable, Hr >)")
-    return [title] + (_aligned(header, rows, left=2) if rows else [])
-
-
-def size_table(result: DgpResult) -> list[str]:
-    """Counts per number of taut cables, with found versus expected in the complex field."""
-    header = ["taut cables", "groups", "real", "admissible", "nonneg.", "feasible", "complex field"]
-    rows = []
-    for m in sorted({len(g.group) for g in result.groups}):
-        gs = [g for g in result.groups if len(g.group) == m]
-        counts = [sum(getattr(g, k) for g in gs) for k in ("real", "admissible", "nonnegative", "feasible")]
-        if m == 1:
-            field = "closed form"
-        else:
-            found, expected = sum(g.found or 0 for g in gs), sum(g.expected or 0 for g in gs)
-            field = f"{found}/{expected}" + ("" if all(g.complete for g in gs) else " INCOMPLETE")
-        rows.append([str(m), str(len(gs))] + [str(c) for c in counts] + [field])
-    return ["counts per number of taut cables"] + _aligned(header, rows)
-
-
 # Each entry adds one subcommand to the parser.
-SUBCOMMANDS: list[Callable[["argparse._SubParsersAction[_Parser]"], None]] = [_add_taut, _add_solve, add_igp_command, add_study, add_search_parser]
+SUBCOMMANDS: list[Callable[["argparse._SubParsersAction[_Parser]"], None]] = [_add_taut, add_solve_command, add_igp_command, add_study, add_search_parser]
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -205,7 +205,7 @@ def igp_problem(a: Any, b: Any, load: Any, assign: Mapping[str, Any], g: Any = (
 
 def read_igp(path: PathLike) -> IgpProblem:
     """Read an IGP file (.json, else TOML); problems are ValueErrors "<file>[:<line>]: ..."."""
-    from .config import _load_json, _load_toml, _Problem, read_bytes
+    from .io.config import _load_json, _load_toml, _Problem, read_bytes
 
     name, raw = read_bytes(path)
     try:

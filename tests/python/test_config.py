@@ -92,9 +92,9 @@ def test_bertini_settings(tmp_path):
 
 
 def test_cli_prints_the_warnings(tmp_path, capsys, monkeypatch):
-    import dgpsolver.cli as cli
+    import dgpsolver.dgp.cli as solve_cli
 
-    monkeypatch.setattr(cli, "solve", solve_once)
+    monkeypatch.setattr(solve_cli, "solve", solve_once)
     path = write(tmp_path, GOOD.replace("CONFIG\n", "CONFIG\nODEPredictor: 2;\n"))
     assert main(["solve", path, "--quiet"]) == 0
     err = capsys.readouterr().err

@@ -15,8 +15,9 @@ import numpy as np
 import pytest
 from conftest import EXAMPLES, ROOT, solve_once
 from dgpsolver import DgpResult, read_config
-from dgpsolver.cli import _ProgressBar, main
-from dgpsolver.output import SOLUTION_FILES, listed, parse_solution_line
+from dgpsolver.cli import main
+from dgpsolver.dgp.cli import _ProgressBar
+from dgpsolver.io.output import SOLUTION_FILES, listed, parse_solution_line
 
 TABLES = ["table_5_2", "table_5_3", "table_5_4"]
 PRINTED = 1e-11  # 12 significant digits
@@ -34,7 +35,7 @@ def cli_run(tmp_path_factory):
         if name not in runs:
             folder = tmp_path_factory.mktemp(name) / "Results"
             out = io.StringIO()
-            with mock.patch("dgpsolver.cli.solve", solve_once), mock.patch("sys.stdout", out):
+            with mock.patch("dgpsolver.dgp.cli.solve", solve_once), mock.patch("sys.stdout", out):
                 code = main(["solve", str(EXAMPLES / f"{name}.txt"), "-o", str(folder), "--quiet"])
             runs[name] = (code, out.getvalue(), folder)
         return runs[name]
@@ -180,9 +181,9 @@ def test_end_to_end_with_plots(tmp_path):
 
 
 def test_group_sizes_option(tmp_path, capsys, monkeypatch):
-    import dgpsolver.cli as cli
+    import dgpsolver.dgp.cli as solve_cli
 
-    monkeypatch.setattr(cli, "solve", solve_once)
+    monkeypatch.setattr(solve_cli, "solve", solve_once)
     assert main(["solve", str(EXAMPLES / "table_5_3.txt"), "-o", str(tmp_path / "r"), "--groups", "2,4"]) == 0
     names = sorted(p.name for p in (tmp_path / "r").iterdir() if p.is_dir())
     assert names == ["2-12", "2-13", "2-14", "2-23", "2-24", "2-34", "4-1234"]
@@ -211,14 +212,14 @@ def test_bad_arguments_exit_2(tmp_path, capsys, args, message):
 
 
 def test_failed_write_leaves_nothing(tmp_path, monkeypatch, capsys):
-    import dgpsolver.cli as cli
-    import dgpsolver.plot as plot
+    import dgpsolver.dgp.cli as solve_cli
+    import dgpsolver.plotting as plot
 
     def broken(result, folder):
         os.makedirs(folder)
         raise OSError(28, "No space left on device", folder)
 
-    monkeypatch.setattr(cli, "solve", solve_once)
+    monkeypatch.setattr(solve_cli, "solve", solve_once)
     monkeypatch.setattr(plot, "write_plots", broken)
     assert main(["solve", str(EXAMPLES / "table_5_2.txt"), "-o", str(tmp_path / "Results"), "--plot", "--quiet"]) == 2
     assert "No space left on device" in capsys.readouterr().err
@@ -226,7 +227,7 @@ def test_failed_write_leaves_nothing(tmp_path, monkeypatch, capsys):
 
 
 def test_interrupted_write_leaves_nothing(tmp_path, monkeypatch):
-    import dgpsolver.output as output
+    import dgpsolver.io.output as output
 
     def interrupted(path, text):
         raise KeyboardInterrupt

@@ -79,7 +79,7 @@ def run_search_cli(args: argparse.Namespace) -> int:
         raise ValueError("--chain runs its starts one after another: --workers must be 1")
     start = None
     if args.start:
-        from ..config import read_config
+        from ..io.config import read_config
 
         robot = read_config(args.start).robot
         if robot.cables != m:

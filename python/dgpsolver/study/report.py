@@ -254,7 +254,7 @@ class StudyResult:
 
     def plot(self, folder: str) -> list[str]:
         """Bar plots of both tables, ours with confidence intervals beside the thesis'."""
-        from ..plot import _pyplot
+        from ..plotting import _pyplot
 
         plt = _pyplot()
         paths = []

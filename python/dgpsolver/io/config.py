@@ -66,7 +66,7 @@ import sys
 from dataclasses import dataclass, field
 from typing import Any, Callable, Mapping, Optional, Union
 
-from .robot import MAX_CABLES, PathLike, Robot
+from ..robot import MAX_CABLES, PathLike, Robot
 
 if sys.version_info >= (3, 11):
     import tomllib

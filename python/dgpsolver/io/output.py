@@ -18,6 +18,9 @@ order along the load (the inverted one, never stable, is in result.json).
 
 The folder is complete or absent: it is written under a temporary name beside it and renamed
 at the end; on any error the temporary folder is removed.
+
+The results are read through the protocols of dgpsolver.protocols (dgpsolver.DgpResult and
+its parts have them); reading result.json back is DgpResult.from_json.
 """
 
 from __future__ import annotations
@@ -33,7 +36,7 @@ import numpy as np
 import numpy.typing as npt
 
 if TYPE_CHECKING:
-    from .dgp import Configuration, DgpResult, GroupResult
+    from ..protocols import ConfigurationLike, GroupLike, ResultLike
 
 RESULT_FORMAT = "dgpsolver-result"
 RESULT_VERSION = 1
@@ -45,14 +48,14 @@ SOLUTION_FILES = {"RealSols": -2, "AdmissibleSols": -1, "PositiveTensionSols": 0
 NUMBER = "{:>19.12g}"
 
 
-def listed(group: "GroupResult") -> list["Configuration"]:
+def listed(group: "GroupLike") -> list["ConfigurationLike"]:
     """The configurations a group's files list (for one cable, the A-B-G order only)."""
     if len(group.group) == 1:
         return [c for c in group.configurations if c.stable]
     return list(group.configurations)
 
 
-def solution_line(conf: "Configuration", g: "npt.ArrayLike") -> str:
+def solution_line(conf: "ConfigurationLike", g: "npt.ArrayLike") -> str:
     """Line (5.15), or (5.16) for one taut cable."""
     if conf.rotation is None:
         numbers = list(conf.position)
@@ -79,7 +82,7 @@ def _count_line(name: str, cells: Iterable[Any]) -> str:
     return f"{name:<9}" + "".join(f"{c!s:>12}" for c in cells)
 
 
-def _found_text(g: "GroupResult") -> str:
+def _found_text(g: "GroupLike") -> str:
     if g.expected is None:
         return "closed form"
     text = f"{g.found}/{g.expected}"
@@ -88,12 +91,12 @@ def _found_text(g: "GroupResult") -> str:
     return text if g.complete else text + "  INCOMPLETE"
 
 
-def _file_counts(g: "GroupResult") -> list[int]:
+def _file_counts(g: "GroupLike") -> list[int]:
     confs = listed(g)
     return [sum(c.flag >= flag for c in confs) for flag in SOLUTION_FILES.values()]
 
 
-def summary_text(result: "DgpResult", source: Optional[str] = None) -> str:
+def summary_text(result: "ResultLike", source: Optional[str] = None) -> str:
     """The top-level Summary: one line of counts per group, then the totals."""
     lines = [
         f"DGP-Solver results{' for ' + source if source else ''}",
@@ -115,7 +118,7 @@ def summary_text(result: "DgpResult", source: Optional[str] = None) -> str:
     return "\n".join(lines) + "\n"
 
 
-def group_summary_text(g: "GroupResult") -> str:
+def group_summary_text(g: "GroupLike") -> str:
     """A group's Summary: the counts of its four files and of the complex field."""
     real, admissible, nonnegative, feasible = _file_counts(g)
     cables = ", ".join(str(i + 1) for i in g.group)
@@ -150,7 +153,7 @@ def _list(a: Optional[np.ndarray]) -> Optional[list]:
     return None if a is None else np.vectorize(_finite, otypes=[object])(a).tolist()
 
 
-def configuration_document(conf: "Configuration", g: "npt.ArrayLike") -> dict[str, Any]:
+def configuration_document(conf: "ConfigurationLike", g: "npt.ArrayLike") -> dict[str, Any]:
     return {
         "group": [i + 1 for i in conf.group],
         "flag": conf.flag,
@@ -167,7 +170,7 @@ def configuration_document(conf: "Configuration", g: "npt.ArrayLike") -> dict[st
     }
 
 
-def result_document(result: "DgpResult", source: Optional[str] = None) -> dict[str, Any]:
+def result_document(result: "ResultLike", source: Optional[str] = None) -> dict[str, Any]:
     """The JSON document of result.json."""
     g = result.robot.g
     return {
@@ -199,28 +202,6 @@ def result_document(result: "DgpResult", source: Optional[str] = None) -> dict[s
     }
 
 
-def result_from_document(doc: dict[str, Any]) -> "DgpResult":
-    """A DgpResult from a result.json document (infinite Rodrigues parameters come back as
-    computed from the quaternion)."""
-    from .dgp import Configuration, DgpResult, GroupResult
-    from .robot import Robot
-
-    if doc.get("format") != RESULT_FORMAT:
-        raise ValueError(f"not a {RESULT_FORMAT} document")
-    groups = []
-    for gd in doc["groups"]:
-        group = tuple(i - 1 for i in gd["group"])
-        groups.append(GroupResult(
-            group=group,
-            expected=gd["expected"], found=gd["found"],
-            expected_zero_tension=gd["expected_zero_tension"], found_zero_tension=gd["found_zero_tension"],
-            complete=gd["complete"], complex=gd["complex"], used_general=gd["used_general"],
-            paths_tracked=gd["paths_tracked"],
-            configurations=tuple(Configuration.from_dict(group, c) for c in gd["configurations"]),
-        ))
-    return DgpResult(robot=Robot.from_dict(doc["robot"]), groups=tuple(groups), method=doc["method"], seed=doc["seed"])
-
-
 def dumps(doc: Any, indent: int = 0) -> str:
     """JSON with one line per vector or matrix, so that a configuration reads at a glance."""
     pad, inner = " " * indent, " " * (indent + 1)
@@ -248,7 +229,7 @@ def check_output_folder(folder: str) -> None:
         raise ValueError(f"{folder}: the parent folder {parent} does not exist")
 
 
-def write_results(result: "DgpResult", folder: str, *, source: Optional[str] = None, plots: bool = False) -> None:
+def write_results(result: "ResultLike", folder: str, *, source: Optional[str] = None, plots: bool = False) -> None:
     """Write the output folder `folder`, which must not exist yet; all or nothing."""
     folder = os.fspath(folder)
     check_output_folder(folder)
@@ -267,7 +248,7 @@ def write_results(result: "DgpResult", folder: str, *, source: Optional[str] = N
         _write_text(os.path.join(staging, "Summary"), summary_text(result, source))
         _write_text(os.path.join(staging, "result.json"), dumps(result_document(result, source)) + "\n")
         if plots:
-            from .plot import write_plots
+            from ..plotting import write_plots
 
             write_plots(result, os.path.join(staging, "plots"))
         if os.path.lexists(folder):

@@ -12,7 +12,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 if TYPE_CHECKING:
-    from .dgp import Configuration, DgpResult
+    from .protocols import ConfigurationLike, ResultLike
     from .robot import Robot
 
 TAUT_COLOR = "tab:blue"
@@ -40,7 +40,7 @@ def _polygon_order(points: np.ndarray) -> np.ndarray:
     return np.argsort(np.arctan2(v, u))
 
 
-def platform_anchors(robot: "Robot", conf: "Configuration") -> np.ndarray:
+def platform_anchors(robot: "Robot", conf: "ConfigurationLike") -> np.ndarray:
     """B_i in the fixed frame; for one taut cable, only B_h is known (the rest turn freely)."""
     if conf.rotation is None:
         (h,) = conf.group
@@ -49,7 +49,7 @@ def platform_anchors(robot: "Robot", conf: "Configuration") -> np.ndarray:
     return conf.position + (robot.b - robot.g) @ conf.rotation.T
 
 
-def draw(ax: Any, robot: "Robot", conf: "Configuration", title: str, labels: bool = True) -> None:
+def draw(ax: Any, robot: "Robot", conf: "ConfigurationLike", title: str, labels: bool = True) -> None:
     """Draw one configuration on a 3-D axes."""
     a = robot.a
     b = platform_anchors(robot, conf)
@@ -108,7 +108,7 @@ def _frame(ax: Any, points: np.ndarray, load: np.ndarray) -> None:
     ax.tick_params(labelsize=6)
 
 
-def caption(number: int, conf: "Configuration") -> str:
+def caption(number: int, conf: "ConfigurationLike") -> str:
     verdict = "stable" if conf.stable else "unstable"
     if conf.rotation is None:
         verdict += ", platform free to turn about the cable"
@@ -116,7 +116,7 @@ def caption(number: int, conf: "Configuration") -> str:
     return f"conf {number}: group {conf.name}, {verdict}\ntensions ({tensions})"
 
 
-def write_plots(result: "DgpResult", folder: str) -> list[str]:
+def write_plots(result: "ResultLike", folder: str) -> list[str]:
     """PNG files in `folder`: conf<k>_<group>.png for each admissible nonnegative-tension
     configuration (feasible ones included), numbered as in the CLI table, and overview.png."""
     plt = _pyplot()

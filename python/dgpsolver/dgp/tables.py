@@ -1,0 +1,49 @@
+"""The tables `dgpsolver solve` prints: the admissible configurations with nonnegative
+tensions, and the counts per number of taut cables."""
+
+from __future__ import annotations
+
+from .result import DgpResult
+
+
+def _aligned(header: list[str], rows: list[list[str]], left: int = 0) -> list[str]:
+    """Columns right-aligned, except the first `left` ones."""
+    widths = [max([len(h)] + [len(r[c]) for r in rows]) for c, h in enumerate(header)]
+
+    def line(cells: list[str]) -> str:
+        return "  ".join(c.ljust(w) if k < left else c.rjust(w) for k, (c, w) in enumerate(zip(cells, widths)))
+
+    return [line(header)] + [line(r) for r in rows]
+
+
+def configuration_table(result: DgpResult) -> list[str]:
+    """The admissible configurations with nonnegative tensions, as in the thesis' Tables 5.2-5.4."""
+    confs = result.configurations(min_flag=0)
+    n = result.robot.cables
+    header = ["conf", "group", "x", "y", "z", "e0", "e1", "e2", "e3"] + [f"tau{i + 1}" for i in range(n)] + ["Hr"]
+    rows = []
+    for k, c in enumerate(confs, start=1):
+        e = c.rodrigues
+        orientation = ["1"] + [f"{v:.4f}" for v in e] if e is not None else ["-"] * 4
+        tensions = [f"{t:.2f}" if i in c.group else "0" for i, t in enumerate(c.tensions)]
+        rows.append([str(k), c.name] + [f"{v:.4f}" for v in c.position] + orientation + tensions
+                    + [">" if c.stable else "<>"])
+    title = (f"admissible configurations with nonnegative tensions: {len(confs)}"
+             f" ({sum(c.stable for c in confs)} stable, Hr >)")
+    return [title] + (_aligned(header, rows, left=2) if rows else [])
+
+
+def size_table(result: DgpResult) -> list[str]:
+    """Counts per number of taut cables, with found versus expected in the complex field."""
+    header = ["taut cables", "groups", "real", "admissible", "nonneg.", "feasible", "complex field"]
+    rows = []
+    for m in sorted({len(g.group) for g in result.groups}):
+        gs = [g for g in result.groups if len(g.group) == m]
+        counts = [sum(getattr(g, k) for g in gs) for k in ("real", "admissible", "nonnegative", "feasible")]
+        if m == 1:
+            field = "closed form"
+        else:
+            found, expected = sum(g.found or 0 for g in gs), sum(g.expected or 0 for g in gs)
+            field = f"{found}/{expected}" + ("" if all(g.complete for g in gs) else " INCOMPLETE")
+        rows.append([str(m), str(len(gs))] + [str(c) for c in counts] + [field])
+    return ["counts per number of taut cables"] + _aligned(header, rows)
