@@ -10,16 +10,25 @@
     >>> result.configurations(min_flag=0)     # admissible, nonnegative tensions
 
 Design studies (thesis section 5.2): `dgpsolver.study.run_study`.
-Robots with the most real equilibria (thesis section 4.3): `dgpsolver.search.search`
-(`dgpsolver.realsearch` is its former name).
+Robots with the most real equilibria (thesis section 4.3): `dgpsolver.search.search`.
 
-The numerical engine is the compiled module `dgpsolver._core` (Rust, dgp-core).
+The layers, each importing only from those above it (tests/python/test_layout.py checks it):
+
+    base      robot (Robot and its file), _core (the compiled engine, Rust dgp-core),
+              errors (exit codes), protocols (what the writers read of a result)
+    plotting  matplotlib drawings of configurations
+    io        io.config (input files of `solve`), io.output (its output folder, result.json)
+    features  taut, dgp (`dgpsolver solve`: every group; named after the problem because
+              `dgpsolver.solve` is the function), igp, search, study
+    cli       cli (the `dgpsolver` command), built from each feature's own cli.py
+
+`dgpsolver.realsearch` is the former name of `dgpsolver.search`.
 """
 
 from ._core import __version__
-from .io.config import RunConfig, read_config
 from .dgp import Configuration, DgpResult, FamilyStarts, GroupResult, cable_groups, family_starts, group_name, solve
 from .igp import IgpProblem, IgpResult, igp_problem, read_igp, solve_igp
+from .io.config import RunConfig, read_config
 from . import study
 from . import search
 from . import realsearch  # noqa: F401

@@ -54,11 +54,11 @@ def test_taut_group_option(capsys):
 
 
 def test_incomplete_result_exits_3(monkeypatch, capsys, solved):
-    import dgpsolver.cli as cli
+    import dgpsolver.taut.cli as taut_cli
 
     r = solved("table_4_4")
     short = type(r)(**{**r.__dict__, "found": 150, "complete": False})
-    monkeypatch.setattr(cli, "solve_taut", lambda *a, **k: short)
+    monkeypatch.setattr(taut_cli, "solve_taut", lambda *a, **k: short)
     assert main(["taut", str(EXAMPLES / "table_4_4.json")]) == 3
     assert "INCOMPLETE: found 150 of 156 solutions" in capsys.readouterr().out
 

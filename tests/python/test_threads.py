@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 from conftest import thesis_robot
 from dgpsolver import solve_taut
-from dgpsolver.taut import _FIELDS
+from dgpsolver.taut.solver import _FIELDS
 
 
 def assert_identical(r1, r2):

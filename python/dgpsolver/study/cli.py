@@ -6,10 +6,9 @@ import argparse
 import sys
 from typing import Any
 
+from ..errors import EXIT_INCOMPLETE, EXIT_INTERRUPTED, EXIT_OK
 from ..taut import METHODS
 from .derived import DEFAULT_SIZES
-
-EXIT_OK, EXIT_INCOMPLETE, EXIT_INTERRUPTED = 0, 3, 130
 
 
 def add_study(sub: "argparse._SubParsersAction[Any]") -> None:

@@ -26,19 +26,13 @@ Every problem in a file is a ValueError "<file>: <where>: <problem>".
 
 from __future__ import annotations
 
-import json
 import math
-import os
-from dataclasses import dataclass, field
-from typing import Any, Mapping, Optional, Sequence
+from dataclasses import dataclass
+from typing import Any, Mapping, Sequence
 
 import numpy as np
 
-from . import _core
-from .robot import PathLike, _float_array
-
-FLAG_NAMES = {-2: "not admissible", -1: "negative tension", 0: "nonnegative tensions", 1: "feasible"}
-
+from ..robot import PathLike, _float_array
 
 # ---- orientations ---------------------------------------------------------------------
 
@@ -205,7 +199,7 @@ def igp_problem(a: Any, b: Any, load: Any, assign: Mapping[str, Any], g: Any = (
 
 def read_igp(path: PathLike) -> IgpProblem:
     """Read an IGP file (.json, else TOML); problems are ValueErrors "<file>[:<line>]: ..."."""
-    from .io.config import _load_json, _load_toml, _Problem, read_bytes
+    from ..io.config import _load_json, _load_toml, _Problem, read_bytes
 
     name, raw = read_bytes(path)
     try:
@@ -221,186 +215,3 @@ def read_igp(path: PathLike) -> IgpProblem:
         return igp_problem(data["a"], data["b"], data["load"], data["assign"], data.get("g", [0.0, 0.0, 0.0]), source=name)
     except ValueError as exc:
         raise ValueError(f"{name}: {exc}") from None
-
-
-# ---- results --------------------------------------------------------------------------
-
-def _complex(values: Any) -> np.ndarray:
-    """The engine's [re, im] pairs (nested) as a complex array."""
-    array = np.asarray(values, dtype=float)
-    return array[..., 0] + 1j * array[..., 1]
-
-
-@dataclass
-class IgpSolution:
-    """One potential configuration (complex in general; check `is_real`)."""
-
-    position: np.ndarray
-    rotation: np.ndarray
-    quaternion: np.ndarray
-    lengths: np.ndarray
-    tensions: np.ndarray
-    is_real: bool
-    residual: float
-    condition: Optional[float]
-    mode: Optional[str]
-    theta: Optional[complex]
-    distance: Optional[float]
-    flag: Optional[int]
-    stable: Optional[bool]
-    hessian_eigenvalues: Optional[np.ndarray]
-    raw: dict = field(repr=False)
-
-    @classmethod
-    def from_engine(cls, d: dict) -> "IgpSolution":
-        eq = d.get("equilibrium")
-        flags = {"NotAdmissible": -2, "Admissible": -1, "NonnegativeTensions": 0, "Feasible": 1}
-        theta = d.get("theta")
-        return cls(
-            position=_complex(d["position"]), rotation=_complex(d["rotation"]), quaternion=_complex(d["quaternion"]),
-            lengths=_complex(d["lengths"]), tensions=_complex(d["tensions"]), is_real=bool(d["is_real"]),
-            residual=float(d["residual"]), condition=d.get("condition"), mode=d.get("mode"),
-            theta=None if theta is None else complex(theta[0], theta[1]), distance=d.get("distance"),
-            flag=None if eq is None else flags[eq["flag"]], stable=None if eq is None else bool(eq["stable"]),
-            hessian_eigenvalues=None if eq is None else np.asarray(eq["hessian_eigenvalues"]), raw=d,
-        )
-
-
-@dataclass
-class IgpCheck:
-    """The DGP at one solution's lengths (section 3.1: the robot may settle elsewhere)."""
-
-    feasible: list[tuple[tuple[int, ...], np.ndarray, Optional[np.ndarray]]]
-    assigned_found: bool
-    unique: bool
-    complete: bool
-
-
-@dataclass
-class IgpResult:
-    problem: IgpProblem
-    case: str
-    expected: Optional[int]
-    generic: Optional[int]
-    solutions: list[IgpSolution]
-    trivial: int
-    paths_tracked: int
-    complete: bool
-    seed: int = 1
-
-    @property
-    def found(self) -> int:
-        return len(self.solutions)
-
-    @property
-    def real(self) -> list[IgpSolution]:
-        return [s for s in self.solutions if s.is_real]
-
-    def summary(self) -> str:
-        expected = "?" if self.expected is None else str(self.expected)
-        text = (f"{self.case}: {self.found} of {expected} solutions in the complex field, {len(self.real)} real"
-                + (f", {self.trivial} trivial (B_i = A_i) discarded" if self.trivial else ""))
-        if self.expected is None and self.generic is not None:
-            text += f" (no established count; {self.generic} at a random complex point of this family)"
-        if not self.complete:
-            text += "; INCOMPLETE: solutions are missing"
-        return text
-
-    def check(self, index: int, threads: Optional[int] = None) -> IgpCheck:
-        """Solve the DGP at the lengths of real solution `index` (of `solutions`): every
-        feasible equilibrium there, whether the assigned pose is among them and unique."""
-        s = self.solutions[index]
-        if not s.is_real:
-            raise ValueError(f"solution {index + 1} is complex: only real solutions can be checked")
-        p = self.problem
-        doc = json.loads(_core.check_igp_json(p.a, p.b, p.g, p.load, json.dumps(s.raw), seed=self.seed, threads=threads))
-        feasible = [(tuple(group), np.asarray(e["position"]), None if e["rotation"] is None else np.asarray(e["rotation"]))
-                    for group, e in doc["feasible"]]
-        return IgpCheck(feasible=feasible, assigned_found=doc["assigned_found"], unique=doc["unique"], complete=doc["complete"])
-
-
-def solve_igp(problem: IgpProblem, seed: int = 1, threads: Optional[int] = None) -> IgpResult:
-    """Every solution of the inverse problem, real ones first."""
-    doc = json.loads(_core.solve_igp_json(problem.a, problem.b, problem.g, problem.load,
-                                          json.dumps(problem.assignment), seed=seed, threads=threads))
-    return IgpResult(
-        problem=problem, case=doc["case"], expected=doc["expected"], generic=doc["generic"],
-        solutions=[IgpSolution.from_engine(s) for s in doc["solutions"]], trivial=doc["trivial"],
-        paths_tracked=doc["paths_tracked"], complete=doc["complete"], seed=seed,
-    )
-
-
-# ---- command line ---------------------------------------------------------------------
-
-def solution_table(result: IgpResult) -> list[str]:
-    """The real solutions: pose, lengths, tensions, flag and stability."""
-    n = result.problem.cables
-    header = ["sol", "x", "y", "z", "q0", "q1", "q2", "q3"] + [f"rho{i + 1}" for i in range(n)] \
-        + [f"tau{i + 1}" for i in range(n)] + ["flag", "Hr"]
-    if any(s.mode for s in result.solutions):
-        header += ["mode", "theta_deg"]
-    if any(s.distance is not None for s in result.solutions):
-        header += ["distance"]
-    rows = []
-    for k, s in enumerate(result.real, start=1):
-        row = [str(k)] + [f"{v.real:.4f}" for v in s.position] + [f"{v.real:.4f}" for v in s.quaternion] \
-            + [f"{v.real:.4f}" for v in s.lengths] + [f"{v.real:.2f}" for v in s.tensions] \
-            + [str(s.flag), ">" if s.stable else "<>"]
-        if "mode" in header:
-            row += [s.mode or "-", f"{math.degrees(s.theta.real):.3f}" if s.theta is not None else "-"]
-        if "distance" in header:
-            row += [f"{s.distance:.4f}" if s.distance is not None else "-"]
-        rows.append(row)
-    widths = [max([len(h)] + [len(r[c]) for r in rows]) for c, h in enumerate(header)]
-    line = lambda cells: "  ".join(c.rjust(w) for c, w in zip(cells, widths))  # noqa: E731
-    title = f"real solutions: {len(rows)} (flag 1 feasible = nonnegative tensions and stable, Hr >)"
-    return [title] + ([line(header)] + [line(r) for r in rows] if rows else [])
-
-
-def add_igp_command(sub: Any) -> None:
-    from .cli import EXIT_INCOMPLETE, EXIT_OK  # noqa: F401  (imported for the handler)
-
-    p = sub.add_parser("igp", help="inverse problem: equilibria for assigned pose variables",
-                       description="Every equilibrium compatible with n assigned pose variables of an n-cable"
-                                   " robot (thesis sections 3.1 and 4.1), with cable lengths, tensions,"
-                                   " flag and stability. File format: python/dgpsolver/igp.py or docs/igp.md.")
-    p.add_argument("problem", metavar="PROBLEM", help="IGP file (.toml or .json), see examples/igp_*.toml")
-    p.add_argument("--check", action="store_true",
-                   help="solve the DGP at each real solution's lengths: is the assigned pose the only feasible one?")
-    p.add_argument("--threads", type=int, help="worker threads (default: all cores)")
-    p.add_argument("--seed", type=int, default=1, help="seed of the random choices (default 1)")
-    p.add_argument("--json", action="store_true", help="print one JSON document instead of the table")
-    p.set_defaults(handler=_run_igp)
-
-
-def _run_igp(args: Any) -> int:
-    from .cli import EXIT_INCOMPLETE, EXIT_OK
-
-    problem = read_igp(args.problem)
-    result = solve_igp(problem, seed=args.seed, threads=args.threads)
-    checks = {}
-    if args.check:
-        for k, s in enumerate(result.solutions):
-            if s.is_real:
-                checks[k] = result.check(k, threads=args.threads)
-    if args.json:
-        doc = {
-            "problem": args.problem, "case": result.case, "expected": result.expected, "found": result.found,
-            "generic": result.generic, "complete": result.complete, "trivial": result.trivial,
-            "solutions": [dict(s.raw, check=None if k not in checks else {
-                "assigned_found": checks[k].assigned_found, "unique": checks[k].unique,
-                "feasible": len(checks[k].feasible), "complete": checks[k].complete})
-                for k, s in enumerate(result.solutions)],
-        }
-        print(json.dumps(doc, indent=1, allow_nan=False))
-    else:
-        lines = [result.summary(), ""] + solution_table(result)
-        if checks:
-            lines += ["", "DGP at each real solution's lengths:"]
-            for rank, (k, c) in enumerate(checks.items(), start=1):
-                verdict = "the only feasible equilibrium" if c.unique else (
-                    "found, with other feasible equilibria" if c.assigned_found else "not found by the DGP")
-                lines.append(f"  sol {rank}: {len(c.feasible)} feasible configuration(s); assigned pose {verdict}"
-                             + ("" if c.complete else " (DGP INCOMPLETE)"))
-        print("\n".join(lines))
-    return EXIT_OK if result.complete else EXIT_INCOMPLETE

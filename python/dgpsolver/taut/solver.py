@@ -1,4 +1,5 @@
-"""Equilibria with a given group of taut cables (the engine's all-taut subproblem)."""
+"""Every equilibrium with a given group of taut cables (the engine's all-taut subproblem):
+solve_taut, and its result as parallel arrays (SolutionSet, TautResult)."""
 
 from __future__ import annotations
 
@@ -7,8 +8,8 @@ from typing import Any, Mapping, Optional, Sequence
 
 import numpy as np
 
-from . import _core
-from .robot import Robot
+from .. import _core
+from ..robot import Robot
 
 METHODS = ("parameter", "parameter-then-general", "general")
 

@@ -1,0 +1,82 @@
+"""`dgpsolver igp PROBLEM`: the inverse problem from a file, with --check the DGP at each real
+solution's lengths."""
+
+from __future__ import annotations
+
+import json
+import math
+from typing import Any
+
+from ..errors import EXIT_INCOMPLETE, EXIT_OK
+from .problem import read_igp
+from .solver import IgpResult, solve_igp
+
+
+def solution_table(result: IgpResult) -> list[str]:
+    """The real solutions: pose, lengths, tensions, flag and stability."""
+    n = result.problem.cables
+    header = ["sol", "x", "y", "z", "q0", "q1", "q2", "q3"] + [f"rho{i + 1}" for i in range(n)] \
+        + [f"tau{i + 1}" for i in range(n)] + ["flag", "Hr"]
+    if any(s.mode for s in result.solutions):
+        header += ["mode", "theta_deg"]
+    if any(s.distance is not None for s in result.solutions):
+        header += ["distance"]
+    rows = []
+    for k, s in enumerate(result.real, start=1):
+        row = [str(k)] + [f"{v.real:.4f}" for v in s.position] + [f"{v.real:.4f}" for v in s.quaternion] \
+            + [f"{v.real:.4f}" for v in s.lengths] + [f"{v.real:.2f}" for v in s.tensions] \
+            + [str(s.flag), ">" if s.stable else "<>"]
+        if "mode" in header:
+            row += [s.mode or "-", f"{math.degrees(s.theta.real):.3f}" if s.theta is not None else "-"]
+        if "distance" in header:
+            row += [f"{s.distance:.4f}" if s.distance is not None else "-"]
+        rows.append(row)
+    widths = [max([len(h)] + [len(r[c]) for r in rows]) for c, h in enumerate(header)]
+    line = lambda cells: "  ".join(c.rjust(w) for c, w in zip(cells, widths))  # noqa: E731
+    title = f"real solutions: {len(rows)} (flag 1 feasible = nonnegative tensions and stable, Hr >)"
+    return [title] + ([line(header)] + [line(r) for r in rows] if rows else [])
+
+
+def add_igp_command(sub: Any) -> None:
+    p = sub.add_parser("igp", help="inverse problem: equilibria for assigned pose variables",
+                       description="Every equilibrium compatible with n assigned pose variables of an n-cable"
+                                   " robot (thesis sections 3.1 and 4.1), with cable lengths, tensions,"
+                                   " flag and stability. File format: python/dgpsolver/igp/problem.py or docs/igp.md.")
+    p.add_argument("problem", metavar="PROBLEM", help="IGP file (.toml or .json), see examples/igp_*.toml")
+    p.add_argument("--check", action="store_true",
+                   help="solve the DGP at each real solution's lengths: is the assigned pose the only feasible one?")
+    p.add_argument("--threads", type=int, help="worker threads (default: all cores)")
+    p.add_argument("--seed", type=int, default=1, help="seed of the random choices (default 1)")
+    p.add_argument("--json", action="store_true", help="print one JSON document instead of the table")
+    p.set_defaults(handler=_run_igp)
+
+
+def _run_igp(args: Any) -> int:
+    problem = read_igp(args.problem)
+    result = solve_igp(problem, seed=args.seed, threads=args.threads)
+    checks = {}
+    if args.check:
+        for k, s in enumerate(result.solutions):
+            if s.is_real:
+                checks[k] = result.check(k, threads=args.threads)
+    if args.json:
+        doc = {
+            "problem": args.problem, "case": result.case, "expected": result.expected, "found": result.found,
+            "generic": result.generic, "complete": result.complete, "trivial": result.trivial,
+            "solutions": [dict(s.raw, check=None if k not in checks else {
+                "assigned_found": checks[k].assigned_found, "unique": checks[k].unique,
+                "feasible": len(checks[k].feasible), "complete": checks[k].complete})
+                for k, s in enumerate(result.solutions)],
+        }
+        print(json.dumps(doc, indent=1, allow_nan=False))
+    else:
+        lines = [result.summary(), ""] + solution_table(result)
+        if checks:
+            lines += ["", "DGP at each real solution's lengths:"]
+            for rank, (k, c) in enumerate(checks.items(), start=1):
+                verdict = "the only feasible equilibrium" if c.unique else (
+                    "found, with other feasible equilibria" if c.assigned_found else "not found by the DGP")
+                lines.append(f"  sol {rank}: {len(c.feasible)} feasible configuration(s); assigned pose {verdict}"
+                             + ("" if c.complete else " (DGP INCOMPLETE)"))
+        print("\n".join(lines))
+    return EXIT_OK if result.complete else EXIT_INCOMPLETE
