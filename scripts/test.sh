@@ -2,5 +2,5 @@
 # The whole test suite: the Rust engine's tests, then the Python package's.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-cargo test --release -p dgp-core
+cargo test --release -p continuation -p dgp-core
 .venv/bin/python -m pytest tests/python -q

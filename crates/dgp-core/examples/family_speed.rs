@@ -4,7 +4,7 @@
 //! With `-- --family N` only the family solve runs, N times (for profiling).
 
 use dgp_core::sampling::HexagonSampler;
-use dgp_core::solve::{family_starts, solve_group, SolveOptions};
+use dgp_core::taut::{family_starts, solve_group, SolveOptions};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use std::sync::Arc;

@@ -5,10 +5,10 @@
 //! with their size and condition number, and those it found with a condition above 1e12.
 //! Run: cargo run --release -p dgp-core --example hard_groups -- groups.json
 
-use dgp_core::endpoints::same_solution;
+use dgp_core::model::pose::same_solution;
 use dgp_core::robot::Robot;
 use dgp_core::sampling::HexagonSampler;
-use dgp_core::solve::{family_starts, solve_group, Method, SolveOptions, TautSolution};
+use dgp_core::taut::{family_starts, solve_group, Method, SolveOptions, TautSolution};
 use nalgebra::SVector;
 use num_complex::Complex64;
 use serde::Deserialize;

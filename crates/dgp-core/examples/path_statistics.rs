@@ -6,11 +6,12 @@
 //! and INITIAL override the tracker's options, and RK4 selects the Runge-Kutta predictor;
 //! LONG=n lists the paths of more than n steps.
 
-use dgp_core::homotopy::ProjectiveParameterHomotopy;
+use continuation::parameter_homotopy::ParameterHomotopy;
+use dgp_core::model::system::TautCables;
 use dgp_core::sampling::HexagonSampler;
-use dgp_core::solve::{family_starts, SolveOptions};
-use dgp_core::start_systems::embedded_data;
-use dgp_core::tracker::{track, track_pade, PathStatus, TrackerOptions};
+use dgp_core::taut::{family_starts, SolveOptions};
+use dgp_core::taut::start_systems::embedded_data;
+use continuation::tracker::{track, track_pade, PathStatus, TrackerOptions};
 use num_complex::Complex64 as C;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -43,7 +44,7 @@ fn statistics<const M: usize, const N: usize, const N1: usize>(robots: u64) {
         let robot = HexagonSampler::default().sample(&mut ChaCha8Rng::seed_from_u64(seed));
         let target = robot.scaled_params::<M>(&group);
         for (i, z0) in start.solutions.iter().enumerate() {
-            let (h, w0) = ProjectiveParameterHomotopy::<M, N1>::through(&start.params, &target, C::from_polar(1.0, 0.7), z0);
+            let (h, w0) = ParameterHomotopy::<TautCables<M>, N, N1>::through(&TautCables, &start.params, &target, C::from_polar(1.0, 0.7), z0);
             let res = if std::env::var("RK4").is_ok() { track(&h, w0, &opts) } else { track_pade(&h, w0, &opts) };
             paths += 1;
             accepted += res.accepted_steps;

@@ -1,5 +1,5 @@
 //! Solves the thesis' example robots with all cables taut and prints the counts.
-use dgp_core::solve::{solve_group, SolveOptions};
+use dgp_core::taut::{solve_group, SolveOptions};
 use dgp_core::Robot;
 use std::time::Instant;
 

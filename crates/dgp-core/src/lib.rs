@@ -1,32 +1,27 @@
 //! dgp-core: every equilibrium of an under-constrained cable-driven parallel robot.
 //!
-//! Layout: `model` (the polynomial system and its Jacobians), `expansion` (its power series
-//! along a path), `tracker` (predictor-corrector path tracking, with `extended` double-double
-//! residuals where double precision runs out), `homotopy` (parameter homotopy), `monodromy` (solving from scratch and the
-//! start systems), `solve` (a robot's all-taut subproblems, with retries and reporting),
-//! `equilibria` and `stability` (every group of taut cables, classified), `family` and `igp`
-//! (generic homotopy tools and the inverse problems on them).
+//! Built on the generic continuation engine (crate `continuation`: systems, tracker,
+//! precision, end points, parameter homotopy, monodromy). Layers, each using only those
+//! above it:
+//! * `robot`, `error`: the robot as the user gives it, its dimensionless frame, the errors.
+//! * `model`: the all-taut polynomial system (equations, Jacobians, the path expansion of
+//!   the tracker's inner loop), the engine's `System` on it (`model::system::TautCables`),
+//!   and the q ~ -q symmetry of poses (`model::pose`).
+//! * `taut`: one group of taut cables solved: stored start systems, parameter homotopy with
+//!   re-tracking, the from-scratch solve by monodromy, start systems adapted to a family.
+//! * `equilibria`: every group of taut cables of a robot, classified (admissibility,
+//!   tension signs, stability from the reduced Hessian).
+//! * `igp`: the inverse problems, their polynomial families as `System`s of the same engine.
+//! * `realsearch`: robots with many real equilibria; `sampling`: the robots of design studies.
 
-pub mod endpoints;
 pub mod equilibria;
 pub mod error;
-pub mod expansion;
-pub mod extended;
-pub mod extended_newton;
-pub mod family;
-pub mod homotopy;
 pub mod igp;
-pub mod linalg;
 pub mod model;
-pub mod monodromy;
 pub mod realsearch;
 pub mod robot;
 pub mod sampling;
-pub mod series;
-pub mod solve;
-pub mod stability;
-pub mod start_systems;
-pub mod tracker;
+pub mod taut;
 
 pub use error::{DgpError, Result};
 pub use robot::Robot;

@@ -9,12 +9,12 @@
 //! 7m - 8 numbers for m >= 3 (7 for m = 2). The unknowns z = (x, q, lambda) are those of
 //! `model`, in this frame (x is the position of G); the pose part is (x, q).
 
-use crate::endpoints::{canonical, is_real, pose_distance};
+use crate::model::pose::{canonical, is_real, pose_distance};
 use crate::error::{DgpError, Result};
-use crate::linalg;
+use continuation::linalg;
 use crate::model::{self, Params, Vec3};
 use crate::robot::Robot;
-use crate::tracker::ROUNDING_UPDATE;
+use continuation::tracker::ROUNDING_UPDATE;
 use nalgebra::{DMatrix, SVector};
 use num_complex::Complex64 as C;
 use rayon::prelude::*;

@@ -1,6 +1,6 @@
 //! Degenerate or invalid robots give a one-line error, never a panic or a hang.
 
-use dgp_core::solve::{solve_group, SolveOptions};
+use dgp_core::taut::{solve_group, SolveOptions};
 use dgp_core::{DgpError, Robot};
 
 fn robot(n: usize) -> Robot {
@@ -87,7 +87,7 @@ fn invalid_groups() {
 
 #[test]
 fn unknown_method_name() {
-    let err = "bertini".parse::<dgp_core::solve::Method>().expect_err("unknown");
+    let err = "bertini".parse::<dgp_core::taut::Method>().expect_err("unknown");
     assert!(err.to_string().contains("unknown method 'bertini'"));
 }
 

@@ -2,7 +2,7 @@
 //! from-scratch method with the stored-start parameter homotopy.
 
 use dgp_core::sampling::HexagonSampler;
-use dgp_core::solve::{solve_group, Method, SolveOptions, TautReport};
+use dgp_core::taut::{solve_group, Method, SolveOptions, TautReport};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 

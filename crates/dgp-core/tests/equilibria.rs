@@ -5,8 +5,8 @@
 mod common;
 use common::{floats, robot, tables};
 use dgp_core::equilibria::{group_name, groups, solve_equilibria, Equilibrium, Flag};
-use dgp_core::solve::SolveOptions;
-use dgp_core::stability::TautEquilibrium;
+use dgp_core::taut::SolveOptions;
+use dgp_core::equilibria::stability::TautEquilibrium;
 use dgp_core::Robot;
 use nalgebra::{DVector, Matrix3, Rotation3, Vector3};
 use serde_json::Value;

@@ -5,15 +5,16 @@
 //! incomplete (154 or 155 of 156, 214 of 216) before the corrector switched to
 //! double-double residuals; the counts are the known generic ones.
 
-use dgp_core::extended::ComplexDD;
-use dgp_core::extended_newton::ExtendedSystem;
-use dgp_core::homotopy::ProjectiveParameterHomotopy;
+use continuation::numbers::double_double::ComplexDD;
+use continuation::precision::ExtendedSystem;
+use continuation::parameter_homotopy::ParameterHomotopy;
+use dgp_core::model::system::TautCables;
 use dgp_core::robot::Robot;
 use dgp_core::sampling::HexagonSampler;
-use dgp_core::solve::{family_starts, solve_group, Method, SolveOptions, TautReport};
+use dgp_core::taut::{family_starts, solve_group, Method, SolveOptions, TautReport};
 use std::sync::Arc;
-use dgp_core::start_systems::{embedded_data, EXPECTED_SOLUTIONS};
-use dgp_core::tracker::Homotopy;
+use dgp_core::taut::start_systems::{embedded_data, EXPECTED_SOLUTIONS};
+use continuation::tracker::Homotopy;
 use num_complex::Complex64 as C;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -47,7 +48,7 @@ fn extended_residual_agrees_with_the_double_one_to_rounding() {
     let target = robot.scaled_params::<4>(&[0, 1, 2, 3]);
     let start = embedded_data(4).unwrap().to_system::<4, 11>().unwrap();
     for z0 in start.solutions.iter().take(20) {
-        let (h, w) = ProjectiveParameterHomotopy::<4, 12>::through(&start.params, &target, C::from_polar(1.0, 0.4), z0);
+        let (h, w) = ParameterHomotopy::<TautCables<4>, 11, 12>::through(&TautCables, &start.params, &target, C::from_polar(1.0, 0.4), z0);
         for t in [0.0, 0.3, 0.8] {
             let (f, _) = h.residual_and_jacobian(&w, t);
             let g = h.extended_residual(&w, t).unwrap();

@@ -3,8 +3,8 @@
 
 use dgp_core::model::{relative_residual, Params};
 use dgp_core::sampling::HexagonSampler;
-use dgp_core::solve::{family_starts, solve_group, SolveOptions, TautReport};
-use dgp_core::start_systems::{EXPECTED_BOUNDARY_SOLUTIONS, EXPECTED_SOLUTIONS};
+use dgp_core::taut::{family_starts, solve_group, SolveOptions, TautReport};
+use dgp_core::taut::start_systems::{EXPECTED_BOUNDARY_SOLUTIONS, EXPECTED_SOLUTIONS};
 use num_complex::Complex64 as C;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -14,7 +14,7 @@ fn groups() -> Vec<Vec<usize>> {
     vec![vec![0, 3], vec![0, 2, 4], vec![1, 2, 3, 5], vec![0, 1, 2, 3, 4], vec![0, 1, 2, 3, 4, 5]]
 }
 
-fn check_start<const M: usize, const N: usize>(data: &dgp_core::start_systems::StartSystemData) {
+fn check_start<const M: usize, const N: usize>(data: &dgp_core::taut::start_systems::StartSystemData) {
     let system = data.to_system::<M, N>().unwrap();
     assert_eq!(system.solutions.len(), EXPECTED_SOLUTIONS[M] + EXPECTED_BOUNDARY_SOLUTIONS[M]);
     let max_im = system.params.to_flat().iter().map(|c| c.im.abs()).fold(0.0, f64::max);
@@ -32,7 +32,7 @@ fn check_start<const M: usize, const N: usize>(data: &dgp_core::start_systems::S
 /// Every solution of `a` matches one of `b` (position and rotation, relative 1e-7).
 fn same_sets(a: &TautReport, b: &TautReport) -> bool {
     let close = |u: &[C], v: &[C]| u.iter().zip(v).all(|(x, y)| (x - y).norm() <= 1e-7 * (1.0 + x.norm()));
-    let key = |s: &dgp_core::solve::TautSolution| {
+    let key = |s: &dgp_core::taut::TautSolution| {
         let mut k: Vec<C> = s.position.to_vec();
         k.extend(s.rotation.iter().flatten());
         k

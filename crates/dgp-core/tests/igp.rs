@@ -6,7 +6,7 @@ mod common;
 
 use dgp_core::igp::{check_feasibility, solve_igp, Assignment, Geometry, IgpReport, PointOnPlane};
 use dgp_core::igp::planar::Mode;
-use dgp_core::solve::{solve_group, SolveOptions};
+use dgp_core::taut::{solve_group, SolveOptions};
 use dgp_core::Robot;
 use nalgebra::{Matrix3, Rotation3, Vector3};
 use rand::{Rng, SeedableRng};
@@ -181,7 +181,7 @@ fn three_cables_position_assigned_keeps_half_turns() {
     let arms: Vec<Vec3> = geometry.b.iter().map(|p| c(turn * Vector3::new(p[0], p[1], p[2]))).collect();
     let lambda: Vec<C> = (0..3).map(|_| C::from(rng.gen_range(0.5..1.5))).collect();
     let mut a: Vec<Vec3> = geometry.a.iter().map(|p| c(Vector3::new(p[0], p[1], p[2]))).collect();
-    dgp_core::monodromy::balance_moment(&c(x), &arms, &lambda, &mut a, &[0, 1, 2]);
+    dgp_core::taut::monodromy::balance_moment(&c(x), &arms, &lambda, &mut a, &[0, 1, 2]);
     let load: Vec3 = -(0..3).map(|i| (a[i] - c(x) - arms[i]) * lambda[i]).sum::<Vec3>();
     geometry.a = a.iter().map(|p| [p.x.re, p.y.re, p.z.re]).collect();
     geometry.load = [load.x.re, load.y.re, load.z.re];

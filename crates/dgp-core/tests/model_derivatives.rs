@@ -2,7 +2,7 @@
 //! construction against the residual.
 
 use dgp_core::model::{parameter_derivative, parameter_jacobian, residual, residual_and_jacobian, Params};
-use dgp_core::monodromy::{random_params, seed_pair};
+use dgp_core::taut::monodromy::{random_params, seed_pair};
 use nalgebra::{SMatrix, SVector};
 use num_complex::Complex64 as C;
 use rand::SeedableRng;
@@ -110,7 +110,7 @@ fn check_solver_layout<const M: usize, const N1: usize>(
     f: &SVector<C, N1>,
     jac: &SMatrix<C, N1, N1>,
 ) {
-    use dgp_core::linalg::Lu;
+    use continuation::linalg::Lu;
     use dgp_core::model::{homogeneous_residual_and_jacobian_into, solver_layout, TENSION_ROWS};
     let layout = solver_layout::<M, N1>();
     let mut lu = Lu::workspace(layout);

@@ -3,15 +3,16 @@
 //! expansion against the series residual, and the expansion of a path against points of the
 //! path found by Newton's method.
 
-use dgp_core::homotopy::ProjectiveParameterHomotopy;
-use dgp_core::expansion::ResidualExpansion;
-use dgp_core::linalg::Lu;
+use continuation::parameter_homotopy::ParameterHomotopy;
+use dgp_core::model::system::TautCables;
+use dgp_core::model::expansion::ResidualExpansion;
+use continuation::linalg::Lu;
 use dgp_core::model::{homogeneous_parameter_derivative, homogeneous_residual_and_jacobian, homogeneous_residual_on, RingParams};
-use dgp_core::monodromy::random_params;
+use dgp_core::taut::monodromy::random_params;
 use dgp_core::sampling::HexagonSampler;
-use dgp_core::series::{Affine, Series};
-use dgp_core::start_systems::embedded_data;
-use dgp_core::tracker::{pade_prediction, refine, taylor_coefficients, Homotopy, PathExpansion, TaylorHomotopy};
+use continuation::numbers::series::{Affine, Series};
+use dgp_core::taut::start_systems::embedded_data;
+use continuation::tracker::{pade_prediction, refine, taylor_coefficients, Homotopy, PathExpansion, TaylorHomotopy};
 use nalgebra::SVector;
 use num_complex::Complex64 as C;
 use rand::SeedableRng;
@@ -102,7 +103,7 @@ fn expansion<const M: usize, const N: usize, const N1: usize>() {
     let robot = HexagonSampler::default().sample(&mut ChaCha8Rng::seed_from_u64(3));
     let group: Vec<usize> = (0..M).collect();
     let target = robot.scaled_params::<M>(&group);
-    let (h, w0) = ProjectiveParameterHomotopy::<M, N1>::through(&start.params, &target, C::from_polar(1.0, 0.9), &start.solutions[5]);
+    let (h, w0) = ParameterHomotopy::<TautCables<M>, N, N1>::through(&TautCables, &start.params, &target, C::from_polar(1.0, 0.9), &start.solutions[5]);
     let lu = Lu::new(h.residual_and_jacobian(&w0, 0.0).1).unwrap();
     let x = taylor_coefficients(&h, &mut h.new_expansion(), &w0, 0.0, &lu);
     // Both approximations match the path to order 4: halving the step divides the error by

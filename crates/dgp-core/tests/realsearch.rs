@@ -3,7 +3,7 @@
 //! central finite differences of Newton re-solves, and Newton's verdicts.
 
 use dgp_core::realsearch::{newton, parameter_count, robot, sensitivities, split_pair};
-use dgp_core::solve::{solve_group, Method, SolveOptions};
+use dgp_core::taut::{solve_group, Method, SolveOptions};
 use num_complex::Complex64 as C;
 
 /// Reduced parameters of a 3-cable robot of the thesis' usual shape: base anchors about 0.8

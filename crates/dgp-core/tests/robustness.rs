@@ -8,7 +8,7 @@
 //! ill-conditioned (condition number below 1e10 in the dimensionless frame).
 
 use dgp_core::sampling::HexagonSampler;
-use dgp_core::solve::{solve_group, SolveOptions};
+use dgp_core::taut::{solve_group, SolveOptions};
 use rand::{seq::index::sample, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 

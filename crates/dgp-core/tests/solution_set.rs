@@ -1,6 +1,6 @@
 //! The indexed solution set finds exactly what a scan of every stored solution finds.
 
-use dgp_core::endpoints::{first_occurrence, flip_quaternion, same_solution, SolutionSet};
+use dgp_core::model::pose::{first_occurrence, flip_quaternion, same_solution, PoseSet as SolutionSet};
 use nalgebra::SVector;
 use num_complex::Complex64 as C;
 use rand::{Rng, SeedableRng};

@@ -1,12 +1,13 @@
 //! The stored start systems: the known counts, exact solutions, and completeness shown by an
 //! independent from-scratch solve at another random parameter point.
 
-use dgp_core::endpoints::same_solution;
-use dgp_core::homotopy::track_through;
+use dgp_core::model::pose::same_solution;
+use continuation::parameter_homotopy::track_through;
+use dgp_core::model::system::TautCables;
 use dgp_core::model::{residual, Params};
-use dgp_core::monodromy::{random_params, solve_generic, MonodromyOptions};
-use dgp_core::start_systems::{embedded_data, EXPECTED_BOUNDARY_SOLUTIONS, EXPECTED_SOLUTIONS};
-use dgp_core::tracker::TrackerOptions;
+use dgp_core::taut::monodromy::{random_params, solve_generic, MonodromyOptions};
+use dgp_core::taut::start_systems::{embedded_data, EXPECTED_BOUNDARY_SOLUTIONS, EXPECTED_SOLUTIONS};
+use continuation::tracker::TrackerOptions;
 use num_complex::Complex64 as C;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -39,7 +40,7 @@ fn check<const M: usize, const N: usize, const N1: usize>(independent_seed: u64)
         let via = random_params::<M>(&mut rng);
         let chain: Vec<&Params<M>> = if route == 0 { vec![&start.params, &other] } else { vec![&start.params, &via, &other] };
         let gamma = C::from_polar(1.0, 1.1 + route as f64);
-        let ends: Vec<_> = start.solutions.par_iter().map(|z| track_through::<M, N, N1>(&chain, gamma, *z, &tracker)).collect();
+        let ends: Vec<_> = start.solutions.par_iter().map(|z| track_through::<TautCables<M>, N, N1>(&TautCables, &chain, gamma, *z, &tracker)).collect();
         for end in ends.into_iter().flatten() {
             let j = fresh.solutions.iter().position(|w| same_solution(w, &end));
             hit[j.unwrap_or_else(|| panic!("m = {M}: a stored solution lands outside the independent set"))] = true;

@@ -3,7 +3,7 @@
 
 mod common;
 use common::{floats, matches, robot, tables};
-use dgp_core::solve::{solve_group, SolveOptions, TautReport};
+use dgp_core::taut::{solve_group, SolveOptions, TautReport};
 use serde_json::Value;
 
 fn solve_all_taut(table: &Value) -> TautReport {

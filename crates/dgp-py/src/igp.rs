@@ -3,7 +3,7 @@
 
 use crate::{points, run_engine, thread_count, value_error, vector3};
 use dgp_core::igp::{check_feasibility, solve_igp, Assignment, Geometry, IgpSolution};
-use dgp_core::solve::SolveOptions;
+use dgp_core::taut::SolveOptions;
 use pyo3::prelude::*;
 
 fn geometry<'py>(py: Python<'py>, a: &Bound<'py, PyAny>, b: &Bound<'py, PyAny>, g: &Bound<'py, PyAny>, load: &Bound<'py, PyAny>) -> PyResult<Geometry> {

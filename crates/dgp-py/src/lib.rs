@@ -7,8 +7,8 @@
 #![allow(clippy::useless_conversion)]
 
 use dgp_core::equilibria::{self, group_name, solve_one_group, Equilibrium, GroupResult};
-use dgp_core::solve::{solve_group, Method, SolveOptions, TautReport, TautSolution};
-use dgp_core::tracker::TrackerOptions;
+use dgp_core::taut::{solve_group, Method, SolveOptions, TautReport, TautSolution};
+use continuation::tracker::TrackerOptions;
 use dgp_core::{DgpError, Robot};
 use numpy::ndarray::{Array1, Array2, Array3};
 use numpy::{Complex64, IntoPyArray, PyArrayDyn, PyArrayMethods};

@@ -1,7 +1,7 @@
-//! Bindings of the start systems adapted to a family of robots (dgp_core::solve::family_starts).
+//! Bindings of the start systems adapted to a family of robots (dgp_core::taut::family_starts).
 
 use crate::{cable_group, robot_from_arrays, run_engine, thread_count, value_error};
-use dgp_core::solve::{family_starts, FamilyStarts, SolveOptions};
+use dgp_core::taut::{family_starts, FamilyStarts, SolveOptions};
 use pyo3::prelude::*;
 use std::sync::Arc;
 

@@ -4,8 +4,8 @@
 //! Writes start_m2.json .. start_m6.json and prints the solution counts it reached; the
 //! counts come from the stall rule alone (no known root count is used).
 
-use dgp_core::monodromy::{solve_generic, MonodromyOptions};
-use dgp_core::start_systems::{StartSystem, StartSystemData, EXPECTED_BOUNDARY_SOLUTIONS, EXPECTED_SOLUTIONS};
+use dgp_core::taut::monodromy::{solve_generic, MonodromyOptions};
+use dgp_core::taut::start_systems::{StartSystem, StartSystemData, EXPECTED_BOUNDARY_SOLUTIONS, EXPECTED_SOLUTIONS};
 use std::time::Instant;
 
 fn generate<const M: usize, const N: usize, const N1: usize>(dir: &std::path::Path, seed: u64) -> std::io::Result<()> {

@@ -1,4 +1,6 @@
-//! The two polynomial families of the spatial inverse problems (dimensionless units).
+//! The two polynomial families of the spatial inverse problems (dimensionless units), as
+//! systems of the continuation engine: each writes its homogeneous equations once, on any
+//! ring, and gets its Jacobians, path series and double-double evaluations from them.
 //!
 //! Both keep the equilibrium (3.9) in the unknowns lambda_i = tau_i / rho_i, like the DGP
 //! model; the cable lengths (3.8) are outputs, rho_i = |a_i - B_i|. The assigned pose
@@ -6,28 +8,31 @@
 //!
 //! * `FreeOrientation`: unknowns (x, q, lambda), N = 7 + m. Equations: q.q - 1, force and
 //!   moment balance about O, and m constraints n_k . (x + R(q) p_k) - d_k (p_k = 0 puts G
-//!   itself on the plane). Position of G assigned = three planes through G.
+//!   itself on the plane). Position of G assigned = three planes through G. Homogenised
+//!   (w = (x s, q s, lambda s, s)): q.q - s^2, s^3 F + sum lambda_i (s^2 a_i - s x - R b_i),
+//!   s^2 x x F + sum lambda_i (s x + R b_i) x a_i, n_k . (s x + R p_k) - s^2 d_k.
 //! * `FixedOrientation`: the rotation is given, so only the arms r_i = R b_i enter; unknowns
-//!   (x, lambda), N = 3 + m, with m - 3 planes for G. Here the trivial configurations
-//!   B_i = A_i (lambda_i free) form positive-dimensional components, which the homotopy,
-//!   tracking isolated solutions only, never reaches.
+//!   (x, lambda), N = 3 + m, with m - 3 planes for G. Homogenised:
+//!   s^2 F + sum lambda_i (s a_i - x - s r_i), s x x F + sum lambda_i (x + s r_i) x a_i,
+//!   n_k . x - s d_k. Here the trivial configurations B_i = A_i (lambda_i free) form
+//!   positive-dimensional components, which the homotopy, tracking isolated solutions only,
+//!   never reaches.
 
-use crate::endpoints::canonical;
-use crate::family::Family;
-use crate::model::{rotation, rotation_derivatives, skew, Vec3};
-use crate::monodromy::{balance_moment, random_complex, random_vec3, seed_pair};
-use nalgebra::{Matrix3, SMatrix, SVector, Vector4};
+use crate::model::pose::QuaternionSign;
+use crate::model::{cross_with, rotation, rotation_on, Vec3};
+use crate::taut::monodromy::{balance_moment, random_complex, random_vec3, seed_pair};
+use continuation::endpoints::NoSymmetry;
+use continuation::expansion::SeriesExpansion;
+use continuation::numbers::series::Affine;
+use continuation::numbers::Ring;
+use continuation::system::{affine_residual, Parameters, System};
+use nalgebra::{SVector, Vector4};
 use num_complex::Complex64 as C;
 use rand_chacha::ChaCha8Rng;
+use std::ops::Mul;
 
 fn zero3() -> Vec3 {
     Vec3::zeros()
-}
-
-/// d(R(q) v)/dq as a 3 x 4 matrix.
-fn rotated_jacobian(q: &Vector4<C>, v: &Vec3) -> SMatrix<C, 3, 4> {
-    let dr = rotation_derivatives(q);
-    SMatrix::<C, 3, 4>::from_fn(|r, k| dr[k][r][0] * v[0] + dr[k][r][1] * v[1] + dr[k][r][2] * v[2])
 }
 
 #[derive(Clone, Debug)]
@@ -54,109 +59,106 @@ impl<const M: usize> FreeOrientation<M> {
     }
 }
 
-impl<const M: usize, const N: usize> Family<N> for FreeOrientation<M> {
-    type P = FreeParams<M>;
+/// The parameters of `FreeOrientation` as coefficients of the formula.
+#[derive(Clone)]
+pub struct FreeCoefficients<Q, const M: usize> {
+    a: [[Q; 3]; M],
+    b: [[Q; 3]; M],
+    load: [Q; 3],
+    n: [[Q; 3]; M],
+    p: [[Q; 3]; M],
+    d: [Q; M],
+}
 
-    fn degrees(&self) -> [i32; N] {
-        std::array::from_fn(|k| match k {
-            0 => 2,
-            1..=6 => 3,
-            _ => 2,
-        })
+fn entries<Q>(v: &Vec3, dv: &Vec3, make: &impl Fn(C, C) -> Q) -> [Q; 3] {
+    std::array::from_fn(|r| make(v[r], dv[r]))
+}
+
+fn shifted3<const M: usize>(v: &[Vec3; M], dv: &[Vec3; M], s: C) -> [Vec3; M] {
+    std::array::from_fn(|i| v[i] + dv[i] * s)
+}
+
+/// u . v for u on the ring of the unknowns and v on that of the parameters.
+fn dot_with<T: Ring + Mul<Q, Output = T>, Q: Copy>(u: &[T; 3], v: &[Q; 3]) -> T {
+    u[0] * v[0] + u[1] * v[1] + u[2] * v[2]
+}
+
+/// R v for the rotation on the unknowns' ring and v a parameter vector.
+fn rotate<T: Ring + Mul<Q, Output = T>, Q: Copy>(rot: &[[T; 3]; 3], v: &[Q; 3]) -> [T; 3] {
+    std::array::from_fn(|r| rot[r][0] * v[0] + rot[r][1] * v[1] + rot[r][2] * v[2])
+}
+
+impl<const M: usize> Parameters for FreeParams<M> {
+    fn shifted(&self, dp: &Self, s: C) -> Self {
+        FreeParams {
+            a: shifted3(&self.a, &dp.a, s),
+            b: shifted3(&self.b, &dp.b, s),
+            load: self.load + dp.load * s,
+            n: shifted3(&self.n, &dp.n, s),
+            p: shifted3(&self.p, &dp.p, s),
+            d: std::array::from_fn(|i| self.d[i] + dp.d[i] * s),
+        }
     }
 
-    fn residual_and_jacobian(&self, z: &SVector<C, N>, p: &FreeParams<M>) -> (SVector<C, N>, SMatrix<C, N, N>) {
-        debug_assert_eq!(N, M + 7);
-        let (x, q, lambda) = Self::parts(z);
-        let rot = rotation(&q);
-        let mut f = SVector::<C, N>::zeros();
-        let mut j = SMatrix::<C, N, N>::zeros();
-        f[0] = q.dot(&q) - 1.0;
-        for k in 0..4 {
-            j[(0, 3 + k)] = q[k] * 2.0;
+    /// `to + (-1) self` (exact: the product by -1 only flips signs).
+    fn delta(&self, to: &Self) -> Self {
+        to.shifted(self, C::from(-1.0))
+    }
+}
+
+impl<const M: usize, const N: usize, const N1: usize> System<N, N1> for FreeOrientation<M> {
+    type Params = FreeParams<M>;
+    type Coefficients<Q: Copy> = FreeCoefficients<Q, M>;
+    type Symmetry = QuaternionSign;
+    type Expansion<'a> = SeriesExpansion<'a, Self, N, N1>;
+
+    fn coefficients<Q: Copy>(&self, p: &FreeParams<M>, dp: &FreeParams<M>, make: impl Fn(C, C) -> Q) -> FreeCoefficients<Q, M> {
+        FreeCoefficients {
+            a: std::array::from_fn(|i| entries(&p.a[i], &dp.a[i], &make)),
+            b: std::array::from_fn(|i| entries(&p.b[i], &dp.b[i], &make)),
+            load: entries(&p.load, &dp.load, &make),
+            n: std::array::from_fn(|i| entries(&p.n[i], &dp.n[i], &make)),
+            p: std::array::from_fn(|i| entries(&p.p[i], &dp.p[i], &make)),
+            d: std::array::from_fn(|i| make(p.d[i], dp.d[i])),
         }
-        let mut force = p.load;
-        let mut moment = x.cross(&p.load);
-        let mut force_x = Matrix3::<C>::zeros();
-        let mut moment_x = -skew(&p.load);
-        let mut force_q = SMatrix::<C, 3, 4>::zeros();
-        let mut moment_q = SMatrix::<C, 3, 4>::zeros();
+    }
+
+    fn equations<T: Ring + Mul<Q, Output = T>, Q: Copy>(&self, w: &[T; N1], p: &FreeCoefficients<Q, M>) -> [T; N1] {
+        debug_assert_eq!(N, M + 7);
+        let x = [w[0], w[1], w[2]];
+        let s = w[7 + M];
+        let s2 = s * s;
+        let (rot, qq) = rotation_on([w[3], w[4], w[5], w[6]]);
+        let xs: [T; 3] = std::array::from_fn(|r| x[r] * s);
+        let mut f = [T::constant(C::new(0.0, 0.0)); N1];
+        f[0] = qq - s2;
+        let x_cross_load = cross_with(&x, &p.load);
+        let mut force: [T; 3] = std::array::from_fn(|r| s2 * s * p.load[r]);
+        let mut moment: [T; 3] = std::array::from_fn(|r| x_cross_load[r] * s2);
         for i in 0..M {
-            let arm = rot * p.b[i];
-            let d = p.a[i] - x - arm;
-            let lever = x + arm;
-            let darm = rotated_jacobian(&q, &p.b[i]);
-            force += d * lambda[i];
-            moment += lever.cross(&p.a[i]) * lambda[i];
-            force_x -= Matrix3::identity() * lambda[i];
-            moment_x -= skew(&p.a[i]) * lambda[i];
-            force_q -= darm * lambda[i];
-            moment_q -= skew(&p.a[i]) * darm * lambda[i];
-            let dm = lever.cross(&p.a[i]);
+            let lambda = w[7 + i];
+            let rb = rotate(&rot, &p.b[i]);
+            let arm: [T; 3] = std::array::from_fn(|r| xs[r] + rb[r]);
+            let torque = cross_with(&arm, &p.a[i]);
             for r in 0..3 {
-                j[(1 + r, 7 + i)] = d[r];
-                j[(4 + r, 7 + i)] = dm[r];
+                force[r] = force[r] + (s2 * p.a[i][r] - arm[r]) * lambda;
+                moment[r] = moment[r] + torque[r] * lambda;
             }
         }
         for r in 0..3 {
             f[1 + r] = force[r];
             f[4 + r] = moment[r];
-            for c in 0..3 {
-                j[(1 + r, c)] = force_x[(r, c)];
-                j[(4 + r, c)] = moment_x[(r, c)];
-            }
-            for c in 0..4 {
-                j[(1 + r, 3 + c)] = force_q[(r, c)];
-                j[(4 + r, 3 + c)] = moment_q[(r, c)];
-            }
         }
         for k in 0..M {
-            let point = x + rot * p.p[k];
-            f[7 + k] = p.n[k].dot(&point) - p.d[k];
-            let dq = p.n[k].transpose() * rotated_jacobian(&q, &p.p[k]);
-            for c in 0..3 {
-                j[(7 + k, c)] = p.n[k][c];
-            }
-            for c in 0..4 {
-                j[(7 + k, 3 + c)] = dq[c];
-            }
+            let rp = rotate(&rot, &p.p[k]);
+            let point: [T; 3] = std::array::from_fn(|r| xs[r] + rp[r]);
+            f[7 + k] = dot_with(&point, &p.n[k]) - s2 * p.d[k];
         }
-        (f, j)
-    }
-
-    fn parameter_derivative(&self, z: &SVector<C, N>, p: &FreeParams<M>, dp: &FreeParams<M>) -> SVector<C, N> {
-        let (x, q, lambda) = Self::parts(z);
-        let rot = rotation(&q);
-        let mut g = SVector::<C, N>::zeros();
-        let mut force = dp.load;
-        let mut moment = x.cross(&dp.load);
-        for i in 0..M {
-            force += (dp.a[i] - rot * dp.b[i]) * lambda[i];
-            moment += ((rot * dp.b[i]).cross(&p.a[i]) + (x + rot * p.b[i]).cross(&dp.a[i])) * lambda[i];
-        }
-        for r in 0..3 {
-            g[1 + r] = force[r];
-            g[4 + r] = moment[r];
-        }
-        for k in 0..M {
-            g[7 + k] = dp.n[k].dot(&(x + rot * p.p[k])) + p.n[k].dot(&(rot * dp.p[k])) - dp.d[k];
-        }
-        g
-    }
-
-    fn shifted(&self, p: &FreeParams<M>, dp: &FreeParams<M>, s: C) -> FreeParams<M> {
-        FreeParams {
-            a: std::array::from_fn(|i| p.a[i] + dp.a[i] * s),
-            b: std::array::from_fn(|i| p.b[i] + dp.b[i] * s),
-            load: p.load + dp.load * s,
-            n: std::array::from_fn(|i| p.n[i] + dp.n[i] * s),
-            p: std::array::from_fn(|i| p.p[i] + dp.p[i] * s),
-            d: std::array::from_fn(|i| p.d[i] + dp.d[i] * s),
-        }
+        f
     }
 
     fn relative_residual(&self, z: &SVector<C, N>, p: &FreeParams<M>) -> f64 {
-        let (f, _) = self.residual_and_jacobian(z, p);
+        let f = affine_residual::<Self, N, N1>(self, z, p);
         let (x, q, lambda) = Self::parts(z);
         let rot = rotation(&q);
         let xn = x.norm();
@@ -188,6 +190,17 @@ impl<const M: usize, const N: usize> Family<N> for FreeOrientation<M> {
         }
     }
 
+    fn expansion<'a>(&'a self, patch: &SVector<C, N1>, moving: FreeCoefficients<Affine, M>) -> SeriesExpansion<'a, Self, N, N1> {
+        SeriesExpansion::new(self, patch, moving)
+    }
+}
+
+/// A family whose monodromy starts from a random parameter point with one known solution.
+pub trait Seeded<const N: usize, const N1: usize>: System<N, N1> {
+    fn seed(&self, rng: &mut ChaCha8Rng) -> (Self::Params, SVector<C, N>);
+}
+
+impl<const M: usize, const N: usize, const N1: usize> Seeded<N, N1> for FreeOrientation<M> {
     fn seed(&self, rng: &mut ChaCha8Rng) -> (FreeParams<M>, SVector<C, N>) {
         // A random equilibrium (as for the DGP), then planes through its points.
         let (dgp, z) = seed_pair::<M, N>(rng, None);
@@ -197,10 +210,6 @@ impl<const M: usize, const N: usize> Family<N> for FreeOrientation<M> {
         let p: [Vec3; M] = std::array::from_fn(|k| if self.at_g[k] { zero3() } else { random_vec3(rng, 0.3) });
         let d = std::array::from_fn(|k| n[k].dot(&(x + rot * p[k])));
         (FreeParams { a: dgp.a, b: dgp.b, load: dgp.load, n, p, d }, z)
-    }
-
-    fn canonical(&self, z: &SVector<C, N>) -> SVector<C, N> {
-        canonical(z)
     }
 }
 
@@ -222,84 +231,78 @@ impl<const M: usize> FixedOrientation<M> {
     pub const PLANES: usize = M - 3;
 }
 
-impl<const M: usize, const N: usize> Family<N> for FixedOrientation<M> {
-    type P = FixedParams<M>;
+/// The parameters of `FixedOrientation` as coefficients of the formula.
+#[derive(Clone)]
+pub struct FixedCoefficients<Q, const M: usize> {
+    a: [[Q; 3]; M],
+    arm: [[Q; 3]; M],
+    load: [Q; 3],
+    n: [[Q; 3]; M],
+    d: [Q; M],
+}
 
-    fn degrees(&self) -> [i32; N] {
-        std::array::from_fn(|k| if k < 6 { 2 } else { 1 })
+impl<const M: usize> Parameters for FixedParams<M> {
+    fn shifted(&self, dp: &Self, s: C) -> Self {
+        FixedParams {
+            a: shifted3(&self.a, &dp.a, s),
+            arm: shifted3(&self.arm, &dp.arm, s),
+            load: self.load + dp.load * s,
+            n: shifted3(&self.n, &dp.n, s),
+            d: std::array::from_fn(|i| self.d[i] + dp.d[i] * s),
+        }
     }
 
-    fn residual_and_jacobian(&self, z: &SVector<C, N>, p: &FixedParams<M>) -> (SVector<C, N>, SMatrix<C, N, N>) {
+    /// `to + (-1) self` (exact: the product by -1 only flips signs).
+    fn delta(&self, to: &Self) -> Self {
+        to.shifted(self, C::from(-1.0))
+    }
+}
+
+impl<const M: usize, const N: usize, const N1: usize> System<N, N1> for FixedOrientation<M> {
+    type Params = FixedParams<M>;
+    type Coefficients<Q: Copy> = FixedCoefficients<Q, M>;
+    type Symmetry = NoSymmetry;
+    type Expansion<'a> = SeriesExpansion<'a, Self, N, N1>;
+
+    fn coefficients<Q: Copy>(&self, p: &FixedParams<M>, dp: &FixedParams<M>, make: impl Fn(C, C) -> Q) -> FixedCoefficients<Q, M> {
+        FixedCoefficients {
+            a: std::array::from_fn(|i| entries(&p.a[i], &dp.a[i], &make)),
+            arm: std::array::from_fn(|i| entries(&p.arm[i], &dp.arm[i], &make)),
+            load: entries(&p.load, &dp.load, &make),
+            n: std::array::from_fn(|i| entries(&p.n[i], &dp.n[i], &make)),
+            d: std::array::from_fn(|i| make(p.d[i], dp.d[i])),
+        }
+    }
+
+    fn equations<T: Ring + Mul<Q, Output = T>, Q: Copy>(&self, w: &[T; N1], p: &FixedCoefficients<Q, M>) -> [T; N1] {
         debug_assert_eq!(N, M + 3);
-        let x = Vec3::new(z[0], z[1], z[2]);
-        let mut f = SVector::<C, N>::zeros();
-        let mut j = SMatrix::<C, N, N>::zeros();
-        let mut force = p.load;
-        let mut moment = x.cross(&p.load);
-        let mut moment_x = -skew(&p.load);
-        let mut lambda_sum = C::from(0.0);
+        let x = [w[0], w[1], w[2]];
+        let s = w[3 + M];
+        let mut f = [T::constant(C::new(0.0, 0.0)); N1];
+        let x_cross_load = cross_with(&x, &p.load);
+        let mut force: [T; 3] = std::array::from_fn(|r| s * s * p.load[r]);
+        let mut moment: [T; 3] = std::array::from_fn(|r| x_cross_load[r] * s);
         for i in 0..M {
-            let lambda = z[3 + i];
-            let d = p.a[i] - x - p.arm[i];
-            let dm = (x + p.arm[i]).cross(&p.a[i]);
-            force += d * lambda;
-            moment += dm * lambda;
-            moment_x -= skew(&p.a[i]) * lambda;
-            lambda_sum += lambda;
+            let lambda = w[3 + i];
+            let lever: [T; 3] = std::array::from_fn(|r| x[r] + s * p.arm[i][r]);
+            let torque = cross_with(&lever, &p.a[i]);
             for r in 0..3 {
-                j[(r, 3 + i)] = d[r];
-                j[(3 + r, 3 + i)] = dm[r];
+                force[r] = force[r] + (s * p.a[i][r] - lever[r]) * lambda;
+                moment[r] = moment[r] + torque[r] * lambda;
             }
         }
         for r in 0..3 {
             f[r] = force[r];
             f[3 + r] = moment[r];
-            j[(r, r)] = -lambda_sum;
-            for c in 0..3 {
-                j[(3 + r, c)] = moment_x[(r, c)];
-            }
         }
         for k in 0..Self::PLANES {
-            f[6 + k] = p.n[k].dot(&x) - p.d[k];
-            for c in 0..3 {
-                j[(6 + k, c)] = p.n[k][c];
-            }
+            f[6 + k] = dot_with(&x, &p.n[k]) - s * p.d[k];
         }
-        (f, j)
-    }
-
-    fn parameter_derivative(&self, z: &SVector<C, N>, p: &FixedParams<M>, dp: &FixedParams<M>) -> SVector<C, N> {
-        let x = Vec3::new(z[0], z[1], z[2]);
-        let mut g = SVector::<C, N>::zeros();
-        let mut force = dp.load;
-        let mut moment = x.cross(&dp.load);
-        for i in 0..M {
-            let lambda = z[3 + i];
-            force += (dp.a[i] - dp.arm[i]) * lambda;
-            moment += (dp.arm[i].cross(&p.a[i]) + (x + p.arm[i]).cross(&dp.a[i])) * lambda;
-        }
-        for r in 0..3 {
-            g[r] = force[r];
-            g[3 + r] = moment[r];
-        }
-        for k in 0..Self::PLANES {
-            g[6 + k] = dp.n[k].dot(&x) - dp.d[k];
-        }
-        g
-    }
-
-    fn shifted(&self, p: &FixedParams<M>, dp: &FixedParams<M>, s: C) -> FixedParams<M> {
-        FixedParams {
-            a: std::array::from_fn(|i| p.a[i] + dp.a[i] * s),
-            arm: std::array::from_fn(|i| p.arm[i] + dp.arm[i] * s),
-            load: p.load + dp.load * s,
-            n: std::array::from_fn(|i| p.n[i] + dp.n[i] * s),
-            d: std::array::from_fn(|i| p.d[i] + dp.d[i] * s),
-        }
+        f
     }
 
     fn relative_residual(&self, z: &SVector<C, N>, p: &FixedParams<M>) -> f64 {
-        let (f, _) = self.residual_and_jacobian(z, p);
+        let f = affine_residual::<Self, N, N1>(self, z, p);
         let x = Vec3::new(z[0], z[1], z[2]);
         let xn = x.norm();
         let (mut force, mut moment) = (p.load.norm(), xn * p.load.norm());
@@ -329,6 +332,12 @@ impl<const M: usize, const N: usize> Family<N> for FixedOrientation<M> {
         }
     }
 
+    fn expansion<'a>(&'a self, patch: &SVector<C, N1>, moving: FixedCoefficients<Affine, M>) -> SeriesExpansion<'a, Self, N, N1> {
+        SeriesExpansion::new(self, patch, moving)
+    }
+}
+
+impl<const M: usize, const N: usize, const N1: usize> Seeded<N, N1> for FixedOrientation<M> {
     fn seed(&self, rng: &mut ChaCha8Rng) -> (FixedParams<M>, SVector<C, N>) {
         let x = random_vec3(rng, 0.5);
         let lambda: [C; M] = std::array::from_fn(|_| C::from(1.0) + random_complex(rng, 0.5));

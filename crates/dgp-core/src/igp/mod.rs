@@ -27,12 +27,13 @@ pub mod planar;
 
 use crate::equilibria::{classify_pose, solve_equilibria, Equilibrium, Flag};
 use crate::error::{DgpError, Result};
-use crate::family::{self, Family};
 use crate::model::{rotation, Vec3};
 use crate::robot::Robot;
-use crate::solve::SolveOptions;
-use crate::tracker::{condition_number, TrackerOptions};
-use families::{FixedOrientation, FixedParams, FreeOrientation, FreeParams};
+use crate::taut::SolveOptions;
+use continuation::harvest::{harvest_from, Effort, Harvest, HarvestOptions};
+use continuation::monodromy::{monodromy, MonodromyOptions};
+use continuation::tracker::{condition_number, TrackerOptions};
+use families::{FixedOrientation, FixedParams, FreeOrientation, FreeParams, Seeded};
 use nalgebra::{Matrix3, SVector, Vector3, Vector4};
 use num_complex::Complex64 as C;
 use planar::{Mode, PlanarRobot, PlanarSolution};
@@ -240,19 +241,22 @@ fn generic_cache() -> &'static Mutex<HashMap<String, Cached>> {
 /// Monodromy loops in a row that find nothing new before the generic set is complete.
 const STALL_LOOPS: usize = 10;
 
-fn generic_set<F, const N: usize, const N1: usize>(family: &F, key: String, seed: u64, opts: &TrackerOptions) -> Arc<(F::P, Vec<SVector<C, N>>)>
+fn generic_set<F, const N: usize, const N1: usize>(family: &F, key: String, seed: u64, opts: &TrackerOptions) -> Arc<(F::Params, Vec<SVector<C, N>>)>
 where
-    F: Family<N>,
-    F::P: 'static,
+    F: Seeded<N, N1>,
+    F::Params: 'static,
 {
     let key = format!("{key}/{seed}");
     if let Some(hit) = generic_cache().lock().unwrap().get(&key) {
-        if let Ok(set) = hit.clone().downcast::<(F::P, Vec<SVector<C, N>>)>() {
+        if let Ok(set) = hit.clone().downcast::<(F::Params, Vec<SVector<C, N>>)>() {
             return set;
         }
     }
     let mut rng = ChaCha8Rng::seed_from_u64(seed ^ 0x1f9_2014);
-    let set = Arc::new(family::monodromy::<F, N, N1>(family, &mut rng, STALL_LOOPS, 400, &opts.cautious()));
+    let (base, z0) = family.seed(&mut rng);
+    let loops = MonodromyOptions { stall_loops: STALL_LOOPS, max_loops: 400, target: None, tracker: opts.cautious() };
+    let found = monodromy::<F, N, N1>(family, &base, vec![z0], &mut rng, &loops);
+    let set = Arc::new((base, found.solutions));
     generic_cache().lock().unwrap().insert(key, set.clone());
     set
 }
@@ -365,27 +369,30 @@ fn fixed<const M: usize, const N: usize, const N1: usize>(
 fn solve_in_family<F, const N: usize, const N1: usize>(
     family: &F,
     key: String,
-    target: &F::P,
+    target: &F::Params,
     opts: &SolveOptions,
     split: impl Fn(&SVector<C, N>) -> (Vec3, Vector4<C>, Vec<C>),
 ) -> Ends
 where
-    F: Family<N>,
-    F::P: 'static,
+    F: Seeded<N, N1>,
+    F::Params: 'static,
 {
     let generic = generic_set::<F, N, N1>(family, key, opts.seed, &opts.tracker);
     let mut rng = ChaCha8Rng::seed_from_u64(opts.seed);
     let expected = Some(generic.1.len());
-    let harvest = family::solve_target::<F, N, N1>(family, &generic.0, &generic.1, target, true, expected, opts.retries, &mut rng, &opts.tracker);
+    let (mut harvest, mut effort) = (Harvest::default(), Effort::default());
+    let harvest_opts = HarvestOptions { tracker: opts.tracker, retries: opts.retries, real_target: true };
+    harvest_from::<F, N, N1>(family, &generic.0, &generic.1, target, expected, &harvest_opts, &mut rng, &mut harvest, &mut effort);
     let points = harvest
-        .solutions
+        .points
+        .points()
         .iter()
         .map(|z| {
             let (x, q, lambda) = split(z);
             EndPoint { x, q, lambda, condition: condition_number(&family.residual_and_jacobian(z, target).1) }
         })
         .collect();
-    Ends { points, generic: generic.1.len(), paths: harvest.paths_tracked }
+    Ends { points, generic: generic.1.len(), paths: effort.paths }
 }
 
 fn free<const M: usize, const N: usize, const N1: usize>(
@@ -429,7 +436,7 @@ fn user_solution(geometry: &Geometry, x: Vec3, q: Vector4<C>, lambda: &[C], cond
     let tensions: Vec<C> = lambda.iter().zip(&lengths).map(|(l, r)| l * r).collect();
     let size = 1.0 + x.norm() / scale + lambda.iter().map(|l| l.norm() * scale / force).fold(0.0, f64::max);
     let imaginary = x.iter().map(|c| c.im.abs() / scale).chain(q.iter().map(|c| c.im.abs())).chain(lambda.iter().map(|l| l.im.abs() * scale / force));
-    let is_real = imaginary.fold(0.0, f64::max) <= crate::endpoints::REAL_TOLERANCE * size;
+    let is_real = imaginary.fold(0.0, f64::max) <= crate::model::pose::REAL_TOLERANCE * size;
     let residual = user_residual(geometry, &x, &rot, lambda, planes);
     let quaternion = [q[0], q[1], q[2], q[3]];
     let equilibrium = is_real.then(|| {
@@ -615,7 +622,7 @@ pub fn quaternion_of(r: &Matrix3<C>) -> Vector4<C> {
         Vector4::new((r[(1, 0)] - r[(0, 1)]) / s, (r[(0, 2)] + r[(2, 0)]) / s, (r[(1, 2)] + r[(2, 1)]) / s, s / 4.0)
     };
     let zv = SVector::<C, 7>::from_fn(|k, _| if k >= 3 { q[k - 3] } else { C::from(0.0) });
-    let zv = crate::endpoints::canonical(&zv);
+    let zv = crate::model::pose::canonical(&zv);
     Vector4::new(zv[3], zv[4], zv[5], zv[6])
 }
 

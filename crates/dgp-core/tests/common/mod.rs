@@ -1,7 +1,7 @@
 //! Thesis reference data (tests/data/thesis-tables.json at the repository root).
 #![allow(dead_code)]
 
-use dgp_core::solve::TautSolution;
+use dgp_core::taut::TautSolution;
 use dgp_core::Robot;
 use serde_json::Value;
 

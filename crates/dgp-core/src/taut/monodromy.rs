@@ -6,15 +6,15 @@
 //! points permute the solutions at p0; the end points of the loops fill the solution set.
 //! No root count is needed: the search stops when several loops in a row find nothing new.
 
-use crate::endpoints::{canonical, same_solution};
-use crate::homotopy::track_through;
+use crate::model::system::TautCables;
 use crate::model::{rotation, skew, Params, Vec3};
-use crate::tracker::TrackerOptions;
+use continuation::monodromy::monodromy;
+pub use continuation::monodromy::{MonodromyOptions, MonodromyResult};
+use continuation::parameter_homotopy::track_through;
 use nalgebra::{Matrix3, SVector, Vector4};
 use num_complex::Complex64 as C;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use rayon::prelude::*;
 
 pub fn random_complex(rng: &mut ChaCha8Rng, scale: f64) -> C {
     C::new(rng.gen_range(-1.0..1.0) * scale, rng.gen_range(-1.0..1.0) * scale)
@@ -73,67 +73,10 @@ pub fn balance_moment(x: &Vec3, arm: &[Vec3], lambda: &[C], a: &mut [Vec3], taut
     let moment: Vec3 = taut.iter().map(|&i| arm[i].cross(&(a[i] - x)) * lambda[i]).sum();
     let blocks: Vec<Matrix3<C>> = taut.iter().map(|&i| skew(&arm[i]) * lambda[i]).collect();
     let gram: Matrix3<C> = blocks.iter().map(|blk| blk * blk.adjoint()).sum();
-    let y = crate::linalg::solve(gram, &moment).expect("generic seed has an invertible Gram matrix");
+    let y = continuation::linalg::solve(gram, &moment).expect("generic seed has an invertible Gram matrix");
     for (blk, &i) in blocks.iter().zip(taut) {
         a[i] -= blk.adjoint() * y;
     }
-}
-
-#[derive(Clone, Debug)]
-pub struct MonodromyOptions {
-    /// Stop after this many consecutive loops that find no new solution.
-    pub stall_loops: usize,
-    pub max_loops: usize,
-    /// Stop as soon as this many solutions are known (None: rely on the stall rule alone).
-    pub target: Option<usize>,
-    pub tracker: TrackerOptions,
-}
-
-impl Default for MonodromyOptions {
-    fn default() -> Self {
-        MonodromyOptions { stall_loops: 5, max_loops: 200, target: None, tracker: TrackerOptions::default().cautious() }
-    }
-}
-
-#[derive(Clone, Debug)]
-pub struct MonodromyResult<const N: usize> {
-    pub solutions: Vec<SVector<C, N>>,
-    pub loops: usize,
-    pub paths_tracked: usize,
-}
-
-fn insert_new<const N: usize>(known: &mut Vec<SVector<C, N>>, candidates: impl IntoIterator<Item = SVector<C, N>>) -> usize {
-    let before = known.len();
-    for z in candidates {
-        if !known.iter().any(|k| same_solution(k, &z)) {
-            known.push(z);
-        }
-    }
-    known.len() - before
-}
-
-/// Fill the solution set at `base` from the given solutions by monodromy loops.
-pub fn monodromy<const M: usize, const N: usize, const N1: usize>(
-    base: &Params<M>,
-    seeds: Vec<SVector<C, N>>,
-    rng: &mut ChaCha8Rng,
-    opts: &MonodromyOptions,
-) -> MonodromyResult<N> {
-    let mut known = Vec::new();
-    insert_new(&mut known, seeds.into_iter().map(|z| canonical(&z)));
-    let (mut loops, mut stall, mut paths) = (0usize, 0usize, 0usize);
-    while loops < opts.max_loops && stall < opts.stall_loops && opts.target.map_or(true, |t| known.len() < t) {
-        let p1 = random_params::<M>(rng);
-        let p2 = random_params::<M>(rng);
-        let chain = [base, &p1, &p2, base];
-        let ends: Vec<Option<SVector<C, N>>> =
-            known.par_iter().map(|z| track_through::<M, N, N1>(&chain, C::from(1.0), *z, &opts.tracker)).collect();
-        paths += known.len();
-        loops += 1;
-        let added = insert_new(&mut known, ends.into_iter().flatten());
-        stall = if added == 0 { stall + 1 } else { 0 };
-    }
-    MonodromyResult { solutions: known, loops, paths_tracked: paths }
 }
 
 /// Seed every solution component at a fresh random base point and fill it by monodromy.
@@ -145,11 +88,11 @@ pub fn solve_generic<const M: usize, const N: usize, const N1: usize>(seed: u64,
     if M == 2 {
         for k in 0..M {
             let (pk, zk) = seed_pair::<M, N>(&mut rng, Some(k));
-            if let Some(z) = track_through::<M, N, N1>(&[&pk, &base], C::from(1.0), zk, &opts.tracker) {
+            if let Some(z) = track_through::<TautCables<M>, N, N1>(&TautCables, &[&pk, &base], C::from(1.0), zk, &opts.tracker) {
                 seeds.push(z);
             }
         }
     }
-    let result = monodromy::<M, N, N1>(&base, seeds, &mut rng, opts);
+    let result = monodromy::<TautCables<M>, N, N1>(&TautCables, &base, seeds, &mut rng, opts);
     (base, result)
 }

@@ -20,9 +20,14 @@
 //! Parameters (a_i, b_i, F, r_i) are complex so that the same code evaluates the generic
 //! complex start system and the real target robot.
 
+pub mod expansion;
+pub mod pose;
+pub mod system;
+
 use nalgebra::{Matrix3, SMatrix, SVector, Vector3, Vector4};
-use crate::linalg::Layout;
-use crate::series::Ring;
+use continuation::linalg::Layout;
+use continuation::numbers::Ring;
+use continuation::system::patch_equation;
 use std::ops::Mul;
 use num_complex::Complex64 as C;
 
@@ -481,9 +486,24 @@ impl<P, const M: usize> RingParams<P, M> {
     }
 }
 
+/// The homogeneous quadratic rotation matrix of q (as `rotation`) and q.q, on a ring.
+#[inline(always)]
+pub(crate) fn rotation_on<T: Ring>(q: [T; 4]) -> ([[T; 3]; 3], T) {
+    let (q0, q1, q2, q3) = (q[0], q[1], q[2], q[3]);
+    let two = C::new(2.0, 0.0);
+    let (q00, q11, q22, q33) = (q0 * q0, q1 * q1, q2 * q2, q3 * q3);
+    let (q01, q02, q03, q12, q13, q23) = (q0 * q1, q0 * q2, q0 * q3, q1 * q2, q1 * q3, q2 * q3);
+    let rot = [
+        [q00 + q11 - q22 - q33, (q12 - q03).scale(two), (q13 + q02).scale(two)],
+        [(q12 + q03).scale(two), q00 - q11 + q22 - q33, (q23 - q01).scale(two)],
+        [(q13 - q02).scale(two), (q23 + q01).scale(two), q00 - q11 - q22 + q33],
+    ];
+    (rot, q00 + q11 + q22 + q33)
+}
+
 /// u x v for u on the ring of the unknowns and v on that of the parameters.
 #[inline(always)]
-fn cross_with<T: Ring + Mul<P, Output = T>, P: Copy>(u: &[T; 3], v: &[P; 3]) -> [T; 3] {
+pub(crate) fn cross_with<T: Ring + Mul<P, Output = T>, P: Copy>(u: &[T; 3], v: &[P; 3]) -> [T; 3] {
     [u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0]]
 }
 
@@ -496,22 +516,26 @@ pub fn homogeneous_residual_on<T: Ring + Mul<P, Output = T>, P: Copy, const M: u
     p: &RingParams<P, M>,
     patch: &SVector<C, N1>,
 ) -> [T; N1] {
+    let mut f = homogeneous_equations_on::<T, P, M, N1>(w, p);
+    f[7 + M] = patch_equation(w, patch);
+    f
+}
+
+/// The m + 7 homogeneous equations of the model on a ring (the last entry, the patch row,
+/// left zero): the formula `TautCables` gives the continuation engine.
+pub fn homogeneous_equations_on<T: Ring + Mul<P, Output = T>, P: Copy, const M: usize, const N1: usize>(
+    w: &[T; N1],
+    p: &RingParams<P, M>,
+) -> [T; N1] {
     debug_assert_eq!(N1, M + 8);
     let x = [w[0], w[1], w[2]];
-    let (q0, q1, q2, q3) = (w[3], w[4], w[5], w[6]);
     let s = w[M + 7];
-    let (s2, two) = (s * s, C::new(2.0, 0.0));
+    let s2 = s * s;
     let (s3, s4) = (s2 * s, s2 * s2);
-    let (q00, q11, q22, q33) = (q0 * q0, q1 * q1, q2 * q2, q3 * q3);
-    let (q01, q02, q03, q12, q13, q23) = (q0 * q1, q0 * q2, q0 * q3, q1 * q2, q1 * q3, q2 * q3);
-    let rot = [
-        [q00 + q11 - q22 - q33, (q12 - q03).scale(two), (q13 + q02).scale(two)],
-        [(q12 + q03).scale(two), q00 - q11 + q22 - q33, (q23 - q01).scale(two)],
-        [(q13 - q02).scale(two), (q23 + q01).scale(two), q00 - q11 - q22 + q33],
-    ];
+    let (rot, qq) = rotation_on([w[3], w[4], w[5], w[6]]);
     let zero = T::constant(C::new(0.0, 0.0));
     let mut f = [zero; N1];
-    f[0] = q00 + q11 + q22 + q33 - s2;
+    f[0] = qq - s2;
     let xs: [T; 3] = std::array::from_fn(|r| x[r] * s);
     let x_cross_load = cross_with(&x, &p.load);
     let mut force: [T; 3] = std::array::from_fn(|r| s3 * p.load[r]);
@@ -532,10 +556,5 @@ pub fn homogeneous_residual_on<T: Ring + Mul<P, Output = T>, P: Copy, const M: u
         f[1 + M + r] = force[r];
         f[4 + M + r] = moment[r];
     }
-    let mut constraint = T::constant(C::new(-1.0, 0.0));
-    for c in 0..N1 {
-        constraint = constraint + w[c].scale(patch[c]);
-    }
-    f[7 + M] = constraint;
     f
 }

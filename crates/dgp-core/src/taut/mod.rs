@@ -2,21 +2,23 @@
 //! the stored start system, automatic re-tracking of failed or jumped paths, an optional
 //! from-scratch solve when solutions are still missing, refinement and reporting.
 
-use crate::endpoints::{first_occurrence, is_real, same_solution, SolutionSet};
+pub mod monodromy;
+pub mod start_systems;
+
 use crate::error::{DgpError, Result};
-use crate::endpoints::canonical;
-use crate::homotopy::{track_through, ParameterHomotopy, TRACKED_END_RESIDUAL};
+use crate::model::pose::{is_real, QuaternionSign};
+use crate::model::system::TautCables;
 use crate::model::{self, rotation, Params};
-use crate::monodromy::{self, MonodromyOptions};
 use crate::robot::Robot;
-use crate::start_systems::{embedded_data, StartSystem, StartSystemData, EXPECTED_BOUNDARY_SOLUTIONS, EXPECTED_SOLUTIONS};
-use crate::tracker::{condition_number, refine, TrackerOptions};
+use continuation::harvest::{harvest_from, Effort, Harvest, HarvestOptions};
+use continuation::monodromy::MonodromyOptions;
+use continuation::tracker::{condition_number, TrackerOptions};
 use nalgebra::SVector;
 use num_complex::Complex64 as C;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
+use start_systems::{embedded_data, StartSystem, StartSystemData, EXPECTED_BOUNDARY_SOLUTIONS, EXPECTED_SOLUTIONS};
 use std::sync::Arc;
 
 /// DGP-Solver's "Method Type".
@@ -135,130 +137,27 @@ pub fn validate_group(robot: &Robot, group: &[usize]) -> Result<()> {
     Ok(())
 }
 
-/// Distinct end points gathered over the rounds.
-#[derive(Default)]
-struct Harvest<const N: usize> {
-    points: SolutionSet<N>,
-}
-
-impl<const N: usize> Harvest<N> {
-    fn add(&mut self, z: SVector<C, N>) {
-        self.points.insert(z);
-    }
-
-    /// A robot's parameters are real, so the complex conjugate of a solution is a solution:
-    /// add the conjugates that no path reached (typically of huge, ill-conditioned
-    /// solutions whose partner path failed), each Newton-refined and checked.
-    fn add_conjugates<const M: usize>(&mut self, target: &Params<M>) {
-        let h = ParameterHomotopy::new(target, target, C::from(1.0));
-        let originals: Vec<SVector<C, N>> = self.points.points().to_vec();
-        for z in originals {
-            let w = z.map(|c| c.conj());
-            if self.points.find(&w).is_some() {
-                continue;
-            }
-            // The conjugate's residual is the conjugate of the solution's, so it is accepted
-            // whenever the solution was: by the tracked end points' bound, or by its own
-            // residual when that is larger (a huge solution polished in double-double
-            // arithmetic, whose double-precision residual is rounding-limited). Refinement
-            // only polishes it, and must not carry an ill-conditioned point away (Newton
-            // steps there are as large as cond * residual).
-            let bound = TRACKED_END_RESIDUAL.max(1.5 * model::relative_residual::<M, N>(&z, target));
-            let (refined, _) = refine(&h, w, 1.0, 8);
-            if model::relative_residual::<M, N>(&refined, target) <= bound && same_solution(&refined, &w) {
-                self.add(canonical(&refined));
-            } else if model::relative_residual::<M, N>(&w, target) <= bound {
-                self.add(canonical(&w));
-            }
-        }
+impl SolveOptions {
+    /// The options of the engine's solve at a target. Conjugate completion is on: a robot is
+    /// real, and at the complex targets of family starts no conjugate passes its checks.
+    fn harvest(&self) -> HarvestOptions {
+        HarvestOptions { tracker: self.tracker, retries: self.retries, real_target: true }
     }
 }
 
-fn random_gamma(rng: &mut ChaCha8Rng) -> C {
-    C::from_polar(1.0, rng.gen_range(0.0..std::f64::consts::TAU))
-}
-
-/// Gamma of the first round: close to 1. The start point is complex, so the straight
-/// segment is already generic; a gamma of large angle swings the path s(t) far out into
-/// the complex plane (through infinity for gamma = -1), which made paths up to twice as long.
-fn first_gamma(rng: &mut ChaCha8Rng) -> C {
-    C::from_polar(1.0, rng.gen_range(-0.5..0.5))
-}
-
-/// Track the start solutions `indices` along the chain of parameter points.
-fn track_all<const M: usize, const N: usize, const N1: usize>(
-    chain: &[&Params<M>],
-    gamma: C,
-    starts: &[SVector<C, N>],
-    indices: &[usize],
-    tracker: &TrackerOptions,
-) -> Vec<Option<SVector<C, N>>> {
-    indices.par_iter().map(|&i| track_through::<M, N, N1>(chain, gamma, starts[i], tracker)).collect()
-}
-
-/// Work counters of a solve.
-#[derive(Default)]
-struct Effort {
-    paths: usize,
-    rounds: usize,
-}
-
-/// Track a complete solution set at `start` to the target, with the recovery rounds:
-/// round 1 tracks every path; round 2 re-tracks, with careful steps, the paths that failed
-/// or share an end point with another (path jumping); further rounds track every path
-/// through a random complex intermediate point with a new gamma. After each round the
-/// conjugates of the solutions found are added.
+/// `harvest_from` on the all-taut system of m cables, every solution expected.
 #[allow(clippy::too_many_arguments)]
-fn harvest_from<const M: usize, const N: usize, const N1: usize>(
+fn harvest_group<const M: usize, const N: usize, const N1: usize>(
     start: &Params<M>,
     starts: &[SVector<C, N>],
     target: &Params<M>,
     expected_total: usize,
     opts: &SolveOptions,
     rng: &mut ChaCha8Rng,
-    harvest: &mut Harvest<N>,
+    harvest: &mut Harvest<N, QuaternionSign>,
     effort: &mut Effort,
 ) {
-    let all: Vec<usize> = (0..starts.len()).collect();
-    let gamma = first_gamma(rng);
-    let ends = track_all::<M, N, N1>(&[start, target], gamma, starts, &all, &opts.tracker);
-    effort.paths += all.len();
-    effort.rounds += 1;
-    let points: Vec<SVector<C, N>> = ends.iter().flatten().copied().collect();
-    let owner = first_occurrence(&points);
-    let mut suspects = Vec::new();
-    let mut k = 0;
-    for (i, end) in ends.iter().enumerate() {
-        match end {
-            None => suspects.push(i),
-            Some(_) => {
-                let shared = owner[k] != k || owner.iter().enumerate().any(|(j, &o)| o == k && j != k);
-                if shared {
-                    suspects.push(i);
-                }
-                k += 1;
-            }
-        }
-    }
-    points.into_iter().for_each(|z| harvest.add(z));
-    harvest.add_conjugates(target);
-    let first_round = effort.rounds;
-    if harvest.points.len() < expected_total && !suspects.is_empty() && opts.retries > 0 {
-        let again = track_all::<M, N, N1>(&[start, target], gamma, starts, &suspects, &opts.tracker.cautious());
-        effort.paths += suspects.len();
-        effort.rounds += 1;
-        again.into_iter().flatten().for_each(|z| harvest.add(z));
-        harvest.add_conjugates(target);
-    }
-    while harvest.points.len() < expected_total && effort.rounds - first_round < opts.retries {
-        let via = monodromy::random_params::<M>(rng);
-        let gamma = random_gamma(rng);
-        let ends = track_all::<M, N, N1>(&[start, &via, target], gamma, starts, &all, &opts.tracker.cautious());
-        effort.paths += all.len();
-        effort.rounds += 1;
-        ends.into_iter().flatten().for_each(|z| harvest.add(z));
-        harvest.add_conjugates(target);
-    }
+    harvest_from::<TautCables<M>, N, N1>(&TautCables, start, starts, target, Some(expected_total), &opts.harvest(), rng, harvest, effort);
 }
 
 fn solve_m<const M: usize, const N: usize, const N1: usize>(robot: &Robot, group: &[usize], opts: &SolveOptions) -> Result<TautReport> {
@@ -271,7 +170,7 @@ fn solve_m<const M: usize, const N: usize, const N1: usize>(robot: &Robot, group
     if opts.method != Method::General {
         let data = opts.starts.as_ref().and_then(|f| f.get(group)).map_or_else(|| embedded_data(M), Ok)?;
         let start = data.to_system::<M, N>()?;
-        harvest_from::<M, N, N1>(&start.params, &start.solutions, &target, expected_total, opts, &mut rng, &mut harvest, &mut effort);
+        harvest_group::<M, N, N1>(&start.params, &start.solutions, &target, expected_total, opts, &mut rng, &mut harvest, &mut effort);
     }
     let used_general = match opts.method {
         Method::Parameter => false,
@@ -283,7 +182,7 @@ fn solve_m<const M: usize, const N: usize, const N1: usize>(robot: &Robot, group
         let mono = MonodromyOptions { target: Some(expected_total), ..Default::default() };
         let (base, result) = monodromy::solve_generic::<M, N, N1>(rng.gen(), &mono);
         effort.paths += result.paths_tracked;
-        harvest_from::<M, N, N1>(&base, &result.solutions, &target, expected_total, opts, &mut rng, &mut harvest, &mut effort);
+        harvest_group::<M, N, N1>(&base, &result.solutions, &target, expected_total, opts, &mut rng, &mut harvest, &mut effort);
     }
     let (paths, rounds) = (effort.paths, effort.rounds);
 
@@ -444,7 +343,7 @@ fn family_start<const M: usize, const N: usize, const N1: usize>(
         // completion finds nothing to add and only the tracked end points count.
         let mut harvest = Harvest::default();
         let mut effort = Effort::default();
-        harvest_from::<M, N, N1>(&generic.params, &generic.solutions, &target, expected_total, opts, &mut rng, &mut harvest, &mut effort);
+        harvest_group::<M, N, N1>(&generic.params, &generic.solutions, &target, expected_total, opts, &mut rng, &mut harvest, &mut effort);
         if harvest.points.len() == expected_total {
             let system = StartSystem { params: target, solutions: harvest.points.into_points() };
             return Ok(Some(StartSystemData::from_system(seed, 0, effort.paths, &system)));
@@ -456,6 +355,8 @@ fn family_start<const M: usize, const N: usize, const N1: usize>(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::model::pose::{canonical, same_solution};
+    use continuation::parameter_homotopy::TRACKED_END_RESIDUAL;
 
     const M: usize = 3;
     const N: usize = 10;
@@ -474,8 +375,8 @@ mod tests {
         let total = EXPECTED_SOLUTIONS[M] + EXPECTED_BOUNDARY_SOLUTIONS[M];
         let (mut harvest, mut effort) = (Harvest::default(), Effort::default());
         let mut rng = ChaCha8Rng::seed_from_u64(5);
-        harvest_from::<M, N, 11>(&start.params, &start.solutions, &target, total, &SolveOptions::default(), &mut rng,
-                                 &mut harvest, &mut effort);
+        harvest_group::<M, N, 11>(&start.params, &start.solutions, &target, total, &SolveOptions::default(), &mut rng,
+                                  &mut harvest, &mut effort);
         assert_eq!(harvest.points.len(), total, "the parameter homotopy should find every solution");
         (target, harvest.points.points().to_vec())
     }
@@ -500,9 +401,9 @@ mod tests {
         let (target, all) = complete_set();
         let (kept, dropped) = halves(&all);
         assert!(dropped.len() > 20 && kept.len() + dropped.len() == all.len());
-        let mut harvest = Harvest::default();
+        let mut harvest = Harvest::<N, QuaternionSign>::default();
         kept.iter().for_each(|z| harvest.add(*z));
-        harvest.add_conjugates(&target);
+        harvest.add_conjugates::<TautCables<M>, 11>(&TautCables, &target);
         assert_eq!(harvest.points.len(), all.len(), "real solutions are not doubled, every conjugate is added");
         for w in &dropped {
             let found = harvest.points.find(w).expect("each left-out conjugate is found again");
@@ -520,9 +421,9 @@ mod tests {
         let noisy = z.map(|c| c * C::new(1.0 + 1e-7, 3e-8));
         let residual = model::relative_residual::<M, N>(&noisy, &target);
         assert!(residual > 10.0 * TRACKED_END_RESIDUAL, "the perturbation should exceed the tracked bound");
-        let mut harvest = Harvest::default();
+        let mut harvest = Harvest::<N, QuaternionSign>::default();
         harvest.add(noisy);
-        harvest.add_conjugates(&target);
+        harvest.add_conjugates::<TautCables<M>, 11>(&TautCables, &target);
         assert_eq!(harvest.points.len(), 2);
         let conjugate = harvest.points.points()[1];
         assert!(same_solution(&conjugate, &canonical(&z.map(|c| c.conj()))));

@@ -13,8 +13,9 @@
 //! one of `model::homogeneous_residual_on`, which the tests hold it to.
 
 use crate::model::RingParams;
-use crate::series::Affine;
-use crate::tracker::PathExpansion;
+use continuation::numbers::series::Affine;
+use continuation::system::SystemExpansion;
+use continuation::tracker::PathExpansion;
 use nalgebra::SVector;
 use num_complex::Complex64 as C;
 
@@ -207,5 +208,11 @@ impl<const M: usize, const N1: usize> PathExpansion<N1> for ResidualExpansion<M,
             3 => self.update::<3>(),
             _ => self.update::<4>(),
         }
+    }
+}
+
+impl<const M: usize, const N1: usize> SystemExpansion<N1, RingParams<Affine, M>> for ResidualExpansion<M, N1> {
+    fn restart(&mut self, w: &SVector<C, N1>, moving: RingParams<Affine, M>) {
+        ResidualExpansion::restart(self, w, moving);
     }
 }

@@ -6,8 +6,8 @@
 //! sides (tangent and Newton update at the same point).
 //!
 //! A `Layout` stores a system permuted, so that `factorise_sparse_in_place` can skip a
-//! block of structural zeros: the robots' Jacobians have no entries in the tension columns
-//! outside the equilibrium rows (see `model::solver_layout`).
+//! block of structural zeros, such as unknowns that enter only a few of the equations (a
+//! system states it through `System::jacobian_layout`).
 
 use nalgebra::{SMatrix, SVector};
 use num_complex::Complex64 as C;

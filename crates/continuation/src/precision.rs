@@ -1,20 +1,19 @@
 //! Newton's method in double-double arithmetic throughout: residual, Jacobian and solve.
 //!
-//! Some solutions are huge (|G| ~ 1e4 to 1e5 times the robot's size, s / |w| ~ 1e-5 in
-//! projective coordinates) and so close to the solutions at infinity that the Jacobian's
-//! condition number reaches 1e16 to 1e19. There a double-precision factorisation is noise:
+//! Some solutions are huge (|z| ~ 1e4 to 1e5, s / |w| ~ 1e-5 in projective coordinates) and
+//! so close to the solutions at infinity that the Jacobian's condition number reaches 1e16
+//! to 1e19. There a double-precision factorisation is noise:
 //! two paths ending at the same such solution stop up to 1e-5 apart, farther than the
 //! deduplication's 1e-6, and were counted twice (217 of 216). With the Jacobian and its
 //! solve in double-double arithmetic too, Newton's method converges quadratically at these
 //! points (updates 8e-13, 1e-20 at a condition number of 2e18), so end points near infinity
 //! are polished this way before they are compared, as are finite end points whose residual
-//! double-precision Newton cannot bring to rounding level (condition numbers of 1e15 at
-//! solutions with tensions ~1e4 times the load, next to robots whose cables can all be
-//! parallel). A Jacobian costs N evaluations of the
+//! double-precision Newton cannot bring to rounding level (condition numbers of 1e15 next
+//! to a degenerate member of the family). A Jacobian costs N evaluations of the
 //! residual on dual numbers and a solve O(N^3) double-double operations, about a
 //! millisecond for the rare points that need it.
 
-use crate::extended::{solve_dd, ComplexDD};
+use crate::numbers::double_double::{solve_dd, ComplexDD};
 use nalgebra::SVector;
 use num_complex::Complex64 as C;
 

@@ -1,7 +1,7 @@
 //! Predictor-corrector path tracker for square homotopies H(z, t) = 0, t in [0, 1].
 //!
 //! Predictors: a Pade approximant built from the path's power series (`track_pade`, for
-//! homotopies that evaluate on series: the robots' parameter homotopies), or classical
+//! homotopies that evaluate on series: the parameter homotopies of `parameter_homotopy`), or classical
 //! Runge-Kutta 4 on the Davidenko equation dz/dt = -H_z^{-1} H_t (`track`, any homotopy).
 //! Corrector: at most a few Newton iterations that must contract; a step whose corrector
 //! does not converge, or whose predictor error is too large, is rejected and halved; the
@@ -143,7 +143,7 @@ fn tangent<H: Homotopy<N>, const N: usize>(h: &H, z: &SVector<C, N>, t: f64) -> 
 /// Below this relative size, a Newton update that shrinks by less than a factor 4 is rounding
 /// noise: Newton's quadratic convergence would have taken it far lower. The updates of most
 /// solutions level off at 1e-15 to 1e-12, so a test against 1e-15 alone iterates on noise.
-pub(crate) const ROUNDING_UPDATE: f64 = 1e-11;
+pub const ROUNDING_UPDATE: f64 = 1e-11;
 
 /// Below this relative size, Newton updates that stop contracting are rounding noise: the
 /// residual's accuracy, not the step, limits the corrector there. A path switches to
@@ -355,7 +355,7 @@ pub fn pade_prediction<const N: usize>(x: &[SVector<C, N>; 5], u: C) -> SVector<
 /// accepted point, with the Jacobian factorisation the corrector left there: one
 /// factorisation per step instead of the three of Runge-Kutta's extra stages, and a rejected
 /// step retries from the same coefficients. With the same tolerances it takes about a third
-/// fewer steps than Runge-Kutta 4 on the parameter homotopies of the robots.
+/// fewer steps than Runge-Kutta 4 on the parameter homotopies it was measured on (10 to 14 unknowns).
 pub fn track_pade<H: TaylorHomotopy<N>, const N: usize>(h: &H, z0: SVector<C, N>, opts: &TrackerOptions) -> PathResult<N> {
     let mut expansion = h.new_expansion();
     let expand = |z: &SVector<C, N>, t: f64, lu: &Lu<N>| taylor_coefficients(h, &mut expansion, z, t, lu);

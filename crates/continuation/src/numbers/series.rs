@@ -3,29 +3,13 @@
 //!
 //! The tracker's predictor needs the Taylor coefficients of a solution path x(t). They
 //! follow order by order from H(x(t), t) = 0: with x_0..x_{k-1} known, the coefficient of
-//! h^k of H(x_0 + ... + x_{k-1} h^{k-1}, t + h) equals -H_x x_k. Evaluating the model's
-//! formula on series gives those coefficients exactly: it is the reference against which
-//! the faster order-by-order expansion of `expansion` is tested.
+//! h^k of H(x_0 + ... + x_{k-1} h^{k-1}, t + h) equals -H_x x_k. Evaluating a system's
+//! formula on series gives those coefficients exactly (`expansion::SeriesExpansion`); on
+//! series of two terms it gives Jacobian columns and parameter derivatives.
 
+use super::Ring;
 use num_complex::Complex64 as C;
 use std::ops::{Add, Mul, Neg, Sub};
-
-/// Numbers a polynomial formula can be evaluated on.
-pub trait Ring: Copy + Add<Output = Self> + Sub<Output = Self> + Mul<Output = Self> + Neg<Output = Self> {
-    fn constant(c: C) -> Self;
-    fn scale(self, c: C) -> Self;
-}
-
-impl Ring for C {
-    #[inline(always)]
-    fn constant(c: C) -> Self {
-        c
-    }
-    #[inline(always)]
-    fn scale(self, c: C) -> Self {
-        self * c
-    }
-}
 
 /// c_0 + c_1 h + ... + c_{K-1} h^{K-1}, products truncated after h^{K-1}.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -88,6 +72,15 @@ impl<const K: usize> Ring for Series<K> {
     }
     #[inline(always)]
     fn scale(self, c: C) -> Self {
+        Series(self.0.map(|v| v * c))
+    }
+}
+
+/// A series times a constant (a parameter that does not move).
+impl<const K: usize> Mul<C> for Series<K> {
+    type Output = Self;
+    #[inline(always)]
+    fn mul(self, c: C) -> Self {
         Series(self.0.map(|v| v * c))
     }
 }

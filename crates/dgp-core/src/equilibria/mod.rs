@@ -5,10 +5,12 @@
 //! One taut cable is solved in closed form: A, B and G aligned with the load; the rotation
 //! about that line is free, so only G is determined.
 
+pub mod stability;
+
 use crate::error::{DgpError, Result};
 use crate::robot::Robot;
-use crate::solve::{solve_group, validate_group, SolveOptions, TautReport, TautSolution};
-use crate::stability::{is_stable, TautEquilibrium};
+use crate::taut::{solve_group, validate_group, SolveOptions, TautReport, TautSolution};
+use crate::equilibria::stability::{is_stable, TautEquilibrium};
 use nalgebra::{Matrix3, Rotation3, Unit, Vector3};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};

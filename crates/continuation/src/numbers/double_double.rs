@@ -1,16 +1,17 @@
 //! Double-double arithmetic (about 32 significant digits) for residuals, with dual numbers
-//! and a linear solve on it for the Jacobians of `extended_newton`.
+//! and a linear solve on it for the Newton steps of `precision`.
 //!
 //! Near some end points (huge solutions, close to the hyperplane at infinity) the residual
 //! evaluated in double precision is dominated by rounding: Newton's updates then stagnate at
 //! ~1e-6 of the point instead of converging, and the tracker stalls. Evaluating the residual
 //! alone more accurately, with the Jacobian and its factorisation still in double precision,
 //! restores Newton's convergence (mixed-precision iterative refinement) as long as the
-//! condition number stays well below 1e16 (beyond, `extended_newton` takes over). Each number is an unevaluated sum hi + lo with
+//! condition number stays well below 1e16 (beyond, `precision` takes over). Each number is an unevaluated sum hi + lo with
 //! |lo| <= ulp(hi) / 2; the error-free products use Dekker's splitting, so no fused
 //! multiply-add is needed.
 
-use crate::series::{Affine, Ring};
+use super::series::Affine;
+use super::Ring;
 use num_complex::Complex64 as C;
 use std::ops::{Add, Mul, Neg, Sub};
 

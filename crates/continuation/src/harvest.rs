@@ -1,0 +1,165 @@
+//! Solving at a target parameter point from a complete solution set at a start point:
+//! parameter homotopy with re-tracking rounds and conjugate completion.
+
+use crate::endpoints::{first_occurrence, same_solution, SolutionSet, Symmetry};
+use crate::parameter_homotopy::{track_through, AtParameters, TRACKED_END_RESIDUAL};
+use crate::system::System;
+use crate::tracker::{refine, TrackerOptions};
+use nalgebra::SVector;
+use num_complex::Complex64 as C;
+use rand::Rng;
+use rand_chacha::ChaCha8Rng;
+use rayon::prelude::*;
+
+/// Distinct end points gathered over the rounds.
+pub struct Harvest<const N: usize, S: Symmetry<N>> {
+    pub points: SolutionSet<N, S>,
+}
+
+impl<const N: usize, S: Symmetry<N>> Default for Harvest<N, S> {
+    fn default() -> Self {
+        Harvest { points: SolutionSet::default() }
+    }
+}
+
+impl<const N: usize, Sym: Symmetry<N>> Harvest<N, Sym> {
+    pub fn add(&mut self, z: SVector<C, N>) {
+        self.points.insert(z);
+    }
+
+    /// At a real parameter point the complex conjugate of a solution is a solution: add the
+    /// conjugates that no path reached (typically of huge, ill-conditioned solutions whose
+    /// partner path failed), each Newton-refined and checked.
+    pub fn add_conjugates<S, const N1: usize>(&mut self, system: &S, target: &S::Params)
+    where
+        S: System<N, N1, Symmetry = Sym>,
+    {
+        let at_target = AtParameters { system, params: target };
+        let originals: Vec<SVector<C, N>> = self.points.points().to_vec();
+        for z in originals {
+            let w = z.map(|c| c.conj());
+            if self.points.find(&w).is_some() {
+                continue;
+            }
+            // The conjugate's residual is the conjugate of the solution's, so it is accepted
+            // whenever the solution was: by the tracked end points' bound, or by its own
+            // residual when that is larger (a huge solution polished in double-double
+            // arithmetic, whose double-precision residual is rounding-limited). Refinement
+            // only polishes it, and must not carry an ill-conditioned point away (Newton
+            // steps there are as large as cond * residual).
+            let bound = TRACKED_END_RESIDUAL.max(1.5 * system.relative_residual(&z, target));
+            let (refined, _) = refine(&at_target, w, 1.0, 8);
+            if system.relative_residual(&refined, target) <= bound && same_solution::<Sym, N>(&refined, &w) {
+                self.add(Sym::canonical(&refined));
+            } else if system.relative_residual(&w, target) <= bound {
+                self.add(Sym::canonical(&w));
+            }
+        }
+    }
+}
+
+/// Work counters of a solve.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Effort {
+    pub paths: usize,
+    pub rounds: usize,
+}
+
+#[derive(Clone, Copy, Debug)]
+pub struct HarvestOptions {
+    pub tracker: TrackerOptions,
+    /// Rounds through a random intermediate point, after the first round and the
+    /// re-tracking of its suspect paths, while solutions are missing.
+    pub retries: usize,
+    /// The target's parameters are real, so the conjugates of solutions are solutions.
+    pub real_target: bool,
+}
+
+pub fn random_gamma(rng: &mut ChaCha8Rng) -> C {
+    C::from_polar(1.0, rng.gen_range(0.0..std::f64::consts::TAU))
+}
+
+/// Gamma of the first round: close to 1. The start point is complex, so the straight
+/// segment is already generic; a gamma of large angle swings the path s(t) far out into
+/// the complex plane (through infinity for gamma = -1), which made paths up to twice as long.
+fn first_gamma(rng: &mut ChaCha8Rng) -> C {
+    C::from_polar(1.0, rng.gen_range(-0.5..0.5))
+}
+
+/// Track the start solutions `indices` along the chain of parameter points.
+fn track_all<S: System<N, N1>, const N: usize, const N1: usize>(
+    system: &S,
+    chain: &[&S::Params],
+    gamma: C,
+    starts: &[SVector<C, N>],
+    indices: &[usize],
+    tracker: &TrackerOptions,
+) -> Vec<Option<SVector<C, N>>> {
+    indices.par_iter().map(|&i| track_through(system, chain, gamma, starts[i], tracker)).collect()
+}
+
+/// Track a complete solution set `starts` at `start` to the target, with the recovery
+/// rounds: round 1 tracks every path; round 2 re-tracks, with careful steps, the paths that
+/// failed or share an end point with another (path jumping); further rounds track every
+/// path through a random complex intermediate point with a new gamma, while fewer than
+/// `expected` solutions are known (no such rounds when the count is unknown). After each
+/// round the conjugates of the solutions found are added at a real target.
+#[allow(clippy::too_many_arguments)]
+pub fn harvest_from<S: System<N, N1>, const N: usize, const N1: usize>(
+    system: &S,
+    start: &S::Params,
+    starts: &[SVector<C, N>],
+    target: &S::Params,
+    expected: Option<usize>,
+    opts: &HarvestOptions,
+    rng: &mut ChaCha8Rng,
+    harvest: &mut Harvest<N, S::Symmetry>,
+    effort: &mut Effort,
+) {
+    let missing = |harvest: &Harvest<N, S::Symmetry>| expected.map_or(true, |e| harvest.points.len() < e);
+    let complete = |harvest: &mut Harvest<N, S::Symmetry>| {
+        if opts.real_target {
+            harvest.add_conjugates(system, target);
+        }
+    };
+    let all: Vec<usize> = (0..starts.len()).collect();
+    let gamma = first_gamma(rng);
+    let ends = track_all(system, &[start, target], gamma, starts, &all, &opts.tracker);
+    effort.paths += all.len();
+    effort.rounds += 1;
+    let points: Vec<SVector<C, N>> = ends.iter().flatten().copied().collect();
+    let owner = first_occurrence::<S::Symmetry, N>(&points);
+    let mut suspects = Vec::new();
+    let mut k = 0;
+    for (i, end) in ends.iter().enumerate() {
+        match end {
+            None => suspects.push(i),
+            Some(_) => {
+                let shared = owner[k] != k || owner.iter().enumerate().any(|(j, &o)| o == k && j != k);
+                if shared {
+                    suspects.push(i);
+                }
+                k += 1;
+            }
+        }
+    }
+    points.into_iter().for_each(|z| harvest.add(z));
+    complete(harvest);
+    let first_round = effort.rounds;
+    if missing(harvest) && !suspects.is_empty() && opts.retries > 0 {
+        let again = track_all(system, &[start, target], gamma, starts, &suspects, &opts.tracker.cautious());
+        effort.paths += suspects.len();
+        effort.rounds += 1;
+        again.into_iter().flatten().for_each(|z| harvest.add(z));
+        complete(harvest);
+    }
+    while expected.is_some() && missing(harvest) && effort.rounds - first_round < opts.retries {
+        let via = system.random_point(rng);
+        let gamma = random_gamma(rng);
+        let ends = track_all(system, &[start, &via, target], gamma, starts, &all, &opts.tracker.cautious());
+        effort.paths += all.len();
+        effort.rounds += 1;
+        ends.into_iter().flatten().for_each(|z| harvest.add(z));
+        complete(harvest);
+    }
+}

@@ -1,0 +1,28 @@
+//! continuation: numerical continuation for parametrised square polynomial systems.
+//!
+//! Layers, each using only those above it:
+//! * `numbers`: the rings one formula is evaluated on (complex doubles, truncated power
+//!   series, double-double numbers and their duals); `linalg`: small LU factorisations.
+//! * `system`: the `System` trait, a parametrised system in projective form written once
+//!   over any ring, from which residuals, Jacobians, parameter derivatives, path series and
+//!   double-double evaluations follow; `expansion`: its generic path series.
+//! * `tracker`: predictor-corrector path tracking (Pade or Runge-Kutta predictor, step
+//!   control, double-double residuals where double precision runs out); `precision`:
+//!   Newton's method in double-double arithmetic throughout.
+//! * `endpoints`: symmetries, distances, realness and sets of distinct solutions.
+//! * `parameter_homotopy`: the homotopy between two parameter points in projective
+//!   coordinates and the end game of a path; `harvest`: solving at a target from a complete
+//!   start set, with re-tracking rounds and conjugate completion; `monodromy`: complete
+//!   solution sets from a few solutions; `start_data`: their stored form.
+
+pub mod endpoints;
+pub mod expansion;
+pub mod harvest;
+pub mod linalg;
+pub mod monodromy;
+pub mod numbers;
+pub mod parameter_homotopy;
+pub mod precision;
+pub mod start_data;
+pub mod system;
+pub mod tracker;

@@ -1,0 +1,203 @@
+//! A square polynomial system with parameters, F(z; p) = 0, in projective form.
+//!
+//! N affine unknowns z are homogenised with one more coordinate s, w = (z s, s), N1 = N + 1:
+//! equation k becomes s^d_k F_k(w / s), and the engine adds an affine patch `patch . w = 1`
+//! as equation N. A system writes its N homogeneous equations once, over any `Ring` of
+//! numbers, with its parameters as coefficients of a type Q that multiplies that ring:
+//! complex numbers (fixed parameters) or `Affine` (parameters moving linearly along a path).
+//! From that one formula the engine derives, by evaluating it on other numbers:
+//! * residuals and Jacobians (`Series<2>`, one unknown seeded per column),
+//! * derivatives along a parameter direction (`Series<2>` with moving parameters),
+//! * the power series of a path for the Pade predictor (`expansion::SeriesExpansion`),
+//! * residuals and Jacobians in double-double arithmetic (`ComplexDD`, `DualDD`).
+//!
+//! A system may replace the double-precision ones by faster hand-written versions (the
+//! methods with default bodies below), and keep the generic ones as the reference its tests
+//! hold them to.
+
+use crate::endpoints::Symmetry;
+use crate::linalg::{Layout, Lu};
+use crate::numbers::double_double::{ComplexDD, DualDD};
+use crate::numbers::series::{Affine, Series};
+use crate::numbers::Ring;
+use crate::tracker::PathExpansion;
+use nalgebra::{SMatrix, SVector};
+use num_complex::Complex64 as C;
+use rand_chacha::ChaCha8Rng;
+use std::ops::Mul;
+
+/// A point of a parameter space in which the homotopies move linearly.
+pub trait Parameters: Clone + Send + Sync {
+    /// `self + s dp`.
+    fn shifted(&self, dp: &Self, s: C) -> Self;
+    /// `to - self`, as a direction.
+    fn delta(&self, to: &Self) -> Self;
+}
+
+/// The path expansion of a system, started again at each accepted point of a path.
+pub trait SystemExpansion<const N1: usize, Moving>: PathExpansion<N1> {
+    /// Start on the path through w (x_0 = w) whose parameters move as `moving`.
+    fn restart(&mut self, w: &SVector<C, N1>, moving: Moving);
+}
+
+/// A parametrised square polynomial system in projective form (see the module comment).
+pub trait System<const N: usize, const N1: usize>: Sync {
+    type Params: Parameters;
+    /// The parameters as the formula sees them, each coefficient of type Q.
+    type Coefficients<Q: Copy>: Clone;
+    /// The equivalence under which end points are compared (e.g. a sign symmetry).
+    type Symmetry: Symmetry<N>;
+    /// The path expansion of the Pade predictor: `expansion::SeriesExpansion` on the generic
+    /// formula, or a faster one of the system's own.
+    type Expansion<'a>: SystemExpansion<N1, Self::Coefficients<Affine>>
+    where
+        Self: 'a;
+
+    /// Each coefficient `make(c, dc)` from the entries c of p and dc of a direction dp.
+    fn coefficients<Q: Copy>(&self, p: &Self::Params, dp: &Self::Params, make: impl Fn(C, C) -> Q) -> Self::Coefficients<Q>;
+
+    /// The N homogeneous equations at w in entries 0..N; entry N, the patch, is the engine's
+    /// (leave it zero).
+    fn equations<T: Ring + Mul<Q, Output = T>, Q: Copy>(&self, w: &[T; N1], p: &Self::Coefficients<Q>) -> [T; N1];
+
+    /// Largest residual of the affine equations at z, each relative to the size of its
+    /// terms: the acceptance test of end points.
+    fn relative_residual(&self, z: &SVector<C, N>, p: &Self::Params) -> f64;
+
+    /// A random complex parameter point (monodromy loops, detours of re-tracking rounds).
+    fn random_point(&self, rng: &mut ChaCha8Rng) -> Self::Params;
+
+    /// An expansion for paths on the patch, parameters moving as `moving`.
+    fn expansion<'a>(&'a self, patch: &SVector<C, N1>, moving: Self::Coefficients<Affine>) -> Self::Expansion<'a>;
+
+    /// The homogeneous residual (patch included) and its Jacobian, in the order of the
+    /// equations and unknowns.
+    fn homogeneous_residual_and_jacobian(&self, w: &SVector<C, N1>, p: &Self::Params, patch: &SVector<C, N1>) -> (SVector<C, N1>, SMatrix<C, N1, N1>) {
+        generic_residual_and_jacobian(self, w, p, patch)
+    }
+
+    /// The same written into `f` and `jac`, the Jacobian stored as `jacobian_layout` says:
+    /// the tracker's inner loop.
+    fn homogeneous_residual_and_jacobian_into(&self, w: &SVector<C, N1>, p: &Self::Params, patch: &SVector<C, N1>, f: &mut SVector<C, N1>, jac: &mut SMatrix<C, N1, N1>) {
+        (*f, *jac) = self.homogeneous_residual_and_jacobian(w, p, patch);
+    }
+
+    /// Where `homogeneous_residual_and_jacobian_into` stores the Jacobian's entries.
+    fn jacobian_layout(&self) -> Layout<N1> {
+        Layout::dense()
+    }
+
+    /// Factorise a Jacobian written by `homogeneous_residual_and_jacobian_into`.
+    fn factorise_jacobian(&self, lu: &mut Lu<N1>) -> bool {
+        lu.factorise_in_place()
+    }
+
+    /// The derivative of the homogeneous equations along the parameter direction dp (zero
+    /// in the patch row).
+    fn homogeneous_parameter_derivative(&self, w: &SVector<C, N1>, p: &Self::Params, dp: &Self::Params) -> SVector<C, N1> {
+        generic_parameter_derivative(self, w, p, dp)
+    }
+
+    /// The affine equations F(z; p) and their Jacobian (the homogeneous ones at s = 1).
+    fn residual_and_jacobian(&self, z: &SVector<C, N>, p: &Self::Params) -> (SVector<C, N>, SMatrix<C, N, N>) {
+        let w = SVector::<C, N1>::from_fn(|i, _| if i < N { z[i] } else { C::new(1.0, 0.0) });
+        let (f, jac) = generic_residual_and_jacobian(self, &w, p, &SVector::zeros());
+        (f.fixed_rows::<N>(0).into_owned(), jac.fixed_view::<N, N>(0, 0).into_owned())
+    }
+}
+
+/// The patch equation `patch . w - 1` on a ring.
+#[inline(always)]
+pub fn patch_equation<T: Ring, const N1: usize>(w: &[T; N1], patch: &SVector<C, N1>) -> T {
+    let mut constraint = T::constant(C::new(-1.0, 0.0));
+    for c in 0..N1 {
+        constraint = constraint + w[c].scale(patch[c]);
+    }
+    constraint
+}
+
+/// The homogeneous residual (patch included) on a ring.
+pub fn residual_on<S, T, Q, const N: usize, const N1: usize>(system: &S, w: &[T; N1], p: &S::Coefficients<Q>, patch: &SVector<C, N1>) -> [T; N1]
+where
+    S: System<N, N1> + ?Sized,
+    T: Ring + Mul<Q, Output = T>,
+    Q: Copy,
+{
+    let mut f = system.equations(w, p);
+    f[N] = patch_equation(w, patch);
+    f
+}
+
+/// Residual and Jacobian from the generic formula on series of two terms, one column each.
+pub fn generic_residual_and_jacobian<S, const N: usize, const N1: usize>(system: &S, w: &SVector<C, N1>, p: &S::Params, patch: &SVector<C, N1>) -> (SVector<C, N1>, SMatrix<C, N1, N1>)
+where
+    S: System<N, N1> + ?Sized,
+{
+    let fixed = system.coefficients(p, p, |c, _| c);
+    let mut f = SVector::<C, N1>::zeros();
+    let mut jac = SMatrix::<C, N1, N1>::zeros();
+    for k in 0..N1 {
+        let seeded: [Series<2>; N1] = std::array::from_fn(|i| Series::linear(w[i], C::new(if i == k { 1.0 } else { 0.0 }, 0.0)));
+        let column = residual_on(system, &seeded, &fixed, patch);
+        for r in 0..N1 {
+            if k == 0 {
+                f[r] = column[r].0[0];
+            }
+            jac[(r, k)] = column[r].0[1];
+        }
+    }
+    (f, jac)
+}
+
+/// The derivative along dp from the generic formula, the parameters moving as p + u dp.
+pub fn generic_parameter_derivative<S, const N: usize, const N1: usize>(system: &S, w: &SVector<C, N1>, p: &S::Params, dp: &S::Params) -> SVector<C, N1>
+where
+    S: System<N, N1> + ?Sized,
+{
+    let moving = system.coefficients(p, dp, |c0, c1| Affine { c0, c1 });
+    let constant: [Series<2>; N1] = std::array::from_fn(|i| Series::linear(w[i], C::new(0.0, 0.0)));
+    let f = system.equations(&constant, &moving);
+    SVector::from_fn(|r, _| if r < N { f[r].0[1] } else { C::new(0.0, 0.0) })
+}
+
+/// The homogeneous residual evaluated in double-double arithmetic, rounded to doubles.
+pub fn extended_residual<S, const N: usize, const N1: usize>(system: &S, w: &SVector<C, N1>, p: &S::Params, patch: &SVector<C, N1>) -> SVector<C, N1>
+where
+    S: System<N, N1> + ?Sized,
+{
+    let fixed = system.coefficients(p, p, |c, _| c);
+    let wide: [ComplexDD; N1] = std::array::from_fn(|i| ComplexDD::new(w[i]));
+    let f = residual_on(system, &wide, &fixed, patch);
+    SVector::from_fn(|i, _| f[i].to_c())
+}
+
+/// The homogeneous residual and its Jacobian (column-major) in double-double arithmetic,
+/// by dual numbers on the generic formula.
+pub fn extended_residual_and_jacobian<S, const N: usize, const N1: usize>(system: &S, w: &[ComplexDD; N1], p: &S::Params, patch: &SVector<C, N1>) -> ([ComplexDD; N1], [[ComplexDD; N1]; N1])
+where
+    S: System<N, N1> + ?Sized,
+{
+    let zero = ComplexDD::new(C::new(0.0, 0.0));
+    let fixed = system.coefficients(p, p, |c0, _| Affine { c0, c1: C::new(0.0, 0.0) });
+    let mut f = [zero; N1];
+    let jac = std::array::from_fn(|k| {
+        let along: [DualDD; N1] = std::array::from_fn(|i| DualDD { v: w[i], d: if i == k { ComplexDD::new(C::new(1.0, 0.0)) } else { zero } });
+        let column = residual_on(system, &along, &fixed, patch);
+        if k == 0 {
+            f = column.map(|c| c.v);
+        }
+        column.map(|c| c.d)
+    });
+    (f, jac)
+}
+
+/// The affine equations F(z; p) from the generic formula (the homogeneous ones at s = 1).
+pub fn affine_residual<S, const N: usize, const N1: usize>(system: &S, z: &SVector<C, N>, p: &S::Params) -> SVector<C, N>
+where
+    S: System<N, N1> + ?Sized,
+{
+    let fixed = system.coefficients(p, p, |c, _| c);
+    let w: [C; N1] = std::array::from_fn(|i| if i < N { z[i] } else { C::new(1.0, 0.0) });
+    let f = system.equations(&w, &fixed);
+    SVector::from_fn(|r, _| f[r])
+}
