@@ -1,4 +1,12 @@
-"""The cable robot as the user describes it, and its JSON file format."""
+"""The cable robot as the user describes it, and its JSON file format.
+
+Any units: every solve runs on the robot's dimensionless form (`Robot.dimensionless`: lengths
+divided by the mean cable length, forces by |load|) and its results are scaled back, so they
+scale exactly with the input. Magnitudes are bounded so that the results stay representable
+in double precision: every coordinate, length and load component at most MAX_MAGNITUDE, the
+mean cable length and |load| at least MIN_MAGNITUDE, every coordinate within
+MAX_RELATIVE_SIZE mean cable lengths of the origin.
+"""
 
 from __future__ import annotations
 
@@ -6,27 +14,45 @@ import json
 import numbers
 import os
 from dataclasses import dataclass
-from typing import Any, Mapping, Union
+from typing import Any, Mapping, Optional, Union
 
 import numpy as np
 
 from . import _core
+from .engine import shown
 
 MAX_CABLES = 6
+
+# Largest coordinate, cable length or load component: results up to 1e8 times the robot's
+# size or its load (far solutions, large tensions) stay finite.
+MAX_MAGNITUDE = 1e300
+# Smallest mean cable length and |load|: results keep their digits (no subnormal numbers).
+MIN_MAGNITUDE = 1e-300
+# Largest coordinate in mean cable lengths: the dimensionless robot's squares stay finite.
+MAX_RELATIVE_SIZE = 1e150
+# Deepest nesting of lists read as an array (an (n, 3) array is two deep).
+MAX_DEPTH = 8
 
 PathLike = Union[str, "os.PathLike[str]"]
 
 
-def _first_non_number(value: Any, where: str) -> str | None:
+def _first_non_number(value: Any, where: str, depth: int = 0) -> Optional[str]:
     """Where the first entry that is not a real number sits, e.g. "a[1][2] is 'x'"."""
     if isinstance(value, bool) or value is None or isinstance(value, (str, bytes, dict)):
-        return f"{where} is {value!r}, not a number"
+        return f"{where} is {shown(value)}, not a number"
     if isinstance(value, (list, tuple)):
+        if depth >= MAX_DEPTH:
+            return f"{where} is a list nested more than {MAX_DEPTH} deep, not an array of numbers"
         for i, item in enumerate(value):
-            found = _first_non_number(item, f"{where}[{i}]")
+            found = _first_non_number(item, f"{where}[{i}]", depth + 1)
             if found:
                 return found
         return None
+    if isinstance(value, numbers.Integral):
+        try:
+            float(value)
+        except OverflowError:
+            return f"{where} is an integer too large for a floating-point number ({shown(value)})"
     if isinstance(value, numbers.Real):
         return None
     if isinstance(value, np.ndarray):
@@ -41,10 +67,77 @@ def _float_array(value: Any, name: str) -> np.ndarray:
         raise ValueError(problem)
     try:
         array = np.array(value, dtype=np.float64)
-    except (TypeError, ValueError) as exc:
+    except (TypeError, ValueError, OverflowError) as exc:
         raise ValueError(f"{name}: not a regular array of numbers ({exc})") from None
     array.flags.writeable = False
     return array
+
+
+def norm(v: "np.ndarray") -> float:
+    """Euclidean norm without overflow or underflow of the squares (for 1e200 or 1e-200)."""
+    v = np.asarray(v, dtype=np.float64)
+    big = float(np.max(np.abs(v))) if v.size else 0.0
+    if big == 0.0 or not np.isfinite(big):
+        return big
+    return big * float(np.sqrt(np.sum(np.square(v / big))))
+
+
+def mean_length(lengths: "np.ndarray") -> float:
+    """The mean of positive numbers, without overflow (mean of 1.5e308 and 1.7e308)."""
+    big = float(np.max(lengths))
+    return big * float(np.mean(lengths / big))
+
+
+def to_user_units(values: Any, unit: float, what: str) -> np.ndarray:
+    """Dimensionless results times their unit; a ValueError where that leaves the
+    floating-point range (what: "position", "tension", ...)."""
+    with np.errstate(over="ignore", invalid="ignore"):
+        out = np.asarray(values) * unit
+    if not np.all(np.isfinite(out)):
+        kind = "force" if what.startswith("tension") else "length"
+        raise ValueError(f"a solution's {what} is beyond the floating-point range (1.8e308) in these units:"
+                         f" give the robot in a larger unit of {kind}")
+    return out
+
+
+def _check_magnitudes(robot: "Robot") -> None:
+    """Refuse the magnitudes whose results could not be represented (see the module's
+    docstring); what the engine refuses anyway (values that are not finite, lengths that are
+    not positive, a zero load) is left to its messages."""
+    arrays = [robot.a, robot.b, robot.g, robot.load, robot.lengths]
+    if not all(np.all(np.isfinite(x)) for x in arrays) or not np.all(robot.lengths > 0) or not np.any(robot.load):
+        return
+    limit = f"{MAX_MAGNITUDE:.0e}"
+    for name, label in (("a", "A"), ("b", "B")):
+        values = np.abs(getattr(robot, name))
+        if values.max() > MAX_MAGNITUDE:
+            i = int(np.argmax(values.max(axis=1)))
+            raise ValueError(f"{name}: a coordinate of {label}{i + 1} is {values.max():.3g}, larger than {limit}:"
+                             " give the robot in a larger unit of length")
+    if np.abs(robot.g).max() > MAX_MAGNITUDE:
+        raise ValueError(f"g: a coordinate of G is {np.abs(robot.g).max():.3g}, larger than {limit}:"
+                         " give the robot in a larger unit of length")
+    if robot.lengths.max() > MAX_MAGNITUDE:
+        i = int(np.argmax(robot.lengths))
+        raise ValueError(f"lengths: the length of cable {i + 1} is {robot.lengths[i]:.3g}, larger than {limit}:"
+                         " give the robot in a larger unit of length")
+    if np.abs(robot.load).max() > MAX_MAGNITUDE:
+        raise ValueError(f"load: a component of the load is {np.abs(robot.load).max():.3g}, larger than {limit}"
+                         " (tensions are multiples of it): give the load in a larger unit of force")
+    if robot.force_unit < MIN_MAGNITUDE:
+        raise ValueError(f"load: |load| is {robot.force_unit:.3g}, smaller than {MIN_MAGNITUDE:.0e}:"
+                         " give the load in a smaller unit of force")
+    unit = robot.length_unit
+    if unit < MIN_MAGNITUDE:
+        raise ValueError(f"lengths: the mean cable length is {unit:.3g}, smaller than {MIN_MAGNITUDE:.0e}:"
+                         " give the robot in a smaller unit of length")
+    for name, label in (("a", "A"), ("b", "B"), ("g", "G")):
+        values = np.abs(getattr(robot, name)).reshape(-1, 3)
+        if values.max() / unit > MAX_RELATIVE_SIZE:
+            i = int(np.argmax(values.max(axis=1)))
+            point = label if name == "g" else f"{label}{i + 1}"
+            raise ValueError(f"{name}: {point} is {values.max() / unit:.3g} mean cable lengths from the origin,"
+                             f" more than {MAX_RELATIVE_SIZE:.0e}: no equilibrium can be computed so far out")
 
 
 def read_json(path: PathLike) -> Any:
@@ -56,6 +149,8 @@ def read_json(path: PathLike) -> Any:
         raise ValueError(f"{os.fspath(path)}: cannot read: {exc.strerror or exc}") from None
     except (json.JSONDecodeError, UnicodeDecodeError) as exc:
         raise ValueError(f"{os.fspath(path)}: not valid JSON: {exc}") from None
+    except RecursionError:
+        raise ValueError(f"{os.fspath(path)}: not valid JSON here: lists or objects nested too deeply") from None
 
 
 @dataclass(frozen=True, eq=False)
@@ -93,12 +188,31 @@ class Robot:
         for name in ("g", "load"):
             if getattr(self, name).shape != (3,):
                 raise ValueError(f"{name} must have shape (3,), got shape {getattr(self, name).shape}")
+        _check_magnitudes(self)
         _core.validate_robot(self.a, self.b, self.g, self.load, self.lengths)
 
     @property
     def cables(self) -> int:
         """Number of cables n."""
         return int(self.a.shape[0])
+
+    @property
+    def length_unit(self) -> float:
+        """The unit of the dimensionless form: the mean cable length."""
+        return mean_length(self.lengths)
+
+    @property
+    def force_unit(self) -> float:
+        """The unit of forces of the dimensionless form: |load|."""
+        return norm(self.load)
+
+    def dimensionless(self) -> "Robot":
+        """The same robot with lengths divided by length_unit and forces by force_unit:
+        positions scale back by length_unit, tensions by force_unit; rotations, flags and
+        stability are the same."""
+        length, force = self.length_unit, self.force_unit
+        return Robot(a=self.a / length, b=self.b / length, g=self.g / length, load=self.load / force,
+                     lengths=self.lengths / length)
 
     def __eq__(self, other: object) -> bool:
         if not isinstance(other, Robot):

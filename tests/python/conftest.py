@@ -69,7 +69,7 @@ _dgp_cache: dict[tuple, "dgpsolver.DgpResult"] = {}
 
 
 def solve_once(robot: Robot, sizes=None, method="parameter-then-general", threads=None, seed=1,
-               progress=None, nsolmiss=1, tracker=None):
+               progress=None, nsolmiss=1, tracker=None, time_limit=None):
     """dgpsolver.solve, computed once per session for given robot and options.
 
     threads is left out of the key: the engine gives the same result for any number of threads.

@@ -24,7 +24,7 @@ PACKAGE = ROOT / "python" / "dgpsolver"
 # (layer, module prefixes), lowest first: a module may import its own layer and those below.
 # The package's __init__ and the realsearch alias only re-export, above everything.
 LAYERS = [
-    ("base", ["dgpsolver._core", "dgpsolver.robot", "dgpsolver.errors", "dgpsolver.protocols"]),
+    ("base", ["dgpsolver._core", "dgpsolver.robot", "dgpsolver.errors", "dgpsolver.protocols", "dgpsolver.engine"]),
     ("plotting", ["dgpsolver.plotting"]),
     ("io", ["dgpsolver.io"]),
     ("features", ["dgpsolver.taut", "dgpsolver.dgp", "dgpsolver.igp", "dgpsolver.search", "dgpsolver.study"]),

@@ -19,9 +19,13 @@ import numpy as np
 import numpy.typing as npt
 
 from ..io.output import RESULT_FORMAT, dumps, result_document, write_results
-from ..robot import Robot
+from ..robot import Robot, to_user_units
 
 FLAG_NAMES = {-3: "complex", -2: "not admissible", -1: "admissible", 0: "nonnegative tensions", 1: "feasible"}
+
+# Generic numbers of solutions of a group of m taut cables: every tension nonzero, and the
+# isolated ones with a zero tension (the engine's counts; those of a group not solved).
+GENERIC_COUNTS = {2: (24, 16), 3: (156, 0), 4: (216, 0), 5: (140, 0), 6: (40, 0)}
 
 
 def _array(value: Any, shape: tuple[int, ...]) -> np.ndarray:
@@ -77,15 +81,17 @@ class Configuration:
         return self.position - self.rotation @ np.asarray(g, dtype=np.float64)
 
     @classmethod
-    def from_dict(cls, group: Sequence[int], d: Mapping[str, Any]) -> "Configuration":
-        """From the engine's dict (or a to_dict() of this class)."""
+    def from_dict(cls, group: Sequence[int], d: Mapping[str, Any], length: float = 1.0,
+                  force: float = 1.0) -> "Configuration":
+        """From the engine's dict (or a to_dict() of this class); position and tensions are
+        multiplied by the units `length` and `force` (those of a dimensionless robot)."""
         return cls(
             group=tuple(int(i) for i in group),
             flag=int(d["flag"]),
-            position=_array(d["position"], (3,)),
+            position=_array(to_user_units(_array(d["position"], (3,)), length, "position"), (3,)),
             rotation=_optional_array(d["rotation"], (3, 3)),
             quaternion=_optional_array(d["quaternion"], (4,)),
-            tensions=_array(d["tensions"], (-1,)),
+            tensions=_array(to_user_units(_array(d["tensions"], (-1,)), force, "tension"), (-1,)),
             stable=bool(d["stable"]),
             hessian_eigenvalues=_array(d["hessian_eigenvalues"], (-1,)),
             residual=float(d["residual"]),
@@ -105,7 +111,8 @@ class GroupResult:
     expected / found: generic number of solutions in the complex field with every tension
     nonzero, and the number found; expected_zero_tension / found_zero_tension: the same for
     the isolated solutions with a zero tension (two cables); all four are None for one
-    cable (closed form). complex: number of non-real solutions; configurations: every real one.
+    cable (closed form). complex: number of non-real solutions; configurations: every real one;
+    solved: False for a group left unsolved by a time limit (then found is 0 and complete False).
     """
 
     group: tuple[int, ...]
@@ -118,6 +125,7 @@ class GroupResult:
     used_general: bool
     paths_tracked: int
     configurations: tuple[Configuration, ...]
+    solved: bool = True
 
     @property
     def name(self) -> str:
@@ -143,7 +151,7 @@ class GroupResult:
         return self.count(1)
 
     @classmethod
-    def _from_core(cls, d: Mapping[str, Any]) -> "GroupResult":
+    def _from_core(cls, d: Mapping[str, Any], length: float = 1.0, force: float = 1.0) -> "GroupResult":
         group = tuple(int(i) for i in d["group"])
         taut = d["taut"] or {}
         return cls(
@@ -156,18 +164,28 @@ class GroupResult:
             complex=int(d["complex"]),
             used_general=bool(taut.get("used_general", False)),
             paths_tracked=int(taut.get("paths_tracked", 0)),
-            configurations=tuple(Configuration.from_dict(group, e) for e in d["real"]),
+            configurations=tuple(Configuration.from_dict(group, e, length, force) for e in d["real"]),
         )
+
+
+def unsolved_group(group: Sequence[int]) -> GroupResult:
+    """The report of a group of two or more cables that was not solved (a time limit)."""
+    expected, zero_tension = GENERIC_COUNTS[len(group)]
+    return GroupResult(group=tuple(int(i) for i in group), expected=expected, found=0,
+                       expected_zero_tension=zero_tension, found_zero_tension=0, complete=False, complex=0,
+                       used_general=False, paths_tracked=0, configurations=(), solved=False)
 
 
 @dataclass(frozen=True, eq=False)
 class DgpResult:
-    """Every group's equilibria, in the order of cable_groups (by size, then lexicographic)."""
+    """Every group's equilibria, in the order of cable_groups (by size, then lexicographic);
+    unsolved: the names of the groups a time limit left unsolved."""
 
     robot: Robot
     groups: tuple[GroupResult, ...]
     method: str
     seed: int
+    unsolved: tuple[str, ...] = ()
 
     @property
     def complete(self) -> bool:
@@ -200,9 +218,11 @@ class DgpResult:
         """The inverse of to_json (and the reader of result.json)."""
         return result_from_document(json.loads(text))
 
-    def write(self, folder: str, *, source: Optional[str] = None, plots: bool = False) -> None:
-        """Write the output folder (see io.output.write_results)."""
-        write_results(self, folder, source=source, plots=plots)
+    def write(self, folder: str, *, source: Optional[str] = None, plots: bool = False,
+              overwrite: bool = False) -> None:
+        """Write the output folder (see io.output.write_results); overwrite=True replaces a
+        folder that holds an earlier output folder (with its result.json), nothing else."""
+        write_results(self, folder, source=source, plots=plots, overwrite=overwrite)
 
 
 def result_from_document(doc: dict[str, Any]) -> "DgpResult":
@@ -220,5 +240,7 @@ def result_from_document(doc: dict[str, Any]) -> "DgpResult":
             complete=gd["complete"], complex=gd["complex"], used_general=gd["used_general"],
             paths_tracked=gd["paths_tracked"],
             configurations=tuple(Configuration.from_dict(group, c) for c in gd["configurations"]),
+            solved=gd.get("solved", True),
         ))
-    return DgpResult(robot=Robot.from_dict(doc["robot"]), groups=tuple(groups), method=doc["method"], seed=doc["seed"])
+    return DgpResult(robot=Robot.from_dict(doc["robot"]), groups=tuple(groups), method=doc["method"], seed=doc["seed"],
+                     unsolved=tuple(doc.get("unsolved", ())))

@@ -4,23 +4,35 @@ and the start systems adapted to a family of robots (`family_starts`).
 
 from __future__ import annotations
 
-from typing import Callable, Mapping, Optional, Sequence
-
-import numpy as np
+import math
+import numbers
+import time
+from typing import Any, Callable, Mapping, Optional, Sequence
 
 from .. import _core
-from ..robot import Robot
+from ..engine import DeadlineReached, call, integer_option, seed_option, shown, threads_option, tracker_option
+from ..robot import MAX_CABLES, Robot
 from ..taut import METHODS
-from .result import DgpResult, GroupResult, group_name
+from .result import DgpResult, GroupResult, group_name, unsolved_group
 
 # progress(done, total, current): called before each group with the name of the group about
-# to be solved, and once at the end with current=None.
+# to be solved, again every second or so while a long group runs (the same arguments), and
+# once at the end with current=None.
 Progress = Callable[[int, int, Optional[str]], None]
 
 
 def cable_groups(n: int, sizes: Optional[Sequence[int]] = None) -> list[list[int]]:
     """Every group of taut cables (0-based) of an n-cable robot with the given sizes (default all)."""
-    return _core.cable_groups(n, None if sizes is None else [int(s) for s in sizes])
+    n = integer_option(n, "n (the number of cables)", minimum=1, maximum=MAX_CABLES)
+    if sizes is None:
+        return _core.cable_groups(n, None)
+    if isinstance(sizes, (str, bytes)) or not hasattr(sizes, "__iter__"):
+        raise ValueError(f"invalid option: sizes must be a list of group sizes, got {sizes!r}")
+    checked = [integer_option(s, "each group size", minimum=1) for s in sizes]
+    for size in checked:
+        if size > n:
+            raise ValueError(f"invalid cable group: cable group size {shown(size)}: the robot has {n} cables")
+    return _core.cable_groups(n, checked)
 
 
 FamilyStarts = _core.FamilyStarts
@@ -39,8 +51,9 @@ def family_starts(centre: Robot, sizes: Optional[Sequence[int]] = None, seed: in
     if not isinstance(centre, Robot):
         raise TypeError(f"centre must be a dgpsolver.Robot, got {type(centre).__name__}")
     groups = [g for g in cable_groups(centre.cables, sizes) if len(g) >= 2]
-    return _core.family_starts_for(centre.a, centre.b, centre.g, centre.load, centre.lengths, groups,
-                                   threads=threads, seed=int(seed))
+    unit = centre.dimensionless()
+    return call(_core.family_starts_for, unit.a, unit.b, unit.g, unit.load, unit.lengths, groups,
+                threads=threads_option(threads), seed=seed_option(seed))
 
 
 def solve(
@@ -53,6 +66,7 @@ def solve(
     nsolmiss: int = 1,
     tracker: Optional[Mapping[str, float]] = None,
     starts: Optional["_core.FamilyStarts"] = None,
+    time_limit: Optional[float] = None,
 ) -> DgpResult:
     """Every equilibrium of `robot`: each group of taut cables with a size in `sizes` (default all).
 
@@ -62,42 +76,70 @@ def solve(
     worker threads of each group's solve (default all cores); seed: the engine's random
     choices (same seed, same result, whatever the threads); tracker: path-tracking settings
     (max_steps, max_corrector_iterations, corrector_tolerance, min_step, max_step); starts:
-    start systems adapted to the robot's family (`family_starts`), for faster solves.
+    start systems adapted to the robot's family (`family_starts`), for faster solves;
+    time_limit: seconds for the whole solve. Groups of two or more cables not started when
+    it has passed are not solved; one still running then is abandoned, when solve runs in
+    the main thread (elsewhere the limit is checked between groups only): its computation
+    goes on in the background until it ends, as the engine cannot be stopped inside a
+    group. Groups not solved are reported incomplete (GroupResult.solved is False,
+    DgpResult.unsolved names them); one-cable groups (closed form) are always solved.
+    The engine solves the robot's dimensionless form (Robot.dimensionless): classification
+    and stability do not depend on the units, positions and tensions are scaled back.
     Raises ValueError for an invalid robot or option.
     """
     if not isinstance(robot, Robot):
         raise TypeError(f"robot must be a dgpsolver.Robot, got {type(robot).__name__}")
     if method not in METHODS:
         raise ValueError(f"invalid option: unknown method {method!r} (use {', '.join(METHODS)})")
-    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or not 0 <= seed < 2**64:
-        raise ValueError(f"invalid option: seed must be an integer between 0 and 2**64 - 1, got {seed!r}")
-    if isinstance(nsolmiss, bool) or not isinstance(nsolmiss, (int, np.integer)) or nsolmiss < 1:
-        raise ValueError(f"invalid option: nsolmiss must be a positive integer, got {nsolmiss!r}")
+    seed = seed_option(seed)
+    if isinstance(nsolmiss, bool) or not isinstance(nsolmiss, numbers.Integral) or nsolmiss < 1:
+        raise ValueError(f"invalid option: nsolmiss must be a positive integer, got {shown(nsolmiss)}")
+    threads = threads_option(threads)
+    tracker_dict = tracker_option(tracker)
+    deadline = None if time_limit is None else time.monotonic() + _seconds(time_limit)
     groups = cable_groups(robot.cables, sizes)
-    tracker_dict = None if tracker is None else dict(tracker)
+    unit = robot.dimensionless()
+    length, force = robot.length_unit, robot.force_unit
 
-    def solve_group(group: list[int], group_method: str) -> GroupResult:
-        d = _core.solve_group_equilibria(
-            robot.a, robot.b, robot.g, robot.load, robot.lengths, group,
-            method=group_method, threads=threads, seed=int(seed), tracker=tracker_dict, starts=starts,
-        )
-        return GroupResult._from_core(d)
+    def solve_group(group: list[int], group_method: str, heartbeat: Optional[Callable[[], None]]) -> GroupResult:
+        d = call(_core.solve_group_equilibria, unit.a, unit.b, unit.g, unit.load, unit.lengths, group,
+                 method=group_method, threads=threads, seed=seed, tracker=tracker_dict, starts=starts,
+                 deadline=deadline if len(group) > 1 else None, heartbeat=heartbeat)
+        return GroupResult._from_core(d, length, force)
 
-    results = []
+    results: list[GroupResult] = []
+    unsolved: list[str] = []
     for done, group in enumerate(groups):
+        name = group_name(group)
+        heartbeat = None
         if progress:
-            progress(done, len(groups), group_name(group))
-        if method == "parameter-then-general" and nsolmiss > 1 and len(group) > 1:
-            # The engine corrects whenever one solution is missing; NSolMiss asks for more first.
-            result = solve_group(group, "parameter")
-            if _missing(result) >= nsolmiss:
-                result = solve_group(group, method)
-        else:
-            result = solve_group(group, method)
+            progress(done, len(groups), name)
+            heartbeat = _heartbeat(progress, done, len(groups), name)
+        try:
+            if method == "parameter-then-general" and nsolmiss > 1 and len(group) > 1:
+                # The engine corrects whenever one solution is missing; NSolMiss asks for more first.
+                result = solve_group(group, "parameter", heartbeat)
+                if _missing(result) >= nsolmiss:
+                    result = solve_group(group, method, heartbeat)
+            else:
+                result = solve_group(group, method, heartbeat)
+        except DeadlineReached:
+            result = unsolved_group(group)
+            unsolved.append(name)
         results.append(result)
     if progress:
         progress(len(groups), len(groups), None)
-    return DgpResult(robot=robot, groups=tuple(results), method=method, seed=int(seed))
+    return DgpResult(robot=robot, groups=tuple(results), method=method, seed=seed, unsolved=tuple(unsolved))
+
+
+def _heartbeat(progress: Progress, done: int, total: int, name: str) -> Callable[[], None]:
+    return lambda: progress(done, total, name)
+
+
+def _seconds(value: Any) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value) or value <= 0:
+        raise ValueError(f"invalid option: time_limit must be a positive number of seconds, got {value!r}")
+    return float(value)
 
 
 def _missing(g: GroupResult) -> int:

@@ -22,6 +22,10 @@ Input file (TOML or JSON; `examples/igp_*.toml`)::
     plane_position = [x, z] # instead: G assigned (both modes, no theta)
 
 Every problem in a file is a ValueError "<file>: <where>: <problem>".
+
+Any units: the engine solves the problem's dimensionless form (`IgpProblem.dimensionless`:
+lengths divided by the RMS distance of the base anchors to their centroid, forces by
+|load|); the magnitudes are bounded as a robot's (dgpsolver.robot).
 """
 
 from __future__ import annotations
@@ -32,7 +36,7 @@ from typing import Any, Mapping, Sequence
 
 import numpy as np
 
-from ..robot import PathLike, _float_array
+from ..robot import MAX_MAGNITUDE, MAX_RELATIVE_SIZE, MIN_MAGNITUDE, PathLike, _float_array, norm
 
 # ---- orientations ---------------------------------------------------------------------
 
@@ -68,6 +72,82 @@ class IgpProblem:
     @property
     def cables(self) -> int:
         return int(self.a.shape[0])
+
+    @property
+    def length_unit(self) -> float:
+        """The unit of lengths of the dimensionless form: the RMS distance of the base
+        anchors to their centroid (1 for coinciding anchors, which the engine refuses)."""
+        centred = self.a - self.a.mean(axis=0)
+        big = float(np.abs(centred).max()) if centred.size else 0.0
+        if big == 0.0 or not math.isfinite(big):
+            return 1.0
+        return big * float(np.sqrt(np.mean(np.sum(np.square(centred / big), axis=1))))
+
+    @property
+    def force_unit(self) -> float:
+        unit = norm(self.load)
+        return unit if unit > 0 else 1.0
+
+    def dimensionless(self) -> "IgpProblem":
+        """The same problem with lengths divided by length_unit and forces by force_unit."""
+        length, force = self.length_unit, self.force_unit
+        return IgpProblem(a=self.a / length, b=self.b / length, g=self.g / length, load=self.load / force,
+                          assignment=scale_assignment(self.assignment, 1.0 / length), source=self.source)
+
+
+# The lengths in each form of the engine's assignment (the other entries are angles,
+# directions or rotations).
+_ASSIGNMENT_LENGTHS = {"AngleAndX": ("x",), "AngleAndZ": ("z",), "AngleAndNearest": ("x", "z"),
+                       "PlanarPosition": ("x", "z")}
+
+
+def scale_assignment(assignment: Mapping[str, Any], factor: float) -> dict:
+    """The engine's assignment with every length multiplied by `factor`."""
+    ((kind, spec),) = assignment.items()
+    if kind == "Spatial":
+        planes = [{"point": [factor * v for v in p["point"]], "normal": list(p["normal"]),
+                   "offset": factor * p["offset"]} for p in spec["planes"]]
+        return {kind: {"rotation": spec["rotation"], "planes": planes}}
+    return {kind: {k: factor * v if k in _ASSIGNMENT_LENGTHS[kind] else v for k, v in spec.items()}}
+
+
+def _assignment_lengths(assignment: Mapping[str, Any]) -> list[tuple[str, float]]:
+    ((kind, spec),) = assignment.items()
+    if kind == "Spatial":
+        found = []
+        for k, p in enumerate(spec["planes"]):
+            found += [(f"[assign] plane {k + 1} point", abs(v)) for v in p["point"]]
+            scale = max(abs(v) for v in p["normal"])
+            found.append((f"[assign] plane {k + 1} offset", abs(p["offset"]) / scale if scale > 0 else 0.0))
+        return found
+    return [(f"[assign] {k}", abs(spec[k])) for k in _ASSIGNMENT_LENGTHS[kind]]
+
+
+def _check_magnitudes(problem: IgpProblem) -> None:
+    """The bounds of dgpsolver.robot, with the base anchors' spread as the unit of length."""
+    limit = f"{MAX_MAGNITUDE:.0e}"
+    if not all(np.all(np.isfinite(getattr(problem, name))) for name in ("a", "b", "g", "load")):
+        return  # the engine names the value that is not finite
+    for name in ("a", "b", "g", "load"):
+        values = np.abs(getattr(problem, name))
+        if values.size and values.max() > MAX_MAGNITUDE:
+            what = "force" if name == "load" else "length"
+            raise ValueError(f"{name}: a value is {values.max():.3g}, larger than {limit}:"
+                             f" give it in a larger unit of {what}")
+    if problem.cables >= 2:
+        unit = problem.length_unit
+        if 0 < unit < MIN_MAGNITUDE:
+            raise ValueError(f"a: the base anchors' spread is {unit:.3g}, smaller than {MIN_MAGNITUDE:.0e}:"
+                             " give the robot in a smaller unit of length")
+        force = norm(problem.load)
+        if 0 < force < MIN_MAGNITUDE:
+            raise ValueError(f"load: |load| is {force:.3g}, smaller than {MIN_MAGNITUDE:.0e}:"
+                             " give the load in a smaller unit of force")
+        values = [(name, float(np.abs(getattr(problem, name)).max())) for name in ("a", "b", "g")]
+        for name, value in values + _assignment_lengths(problem.assignment):
+            if value / unit > MAX_RELATIVE_SIZE:
+                raise ValueError(f"{name}: {value:.3g} is {value / unit:.3g} times the base anchors' spread,"
+                                 f" more than {MAX_RELATIVE_SIZE:.0e}: no equilibrium can be computed so far out")
 
 
 def _vector(value: Any, where: str, size: int = 3) -> list[float]:
@@ -194,7 +274,9 @@ def igp_problem(a: Any, b: Any, load: Any, assign: Mapping[str, Any], g: Any = (
     if not isinstance(assign, Mapping):
         raise ValueError("[assign] must be a table")
     assignment = _assignment(assign, arrays["g"].tolist(), arrays["a"].shape[0])
-    return IgpProblem(assignment=assignment, source=source, **arrays)
+    problem = IgpProblem(assignment=assignment, source=source, **arrays)
+    _check_magnitudes(problem)
+    return problem
 
 
 def read_igp(path: PathLike) -> IgpProblem:
@@ -205,7 +287,7 @@ def read_igp(path: PathLike) -> IgpProblem:
     try:
         data = _load_json(raw) if name.lower().endswith(".json") else _load_toml(raw)
     except _Problem as p:
-        raise ValueError(f"{name}:{p.line}: {p.message}") from None
+        raise ValueError(f"{name}{'' if p.line is None else f':{p.line}'}: {p.message}") from None
     try:
         if not isinstance(data, Mapping):
             raise ValueError("expected a table with a, b, load and [assign]")

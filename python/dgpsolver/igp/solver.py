@@ -1,9 +1,14 @@
 """Solving an inverse problem: every solution, real ones first (IgpResult), and the DGP at a
 real solution's lengths (IgpResult.check: would the robot settle there?).
+
+The engine solves the problem's dimensionless form (IgpProblem.dimensionless); positions,
+lengths, tensions and distances are scaled back (`raw` holds the engine's document in the
+user's units, as --json prints it).
 """
 
 from __future__ import annotations
 
+import copy
 import json
 from dataclasses import dataclass, field
 from typing import Any, Optional
@@ -11,7 +16,12 @@ from typing import Any, Optional
 import numpy as np
 
 from .. import _core
+from ..engine import call, seed_option, threads_option
+from ..robot import to_user_units
 from .problem import IgpProblem
+
+# Relative pose distance below which a DGP solution is the assigned pose (dgp-core igp::SAME_POSE).
+SAME_POSE = 1e-6
 
 FLAG_NAMES = {-2: "not admissible", -1: "negative tension", 0: "nonnegative tensions", 1: "feasible"}
 
@@ -41,9 +51,12 @@ class IgpSolution:
     stable: Optional[bool]
     hessian_eigenvalues: Optional[np.ndarray]
     raw: dict = field(repr=False)
+    engine: dict = field(default_factory=dict, repr=False)  # the engine's document (dimensionless)
 
     @classmethod
-    def from_engine(cls, d: dict) -> "IgpSolution":
+    def from_engine(cls, engine: dict, length: float = 1.0, force: float = 1.0) -> "IgpSolution":
+        """From the engine's document of a dimensionless problem, scaled back by its units."""
+        d = _in_user_units(engine, length, force)
         eq = d.get("equilibrium")
         flags = {"NotAdmissible": -2, "Admissible": -1, "NonnegativeTensions": 0, "Feasible": 1}
         theta = d.get("theta")
@@ -54,17 +67,55 @@ class IgpSolution:
             theta=None if theta is None else complex(theta[0], theta[1]), distance=d.get("distance"),
             flag=None if eq is None else flags[eq["flag"]], stable=None if eq is None else bool(eq["stable"]),
             hessian_eigenvalues=None if eq is None else np.asarray(eq["hessian_eigenvalues"]), raw=d,
+            engine=engine,
         )
+
+
+def _in_user_units(d: dict, length: float, force: float) -> dict:
+    """An engine solution document with its lengths and forces multiplied by the units."""
+    out = copy.deepcopy(d)
+
+    def scaled(value: Any, unit: float, what: str) -> Any:
+        return to_user_units(np.asarray(value, dtype=float), unit, what).tolist()
+
+    for key, unit, what in (("position", length, "position"), ("lengths", length, "cable length"),
+                            ("tensions", force, "tension")):
+        out[key] = scaled(d[key], unit, what)
+    if d.get("distance") is not None:
+        out["distance"] = float(to_user_units(d["distance"], length, "distance"))
+    eq = d.get("equilibrium")
+    if eq is not None:
+        out["equilibrium"]["position"] = scaled(eq["position"], length, "position")
+        out["equilibrium"]["tensions"] = scaled(eq["tensions"], force, "tension")
+    return out
 
 
 @dataclass
 class IgpCheck:
-    """The DGP at one solution's lengths (section 3.1: the robot may settle elsewhere)."""
+    """The DGP at one solution's lengths (section 3.1: the robot may settle elsewhere).
+
+    feasible: (group, position of G, rotation) of every feasible equilibrium there;
+    assigned_found: the assigned pose is an equilibrium found by the DGP (feasible or not);
+    assigned_feasible: it is one of the feasible equilibria; unique: it is the only one;
+    complete: every group of the DGP was solved completely.
+    """
 
     feasible: list[tuple[tuple[int, ...], np.ndarray, Optional[np.ndarray]]]
     assigned_found: bool
     unique: bool
     complete: bool
+    assigned_feasible: bool = False
+
+    @property
+    def verdict(self) -> str:
+        """What the check says of the assigned pose, in words."""
+        if self.unique:
+            return "the only feasible equilibrium"
+        if self.assigned_feasible:
+            return "feasible, with other feasible equilibria"
+        if self.assigned_found:
+            return "an equilibrium found by the DGP, but not a feasible one"
+        return "not found by the DGP"
 
 
 @dataclass
@@ -100,22 +151,49 @@ class IgpResult:
     def check(self, index: int, threads: Optional[int] = None) -> IgpCheck:
         """Solve the DGP at the lengths of real solution `index` (of `solutions`): every
         feasible equilibrium there, whether the assigned pose is among them and unique."""
+        if isinstance(index, bool) or not isinstance(index, int) or not 0 <= index < len(self.solutions):
+            raise ValueError(f"invalid option: solution index {index!r}, there are {len(self.solutions)} solutions")
         s = self.solutions[index]
         if not s.is_real:
             raise ValueError(f"solution {index + 1} is complex: only real solutions can be checked")
         p = self.problem
-        doc = json.loads(_core.check_igp_json(p.a, p.b, p.g, p.load, json.dumps(s.raw), seed=self.seed, threads=threads))
-        feasible = [(tuple(group), np.asarray(e["position"]), None if e["rotation"] is None else np.asarray(e["rotation"]))
-                    for group, e in doc["feasible"]]
-        return IgpCheck(feasible=feasible, assigned_found=doc["assigned_found"], unique=doc["unique"], complete=doc["complete"])
+        # the engine's document with the dimensionless problem (raw alone: with the problem as given)
+        unit, engine, length = (p.dimensionless(), s.engine, p.length_unit) if s.engine else (p, s.raw, 1.0)
+        doc = json.loads(call(_core.check_igp_json, unit.a, unit.b, unit.g, unit.load, json.dumps(engine),
+                              seed=self.seed, threads=threads_option(threads)))
+        feasible = [(tuple(group), to_user_units(np.asarray(e["position"]), length, "position"),
+                     None if e["rotation"] is None else np.asarray(e["rotation"])) for group, e in doc["feasible"]]
+        return IgpCheck(feasible=feasible, assigned_found=doc["assigned_found"], unique=doc["unique"],
+                        complete=doc["complete"], assigned_feasible=_assigned_feasible(engine, doc, p.cables))
+
+
+def _assigned_feasible(solution: dict, check: dict, cables: int) -> bool:
+    """Whether a feasible equilibrium of the check's full group is the assigned pose (the
+    engine's test: pose distance below SAME_POSE, lengths relative to the mean cable length)."""
+    x0 = np.array([c[0] for c in solution["position"]])
+    r0 = np.array([[c[0] for c in row] for row in solution["rotation"]])
+    scale = float(np.mean([c[0] for c in solution["lengths"]]))
+    for group, e in check["feasible"]:
+        if len(group) != cables or e["rotation"] is None:
+            continue
+        dx = float(np.linalg.norm(np.asarray(e["position"]) - x0)) / scale
+        dr = float(np.linalg.norm(np.asarray(e["rotation"]) - r0))
+        if dx < SAME_POSE and dr < SAME_POSE:
+            return True
+    return False
 
 
 def solve_igp(problem: IgpProblem, seed: int = 1, threads: Optional[int] = None) -> IgpResult:
-    """Every solution of the inverse problem, real ones first."""
-    doc = json.loads(_core.solve_igp_json(problem.a, problem.b, problem.g, problem.load,
-                                          json.dumps(problem.assignment), seed=seed, threads=threads))
+    """Every solution of the inverse problem, real ones first. threads: as for
+    dgpsolver.solve (counts above the cores are cut to them). Raises ValueError for an
+    invalid problem or option."""
+    seed = seed_option(seed)
+    unit = problem.dimensionless()
+    doc = json.loads(call(_core.solve_igp_json, unit.a, unit.b, unit.g, unit.load, json.dumps(unit.assignment),
+                          seed=seed, threads=threads_option(threads)))
+    length, force = problem.length_unit, problem.force_unit
     return IgpResult(
         problem=problem, case=doc["case"], expected=doc["expected"], generic=doc["generic"],
-        solutions=[IgpSolution.from_engine(s) for s in doc["solutions"]], trivial=doc["trivial"],
+        solutions=[IgpSolution.from_engine(s, length, force) for s in doc["solutions"]], trivial=doc["trivial"],
         paths_tracked=doc["paths_tracked"], complete=doc["complete"], seed=seed,
     )

@@ -17,7 +17,8 @@ in the thesis, a one-cable group's files list only the configuration with A, B a
 order along the load (the inverted one, never stable, is in result.json).
 
 The folder is complete or absent: it is written under a temporary name beside it and renamed
-at the end; on any error the temporary folder is removed.
+at the end; on any error or interruption the temporary folder is removed (`staged_folder`).
+Whether the folder can be created is checked before solving (`check_output_folder`).
 
 The results are read through the protocols of dgpsolver.protocols (dgpsolver.DgpResult and
 its parts have them); reading result.json back is DgpResult.from_json.
@@ -25,12 +26,13 @@ its parts have them); reading result.json back is DgpResult.from_json.
 
 from __future__ import annotations
 
+import contextlib
 import json
 import math
 import os
 import shutil
 import tempfile
-from typing import TYPE_CHECKING, Any, Iterable, Optional
+from typing import TYPE_CHECKING, Any, Iterable, Iterator, Optional
 
 import numpy as np
 import numpy.typing as npt
@@ -115,7 +117,14 @@ def summary_text(result: "ResultLike", source: Optional[str] = None) -> str:
     if short:
         names = ", ".join(f"{g.name} ({g.found} of {g.expected})" for g in short)
         lines += ["", f"INCOMPLETE: {len(short)} group(s) short of the expected solutions: {names}"]
+    if result.unsolved:
+        lines.append(unsolved_text(result))
     return "\n".join(lines) + "\n"
+
+
+def unsolved_text(result: "ResultLike") -> str:
+    """The line that names the groups a time limit left unsolved."""
+    return f"time limit reached: {len(result.unsolved)} group(s) not solved: {', '.join(result.unsolved)}"
 
 
 def group_summary_text(g: "GroupLike") -> str:
@@ -139,6 +148,8 @@ def group_summary_text(g: "GroupLike") -> str:
                          f" {g.expected_zero_tension} expected (they belong to the one-cable groups)")
         if not g.complete:
             lines.append(f"INCOMPLETE: {g.expected - (g.found or 0)} solution(s) of {g.expected} not found")
+        if not g.solved:
+            lines.append("not solved: the time limit was reached before this group was solved")
     return "\n".join(lines) + "\n"
 
 
@@ -171,9 +182,10 @@ def configuration_document(conf: "ConfigurationLike", g: "npt.ArrayLike") -> dic
 
 
 def result_document(result: "ResultLike", source: Optional[str] = None) -> dict[str, Any]:
-    """The JSON document of result.json."""
+    """The JSON document of result.json ("unsolved" and the groups' "solved" only after a
+    time limit, so that other documents read as before)."""
     g = result.robot.g
-    return {
+    doc = {
         "format": RESULT_FORMAT,
         "version": RESULT_VERSION,
         "source": source,
@@ -196,10 +208,14 @@ def result_document(result: "ResultLike", source: Optional[str] = None) -> dict[
                 "counts": {"real": gr.real, "admissible": gr.admissible,
                            "nonnegative": gr.nonnegative, "feasible": gr.feasible},
                 "configurations": [configuration_document(c, g) for c in gr.configurations],
+                **({} if gr.solved else {"solved": False}),
             }
             for gr in result.groups
         ],
     }
+    if result.unsolved:
+        doc["unsolved"] = list(result.unsolved)
+    return doc
 
 
 def dumps(doc: Any, indent: int = 0) -> str:
@@ -220,22 +236,81 @@ def dumps(doc: Any, indent: int = 0) -> str:
 
 # ---- the folder -----------------------------------------------------------------------
 
-def check_output_folder(folder: str) -> None:
-    """Refuse before solving what write_results would refuse after."""
-    if os.path.lexists(folder):
+def is_output_folder(folder: str) -> bool:
+    """Whether `folder` is an output folder written by write_results (its result.json says so)."""
+    try:
+        with open(os.path.join(folder, "result.json"), encoding="utf-8") as f:
+            return bool(json.load(f).get("format") == RESULT_FORMAT)
+    except (OSError, ValueError, AttributeError, RecursionError):
+        return False
+
+
+def check_output_folder(folder: str, overwrite: bool = False) -> None:
+    """Refuse before solving what write_results would refuse after: an empty name, an
+    existing folder (with overwrite, one that is not an output folder), a missing parent,
+    a parent where no folder can be created."""
+    folder = os.fspath(folder)
+    if not folder:
+        raise ValueError("the output folder's name is empty")
+    if os.path.lexists(folder) and not (overwrite and os.path.isdir(folder) and is_output_folder(folder)):
+        if overwrite:
+            raise ValueError(f"{folder}: exists and is not an output folder of dgpsolver (no result.json of its"
+                             " own); it is not replaced")
         raise ValueError(f"{folder}: the output folder exists; remove it or choose another with -o")
-    parent = os.path.dirname(os.path.abspath(folder))
+    parent, name = os.path.split(os.path.abspath(folder))
     if not os.path.isdir(parent):
         raise ValueError(f"{folder}: the parent folder {parent} does not exist")
-
-
-def write_results(result: "ResultLike", folder: str, *, source: Optional[str] = None, plots: bool = False) -> None:
-    """Write the output folder `folder`, which must not exist yet; all or nothing."""
-    folder = os.fspath(folder)
-    check_output_folder(folder)
-    parent, name = os.path.split(os.path.abspath(folder))
-    staging = tempfile.mkdtemp(prefix=f".{name}.", suffix=".partial", dir=parent)
     try:
+        os.rmdir(tempfile.mkdtemp(prefix=f".{name}.", suffix=".check", dir=parent))
+    except OSError as exc:
+        raise ValueError(f"{folder}: cannot create the output folder there: {exc.strerror or exc}") from None
+
+
+@contextlib.contextmanager
+def staged_folder(folder: str, overwrite: bool = False) -> Iterator[str]:
+    """Yields a temporary folder beside `folder` (`.NAME.xxxx.partial`) to write into; at
+    the end it becomes `folder` (replacing an earlier output folder when overwrite is
+    true). On any error or interruption it is removed, and `folder` is left as it was.
+    A file-system error is a ValueError naming `folder`, not the temporary name."""
+    folder = os.fspath(folder)
+    check_output_folder(folder, overwrite)
+    parent, name = os.path.split(os.path.abspath(folder))
+    staging: Optional[str] = None
+    try:
+        staging = tempfile.mkdtemp(prefix=f".{name}.", suffix=".partial", dir=parent)
+        yield staging
+        _move_into_place(staging, folder, overwrite)
+        staging = None
+    except OSError as exc:
+        raise ValueError(f"{folder}: cannot write the output folder: {exc.strerror or exc}") from None
+    finally:
+        if staging is not None:
+            shutil.rmtree(staging, ignore_errors=True)
+
+
+def _move_into_place(staging: str, folder: str, overwrite: bool) -> None:
+    if not os.path.lexists(folder):
+        os.rename(staging, folder)
+        return
+    if not (overwrite and is_output_folder(folder)):
+        raise ValueError(f"{folder}: the output folder appeared while the results were written")
+    parent, name = os.path.split(os.path.abspath(folder))
+    old = tempfile.mkdtemp(prefix=f".{name}.", suffix=".old", dir=parent)
+    os.rename(folder, os.path.join(old, name))
+    try:
+        os.rename(staging, folder)
+    except BaseException:
+        os.rename(os.path.join(old, name), folder)
+        raise
+    finally:
+        shutil.rmtree(old, ignore_errors=True)
+
+
+def write_results(result: "ResultLike", folder: str, *, source: Optional[str] = None, plots: bool = False,
+                  overwrite: bool = False) -> None:
+    """Write the output folder `folder`, which must not exist yet (or, with overwrite, be an
+    earlier output folder); all or nothing."""
+    with staged_folder(folder, overwrite) as staging:
         g = result.robot.g
         for gr in result.groups:
             sub = os.path.join(staging, gr.name)
@@ -251,12 +326,6 @@ def write_results(result: "ResultLike", folder: str, *, source: Optional[str] = 
             from ..plotting import write_plots
 
             write_plots(result, os.path.join(staging, "plots"))
-        if os.path.lexists(folder):
-            raise ValueError(f"{folder}: the output folder appeared while the results were written")
-        os.rename(staging, folder)
-    except BaseException:
-        shutil.rmtree(staging, ignore_errors=True)
-        raise
 
 
 def _write_text(path: str, text: str) -> None:

@@ -9,7 +9,8 @@ from typing import Any, Mapping, Optional, Sequence
 import numpy as np
 
 from .. import _core
-from ..robot import Robot
+from ..engine import call, seed_option, shown, threads_option
+from ..robot import Robot, to_user_units
 
 METHODS = ("parameter", "parameter-then-general", "general")
 
@@ -38,8 +39,12 @@ class SolutionSet:
     zero_tension_cable: np.ndarray
 
     @classmethod
-    def _from_core(cls, d: Mapping[str, np.ndarray]) -> "SolutionSet":
-        return cls(**{k: d[k] for k in _FIELDS})
+    def _from_core(cls, d: Mapping[str, np.ndarray], length: float = 1.0, force: float = 1.0) -> "SolutionSet":
+        """From the engine's arrays of a dimensionless robot, scaled back by its units."""
+        fields = {k: d[k] for k in _FIELDS}
+        fields["position"] = to_user_units(d["position"], length, "position")
+        fields["tensions"] = to_user_units(d["tensions"], force, "tension")
+        return cls(**fields)
 
     def __len__(self) -> int:
         return int(self.position.shape[0])
@@ -86,7 +91,7 @@ class TautResult:
     zero_tension: SolutionSet
 
     @classmethod
-    def _from_core(cls, d: Mapping[str, Any]) -> "TautResult":
+    def _from_core(cls, d: Mapping[str, Any], length: float = 1.0, force: float = 1.0) -> "TautResult":
         return cls(
             group=tuple(int(i) for i in d["group"]),
             expected=int(d["expected"]),
@@ -97,8 +102,8 @@ class TautResult:
             paths_tracked=int(d["paths_tracked"]),
             rounds=int(d["rounds"]),
             used_general=bool(d["used_general"]),
-            solutions=SolutionSet._from_core(d["solutions"]),
-            zero_tension=SolutionSet._from_core(d["zero_tension"]),
+            solutions=SolutionSet._from_core(d["solutions"], length, force),
+            zero_tension=SolutionSet._from_core(d["zero_tension"], length, force),
         )
 
     def summary(self) -> str:
@@ -136,24 +141,29 @@ def solve_taut(
     """Every equilibrium of `robot` with exactly the cables of `group` (0-based, default all) taut.
 
     method: "parameter", "parameter-then-general" or "general"; threads: size of a dedicated
-    thread pool (default: the shared pool); seed: seed of the engine's random choices, so a
-    given seed gives the same result whatever the number of threads; starts: start systems
-    adapted to the robot's family (dgpsolver.family_starts), for faster solves.
+    thread pool (default: the shared pool; counts above the machine's cores are cut to
+    them); seed: seed of the engine's random choices, so a given seed gives the same result
+    whatever the number of threads; starts: start systems adapted to the robot's family
+    (dgpsolver.family_starts), for faster solves. The engine solves the robot's
+    dimensionless form (Robot.dimensionless); positions and tensions are scaled back.
     Raises ValueError for an invalid robot, group or option.
     """
     if not isinstance(robot, Robot):
         raise TypeError(f"robot must be a dgpsolver.Robot, got {type(robot).__name__}")
     group_list = None if group is None else [_index(i) for i in group]
-    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or not 0 <= seed < 2**64:
-        raise ValueError(f"invalid option: seed must be an integer between 0 and 2**64 - 1, got {seed!r}")
-    d = _core.solve_taut(
-        robot.a, robot.b, robot.g, robot.load, robot.lengths,
-        group=group_list, method=method, threads=threads, seed=seed, starts=starts,
-    )
-    return TautResult._from_core(d)
+    seed = seed_option(seed)
+    threads = threads_option(threads)
+    unit = robot.dimensionless()
+    d = call(_core.solve_taut, unit.a, unit.b, unit.g, unit.load, unit.lengths,
+             group=group_list, method=method, threads=threads, seed=seed, starts=starts)
+    return TautResult._from_core(d, robot.length_unit, robot.force_unit)
 
 
 def _index(i: Any) -> int:
     if isinstance(i, (bool, np.bool_)) or not isinstance(i, (int, np.integer)):
         raise ValueError(f"group must hold integer cable indices (0-based), got {i!r}")
+    if i < 0:
+        raise ValueError(f"invalid cable group: cable index {shown(int(i))} is negative")
+    if i >= 2**32:  # the engine names the robot's cables; this only keeps the number convertible
+        raise ValueError(f"invalid cable group: cable index {shown(int(i))} does not exist")
     return int(i)

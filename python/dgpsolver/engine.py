@@ -1,0 +1,189 @@
+"""Calling the compiled engine (dgpsolver._core): long calls, and the options every feature
+checks alike.
+
+`call` runs an engine call made from the main thread in a worker thread and waits for it, so
+that the main thread stays free to handle signals: Ctrl-C or SIGTERM during a solve of
+minutes take effect at once instead of when the engine returns (the engine releases the
+GIL, but a signal handler only runs when the thread that made the call gets back to
+Python). The engine cannot be stopped inside a call: an abandoned call (a signal, a
+deadline) goes on in its thread until it returns, or until the process ends.
+
+Thread counts: the engine builds a pool of the given size for each call, so counts above
+the machine's cores are cut to the cores (`threads_option`).
+"""
+
+from __future__ import annotations
+
+import math
+import numbers
+import os
+import re
+import threading
+import time
+from typing import Any, Callable, Optional, TypeVar
+
+T = TypeVar("T")
+
+SEED_LIMIT = 2**64  # the engine's seeds are unsigned 64-bit integers
+
+# The path tracker's settings that can be changed, with the engine's defaults (dgp-core
+# TrackerOptions::default): counts, then numbers.
+TRACKER_COUNTS = {"max_steps": 20_000, "max_corrector_iterations": 3}
+TRACKER_NUMBERS = {"corrector_tolerance": 1e-7, "min_step": 1e-9, "max_step": 0.5}
+
+
+class DeadlineReached(Exception):
+    """An engine call still running at its deadline (it was abandoned, see `call`)."""
+
+
+def call(fn: Callable[..., T], *args: Any, deadline: Optional[float] = None,
+         heartbeat: Optional[Callable[[], None]] = None, heartbeat_seconds: float = 1.0, **kwargs: Any) -> T:
+    """fn(*args, **kwargs); from the main thread, in a worker thread waited for in a way
+    that signals interrupt. deadline: a time.monotonic() value after which the call is
+    abandoned with DeadlineReached (main thread only; other threads run fn directly and
+    check the deadline before starting it). heartbeat: called every heartbeat_seconds while
+    the call runs (a progress display's clock)."""
+    if deadline is not None and time.monotonic() >= deadline:
+        raise DeadlineReached()
+    if threading.current_thread() is not threading.main_thread():
+        return fn(*args, **kwargs)
+    outcome: dict[str, Any] = {}
+    finished = threading.Event()
+
+    def work() -> None:
+        try:
+            outcome["value"] = fn(*args, **kwargs)
+        except BaseException as exc:  # handed to the waiting thread
+            outcome["error"] = exc
+        finally:
+            finished.set()
+
+    worker = threading.Thread(target=work, name="dgpsolver-engine", daemon=True)
+    worker.start()
+    while True:
+        wait = heartbeat_seconds if heartbeat is not None else 3600.0
+        if deadline is not None:
+            left = deadline - time.monotonic()
+            if left <= 0:
+                raise DeadlineReached()
+            wait = min(wait, left)
+        if finished.wait(wait):
+            break
+        if heartbeat is not None:
+            heartbeat()
+    if "error" in outcome:
+        raise outcome["error"]
+    return outcome["value"]  # type: ignore[no-any-return]
+
+
+def available_cores() -> int:
+    """The cores this process may run on."""
+    try:
+        return max(1, len(os.sched_getaffinity(0)))
+    except (AttributeError, OSError):
+        return max(1, os.cpu_count() or 1)
+
+
+def integer_option(value: Any, name: str, minimum: int = 0, maximum: Optional[int] = None) -> int:
+    """An integer option in [minimum, maximum]; anything else is a one-line ValueError
+    (booleans, floats such as 2.7, which would be truncated, and integers out of range)."""
+    if isinstance(value, bool) or not isinstance(value, numbers.Integral):
+        raise ValueError(f"invalid option: {name} must be an integer, got {_shown(value)}")
+    number = int(value)
+    if number < minimum:
+        raise ValueError(f"invalid option: {name} is {_shown(number)}, it must be at least {minimum}")
+    if maximum is not None and number > maximum:
+        raise ValueError(f"invalid option: {name} is {_shown(number)}, it must be at most {maximum}")
+    return number
+
+
+def threads_option(threads: Any, name: str = "threads") -> Optional[int]:
+    """None (every core) or a count of at least 1, cut to the available cores."""
+    if threads is None:
+        return None
+    return min(integer_option(threads, name, minimum=1), available_cores())
+
+
+def seed_option(seed: Any, name: str = "seed") -> int:
+    """A seed of the engine: an integer between 0 and 2**64 - 1."""
+    if isinstance(seed, bool) or not isinstance(seed, numbers.Integral) or not 0 <= int(seed) < SEED_LIMIT:
+        raise ValueError(f"invalid option: {name} must be an integer between 0 and 2**64 - 1, got {_shown(seed)}")
+    return int(seed)
+
+
+def shown(value: Any, limit: int = 40) -> str:
+    """repr for a message line: huge integers as their size, long texts cut in the middle."""
+    if isinstance(value, int) and not isinstance(value, bool) and abs(value) >= 10**30:
+        digits = int(abs(value).bit_length() * 0.30103) + 1
+        return f"{'-' if value < 0 else ''}an integer of about {digits} digits"
+    try:
+        text = repr(value)
+    except Exception:  # an object whose repr fails still gets a message
+        text = f"<{type(value).__name__}>"
+    return text if len(text) <= limit else text[: limit // 2] + "..." + text[-(limit // 2):]
+
+
+_shown = shown
+
+
+def tracker_option(settings: Any) -> Optional[dict[str, float]]:
+    """Path-tracking settings checked as the engine would, with readable numbers in the
+    messages: known names, positive finite values, whole counts, min_step <= max_step
+    (each against the other's default when only one is given)."""
+    if settings is None:
+        return None
+    if not hasattr(settings, "items"):
+        raise ValueError(f"invalid option: tracker must be a mapping of settings, got {type(settings).__name__}")
+    out: dict[str, float] = {}
+    for key, value in settings.items():
+        if key not in TRACKER_COUNTS and key not in TRACKER_NUMBERS:
+            known = ", ".join([*TRACKER_COUNTS, *TRACKER_NUMBERS])
+            raise ValueError(f"invalid option: unknown tracker setting {str(key)[:40]} (use {known})")
+        if key in TRACKER_COUNTS:
+            if isinstance(value, float) and value.is_integer():
+                value = int(value)  # a count given as 20000.0
+            if isinstance(value, bool) or not isinstance(value, numbers.Integral) or not 1 <= value <= 2**53:
+                raise ValueError(f"invalid option: tracker setting {key} must be a positive number"
+                                 f" (a whole one, at most 2**53), got {_shown(value)}")
+            out[key] = int(value)
+            continue
+        if isinstance(value, bool) or not isinstance(value, numbers.Real) or not math.isfinite(value) or value <= 0:
+            raise ValueError(f"invalid option: tracker setting {key} must be a positive number, got {_shown(value)}")
+        out[key] = float(value)
+    low = out.get("min_step", TRACKER_NUMBERS["min_step"])
+    high = out.get("max_step", TRACKER_NUMBERS["max_step"])
+    if low > high:
+        def shown(name: str, value: float) -> str:
+            return f"{name} {value:g}" + ("" if name in out else " (the default)")
+        raise ValueError(f"invalid option: tracker {shown('min_step', low)} is larger than {shown('max_step', high)}")
+    return out
+
+
+def threads_note(threads: Any, where: str) -> Optional[str]:
+    """The warning to show when a thread count is cut to the cores (None when it is not)."""
+    if isinstance(threads, bool) or not isinstance(threads, numbers.Integral) or threads <= available_cores():
+        return None
+    cores = available_cores()
+    return f"warning: {where} {_shown(int(threads))}: this machine has {cores} core{'s' if cores != 1 else ''}, using {cores}"
+
+
+_INTEGER = re.compile(r"[+-]?[0-9]+")
+_NUMBER = re.compile(r"[+-]?([0-9]+\.?[0-9]*|\.[0-9]+)([eE][+-]?[0-9]+)?")
+
+
+def integer(text: str) -> int:
+    """An integer written in ASCII digits ("12", "-3"); not "1_0", "١٢" or "1e3" (the
+    argparse type of the command's integer options)."""
+    if not isinstance(text, str) or not _INTEGER.fullmatch(text.strip()):
+        raise ValueError(f"not an integer: {text!r}")
+    return int(text.strip())
+
+
+def number(text: str) -> float:
+    """A finite decimal number in ASCII ("1.5", "-2e-3"); not "1_0", "inf" or "nan"."""
+    if not isinstance(text, str) or not _NUMBER.fullmatch(text.strip()):
+        raise ValueError(f"not a number: {text!r}")
+    value = float(text.strip())
+    if not math.isfinite(value):
+        raise ValueError(f"not a finite number: {text!r}")
+    return value
