@@ -201,3 +201,36 @@ where
     let f = system.equations(&w, &fixed);
     SVector::from_fn(|r, _| f[r])
 }
+
+/// The homogeneous residual and Jacobian (patch included) from the affine ones at z = w / s,
+/// by Euler's formula: for a system with a hand-written affine Jacobian. Equation k of degree
+/// d_k is s^d_k F_k(w / s), so dH_k/dw_c = s^(d_k - 1) dF_k/dz_c and
+/// dH_k/ds = s^(d_k - 1) (d_k F_k - sum_c dF_k/dz_c z_c).
+pub fn homogenised<const N: usize, const N1: usize>(
+    affine: impl FnOnce(&SVector<C, N>) -> (SVector<C, N>, SMatrix<C, N, N>),
+    degrees: &[i32; N],
+    w: &SVector<C, N1>,
+    patch: &SVector<C, N1>,
+) -> (SVector<C, N1>, SMatrix<C, N1, N1>) {
+    let s = w[N];
+    let z = SVector::<C, N>::from_fn(|i, _| w[i] / s);
+    let (f, j) = affine(&z);
+    let mut h = SVector::<C, N1>::zeros();
+    let mut jac = SMatrix::<C, N1, N1>::zeros();
+    for k in 0..N {
+        let d = degrees[k];
+        let scale = s.powi(d - 1);
+        h[k] = f[k] * scale * s;
+        let mut euler = f[k] * d as f64;
+        for c in 0..N {
+            jac[(k, c)] = j[(k, c)] * scale;
+            euler -= j[(k, c)] * z[c];
+        }
+        jac[(k, N)] = euler * scale;
+    }
+    h[N] = patch.dot(w) - 1.0;
+    for c in 0..N1 {
+        jac[(N, c)] = patch[c];
+    }
+    (h, jac)
+}

@@ -19,20 +19,26 @@
 //!   never reaches.
 
 use crate::model::pose::QuaternionSign;
-use crate::model::{cross_with, rotation, rotation_on, Vec3};
+use crate::model::{cross_with, rotation, rotation_derivatives, rotation_on, skew, Vec3};
 use crate::taut::monodromy::{balance_moment, random_complex, random_vec3, seed_pair};
 use continuation::endpoints::NoSymmetry;
 use continuation::expansion::SeriesExpansion;
 use continuation::numbers::series::Affine;
 use continuation::numbers::Ring;
-use continuation::system::{affine_residual, Parameters, System};
-use nalgebra::{SVector, Vector4};
+use continuation::system::{affine_residual, homogenised, Parameters, System};
+use nalgebra::{Matrix3, SMatrix, SVector, Vector4};
 use num_complex::Complex64 as C;
 use rand_chacha::ChaCha8Rng;
 use std::ops::Mul;
 
 fn zero3() -> Vec3 {
     Vec3::zeros()
+}
+
+/// d(R(q) v)/dq as a 3 x 4 matrix.
+fn rotated_jacobian(q: &Vector4<C>, v: &Vec3) -> SMatrix<C, 3, 4> {
+    let dr = rotation_derivatives(q);
+    SMatrix::<C, 3, 4>::from_fn(|r, k| dr[k][r][0] * v[0] + dr[k][r][1] * v[1] + dr[k][r][2] * v[2])
 }
 
 #[derive(Clone, Debug)]
@@ -54,6 +60,76 @@ pub struct FreeOrientation<const M: usize> {
 }
 
 impl<const M: usize> FreeOrientation<M> {
+    /// Degrees of q.q - 1, force and moment, and the constraints.
+    fn degrees<const N: usize>() -> [i32; N] {
+        std::array::from_fn(|k| match k {
+            0 => 2,
+            1..=6 => 3,
+            _ => 2,
+        })
+    }
+
+    /// The affine equations and their hand-written Jacobian (the generic formula's are the
+    /// reference, see the tests).
+    fn affine_residual_and_jacobian<const N: usize>(z: &SVector<C, N>, p: &FreeParams<M>) -> (SVector<C, N>, SMatrix<C, N, N>) {
+        debug_assert_eq!(N, M + 7);
+        let (x, q, lambda) = Self::parts(z);
+        let rot = rotation(&q);
+        let mut f = SVector::<C, N>::zeros();
+        let mut j = SMatrix::<C, N, N>::zeros();
+        f[0] = q.dot(&q) - 1.0;
+        for k in 0..4 {
+            j[(0, 3 + k)] = q[k] * 2.0;
+        }
+        let mut force = p.load;
+        let mut moment = x.cross(&p.load);
+        let mut force_x = Matrix3::<C>::zeros();
+        let mut moment_x = -skew(&p.load);
+        let mut force_q = SMatrix::<C, 3, 4>::zeros();
+        let mut moment_q = SMatrix::<C, 3, 4>::zeros();
+        for i in 0..M {
+            let arm = rot * p.b[i];
+            let d = p.a[i] - x - arm;
+            let lever = x + arm;
+            let darm = rotated_jacobian(&q, &p.b[i]);
+            force += d * lambda[i];
+            moment += lever.cross(&p.a[i]) * lambda[i];
+            force_x -= Matrix3::identity() * lambda[i];
+            moment_x -= skew(&p.a[i]) * lambda[i];
+            force_q -= darm * lambda[i];
+            moment_q -= skew(&p.a[i]) * darm * lambda[i];
+            let dm = lever.cross(&p.a[i]);
+            for r in 0..3 {
+                j[(1 + r, 7 + i)] = d[r];
+                j[(4 + r, 7 + i)] = dm[r];
+            }
+        }
+        for r in 0..3 {
+            f[1 + r] = force[r];
+            f[4 + r] = moment[r];
+            for c in 0..3 {
+                j[(1 + r, c)] = force_x[(r, c)];
+                j[(4 + r, c)] = moment_x[(r, c)];
+            }
+            for c in 0..4 {
+                j[(1 + r, 3 + c)] = force_q[(r, c)];
+                j[(4 + r, 3 + c)] = moment_q[(r, c)];
+            }
+        }
+        for k in 0..M {
+            let point = x + rot * p.p[k];
+            f[7 + k] = p.n[k].dot(&point) - p.d[k];
+            let dq = p.n[k].transpose() * rotated_jacobian(&q, &p.p[k]);
+            for c in 0..3 {
+                j[(7 + k, c)] = p.n[k][c];
+            }
+            for c in 0..4 {
+                j[(7 + k, 3 + c)] = dq[c];
+            }
+        }
+        (f, j)
+    }
+
     fn parts<const N: usize>(z: &SVector<C, N>) -> (Vec3, Vector4<C>, [C; M]) {
         (Vec3::new(z[0], z[1], z[2]), Vector4::new(z[3], z[4], z[5], z[6]), std::array::from_fn(|i| z[7 + i]))
     }
@@ -193,6 +269,14 @@ impl<const M: usize, const N: usize, const N1: usize> System<N, N1> for FreeOrie
     fn expansion<'a>(&'a self, patch: &SVector<C, N1>, moving: FreeCoefficients<Affine, M>) -> SeriesExpansion<'a, Self, N, N1> {
         SeriesExpansion::new(self, patch, moving)
     }
+
+    fn homogeneous_residual_and_jacobian(&self, w: &SVector<C, N1>, p: &FreeParams<M>, patch: &SVector<C, N1>) -> (SVector<C, N1>, SMatrix<C, N1, N1>) {
+        homogenised(|z| Self::affine_residual_and_jacobian::<N>(z, p), &Self::degrees::<N>(), w, patch)
+    }
+
+    fn residual_and_jacobian(&self, z: &SVector<C, N>, p: &FreeParams<M>) -> (SVector<C, N>, SMatrix<C, N, N>) {
+        Self::affine_residual_and_jacobian::<N>(z, p)
+    }
 }
 
 /// A family whose monodromy starts from a random parameter point with one known solution.
@@ -229,6 +313,53 @@ pub struct FixedOrientation<const M: usize>;
 
 impl<const M: usize> FixedOrientation<M> {
     pub const PLANES: usize = M - 3;
+
+    /// Degrees of force and moment, and the planes.
+    fn degrees<const N: usize>() -> [i32; N] {
+        std::array::from_fn(|k| if k < 6 { 2 } else { 1 })
+    }
+
+    /// The affine equations and their hand-written Jacobian (the generic formula's are the
+    /// reference, see the tests).
+    fn affine_residual_and_jacobian<const N: usize>(z: &SVector<C, N>, p: &FixedParams<M>) -> (SVector<C, N>, SMatrix<C, N, N>) {
+        debug_assert_eq!(N, M + 3);
+        let x = Vec3::new(z[0], z[1], z[2]);
+        let mut f = SVector::<C, N>::zeros();
+        let mut j = SMatrix::<C, N, N>::zeros();
+        let mut force = p.load;
+        let mut moment = x.cross(&p.load);
+        let mut moment_x = -skew(&p.load);
+        let mut lambda_sum = C::from(0.0);
+        for i in 0..M {
+            let lambda = z[3 + i];
+            let d = p.a[i] - x - p.arm[i];
+            let dm = (x + p.arm[i]).cross(&p.a[i]);
+            force += d * lambda;
+            moment += dm * lambda;
+            moment_x -= skew(&p.a[i]) * lambda;
+            lambda_sum += lambda;
+            for r in 0..3 {
+                j[(r, 3 + i)] = d[r];
+                j[(3 + r, 3 + i)] = dm[r];
+            }
+        }
+        for r in 0..3 {
+            f[r] = force[r];
+            f[3 + r] = moment[r];
+            j[(r, r)] = -lambda_sum;
+            for c in 0..3 {
+                j[(3 + r, c)] = moment_x[(r, c)];
+            }
+        }
+        for k in 0..Self::PLANES {
+            f[6 + k] = p.n[k].dot(&x) - p.d[k];
+            for c in 0..3 {
+                j[(6 + k, c)] = p.n[k][c];
+            }
+        }
+        (f, j)
+    }
+
 }
 
 /// The parameters of `FixedOrientation` as coefficients of the formula.
@@ -334,6 +465,14 @@ impl<const M: usize, const N: usize, const N1: usize> System<N, N1> for FixedOri
 
     fn expansion<'a>(&'a self, patch: &SVector<C, N1>, moving: FixedCoefficients<Affine, M>) -> SeriesExpansion<'a, Self, N, N1> {
         SeriesExpansion::new(self, patch, moving)
+    }
+
+    fn homogeneous_residual_and_jacobian(&self, w: &SVector<C, N1>, p: &FixedParams<M>, patch: &SVector<C, N1>) -> (SVector<C, N1>, SMatrix<C, N1, N1>) {
+        homogenised(|z| Self::affine_residual_and_jacobian::<N>(z, p), &Self::degrees::<N>(), w, patch)
+    }
+
+    fn residual_and_jacobian(&self, z: &SVector<C, N>, p: &FixedParams<M>) -> (SVector<C, N>, SMatrix<C, N, N>) {
+        Self::affine_residual_and_jacobian::<N>(z, p)
     }
 }
 

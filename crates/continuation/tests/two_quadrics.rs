@@ -1,0 +1,188 @@
+//! The engine on a system it knows nothing else about: x^2 + y^2 = a, x y = b, whose four
+//! solutions have a closed form ((x + y)^2 = a + 2b, (x - y)^2 = a - 2b). The formula is
+//! written once; Jacobians, parameter derivatives and path series come from it and are
+//! checked against finite differences and the closed form.
+
+use continuation::endpoints::{NoSymmetry, SolutionSet};
+use continuation::expansion::SeriesExpansion;
+use continuation::harvest::{harvest_from, Effort, Harvest, HarvestOptions};
+use continuation::monodromy::{monodromy, MonodromyOptions};
+use continuation::numbers::series::Affine;
+use continuation::numbers::Ring;
+use continuation::parameter_homotopy::ParameterHomotopy;
+use continuation::system::{Parameters, System, SystemExpansion};
+use continuation::tracker::{taylor_coefficients, Homotopy, PathExpansion, TaylorHomotopy, TrackerOptions};
+use continuation::linalg::{Layout, Lu};
+use nalgebra::{SMatrix, SVector};
+use num_complex::Complex64 as C;
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use std::ops::Mul;
+
+#[derive(Clone, Debug, PartialEq)]
+struct AB([C; 2]);
+
+impl Parameters for AB {
+    fn shifted(&self, dp: &Self, s: C) -> Self {
+        AB([self.0[0] + dp.0[0] * s, self.0[1] + dp.0[1] * s])
+    }
+    fn delta(&self, to: &Self) -> Self {
+        AB([to.0[0] - self.0[0], to.0[1] - self.0[1]])
+    }
+}
+
+struct TwoQuadrics;
+
+fn random_c(rng: &mut ChaCha8Rng) -> C {
+    C::new(rng.gen_range(-1.0..1.0), rng.gen_range(-1.0..1.0))
+}
+
+impl System<2, 3> for TwoQuadrics {
+    type Params = AB;
+    type Coefficients<Q: Copy> = [Q; 2];
+    type Symmetry = NoSymmetry;
+    type Expansion<'a> = SeriesExpansion<'a, Self, 2, 3>;
+
+    fn coefficients<Q: Copy>(&self, p: &AB, dp: &AB, make: impl Fn(C, C) -> Q) -> [Q; 2] {
+        [make(p.0[0], dp.0[0]), make(p.0[1], dp.0[1])]
+    }
+
+    fn equations<T: Ring + Mul<Q, Output = T>, Q: Copy>(&self, w: &[T; 3], p: &[Q; 2]) -> [T; 3] {
+        let (x, y, s) = (w[0], w[1], w[2]);
+        let s2 = s * s;
+        [x * x + y * y - s2 * p[0], x * y - s2 * p[1], T::constant(C::new(0.0, 0.0))]
+    }
+
+    fn relative_residual(&self, z: &SVector<C, 2>, p: &AB) -> f64 {
+        let (x, y) = (z[0], z[1]);
+        let first = (x * x + y * y - p.0[0]).norm() / (x.norm_sqr() + y.norm_sqr() + p.0[0].norm()).max(1e-300);
+        let second = (x * y - p.0[1]).norm() / (x.norm() * y.norm() + p.0[1].norm()).max(1e-300);
+        first.max(second)
+    }
+
+    fn random_point(&self, rng: &mut ChaCha8Rng) -> AB {
+        AB([random_c(rng), random_c(rng)])
+    }
+
+    fn expansion<'a>(&'a self, patch: &SVector<C, 3>, moving: [Affine; 2]) -> SeriesExpansion<'a, Self, 2, 3> {
+        SeriesExpansion::new(self, patch, moving)
+    }
+}
+
+/// The four solutions from the closed form.
+fn closed_form(p: &AB) -> Vec<SVector<C, 2>> {
+    let (sum, difference) = ((p.0[0] + p.0[1] * 2.0).sqrt(), (p.0[0] - p.0[1] * 2.0).sqrt());
+    let mut out = Vec::new();
+    for u in [sum, -sum] {
+        for v in [difference, -difference] {
+            out.push(SVector::from([(u + v) * 0.5, (u - v) * 0.5]));
+        }
+    }
+    out
+}
+
+fn point() -> (AB, SVector<C, 3>, SVector<C, 3>) {
+    let p = AB([C::new(0.7, -0.2), C::new(0.3, 0.4)]);
+    let w = SVector::from([C::new(0.4, 0.1), C::new(-0.3, 0.5), C::new(0.9, -0.2)]);
+    let patch = SVector::from([C::new(0.2, 0.1), C::new(-0.4, 0.3), C::new(0.5, 0.0)]);
+    (p, w, patch)
+}
+
+#[test]
+fn the_jacobian_from_the_formula_matches_finite_differences() {
+    let (p, w, patch) = point();
+    let (f, jac) = TwoQuadrics.homogeneous_residual_and_jacobian(&w, &p, &patch);
+    let h = 1e-7;
+    for c in 0..3 {
+        let mut shifted = w;
+        shifted[c] += h;
+        let (g, _) = TwoQuadrics.homogeneous_residual_and_jacobian(&shifted, &p, &patch);
+        for r in 0..3 {
+            let fd = (g[r] - f[r]) / h;
+            assert!((fd - jac[(r, c)]).norm() < 1e-6, "entry ({r}, {c}): {} against {}", jac[(r, c)], fd);
+        }
+    }
+    // the patch row is the engine's: patch . w - 1
+    assert!((f[2] - (patch.dot(&w) - 1.0)).norm() < 1e-15);
+}
+
+#[test]
+fn the_parameter_derivative_from_the_formula_matches_finite_differences() {
+    let (p, w, patch) = point();
+    let dp = AB([C::new(-0.3, 0.8), C::new(0.5, 0.1)]);
+    let derivative = TwoQuadrics.homogeneous_parameter_derivative(&w, &p, &dp);
+    let h = 1e-7;
+    let (f0, _) = TwoQuadrics.homogeneous_residual_and_jacobian(&w, &p, &patch);
+    let (f1, _) = TwoQuadrics.homogeneous_residual_and_jacobian(&w, &p.shifted(&dp, C::from(h)), &patch);
+    for r in 0..3 {
+        assert!(((f1[r] - f0[r]) / h - derivative[r]).norm() < 1e-6);
+    }
+}
+
+#[test]
+fn the_path_series_predicts_the_path() {
+    // Taylor coefficients from the series expansion: the predicted point after a small step
+    // is within O(u^5) of the corrected one.
+    let start = AB([C::new(0.9, 0.3), C::new(0.2, -0.4)]);
+    let target = AB([C::new(-0.5, 0.6), C::new(0.7, 0.2)]);
+    let z0 = closed_form(&start)[0];
+    let (h, w0) = ParameterHomotopy::<TwoQuadrics, 2, 3>::through(&TwoQuadrics, &start, &target, C::from(1.0), &z0);
+    let mut lu = Lu::workspace(Layout::dense());
+    h.residual_and_jacobian_into(&w0, 0.0, &mut SVector::zeros(), lu.matrix_mut());
+    assert!(lu.factorise_in_place());
+    let mut expansion = h.new_expansion();
+    let x = taylor_coefficients(&h, &mut expansion, &w0, 0.0, &lu);
+    for dt in [1e-2, 5e-3] {
+        let u = h.local_step(0.0, dt);
+        let taylor = x[0] + (x[1] + (x[2] + (x[3] + x[4] * u) * u) * u) * u;
+        // the exact point at t = dt, in affine coordinates, is the closed-form root nearest to z0
+        let p = h.params_at(dt);
+        let exact = closed_form(&p).into_iter().min_by(|a, b| (a - z0).norm().total_cmp(&(b - z0).norm())).unwrap();
+        let affine = SVector::<C, 2>::from([taylor[0] / taylor[2], taylor[1] / taylor[2]]);
+        assert!((affine - exact).norm() < 50.0 * dt.powi(5), "step {dt}: error {:.1e}", (affine - exact).norm());
+    }
+    // the expansion restarts cleanly at another point
+    expansion.restart(&w0, [Affine { c0: C::from(1.0), c1: C::from(0.0) }; 2]);
+    let _ = expansion.next_residual();
+}
+
+#[test]
+fn monodromy_and_parameter_homotopy_find_the_four_solutions() {
+    let mut rng = ChaCha8Rng::seed_from_u64(3);
+    let base = TwoQuadrics.random_point(&mut rng);
+    let seed = closed_form(&base)[0];
+    let opts = MonodromyOptions::default();
+    let found = monodromy::<TwoQuadrics, 2, 3>(&TwoQuadrics, &base, vec![seed], &mut rng, &opts);
+    assert_eq!(found.solutions.len(), 4, "monodromy from one solution");
+
+    // a real target: a + 2b > 0 > a - 2b, two conjugate pairs
+    let target = AB([C::from(1.0), C::from(0.8)]);
+    let (mut harvest, mut effort) = (Harvest::<2, NoSymmetry>::default(), Effort::default());
+    let harvest_opts = HarvestOptions { tracker: TrackerOptions::default(), retries: 3, real_target: true };
+    harvest_from::<TwoQuadrics, 2, 3>(&TwoQuadrics, &base, &found.solutions, &target, Some(4), &harvest_opts, &mut rng, &mut harvest, &mut effort);
+    assert_eq!(harvest.points.len(), 4);
+    let mut truth = SolutionSet::<2, NoSymmetry>::default();
+    truth.extend(closed_form(&target));
+    for z in harvest.points.points() {
+        assert!(truth.find(z).is_some(), "{z:?} is not a root");
+        assert!(TwoQuadrics.relative_residual(z, &target) < 1e-14);
+    }
+    let real = harvest.points.points().iter().filter(|z| continuation::endpoints::is_real::<NoSymmetry, 2>(z)).count();
+    assert_eq!(real, 0, "a - 2b < 0: x - y is imaginary, no root is real");
+
+    // and one whose four solutions are real: a > 2|b|
+    let target = AB([C::from(1.0), C::from(0.3)]);
+    let mut harvest = Harvest::<2, NoSymmetry>::default();
+    harvest_from::<TwoQuadrics, 2, 3>(&TwoQuadrics, &base, &found.solutions, &target, Some(4), &harvest_opts, &mut rng, &mut harvest, &mut effort);
+    assert_eq!(harvest.points.points().iter().filter(|z| continuation::endpoints::is_real::<NoSymmetry, 2>(z)).count(), 4);
+}
+
+#[test]
+fn an_affine_jacobian_is_the_homogeneous_one_at_s_equal_one() {
+    let (p, _, _) = point();
+    let z = SVector::from([C::new(0.4, 0.1), C::new(-0.3, 0.5)]);
+    let (f, jac) = TwoQuadrics.residual_and_jacobian(&z, &p);
+    let expected: SMatrix<C, 2, 2> = SMatrix::from([[z[0] * 2.0, z[1]], [z[1] * 2.0, z[0]]]);
+    assert!((jac - expected).norm() < 1e-15);
+    assert!((f[0] - (z[0] * z[0] + z[1] * z[1] - p.0[0])).norm() < 1e-15);
+}

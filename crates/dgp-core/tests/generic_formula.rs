@@ -1,0 +1,75 @@
+//! The hand-written evaluations of the systems (the tracker's inner loop) against what the
+//! continuation engine derives from their generic formulas: the all-taut model's Jacobians
+//! and parameter derivative, and the homogenised Jacobians of the inverse problems'
+//! families. Both sides are independent code; the formulas are themselves checked against
+//! finite differences (`model_derivatives.rs`, and continuation's own tests).
+
+use continuation::system::{generic_parameter_derivative, generic_residual_and_jacobian, Parameters, System};
+use dgp_core::igp::families::{FixedOrientation, FreeOrientation, Seeded};
+use dgp_core::model::system::TautCables;
+use dgp_core::taut::monodromy::random_params;
+use nalgebra::{SMatrix, SVector};
+use num_complex::Complex64 as C;
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+fn random_w<const N1: usize>(rng: &mut ChaCha8Rng) -> SVector<C, N1> {
+    SVector::from_fn(|_, _| C::new(rng.gen_range(-1.0..1.0), rng.gen_range(-1.0..1.0)))
+}
+
+fn close<const R: usize, const K: usize>(a: &SMatrix<C, R, K>, b: &SMatrix<C, R, K>) -> f64 {
+    (a - b).norm() / (1.0 + b.norm())
+}
+
+/// The system's own residual, Jacobian and parameter derivative against the generic ones.
+fn compare<S: System<N, N1>, const N: usize, const N1: usize>(system: &S, p: &S::Params, dp: &S::Params, rng: &mut ChaCha8Rng, what: &str) {
+    let w = random_w::<N1>(rng);
+    let patch = random_w::<N1>(rng);
+    let (f, jac) = system.homogeneous_residual_and_jacobian(&w, p, &patch);
+    let (g, reference) = generic_residual_and_jacobian(system, &w, p, &patch);
+    assert!(close(&f, &g) < 1e-13, "{what}: residual differs by {:.1e}", close(&f, &g));
+    assert!(close(&jac, &reference) < 1e-13, "{what}: Jacobian differs by {:.1e}", close(&jac, &reference));
+    let derivative = system.homogeneous_parameter_derivative(&w, p, dp);
+    let generic = generic_parameter_derivative(system, &w, p, dp);
+    assert!(close(&derivative, &generic) < 1e-13, "{what}: parameter derivative differs by {:.1e}", close(&derivative, &generic));
+    // the affine Jacobian: the homogeneous one at s = 1
+    let z = SVector::<C, N>::from_fn(|i, _| w[i] / w[N]);
+    let (fa, ja) = system.residual_and_jacobian(&z, p);
+    let at_one = SVector::<C, N1>::from_fn(|i, _| if i < N { z[i] } else { C::from(1.0) });
+    let (g1, j1) = generic_residual_and_jacobian(system, &at_one, p, &patch);
+    assert!(close(&fa, &g1.fixed_rows::<N>(0).into_owned()) < 1e-13, "{what}: affine residual");
+    assert!(close(&ja, &j1.fixed_view::<N, N>(0, 0).into_owned()) < 1e-13, "{what}: affine Jacobian");
+}
+
+fn taut<const M: usize, const N: usize, const N1: usize>(rng: &mut ChaCha8Rng) {
+    let (p, dp) = (random_params::<M>(rng), random_params::<M>(rng));
+    compare::<TautCables<M>, N, N1>(&TautCables, &p, &dp, rng, &format!("{M} taut cables"));
+}
+
+fn families<const M: usize, const N: usize, const N1: usize, const NF: usize, const NF1: usize>(rng: &mut ChaCha8Rng) {
+    let free = FreeOrientation::<M> { at_g: std::array::from_fn(|k| k % 2 == 0) };
+    let (p, _) = Seeded::<N, N1>::seed(&free, rng);
+    let (q, _) = Seeded::<N, N1>::seed(&free, rng);
+    compare::<_, N, N1>(&free, &p, &p.delta(&q), rng, &format!("{M} cables, free orientation"));
+    if M >= 3 {
+        let (p, _) = Seeded::<NF, NF1>::seed(&FixedOrientation::<M>, rng);
+        let (q, _) = Seeded::<NF, NF1>::seed(&FixedOrientation::<M>, rng);
+        compare::<_, NF, NF1>(&FixedOrientation::<M>, &p, &p.delta(&q), rng, &format!("{M} cables, fixed orientation"));
+    }
+}
+
+#[test]
+fn hand_written_evaluations_equal_the_generic_formula() {
+    let mut rng = ChaCha8Rng::seed_from_u64(11);
+    for _ in 0..3 {
+        taut::<2, 9, 10>(&mut rng);
+        taut::<3, 10, 11>(&mut rng);
+        taut::<4, 11, 12>(&mut rng);
+        taut::<5, 12, 13>(&mut rng);
+        taut::<6, 13, 14>(&mut rng);
+        families::<3, 10, 11, 6, 7>(&mut rng);
+        families::<4, 11, 12, 7, 8>(&mut rng);
+        families::<5, 12, 13, 8, 9>(&mut rng);
+        families::<6, 13, 14, 9, 10>(&mut rng);
+    }
+}
