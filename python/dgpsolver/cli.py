@@ -2,18 +2,26 @@
 
 Each feature's cli.py registers its subcommand's parser and a handler returning the exit code
 (dgpsolver.errors); bad input of any kind ends with one line `dgpsolver: error: <message>` on
-stderr and exit code 2.
+stderr and exit code 2. Ctrl-C ends with `dgpsolver: interrupted` and exit code 130, SIGTERM
+with `dgpsolver: terminated` and 143 (SIGHUP: 129), after whatever was being written is
+removed; a closed output pipe (`dgpsolver solve X | head -1`) ends quietly with 141.
 """
 
 from __future__ import annotations
 
 import argparse
+import contextlib
+import os
+import signal
 import sys
-from typing import Any, Callable, Optional, Sequence
+import threading
+from types import FrameType
+from typing import Any, Callable, Iterator, Optional, Sequence
 
 from ._core import __version__
 from .dgp.cli import add_solve_command
-from .errors import EXIT_BAD_INPUT, EXIT_INCOMPLETE, EXIT_INTERNAL, EXIT_OK, PROG, UsageError  # noqa: F401
+from .errors import (EXIT_BAD_INPUT, EXIT_BROKEN_PIPE, EXIT_INCOMPLETE, EXIT_INTERNAL,  # noqa: F401
+                     EXIT_INTERRUPTED, EXIT_OK, PROG, Terminated, UsageError)
 from .igp.cli import add_igp_command
 from .search.cli import add_search_parser
 from .study.cli import add_study
@@ -30,6 +38,9 @@ class _Parser(argparse.ArgumentParser):
 SUBCOMMANDS: list[Callable[["argparse._SubParsersAction[Any]"], None]] = [
     add_taut_command, add_solve_command, add_igp_command, add_study, add_search_parser]
 
+# The signals that end a run cleanly; SIGINT is Ctrl-C (KeyboardInterrupt), the others Terminated.
+_SIGNALS = [s for s in ("SIGINT", "SIGTERM", "SIGHUP") if hasattr(signal, s)]
+
 
 def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(prog=PROG, description="Geometrico-static equilibria of under-constrained cable robots.")
@@ -42,25 +53,88 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: Optional[Sequence[str]] = None) -> int:
-    """Run the CLI; returns the exit code (0 ok, 1 internal error, 2 bad input, 3 incomplete result)."""
+    """Run the CLI; returns the exit code (0 ok, 1 internal error, 2 bad input, 3 incomplete
+    result, 130 / 143 interrupted / terminated, 141 output pipe closed)."""
+    with _signals_handled():
+        try:
+            args = build_parser().parse_args(argv)
+            code = int(args.handler(args))
+            sys.stdout.flush()  # a closed pipe shows here, not at exit
+            return code
+        except KeyboardInterrupt as exc:
+            signum = exc.signum if isinstance(exc, Terminated) else signal.SIGINT
+            word = "interrupted" if signum == signal.SIGINT else "terminated"
+            note = f": {exc.args[0]}" if exc.args else ""
+            _error_line(f"{word}{note}")
+            return 128 + int(signum)
+        except BrokenPipeError:
+            _silence_stdout()
+            return EXIT_BROKEN_PIPE
+        except (UsageError, ValueError) as exc:
+            _error_line(f"error: {exc}")
+            return EXIT_BAD_INPUT
+        except OSError as exc:
+            # e.g. an output folder that cannot be written
+            where = f"{exc.filename}: " if exc.filename else ""
+            _error_line(f"error: {where}{exc.strerror or exc}")
+            return EXIT_BAD_INPUT
+        except RecursionError:
+            _error_line("error: the input is nested too deeply")
+            return EXIT_BAD_INPUT
+        except RuntimeError as exc:
+            _error_line(f"internal error: {exc}")
+            return EXIT_INTERNAL
+        except Exception as exc:  # still one line, never a traceback
+            if os.environ.get("DGPSOLVER_TRACEBACK"):
+                raise
+            _error_line(f"internal error: {type(exc).__name__}: {exc}")
+            return EXIT_INTERNAL
+
+
+@contextlib.contextmanager
+def _signals_handled() -> Iterator[None]:
+    """SIGINT raises KeyboardInterrupt, SIGTERM and SIGHUP Terminated, while main runs (the
+    previous handlers are restored after). Once one has arrived the others are ignored, so
+    that the clean-up it starts is not cut short."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    numbers = [getattr(signal, name) for name in _SIGNALS]
+    previous = {s: signal.getsignal(s) for s in numbers}
+
+    def handler(signum: int, frame: Optional[FrameType]) -> None:
+        for s in numbers:
+            signal.signal(s, signal.SIG_IGN)
+        if signum == signal.SIGINT:
+            raise KeyboardInterrupt()
+        raise Terminated(signum)
+
+    for s in numbers:
+        signal.signal(s, handler)
     try:
-        args = build_parser().parse_args(argv)
-        return int(args.handler(args))
-    except (UsageError, ValueError) as exc:
-        _error_line(f"error: {exc}")
-        return EXIT_BAD_INPUT
-    except OSError as exc:
-        # e.g. an output folder that cannot be written
-        _error_line(f"error: {exc.filename or ''}: {exc.strerror or exc}")
-        return EXIT_BAD_INPUT
-    except RuntimeError as exc:
-        _error_line(f"internal error: {exc}")
-        return EXIT_INTERNAL
+        yield
+    finally:
+        for s, h in previous.items():
+            signal.signal(s, h if h is not None else signal.SIG_DFL)
+
+
+def _silence_stdout() -> None:
+    # Whatever is still buffered for the closed pipe goes nowhere, so that the interpreter's
+    # final flush does not complain.
+    try:
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+        os.close(devnull)
+    except (OSError, ValueError, AttributeError):
+        pass
 
 
 def _error_line(message: str) -> None:
     # One line, whatever the message holds, so scripts can read it.
-    print(f"{PROG}: " + " ".join(message.splitlines()), file=sys.stderr)
+    try:
+        print(f"{PROG}: " + " ".join(message.splitlines()), file=sys.stderr, flush=True)
+    except OSError:
+        pass
 
 
 if __name__ == "__main__":

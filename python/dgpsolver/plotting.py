@@ -11,6 +11,8 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from .robot import column_format
+
 if TYPE_CHECKING:
     from .protocols import ConfigurationLike, ResultLike
     from .robot import Robot
@@ -44,7 +46,7 @@ def platform_anchors(robot: "Robot", conf: "ConfigurationLike") -> np.ndarray:
     """B_i in the fixed frame; for one taut cable, only B_h is known (the rest turn freely)."""
     if conf.rotation is None:
         (h,) = conf.group
-        down = robot.load / np.linalg.norm(robot.load)
+        down = robot.load / robot.force_unit
         return np.array([robot.a[h] + robot.lengths[h] * down])
     return conf.position + (robot.b - robot.g) @ conf.rotation.T
 
@@ -78,8 +80,8 @@ def draw(ax: Any, robot: "Robot", conf: "ConfigurationLike", title: str, labels:
     else:
         ax.plot(*np.stack([b[0], conf.position]).T, color=PLATFORM_COLOR, lw=1.5)
     ax.scatter(*conf.position, color=LOAD_COLOR, s=25)
-    scale = float(np.mean(robot.lengths))
-    arrow = robot.load / np.linalg.norm(robot.load) * 0.25 * scale
+    scale = robot.length_unit
+    arrow = robot.load / robot.force_unit * 0.25 * scale
     ax.quiver(*conf.position, *arrow, color=LOAD_COLOR, lw=1.5, arrow_length_ratio=0.25)
     if labels:
         ax.text(*conf.position, " G", fontsize=8, color=LOAD_COLOR)
@@ -108,11 +110,12 @@ def _frame(ax: Any, points: np.ndarray, load: np.ndarray) -> None:
     ax.tick_params(labelsize=6)
 
 
-def caption(number: int, conf: "ConfigurationLike") -> str:
+def caption(number: int, conf: "ConfigurationLike", force_unit: float = 1.0) -> str:
     verdict = "stable" if conf.stable else "unstable"
     if conf.rotation is None:
         verdict += ", platform free to turn about the cable"
-    tensions = ", ".join(f"{t:.2f}" for t in conf.tensions)
+    shown = column_format(force_unit, 2)
+    tensions = ", ".join(shown(t) for t in conf.tensions)
     return f"conf {number}: group {conf.name}, {verdict}\ntensions ({tensions})"
 
 
@@ -125,7 +128,7 @@ def write_plots(result: "ResultLike", folder: str) -> list[str]:
     written = []
     for k, conf in enumerate(confs, start=1):
         fig = plt.figure(figsize=(6, 6))
-        draw(fig.add_subplot(projection="3d"), result.robot, conf, caption(k, conf))
+        draw(fig.add_subplot(projection="3d"), result.robot, conf, caption(k, conf, result.robot.force_unit))
         path = os.path.join(folder, f"conf{k:02d}_{conf.name}.png")
         fig.savefig(path, dpi=110, bbox_inches="tight")
         plt.close(fig)
@@ -135,7 +138,7 @@ def write_plots(result: "ResultLike", folder: str) -> list[str]:
     fig = plt.figure(figsize=(3.6 * columns, 4.0 * rows))
     for k, conf in enumerate(confs, start=1):
         ax = fig.add_subplot(rows, columns, k, projection="3d")
-        draw(ax, result.robot, conf, caption(k, conf), labels=False)
+        draw(ax, result.robot, conf, caption(k, conf, result.robot.force_unit), labels=False)
     if not confs:
         fig.text(0.5, 0.5, "no admissible configuration with nonnegative tensions", ha="center")
     fig.suptitle(f"{result.robot.cables}-cable robot: equilibria with nonnegative tensions"

@@ -14,7 +14,7 @@ import json
 import numbers
 import os
 from dataclasses import dataclass
-from typing import Any, Mapping, Optional, Union
+from typing import Any, Callable, Mapping, Optional, Union
 
 import numpy as np
 
@@ -86,6 +86,15 @@ def mean_length(lengths: "np.ndarray") -> float:
     """The mean of positive numbers, without overflow (mean of 1.5e308 and 1.7e308)."""
     big = float(np.max(lengths))
     return big * float(np.mean(lengths / big))
+
+
+def column_format(unit: float, decimals: int) -> Callable[[float], str]:
+    """How a table prints numbers of the size of `unit`: with `decimals` decimals for
+    ordinary sizes (1e-3 to 1e9), else in exponent notation (no 300-digit columns, no
+    columns of zeros)."""
+    if 1e-3 <= abs(unit) < 1e9:
+        return lambda v: f"{v:.{decimals}f}"
+    return lambda v: f"{v:.{decimals}e}"
 
 
 def to_user_units(values: Any, unit: float, what: str) -> np.ndarray:

@@ -104,7 +104,7 @@ def test_malformed_file_subprocess(tmp_path):
 
 @pytest.mark.parametrize("args,expected", [
     (["taut", "{tmp}/nothing.json"], "{tmp}/nothing.json: cannot read"),
-    (["taut", "{tmp}/bad.json"], "{tmp}/bad.json: not valid JSON"),
+    (["taut", "{tmp}/bad.json"], "{tmp}/bad.json:1: not valid JSON"),
     (["taut", TABLE_5_2, "--group", "1,x"], "--group: 'x' is not a cable number"),
     (["taut", TABLE_5_2, "--group", "1,3"], "--group: cable 3 does not exist, the robot has cables 1 to 2"),
     (["taut", TABLE_5_2, "--group", "2,2"], "--group: cable 2 is listed twice"),

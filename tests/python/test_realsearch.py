@@ -346,6 +346,7 @@ def test_cli_passes_the_sacrifice_options_on(monkeypatch):
     class Captured(Exception):
         pass
 
+    monkeypatch.setenv("DGPSOLVER_TRACEBACK", "1")  # main lets the unexpected exception through
     def capture(m, budget, seeds, options=None, **kwargs):
         raise Captured(options)
 

@@ -7,9 +7,10 @@ import sys
 import time
 from typing import Any, Optional, TextIO
 
+from ..engine import integer, number, threads_note
 from ..errors import EXIT_INCOMPLETE, EXIT_OK, PROG, UsageError
 from ..io.config import read_config
-from ..io.output import check_output_folder, dumps, result_document, write_results
+from ..io.output import check_output_folder, dumps, result_document, unsolved_text, write_results
 from ..taut import METHODS
 from .solver import solve
 from .tables import configuration_table, size_table
@@ -22,14 +23,18 @@ def add_solve_command(sub: "argparse._SubParsersAction[Any]") -> None:
                     " a table of the admissible configurations with nonnegative tensions, counts per"
                     " group size and, with -o, DGP-Solver's output folder.")
     p.add_argument("config", metavar="CONFIG",
-                   help="RobotConfig.txt (DGP-Solver's format), or the same data as .json or .toml")
+                   help="RobotConfig.txt (DGP-Solver's format), or the same data as .json or .toml;"
+                        " - reads standard input (any of the three forms)")
     p.add_argument("-o", "--output", metavar="DIR",
                    help="write the output folder DIR (must not exist): Summary, result.json, one folder per group")
     p.add_argument("--groups", help="sizes of the groups of taut cables, comma separated, e.g. 2,3"
                                     " (default: the file's Cable Groups, else all)")
     p.add_argument("--method", choices=METHODS, help="default: the file's Method Type, else parameter-then-general")
-    p.add_argument("--threads", type=int, help="worker threads (default: the file's NCPUs, else all cores)")
-    p.add_argument("--seed", type=int, help="seed of the random choices (default: the file's RandomSeed, else 1)")
+    p.add_argument("--threads", type=integer,
+                   help="worker threads (default: the file's NCPUs, else all cores; at most the cores)")
+    p.add_argument("--seed", type=integer, help="seed of the random choices (default: the file's RandomSeed, else 1)")
+    p.add_argument("--time-limit", type=number, metavar="SECONDS",
+                   help="stop after SECONDS: the groups not solved by then are reported INCOMPLETE (exit 3)")
     p.add_argument("--json", action="store_true", help="print the result.json document instead of the tables")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.add_argument("--plot", action="store_true",
@@ -41,9 +46,12 @@ def _parse_sizes(text: str) -> list[int]:
     sizes = []
     for part in text.split(","):
         try:
-            sizes.append(int(part.strip()))
+            size = integer(part)
         except ValueError:
-            raise UsageError(f"--groups: '{part.strip()}' is not a group size (use e.g. --groups 2,3)") from None
+            size = 0
+        if size < 1:
+            raise UsageError(f"--groups: '{part.strip()[:40]}' is not a group size (use e.g. --groups 2,3)")
+        sizes.append(size)
     return sizes
 
 
@@ -82,33 +90,46 @@ def _warn(message: str) -> None:
 
 
 def _run_solve(args: argparse.Namespace) -> int:
+    if args.output is not None and not args.output:
+        raise UsageError("-o: the output folder's name is empty")
+    if args.plot and args.output is None:
+        raise UsageError("--plot needs an output folder: add -o DIR")
+    if args.time_limit is not None and args.time_limit <= 0:
+        raise UsageError(f"--time-limit: {args.time_limit:g} seconds, it must be positive")
     cfg = read_config(args.config)
     for warning in cfg.warnings:
         _warn(warning)
-    if args.plot and not args.output:
-        raise UsageError("--plot needs an output folder: add -o DIR")
-    if args.output:
+    if args.output is not None:
         check_output_folder(args.output)
     sizes = _parse_sizes(args.groups) if args.groups is not None else cfg.sizes
     seed = args.seed if args.seed is not None else (cfg.seed if cfg.seed is not None else 1)
-    result = solve(
-        cfg.robot, sizes=sizes, method=args.method or cfg.method,
-        threads=args.threads if args.threads is not None else cfg.threads, seed=seed,
-        progress=None if args.quiet else _ProgressBar(sys.stderr), nsolmiss=cfg.nsolmiss, tracker=cfg.tracker,
-    )
-    if args.output:
-        write_results(result, args.output, source=args.config, plots=args.plot)
+    threads = args.threads if args.threads is not None else cfg.threads
+    note = threads_note(threads, "--threads" if args.threads is not None else f"{cfg.source}: NCPUs")
+    if note:
+        _warn(note)
+    try:
+        result = solve(
+            cfg.robot, sizes=sizes, method=args.method or cfg.method, threads=threads, seed=seed,
+            progress=None if args.quiet else _ProgressBar(sys.stderr), nsolmiss=cfg.nsolmiss, tracker=cfg.tracker,
+            time_limit=args.time_limit,
+        )
+    except ValueError as exc:
+        raise ValueError(f"{cfg.source}: {exc}") from None
+    if args.output is not None:
+        write_results(result, args.output, source=cfg.source, plots=args.plot)
     short = [f"{g.name} ({g.found} of {g.expected})" for g in result.incomplete]
-    warning = f"INCOMPLETE: {len(short)} group(s) short of the expected solutions: {', '.join(short)}" if short else ""
+    warnings = [f"INCOMPLETE: {len(short)} group(s) short of the expected solutions: {', '.join(short)}"] if short else []
+    if result.unsolved:
+        warnings.append(f"{unsolved_text(result)} (--time-limit {args.time_limit:g} s)")
     if args.json:
-        print(dumps(result_document(result, args.config)))
-        if warning:
+        print(dumps(result_document(result, cfg.source)))
+        for warning in warnings:
             _warn(f"warning: {warning}")
     else:
         lines = configuration_table(result) + [""] + size_table(result)
-        if args.output:
+        if args.output is not None:
             lines += ["", f"results written to {args.output}"]
-        if warning:
-            lines += ["", warning]
+        if warnings:
+            lines += [""] + warnings
         print("\n".join(lines))
     return EXIT_OK if result.complete else EXIT_INCOMPLETE

@@ -3,6 +3,7 @@ tensions, and the counts per number of taut cables."""
 
 from __future__ import annotations
 
+from ..robot import column_format
 from .result import DgpResult
 
 
@@ -22,11 +23,12 @@ def configuration_table(result: DgpResult) -> list[str]:
     n = result.robot.cables
     header = ["conf", "group", "x", "y", "z", "e0", "e1", "e2", "e3"] + [f"tau{i + 1}" for i in range(n)] + ["Hr"]
     rows = []
+    length, force = column_format(result.robot.length_unit, 4), column_format(result.robot.force_unit, 2)
     for k, c in enumerate(confs, start=1):
         e = c.rodrigues
         orientation = ["1"] + [f"{v:.4f}" for v in e] if e is not None else ["-"] * 4
-        tensions = [f"{t:.2f}" if i in c.group else "0" for i, t in enumerate(c.tensions)]
-        rows.append([str(k), c.name] + [f"{v:.4f}" for v in c.position] + orientation + tensions
+        tensions = [force(t) if i in c.group else "0" for i, t in enumerate(c.tensions)]
+        rows.append([str(k), c.name] + [length(v) for v in c.position] + orientation + tensions
                     + [">" if c.stable else "<>"])
     title = (f"admissible configurations with nonnegative tensions: {len(confs)}"
              f" ({sum(c.stable for c in confs)} stable, Hr >)")

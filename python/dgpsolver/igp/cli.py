@@ -7,7 +7,11 @@ import json
 import math
 from typing import Any
 
-from ..errors import EXIT_INCOMPLETE, EXIT_OK
+import sys
+
+from ..engine import integer, threads_note
+from ..errors import EXIT_INCOMPLETE, EXIT_OK, PROG
+from ..robot import column_format
 from .problem import read_igp
 from .solver import IgpResult, solve_igp
 
@@ -22,14 +26,16 @@ def solution_table(result: IgpResult) -> list[str]:
     if any(s.distance is not None for s in result.solutions):
         header += ["distance"]
     rows = []
+    length = column_format(result.problem.length_unit, 4)
+    force = column_format(result.problem.force_unit, 2)
     for k, s in enumerate(result.real, start=1):
-        row = [str(k)] + [f"{v.real:.4f}" for v in s.position] + [f"{v.real:.4f}" for v in s.quaternion] \
-            + [f"{v.real:.4f}" for v in s.lengths] + [f"{v.real:.2f}" for v in s.tensions] \
+        row = [str(k)] + [length(v.real) for v in s.position] + [f"{v.real:.4f}" for v in s.quaternion] \
+            + [length(v.real) for v in s.lengths] + [force(v.real) for v in s.tensions] \
             + [str(s.flag), ">" if s.stable else "<>"]
         if "mode" in header:
             row += [s.mode or "-", f"{math.degrees(s.theta.real):.3f}" if s.theta is not None else "-"]
         if "distance" in header:
-            row += [f"{s.distance:.4f}" if s.distance is not None else "-"]
+            row += [length(s.distance) if s.distance is not None else "-"]
         rows.append(row)
     widths = [max([len(h)] + [len(r[c]) for r in rows]) for c, h in enumerate(header)]
     line = lambda cells: "  ".join(c.rjust(w) for c, w in zip(cells, widths))  # noqa: E731
@@ -45,27 +51,33 @@ def add_igp_command(sub: Any) -> None:
     p.add_argument("problem", metavar="PROBLEM", help="IGP file (.toml or .json), see examples/igp_*.toml")
     p.add_argument("--check", action="store_true",
                    help="solve the DGP at each real solution's lengths: is the assigned pose the only feasible one?")
-    p.add_argument("--threads", type=int, help="worker threads (default: all cores)")
-    p.add_argument("--seed", type=int, default=1, help="seed of the random choices (default 1)")
+    p.add_argument("--threads", type=integer, help="worker threads (default: all cores; at most the cores)")
+    p.add_argument("--seed", type=integer, default=1, help="seed of the random choices (default 1)")
     p.add_argument("--json", action="store_true", help="print one JSON document instead of the table")
     p.set_defaults(handler=_run_igp)
 
 
 def _run_igp(args: Any) -> int:
     problem = read_igp(args.problem)
-    result = solve_igp(problem, seed=args.seed, threads=args.threads)
+    note = threads_note(args.threads, "--threads")
+    if note:
+        print(f"{PROG}: {note}", file=sys.stderr)
     checks = {}
-    if args.check:
-        for k, s in enumerate(result.solutions):
-            if s.is_real:
-                checks[k] = result.check(k, threads=args.threads)
+    try:
+        result = solve_igp(problem, seed=args.seed, threads=args.threads)
+        if args.check:
+            for k, s in enumerate(result.solutions):
+                if s.is_real:
+                    checks[k] = result.check(k, threads=args.threads)
+    except ValueError as exc:
+        raise ValueError(f"{problem.source}: {exc}") from None
     if args.json:
         doc = {
             "problem": args.problem, "case": result.case, "expected": result.expected, "found": result.found,
             "generic": result.generic, "complete": result.complete, "trivial": result.trivial,
             "solutions": [dict(s.raw, check=None if k not in checks else {
-                "assigned_found": checks[k].assigned_found, "unique": checks[k].unique,
-                "feasible": len(checks[k].feasible), "complete": checks[k].complete})
+                "assigned_found": checks[k].assigned_found, "assigned_feasible": checks[k].assigned_feasible,
+                "unique": checks[k].unique, "feasible": len(checks[k].feasible), "complete": checks[k].complete})
                 for k, s in enumerate(result.solutions)],
         }
         print(json.dumps(doc, indent=1, allow_nan=False))
@@ -74,9 +86,7 @@ def _run_igp(args: Any) -> int:
         if checks:
             lines += ["", "DGP at each real solution's lengths:"]
             for rank, (k, c) in enumerate(checks.items(), start=1):
-                verdict = "the only feasible equilibrium" if c.unique else (
-                    "found, with other feasible equilibria" if c.assigned_found else "not found by the DGP")
-                lines.append(f"  sol {rank}: {len(c.feasible)} feasible configuration(s); assigned pose {verdict}"
+                lines.append(f"  sol {rank}: {len(c.feasible)} feasible configuration(s); assigned pose {c.verdict}"
                              + ("" if c.complete else " (DGP INCOMPLETE)"))
         print("\n".join(lines))
     return EXIT_OK if result.complete else EXIT_INCOMPLETE

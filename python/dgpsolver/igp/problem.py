@@ -31,6 +31,7 @@ lengths divided by the RMS distance of the base anchors to their centroid, force
 from __future__ import annotations
 
 import math
+import os
 from dataclasses import dataclass
 from typing import Any, Mapping, Sequence
 
@@ -280,12 +281,14 @@ def igp_problem(a: Any, b: Any, load: Any, assign: Mapping[str, Any], g: Any = (
 
 
 def read_igp(path: PathLike) -> IgpProblem:
-    """Read an IGP file (.json, else TOML); problems are ValueErrors "<file>[:<line>]: ..."."""
-    from ..io.config import _load_json, _load_toml, _Problem, read_bytes
+    """Read an IGP file (.json, else TOML; "-": standard input, either form); problems are
+    ValueErrors "<file>[:<line>]: ..."."""
+    from ..io.config import STDIN, _load_json, _load_toml, _Problem, _sniff, read_bytes
 
     name, raw = read_bytes(path)
+    json_form = _sniff(raw) == ".json" if os.fspath(path) == STDIN else name.lower().endswith(".json")
     try:
-        data = _load_json(raw) if name.lower().endswith(".json") else _load_toml(raw)
+        data = _load_json(raw) if json_form else _load_toml(raw)
     except _Problem as p:
         raise ValueError(f"{name}{'' if p.line is None else f':{p.line}'}: {p.message}") from None
     try:

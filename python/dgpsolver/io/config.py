@@ -52,6 +52,12 @@ the Bertini settings above), e.g. in TOML:
     [config]
     MaxNumberSteps = 20000
 
+Numbers are written in ASCII digits: "1_0", "1e3" for an integer, or other scripts' digits
+are refused. The path "-" reads standard input (named <stdin> in messages), whose form is
+told by its first character ({ for JSON), else by its first line (KEY = ... or [table] for
+TOML, Key: ... for RobotConfig). Files larger than MAX_INPUT_BYTES are refused, and so is
+a named pipe with nothing written to it.
+
 Every problem is one ValueError "<file>:<line>: <problem>" (JSON and TOML: "<file>: ..."
 when the problem has no line).
 """
@@ -62,10 +68,13 @@ import json
 import math
 import os
 import re
+import select
+import stat
 import sys
 from dataclasses import dataclass, field
 from typing import Any, Callable, Mapping, Optional, Union
 
+from ..engine import SEED_LIMIT, TRACKER_NUMBERS, shown
 from ..robot import MAX_CABLES, PathLike, Robot
 
 if sys.version_info >= (3, 11):
@@ -118,6 +127,14 @@ _KEY_TEXT = {
     "method": "Method Type:", "nsolmiss": "NSolMiss:",
 }
 _REQUIRED = ("a", "b", "g", "load", "lengths")
+
+# Largest input file: a robot file is a few hundred bytes (and /dev/zero never ends).
+MAX_INPUT_BYTES = 1 << 24
+STDIN = "-"
+FIFO_WAIT = 10.0  # seconds a named pipe is given to have a writer
+# A real number as written in a RobotConfig file, ASCII only.
+_NUMBER = re.compile(r"[+-]?([0-9]+\.?[0-9]*|\.[0-9]+)([eE][+-]?[0-9]+)?")
+_NOT_FINITE = re.compile(r"[+-]?(inf|infinity|nan)", re.IGNORECASE)
 _DATA_KEYS = ("a", "b", "g", "load", "lengths", "cable_groups", "ncpus", "method", "nsolmiss", "config")
 
 
@@ -151,9 +168,10 @@ class _Problem(ValueError):
 
 
 def read_config(path: PathLike) -> RunConfig:
-    """Read a RobotConfig.txt, .json or .toml file; raises ValueError "<file>:<line>: <problem>"."""
+    """Read a RobotConfig.txt, .json or .toml file ("-": standard input); raises ValueError
+    "<file>:<line>: <problem>"."""
     name, raw = read_bytes(path)
-    suffix = os.path.splitext(name)[1].lower()
+    suffix = os.path.splitext(name)[1].lower() if os.fspath(path) != STDIN else _sniff(raw)
     try:
         if suffix == ".json":
             return _from_mapping(name, _load_json(raw))
@@ -166,13 +184,56 @@ def read_config(path: PathLike) -> RunConfig:
 
 
 def read_bytes(path: PathLike) -> tuple[str, bytes]:
-    """The file's name and contents; a file that cannot be read is a ValueError naming it."""
+    """The file's name and contents ("-": standard input, named <stdin>); a file that cannot
+    be read, a named pipe with nothing written to it and a file larger than MAX_INPUT_BYTES
+    are ValueErrors naming it."""
     name = os.fspath(path)
+    if name == STDIN:
+        return "<stdin>", _read_limited("<stdin>", sys.stdin.buffer)
+    if not name:
+        raise ValueError("the input file's name is empty")
     try:
-        with open(path, "rb") as f:
-            return name, f.read()
+        if stat.S_ISFIFO(os.stat(name).st_mode):
+            # Opening a named pipe waits for a writer, for ever if none comes: open it without
+            # waiting, give a writer FIFO_WAIT seconds to start, then read as usual.
+            fd = os.open(name, os.O_RDONLY | os.O_NONBLOCK)
+            with os.fdopen(fd, "rb") as f:
+                poller = select.poll()
+                poller.register(fd, select.POLLIN | select.POLLHUP)
+                if not poller.poll(int(FIFO_WAIT * 1000)):
+                    raise ValueError(f"{name}: a named pipe with nothing written to it (waited {FIFO_WAIT:g} s)")
+                os.set_blocking(fd, True)
+                raw = _read_limited(name, f)
+            if not raw:
+                raise ValueError(f"{name}: a named pipe with nothing written to it")
+            return name, raw
+        with open(name, "rb") as f:
+            return name, _read_limited(name, f)
     except OSError as exc:
         raise ValueError(f"{name}: cannot read: {exc.strerror or exc}") from None
+
+
+def _read_limited(name: str, f: Any) -> bytes:
+    raw = f.read(MAX_INPUT_BYTES + 1)
+    if len(raw) > MAX_INPUT_BYTES:
+        raise ValueError(f"{name}: larger than {MAX_INPUT_BYTES >> 20} MB, not an input file of dgpsolver")
+    return bytes(raw)
+
+
+def _sniff(raw: bytes) -> str:
+    """The suffix a file of standard input would have: .json, .toml or RobotConfig ("")."""
+    text = raw.decode("utf-8-sig", errors="replace")
+    stripped = text.lstrip()
+    if stripped.startswith("{"):
+        return ".json"
+    for line in text.splitlines():
+        line = line.strip()
+        if not line or line.startswith("#"):
+            continue
+        if line.startswith("[") or re.match(r"[A-Za-z0-9_\"'-]+\s*=", line):
+            return ".toml"
+        return ""
+    return ""
 
 
 def _decode(raw: bytes) -> str:
@@ -188,6 +249,10 @@ def _load_json(raw: bytes) -> Any:
         return json.loads(_decode(raw))
     except json.JSONDecodeError as exc:
         raise _Problem(exc.lineno, f"not valid JSON: {exc.msg}") from None
+    except RecursionError:
+        raise _Problem(None, "not valid JSON here: lists or objects nested too deeply") from None
+    except ValueError as exc:  # e.g. an integer of thousands of digits
+        raise _Problem(None, f"not valid JSON here: {_first_line(exc)}") from None
 
 
 def _load_toml(raw: bytes) -> Any:
@@ -199,6 +264,14 @@ def _load_toml(raw: bytes) -> Any:
         line = int(found.group(1)) if found else raw.count(b"\n") or 1
         message = re.sub(r"\s*\(at (line \d+, column \d+|end of document)\)$", "", str(exc))
         raise _Problem(line, f"not valid TOML: {message}") from None
+    except RecursionError:
+        raise _Problem(None, "not valid TOML here: arrays or tables nested too deeply") from None
+    except ValueError as exc:  # e.g. an integer of thousands of digits
+        raise _Problem(None, f"not valid TOML here: {_first_line(exc)}") from None
+
+
+def _first_line(exc: BaseException) -> str:
+    return (str(exc).splitlines() or [type(exc).__name__])[0][:200]
 
 
 # ---- RobotConfig.txt ------------------------------------------------------------------
@@ -278,12 +351,14 @@ def _from_text(name: str, text: str) -> RunConfig:
 
 
 def _number(line: int, token: str, entry: _Entry) -> float:
-    try:
-        value = float(token)
-    except ValueError:
-        raise _Problem(line, f"'{token}' in '{_KEY_TEXT[entry.key]}' is not a number") from None
-    if not math.isfinite(value):
+    if _NOT_FINITE.fullmatch(token):
         raise _Problem(line, f"'{token}' in '{_KEY_TEXT[entry.key]}' is not a finite number")
+    if not _NUMBER.fullmatch(token):
+        raise _Problem(line, f"'{shown(token)[1:-1]}' in '{_KEY_TEXT[entry.key]}' is not a number")
+    value = float(token)
+    if not math.isfinite(value):
+        raise _Problem(line, f"'{shown(token)[1:-1]}' in '{_KEY_TEXT[entry.key]}' is not a finite number"
+                       " (beyond the floating-point range)")
     return value
 
 
@@ -434,20 +509,25 @@ def _build(
         where = name if line is None else f"{name}:{line}"
         if key not in BERTINI_SETTINGS:
             why = _IGNORED_BECAUSE.get(key, "it has no counterpart in dgpsolver's engine")
-            warnings.append(f"{where}: warning: Bertini setting {original} is ignored: {why}")
+            warnings.append(f"{where}: warning: Bertini setting {original[:40]} is ignored: {why}")
             continue
         target, kind = BERTINI_SETTINGS[key]
         if kind is int:
-            value: Union[int, float] = _integer(line, raw, original, minimum=0 if target == "seed" else 1)
+            value: Union[int, float] = _integer(line, raw, original, minimum=0 if target == "seed" else 1,
+                                                maximum=SEED_LIMIT - 1 if target == "seed" else 2**53)
         else:
             value = _positive(line, raw, original)
         if target == "seed":
             seed = int(value)
         else:
             tracker[target] = value
-    if tracker.get("min_step", 0) > tracker.get("max_step", math.inf):
-        line = settings["minstepsizebeforeeg"][0]
-        raise _Problem(line, "MinStepSizeBeforeEG is larger than MaxStepSize")
+    low, high = tracker.get("min_step"), tracker.get("max_step")
+    if (low if low is not None else TRACKER_NUMBERS["min_step"]) > (high if high is not None else TRACKER_NUMBERS["max_step"]):
+        def setting(value: Optional[float], key: str, name: str) -> str:
+            return f"{name} ({value:g})" if value is not None else f"{name} ({TRACKER_NUMBERS[key]:g} by default)"
+        line = settings["minstepsizebeforeeg" if low is not None else "maxstepsize"][0]
+        raise _Problem(line, f"{setting(low, 'min_step', 'MinStepSizeBeforeEG')} is larger than"
+                       f" {setting(high, 'max_step', 'MaxStepSize')}")
     return RunConfig(source=name, robot=robot, seed=seed, tracker=tracker, warnings=tuple(warnings), **options)
 
 
@@ -460,23 +540,31 @@ def _key_of_robot_problem(message: str) -> str:
     return "a"
 
 
-def _integer(line: Optional[int], raw: Any, what: str, minimum: int) -> int:
-    text = str(raw).strip()
-    if isinstance(raw, bool) or not re.fullmatch(r"[+-]?\d+", text):
-        raise _Problem(line, f"{what} must be an integer, got {raw!r}")
-    value = int(text)
+def _integer(line: Optional[int], raw: Any, what: str, minimum: int, maximum: Optional[int] = None) -> int:
+    if isinstance(raw, int) and not isinstance(raw, bool):
+        value = raw
+    elif isinstance(raw, str) and re.fullmatch(r"[+-]?[0-9]+", raw.strip()) and len(raw.strip()) <= 4000:
+        value = int(raw.strip())
+    else:
+        raise _Problem(line, f"{what[:40]} must be an integer, got {shown(raw)}")
     if value < minimum:
-        raise _Problem(line, f"{what} must be at least {minimum}, got {value}")
+        raise _Problem(line, f"{what[:40]} must be at least {minimum}, got {shown(value)}")
+    if maximum is not None and value > maximum:
+        raise _Problem(line, f"{what[:40]} must be at most {maximum}, got {shown(value)}")
     return value
 
 
 def _positive(line: Optional[int], raw: Any, what: str) -> float:
-    try:
-        value = float(raw) if not isinstance(raw, bool) else math.nan
-    except (TypeError, ValueError):
-        value = math.nan
+    value = math.nan
+    if isinstance(raw, float) or (isinstance(raw, int) and not isinstance(raw, bool)):
+        try:
+            value = float(raw)
+        except OverflowError:
+            pass
+    elif isinstance(raw, str) and _NUMBER.fullmatch(raw.strip()):
+        value = float(raw.strip())
     if not (math.isfinite(value) and value > 0):
-        raise _Problem(line, f"{what} must be a positive number, got {raw!r}")
+        raise _Problem(line, f"{what[:40]} must be a positive number, got {shown(raw)}")
     return value
 
 

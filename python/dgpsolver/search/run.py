@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import json
 import os
+import signal
 import sys
 import time
 from concurrent.futures import ProcessPoolExecutor
@@ -110,8 +111,26 @@ def search_many(m: int, budget: int, seeds: Sequence[int], workers: int = 1, che
              options, time_limit, verbose) for seed in seeds]
     if workers <= 1:
         return [_search_job(j) for j in jobs]
-    with ProcessPoolExecutor(max_workers=workers) as pool:
-        return list(pool.map(_search_job, jobs))
+    pool = ProcessPoolExecutor(max_workers=workers, initializer=_worker_ignores_ctrl_c)
+    try:
+        runs = list(pool.map(_search_job, jobs))
+    except BaseException:
+        # Ctrl-C, a termination signal or a failed run: the other runs stop now, not when
+        # they end; a checkpoint being written when its process was stopped is left out.
+        for process in list(getattr(pool, "_processes", {}).values()):
+            process.terminate()
+        pool.shutdown(wait=False, cancel_futures=True)
+        for job in jobs:
+            if job[3] and os.path.exists(f"{job[3]}.tmp"):
+                os.remove(f"{job[3]}.tmp")
+        raise
+    pool.shutdown()
+    return runs
+
+
+def _worker_ignores_ctrl_c() -> None:
+    # Ctrl-C reaches every process of the terminal; the parent alone handles it.
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
 
 
 def search_chain(m: int, budget: int, seeds: Sequence[int], start: Optional[Sequence[float]] = None,

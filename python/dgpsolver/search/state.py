@@ -149,9 +149,14 @@ def _state_at(m: int, seed: int, start: np.ndarray, z: np.ndarray, opts: SearchO
 def save_state(state: SearchState, path: str) -> None:
     """Write the checkpoint atomically, so a run stopped at any moment resumes."""
     tmp = f"{path}.tmp"
-    with open(tmp, "w", encoding="utf-8") as f:
-        json.dump(asdict(state), f)
-    os.replace(tmp, path)
+    try:
+        with open(tmp, "w", encoding="utf-8") as f:
+            json.dump(asdict(state), f)
+        os.replace(tmp, path)
+    except BaseException:  # an error or an interruption: the previous checkpoint stays, alone
+        if os.path.exists(tmp):
+            os.remove(tmp)
+        raise
 
 
 def load_state(path: str) -> SearchState:

@@ -6,7 +6,8 @@ import argparse
 import sys
 from typing import Any
 
-from ..errors import EXIT_INCOMPLETE, EXIT_INTERRUPTED, EXIT_OK
+from ..engine import integer
+from ..errors import EXIT_INCOMPLETE, EXIT_OK
 from ..taut import METHODS
 from .derived import DEFAULT_SIZES
 
@@ -18,13 +19,15 @@ def add_study(sub: "argparse._SubParsersAction[Any]") -> None:
                     " them by keeping some cables; write the rows to DIR incrementally (a stopped run"
                     " resumes where it stopped) and the thesis' Tables 5.5 and 5.6 beside ours.")
     p.add_argument("folder", metavar="DIR", help="study folder (created, or resumed when it holds the same study)")
-    p.add_argument("--samples", type=int, default=500, help="number of samples (default 500)")
-    p.add_argument("--seed", type=int, default=1, help="seed of the sampler and the engine (default 1)")
+    p.add_argument("--samples", type=integer, default=500, help="number of samples (default 500)")
+    p.add_argument("--seed", type=integer, default=1, help="seed of the sampler and the engine (default 1)")
     p.add_argument("--sizes", default=",".join(map(str, DEFAULT_SIZES)),
                    help="numbers of cables of the derived robots, comma separated (default 2,3,4,5,6)")
     p.add_argument("--robots", metavar="ROBOTS.json", help="a JSON list of robots to use instead of the sampler")
-    p.add_argument("--method", choices=METHODS, default="parameter-then-general")
-    p.add_argument("--workers", type=int, help="local worker threads (default: all cores)")
+    p.add_argument("--method", choices=METHODS, default="parameter-then-general",
+                   help="how each group is solved: parameter homotopy only, corrected by a general solve when"
+                        " solutions are missing (the default), or general solve only")
+    p.add_argument("--workers", type=integer, help="local worker threads (default: all cores)")
     p.add_argument("--scheduler", metavar="ADDRESS",
                    help="run on a dask.distributed cluster, e.g. tcp://host:8786 (see docs/study.md)")
     p.add_argument("--generic-starts", action="store_true",
@@ -39,9 +42,9 @@ def add_study(sub: "argparse._SubParsersAction[Any]") -> None:
 
 def _sizes(text: str) -> list[int]:
     try:
-        return [int(part) for part in text.split(",")]
+        return [integer(part) for part in text.split(",")]
     except ValueError:
-        raise ValueError(f"--sizes: '{text}' is not a list of numbers of cables (use e.g. --sizes 2,3)") from None
+        raise ValueError(f"--sizes: '{text[:40]}' is not a list of numbers of cables (use e.g. --sizes 2,3)") from None
 
 
 def run(args: argparse.Namespace) -> int:
@@ -56,10 +59,11 @@ def run(args: argparse.Namespace) -> int:
             family_starts=not args.generic_starts, progress=None if args.quiet else ProgressBar(sys.stderr),
             resolve_incomplete=args.resolve_incomplete,
         )
-    except KeyboardInterrupt:
-        print(f"\ndgpsolver study: interrupted; the completed samples are kept in {args.folder},"
-              " run the same command again to resume", file=sys.stderr)
-        return EXIT_INTERRUPTED
+    except KeyboardInterrupt as exc:  # Ctrl-C or a termination signal: the command says so in one line
+        if sys.stderr.isatty():
+            print(file=sys.stderr)  # off the progress bar's line
+        exc.args = (f"the completed samples are kept in {args.folder}, run the same command again to resume",)
+        raise
     paths = result.write_report(plots=not args.no_plots)
     print(result.text())
     print(f"\nrows in {result.folder}/results.parquet; tables in {', '.join(paths)}")

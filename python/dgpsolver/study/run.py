@@ -13,9 +13,10 @@ import concurrent.futures
 import os
 import sys
 import time
-from typing import Any, Callable, Optional, Sequence, TextIO
+from typing import Any, Callable, Iterator, Optional, Sequence, TextIO
 
 from ..dgp import FamilyStarts, family_starts as adapted_starts
+from ..engine import available_cores, shown
 from ..taut import METHODS
 from .derived import DEFAULT_SIZES, MAX_CABLES, solve_sample
 from .report import StudyResult
@@ -25,6 +26,8 @@ from .store import StudyFolder
 # progress(done, total, rate, seconds_left): after each completed sample; rate in samples
 # per second over this run, seconds_left None until a rate is known.
 StudyProgress = Callable[[int, int, float, Optional[float]], None]
+
+MAX_SAMPLES = 2**53  # sample indices stay exact wherever they go (float columns, JSON)
 
 
 def run_study(
@@ -62,12 +65,14 @@ def run_study(
     sizes = _check_sizes(sizes)
     if method not in METHODS:
         raise ValueError(f"invalid option: unknown method {method!r} (use {', '.join(METHODS)})")
-    if isinstance(samples, bool) or not isinstance(samples, int) or samples < 1:
-        raise ValueError(f"invalid option: samples must be a positive integer, got {samples!r}")
+    if isinstance(samples, bool) or not isinstance(samples, int) or not 1 <= samples <= MAX_SAMPLES:
+        raise ValueError(f"invalid option: samples must be a positive integer, at most 2**53, got {shown(samples)}")
     if isinstance(seed, bool) or not isinstance(seed, int) or not 0 <= seed < 2**63:
-        raise ValueError(f"invalid option: seed must be a nonnegative integer, got {seed!r}")
-    if workers is not None and (not isinstance(workers, int) or workers < 1):
-        raise ValueError(f"invalid option: workers must be a positive integer, got {workers!r}")
+        raise ValueError(f"invalid option: seed must be a nonnegative integer below 2**63, got {shown(seed)}")
+    if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int) or workers < 1):
+        raise ValueError(f"invalid option: workers must be a positive integer, got {shown(workers)}")
+    if workers is not None:
+        workers = min(workers, available_cores())  # more threads than cores only queue
     source = RobotSource(sampler=sampler, robots=robots, seed=seed)
     if source.available is not None and samples > source.available:
         raise ValueError(f"invalid option: {samples} samples asked for, the list holds {source.available} robots")
@@ -76,8 +81,10 @@ def run_study(
     store.open({"seed": seed, "sizes": sizes, "method": method, "source": source.describe()})
     if resolve_incomplete:
         store.forget_incomplete(samples)
-    todo = sorted(set(range(samples)) - store.done_samples())
-    if todo:
+    done = store.done_samples()
+    remaining = samples - sum(1 for i in done if i < samples)
+    todo = (i for i in range(samples) if i not in done)  # lazily: a study may ask for millions
+    if remaining:
         pool = _DaskPool(scheduler) if scheduler is not None else _LocalPool(workers)
         try:
             starts = family_starts if isinstance(family_starts, FamilyStarts) else None
@@ -86,8 +93,8 @@ def run_study(
                 starts = adapted_starts(centre, sizes=range(2, max(sizes) + 1), seed=seed)
             if starts is not None:
                 starts = pool.share(starts)
-            _run(store, source, todo, samples, sizes, method, seed, pool, progress, flush_samples, flush_seconds,
-                 starts)
+            _run(store, source, todo, remaining, samples, sizes, method, seed, pool, progress, flush_samples,
+                 flush_seconds, starts)
         finally:
             pool.close()
     table = store.table(samples)
@@ -103,15 +110,15 @@ def _check_sizes(sizes: Sequence[int]) -> tuple[int, ...]:
     return tuple(out)
 
 
-def _run(store: StudyFolder, source: RobotSource, todo: list[int], total: int, sizes: tuple[int, ...],
-         method: str, seed: int, pool: "_LocalPool | _DaskPool", progress: Optional[StudyProgress],
-         flush_samples: int, flush_seconds: float, starts: Any) -> None:
+def _run(store: StudyFolder, source: RobotSource, todo: Iterator[int], remaining: int, total: int,
+         sizes: tuple[int, ...], method: str, seed: int, pool: "_LocalPool | _DaskPool",
+         progress: Optional[StudyProgress], flush_samples: int, flush_seconds: float, starts: Any) -> None:
     start = time.monotonic()
     pending: dict[Any, int] = {}
     queue = iter(todo)
     buffer: dict[str, list[Any]] = {}
     last_flush = start
-    done = total - len(todo)
+    done = total - remaining
 
     def flush() -> None:
         nonlocal buffer, last_flush

@@ -126,12 +126,28 @@ def _plain(value: Any) -> Any:
 
 
 def _write_table_atomic(table: pa.Table, path: str) -> None:
-    """Write a Parquet file under a temporary name and rename it: whole or absent."""
-    pq.write_table(table, path + ".tmp")
-    os.replace(path + ".tmp", path)
+    """Write a Parquet file under a temporary name and rename it: whole or absent (the
+    temporary file is removed on any error or interruption)."""
+    try:
+        pq.write_table(table, path + ".tmp")
+        os.replace(path + ".tmp", path)
+    except BaseException:
+        _remove(path + ".tmp")
+        raise
 
 
 def _write_atomic(path: str, text: str) -> None:
-    with open(path + ".tmp", "w", encoding="utf-8") as f:
-        f.write(text)
-    os.replace(path + ".tmp", path)
+    try:
+        with open(path + ".tmp", "w", encoding="utf-8") as f:
+            f.write(text)
+        os.replace(path + ".tmp", path)
+    except BaseException:
+        _remove(path + ".tmp")
+        raise
+
+
+def _remove(path: str) -> None:
+    try:
+        os.remove(path)
+    except OSError:
+        pass

@@ -1,13 +1,15 @@
-"""`dgpsolver taut ROBOT.json`: the equilibria with one group of taut cables."""
+"""`dgpsolver taut ROBOT`: the equilibria with one group of taut cables."""
 
 from __future__ import annotations
 
 import argparse
 import json
+import sys
 from typing import Any
 
-from ..errors import EXIT_INCOMPLETE, EXIT_OK, UsageError
-from ..robot import Robot
+from ..engine import integer, threads_note
+from ..errors import EXIT_INCOMPLETE, EXIT_OK, PROG, UsageError
+from ..io.config import read_config
 from .report import result_json, table
 from .solver import METHODS, solve_taut
 
@@ -18,7 +20,7 @@ def _parse_group(text: str, cables: int) -> list[int]:
     for part in text.split(","):
         part = part.strip()
         try:
-            number = int(part)
+            number = integer(part)
         except ValueError:
             raise UsageError(f"--group: '{part}' is not a cable number (use e.g. --group 1,2,3)") from None
         if not 1 <= number <= cables:
@@ -32,26 +34,37 @@ def _parse_group(text: str, cables: int) -> list[int]:
 def add_taut_command(sub: "argparse._SubParsersAction[Any]") -> None:
     p = sub.add_parser("taut", help="equilibria with a given group of taut cables",
                        description="Every equilibrium with exactly the given cables taut.")
-    p.add_argument("robot", metavar="ROBOT.json", help="robot file: a, b, g (optional), load, lengths")
+    p.add_argument("robot", metavar="ROBOT",
+                   help="robot file: JSON (a, b, g (optional), load, lengths), or any input file of"
+                        " `dgpsolver solve` (RobotConfig.txt, .toml; its solver options are not used); - reads"
+                        " standard input")
     p.add_argument("--group", help="taut cables, 1-based, comma separated (default: all)")
     p.add_argument("--method", default="parameter-then-general", help=f"one of {', '.join(METHODS)}")
-    p.add_argument("--threads", type=int, help="number of worker threads (default: all cores)")
-    p.add_argument("--seed", type=int, default=1, help="seed of the random choices (default 1)")
+    p.add_argument("--threads", type=integer, help="number of worker threads (default: all cores; at most the cores)")
+    p.add_argument("--seed", type=integer, default=1, help="seed of the random choices (default 1)")
     p.add_argument("--json", action="store_true", help="print one JSON document instead of text")
     p.set_defaults(handler=_run_taut)
 
 
 def _run_taut(args: argparse.Namespace) -> int:
-    robot = Robot.from_json(args.robot)
+    cfg = read_config(args.robot)
+    robot = cfg.robot
     group = None if args.group is None else _parse_group(args.group, robot.cables)
-    result = solve_taut(robot, group=group, method=args.method, threads=args.threads, seed=args.seed)
+    note = threads_note(args.threads, "--threads")
+    if note:
+        print(f"{PROG}: {note}", file=sys.stderr)
+    try:
+        result = solve_taut(robot, group=group, method=args.method, threads=args.threads, seed=args.seed)
+    except ValueError as exc:
+        raise ValueError(f"{cfg.source}: {exc}") from None
     if args.json:
-        doc = {"robot": args.robot, "groups": [result_json(result)]}
+        doc = {"robot": cfg.source, "groups": [result_json(result)]}
         print(json.dumps(doc, indent=1, allow_nan=False))
     else:
         lines = [result.summary(), ""]
-        lines += table("real solutions", result.solutions, result.group)
+        units = (robot.length_unit, robot.force_unit)
+        lines += table("real solutions", result.solutions, result.group, *units)
         if result.expected_zero_tension or len(result.zero_tension):
-            lines += [""] + table("real solutions with one zero tension", result.zero_tension, result.group)
+            lines += [""] + table("real solutions with one zero tension", result.zero_tension, result.group, *units)
         print("\n".join(lines))
     return EXIT_OK if result.complete else EXIT_INCOMPLETE

@@ -9,6 +9,7 @@ from typing import Any, Optional, Sequence
 
 import numpy as np
 
+from ..robot import column_format
 from .solver import SolutionSet, TautResult
 
 
@@ -62,15 +63,17 @@ def result_json(result: TautResult) -> dict[str, Any]:
     }
 
 
-def table(title: str, sols: SolutionSet, group: Sequence[int]) -> list[str]:
+def table(title: str, sols: SolutionSet, group: Sequence[int], length_unit: float = 1.0,
+          force_unit: float = 1.0) -> list[str]:
     real = sols.real()
+    length, force = column_format(length_unit, 4), column_format(force_unit, 2)
     header = ["conf", "x", "y", "z", "e1", "e2", "e3"] + [f"tau{i + 1}" for i in group] + ["residual"]
     rows = []
     for k, e in enumerate(real.rodrigues):
         cells = [str(k + 1)]
-        cells += [f"{v:.4f}" for v in real.position[k]]
+        cells += [length(v) for v in real.position[k]]
         cells += [f"{v:.4f}" for v in e]
-        cells += [f"{v:.2f}" for v in real.tensions[k]]
+        cells += [force(v) for v in real.tensions[k]]
         cells.append(f"{real.residual[k]:.1e}")
         rows.append(cells)
     widths = [max([len(h)] + [len(r[c]) for r in rows]) for c, h in enumerate(header)]
