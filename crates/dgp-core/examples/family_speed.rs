@@ -1,5 +1,5 @@
 //! Time of all 57 groups of a section-5.2 robot from the generic stored start and from start
-//! systems adapted to the sampler's centre robot (`solve::family_starts`).
+//! systems adapted to the sampler's centre robot (`taut::family_starts`).
 //! Run: RAYON_NUM_THREADS=1 cargo run --release -p dgp-core --example family_speed
 //! With `-- --family N` only the family solve runs, N times (for profiling).
 

@@ -2,7 +2,7 @@
 //! section-5.2 robots: the figure that the tracker's speed depends on.
 //! Run: cargo run --release -p dgp-core --example path_statistics [robots]
 //! With FAMILY set, the paths start from the start system adapted to the sampler's centre
-//! robot (`solve::family_starts`) instead of the stored generic one; TARGET, MAXERR, MAXSTEP
+//! robot (`taut::family_starts`) instead of the stored generic one; TARGET, MAXERR, MAXSTEP
 //! and INITIAL override the tracker's options, and RK4 selects the Runge-Kutta predictor;
 //! LONG=n lists the paths of more than n steps.
 

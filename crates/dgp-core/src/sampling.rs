@@ -44,7 +44,7 @@ fn vertex(radius: f64, i: usize, z: f64) -> [f64; 3] {
 
 impl HexagonSampler {
     /// The centre of the distribution: every anchor at its cube's centre, every cable of
-    /// the mean length. Its family starts (`solve::family_starts`) serve every sample.
+    /// the mean length. Its family starts (`taut::family_starts`) serve every sample.
     pub fn centre(&self) -> Robot {
         Robot {
             a: (0..6).map(|i| vertex(self.base_radius, i, 0.0)).collect(),
