@@ -20,6 +20,7 @@ from typing import Any, Callable, Iterator, Optional, Sequence
 
 from ._core import __version__
 from .dgp.cli import add_solve_command
+from .engine import abandoned
 from .errors import (EXIT_BAD_INPUT, EXIT_BROKEN_PIPE, EXIT_INCOMPLETE, EXIT_INTERNAL,  # noqa: F401
                      EXIT_INTERRUPTED, EXIT_OK, PROG, Terminated, UsageError)
 from .igp.cli import add_igp_command
@@ -54,7 +55,20 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv: Optional[Sequence[str]] = None) -> int:
     """Run the CLI; returns the exit code (0 ok, 1 internal error, 2 bad input, 3 incomplete
-    result, 130 / 143 interrupted / terminated, 141 output pipe closed)."""
+    result, 130 / 143 interrupted / terminated, 141 output pipe closed). As the program
+    (argv None), it ends the process itself when an abandoned engine call still runs."""
+    code = _main(argv)
+    if argv is None and abandoned():
+        for stream in (sys.stdout, sys.stderr):
+            try:
+                stream.flush()
+            except (OSError, ValueError):
+                pass
+        os._exit(code)
+    return code
+
+
+def _main(argv: Optional[Sequence[str]]) -> int:
     with _signals_handled():
         try:
             args = build_parser().parse_args(argv)

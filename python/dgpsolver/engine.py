@@ -14,6 +14,7 @@ the machine's cores are cut to the cores (`threads_option`).
 
 from __future__ import annotations
 
+import atexit
 import math
 import numbers
 import os
@@ -59,6 +60,7 @@ def call(fn: Callable[..., T], *args: Any, deadline: Optional[float] = None,
             finished.set()
 
     worker = threading.Thread(target=work, name="dgpsolver-engine", daemon=True)
+    _workers.add(worker)
     worker.start()
     while True:
         wait = heartbeat_seconds if heartbeat is not None else 3600.0
@@ -71,9 +73,28 @@ def call(fn: Callable[..., T], *args: Any, deadline: Optional[float] = None,
             break
         if heartbeat is not None:
             heartbeat()
+    _workers.discard(worker)
     if "error" in outcome:
         raise outcome["error"]
     return outcome["value"]  # type: ignore[no-any-return]
+
+
+# The worker threads of `call`, until their call has been waited for: those still running
+# belong to abandoned calls.
+_workers: set[threading.Thread] = set()
+
+
+def abandoned() -> bool:
+    """Whether an abandoned engine call is still running. The interpreter must not shut
+    down under it (the engine would abort the process when it returns): the command line
+    then ends the process at once (os._exit), and for other programs the exit waits for it."""
+    return any(t.is_alive() for t in _workers)
+
+
+@atexit.register
+def _wait_for_abandoned_calls() -> None:
+    for worker in list(_workers):
+        worker.join()
 
 
 def available_cores() -> int:

@@ -1,0 +1,110 @@
+"""Signals, through the real command: Ctrl-C (SIGINT) ends any subcommand with exit code 130
+and the one line `dgpsolver: interrupted`, SIGTERM (timeout, batch schedulers) with 143 and
+`dgpsolver: terminated`, within a second or two even in the middle of a long engine call,
+and nothing half-written is left behind (no `.NAME.xxxx.partial` folder, no `.tmp` file)."""
+
+from __future__ import annotations
+
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+from conftest import EXAMPLES, ROOT
+
+SIGNALS = [(signal.SIGINT, "interrupted"), (signal.SIGTERM, "terminated")]
+
+
+def slow_robot(folder: Path) -> Path:
+    """The Table 5.2 robot with G far out: its 2-cable group takes minutes."""
+    path = folder / "far_g.txt"
+    path.write_text((EXAMPLES / "table_5_2.txt").read_text()
+                    .replace("Coordinates Point G: 0, 0, 0", "Coordinates Point G: 0, 0, 1e8"))
+    return path
+
+
+def handles_sigterm(pid: int) -> bool:
+    """Whether the process has installed its SIGTERM handler (the command has started)."""
+    try:
+        status = Path(f"/proc/{pid}/status").read_text()
+    except OSError:
+        return False
+    caught = next((int(line.split()[1], 16) for line in status.splitlines() if line.startswith("SigCgt:")), 0)
+    return bool(caught >> (signal.SIGTERM - 1) & 1)
+
+
+def signalled(args: list[str], signum: int, cwd: Path, after: float = 1.0) -> tuple[int, str, float]:
+    """Run `dgpsolver ARGS`, send `signum` `after` seconds after the command has started;
+    (exit code, stderr, seconds from the signal to the end)."""
+    proc = subprocess.Popen([sys.executable, "-m", "dgpsolver", *args], cwd=cwd, stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True, env={"PYTHONPATH": str(ROOT / "python"),
+                                                                    "PATH": "/usr/bin:/bin"})
+    started = time.monotonic()
+    while not handles_sigterm(proc.pid) and proc.poll() is None and time.monotonic() - started < 30:
+        time.sleep(0.02)
+    time.sleep(after)
+    assert proc.poll() is None, f"ended before the signal: {proc.communicate()}"
+    sent = time.monotonic()
+    proc.send_signal(signum)
+    _, err = proc.communicate(timeout=60)
+    return proc.returncode, err, time.monotonic() - sent
+
+
+def leftovers(folder: Path) -> list[str]:
+    return sorted(str(p.relative_to(folder)) for p in folder.rglob("*")
+                  if ".partial" in p.name or p.name.endswith(".tmp") or ".old" in p.name)
+
+
+@pytest.mark.parametrize("signum,word", SIGNALS)
+def test_solve_stops_at_once_inside_a_long_group(tmp_path, signum, word):
+    robot = slow_robot(tmp_path)
+    code, err, seconds = signalled(["solve", str(robot), "-o", str(tmp_path / "out"), "--quiet"], signum, tmp_path)
+    assert (code, err) == (128 + signum, f"dgpsolver: {word}\n")
+    assert seconds < 5
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["far_g.txt"]
+
+
+@pytest.mark.parametrize("signum,word", SIGNALS)
+def test_solve_interrupted_while_writing_leaves_no_partial_folder(tmp_path, signum, word):
+    # the plots of Table 5.4's thirteen configurations take several seconds to draw
+    code, err, _ = signalled(["solve", str(EXAMPLES / "table_5_4.txt"), "-o", str(tmp_path / "out"), "--plot",
+                              "--quiet"], signum, tmp_path, after=2.0)
+    assert (code, err) == (128 + signum, f"dgpsolver: {word}\n")
+    assert list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.parametrize("signum,word", SIGNALS)
+def test_igp(tmp_path, signum, word):
+    code, err, seconds = signalled(["igp", str(EXAMPLES / "igp_table_4_2.toml"), "--check"], signum, tmp_path)
+    assert (code, err) == (128 + signum, f"dgpsolver: {word}\n") and seconds < 5
+
+
+@pytest.mark.parametrize("signum,word", SIGNALS)
+def test_search(tmp_path, signum, word):
+    args = ["search", "--cables", "3", "--budget", "100000", "--patience", "0", "--quiet",
+            "--checkpoint", str(tmp_path / "ck"), "-o", str(tmp_path / "out")]
+    code, err, seconds = signalled(args, signum, tmp_path)
+    assert (code, err) == (128 + signum, f"dgpsolver: {word}\n") and seconds < 5
+    assert not (tmp_path / "out").exists() and leftovers(tmp_path) == []
+
+
+@pytest.mark.parametrize("signum,word", SIGNALS)
+def test_search_on_several_processes(tmp_path, signum, word):
+    args = ["search", "--cables", "3", "--budget", "100000", "--patience", "0", "--quiet", "--starts", "2",
+            "--workers", "2", "--checkpoint", str(tmp_path / "ck")]
+    code, err, seconds = signalled(args, signum, tmp_path, after=1.5)
+    assert (code, err) == (128 + signum, f"dgpsolver: {word}\n") and seconds < 5
+    assert leftovers(tmp_path) == []
+
+
+@pytest.mark.parametrize("signum,word", SIGNALS)
+def test_study_keeps_its_samples_and_says_how_to_resume(tmp_path, signum, word):
+    folder = tmp_path / "s"
+    code, err, seconds = signalled(["study", str(folder), "--samples", "5000", "--quiet", "--sizes", "2,3"], signum,
+                                   tmp_path, after=1.5)
+    assert code == 128 + signum and seconds < 5
+    assert err == (f"dgpsolver: {word}: the completed samples are kept in {folder}, run the same command again"
+                   " to resume\n")
+    assert (folder / "study.json").exists() and leftovers(tmp_path) == []
