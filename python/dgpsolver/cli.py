@@ -15,8 +15,11 @@ import os
 import signal
 import sys
 import threading
+import warnings
 from types import FrameType
 from typing import Any, Callable, Iterator, Optional, Sequence
+
+import numpy as np
 
 from ._core import __version__
 from .dgp.cli import add_solve_command
@@ -69,7 +72,10 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
 
 
 def _main(argv: Optional[Sequence[str]]) -> int:
-    with _signals_handled():
+    # Numerical warnings are no message for the user: what matters is reported by the
+    # results (INCOMPLETE) or as an error line.
+    with _signals_handled(), warnings.catch_warnings(), np.errstate(all="ignore"):
+        warnings.simplefilter("ignore", RuntimeWarning)
         try:
             args = build_parser().parse_args(argv)
             code = int(args.handler(args))
@@ -145,8 +151,11 @@ def _silence_stdout() -> None:
 
 def _error_line(message: str) -> None:
     # One line, whatever the message holds, so scripts can read it.
+    line = " ".join(message.splitlines())
+    if len(line) > 2000:  # whatever a message quotes, the line stays readable
+        line = line[:1000] + " ... " + line[-500:]
     try:
-        print(f"{PROG}: " + " ".join(message.splitlines()), file=sys.stderr, flush=True)
+        print(f"{PROG}: {line}", file=sys.stderr, flush=True)
     except OSError:
         pass
 

@@ -57,7 +57,7 @@ def _first_non_number(value: Any, where: str, depth: int = 0) -> Optional[str]:
         return None
     if isinstance(value, np.ndarray):
         return None if value.dtype.kind in "iuf" else f"{where} has dtype {value.dtype}, not numbers"
-    return f"{where} is {value!r}, not a number"
+    return f"{where} is {shown(value)}, not a number"
 
 
 def _float_array(value: Any, name: str) -> np.ndarray:
@@ -142,10 +142,12 @@ def _check_magnitudes(robot: "Robot") -> None:
                          " give the robot in a smaller unit of length")
     for name, label in (("a", "A"), ("b", "B"), ("g", "G")):
         values = np.abs(getattr(robot, name)).reshape(-1, 3)
-        if values.max() / unit > MAX_RELATIVE_SIZE:
+        if values.max() > MAX_RELATIVE_SIZE * unit:
             i = int(np.argmax(values.max(axis=1)))
             point = label if name == "g" else f"{label}{i + 1}"
-            raise ValueError(f"{name}: {point} is {values.max() / unit:.3g} mean cable lengths from the origin,"
+            with np.errstate(over="ignore"):
+                ratio = values.max() / unit
+            raise ValueError(f"{name}: {point} is {ratio:.3g} mean cable lengths from the origin,"
                              f" more than {MAX_RELATIVE_SIZE:.0e}: no equilibrium can be computed so far out")
 
 

@@ -37,6 +37,8 @@ from typing import Any, Mapping, Sequence
 
 import numpy as np
 
+from .. import _core
+from ..engine import shown
 from ..robot import MAX_MAGNITUDE, MAX_RELATIVE_SIZE, MIN_MAGNITUDE, PathLike, _float_array, norm
 
 # ---- orientations ---------------------------------------------------------------------
@@ -146,8 +148,10 @@ def _check_magnitudes(problem: IgpProblem) -> None:
                              " give the load in a smaller unit of force")
         values = [(name, float(np.abs(getattr(problem, name)).max())) for name in ("a", "b", "g")]
         for name, value in values + _assignment_lengths(problem.assignment):
-            if value / unit > MAX_RELATIVE_SIZE:
-                raise ValueError(f"{name}: {value:.3g} is {value / unit:.3g} times the base anchors' spread,"
+            if value > MAX_RELATIVE_SIZE * unit:
+                with np.errstate(over="ignore"):
+                    ratio = value / unit
+                raise ValueError(f"{name}: {value:.3g} is {ratio:.3g} times the base anchors' spread,"
                                  f" more than {MAX_RELATIVE_SIZE:.0e}: no equilibrium can be computed so far out")
 
 
@@ -177,7 +181,7 @@ def _assignment(spec: Mapping[str, Any], g: list[float], cables: int) -> dict:
              "theta", "theta_deg", "mode", "x", "z", "nearest", "plane_position"}
     unknown = sorted(set(spec) - known)
     if unknown:
-        raise ValueError(f"[assign]: unknown key '{unknown[0]}' (known: {', '.join(sorted(known))})")
+        raise ValueError(f"[assign]: unknown key {shown(unknown[0])} (known: {', '.join(sorted(known))})")
     planar_keys = {"theta", "theta_deg", "mode", "x", "z", "nearest", "plane_position"} & set(spec)
     if planar_keys:
         spatial_keys = set(spec) - planar_keys
@@ -194,10 +198,12 @@ def _assignment(spec: Mapping[str, Any], g: list[float], cables: int) -> dict:
             r = _float_array(spec[key], "[assign] rotation")
             if r.shape != (3, 3):
                 raise ValueError(f"[assign] rotation must be a 3 x 3 matrix (rows), got shape {r.shape}")
-            error = float(np.abs(r.T @ r - np.eye(3)).max()) if np.all(np.isfinite(r)) else math.inf
-            if error > 1e-6 or np.linalg.det(r) < 0:
+            with np.errstate(all="ignore"):
+                error = float(np.abs(r.T @ r - np.eye(3)).max()) if np.all(np.isfinite(r)) else math.inf
+                det = float(np.linalg.det(r)) if np.all(np.isfinite(r)) else math.nan
+            if not error <= 1e-6 or not det > 0:
                 raise ValueError(f"[assign] rotation is not a rotation matrix (|R^T R - I| = {error:.1e},"
-                                 f" det R = {np.linalg.det(r):.6f})")
+                                 f" det R = {det:.6g})")
             rotation = r
         elif key == "rodrigues":
             rotation = rotation_from_rodrigues(_vector(spec[key], "[assign] rodrigues"))
@@ -254,7 +260,7 @@ def _planar_assignment(spec: Mapping[str, Any]) -> dict:
     theta = _number(spec["theta"], "[assign] theta") if "theta" in spec else math.radians(_number(spec["theta_deg"], "[assign] theta_deg"))
     mode = spec.get("mode")
     if mode not in ("I", "II"):
-        raise ValueError(f"[assign] mode must be \"I\" or \"II\" (operation mode), got {mode!r}")
+        raise ValueError(f"[assign] mode must be \"I\" or \"II\" (operation mode), got {shown(mode)}")
     given = [k for k in ("x", "z", "nearest") if k in spec]
     if len(given) != 1:
         raise ValueError("[assign]: with theta give exactly one of x, z or nearest = [x, z]")
@@ -274,7 +280,12 @@ def igp_problem(a: Any, b: Any, load: Any, assign: Mapping[str, Any], g: Any = (
         raise ValueError(f"a must have shape (n, 3), got shape {arrays['a'].shape}")
     if not isinstance(assign, Mapping):
         raise ValueError("[assign] must be a table")
-    assignment = _assignment(assign, arrays["g"].tolist(), arrays["a"].shape[0])
+    n = arrays["a"].shape[0]
+    problem = IgpProblem(assignment={"Spatial": {"rotation": None, "planes": []}}, source=source, **arrays)
+    # the geometry checked as the engine will (placeholder lengths of the robot's size)
+    unit = problem.length_unit if np.all(np.isfinite(arrays["a"])) else 1.0
+    _core.validate_robot(arrays["a"], arrays["b"], arrays["g"], arrays["load"], np.full(n, unit))
+    assignment = _assignment(assign, arrays["g"].tolist(), n)
     problem = IgpProblem(assignment=assignment, source=source, **arrays)
     _check_magnitudes(problem)
     return problem

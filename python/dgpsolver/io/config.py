@@ -306,14 +306,14 @@ def _from_text(name: str, text: str) -> RunConfig:
             break
         if ":" not in line:
             if last is None:
-                raise _Problem(number, f"expected 'Key: value', got {line!r}")
+                raise _Problem(number, f"expected 'Key: value', got {shown(line)}")
             last.pieces.append((number, line))
             continue
         key_text, value = line.split(":", 1)
         key = _KEYS.get(_normal_key(key_text))
         if key is None:
             known = ", ".join(f"'{k}'" for k in _KEY_TEXT.values())
-            raise _Problem(number, f"unknown key '{key_text.strip()}:' (known keys: {known})")
+            raise _Problem(number, f"unknown key {shown(key_text.strip() + ':')} (known keys: {known})")
         if key in entries:
             raise _Problem(number, f"'{_KEY_TEXT[key]}' is given twice (first at line {entries[key].line})")
         last = entries[key] = _Entry(key, number, [(number, value)])
@@ -352,12 +352,12 @@ def _from_text(name: str, text: str) -> RunConfig:
 
 def _number(line: int, token: str, entry: _Entry) -> float:
     if _NOT_FINITE.fullmatch(token):
-        raise _Problem(line, f"'{token}' in '{_KEY_TEXT[entry.key]}' is not a finite number")
+        raise _Problem(line, f"{shown(token)} in '{_KEY_TEXT[entry.key]}' is not a finite number")
     if not _NUMBER.fullmatch(token):
-        raise _Problem(line, f"'{shown(token)[1:-1]}' in '{_KEY_TEXT[entry.key]}' is not a number")
+        raise _Problem(line, f"{shown(token)} in '{_KEY_TEXT[entry.key]}' is not a number")
     value = float(token)
     if not math.isfinite(value):
-        raise _Problem(line, f"'{shown(token)[1:-1]}' in '{_KEY_TEXT[entry.key]}' is not a finite number"
+        raise _Problem(line, f"{shown(token)} in '{_KEY_TEXT[entry.key]}' is not a finite number"
                        " (beyond the floating-point range)")
     return value
 
@@ -426,7 +426,7 @@ def _config_part(lines: list[str], config_line: int) -> dict[str, tuple[Optional
             break
         found = re.fullmatch(r"([A-Za-z_][A-Za-z0-9_]*)\s*:\s*(.*?)\s*;?", line)
         if not found or not found.group(2):
-            raise _Problem(number, f"expected a Bertini setting 'NAME: value;' between CONFIG and END, got {line!r}")
+            raise _Problem(number, f"expected a Bertini setting 'NAME: value;' between CONFIG and END, got {shown(line)}")
         key = found.group(1).lower()
         if key in settings:
             raise _Problem(number, f"setting {found.group(1)} is given twice (first at line {settings[key][0]})")
@@ -446,7 +446,7 @@ def _from_mapping(name: str, data: Any) -> RunConfig:
         raise _Problem(None, f"expected an object with keys a, b, g, load, lengths, got {type(data).__name__}")
     unknown = [k for k in data if k not in _DATA_KEYS]
     if unknown:
-        raise _Problem(None, f"unknown key '{unknown[0]}' (known keys: {', '.join(_DATA_KEYS)})")
+        raise _Problem(None, f"unknown key {shown(unknown[0])} (known keys: {', '.join(_DATA_KEYS)})")
     for key in ("a", "b", "load", "lengths"):
         if key not in data:
             raise _Problem(None, f"missing key '{key}'")
@@ -494,7 +494,7 @@ def _build(
         line, raw = values["method"]
         key = str(raw).strip().lower().replace("_", "-").replace(" ", "")
         if isinstance(raw, bool) or key not in METHOD_TYPES:
-            raise _Problem(line, f"Method Type {raw!r} is not one of 0 (parameter homotopy only, or 'parameter'),"
+            raise _Problem(line, f"Method Type {shown(raw)} is not one of 0 (parameter homotopy only, or 'parameter'),"
                            " 1 (corrected by a general solve, 'parameter-then-general'), 2 (general only, 'general')")
         options["method"] = METHOD_TYPES[key]
     if "nsolmiss" in values:
