@@ -163,7 +163,7 @@ def tracker_option(settings: Any) -> Optional[dict[str, float]]:
         if key in TRACKER_COUNTS:
             if isinstance(value, float) and value.is_integer():
                 value = int(value)  # a count given as 20000.0
-            if isinstance(value, bool) or not isinstance(value, numbers.Integral) or not 1 <= value <= 2**53:
+            if isinstance(value, bool) or not isinstance(value, numbers.Integral) or not 1 <= int(value) <= 2**53:
                 raise ValueError(f"invalid option: tracker setting {key} must be a positive number"
                                  f" (a whole one, at most 2**53), got {_shown(value)}")
             out[key] = int(value)

@@ -48,7 +48,7 @@ def platform_anchors(robot: "Robot", conf: "ConfigurationLike") -> np.ndarray:
         (h,) = conf.group
         down = robot.load / robot.force_unit
         return np.array([robot.a[h] + robot.lengths[h] * down])
-    return conf.position + (robot.b - robot.g) @ conf.rotation.T
+    return np.asarray(conf.position + (robot.b - robot.g) @ conf.rotation.T)
 
 
 def draw(ax: Any, robot: "Robot", conf: "ConfigurationLike", title: str, labels: bool = True) -> None:

@@ -17,6 +17,7 @@ from dataclasses import dataclass
 from typing import Any, Callable, Mapping, Optional, Union
 
 import numpy as np
+import numpy.typing as npt
 
 from . import _core
 from .engine import shown
@@ -164,7 +165,7 @@ def read_json(path: PathLike) -> Any:
         raise ValueError(f"{os.fspath(path)}: not valid JSON here: lists or objects nested too deeply") from None
 
 
-@dataclass(frozen=True, eq=False)
+@dataclass(frozen=True, eq=False, init=False)
 class Robot:
     """An n-cable robot (1 <= n <= 6).
 
@@ -180,9 +181,10 @@ class Robot:
     load: np.ndarray
     lengths: np.ndarray
 
-    def __post_init__(self) -> None:
-        for name in ("a", "b", "g", "load", "lengths"):
-            object.__setattr__(self, name, _float_array(getattr(self, name), name))
+    def __init__(self, a: "npt.ArrayLike", b: "npt.ArrayLike", g: "npt.ArrayLike", load: "npt.ArrayLike",
+                 lengths: "npt.ArrayLike"):
+        for name, value in (("a", a), ("b", b), ("g", g), ("load", load), ("lengths", lengths)):
+            object.__setattr__(self, name, _float_array(value, name))
         a, b = self.a, self.b
         if a.shape == (0,):
             n = 0  # an empty list: no cables

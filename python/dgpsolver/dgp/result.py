@@ -78,7 +78,7 @@ class Configuration:
         """Position of the platform-frame origin, given G's platform coordinates g."""
         if self.rotation is None:
             raise ValueError("one taut cable: the platform orientation, hence its origin, is free")
-        return self.position - self.rotation @ np.asarray(g, dtype=np.float64)
+        return np.asarray(self.position - self.rotation @ np.asarray(g, dtype=np.float64))
 
     @classmethod
     def from_dict(cls, group: Sequence[int], d: Mapping[str, Any], length: float = 1.0,

@@ -92,7 +92,7 @@ def solve(
     if method not in METHODS:
         raise ValueError(f"invalid option: unknown method {method!r} (use {', '.join(METHODS)})")
     seed = seed_option(seed)
-    if isinstance(nsolmiss, bool) or not isinstance(nsolmiss, numbers.Integral) or nsolmiss < 1:
+    if isinstance(nsolmiss, bool) or not isinstance(nsolmiss, numbers.Integral) or int(nsolmiss) < 1:
         raise ValueError(f"invalid option: nsolmiss must be a positive integer, got {shown(nsolmiss)}")
     threads = threads_option(threads)
     tracker_dict = tracker_option(tracker)

@@ -38,7 +38,10 @@ def solution_table(result: IgpResult) -> list[str]:
             row += [length(s.distance) if s.distance is not None else "-"]
         rows.append(row)
     widths = [max([len(h)] + [len(r[c]) for r in rows]) for c, h in enumerate(header)]
-    line = lambda cells: "  ".join(c.rjust(w) for c, w in zip(cells, widths))  # noqa: E731
+
+    def line(cells: list[str]) -> str:
+        return "  ".join(c.rjust(w) for c, w in zip(cells, widths))
+
     title = f"real solutions: {len(rows)} (flag 1 feasible = nonnegative tensions and stable, Hr >)"
     return [title] + ([line(header)] + [line(r) for r in rows] if rows else [])
 

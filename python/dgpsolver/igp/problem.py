@@ -36,6 +36,7 @@ from dataclasses import dataclass
 from typing import Any, Mapping, Sequence
 
 import numpy as np
+import numpy.typing as npt
 
 from .. import _core
 from ..engine import shown
@@ -43,14 +44,14 @@ from ..robot import MAX_MAGNITUDE, MAX_RELATIVE_SIZE, MIN_MAGNITUDE, PathLike, _
 
 # ---- orientations ---------------------------------------------------------------------
 
-def rotation_from_rodrigues(e: Sequence[float]) -> np.ndarray:
+def rotation_from_rodrigues(e: "npt.ArrayLike") -> np.ndarray:
     """R = (I - S)^-1 (I + S), S = skew(e): the thesis' Rodrigues parameters (e0 = 1)."""
-    e = np.asarray(e, dtype=float)
-    s = np.array([[0, -e[2], e[1]], [e[2], 0, -e[0]], [-e[1], e[0], 0]])
-    return np.linalg.solve(np.eye(3) - s, np.eye(3) + s)
+    v = np.asarray(e, dtype=float)
+    s = np.array([[0, -v[2], v[1]], [v[2], 0, -v[0]], [-v[1], v[0], 0]])
+    return np.asarray(np.linalg.solve(np.eye(3) - s, np.eye(3) + s))
 
 
-def rotation_from_quaternion(q: Sequence[float]) -> np.ndarray:
+def rotation_from_quaternion(q: "npt.ArrayLike") -> np.ndarray:
     q0, q1, q2, q3 = np.asarray(q, dtype=float) / np.linalg.norm(q)
     return np.array([
         [q0 * q0 + q1 * q1 - q2 * q2 - q3 * q3, 2 * (q1 * q2 - q0 * q3), 2 * (q1 * q3 + q0 * q2)],
@@ -69,7 +70,7 @@ class IgpProblem:
     b: np.ndarray
     g: np.ndarray
     load: np.ndarray
-    assignment: dict
+    assignment: dict[str, Any]
     source: str = "<memory>"
 
     @property
@@ -104,7 +105,7 @@ _ASSIGNMENT_LENGTHS = {"AngleAndX": ("x",), "AngleAndZ": ("z",), "AngleAndNeares
                        "PlanarPosition": ("x", "z")}
 
 
-def scale_assignment(assignment: Mapping[str, Any], factor: float) -> dict:
+def scale_assignment(assignment: Mapping[str, Any], factor: float) -> dict[str, Any]:
     """The engine's assignment with every length multiplied by `factor`."""
     ((kind, spec),) = assignment.items()
     if kind == "Spatial":
@@ -161,7 +162,7 @@ def _vector(value: Any, where: str, size: int = 3) -> list[float]:
         raise ValueError(f"{where} must have {size} numbers, got shape {array.shape}")
     if not np.all(np.isfinite(array)):
         raise ValueError(f"{where} has a non-finite value")
-    return array.tolist()
+    return [float(v) for v in array]
 
 
 def _number(value: Any, where: str) -> float:
@@ -171,12 +172,13 @@ def _number(value: Any, where: str) -> float:
     return float(array)
 
 
-def _plane_through(point: Sequence[float], normal: Sequence[float], on: Sequence[float]) -> dict:
+def _plane_through(point: "npt.ArrayLike", normal: "npt.ArrayLike", on: Sequence[float]) -> dict[str, Any]:
     """The platform point `on` constrained to the plane through `point` with `normal`."""
-    return {"point": list(on), "normal": list(normal), "offset": float(np.dot(normal, point))}
+    return {"point": list(on), "normal": [float(v) for v in np.asarray(normal, dtype=float)],
+            "offset": float(np.dot(normal, point))}
 
 
-def _assignment(spec: Mapping[str, Any], g: list[float], cables: int) -> dict:
+def _assignment(spec: Mapping[str, Any], g: list[float], cables: int) -> dict[str, Any]:
     known = {"rotation", "rodrigues", "quaternion", "position", "line", "planes",
              "theta", "theta_deg", "mode", "x", "z", "nearest", "plane_position"}
     unknown = sorted(set(spec) - known)
@@ -212,7 +214,7 @@ def _assignment(spec: Mapping[str, Any], g: list[float], cables: int) -> dict:
             if np.linalg.norm(q) == 0:
                 raise ValueError("[assign] quaternion is zero")
             rotation = rotation_from_quaternion(q)
-    planes: list[dict] = []
+    planes: list[dict[str, Any]] = []
     if "position" in spec:
         p = _vector(spec["position"], "[assign] position")
         planes += [_plane_through(p, np.eye(3)[k], g) for k in range(3)]
@@ -248,7 +250,7 @@ def _assignment(spec: Mapping[str, Any], g: list[float], cables: int) -> dict:
     return {"Spatial": {"rotation": None if rotation is None else rotation.tolist(), "planes": planes}}
 
 
-def _planar_assignment(spec: Mapping[str, Any]) -> dict:
+def _planar_assignment(spec: Mapping[str, Any]) -> dict[str, Any]:
     if "plane_position" in spec:
         extra = sorted(set(spec) - {"plane_position"})
         if extra:

@@ -50,11 +50,11 @@ class IgpSolution:
     flag: Optional[int]
     stable: Optional[bool]
     hessian_eigenvalues: Optional[np.ndarray]
-    raw: dict = field(repr=False)
-    engine: dict = field(default_factory=dict, repr=False)  # the engine's document (dimensionless)
+    raw: dict[str, Any] = field(repr=False)
+    engine: dict[str, Any] = field(default_factory=dict, repr=False)  # the engine's document (dimensionless)
 
     @classmethod
-    def from_engine(cls, engine: dict, length: float = 1.0, force: float = 1.0) -> "IgpSolution":
+    def from_engine(cls, engine: dict[str, Any], length: float = 1.0, force: float = 1.0) -> "IgpSolution":
         """From the engine's document of a dimensionless problem, scaled back by its units."""
         d = _in_user_units(engine, length, force)
         eq = d.get("equilibrium")
@@ -71,7 +71,7 @@ class IgpSolution:
         )
 
 
-def _in_user_units(d: dict, length: float, force: float) -> dict:
+def _in_user_units(d: dict[str, Any], length: float, force: float) -> dict[str, Any]:
     """An engine solution document with its lengths and forces multiplied by the units."""
     out = copy.deepcopy(d)
 
@@ -167,7 +167,7 @@ class IgpResult:
                         complete=doc["complete"], assigned_feasible=_assigned_feasible(engine, doc, p.cables))
 
 
-def _assigned_feasible(solution: dict, check: dict, cables: int) -> bool:
+def _assigned_feasible(solution: dict[str, Any], check: dict[str, Any], cables: int) -> bool:
     """Whether a feasible equilibrium of the check's full group is the assigned pose (the
     engine's test: pose distance below SAME_POSE, lengths relative to the mean cable length)."""
     x0 = np.array([c[0] for c in solution["position"]])

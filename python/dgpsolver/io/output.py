@@ -160,7 +160,7 @@ def _finite(x: float) -> Optional[float]:
     return float(x) if math.isfinite(x) else None
 
 
-def _list(a: Optional[np.ndarray]) -> Optional[list]:
+def _list(a: Optional[np.ndarray]) -> Optional[list[Any]]:
     return None if a is None else np.vectorize(_finite, otypes=[object])(a).tolist()
 
 

@@ -10,6 +10,7 @@ from dataclasses import dataclass
 from typing import Any, Optional, Sequence
 
 import numpy as np
+import numpy.typing as npt
 
 from ..taut import solve_taut
 from .reduced import thesis_frame
@@ -35,7 +36,7 @@ class Confirmation:
         return self.complete and self.agree and self.paired
 
 
-def confirm(m: int, p: Sequence[float], seed: int = 7, threads: Optional[int] = None) -> Confirmation:
+def confirm(m: int, p: "npt.ArrayLike", seed: int = 7, threads: Optional[int] = None) -> Confirmation:
     """Solve the robot of p from scratch twice (parameter homotopy and the general solve, in
     the frame of section 3.1) and compare their real solutions."""
     robot = thesis_frame(m, p)
@@ -73,7 +74,7 @@ class Fragility:
         return float(np.mean(np.array(self.counts) >= self.real)) if self.counts else math.nan
 
 
-def fragility(m: int, p: Sequence[float], tolerance: float, samples: int = 100, seed: int = 1,
+def fragility(m: int, p: "npt.ArrayLike", tolerance: float, samples: int = 100, seed: int = 1,
               threads: Optional[int] = None) -> Fragility:
     """How many real solutions the robot of p keeps when built to within `tolerance` (units
     of rho_1): each of `samples` perturbed robots is solved in full (parameter homotopy).

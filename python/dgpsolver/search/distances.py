@@ -35,21 +35,22 @@ def _aligned(u: np.ndarray, v: np.ndarray, rows: np.ndarray) -> np.ndarray:
 def distance_gradient(zr: np.ndarray, zs: np.ndarray, jr: np.ndarray, js: np.ndarray) -> np.ndarray:
     """Gradient of D_rs / 2 with respect to P: (X_r - X_s)^T (J_r - J_s) of (2.36)."""
     d = zr[:POSE].real - _aligned(zr, zs, zs[:POSE].real)
-    return d @ (jr[:POSE].real - _aligned(zr, zs, js[:POSE].real))
+    return np.asarray(d @ (jr[:POSE].real - _aligned(zr, zs, js[:POSE].real)))
 
 
 def imaginary_gradient(z: np.ndarray, j: np.ndarray, smooth: bool = False) -> np.ndarray:
     """Gradient of S_h: sgn(Im X_h)^T Im(J_h) of (2.34). With `smooth`, of the squared
     norm |Im X_h|^2 / 2 instead, which has no kink where a component of Im X_h vanishes."""
     weights = z[:POSE].imag if smooth else np.sign(z[:POSE].imag)
-    return weights @ j[:POSE].imag
+    return np.asarray(weights @ j[:POSE].imag)
 
 
 def smooth_distance(z: np.ndarray) -> float:
     return float(np.sum(z[:POSE].imag ** 2) / 2)
 
 
-def real_pairs(z: np.ndarray, real: np.ndarray, exclude: tuple[int, ...] = ()):
+def real_pairs(z: np.ndarray, real: np.ndarray, exclude: tuple[int, ...] = ()
+               ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """For every pair of real solutions (r, s): X_r - X_s (q of s's sign nearest to r's),
     D_rs, and the sign pattern applied to s, vectorised over the pairs."""
     idx = np.array([h for h in np.flatnonzero(real) if h not in exclude], dtype=int)

@@ -7,6 +7,7 @@ from __future__ import annotations
 from typing import Sequence
 
 import numpy as np
+import numpy.typing as npt
 
 from ..taut import solve_taut
 from .reduced import thesis_frame
@@ -14,7 +15,7 @@ from .run import SearchRun
 from .solutions import EXPECTED
 
 
-def config_text(m: int, p: Sequence[float], comment: str = "") -> str:
+def config_text(m: int, p: "npt.ArrayLike", comment: str = "") -> str:
     """The robot of p as DGP-Solver's RobotConfig.txt, in the frame of section 3.1."""
     r = thesis_frame(m, p)
 
@@ -39,7 +40,7 @@ def config_text(m: int, p: Sequence[float], comment: str = "") -> str:
     return "\n".join(lines) + "\n"
 
 
-def real_table(m: int, p: Sequence[float], seed: int = 7) -> str:
+def real_table(m: int, p: "npt.ArrayLike", seed: int = 7) -> str:
     """The real solutions of the robot of p (frame of section 3.1): G, Rodrigues parameters, tensions."""
     result = solve_taut(thesis_frame(m, p), seed=seed)
     real = result.solutions.real()

@@ -12,9 +12,10 @@ import sys
 import time
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import asdict, dataclass
-from typing import Callable, Optional, Sequence
+from typing import Any, Callable, Optional, Sequence
 
 import numpy as np
+import numpy.typing as npt
 
 from .solutions import complete_solution_set, real_mask
 from .state import SearchOptions, SearchState, _state_at, load_state, new_state, save_state
@@ -35,7 +36,7 @@ class SearchRun:
     note: str
 
 
-def search(m: int, budget: int, seed: int = 1, start: Optional[Sequence[float]] = None,
+def search(m: int, budget: int, seed: int = 1, start: Optional["npt.ArrayLike"] = None,
            checkpoint: Optional[str] = None, options: Optional[SearchOptions] = None,
            progress: Optional[Callable[[str], None]] = None, time_limit: Optional[float] = None,
            polish: int = 150) -> SearchRun:
@@ -95,7 +96,7 @@ def _print_progress(line: str) -> None:
     print(line, file=sys.stderr, flush=True)
 
 
-def _search_job(args: tuple) -> SearchRun:
+def _search_job(args: tuple[Any, ...]) -> SearchRun:
     m, budget, seed, checkpoint, options, time_limit, verbose = args
     report = _print_progress if verbose else None
     return search(m, budget, seed=seed, checkpoint=checkpoint, options=options, progress=report, time_limit=time_limit)
@@ -133,7 +134,7 @@ def _worker_ignores_ctrl_c() -> None:
     signal.signal(signal.SIGINT, signal.SIG_IGN)
 
 
-def search_chain(m: int, budget: int, seeds: Sequence[int], start: Optional[Sequence[float]] = None,
+def search_chain(m: int, budget: int, seeds: Sequence[int], start: Optional["npt.ArrayLike"] = None,
                  checkpoint_dir: Optional[str] = None, options: Optional[SearchOptions] = None,
                  time_limit: Optional[float] = None, verbose: bool = False) -> list[SearchRun]:
     """Runs one after another, one per seed, each from the best robot of the runs before it
@@ -144,7 +145,8 @@ def search_chain(m: int, budget: int, seeds: Sequence[int], start: Optional[Sequ
         os.makedirs(checkpoint_dir, exist_ok=True)
     report = _print_progress if verbose else None
     runs: list[SearchRun] = []
-    best_real, best_p = -1, None if start is None else list(start)
+    best_real = -1
+    best_p: Optional[list[float]] = None if start is None else [float(v) for v in np.asarray(start, dtype=float)]
     for seed in seeds:
         ck = os.path.join(checkpoint_dir, f"m{m}_chain_seed{seed}.json") if checkpoint_dir else None
         run = search(m, budget, seed=seed, start=best_p, checkpoint=ck, options=options, progress=report,

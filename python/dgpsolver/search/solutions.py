@@ -8,6 +8,7 @@ from __future__ import annotations
 from typing import Optional, Sequence
 
 import numpy as np
+import numpy.typing as npt
 
 from ..taut import solve_taut
 from .reduced import reduced_robot
@@ -17,7 +18,7 @@ EXPECTED = {2: 24, 3: 156, 4: 216, 5: 140, 6: 40}
 SAME = 1e-6                 # relative pose distance below which two solutions coincide
 
 
-def solution_vectors(m: int, p: Sequence[float], method: str = "parameter-then-general", seed: int = 1,
+def solution_vectors(m: int, p: "npt.ArrayLike", method: str = "parameter-then-general", seed: int = 1,
                      threads: Optional[int] = None) -> tuple[np.ndarray, bool]:
     """Every solution with nonzero tensions at p by a full solve, as rows z = (x, q, lambda)
     in the reduced frame, and whether the set is complete."""
@@ -28,7 +29,7 @@ def solution_vectors(m: int, p: Sequence[float], method: str = "parameter-then-g
     return z, bool(result.complete)
 
 
-def complete_solution_set(m: int, p: Sequence[float], method: str, seed: int,
+def complete_solution_set(m: int, p: "npt.ArrayLike", method: str, seed: int,
                           threads: Optional[int] = None) -> Optional[np.ndarray]:
     """The solutions at p (rows as solution_vectors gives them) when the full solve is complete
     with the known number of distinct poses; None otherwise."""
@@ -43,7 +44,7 @@ def pose_distance(u: np.ndarray, v: np.ndarray) -> np.ndarray:
     flip = v.copy()
     flip[..., 3:7] *= -1
     d = np.minimum(np.linalg.norm(u - v, axis=-1), np.linalg.norm(u - flip, axis=-1))
-    return d / (1.0 + np.maximum(np.linalg.norm(u, axis=-1), np.linalg.norm(v, axis=-1)))
+    return np.asarray(d / (1.0 + np.maximum(np.linalg.norm(u, axis=-1), np.linalg.norm(v, axis=-1))))
 
 
 def pose_distance_matrix(u: np.ndarray, v: np.ndarray, relative: bool = True) -> np.ndarray:
@@ -55,16 +56,16 @@ def pose_distance_matrix(u: np.ndarray, v: np.ndarray, relative: bool = True) ->
     # einsum rather than BLAS: OpenBLAS threads on matrices this small cost more than the
     # products, up to ten times more on a busy machine
     def gram(a: np.ndarray, b: np.ndarray) -> np.ndarray:       # Re(a b^H), in real arithmetic
-        return np.einsum("ik,jk->ij", np.hstack([a.real, a.imag]), np.hstack([b.real, b.imag]))
+        return np.asarray(np.einsum("ik,jk->ij", np.hstack([a.real, a.imag]), np.hstack([b.real, b.imag])))
 
     position, quaternion = gram(u[:, :3], v[:, :3]), gram(u[:, 3:7], v[:, 3:7])
     rest = gram(u[:, 7:], v[:, 7:]) if u.shape[1] > 7 else 0.0
     total = nu[:, None] + nv[None, :]
     near = np.minimum(total - 2 * (position + quaternion + rest), total - 2 * (position - quaternion + rest))
-    distance = np.sqrt(np.maximum(near, 0.0))
+    distance = np.asarray(np.sqrt(np.maximum(near, 0.0)))
     if not relative:
         return distance
-    return distance / (1.0 + np.maximum(np.sqrt(nu)[:, None], np.sqrt(nv)[None, :]))
+    return np.asarray(distance / (1.0 + np.maximum(np.sqrt(nu)[:, None], np.sqrt(nv)[None, :])))
 
 
 def all_distinct(z: np.ndarray) -> bool:
@@ -77,7 +78,7 @@ def all_distinct(z: np.ndarray) -> bool:
 
 def real_mask(z: np.ndarray) -> np.ndarray:
     size = 1.0 + np.abs(z).max(axis=1)
-    return np.all(np.abs(z.imag) <= 1e-8 * size[:, None], axis=1)
+    return np.asarray(np.all(np.abs(z.imag) <= 1e-8 * size[:, None], axis=1))
 
 
 def conjugate_pairs(z: np.ndarray, real: np.ndarray) -> Optional[list[tuple[int, int]]]:

@@ -70,6 +70,6 @@ def near_parallel_start(m: int, rng: np.random.Generator, samples: int,
         z = complete_solution_set(m, p, method="parameter", seed=int(rng.integers(1 << 31)))
         if z is not None and int(real_mask(z).sum()) > best[0]:
             best = (int(real_mask(z).sum()), p, z)
-    if best[1] is None:
+    if best[1] is None or best[2] is None:
         raise ValueError(f"none of the {samples} near-parallel robots had a complete solution set")
     return best[1], best[2]

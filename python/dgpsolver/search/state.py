@@ -11,6 +11,7 @@ from dataclasses import asdict, dataclass, field
 from typing import Optional, Sequence
 
 import numpy as np
+import numpy.typing as npt
 
 from .distances import real_separation
 from .solutions import EXPECTED, real_mask, solution_vectors
@@ -115,14 +116,15 @@ class SearchState:
         self.z_re, self.z_im = z.real.tolist(), z.imag.tolist()
 
 
-def new_state(m: int, seed: int, p: Optional[Sequence[float]] = None, options: Optional[SearchOptions] = None) -> SearchState:
+def new_state(m: int, seed: int, p: Optional["npt.ArrayLike"] = None, options: Optional[SearchOptions] = None) -> SearchState:
     """A search from reduced parameters p (default: a random robot drawn with `seed`)."""
     opts = options or SearchOptions()
     if m not in EXPECTED:
         raise ValueError(f"{m} cables: the search handles 2 to 6")
     rng = np.random.default_rng(seed)
     if p is None and opts.parallel_samples:
-        start, z = near_parallel_start(m, rng, opts.parallel_samples, tuple(opts.parallel_height))
+        low, high = opts.parallel_height
+        start, z = near_parallel_start(m, rng, opts.parallel_samples, (low, high))
         return _state_at(m, seed, start, z, opts)
     for attempt in range(20):
         # a random start is drawn again; a given one (often nearly singular: the best robot of

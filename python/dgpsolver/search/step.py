@@ -100,7 +100,7 @@ class Search:
             close &= ~(((r == skip[0]) & (t == skip[1])) | ((r == skip[1]) & (t == skip[0])))
         jr = j[r[close], :POSE].real
         jt = j[t[close], :POSE].real * sign[close][:, :, None]
-        return np.einsum("pa,pan->pn", d[close], jr - jt).reshape(-1, len(self.state.p))
+        return np.asarray(np.einsum("pa,pan->pn", d[close], jr - jt)).reshape(-1, len(self.state.p))
 
     def _set_d_min(self, z: np.ndarray, real: np.ndarray) -> None:
         dist = self._real_pairs(z, real)[3]
@@ -279,6 +279,7 @@ class Search:
         real points cannot follow it into the complex plane, so the step that merges it ends
         in a full solve, accepted when it counts exactly two real solutions fewer."""
         s = self.state
+        assert s.sacrificing is not None
         u, v = s.sacrificing
         if not (real[u] and real[v]):
             s.sacrificing = None
@@ -326,7 +327,7 @@ class Search:
         s.dp_max *= 0.5
         s.sacrifice_failures += 1
         if s.dp_max < self.opts.dp_min or s.sacrifice_failures >= self.opts.skip_after:
-            s.unmergeable.append(list(s.sacrificing))
+            s.unmergeable.append(list(s.sacrificing or ()))
             # back to the pairs for another `plateau` iterations before the next attempt
             s.sacrificing, s.level_since, s.dp_max = None, s.iteration, self.opts.dp_max
 
@@ -387,6 +388,7 @@ class Search:
     def _separate(self, p: np.ndarray, z: np.ndarray, j: np.ndarray, real: np.ndarray) -> None:
         """(2.39): push the new real pair (u, v) apart until D_uv >= 2 D_min."""
         s = self.state
+        assert s.separating is not None
         u, v = s.separating
         s.separate_left -= 1
         if not (real[u] and real[v]) or real_distance(z[u], z[v]) >= s.separate_target:

@@ -12,7 +12,10 @@ The study folder's layout is in store.py, the table's columns in docs/study.md.
 """
 
 import importlib
-from typing import Any
+from typing import TYPE_CHECKING, Any, Optional
+
+if TYPE_CHECKING:
+    from .report import StudyResult
 
 # Loaded on first use, so that `dgpsolver solve` does not pay for pyarrow.
 _EXPORTS = {
@@ -63,9 +66,12 @@ def load_study(folder: str, samples: "int | None" = None) -> "StudyResult":
 
 
 def _ranges(values: list[int]) -> str:
-    parts, start = [], values[0]
-    for prev, cur in zip(values, values[1:] + [None]):
-        if cur != prev + 1:
+    parts: list[str] = []
+    start = values[0]
+    following: list[Optional[int]] = [*values[1:], None]
+    for prev, cur in zip(values, following):
+        if cur is None or cur != prev + 1:
             parts.append(f"{start}" if start == prev else f"{start}-{prev}")
-            start = cur
+            if cur is not None:
+                start = cur
     return ", ".join(parts[:5]) + (", ..." if len(parts) > 5 else "")

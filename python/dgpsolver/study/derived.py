@@ -10,7 +10,9 @@ rotations about the cable, cheap to recompute).
 
 The tests are the engine's (dgp-core `equilibria.rs`): a slack cable fits when
 |A_k - B_k| <= rho_k + 1e-9 * (mean cable length of the derived robot), a tension is
-nonnegative when tau >= -1e-9 |load|, stability is the engine's reduced-Hessian test.
+nonnegative when tau >= -1e-9 |load|, stability is the engine's reduced-Hessian test. All
+of it runs on the sample's dimensionless form (Robot.dimensionless), so that the counts do
+not depend on the units.
 """
 
 from __future__ import annotations
@@ -47,13 +49,14 @@ class _Group:
         self.group = result.group
         self.complete = result.complete
         confs = result.configurations
-        load = float(np.linalg.norm(robot.load))
+        load = robot.force_unit
         w = list(self.group)
         self.nonnegative = np.array([bool(np.all(c.tensions[w] >= -CLASSIFY_TOLERANCE * load)) for c in confs], bool)
         self.stable = np.array([c.stable for c in confs], bool)
         # excess[c, k] = |A_k - B_k| - rho_k for every cable k at configuration c
         self.excess = np.zeros((len(confs), robot.cables))
         for row, c in enumerate(confs):
+            assert c.rotation is not None  # two or more taut cables: the orientation is known
             b = c.position + (robot.b - robot.g) @ c.rotation.T
             self.excess[row] = np.linalg.norm(robot.a - b, axis=1) - robot.lengths
 
@@ -82,13 +85,14 @@ def solve_sample(robot: Robot, sample: int, sizes: Sequence[int], method: str = 
         raise ValueError(f"the robot has {robot.cables} cables, no derived robot has {sorted(sizes)} cables")
     largest = max(len(k) for k in sets)
     multi = list(range(2, largest + 1))
+    original, robot = robot, robot.dimensionless()
     solved = solve(robot, sizes=multi, method=method, threads=threads, seed=seed, starts=starts) if multi else None
     groups = {g.group: _Group(robot, g) for g in (solved.groups if solved else ())}
 
     columns: dict[str, list[Any]] = {c: [] for c in COLUMNS}
     for cables in sets:
         sub = sub_robot(robot, cables)
-        tolerance = CLASSIFY_TOLERANCE * float(np.mean(sub.lengths))
+        tolerance = CLASSIFY_TOLERANCE * sub.length_unit
         feasible_groups: list[str] = []
         counts = {"real": 0, "admissible": 0, "nonnegative": 0}
         complete = True
@@ -115,7 +119,7 @@ def solve_sample(robot: Robot, sample: int, sizes: Sequence[int], method: str = 
         for m in range(1, MAX_CABLES + 1):
             columns[f"feasible_{m}"].append(by_size[m - 1])
         columns["feasible_groups"].append(" ".join(feasible_groups))
-        columns["robot"].append(json.dumps(sub.to_dict()))
+        columns["robot"].append(json.dumps(sub_robot(original, cables).to_dict()))
     return columns
 
 

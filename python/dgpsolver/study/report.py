@@ -40,7 +40,7 @@ THESIS_SAMPLES = 500
 # Thesis Tables 5.5 and 5.6 (500 samples): per n, the counts as printed. Table 5.6 prints
 # 4000 samples for n = 5 and divides by it, but 500 x C(6, 5) = 3000 and its counts add up to
 # 3000; the comparison uses 3000 and shows the printed percentages too.
-THESIS_TABLE_5_5 = {
+THESIS_TABLE_5_5: dict[int, dict[str, Any]] = {
     2: {"samples": 7500, "feasible": 7500, "active": {1: 785, 2: 6715}},
     3: {"samples": 10000, "feasible": 12048, "active": {1: 70, 2: 2424, 3: 9554}},
     4: {"samples": 7500, "feasible": 12006, "active": {1: 0, 2: 109, 3: 6987, 4: 4910}},
@@ -51,7 +51,7 @@ THESIS_TABLE_5_5_PRINTED_PERCENT = {
     2: {1: 10.46, 2: 89.53}, 3: {1: 0.58, 2: 20.11, 3: 79.29}, 4: {1: 0.0, 2: 0.90, 3: 58.19, 4: 40.89},
     5: {1: 0.0, 2: 0.05, 3: 39.95, 4: 44.41, 5: 15.57}, 6: {1: 0.0, 2: 0.0, 3: 34.11, 4: 37.70, 5: 28.00, 6: 0.17},
 }
-THESIS_TABLE_5_6 = {
+THESIS_TABLE_5_6: dict[int, dict[str, Any]] = {
     2: {"samples": 7500, "printed_samples": 7500, "cases": {"1": 7500, "2": 0, ">2": 0}},
     3: {"samples": 10000, "printed_samples": 10000, "cases": {"1": 8320, "2": 1299, ">2": 381}},
     4: {"samples": 7500, "printed_samples": 7500, "cases": {"1": 3941, "2": 2754, ">2": 805}},
@@ -130,7 +130,7 @@ class StudyResult:
     folder: Optional[str] = None
 
     def column(self, name: str) -> np.ndarray:
-        return self.table.column(name).to_numpy()
+        return np.asarray(self.table.column(name).to_numpy())
 
     @property
     def incomplete(self) -> int:
@@ -179,8 +179,8 @@ class StudyResult:
                 p, lo, hi = share_interval(x, y)
                 in_thesis = thesis is not None and case in thesis["cases"]
                 cases[case] = Share(int(x.sum()), int(y.sum()), 100 * p, 100 * lo, 100 * hi,
-                                    thesis["cases"][case] if in_thesis else None,
-                                    thesis["samples"] if in_thesis else None,
+                                    thesis["cases"][case] if thesis is not None and in_thesis else None,
+                                    thesis["samples"] if thesis is not None and in_thesis else None,
                                     THESIS_TABLE_5_6_PRINTED_PERCENT[n][case] if in_thesis else None, self.samples)
             out[n] = {"robots": int(mask.sum()), "cases": cases, "thesis": thesis}
         return out
@@ -292,7 +292,8 @@ def _share_line(label: str, s: Share) -> str:
     ours = f"{s.count:>7} ({s.percent:6.2f} %) [{s.low:6.2f}, {s.high:6.2f}]"
     if s.thesis_count is None:
         return f"    {label:<24}{ours}"
-    printed = "" if s.thesis_printed is None or abs(s.thesis_printed - s.thesis_percent) < 0.015 \
+    printed = "" if s.thesis_printed is None or s.thesis_percent is None \
+        or abs(s.thesis_printed - s.thesis_percent) < 0.015 \
         else f", printed {s.thesis_printed:.2f} %"
     verdict = "in CI" if s.thesis_in_interval else "outside CI"
     z = s.thesis_z

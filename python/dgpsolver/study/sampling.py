@@ -105,7 +105,7 @@ class RobotSource:
         if self.robots is not None:
             return self.robots[index]
         rng = sample_rng(self.seed, index)
-        draw = getattr(self.sampler, "sample", self.sampler)
+        draw: Any = getattr(self.sampler, "sample", self.sampler)
         robot = draw(rng)
         if not isinstance(robot, Robot):
             raise ValueError(f"the sampler returned a {type(robot).__name__} for sample {index}, not a dgpsolver.Robot")
