@@ -1,0 +1,77 @@
+"""--time-limit and progress during long groups: a run past its limit stops, writes what it
+found, reports the groups not solved as INCOMPLETE and exits 3; a long engine call keeps the
+progress display alive."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+import time
+
+import pytest
+from conftest import EXAMPLES, ROOT
+from dgpsolver import DgpResult, read_config, solve
+from dgpsolver.cli import main
+from dgpsolver.engine import DeadlineReached, call
+
+
+def test_a_long_group_is_stopped_at_the_time_limit(tmp_path):
+    robot = tmp_path / "far_g.txt"
+    robot.write_text((EXAMPLES / "table_5_2.txt").read_text()
+                     .replace("Coordinates Point G: 0, 0, 0", "Coordinates Point G: 0, 0, 1e8"))
+    started = time.monotonic()
+    proc = subprocess.run([sys.executable, "-m", "dgpsolver", "solve", str(robot), "-o", str(tmp_path / "out"),
+                           "--time-limit", "1.5"], capture_output=True, text=True, cwd=ROOT, timeout=60)
+    assert proc.returncode == 3 and time.monotonic() - started < 10, proc.stderr
+    assert "INCOMPLETE: 1 group(s) short of the expected solutions: 2-12 (0 of 24)" in proc.stdout
+    assert "time limit reached: 1 group(s) not solved: 2-12 (--time-limit 1.5 s)" in proc.stdout
+    out = tmp_path / "out"
+    assert "time limit reached: 1 group(s) not solved: 2-12" in (out / "Summary").read_text()
+    assert "not solved: the time limit was reached" in (out / "2-12" / "Summary").read_text()
+    assert (out / "2-12" / "RealSols").read_text() == ""
+    assert (out / "1-1" / "RealSols").read_text().strip()  # the closed-form groups are solved
+    doc = json.loads((out / "result.json").read_text())
+    assert doc["unsolved"] == ["2-12"] and [g.get("solved", True) for g in doc["groups"]] == [True, True, False]
+    assert DgpResult.from_json((out / "result.json").read_text()).unsolved == ("2-12",)
+
+
+def test_groups_not_started_by_the_limit_are_not_solved():
+    robot = read_config(EXAMPLES / "table_5_3.txt").robot
+    seen = []
+
+    def slow_progress(done, total, current):
+        seen.append(current)
+        if len(seen) == 1:
+            time.sleep(0.3)  # the limit passes before the first group of two cables
+
+    result = solve(robot, time_limit=0.2, progress=slow_progress)
+    names = [g.name for g in result.groups]
+    assert result.unsolved == tuple(n for n in names if not n.startswith("1-")) and not result.complete
+    for g in result.groups:
+        assert g.solved == g.name.startswith("1-")
+        assert g.solved or (g.found, g.expected, g.configurations) == (0, {2: 24, 3: 156, 4: 216}[len(g.group)], ())
+    assert DgpResult.from_json(result.to_json()).unsolved == result.unsolved
+    assert seen[-1] is None
+
+
+def test_a_generous_limit_changes_nothing(capsys):
+    assert main(["solve", str(EXAMPLES / "table_5_2.txt"), "--quiet", "--time-limit", "600"]) == 0
+    assert "time limit" not in capsys.readouterr().out
+
+
+@pytest.mark.parametrize("value", ["0", "-1", "nan", "inf", "soon"])
+def test_a_bad_time_limit_is_refused(value, capsys):
+    assert main(["solve", str(EXAMPLES / "table_5_2.txt"), "--quiet", "--time-limit", value]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "--time-limit" in err
+
+
+def test_an_engine_call_keeps_the_progress_alive_and_meets_its_deadline():
+    beats = []
+    assert call(time.sleep, 0.35, heartbeat=lambda: beats.append(time.monotonic()), heartbeat_seconds=0.1) is None
+    assert len(beats) >= 2
+    started = time.monotonic()
+    with pytest.raises(DeadlineReached):
+        call(time.sleep, 0.5, deadline=time.monotonic() + 0.1)
+    assert time.monotonic() - started < 0.4
