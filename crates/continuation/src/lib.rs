@@ -15,6 +15,7 @@
 //!   start set, with re-tracking rounds and conjugate completion; `monodromy`: complete
 //!   solution sets from a few solutions; `start_data`: their stored form.
 
+pub mod certify;
 pub mod endpoints;
 pub mod expansion;
 pub mod harvest;

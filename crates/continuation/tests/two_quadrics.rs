@@ -186,3 +186,59 @@ fn an_affine_jacobian_is_the_homogeneous_one_at_s_equal_one() {
     assert!((jac - expected).norm() < 1e-15);
     assert!((f[0] - (z[0] * z[0] + z[1] * z[1] - p.0[0])).norm() < 1e-15);
 }
+
+mod certification {
+    use super::*;
+    use continuation::certify::{certify, certify_set, Certification};
+
+    #[test]
+    fn every_root_is_certified_and_the_real_ones_as_real() {
+        let target = AB([C::from(1.0), C::from(0.3)]);
+        let roots = closed_form(&target);
+        let set = certify_set::<TwoQuadrics, 2, 3>(&TwoQuadrics, &roots, &target, true);
+        assert_eq!(set.distinct_certified(), 4);
+        assert_eq!(set.real_certified(), 4);
+        // complex parameters: certified, realness not claimed
+        let complex = AB([C::new(1.0, 0.2), C::new(0.3, -0.1)]);
+        let set = certify_set::<TwoQuadrics, 2, 3>(&TwoQuadrics, &closed_form(&complex), &complex, false);
+        assert_eq!((set.distinct_certified(), set.real_certified()), (4, 0));
+        // real parameters with two conjugate pairs: none is real
+        let pairs = AB([C::from(1.0), C::from(0.8)]);
+        let set = certify_set::<TwoQuadrics, 2, 3>(&TwoQuadrics, &closed_form(&pairs), &pairs, true);
+        assert_eq!((set.distinct_certified(), set.real_certified()), (4, 0));
+    }
+
+    #[test]
+    fn a_point_moved_by_1e_6_is_not_certified() {
+        let target = AB([C::from(1.0), C::from(0.3)]);
+        let root = closed_form(&target)[0];
+        let moved = root + SVector::from([C::new(1e-6, 0.0), C::new(0.0, 0.0)]);
+        assert!(matches!(certify::<TwoQuadrics, 2, 3>(&TwoQuadrics, &moved, &target, true), Certification::NotCertified(_)));
+        // 1e-12 away it is the same root, certified within a box that holds it
+        let close = root + SVector::from([C::new(1e-12, 0.0), C::new(0.0, 0.0)]);
+        let Certification::Certified(c) = certify::<TwoQuadrics, 2, 3>(&TwoQuadrics, &close, &target, true) else { panic!("not certified") };
+        assert!(c.real && (c.centre - root).iter().all(|d| d.norm() < c.radius));
+    }
+
+    #[test]
+    fn two_end_points_of_one_root_are_not_two_solutions() {
+        let target = AB([C::from(1.0), C::from(0.3)]);
+        let roots = closed_form(&target);
+        let twice = vec![roots[0], roots[1], roots[0] + SVector::from([C::new(3e-15, 0.0), C::new(0.0, 0.0)]), roots[2]];
+        let set = certify_set::<TwoQuadrics, 2, 3>(&TwoQuadrics, &twice, &target, true);
+        assert_eq!(set.overlapping, vec![(0, 2)]);
+        assert_eq!(set.distinct_certified(), 2);
+    }
+
+    #[test]
+    fn singular_and_non_finite_points_are_reported() {
+        // at a = b = 0 the origin is a root of multiplicity 4
+        let degenerate = AB([C::from(0.0), C::from(0.0)]);
+        let origin = SVector::from([C::new(0.0, 0.0), C::new(0.0, 0.0)]);
+        assert!(matches!(certify::<TwoQuadrics, 2, 3>(&TwoQuadrics, &origin, &degenerate, true), Certification::NotCertified(_)));
+        let nan = SVector::from([C::new(f64::NAN, 0.0), C::new(1.0, 0.0)]);
+        assert!(matches!(certify::<TwoQuadrics, 2, 3>(&TwoQuadrics, &nan, &degenerate, true), Certification::NotCertified(_)));
+        let huge = SVector::from([C::new(1e300, 0.0), C::new(1e300, 0.0)]);
+        assert!(matches!(certify::<TwoQuadrics, 2, 3>(&TwoQuadrics, &huge, &AB([C::from(1.0), C::from(0.3)]), true), Certification::NotCertified(_)));
+    }
+}

@@ -1,6 +1,7 @@
 //! Time of all 57 groups of a section-5.2 robot from the generic stored start and from start
 //! systems adapted to the sampler's centre robot (`taut::family_starts`).
 //! Run: RAYON_NUM_THREADS=1 cargo run --release -p dgp-core --example family_speed
+//! Family solves alternate with and without certification (`SolveOptions::certify`).
 //! With `-- --family N` only the family solve runs, N times (for profiling).
 
 use dgp_core::sampling::HexagonSampler;
@@ -18,6 +19,7 @@ fn main() {
     let starts = family_starts(&sampler.centre(), &groups, &opts).unwrap();
     println!("family starts: {:.2} s, {} groups", clock.elapsed().as_secs_f64(), starts.groups.len());
     let family = SolveOptions { starts: Some(Arc::new(starts)), ..SolveOptions::default() };
+    let uncertified = SolveOptions { certify: false, ..family.clone() };
     let robot = sampler.sample(&mut ChaCha8Rng::seed_from_u64(1));
     let args: Vec<String> = std::env::args().collect();
     let runs: Vec<(&str, &SolveOptions)> = match args.iter().position(|a| a == "--family") {
@@ -25,7 +27,7 @@ fn main() {
             let repeat: usize = args.get(i + 1).and_then(|n| n.parse().ok()).expect("--family N");
             vec![("family", &family); repeat]
         }
-        None => vec![("generic", &opts), ("family", &family)],
+        None => vec![("generic", &opts), ("family", &family), ("family, not certified", &uncertified), ("family", &family), ("family, not certified", &uncertified)],
     };
     for (name, o) in runs {
         let mut per_m = [0.0f64; 7];

@@ -28,10 +28,14 @@ fn main() {
         let rep = solve_group(&r, &group, &SolveOptions::default()).unwrap();
         let real = rep.solutions.iter().filter(|s| s.is_real).count();
         let worst = rep.solutions.iter().chain(&rep.zero_tension).map(|s| s.residual).fold(0.0, f64::max);
+        let real_certified = rep.solutions.iter().filter(|s| s.real_certified).count();
         println!(
-            "{name}: m = {}, found {}/{} (+{}/{} zero-tension), real {real}, rounds {}, paths {}, general {}, worst residual {worst:.1e}, {:.1} ms",
+            "{name}: m = {}, found {}/{} (+{}/{} zero-tension), real {real} ({real_certified} proven), rounds {}, paths {}, general {}, worst residual {worst:.1e}, {:.1} ms; {}",
             group.len(), rep.found, rep.expected, rep.found_zero_tension, rep.expected_zero_tension, rep.rounds, rep.paths_tracked, rep.used_general,
-            t.elapsed().as_secs_f64() * 1e3
+            t.elapsed().as_secs_f64() * 1e3, rep.verdict
         );
+        for s in rep.solutions.iter().chain(&rep.zero_tension).filter(|s| !s.certified) {
+            println!("  not certified: {}", s.not_certified.as_deref().unwrap_or("?"));
+        }
     }
 }

@@ -167,6 +167,10 @@ fn solution_set<'py>(py: Python<'py>, solutions: &[TautSolution], cables: usize)
     d.set_item("residual", Array1::from_iter(solutions.iter().map(|s| s.residual)).into_pyarray_bound(py))?;
     d.set_item("condition", Array1::from_iter(solutions.iter().map(|s| s.condition)).into_pyarray_bound(py))?;
     d.set_item("zero_tension_cable", Array1::from_iter(solutions.iter().map(zero_cable)).into_pyarray_bound(py))?;
+    d.set_item("certified", Array1::from_iter(solutions.iter().map(|s| s.certified)).into_pyarray_bound(py))?;
+    d.set_item("real_certified", Array1::from_iter(solutions.iter().map(|s| s.real_certified)).into_pyarray_bound(py))?;
+    d.set_item("box_radius", Array1::from_iter(solutions.iter().map(|s| s.box_radius.unwrap_or(f64::NAN))).into_pyarray_bound(py))?;
+    d.set_item("not_certified", solutions.iter().map(|s| s.not_certified.clone()).collect::<Vec<_>>())?;
     Ok(d)
 }
 
@@ -251,6 +255,9 @@ fn report_counts<'py>(py: Python<'py>, report: &TautReport) -> PyResult<Bound<'p
     d.set_item("rounds", report.rounds)?;
     d.set_item("used_general", report.used_general)?;
     d.set_item("complete", report.complete)?;
+    d.set_item("certified", report.certified)?;
+    d.set_item("proven_complete", report.proven_complete)?;
+    d.set_item("verdict", report.verdict.clone())?;
     Ok(d)
 }
 
@@ -265,6 +272,8 @@ pub(crate) fn equilibrium_dict<'py>(py: Python<'py>, e: &Equilibrium) -> PyResul
     d.set_item("stable", e.stable)?;
     d.set_item("residual", e.residual)?;
     d.set_item("admissible_fraction", e.admissible_fraction)?;
+    d.set_item("certified", e.certified)?;
+    d.set_item("real_certified", e.real_certified)?;
     Ok(d)
 }
 
@@ -273,6 +282,8 @@ fn group_result_dict<'py>(py: Python<'py>, r: &GroupResult) -> PyResult<Bound<'p
     d.set_item("group", r.group.clone())?;
     d.set_item("name", group_name(&r.group))?;
     d.set_item("complete", r.complete())?;
+    d.set_item("proven_complete", r.proven_complete())?;
+    d.set_item("verdict", r.verdict())?;
     d.set_item("complex", r.complex)?;
     match &r.taut {
         Some(report) => d.set_item("taut", report_counts(py, report)?)?,

@@ -4,6 +4,7 @@
 //! precision runs out).
 
 pub mod double_double;
+pub mod ball;
 pub mod series;
 
 use num_complex::Complex64 as C;

@@ -44,6 +44,12 @@ pub struct Equilibrium {
     pub residual: f64,
     /// For one taut cable: fraction of the free rotation in which every slack cable is slack.
     pub admissible_fraction: Option<f64>,
+    /// The engine's certificate (`TautSolution::certified`, `real_certified`); one taut
+    /// cable is solved in closed form and counts as certified.
+    #[serde(default)]
+    pub certified: bool,
+    #[serde(default)]
+    pub real_certified: bool,
 }
 
 #[derive(Clone, Debug, Serialize, Deserialize)]
@@ -64,6 +70,16 @@ impl GroupResult {
 
     pub fn complete(&self) -> bool {
         self.taut.as_ref().map_or(true, |t| t.complete)
+    }
+
+    /// No solution of the group is missing, by certificates (one taut cable: closed form).
+    pub fn proven_complete(&self) -> bool {
+        self.taut.as_ref().map_or(true, |t| t.proven_complete)
+    }
+
+    /// The taut report's verdict ("proven complete" in closed form for one taut cable).
+    pub fn verdict(&self) -> String {
+        self.taut.as_ref().map_or_else(|| "proven complete (closed form)".into(), |t| t.verdict.clone())
     }
 }
 
@@ -134,7 +150,9 @@ fn classify(robot: &Robot, group: &[usize], s: &TautSolution) -> Equilibrium {
     let x = Vector3::new(s.position[0].re, s.position[1].re, s.position[2].re);
     let rot = Matrix3::from_fn(|r, c| s.rotation[r][c].re);
     let taut_tensions: Vec<f64> = s.tensions.iter().map(|t| t.re).collect();
-    classify_pose(robot, group, &x, &rot, s.quaternion.map(|c| c.re), &taut_tensions, s.residual)
+    let mut e = classify_pose(robot, group, &x, &rot, s.quaternion.map(|c| c.re), &taut_tensions, s.residual);
+    (e.certified, e.real_certified) = (s.certified, s.real_certified);
+    e
 }
 
 /// Flag, stability and tensions of a real pose with the cables of `group` taut (tensions in
@@ -178,6 +196,8 @@ pub fn classify_pose(
         stable,
         residual,
         admissible_fraction: None,
+        certified: false,
+        real_certified: false,
     }
 }
 
@@ -222,6 +242,8 @@ fn one_cable(robot: &Robot, h: usize) -> GroupResult {
             stable: below || reach == 0.0,
             residual: 0.0,
             admissible_fraction: Some(fraction),
+            certified: true,
+            real_certified: true,
         });
         if reach == 0.0 {
             break; // G on the cable: the two cases coincide

@@ -10,6 +10,7 @@ use crate::model::pose::{is_real, QuaternionSign};
 use crate::model::system::TautCables;
 use crate::model::{self, rotation, Params};
 use crate::robot::Robot;
+use continuation::certify::{certify_set, Certification, SetCertification};
 use continuation::harvest::{harvest_from, Effort, Harvest, HarvestOptions};
 use continuation::monodromy::MonodromyOptions;
 use continuation::tracker::{condition_number, TrackerOptions};
@@ -58,11 +59,13 @@ pub struct SolveOptions {
     pub retries: usize,
     /// Seed of every random choice (gamma, intermediate points, monodromy loops).
     pub seed: u64,
+    /// Certify every solution (Krawczyk's test, `continuation::certify`).
+    pub certify: bool,
 }
 
 impl Default for SolveOptions {
     fn default() -> Self {
-        SolveOptions { method: Method::ParameterThenGeneral, starts: None, tracker: TrackerOptions::default(), retries: 3, seed: 1 }
+        SolveOptions { method: Method::ParameterThenGeneral, starts: None, tracker: TrackerOptions::default(), retries: 3, seed: 1, certify: true }
     }
 }
 
@@ -85,6 +88,20 @@ pub struct TautSolution {
     /// For the isolated zero-tension solutions of m = 2: the position in the group of the
     /// cable whose tension vanishes.
     pub zero_tension_cable: Option<usize>,
+    /// Proven: exactly one solution lies in the box of half-width `box_radius` (every real
+    /// and imaginary part, dimensionless frame) around the reported point, and that box is
+    /// disjoint from the other solutions' (q ~ -q included).
+    #[serde(default)]
+    pub certified: bool,
+    /// Proven real: the box is centred on the real space (its centre is the point's real
+    /// part) and the robot is real.
+    #[serde(default)]
+    pub real_certified: bool,
+    #[serde(default)]
+    pub box_radius: Option<f64>,
+    /// Why the solution is not certified.
+    #[serde(default)]
+    pub not_certified: Option<String>,
 }
 
 #[derive(Clone, Debug, Serialize, Deserialize)]
@@ -105,6 +122,16 @@ pub struct TautReport {
     pub used_general: bool,
     /// True when every expected solution was found.
     pub complete: bool,
+    /// Solutions (zero-tension ones included) certified and pairwise distinct.
+    #[serde(default)]
+    pub certified: usize,
+    /// The certified solutions reach the generic count: no solution is missing (see
+    /// `verdict`).
+    #[serde(default)]
+    pub proven_complete: bool,
+    /// "proven complete", "complete, not proven (why)" or "INCOMPLETE (found/expected)".
+    #[serde(default)]
+    pub verdict: String,
 }
 
 /// Solve the subproblem in which exactly the cables of `group` (0-based) are taut.
@@ -186,23 +213,80 @@ fn solve_m<const M: usize, const N: usize, const N1: usize>(robot: &Robot, group
     }
     let (paths, rounds) = (effort.paths, effort.rounds);
 
-    let mut solutions: Vec<TautSolution> = harvest.points.points().iter().map(|z| report_solution(robot, group, &target, z)).collect();
+    let points = harvest.points.points();
+    let proofs = if opts.certify { Some(certify_set::<TautCables<M>, N, N1>(&TautCables, points, &target, true)) } else { None };
+    let mut solutions: Vec<TautSolution> = points
+        .iter()
+        .enumerate()
+        .map(|(i, z)| {
+            let mut s = report_solution(robot, group, &target, z);
+            if let Some(proofs) = &proofs {
+                record_certificate(&mut s, proofs, i);
+            }
+            s
+        })
+        .collect();
     sort_solutions(&mut solutions);
     let (zero_tension, solutions): (Vec<_>, Vec<_>) = solutions.into_iter().partition(|s| s.zero_tension_cable.is_some());
     let (expected, expected_zero_tension) = (EXPECTED_SOLUTIONS[M], EXPECTED_BOUNDARY_SOLUTIONS[M]);
+    let complete = solutions.len() == expected && zero_tension.len() == expected_zero_tension;
+    let certified = solutions.iter().chain(&zero_tension).filter(|s| s.certified).count();
+    let verdict = verdict(complete, opts.certify, certified, expected_total, solutions.len() + zero_tension.len(), solutions.iter().chain(&zero_tension));
     Ok(TautReport {
         group: group.to_vec(),
         expected,
         found: solutions.len(),
         expected_zero_tension,
         found_zero_tension: zero_tension.len(),
-        complete: solutions.len() == expected && zero_tension.len() == expected_zero_tension,
+        complete,
         solutions,
         zero_tension,
         paths_tracked: paths,
         rounds,
         used_general,
+        certified,
+        proven_complete: certified == expected_total,
+        verdict,
     })
+}
+
+/// Copy point i's certificate into its solution; a box that overlaps another's is no proof
+/// of a distinct solution.
+fn record_certificate<const N: usize>(s: &mut TautSolution, proofs: &SetCertification<N>, i: usize) {
+    let overlap = proofs.overlapping.iter().find(|&&(a, b)| a == i || b == i);
+    match (&proofs.certifications[i], overlap) {
+        (Certification::Certified(c), None) => {
+            s.certified = true;
+            s.real_certified = c.real;
+            s.box_radius = Some(c.radius);
+        }
+        (Certification::Certified(c), Some(&(a, b))) => {
+            s.box_radius = Some(c.radius);
+            s.not_certified = Some(format!("its box overlaps that of another end point (solutions {a} and {b} may be one)"));
+        }
+        (Certification::NotCertified(why), _) => s.not_certified = Some(why.clone()),
+    }
+}
+
+/// The group's verdict. Proven complete: the certified, pairwise disjoint solutions reach
+/// the generic count, and a member of the family has no more nonsingular isolated solutions
+/// than a generic one (the parameter continuation theorem; see the README).
+fn verdict<'a>(complete: bool, certify: bool, certified: usize, expected: usize, found: usize, solutions: impl Iterator<Item = &'a TautSolution>) -> String {
+    if certified == expected {
+        return "proven complete".into();
+    }
+    if found > expected {
+        return format!("not proven ({found} end points for {expected} solutions: one is counted twice)");
+    }
+    if !complete {
+        return format!("INCOMPLETE ({found}/{expected})");
+    }
+    if !certify {
+        return "complete, not proven (certification off)".into();
+    }
+    let reasons: Vec<&String> = solutions.filter_map(|s| s.not_certified.as_ref()).collect();
+    let first = reasons.first().map_or(String::new(), |r| format!(": {r}"));
+    format!("complete, not proven ({} of {expected} not certified{first})", expected - certified)
 }
 
 /// Real solutions first, then by position and orientation (rounded to 9 significant
@@ -263,6 +347,10 @@ fn report_solution<const M: usize, const N: usize>(robot: &Robot, group: &[usize
         residual,
         condition,
         zero_tension_cable,
+        certified: false,
+        real_certified: false,
+        box_radius: None,
+        not_certified: None,
     }
 }
 

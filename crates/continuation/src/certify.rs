@@ -1,0 +1,244 @@
+//! Certified end points: Krawczyk's test in ball arithmetic on the system's own formula.
+//!
+//! For an approximate solution c of F(z; p) = 0, a box X (the product of the discs of radius
+//! r around the c_i) and a fixed matrix Y (the inverse of the Jacobian at c), the Krawczyk
+//! operator K(X) = c - Y F(c) + (I - Y F'(X)) (X - c), evaluated in complex ball arithmetic
+//! with rigorous rounding bounds (`numbers::ball`), contains every solution in X. If K(X)
+//! lies in the interior of X, X holds exactly one solution, and it is nonsingular (Krawczyk
+//! 1969; Rump, "Verification methods", Acta Numerica 2010, section 8, for the argument in
+//! any inclusion arithmetic, discs included). F(c) and F'(X) are the generic formula
+//! evaluated on balls and their duals, so the certificate is about the system as written,
+//! at the parameters given (which are doubles: a rounded input is certified as rounded).
+//!
+//! * Realness: for real parameters F(conj z) = conj F(z), so the conjugate of the unique
+//!   solution in a box that conjugation maps onto itself (centred on the real space) is a
+//!   solution in the same box, hence the same one: the solution is real.
+//! * Distinct solutions: boxes that are pairwise disjoint, also from the images of the
+//!   others under the system's symmetry (the symmetry changes signs of coordinates, so it
+//!   maps a box to a box of the same radius), hold distinct solution classes.
+//!
+//! A box is only accepted up to a radius of `MAX_RADIUS` (1 + |c|): the certificate
+//! says that the reported point is within that distance of a solution, so a point that is
+//! merely near a solution (a Newton step of 1e-6 away) is not certified.
+
+use crate::endpoints::Symmetry;
+use crate::linalg::Lu;
+use crate::numbers::ball::{Ball, BallDual};
+use crate::system::System;
+use nalgebra::SVector;
+use num_complex::Complex64 as C;
+use rayon::prelude::*;
+
+/// Largest accepted radius of a certified box, relative to 1 + |c| (max norm).
+pub const MAX_RADIUS: f64 = 1e-8;
+/// Inflations of the box tried after the first radius, each by this factor.
+const INFLATIONS: usize = 3;
+const INFLATION: f64 = 8.0;
+
+/// A box proven to hold exactly one solution.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Certificate<const N: usize> {
+    /// The box's centre: the reported point, or its real part for a real solution.
+    pub centre: SVector<C, N>,
+    /// Radius of the disc around each coordinate.
+    pub radius: f64,
+    /// The box is centred on the real space and the parameters are real: the solution is real.
+    pub real: bool,
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub enum Certification<const N: usize> {
+    Certified(Certificate<N>),
+    /// Why the test could not prove a solution near the point.
+    NotCertified(String),
+}
+
+impl<const N: usize> Certification<N> {
+    pub fn certificate(&self) -> Option<&Certificate<N>> {
+        match self {
+            Certification::Certified(c) => Some(c),
+            Certification::NotCertified(_) => None,
+        }
+    }
+}
+
+fn size<const N: usize>(z: &SVector<C, N>) -> f64 {
+    z.iter().map(|c| c.re.abs().max(c.im.abs())).fold(0.0, f64::max)
+}
+
+/// The affine coordinates (z, s = 1) on balls, for the generic formula.
+fn homogeneous_box<T: Copy, const N: usize, const N1: usize>(z: [T; N], one: T) -> [T; N1] {
+    std::array::from_fn(|i| if i < N { z[i] } else { one })
+}
+
+/// Outcome of one Krawczyk test.
+enum Test {
+    Inside,
+    /// K(X) not inside X; the largest relative excess of K over X's half-width.
+    Outside,
+    NotFinite,
+}
+
+/// Krawczyk's test on the box of radius r around c, with y = F'(c)^-1 and Y F(c) enclosed.
+fn krawczyk<S: System<N, N1>, const N: usize, const N1: usize>(
+    system: &S,
+    coefficients: &S::Coefficients<C>,
+    centre: &SVector<C, N>,
+    y: &nalgebra::SMatrix<C, N, N>,
+    yf: &[Ball; N],
+    r: f64,
+) -> Test {
+    let zero = Ball::point(C::new(0.0, 0.0));
+    let one = BallDual { v: Ball::point(C::new(1.0, 0.0)), d: zero };
+    // F'(X) column by column, on duals of the box
+    let mut jac = [[zero; N]; N]; // jac[k][r]: column k
+    for (k, column) in jac.iter_mut().enumerate() {
+        let z: [BallDual; N] = std::array::from_fn(|i| BallDual { v: Ball::new(centre[i], r), d: Ball::point(C::new(if i == k { 1.0 } else { 0.0 }, 0.0)) });
+        let f = system.equations(&homogeneous_box::<BallDual, N, N1>(z, one), coefficients);
+        for row in 0..N {
+            column[row] = f[row].d;
+        }
+    }
+    let offset = Ball::new(C::new(0.0, 0.0), r); // X_j - c_j
+    for i in 0..N {
+        // K_i = c_i - (Y f)_i + sum_j (delta_ij - (Y F'(X))_ij) (X_j - c_j)
+        let mut k = Ball::point(centre[i]) - yf[i];
+        for j in 0..N {
+            let mut m = Ball::point(C::new(if i == j { 1.0 } else { 0.0 }, 0.0));
+            for l in 0..N {
+                m = m - jac[j][l] * y[(i, l)];
+            }
+            k = k + m * offset;
+        }
+        if !k.is_finite() {
+            return Test::NotFinite;
+        }
+        if !k.strictly_inside(centre[i], r) {
+            return Test::Outside;
+        }
+    }
+    Test::Inside
+}
+
+/// Certify one point: try the real box first when the parameters are real and the point is
+/// real to within the largest radius, then the box around the point itself.
+pub fn certify<S: System<N, N1>, const N: usize, const N1: usize>(
+    system: &S,
+    z: &SVector<C, N>,
+    p: &S::Params,
+    real_parameters: bool,
+) -> Certification<N> {
+    if !z.iter().all(|c| c.re.is_finite() && c.im.is_finite()) {
+        return Certification::NotCertified("the point is not finite".into());
+    }
+    let limit = MAX_RADIUS * (1.0 + size(z));
+    let imaginary = z.iter().map(|c| c.im.abs()).fold(0.0, f64::max);
+    if real_parameters && imaginary < limit {
+        let centre = z.map(|c| C::new(c.re, 0.0));
+        if let Ok(radius) = certify_at(system, &centre, p, limit) {
+            return Certification::Certified(Certificate { centre, radius, real: true });
+        }
+    }
+    match certify_at(system, z, p, limit) {
+        Ok(radius) => Certification::Certified(Certificate { centre: *z, radius, real: false }),
+        Err(reason) => Certification::NotCertified(reason),
+    }
+}
+
+/// The half-width of a certified box around `centre`, or why there is none within `limit`.
+fn certify_at<S: System<N, N1>, const N: usize, const N1: usize>(
+    system: &S,
+    centre: &SVector<C, N>,
+    p: &S::Params,
+    limit: f64,
+) -> Result<f64, String> {
+    let coefficients = system.coefficients(p, p, |c, _| c);
+    let (_, jac) = system.residual_and_jacobian(centre, p);
+    let Some(lu) = Lu::new(jac) else {
+        return Err("the Jacobian is singular at the point".into());
+    };
+    let y = lu.inverse();
+    if !y.iter().all(|c| c.re.is_finite() && c.im.is_finite()) {
+        return Err("the Jacobian is numerically singular at the point".into());
+    }
+    // F(c) enclosed, and Y F(c): the Newton step, whose size the box must exceed
+    let point: [Ball; N] = std::array::from_fn(|i| Ball::point(centre[i]));
+    let f = system.equations(&homogeneous_box::<Ball, N, N1>(point, Ball::point(C::new(1.0, 0.0))), &coefficients);
+    let yf: [Ball; N] = std::array::from_fn(|i| (0..N).fold(Ball::point(C::new(0.0, 0.0)), |sum, j| sum + f[j] * y[(i, j)]));
+    let step = yf.iter().map(|c| c.mag()).fold(0.0, f64::max);
+    if !step.is_finite() {
+        return Err("the residual is not finite at the point".into());
+    }
+    if step > 0.5 * limit {
+        return Err(format!("the point is not within {MAX_RADIUS:.0e} of a solution (Newton step {step:.1e})"));
+    }
+    // the smallest box that can contain K(X): a little more than the step, and above rounding
+    let mut r = (2.0 * step).max(1e-14 * (1.0 + size(centre)));
+    for _ in 0..=INFLATIONS {
+        if r > limit {
+            break;
+        }
+        match krawczyk(system, &coefficients, centre, &y, &yf, r) {
+            Test::Inside => return Ok(r),
+            Test::NotFinite => return Err("ball evaluation overflowed".into()),
+            Test::Outside => r *= INFLATION,
+        }
+    }
+    let condition = jac.iter().map(|c| c.norm()).fold(0.0, f64::max) * y.iter().map(|c| c.norm()).fold(0.0, f64::max) * N as f64;
+    Err(format!("Krawczyk's test fails in double-precision ball arithmetic (condition ~{condition:.0e})"))
+}
+
+/// Whether two boxes are disjoint: in some coordinate the discs' centres are farther apart
+/// than the sum of the radii (a lower bound of the distance against an upper bound of the
+/// sum, so that touching boxes count as overlapping).
+fn disjoint<const N: usize>(a: &SVector<C, N>, ra: f64, b: &SVector<C, N>, rb: f64) -> bool {
+    (0..N).any(|k| (a[k] - b[k]).norm() * (1.0 - 8.0 * f64::EPSILON) > (ra + rb) * (1.0 + 8.0 * f64::EPSILON))
+}
+
+/// The certificates of a set of points, and the pairs whose boxes are not disjoint.
+#[derive(Clone, Debug)]
+pub struct SetCertification<const N: usize> {
+    pub certifications: Vec<Certification<N>>,
+    /// Pairs (i, j), i < j, of certified points whose boxes (or that of one and the
+    /// symmetric image of the other) overlap: possibly one solution counted twice.
+    pub overlapping: Vec<(usize, usize)>,
+}
+
+impl<const N: usize> SetCertification<N> {
+    /// Points proven to be distinct solutions: certified and in no overlapping pair.
+    pub fn distinct_certified(&self) -> usize {
+        (0..self.certifications.len())
+            .filter(|&i| self.certifications[i].certificate().is_some() && !self.overlapping.iter().any(|&(a, b)| a == i || b == i))
+            .count()
+    }
+
+    pub fn real_certified(&self) -> usize {
+        self.certifications.iter().filter(|c| c.certificate().map_or(false, |c| c.real)).count()
+    }
+}
+
+/// Certify every point (in parallel) and check that their boxes are pairwise disjoint,
+/// modulo the system's symmetry.
+pub fn certify_set<S: System<N, N1>, const N: usize, const N1: usize>(
+    system: &S,
+    points: &[SVector<C, N>],
+    p: &S::Params,
+    real_parameters: bool,
+) -> SetCertification<N> {
+    let certifications: Vec<Certification<N>> = points.par_iter().map(|z| certify(system, z, p, real_parameters)).collect();
+    let boxes: Vec<Option<(SVector<C, N>, SVector<C, N>, f64)>> = certifications
+        .iter()
+        .map(|c| c.certificate().map(|c| (c.centre, S::Symmetry::image(&c.centre), c.radius)))
+        .collect();
+    let mut overlapping = Vec::new();
+    for i in 0..boxes.len() {
+        let Some((a, _, ra)) = &boxes[i] else { continue };
+        for j in i + 1..boxes.len() {
+            let Some((b, b_image, rb)) = &boxes[j] else { continue };
+            if !disjoint(a, *ra, b, *rb) || !disjoint(a, *ra, b_image, *rb) {
+                overlapping.push((i, j));
+            }
+        }
+    }
+    SetCertification { certifications, overlapping }
+}

@@ -1,0 +1,224 @@
+//! Complex ball arithmetic (midpoint and radius, Rump's midpoint-radius arithmetic) with
+//! rigorous rounding-error bounds, and duals of balls for Jacobians over a box: the numbers
+//! of `certify`.
+//!
+//! A ball (m, r) stands for the disc {z : |z - m| <= r}. Each operation computes its midpoint
+//! in round-to-nearest and adds to the radius a bound on that rounding error: a sum of two
+//! doubles is off by at most u |sum| per part, a complex product by at most sqrt(5) u |x||y|
+//! (Brent, Percival, Zimmermann 2007), u = 2^-53; here |.| is bounded above by the 1-norm
+//! |re| + |im|, and the bound's factor by 3u. The radius itself is computed in
+//! round-to-nearest from nonnegative terms (a few operations, each off by at most u
+//! relative), then enlarged by the factor 1 + 16u and by the smallest normal number, which
+//! covers those errors and underflow. A result that is not finite (overflow) has an infinite
+//! radius, which no test passes.
+
+use super::Ring;
+use num_complex::Complex64 as C;
+use std::ops::{Add, Mul, Neg, Sub};
+
+const U: f64 = f64::EPSILON / 2.0;
+const ROUNDING: f64 = 3.0 * U;
+
+/// An upper bound of |c|.
+#[inline(always)]
+fn abs1(c: C) -> f64 {
+    c.re.abs() + c.im.abs()
+}
+
+/// The radius r computed in round-to-nearest, enlarged to an upper bound of the exact value.
+#[inline(always)]
+fn upward(r: f64) -> f64 {
+    let bound = r * (1.0 + 16.0 * U) + f64::MIN_POSITIVE;
+    if bound.is_nan() { f64::INFINITY } else { bound }
+}
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Ball {
+    pub mid: C,
+    pub rad: f64,
+}
+
+impl Ball {
+    pub fn point(c: C) -> Self {
+        Ball { mid: c, rad: 0.0 }
+    }
+
+    pub fn new(mid: C, rad: f64) -> Self {
+        Ball { mid, rad }
+    }
+
+    /// An upper bound of |z| over the ball.
+    pub fn mag(&self) -> f64 {
+        upward(abs1(self.mid) + self.rad)
+    }
+
+    pub fn is_finite(&self) -> bool {
+        self.mid.re.is_finite() && self.mid.im.is_finite() && self.rad.is_finite()
+    }
+
+    /// Whether the ball lies in the interior of the disc of radius r around c: every point
+    /// z of it has |z - c| <= |m - c| + rad < r.
+    pub fn strictly_inside(&self, c: C, r: f64) -> bool {
+        let d = self.mid - c;
+        // |d| <= |d|_1, and the subtraction's rounding is within u |d|_1 per part
+        self.is_finite() && upward(abs1(d) * (1.0 + 2.0 * U) + self.rad) < r
+    }
+}
+
+impl Add for Ball {
+    type Output = Ball;
+    #[inline(always)]
+    fn add(self, o: Ball) -> Ball {
+        let mid = self.mid + o.mid;
+        Ball { mid, rad: upward(self.rad + o.rad + U * abs1(mid)) }
+    }
+}
+
+impl Sub for Ball {
+    type Output = Ball;
+    #[inline(always)]
+    fn sub(self, o: Ball) -> Ball {
+        let mid = self.mid - o.mid;
+        Ball { mid, rad: upward(self.rad + o.rad + U * abs1(mid)) }
+    }
+}
+
+impl Neg for Ball {
+    type Output = Ball;
+    #[inline(always)]
+    fn neg(self) -> Ball {
+        Ball { mid: -self.mid, rad: self.rad }
+    }
+}
+
+impl Mul for Ball {
+    type Output = Ball;
+    #[inline(always)]
+    fn mul(self, o: Ball) -> Ball {
+        let (a, b) = (abs1(self.mid), abs1(o.mid));
+        Ball { mid: self.mid * o.mid, rad: upward(a * o.rad + b * self.rad + self.rad * o.rad + ROUNDING * a * b) }
+    }
+}
+
+impl Mul<C> for Ball {
+    type Output = Ball;
+    #[inline(always)]
+    fn mul(self, c: C) -> Ball {
+        let (a, b) = (abs1(self.mid), abs1(c));
+        Ball { mid: self.mid * c, rad: upward(b * self.rad + ROUNDING * a * b) }
+    }
+}
+
+impl Ring for Ball {
+    fn constant(c: C) -> Self {
+        Ball::point(c)
+    }
+    fn scale(self, c: C) -> Self {
+        self * c
+    }
+}
+
+/// v + d e with e^2 = 0 on balls: a formula evaluated on it encloses its values and one
+/// directional derivative over a box.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BallDual {
+    pub v: Ball,
+    pub d: Ball,
+}
+
+impl Add for BallDual {
+    type Output = BallDual;
+    #[inline(always)]
+    fn add(self, o: BallDual) -> BallDual {
+        BallDual { v: self.v + o.v, d: self.d + o.d }
+    }
+}
+
+impl Sub for BallDual {
+    type Output = BallDual;
+    #[inline(always)]
+    fn sub(self, o: BallDual) -> BallDual {
+        BallDual { v: self.v - o.v, d: self.d - o.d }
+    }
+}
+
+impl Neg for BallDual {
+    type Output = BallDual;
+    #[inline(always)]
+    fn neg(self) -> BallDual {
+        BallDual { v: -self.v, d: -self.d }
+    }
+}
+
+impl Mul for BallDual {
+    type Output = BallDual;
+    #[inline(always)]
+    fn mul(self, o: BallDual) -> BallDual {
+        BallDual { v: self.v * o.v, d: self.v * o.d + self.d * o.v }
+    }
+}
+
+impl Mul<C> for BallDual {
+    type Output = BallDual;
+    #[inline(always)]
+    fn mul(self, c: C) -> BallDual {
+        BallDual { v: self.v * c, d: self.d * c }
+    }
+}
+
+impl Ring for BallDual {
+    fn constant(c: C) -> Self {
+        BallDual { v: Ball::point(c), d: Ball::point(C::new(0.0, 0.0)) }
+    }
+    fn scale(self, c: C) -> Self {
+        self * c
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Whether the ball contains c.
+    fn contains(b: &Ball, c: C) -> bool {
+        (b.mid - c).norm() <= b.rad
+    }
+
+    #[test]
+    fn products_and_sums_enclose_every_combination_of_their_arguments() {
+        let x = Ball::new(C::new(0.3, -0.7), 1e-3);
+        let y = Ball::new(C::new(-1.1, 0.4), 2e-3);
+        let (p, s) = (x * y, x + y - y * x);
+        for k in 0..16 {
+            let angle = k as f64 * 0.4;
+            let a = x.mid + C::from_polar(x.rad, angle);
+            let b = y.mid + C::from_polar(y.rad, 1.7 * angle);
+            assert!(contains(&p, a * b));
+            assert!(contains(&s, a + b - b * a));
+        }
+    }
+
+    #[test]
+    fn rounding_is_enclosed() {
+        // 0.1 + 0.2: the exact sum of the two doubles is not the rounded one
+        let s = Ball::point(C::from(0.1)) + Ball::point(C::from(0.2));
+        assert!(s.rad > 0.0);
+        // (1/3) * 3 is 1 in rounding, the exact product of the doubles is 1 - 2^-54
+        let p = Ball::point(C::from(1.0 / 3.0)) * C::from(3.0);
+        assert!(p.rad >= 2f64.powi(-54));
+        let overflow = Ball::point(C::from(1e308)) * Ball::point(C::from(10.0));
+        assert!(!overflow.is_finite());
+    }
+
+    #[test]
+    fn a_dual_encloses_the_derivative() {
+        let z = C::new(0.5, 0.25);
+        let x = BallDual { v: Ball::new(z, 1e-6), d: Ball::point(C::new(1.0, 0.0)) };
+        let cube = x * x * x;
+        for k in 0..8 {
+            let w = z + C::from_polar(1e-6, k as f64);
+            assert!(contains(&cube.d, w * w * 3.0));
+            assert!(contains(&cube.v, w * w * w));
+        }
+    }
+}
