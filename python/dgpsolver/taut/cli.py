@@ -43,6 +43,9 @@ def add_taut_command(sub: "argparse._SubParsersAction[Any]") -> None:
     p.add_argument("--threads", type=integer, help="number of worker threads (default: all cores; at most the cores)")
     p.add_argument("--seed", type=integer, default=1, help="seed of the random choices (default 1)")
     p.add_argument("--json", action="store_true", help="print one JSON document instead of text")
+    p.add_argument("--require-proof", action="store_true",
+                   help="exit 3 unless the group is proven complete (every solution certified, as many as the"
+                        " generic count)")
     p.set_defaults(handler=_run_taut)
 
 
@@ -67,4 +70,8 @@ def _run_taut(args: argparse.Namespace) -> int:
         if result.expected_zero_tension or len(result.zero_tension):
             lines += [""] + table("real solutions with one zero tension", result.zero_tension, result.group, *units)
         print("\n".join(lines))
+    if args.require_proof and not result.proven_complete:
+        cables = ",".join(str(i + 1) for i in result.group)
+        print(f"{PROG}: --require-proof: group {cables} is not proven complete: {result.verdict}", file=sys.stderr)
+        return EXIT_INCOMPLETE
     return EXIT_OK if result.complete else EXIT_INCOMPLETE

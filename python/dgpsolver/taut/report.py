@@ -43,6 +43,10 @@ def _solutions_json(sols: SolutionSet, group: Sequence[int]) -> list[dict[str, A
             "condition": _finite_or_none(sols.condition[k]),
             # 1-based cable number, as everywhere in the CLI
             "zero_tension_cable": group[slack] + 1 if slack >= 0 else None,
+            "certified": bool(sols.certified[k]),
+            "real_certified": bool(sols.real_certified[k]),
+            "box_radius": _finite_or_none(sols.box_radius[k]),
+            "not_certified": sols.not_certified[k],
         })
     return out
 
@@ -58,16 +62,25 @@ def result_json(result: TautResult) -> dict[str, Any]:
         "paths_tracked": result.paths_tracked,
         "rounds": result.rounds,
         "used_general": result.used_general,
+        "certified": result.certified,
+        "proven_complete": result.proven_complete,
+        "verdict": result.verdict,
         "solutions": _solutions_json(result.solutions, result.group),
         "zero_tension": _solutions_json(result.zero_tension, result.group),
     }
+
+
+def certificate(certified: bool, real_certified: bool) -> str:
+    """The certificate column: "real" (proven to be a real solution), "box" (a unique
+    solution proven in a small box, realness not proven), "none"."""
+    return "real" if real_certified else "box" if certified else "none"
 
 
 def table(title: str, sols: SolutionSet, group: Sequence[int], length_unit: float = 1.0,
           force_unit: float = 1.0) -> list[str]:
     real = sols.real()
     length, force = column_format(length_unit, 4), column_format(force_unit, 2)
-    header = ["conf", "x", "y", "z", "e1", "e2", "e3"] + [f"tau{i + 1}" for i in group] + ["residual"]
+    header = ["conf", "x", "y", "z", "e1", "e2", "e3"] + [f"tau{i + 1}" for i in group] + ["residual", "certificate"]
     rows = []
     for k, e in enumerate(real.rodrigues):
         cells = [str(k + 1)]
@@ -75,6 +88,7 @@ def table(title: str, sols: SolutionSet, group: Sequence[int], length_unit: floa
         cells += [f"{v:.4f}" for v in e]
         cells += [force(v) for v in real.tensions[k]]
         cells.append(f"{real.residual[k]:.1e}")
+        cells.append(certificate(bool(real.certified[k]), bool(real.real_certified[k])))
         rows.append(cells)
     widths = [max([len(h)] + [len(r[c]) for r in rows]) for c, h in enumerate(header)]
 

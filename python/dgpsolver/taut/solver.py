@@ -14,7 +14,8 @@ from ..robot import Robot, to_user_units
 
 METHODS = ("parameter", "parameter-then-general", "general")
 
-_FIELDS = ("position", "quaternion", "rotation", "tensions", "is_real", "residual", "condition", "zero_tension_cable")
+_FIELDS = ("position", "quaternion", "rotation", "tensions", "is_real", "residual", "condition", "zero_tension_cable",
+           "certified", "real_certified", "box_radius", "not_certified")
 
 
 @dataclass(frozen=True, eq=False)
@@ -27,6 +28,13 @@ class SolutionSet:
     relative residual of the equations; condition (k,): condition number of the Jacobian;
     zero_tension_cable (k,): position in the group of the slack cable, -1 when none.
     Arrays are complex128, except in the subset returned by real(), where they are float64.
+
+    The engine's certificates (Krawczyk's test in ball arithmetic): certified (k,) bool, a
+    unique nonsingular solution is proven to lie in a box around the point; real_certified
+    (k,) bool, the solution is proven real (its box is centred on the real space); box_radius
+    (k,) float, the radius of the disc around each coordinate, in the engine's dimensionless
+    frame (Robot.dimensionless), NaN when not certified; not_certified (k,) object: why a
+    solution is not certified (a str), None when it is.
     """
 
     position: np.ndarray
@@ -37,11 +45,23 @@ class SolutionSet:
     residual: np.ndarray
     condition: np.ndarray
     zero_tension_cable: np.ndarray
+    certified: np.ndarray
+    real_certified: np.ndarray
+    box_radius: np.ndarray
+    not_certified: np.ndarray
 
     @classmethod
-    def _from_core(cls, d: Mapping[str, np.ndarray], length: float = 1.0, force: float = 1.0) -> "SolutionSet":
-        """From the engine's arrays of a dimensionless robot, scaled back by its units."""
-        fields = {k: d[k] for k in _FIELDS}
+    def _from_core(cls, d: Mapping[str, Any], length: float = 1.0, force: float = 1.0) -> "SolutionSet":
+        """From the engine's arrays of a dimensionless robot, scaled back by its units (an
+        engine without certificates: nothing certified)."""
+        k = len(d["position"])
+        fields = {key: d[key] for key in _FIELDS[:8]}
+        fields["certified"] = np.asarray(d.get("certified", np.zeros(k, bool)), dtype=bool)
+        fields["real_certified"] = np.asarray(d.get("real_certified", np.zeros(k, bool)), dtype=bool)
+        fields["box_radius"] = np.asarray(d.get("box_radius", np.full(k, np.nan)), dtype=np.float64)
+        reasons = d.get("not_certified", ["the engine gave no certificate"] * k)
+        fields["not_certified"] = np.empty(k, dtype=object)
+        fields["not_certified"][:] = list(reasons)
         fields["position"] = to_user_units(d["position"], length, "position")
         fields["tensions"] = to_user_units(d["tensions"], force, "tension")
         return cls(**fields)
@@ -51,6 +71,10 @@ class SolutionSet:
 
     def _rows(self, mask: np.ndarray) -> dict[str, np.ndarray]:
         return {k: getattr(self, k)[mask] for k in _FIELDS}
+
+    def select(self, mask: "np.ndarray | Sequence[bool]") -> "SolutionSet":
+        """The solutions where `mask` (a (k,) bool array, or indices) holds, every array kept."""
+        return SolutionSet(**self._rows(np.asarray(mask)))
 
     def real(self) -> "SolutionSet":
         """The real solutions, with float64 position, quaternion, rotation and tensions."""
@@ -76,6 +100,13 @@ class TautResult:
     expected / found: generic number of solutions with every tension nonzero and the number
     found; expected_zero_tension / found_zero_tension: the same for the isolated solutions
     with one zero tension (two taut cables only); complete: every expected solution found.
+
+    certified: the solutions (zero-tension ones included) the engine certified (see
+    SolutionSet); proven_complete: the certified, pairwise distinct solutions reach the
+    generic counts, so no solution is missing (by the parameter continuation theorem: a
+    member of a parametrised family has no more nonsingular isolated solutions than the
+    generic member); verdict: "proven complete", "complete, not proven (why)", "not proven
+    (...)" or "INCOMPLETE (found/expected)".
     """
 
     group: tuple[int, ...]
@@ -89,9 +120,14 @@ class TautResult:
     used_general: bool
     solutions: SolutionSet
     zero_tension: SolutionSet
+    certified: int = 0
+    proven_complete: bool = False
+    verdict: str = ""
 
     @classmethod
     def _from_core(cls, d: Mapping[str, Any], length: float = 1.0, force: float = 1.0) -> "TautResult":
+        verdict = d.get("verdict") or (
+            "complete, not proven (no certificates)" if d["complete"] else f"INCOMPLETE ({d['found']}/{d['expected']})")
         return cls(
             group=tuple(int(i) for i in d["group"]),
             expected=int(d["expected"]),
@@ -104,6 +140,9 @@ class TautResult:
             used_general=bool(d["used_general"]),
             solutions=SolutionSet._from_core(d["solutions"], length, force),
             zero_tension=SolutionSet._from_core(d["zero_tension"], length, force),
+            certified=int(d.get("certified", 0)),
+            proven_complete=bool(d.get("proven_complete", False)),
+            verdict=str(verdict),
         )
 
     def summary(self) -> str:
@@ -127,6 +166,8 @@ class TautResult:
         counts_match = self.found == self.expected and self.found_zero_tension == self.expected_zero_tension
         if not self.complete and counts_match:
             lines.append("INCOMPLETE: the engine reports missing solutions")
+        lines.append(f"certified: {self.certified} of {self.found + self.found_zero_tension} solutions")
+        lines.append(f"verdict: {self.verdict}")
         return "\n".join(lines)
 
 
