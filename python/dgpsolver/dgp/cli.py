@@ -10,10 +10,11 @@ from typing import Any, Optional, TextIO
 from ..engine import integer, number, threads_note
 from ..errors import EXIT_INCOMPLETE, EXIT_OK, PROG, UsageError
 from ..io.config import read_config
-from ..io.output import check_output_folder, dumps, result_document, unsolved_text, write_results
+from ..io.output import check_output_folder, dumps, result_document, unsolved_text, verdict_text, write_results
 from ..taut import METHODS
+from .result import DgpResult
 from .solver import solve
-from .tables import configuration_table, size_table
+from .tables import configuration_table, size_table, verdict_lines
 
 
 def add_solve_command(sub: "argparse._SubParsersAction[Any]") -> None:
@@ -39,6 +40,9 @@ def add_solve_command(sub: "argparse._SubParsersAction[Any]") -> None:
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.add_argument("--plot", action="store_true",
                    help="draw the configurations with nonnegative tensions as PNG files in DIR/plots (needs -o)")
+    p.add_argument("--require-proof", action="store_true",
+                   help="exit 3 unless every group is proven complete (every solution certified, as many as the"
+                        " generic count); the groups that are not are named on stderr")
     p.set_defaults(handler=_run_solve)
 
 
@@ -126,10 +130,22 @@ def _run_solve(args: argparse.Namespace) -> int:
         for warning in warnings:
             _warn(f"warning: {warning}")
     else:
-        lines = configuration_table(result) + [""] + size_table(result)
+        lines = configuration_table(result) + [""] + size_table(result) + [""] + verdict_lines(result)
         if args.output is not None:
             lines += ["", f"results written to {args.output}"]
         if warnings:
             lines += [""] + warnings
         print("\n".join(lines))
+    if args.require_proof and not result.proven_complete:
+        for line in proof_failure(result):
+            _warn(line)
+        return EXIT_INCOMPLETE
     return EXIT_OK if result.complete else EXIT_INCOMPLETE
+
+
+def proof_failure(result: DgpResult) -> list[str]:
+    """What --require-proof says when some group is not proven complete: a count, then one
+    line per group with its verdict."""
+    missing = result.not_proven
+    lines = [f"--require-proof: {len(missing)} of {len(result.groups)} group(s) not proven complete"]
+    return lines + [f"--require-proof: {g.name}: {verdict_text(g)}" for g in missing]

@@ -48,6 +48,12 @@ class Configuration:
     hessian_eigenvalues: of the reduced Hessian (dimensionless), positive for a stable
     equilibrium; residual: relative residual of the equations; admissible_fraction: one taut
     cable only, the fraction of the free rotation in which every other cable is slack.
+    certified: the engine proved (Krawczyk's test in ball arithmetic) that a unique
+    nonsingular solution lies in a small box around this one; real_certified: and that it is
+    real; box_radius: the box's radius around each coordinate in the engine's dimensionless
+    frame, None when the engine does not give it (one taut cable, solved in closed form,
+    counts as certified). False / None for results read from files written before
+    certificates.
     """
 
     group: tuple[int, ...]
@@ -60,6 +66,9 @@ class Configuration:
     hessian_eigenvalues: np.ndarray
     residual: float
     admissible_fraction: Optional[float]
+    certified: bool = False
+    real_certified: bool = False
+    box_radius: Optional[float] = None
 
     @property
     def name(self) -> str:
@@ -96,7 +105,17 @@ class Configuration:
             hessian_eigenvalues=_array(d["hessian_eigenvalues"], (-1,)),
             residual=float(d["residual"]),
             admissible_fraction=None if d.get("admissible_fraction") is None else float(d["admissible_fraction"]),
+            certified=bool(d.get("certified", False)),
+            real_certified=bool(d.get("real_certified", False)),
+            box_radius=_optional_radius(d.get("box_radius")),
         )
+
+
+def _optional_radius(value: Any) -> Optional[float]:
+    if value is None:
+        return None
+    radius = float(value)
+    return radius if np.isfinite(radius) else None
 
 
 def group_name(group: Sequence[int]) -> str:
@@ -113,6 +132,11 @@ class GroupResult:
     the isolated solutions with a zero tension (two cables); all four are None for one
     cable (closed form). complex: number of non-real solutions; configurations: every real one;
     solved: False for a group left unsolved by a time limit (then found is 0 and complete False).
+    proven_complete: every solution of the group is certified and they reach the generic
+    counts, so none is missing (one taut cable: closed form); verdict: "proven complete",
+    "proven complete (closed form)", "complete, not proven (why)", "not proven (...)" or
+    "INCOMPLETE (found/expected)". False / "" for results read from files written before
+    certificates.
     """
 
     group: tuple[int, ...]
@@ -126,10 +150,17 @@ class GroupResult:
     paths_tracked: int
     configurations: tuple[Configuration, ...]
     solved: bool = True
+    proven_complete: bool = False
+    verdict: str = ""
 
     @property
     def name(self) -> str:
         return group_name(self.group)
+
+    @property
+    def status(self) -> str:
+        """"proven complete", "complete, not proven" or "incomplete"."""
+        return "proven complete" if self.proven_complete else "complete, not proven" if self.complete else "incomplete"
 
     def count(self, min_flag: int) -> int:
         return sum(c.flag >= min_flag for c in self.configurations)
@@ -165,6 +196,9 @@ class GroupResult:
             used_general=bool(taut.get("used_general", False)),
             paths_tracked=int(taut.get("paths_tracked", 0)),
             configurations=tuple(Configuration.from_dict(group, e, length, force) for e in d["real"]),
+            proven_complete=bool(d.get("proven_complete", False)),
+            verdict=str(d.get("verdict") or ("complete, not proven (no certificates)" if d["complete"]
+                                             else f"INCOMPLETE ({taut.get('found')}/{taut.get('expected')})")),
         )
 
 
@@ -173,7 +207,8 @@ def unsolved_group(group: Sequence[int]) -> GroupResult:
     expected, zero_tension = GENERIC_COUNTS[len(group)]
     return GroupResult(group=tuple(int(i) for i in group), expected=expected, found=0,
                        expected_zero_tension=zero_tension, found_zero_tension=0, complete=False, complex=0,
-                       used_general=False, paths_tracked=0, configurations=(), solved=False)
+                       used_general=False, paths_tracked=0, configurations=(), solved=False, proven_complete=False,
+                       verdict=f"INCOMPLETE (0/{expected}, not solved: time limit)")
 
 
 @dataclass(frozen=True, eq=False)
@@ -194,6 +229,16 @@ class DgpResult:
     @property
     def incomplete(self) -> list[GroupResult]:
         return [g for g in self.groups if not g.complete]
+
+    @property
+    def proven_complete(self) -> bool:
+        """Every group proven complete: no equilibrium of the robot is missing."""
+        return all(g.proven_complete for g in self.groups)
+
+    @property
+    def not_proven(self) -> list[GroupResult]:
+        """The groups not proven complete (the incomplete ones among them)."""
+        return [g for g in self.groups if not g.proven_complete]
 
     def configurations(self, min_flag: int = 0) -> list[Configuration]:
         """Every configuration with flag >= min_flag (default: admissible, nonnegative tensions)."""
@@ -241,6 +286,8 @@ def result_from_document(doc: dict[str, Any]) -> "DgpResult":
             paths_tracked=gd["paths_tracked"],
             configurations=tuple(Configuration.from_dict(group, c) for c in gd["configurations"]),
             solved=gd.get("solved", True),
+            proven_complete=bool(gd.get("proven_complete", False)),
+            verdict=str(gd.get("verdict", "")),
         ))
     return DgpResult(robot=Robot.from_dict(doc["robot"]), groups=tuple(groups), method=doc["method"], seed=doc["seed"],
                      unsolved=tuple(doc.get("unsolved", ())))

@@ -1,8 +1,9 @@
 """The tables `dgpsolver solve` prints: the admissible configurations with nonnegative
-tensions, and the counts per number of taut cables."""
+tensions, the counts per number of taut cables, and the groups' verdicts."""
 
 from __future__ import annotations
 
+from ..io.output import verdict_text
 from ..robot import column_format
 from .result import DgpResult
 
@@ -37,7 +38,7 @@ def configuration_table(result: DgpResult) -> list[str]:
 
 def size_table(result: DgpResult) -> list[str]:
     """Counts per number of taut cables, with found versus expected in the complex field."""
-    header = ["taut cables", "groups", "real", "admissible", "nonneg.", "feasible", "complex field"]
+    header = ["taut cables", "groups", "real", "admissible", "nonneg.", "feasible", "complex field", "proven complete"]
     rows = []
     for m in sorted({len(g.group) for g in result.groups}):
         gs = [g for g in result.groups if len(g.group) == m]
@@ -47,5 +48,18 @@ def size_table(result: DgpResult) -> list[str]:
         else:
             found, expected = sum(g.found or 0 for g in gs), sum(g.expected or 0 for g in gs)
             field = f"{found}/{expected}" + ("" if all(g.complete for g in gs) else " INCOMPLETE")
-        rows.append([str(m), str(len(gs))] + [str(c) for c in counts] + [field])
+        proven = f"{sum(g.proven_complete for g in gs)}/{len(gs)}"
+        rows.append([str(m), str(len(gs))] + [str(c) for c in counts] + [field, proven])
     return ["counts per number of taut cables"] + _aligned(header, rows)
+
+
+def verdict_lines(result: DgpResult) -> list[str]:
+    """One line when every group is proven complete, else one line per group that is not."""
+    groups = result.groups
+    missing = result.not_proven
+    proven = len(groups) - len(missing)
+    if not missing:
+        return [f"verdict: every group proven complete ({proven} of {len(groups)}): no equilibrium is missing"]
+    width = max(len(g.name) for g in missing)
+    return ([f"verdict: {proven} of {len(groups)} groups proven complete; not proven:"]
+            + [f"  {g.name:<{width}}  {verdict_text(g)}" for g in missing])

@@ -1,10 +1,11 @@
 """The output folder of `dgpsolver solve` (thesis section 5.1.1.2); layout and formats in schema.md.
 
-    DIR/Summary              counts of every group, found versus expected, INCOMPLETE where short
+    DIR/Summary              counts of every group, found versus expected, INCOMPLETE where short,
+                             and a line saying which groups are proven complete
     DIR/result.json          the whole result
     DIR/<group>/RealSols     real solutions (flag >= -2)
     DIR/<group>/AdmissibleSols, PositiveTensionSols, FeasibleSols   flag >= -1, >= 0, == 1
-    DIR/<group>/Summary      the group's counts
+    DIR/<group>/Summary      the group's counts, its certificates and verdict
     DIR/plots/               with plots=True
 
 <group> is the thesis name, e.g. 3-245. A solution line is (5.15) for m > 1 taut cables,
@@ -103,6 +104,7 @@ def summary_text(result: "ResultLike", source: Optional[str] = None) -> str:
     lines = [
         f"DGP-Solver results{' for ' + source if source else ''}",
         f"cables: {result.robot.cables}   groups: {len(result.groups)}   method: {result.method}   seed: {result.seed}",
+        proof_line(result),
         "counts of solutions, as listed in each group's files; complex field: found/expected",
         "",
         _count_line("group", ["real", "admissible", "nonneg.", "feasible", "complex"]) + "  complex field",
@@ -120,6 +122,33 @@ def summary_text(result: "ResultLike", source: Optional[str] = None) -> str:
     if result.unsolved:
         lines.append(unsolved_text(result))
     return "\n".join(lines) + "\n"
+
+
+def proof_line(result: "ResultLike") -> str:
+    """The top-level Summary's line of proofs: how many groups are proven complete, and
+    which are not (each group's verdict is in its Summary)."""
+    missing = result.not_proven
+    text = f"proven complete: {len(result.groups) - len(missing)} of {len(result.groups)} groups"
+    if missing:
+        names = [g.name for g in missing]
+        text += f", not proven: {', '.join(names[:20])}{', ...' if len(names) > 20 else ''}"
+    return text + " (each group's verdict in its Summary)"
+
+
+def verdict_text(g: "GroupLike") -> str:
+    """A group's verdict as the engine words it, or, for results read from files written
+    before certificates, what the counts say."""
+    if g.verdict:
+        return g.verdict
+    return "complete, not proven (no certificates)" if g.complete else "INCOMPLETE"
+
+
+def certified_text(g: "GroupLike") -> str:
+    """How many of the real solutions listed in the group's files are certified and proven real."""
+    confs = listed(g)
+    certified = sum(c.certified for c in confs)
+    real = sum(c.real_certified for c in confs)
+    return f"certified real solutions: {certified} of {len(confs)} ({real} proven real)"
 
 
 def unsolved_text(result: "ResultLike") -> str:
@@ -150,6 +179,8 @@ def group_summary_text(g: "GroupLike") -> str:
             lines.append(f"INCOMPLETE: {g.expected - (g.found or 0)} solution(s) of {g.expected} not found")
         if not g.solved:
             lines.append("not solved: the time limit was reached before this group was solved")
+    lines.append(certified_text(g))
+    lines.append(f"verdict: {verdict_text(g)}")
     return "\n".join(lines) + "\n"
 
 
@@ -178,6 +209,9 @@ def configuration_document(conf: "ConfigurationLike", g: "npt.ArrayLike") -> dic
         "hessian_eigenvalues": _list(conf.hessian_eigenvalues),
         "residual": _finite(conf.residual),
         "admissible_fraction": conf.admissible_fraction,
+        "certified": conf.certified,
+        "real_certified": conf.real_certified,
+        "box_radius": None if conf.box_radius is None else _finite(conf.box_radius),
     }
 
 
@@ -193,6 +227,7 @@ def result_document(result: "ResultLike", source: Optional[str] = None) -> dict[
         "method": result.method,
         "seed": result.seed,
         "complete": result.complete,
+        "proven_complete": result.proven_complete,
         "groups": [
             {
                 "name": gr.name,
@@ -202,6 +237,8 @@ def result_document(result: "ResultLike", source: Optional[str] = None) -> dict[
                 "expected_zero_tension": gr.expected_zero_tension,
                 "found_zero_tension": gr.found_zero_tension,
                 "complete": gr.complete,
+                "proven_complete": gr.proven_complete,
+                "verdict": gr.verdict,
                 "complex": gr.complex,
                 "used_general": gr.used_general,
                 "paths_tracked": gr.paths_tracked,
