@@ -7,7 +7,7 @@ import sys
 from typing import Any
 
 from ..engine import integer
-from ..errors import EXIT_INCOMPLETE, EXIT_OK
+from ..errors import EXIT_INCOMPLETE, EXIT_OK, PROG
 from ..taut import METHODS
 from .derived import DEFAULT_SIZES
 
@@ -35,6 +35,11 @@ def add_study(sub: "argparse._SubParsersAction[Any]") -> None:
                         " the family's centre robot (slower, same solutions)")
     p.add_argument("--resolve-incomplete", action="store_true",
                    help="solve again the stored samples with an incomplete group (after an engine upgrade)")
+    p.add_argument("--resolve-unproven", action="store_true",
+                   help="solve again the stored samples with a group not proven complete (or stored before"
+                        " certificates)")
+    p.add_argument("--require-proof", action="store_true",
+                   help="exit 3 unless every group of every sample is proven complete")
     p.add_argument("--no-plots", action="store_true", help="skip the bar plots")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(handler=run)
@@ -57,7 +62,7 @@ def run(args: argparse.Namespace) -> int:
             args.folder, samples=args.samples, seed=args.seed, sizes=_sizes(args.sizes), robots=robots,
             method=args.method, workers=args.workers, scheduler=args.scheduler,
             family_starts=not args.generic_starts, progress=None if args.quiet else ProgressBar(sys.stderr),
-            resolve_incomplete=args.resolve_incomplete,
+            resolve_incomplete=args.resolve_incomplete, resolve_unproven=args.resolve_unproven,
         )
     except KeyboardInterrupt as exc:  # Ctrl-C or a termination signal: the command says so in one line
         if sys.stderr.isatty():
@@ -67,4 +72,10 @@ def run(args: argparse.Namespace) -> int:
     paths = result.write_report(plots=not args.no_plots)
     print(result.text())
     print(f"\nrows in {result.folder}/results.parquet; tables in {', '.join(paths)}")
+    if args.require_proof and result.not_proven:
+        samples = result.not_proven_samples()
+        shown = ", ".join(map(str, samples[:20])) + (", ..." if len(samples) > 20 else "")
+        print(f"{PROG}: --require-proof: {len(samples)} of {result.samples} sample(s) have a group not proven"
+              f" complete ({result.not_proven} derived robot(s)): samples {shown}", file=sys.stderr)
+        return EXIT_INCOMPLETE
     return EXIT_INCOMPLETE if result.incomplete else EXIT_OK

@@ -32,7 +32,11 @@ MAX_CABLES = 6
 DEFAULT_SIZES = (2, 3, 4, 5, 6)  # the derived robots of Tables 5.5 and 5.6
 
 # Columns of the study table, one row per sample and derived robot (see docs/study.md).
-COLUMNS = ["sample", "cables", "n", "complete", "real", "admissible", "nonnegative", "feasible"] + [
+# groups_proven / groups_unproven / groups_incomplete: the derived robot's groups of two or
+# more taut cables proven complete, complete but not proven, incomplete (null in rows
+# written before certificates: unknown, taken as not proven).
+PROOF_COLUMNS = ["groups_proven", "groups_unproven", "groups_incomplete"]
+COLUMNS = ["sample", "cables", "n", "complete", *PROOF_COLUMNS, "real", "admissible", "nonnegative", "feasible"] + [
     f"feasible_{m}" for m in range(1, MAX_CABLES + 1)] + ["feasible_groups", "robot"]
 
 
@@ -48,6 +52,7 @@ class _Group:
     def __init__(self, robot: Robot, result: GroupResult):
         self.group = result.group
         self.complete = result.complete
+        self.status = result.status
         confs = result.configurations
         load = robot.force_unit
         w = list(self.group)
@@ -96,6 +101,7 @@ def solve_sample(robot: Robot, sample: int, sizes: Sequence[int], method: str = 
         feasible_groups: list[str] = []
         counts = {"real": 0, "admissible": 0, "nonnegative": 0}
         complete = True
+        proof = {"proven complete": 0, "complete, not proven": 0, "incomplete": 0}
         for h in range(len(cables)):  # one taut cable: closed form on the derived robot
             d = _core.solve_group_equilibria(sub.a, sub.b, sub.g, sub.load, sub.lengths, [h])
             flags = np.array([e["flag"] for e in d["real"]], int)
@@ -105,6 +111,7 @@ def solve_sample(robot: Robot, sample: int, sizes: Sequence[int], method: str = 
             for w in itertools.combinations(cables, m):
                 g = groups[w]
                 complete &= g.complete
+                proof[g.status] += 1
                 flags = g.flags(cables, tolerance)
                 _count(counts, flags)
                 feasible_groups += [group_name(w)] * int(np.sum(flags == 1))
@@ -113,6 +120,8 @@ def solve_sample(robot: Robot, sample: int, sizes: Sequence[int], method: str = 
         columns["cables"].append(group_name(cables))
         columns["n"].append(len(cables))
         columns["complete"].append(bool(complete))
+        for key, value in zip(PROOF_COLUMNS, proof.values()):
+            columns[key].append(value)
         for key, value in counts.items():
             columns[key].append(value)
         columns["feasible"].append(len(feasible_groups))

@@ -33,6 +33,7 @@ from typing import Any, Optional, Sequence
 
 import numpy as np
 import pyarrow as pa
+import pyarrow.compute as pc
 
 Z95 = 1.959963984540054
 THESIS_SAMPLES = 500
@@ -137,6 +138,56 @@ class StudyResult:
         """Number of derived robots for which some group's solution set was not found whole."""
         return int(np.sum(~self.column("complete")))
 
+    def _proof_column(self, name: str) -> tuple[np.ndarray, np.ndarray]:
+        """A proof-count column as (values, known): 0 and False in rows written before
+        certificates (or in a table without the column)."""
+        if name not in self.table.column_names:
+            return np.zeros(self.table.num_rows, np.int64), np.zeros(self.table.num_rows, bool)
+        column = self.table.column(name)
+        known = np.asarray(pc.is_valid(column).to_numpy(zero_copy_only=False), dtype=bool)
+        values = np.asarray(pc.fill_null(column, 0).to_numpy(), dtype=np.int64)
+        return values, known
+
+    def proven_rows(self) -> np.ndarray:
+        """Per row: every group of the derived robot proven complete (False where unknown)."""
+        unproven, known = self._proof_column("groups_unproven")
+        incomplete, _ = self._proof_column("groups_incomplete")
+        return np.asarray(known & (unproven == 0) & (incomplete == 0), dtype=bool)
+
+    @property
+    def not_proven(self) -> int:
+        """Number of derived robots with a group not proven complete (rows written before
+        certificates included: not known to be proven)."""
+        return int(np.sum(~self.proven_rows()))
+
+    def not_proven_samples(self) -> list[int]:
+        """The samples with a derived robot that has a group not proven complete."""
+        return sorted({int(i) for i in self.column("sample")[~self.proven_rows()]})
+
+    def proof_table(self) -> dict[int, dict[str, int]]:
+        """Per n: robots, and their groups of two or more taut cables by verdict (a group is
+        counted once per n-cable robot that contains it); "unknown": the groups of robots
+        whose rows were written before certificates."""
+        out: dict[int, dict[str, int]] = {}
+        n_col = self.column("n")
+        columns = {k: self._proof_column(f"groups_{k}") for k in ("proven", "unproven", "incomplete")}
+        known = columns["proven"][1]
+        proven = self.proven_rows()
+        groups_of = 2 ** n_col.astype(np.int64) - 1 - n_col.astype(np.int64)  # sizes 2..n of n cables
+        for n in self.sizes:
+            mask = n_col == n
+            if not mask.any():
+                continue
+            out[n] = {
+                "robots": int(mask.sum()),
+                "proven complete": int(columns["proven"][0][mask].sum()),
+                "complete, not proven": int(columns["unproven"][0][mask].sum()),
+                "incomplete": int(columns["incomplete"][0][mask].sum()),
+                "unknown": int(groups_of[mask & ~known].sum()),
+                "robots proven": int(np.sum(proven[mask])),
+            }
+        return out
+
     def _per_sample(self, values: np.ndarray, mask: np.ndarray) -> np.ndarray:
         """Sum of values over the rows in mask, per sample (0..samples-1)."""
         return np.bincount(self.column("sample")[mask], weights=values[mask], minlength=self.samples)
@@ -194,6 +245,8 @@ class StudyResult:
         if self.incomplete:
             lines.append(f"{self.incomplete} derived robot(s) have a group whose solution set was not found whole"
                          " (column complete); they are counted with the solutions found.")
+        if self.not_proven:
+            lines.append(f"{self.not_proven} derived robot(s) have a group not proven complete (columns groups_*).")
         lines += ["", "Table 5.5: feasible equilibria by number of taut cables"]
         for n, t in self.table_5_5().items():
             thesis = t["thesis"]
@@ -214,6 +267,13 @@ class StudyResult:
                 label = {"0": "no feasible equilibrium", "1": "1 feasible", "2": "2 feasible",
                          ">2": "more than 2 feasible"}[case]
                 lines.append(_share_line(label, s))
+        lines += ["", "Proof of completeness: the groups of 2 or more taut cables of each robot (proven complete:"
+                      " every solution certified, as many as the generic count; one taut cable is closed form)"]
+        for n, t in self.proof_table().items():
+            unknown = f", {t['unknown']} unknown (rows written before certificates)" if t["unknown"] else ""
+            lines.append(f"  {n}-{n} CDPRs: {t['robots']} robots, {t['robots proven']} with every group proven"
+                         f" complete; groups: {t['proven complete']} proven complete, {t['complete, not proven']}"
+                         f" complete but not proven, {t['incomplete']} incomplete{unknown}")
         return "\n".join(lines)
 
     def rows(self) -> list[dict[str, Any]]:
@@ -231,6 +291,13 @@ class StudyResult:
                         "thesis_printed_percent": s.thesis_printed, "thesis_in_ci": s.thesis_in_interval,
                         "thesis_z": None if s.thesis_z is None else round(s.thesis_z, 3),
                     })
+        blank = {k: None for k in ("ci_low", "ci_high", "thesis_count", "thesis_total", "thesis_percent",
+                                   "thesis_printed_percent", "thesis_in_ci", "thesis_z")}
+        for n, t in self.proof_table().items():
+            total = sum(t[k] for k in ("proven complete", "complete, not proven", "incomplete", "unknown"))
+            for row in ("proven complete", "complete, not proven", "incomplete", "unknown"):
+                out.append({"table": "proof", "n": n, "row": f"groups {row}", "count": t[row], "total": total,
+                            "percent": round(100.0 * t[row] / total, 4) if total else None, **blank})
         return out
 
     def write_report(self, folder: Optional[str] = None, plots: bool = True) -> list[str]:

@@ -45,6 +45,7 @@ def run_study(
     flush_seconds: float = 60.0,
     family_starts: "bool | FamilyStarts" = True,
     resolve_incomplete: bool = False,
+    resolve_unproven: bool = False,
 ) -> StudyResult:
     """Solve samples 0..samples-1 not yet in `folder` and return the study's result.
 
@@ -60,7 +61,8 @@ def run_study(
     every sample several times faster, with the same solutions. A FamilyStarts object
     (dgpsolver.family_starts) is used as it is. resolve_incomplete: first forget the stored
     samples that have a derived robot with an incomplete group, and solve them again (after
-    an engine upgrade, say).
+    an engine upgrade, say); resolve_unproven: the same for every sample with a group not
+    proven complete (rows written before certificates included).
     """
     sizes = _check_sizes(sizes)
     if method not in METHODS:
@@ -79,8 +81,8 @@ def run_study(
 
     store = StudyFolder(folder)
     store.open({"seed": seed, "sizes": sizes, "method": method, "source": source.describe()})
-    if resolve_incomplete:
-        store.forget_incomplete(samples)
+    if resolve_incomplete or resolve_unproven:
+        store.forget_incomplete(samples, unproven=resolve_unproven)
     done = store.done_samples()
     remaining = samples - sum(1 for i in done if i < samples)
     todo = (i for i in range(samples) if i not in done)  # lazily: a study may ask for millions

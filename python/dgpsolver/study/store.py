@@ -6,7 +6,8 @@
 
 A part is written under a temporary name and renamed, so it is complete or absent: a run
 that stops loses at most the samples not yet flushed, and a resume solves exactly the
-samples that no part holds.
+samples that no part holds. Parts are read with the current SCHEMA: a column that a part
+written by an earlier version lacks (the proof counts) reads as null.
 """
 
 from __future__ import annotations
@@ -21,13 +22,14 @@ import pyarrow as pa
 import pyarrow.compute as pc
 import pyarrow.parquet as pq
 
-from .derived import COLUMNS, MAX_CABLES
+from .derived import COLUMNS, MAX_CABLES, PROOF_COLUMNS
 
 STUDY_FORMAT = "dgpsolver-study"
 STUDY_VERSION = 1
 
 SCHEMA = pa.schema(
     [("sample", pa.int64()), ("cables", pa.string()), ("n", pa.int8()), ("complete", pa.bool_())]
+    + [(k, pa.int32()) for k in PROOF_COLUMNS]  # absent from parts written before certificates: null
     + [(k, pa.int32()) for k in ("real", "admissible", "nonnegative", "feasible")]
     + [(f"feasible_{m}", pa.int32()) for m in range(1, MAX_CABLES + 1)]
     + [("feasible_groups", pa.string()), ("robot", pa.string())]
@@ -71,16 +73,19 @@ class StudyFolder:
             done.update(pq.read_table(f, columns=["sample"]).column("sample").to_pylist())
         return done
 
-    def forget_incomplete(self, samples: Optional[int] = None) -> list[int]:
+    def forget_incomplete(self, samples: Optional[int] = None, unproven: bool = False) -> list[int]:
         """Remove the rows of every sample (below `samples`) that has a derived robot with an
-        incomplete group, so that the next run solves those samples again (for instance with
-        a newer engine). Each part is rewritten whole under a temporary name, or removed when
-        nothing is left of it; an interrupted call leaves samples removed or kept, never half.
-        Returns the samples forgotten."""
+        incomplete group (with unproven=True: a group not proven complete, or rows written
+        before certificates), so that the next run solves those samples again (for instance
+        with a newer engine). Each part is rewritten whole under a temporary name, or removed
+        when nothing is left of it; an interrupted call leaves samples removed or kept, never
+        half. Returns the samples forgotten."""
         forgotten: set[int] = set()
         for f in self.part_files():
             table = pq.read_table(f, schema=SCHEMA)
             incomplete = pc.invert(table.column("complete"))
+            if unproven:
+                incomplete = pc.or_(incomplete, pc.invert(proven(table)))
             if samples is not None:
                 incomplete = pc.and_(incomplete, pc.less(table.column("sample"), samples))
             bad = set(table.filter(incomplete).column("sample").to_pylist())
@@ -118,6 +123,12 @@ class StudyFolder:
         path = os.path.join(self.path, "results.parquet")
         _write_table_atomic(table, path)
         return path
+
+
+def proven(table: pa.Table) -> pa.ChunkedArray:
+    """Per row: every group of the derived robot proven complete (False where unknown)."""
+    unproven = pc.add(table.column("groups_unproven"), table.column("groups_incomplete"))
+    return pc.fill_null(pc.equal(unproven, 0), False)
 
 
 def _plain(value: Any) -> Any:
