@@ -10,6 +10,7 @@ import subprocess
 import sys
 import time
 from pathlib import Path
+from typing import Callable
 
 import pytest
 from conftest import EXAMPLES, ROOT
@@ -35,16 +36,22 @@ def handles_sigterm(pid: int) -> bool:
     return bool(caught >> (signal.SIGTERM - 1) & 1)
 
 
-def signalled(args: list[str], signum: int, cwd: Path, after: float = 1.0) -> tuple[int, str, float]:
-    """Run `dgpsolver ARGS`, send `signum` `after` seconds after the command has started;
-    (exit code, stderr, seconds from the signal to the end)."""
+def signalled(args: list[str], signum: int, cwd: Path, after: float = 1.0,
+              ready: Callable[[], bool] | None = None) -> tuple[int, str, float]:
+    """Run `dgpsolver ARGS`, send `signum` `after` seconds after the command has started (or,
+    with `ready`, as soon as ready() holds); (exit code, stderr, seconds from the signal to
+    the end)."""
     proc = subprocess.Popen([sys.executable, "-m", "dgpsolver", *args], cwd=cwd, stdout=subprocess.PIPE,
                             stderr=subprocess.PIPE, text=True, env={"PYTHONPATH": str(ROOT / "python"),
                                                                     "PATH": "/usr/bin:/bin"})
     started = time.monotonic()
     while not handles_sigterm(proc.pid) and proc.poll() is None and time.monotonic() - started < 30:
         time.sleep(0.02)
-    time.sleep(after)
+    if ready is None:
+        time.sleep(after)
+    else:
+        while not ready() and proc.poll() is None and time.monotonic() - started < 60:
+            time.sleep(0.01)
     assert proc.poll() is None, f"ended before the signal: {proc.communicate()}"
     sent = time.monotonic()
     proc.send_signal(signum)
@@ -68,9 +75,12 @@ def test_solve_stops_at_once_inside_a_long_group(tmp_path, signum, word):
 
 @pytest.mark.parametrize("signum,word", SIGNALS)
 def test_solve_interrupted_while_writing_leaves_no_partial_folder(tmp_path, signum, word):
-    # the plots of Table 5.4's thirteen configurations take several seconds to draw
+    # the plots of Table 5.4's thirteen configurations take seconds to draw into the staging
+    # folder: the signal comes as soon as that folder exists, however fast the solve was
+    def writing() -> bool:
+        return any(".partial" in p.name for p in tmp_path.iterdir())
     code, err, _ = signalled(["solve", str(EXAMPLES / "table_5_4.txt"), "-o", str(tmp_path / "out"), "--plot",
-                              "--quiet"], signum, tmp_path, after=2.0)
+                              "--quiet"], signum, tmp_path, ready=writing)
     assert (code, err) == (128 + signum, f"dgpsolver: {word}\n")
     assert list(tmp_path.iterdir()) == []
 
