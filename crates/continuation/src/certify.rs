@@ -21,9 +21,10 @@
 //! says that the reported point is within that distance of a solution, so a point that is
 //! merely near a solution (a Newton step of 1e-6 away) is not certified.
 
-use crate::endpoints::Symmetry;
+use crate::endpoints::{SolutionSet, Symmetry};
 use crate::linalg::Lu;
-use crate::numbers::ball::{Ball, BallDual};
+use crate::numbers::ball::{Ball, BallJet};
+use crate::numbers::Ring;
 use crate::system::System;
 use nalgebra::SVector;
 use num_complex::Complex64 as C;
@@ -88,29 +89,34 @@ fn krawczyk<S: System<N, N1>, const N: usize, const N1: usize>(
     yf: &[Ball; N],
     r: f64,
 ) -> Test {
-    let zero = Ball::point(C::new(0.0, 0.0));
-    let one = BallDual { v: Ball::point(C::new(1.0, 0.0)), d: zero };
-    // F'(X) column by column, on duals of the box
-    let mut jac = [[zero; N]; N]; // jac[k][r]: column k
-    for (k, column) in jac.iter_mut().enumerate() {
-        let z: [BallDual; N] = std::array::from_fn(|i| BallDual { v: Ball::new(centre[i], r), d: Ball::point(C::new(if i == k { 1.0 } else { 0.0 }, 0.0)) });
-        let f = system.equations(&homogeneous_box::<BallDual, N, N1>(z, one), coefficients);
-        for row in 0..N {
-            column[row] = f[row].d;
-        }
-    }
-    let offset = Ball::new(C::new(0.0, 0.0), r); // X_j - c_j
+    // F'(X) in one pass, on jets of the box (jac[k][row]: column k)
+    let z: [BallJet<N>; N] = std::array::from_fn(|i| BallJet::variable(Ball::new(centre[i], r), i));
+    let f = system.equations(&homogeneous_box::<BallJet<N>, N, N1>(z, BallJet::constant(C::new(1.0, 0.0))), coefficients);
+    let jac: [[Ball; N]; N] = std::array::from_fn(|k| std::array::from_fn(|row| f[row].d[k]));
+    // With X_j - c_j the disc of radius r around 0, K_i lies in the disc around c_i - (Y f)_i
+    // of radius r sum_j |M_ij|, M = I - Y F'(X) (Rump's form of the test). |M_ij| is bounded
+    // from the midpoints and radii of F'(X): M_ij = delta_ij - sum_l Y_il mid_lj, computed
+    // in doubles with its rounding bounded by (N + 4) 3u sum_l |Y_il| |mid_lj| (+ 1 for the
+    // delta), plus sum_l |Y_il| rad_lj for the balls' radii. |.| is the 1-norm throughout.
+    let u = f64::EPSILON / 2.0;
+    let abs1 = |c: C| c.re.abs() + c.im.abs();
     for i in 0..N {
-        // K_i = c_i - (Y f)_i + sum_j (delta_ij - (Y F'(X))_ij) (X_j - c_j)
-        let mut k = Ball::point(centre[i]) - yf[i];
-        for j in 0..N {
-            let mut m = Ball::point(C::new(if i == j { 1.0 } else { 0.0 }, 0.0));
-            for l in 0..N {
-                m = m - jac[j][l] * y[(i, l)];
+        let mut row = 0.0;
+        for (j, column) in jac.iter().enumerate() {
+            let (mut product, mut size, mut spread) = (C::new(0.0, 0.0), 0.0, 0.0);
+            for (l, entry) in column.iter().enumerate() {
+                let yl = y[(i, l)];
+                product += yl * entry.mid;
+                size += abs1(yl) * abs1(entry.mid);
+                spread += abs1(yl) * entry.rad;
             }
-            k = k + m * offset;
+            let m = C::new(if i == j { 1.0 } else { 0.0 }, 0.0) - product;
+            row += abs1(m) + spread + (N as f64 + 4.0) * 3.0 * u * (size + 1.0);
         }
-        if !k.is_finite() {
+        // the sums above, of nonnegative terms, are off by at most (3N + 8) u relative
+        let row = row * (1.0 + (4 * N + 16) as f64 * u) + f64::MIN_POSITIVE;
+        let k = (Ball::point(centre[i]) - yf[i]) + Ball::new(C::new(0.0, 0.0), r * row * (1.0 + 2.0 * u));
+        if !k.is_finite() || !row.is_finite() {
             return Test::NotFinite;
         }
         if !k.strictly_inside(centre[i], r) {
@@ -173,7 +179,7 @@ fn certify_at<S: System<N, N1>, const N: usize, const N1: usize>(
         return Err(format!("the point is not within {MAX_RADIUS:.0e} of a solution (Newton step {step:.1e})"));
     }
     // the smallest box that can contain K(X): a little more than the step, and above rounding
-    let mut r = (2.0 * step).max(1e-14 * (1.0 + size(centre)));
+    let mut r = (4.0 * step).max(1e-13 * (1.0 + size(centre)));
     for _ in 0..=INFLATIONS {
         if r > limit {
             break;
@@ -192,7 +198,28 @@ fn certify_at<S: System<N, N1>, const N: usize, const N1: usize>(
 /// than the sum of the radii (a lower bound of the distance against an upper bound of the
 /// sum, so that touching boxes count as overlapping).
 fn disjoint<const N: usize>(a: &SVector<C, N>, ra: f64, b: &SVector<C, N>, rb: f64) -> bool {
-    (0..N).any(|k| (a[k] - b[k]).norm() * (1.0 - 8.0 * f64::EPSILON) > (ra + rb) * (1.0 + 8.0 * f64::EPSILON))
+    let reach = (ra + rb) * (ra + rb) * (1.0 + 16.0 * f64::EPSILON);
+    (0..N).any(|k| (a[k] - b[k]).norm_sqr() * (1.0 - 16.0 * f64::EPSILON) > reach)
+}
+
+/// For each point, the index of another point equal to its complex conjugate (modulo the
+/// symmetry), if any; real points have none.
+fn conjugate_partners<Sym: Symmetry<N>, const N: usize>(points: &[SVector<C, N>]) -> Vec<Option<usize>> {
+    let mut set = SolutionSet::<N, Sym>::default();
+    let mut original = Vec::new(); // index in `points` of each distinct point
+    for (i, z) in points.iter().enumerate() {
+        if set.insert(*z).is_none() {
+            original.push(i);
+        }
+    }
+    points
+        .iter()
+        .enumerate()
+        .map(|(i, z)| {
+            let j = original[set.find(&z.map(|c| c.conj()))?];
+            (j != i).then_some(j)
+        })
+        .collect()
 }
 
 /// The certificates of a set of points, and the pairs whose boxes are not disjoint.
@@ -225,7 +252,34 @@ pub fn certify_set<S: System<N, N1>, const N: usize, const N1: usize>(
     p: &S::Params,
     real_parameters: bool,
 ) -> SetCertification<N> {
-    let certifications: Vec<Certification<N>> = points.par_iter().map(|z| certify(system, z, p, real_parameters)).collect();
+    // At real parameters the conjugate of a certified box is a certified box of the
+    // conjugate solution: one certificate serves both points of a conjugate pair.
+    let partner = if real_parameters { conjugate_partners::<S::Symmetry, N>(points) } else { vec![None; points.len()] };
+    let mut certifications: Vec<Certification<N>> = points
+        .par_iter()
+        .enumerate()
+        .map(|(i, z)| match partner[i] {
+            Some(j) if j < i => Certification::NotCertified(String::new()), // filled from j below
+            _ => certify(system, z, p, real_parameters),
+        })
+        .collect();
+    for i in 0..points.len() {
+        let Some(j) = partner[i].filter(|&j| j < i) else { continue };
+        certifications[i] = match &certifications[j] {
+            Certification::Certified(c) => {
+                let conjugate = c.centre.map(|v| v.conj());
+                // the centre nearest the reported point: the conjugate or its symmetric image
+                let image = S::Symmetry::image(&conjugate);
+                let centre = if (points[i] - conjugate).norm() <= (points[i] - image).norm() { conjugate } else { image };
+                if points[i].iter().zip(centre.iter()).all(|(a, b)| (a - b).norm() < c.radius) {
+                    Certification::Certified(Certificate { centre, radius: c.radius, real: false })
+                } else {
+                    certify(system, &points[i], p, real_parameters)
+                }
+            }
+            Certification::NotCertified(_) => certify(system, &points[i], p, real_parameters),
+        };
+    }
     let boxes: Vec<Option<(SVector<C, N>, SVector<C, N>, f64)>> = certifications
         .iter()
         .map(|c| c.certificate().map(|c| (c.centre, S::Symmetry::image(&c.centre), c.radius)))

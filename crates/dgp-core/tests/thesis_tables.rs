@@ -121,3 +121,21 @@ fn slack_configurations_are_solutions_of_their_taut_group() {
         }
     }
 }
+
+/// Every solution of the thesis robots is certified (a unique solution in a disjoint box),
+/// every real one is proven real, and so every all-taut group is proven complete: the count
+/// is no longer only met but proven.
+#[test]
+fn every_thesis_robot_is_proven_complete() {
+    for name in ["table_5_2", "table_4_4", "table_5_3", "table_5_4"] {
+        let report = solve_all_taut(&common::tables()[name]);
+        assert!(report.proven_complete, "{name}: {}", report.verdict);
+        assert_eq!(report.verdict, "proven complete");
+        assert_eq!(report.certified, report.expected + report.expected_zero_tension);
+        for s in report.solutions.iter().chain(&report.zero_tension) {
+            assert!(s.certified, "{name}: {:?}", s.not_certified);
+            assert_eq!(s.real_certified, s.is_real, "{name}: realness proven exactly for the real solutions");
+            assert!(s.box_radius.unwrap() <= 1e-8);
+        }
+    }
+}

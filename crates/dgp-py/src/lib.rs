@@ -274,6 +274,7 @@ pub(crate) fn equilibrium_dict<'py>(py: Python<'py>, e: &Equilibrium) -> PyResul
     d.set_item("admissible_fraction", e.admissible_fraction)?;
     d.set_item("certified", e.certified)?;
     d.set_item("real_certified", e.real_certified)?;
+    d.set_item("box_radius", e.box_radius)?;
     Ok(d)
 }
 

@@ -222,3 +222,68 @@ mod tests {
         }
     }
 }
+
+/// v + sum_k d_k e_k with e_j e_k = 0 on balls: a formula evaluated on it encloses its value
+/// and its whole gradient over a box in one pass (2K + 1 ball products per product, where K
+/// evaluations on duals take 3K).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BallJet<const K: usize> {
+    pub v: Ball,
+    pub d: [Ball; K],
+}
+
+impl<const K: usize> BallJet<K> {
+    /// The ball around the k-th unknown: derivative e_k.
+    pub fn variable(v: Ball, k: usize) -> Self {
+        BallJet { v, d: std::array::from_fn(|j| Ball::point(C::new(if j == k { 1.0 } else { 0.0 }, 0.0))) }
+    }
+}
+
+impl<const K: usize> Add for BallJet<K> {
+    type Output = Self;
+    #[inline(always)]
+    fn add(self, o: Self) -> Self {
+        BallJet { v: self.v + o.v, d: std::array::from_fn(|k| self.d[k] + o.d[k]) }
+    }
+}
+
+impl<const K: usize> Sub for BallJet<K> {
+    type Output = Self;
+    #[inline(always)]
+    fn sub(self, o: Self) -> Self {
+        BallJet { v: self.v - o.v, d: std::array::from_fn(|k| self.d[k] - o.d[k]) }
+    }
+}
+
+impl<const K: usize> Neg for BallJet<K> {
+    type Output = Self;
+    #[inline(always)]
+    fn neg(self) -> Self {
+        BallJet { v: -self.v, d: self.d.map(|d| -d) }
+    }
+}
+
+impl<const K: usize> Mul for BallJet<K> {
+    type Output = Self;
+    #[inline(always)]
+    fn mul(self, o: Self) -> Self {
+        BallJet { v: self.v * o.v, d: std::array::from_fn(|k| self.v * o.d[k] + self.d[k] * o.v) }
+    }
+}
+
+impl<const K: usize> Mul<C> for BallJet<K> {
+    type Output = Self;
+    #[inline(always)]
+    fn mul(self, c: C) -> Self {
+        BallJet { v: self.v * c, d: self.d.map(|d| d * c) }
+    }
+}
+
+impl<const K: usize> Ring for BallJet<K> {
+    fn constant(c: C) -> Self {
+        BallJet { v: Ball::point(c), d: [Ball::point(C::new(0.0, 0.0)); K] }
+    }
+    fn scale(self, c: C) -> Self {
+        self * c
+    }
+}

@@ -50,6 +50,9 @@ pub struct Equilibrium {
     pub certified: bool,
     #[serde(default)]
     pub real_certified: bool,
+    /// Radius of the certified box (`TautSolution::box_radius`).
+    #[serde(default)]
+    pub box_radius: Option<f64>,
 }
 
 #[derive(Clone, Debug, Serialize, Deserialize)]
@@ -151,7 +154,7 @@ fn classify(robot: &Robot, group: &[usize], s: &TautSolution) -> Equilibrium {
     let rot = Matrix3::from_fn(|r, c| s.rotation[r][c].re);
     let taut_tensions: Vec<f64> = s.tensions.iter().map(|t| t.re).collect();
     let mut e = classify_pose(robot, group, &x, &rot, s.quaternion.map(|c| c.re), &taut_tensions, s.residual);
-    (e.certified, e.real_certified) = (s.certified, s.real_certified);
+    (e.certified, e.real_certified, e.box_radius) = (s.certified, s.real_certified, s.box_radius);
     e
 }
 
@@ -198,6 +201,7 @@ pub fn classify_pose(
         admissible_fraction: None,
         certified: false,
         real_certified: false,
+        box_radius: None,
     }
 }
 
@@ -244,6 +248,7 @@ fn one_cable(robot: &Robot, h: usize) -> GroupResult {
             admissible_fraction: Some(fraction),
             certified: true,
             real_certified: true,
+            box_radius: None,
         });
         if reach == 0.0 {
             break; // G on the cable: the two cases coincide
