@@ -3,6 +3,6 @@
 # (mypy --strict, configured in pyproject.toml).
 set -euo pipefail
 cd "$(dirname "$0")/.."
-cargo test --release -p dgp-core
+cargo test --release -p continuation -p dgp-core
 .venv/bin/python -m pytest tests/python -q
 .venv/bin/python -m mypy
