@@ -75,7 +75,7 @@ fn homogeneous_box<T: Copy, const N: usize, const N1: usize>(z: [T; N], one: T) 
 /// Outcome of one Krawczyk test.
 enum Test {
     Inside,
-    /// K(X) not inside X; the largest relative excess of K over X's half-width.
+    /// K(X) not inside X: a larger box may still pass.
     Outside,
     NotFinite,
 }

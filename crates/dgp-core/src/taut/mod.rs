@@ -260,9 +260,10 @@ fn record_certificate<const N: usize>(s: &mut TautSolution, proofs: &SetCertific
             s.real_certified = c.real;
             s.box_radius = Some(c.radius);
         }
-        (Certification::Certified(c), Some(&(a, b))) => {
+        (Certification::Certified(c), Some(_)) => {
+            // the indices are those of the end points before sorting: not the user's
             s.box_radius = Some(c.radius);
-            s.not_certified = Some(format!("its box overlaps that of another end point (solutions {a} and {b} may be one)"));
+            s.not_certified = Some("its box overlaps that of another end point (one solution may be counted twice)".into());
         }
         (Certification::NotCertified(why), _) => s.not_certified = Some(why.clone()),
     }
@@ -271,7 +272,7 @@ fn record_certificate<const N: usize>(s: &mut TautSolution, proofs: &SetCertific
 /// The group's verdict. Proven complete: the certified, pairwise disjoint solutions reach
 /// the generic count, and a member of the family has no more nonsingular isolated solutions
 /// than a generic one (the parameter continuation theorem; see the README).
-fn verdict<'a>(complete: bool, certify: bool, certified: usize, expected: usize, found: usize, solutions: impl Iterator<Item = &'a TautSolution>) -> String {
+fn verdict<'a>(complete: bool, certify: bool, certified: usize, expected: usize, found: usize, mut solutions: impl Iterator<Item = &'a TautSolution>) -> String {
     if certified == expected {
         return "proven complete".into();
     }
@@ -284,8 +285,7 @@ fn verdict<'a>(complete: bool, certify: bool, certified: usize, expected: usize,
     if !certify {
         return "complete, not proven (certification off)".into();
     }
-    let reasons: Vec<&String> = solutions.filter_map(|s| s.not_certified.as_ref()).collect();
-    let first = reasons.first().map_or(String::new(), |r| format!(": {r}"));
+    let first = solutions.find_map(|s| s.not_certified.as_ref()).map_or(String::new(), |r| format!(": {r}"));
     format!("complete, not proven ({} of {expected} not certified{first})", expected - certified)
 }
 
