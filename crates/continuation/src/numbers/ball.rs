@@ -1,5 +1,5 @@
 //! Complex ball arithmetic (midpoint and radius, Rump's midpoint-radius arithmetic) with
-//! rigorous rounding-error bounds, and duals of balls for Jacobians over a box: the numbers
+//! rigorous rounding-error bounds, and jets of balls for Jacobians over a box: the numbers
 //! of `certify`.
 //!
 //! A ball (m, r) stands for the disc {z : |z - m| <= r}. Each operation computes its midpoint
@@ -118,114 +118,9 @@ impl Ring for Ball {
     }
 }
 
-/// v + d e with e^2 = 0 on balls: a formula evaluated on it encloses its values and one
-/// directional derivative over a box.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct BallDual {
-    pub v: Ball,
-    pub d: Ball,
-}
-
-impl Add for BallDual {
-    type Output = BallDual;
-    #[inline(always)]
-    fn add(self, o: BallDual) -> BallDual {
-        BallDual { v: self.v + o.v, d: self.d + o.d }
-    }
-}
-
-impl Sub for BallDual {
-    type Output = BallDual;
-    #[inline(always)]
-    fn sub(self, o: BallDual) -> BallDual {
-        BallDual { v: self.v - o.v, d: self.d - o.d }
-    }
-}
-
-impl Neg for BallDual {
-    type Output = BallDual;
-    #[inline(always)]
-    fn neg(self) -> BallDual {
-        BallDual { v: -self.v, d: -self.d }
-    }
-}
-
-impl Mul for BallDual {
-    type Output = BallDual;
-    #[inline(always)]
-    fn mul(self, o: BallDual) -> BallDual {
-        BallDual { v: self.v * o.v, d: self.v * o.d + self.d * o.v }
-    }
-}
-
-impl Mul<C> for BallDual {
-    type Output = BallDual;
-    #[inline(always)]
-    fn mul(self, c: C) -> BallDual {
-        BallDual { v: self.v * c, d: self.d * c }
-    }
-}
-
-impl Ring for BallDual {
-    fn constant(c: C) -> Self {
-        BallDual { v: Ball::point(c), d: Ball::point(C::new(0.0, 0.0)) }
-    }
-    fn scale(self, c: C) -> Self {
-        self * c
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    /// Whether the ball contains c.
-    fn contains(b: &Ball, c: C) -> bool {
-        (b.mid - c).norm() <= b.rad
-    }
-
-    #[test]
-    fn products_and_sums_enclose_every_combination_of_their_arguments() {
-        let x = Ball::new(C::new(0.3, -0.7), 1e-3);
-        let y = Ball::new(C::new(-1.1, 0.4), 2e-3);
-        let (p, s) = (x * y, x + y - y * x);
-        for k in 0..16 {
-            let angle = k as f64 * 0.4;
-            let a = x.mid + C::from_polar(x.rad, angle);
-            let b = y.mid + C::from_polar(y.rad, 1.7 * angle);
-            assert!(contains(&p, a * b));
-            assert!(contains(&s, a + b - b * a));
-        }
-    }
-
-    #[test]
-    fn rounding_is_enclosed() {
-        // 0.1 + 0.2: the exact sum of the two doubles is not the rounded one
-        let s = Ball::point(C::from(0.1)) + Ball::point(C::from(0.2));
-        assert!(s.rad > 0.0);
-        // (1/3) * 3 is 1 in rounding, the exact product of the doubles is 1 - 2^-54
-        let p = Ball::point(C::from(1.0 / 3.0)) * C::from(3.0);
-        assert!(p.rad >= 2f64.powi(-54));
-        let overflow = Ball::point(C::from(1e308)) * Ball::point(C::from(10.0));
-        assert!(!overflow.is_finite());
-    }
-
-    #[test]
-    fn a_dual_encloses_the_derivative() {
-        let z = C::new(0.5, 0.25);
-        let x = BallDual { v: Ball::new(z, 1e-6), d: Ball::point(C::new(1.0, 0.0)) };
-        let cube = x * x * x;
-        for k in 0..8 {
-            let w = z + C::from_polar(1e-6, k as f64);
-            assert!(contains(&cube.d, w * w * 3.0));
-            assert!(contains(&cube.v, w * w * w));
-        }
-    }
-}
-
 /// v + sum_k d_k e_k with e_j e_k = 0 on balls: a formula evaluated on it encloses its value
 /// and its whole gradient over a box in one pass (2K + 1 ball products per product, where K
-/// evaluations on duals take 3K).
+/// evaluations on one-direction duals would take 3K).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct BallJet<const K: usize> {
     pub v: Ball,
@@ -285,5 +180,56 @@ impl<const K: usize> Ring for BallJet<K> {
     }
     fn scale(self, c: C) -> Self {
         self * c
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Whether the ball contains c.
+    fn contains(b: &Ball, c: C) -> bool {
+        (b.mid - c).norm() <= b.rad
+    }
+
+    #[test]
+    fn products_and_sums_enclose_every_combination_of_their_arguments() {
+        let x = Ball::new(C::new(0.3, -0.7), 1e-3);
+        let y = Ball::new(C::new(-1.1, 0.4), 2e-3);
+        let (p, s) = (x * y, x + y - y * x);
+        for k in 0..16 {
+            let angle = k as f64 * 0.4;
+            let a = x.mid + C::from_polar(x.rad, angle);
+            let b = y.mid + C::from_polar(y.rad, 1.7 * angle);
+            assert!(contains(&p, a * b));
+            assert!(contains(&s, a + b - b * a));
+        }
+    }
+
+    #[test]
+    fn rounding_is_enclosed() {
+        // 0.1 + 0.2: the exact sum of the two doubles is not the rounded one
+        let s = Ball::point(C::from(0.1)) + Ball::point(C::from(0.2));
+        assert!(s.rad > 0.0);
+        // (1/3) * 3 is 1 in rounding, the exact product of the doubles is 1 - 2^-54
+        let p = Ball::point(C::from(1.0 / 3.0)) * C::from(3.0);
+        assert!(p.rad >= 2f64.powi(-54));
+        let overflow = Ball::point(C::from(1e308)) * Ball::point(C::from(10.0));
+        assert!(!overflow.is_finite());
+    }
+
+    #[test]
+    fn a_jet_encloses_value_and_gradient() {
+        // f(z, w) = z^2 w over balls around (z, w): value and both partial derivatives
+        let (z, w) = (C::new(0.5, 0.25), C::new(-0.3, 0.8));
+        let x = BallJet::<2>::variable(Ball::new(z, 1e-6), 0);
+        let y = BallJet::<2>::variable(Ball::new(w, 1e-6), 1);
+        let f = x * x * y;
+        for k in 0..8 {
+            let (a, b) = (z + C::from_polar(1e-6, k as f64), w + C::from_polar(1e-6, 2.0 * k as f64));
+            assert!(contains(&f.v, a * a * b));
+            assert!(contains(&f.d[0], a * b * 2.0));
+            assert!(contains(&f.d[1], a * a));
+        }
     }
 }
