@@ -79,6 +79,9 @@ pub struct HarvestOptions {
     pub real_target: bool,
     /// Path counts and cancel flag shared with a watching thread.
     pub progress: Option<Arc<Progress>>,
+    /// When solutions are still missing after the rounds, finish the paths that failed
+    /// twice in double-double arithmetic (`TrackerOptions::extended_finish`).
+    pub extended_last_resort: bool,
 }
 
 pub fn random_gamma(rng: &mut ChaCha8Rng) -> C {
@@ -160,9 +163,11 @@ pub fn harvest_from<S: System<N, N1>, const N: usize, const N1: usize>(
     points.into_iter().for_each(|z| harvest.add(z));
     complete(harvest);
     let first_round = effort.rounds;
+    let mut failed_twice = Vec::new();
     if missing(harvest) && !suspects.is_empty() && opts.retries > 0 {
         let again = track_all(system, &[start, target], gamma, starts, &suspects, &opts.tracker.cautious(), progress, effort);
         effort.rounds += 1;
+        failed_twice = suspects.iter().zip(&again).filter(|(_, end)| end.is_none()).map(|(&i, _)| i).collect();
         again.into_iter().flatten().for_each(|z| harvest.add(z));
         complete(harvest);
     }
@@ -174,6 +179,17 @@ pub fn harvest_from<S: System<N, N1>, const N: usize, const N1: usize>(
         let via = system.random_point(rng);
         let gamma = random_gamma(rng);
         let ends = track_all(system, &[start, &via, target], gamma, starts, &all, &opts.tracker.cautious(), progress, effort);
+        effort.rounds += 1;
+        ends.into_iter().flatten().for_each(|z| harvest.add(z));
+        complete(harvest);
+    }
+    if opts.extended_last_resort && expected.is_some() && missing(harvest) && !failed_twice.is_empty() && !cancelled(progress) {
+        // The last resort: paths that double precision cannot finish (towards huge
+        // solutions, condition numbers of 1e18 to 1e21) finished in double-double
+        // arithmetic, at a millisecond a step: only the paths that failed twice, when the
+        // other rounds did not find what they missed.
+        let last_resort = TrackerOptions { extended_finish: true, ..opts.tracker.cautious() };
+        let ends = track_all(system, &[start, target], gamma, starts, &failed_twice, &last_resort, progress, effort);
         effort.rounds += 1;
         ends.into_iter().flatten().for_each(|z| harvest.add(z));
         complete(harvest);

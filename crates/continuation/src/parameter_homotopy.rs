@@ -12,8 +12,8 @@ use crate::endpoints::Symmetry;
 use crate::linalg::{Layout, Lu};
 use crate::numbers::double_double::ComplexDD;
 use crate::numbers::series::Affine;
-use crate::precision::{polish_extended, ExtendedSystem};
-use crate::system::{extended_residual, extended_residual_and_jacobian, Parameters, System, SystemExpansion};
+use crate::precision::{polish_extended, track_extended, ExtendedSystem};
+use crate::system::{extended_parameter_derivative, extended_residual, extended_residual_and_jacobian, Parameters, System, SystemExpansion};
 use crate::tracker::{refine, refine_extended, track_pade, Homotopy, PathStatus, TaylorHomotopy, TrackerOptions};
 use nalgebra::{SMatrix, SVector};
 use num_complex::Complex64 as C;
@@ -89,6 +89,11 @@ impl<'a, S: System<N, N1>, const N: usize, const N1: usize> ExtendedSystem<N1> f
     fn extended_system(&self, w: &[ComplexDD; N1], t: f64) -> ([ComplexDD; N1], [[ComplexDD; N1]; N1]) {
         extended_residual_and_jacobian(self.system, w, &self.params_at(t), &self.patch)
     }
+
+    fn extended_t_derivative(&self, w: &[ComplexDD; N1], t: f64) -> [ComplexDD; N1] {
+        let ds_dt = ComplexDD::new(self.ds_dt(t));
+        extended_parameter_derivative(self.system, w, &self.params_at(t), &self.direction).map(|c| c * ds_dt)
+    }
 }
 
 /// Paths are expanded in s, in which the parameters move linearly.
@@ -135,6 +140,9 @@ const NEAR_INFINITY: f64 = 1e-3;
 /// the end point itself is still a regular solution.
 const FINISH_BY_NEWTON_AFTER: f64 = 0.9;
 
+/// First step of a path's double-double continuation, from where double precision stopped.
+const EXTENDED_FIRST_STEP: f64 = 1e-6;
+
 /// Largest relative residual accepted for an end point that Newton's method finished after
 /// the tracker stalled.
 const END_RESIDUAL: f64 = 1e-9;
@@ -168,7 +176,17 @@ pub fn track_leg<S: System<N, N1>, const N: usize, const N1: usize>(
     opts: &TrackerOptions,
 ) -> LegEnd<N> {
     let (h, w0) = ParameterHomotopy::through(system, from, to, gamma, z0);
-    let res = track_pade(&h, w0, opts);
+    let mut res = track_pade(&h, w0, opts);
+    if res.status != PathStatus::Success && opts.extended_finish {
+        // Double precision ran out: the rest of the path in double-double arithmetic, from
+        // where it stopped, else (a point too inaccurate for Newton's method to converge
+        // from) from the last point before its corrector first stagnated.
+        let dd = track_extended(&h, &res.z, res.t, EXTENDED_FIRST_STEP)
+            .or_else(|| (res.healthy.1 < res.t).then(|| track_extended(&h, &res.healthy.0, res.healthy.1, EXTENDED_FIRST_STEP)).flatten());
+        if let Some(w) = dd {
+            (res.z, res.t, res.status, res.extended) = (w, 1.0, PathStatus::Success, true);
+        }
+    }
     let finished = res.status == PathStatus::Success || res.t >= FINISH_BY_NEWTON_AFTER;
     let at_infinity = res.z[N].norm() / res.z.norm();
     if !finished {
@@ -188,7 +206,10 @@ pub fn track_leg<S: System<N, N1>, const N: usize, const N1: usize>(
     let near_infinity = res.extended || at_infinity < NEAR_INFINITY;
     let polished = if near_infinity { polish_extended(&h, &res.z, 1.0) } else { None };
     let (mut refined, bound) = match polished {
-        Some(w) => (affine(&w), TRACKED_END_RESIDUAL),
+        // Newton's method converged quadratically in double-double arithmetic: a root is
+        // there. At |z| ~ 1e6 the residual in doubles is only the rounding of terms of size
+        // |z|^2 that cancel (1e-7), so it is no test.
+        Some(w) => (affine(&w), f64::INFINITY),
         // Double precision ran out on the way: extended residuals at least.
         None if res.extended => (affine(&refine_extended(&h, res.z, 1.0, 30).0), TRACKED_END_RESIDUAL),
         None => {

@@ -12,6 +12,12 @@
 //! to a degenerate member of the family). A Jacobian costs N evaluations of the
 //! residual on dual numbers and a solve O(N^3) double-double operations, about a
 //! millisecond for the rare points that need it.
+//!
+//! Still larger solutions (|z| ~ 1e6 to 1e7, condition numbers 1e20 and more) stop the
+//! double-precision tracker itself before t = 1: its corrector cannot converge there.
+//! `track_extended` continues such a path in double-double arithmetic throughout (tangent
+//! and corrector), at a millisecond a step; the harvest uses it as the last resort for the
+//! paths that failed twice.
 
 use crate::numbers::double_double::{solve_dd, ComplexDD};
 use nalgebra::SVector;
@@ -21,6 +27,8 @@ use num_complex::Complex64 as C;
 pub trait ExtendedSystem<const N: usize> {
     /// H(w, t) and its Jacobian in w (column-major).
     fn extended_system(&self, w: &[ComplexDD; N], t: f64) -> ([ComplexDD; N], [[ComplexDD; N]; N]);
+    /// dH/dt at (w, t).
+    fn extended_t_derivative(&self, w: &[ComplexDD; N], t: f64) -> [ComplexDD; N];
 }
 
 /// Relative Newton update that counts as converged: far below double precision, far above
@@ -53,4 +61,117 @@ pub fn polish_extended<H: ExtendedSystem<N>, const N: usize>(h: &H, z: &SVector<
         previous = size;
     }
     None
+}
+
+/// Steps allowed to a path tracked in double-double arithmetic: such paths are the few that
+/// double precision could not finish, and each step costs about a millisecond.
+const EXTENDED_MAX_STEPS: usize = 10000;
+/// Relative size of the first Newton update (the predictor error) that the step size aims
+/// at, and above which a step is rejected.
+const EXTENDED_TARGET_ERROR: f64 = 1e-6;
+const EXTENDED_MAX_ERROR: f64 = 1e-4;
+/// Relative Newton update that counts as converged during the tracking: well below double
+/// precision, where the double-precision corrector of these paths stagnated.
+const EXTENDED_CORRECTOR_TOLERANCE: f64 = 1e-18;
+/// Below this relative size, double-double Newton updates that stop contracting are the
+/// evaluation's rounding noise.
+const EXTENDED_NOISE_FLOOR: f64 = 1e-7;
+
+fn to_dd<const N: usize>(z: &SVector<C, N>) -> [ComplexDD; N] {
+    std::array::from_fn(|i| ComplexDD::new(z[i]))
+}
+
+fn to_doubles<const N: usize>(w: &[ComplexDD; N]) -> SVector<C, N> {
+    SVector::from_fn(|i, _| w[i].to_c())
+}
+
+/// Newton's method at fixed t in double-double arithmetic, contracting at every iteration:
+/// the converged point and the relative size of its first update.
+fn correct_extended<H: ExtendedSystem<N>, const N: usize>(h: &H, mut w: [ComplexDD; N], t: f64) -> Option<([ComplexDD; N], f64)> {
+    let (mut previous, mut first) = (f64::INFINITY, 0.0);
+    for k in 1..=4 {
+        let (f, jac) = h.extended_system(&w, t);
+        let dw = solve_dd(jac, f.map(|c| -c))?;
+        w = std::array::from_fn(|i| w[i] + dw[i]);
+        let size = norm(&dw) / (1.0 + norm(&w));
+        if k == 1 {
+            first = size;
+        }
+        if !size.is_finite() {
+            return None;
+        }
+        if k > 1 && size > 0.25 * previous {
+            // updates that stop contracting this small are the noise of the evaluation
+            // (condition numbers beyond 1e20, at |z| ~ 1e6): converged as far as it can
+            return (previous < EXTENDED_NOISE_FLOOR).then_some((w, first));
+        }
+        let tolerance = EXTENDED_CORRECTOR_TOLERANCE;
+        if size < tolerance || (k > 1 && size * size * size < tolerance * previous * previous) {
+            return Some((w, first));
+        }
+        previous = size;
+    }
+    None
+}
+
+/// dw/dt = -H_w^{-1} H_t at (w, t). Both in double-double arithmetic: where H_w's condition
+/// number is 1e18, the rounding errors of an H_t in doubles would be amplified into the
+/// tangent's leading digits.
+fn extended_tangent<H: ExtendedSystem<N>, const N: usize>(h: &H, w: &[ComplexDD; N], t: f64) -> Option<[ComplexDD; N]> {
+    let (_, jac) = h.extended_system(w, t);
+    solve_dd(jac, h.extended_t_derivative(w, t).map(|c| -c))
+}
+
+fn axpy<const N: usize>(w: &[ComplexDD; N], v: &[ComplexDD; N], a: f64) -> [ComplexDD; N] {
+    let a = ComplexDD::new(C::from(a));
+    std::array::from_fn(|i| w[i] + v[i] * a)
+}
+
+/// Classical Runge-Kutta 4 from (w, t) to t + dt, k1 the tangent at (w, t).
+fn runge_kutta_extended<H: ExtendedSystem<N>, const N: usize>(h: &H, w: &[ComplexDD; N], k1: &[ComplexDD; N], t: f64, dt: f64) -> Option<[ComplexDD; N]> {
+    let k2 = extended_tangent(h, &axpy(w, k1, 0.5 * dt), t + 0.5 * dt)?;
+    let k3 = extended_tangent(h, &axpy(w, &k2, 0.5 * dt), t + 0.5 * dt)?;
+    let k4 = extended_tangent(h, &axpy(w, &k3, dt), t + dt)?;
+    let sum: [ComplexDD; N] = std::array::from_fn(|i| k1[i] + (k2[i] + k3[i]) * ComplexDD::new(C::from(2.0)) + k4[i]);
+    Some(axpy(w, &sum, dt / 6.0))
+}
+
+/// Track the path of H through (z, t0) to t = 1 with residual, Jacobian and linear solves
+/// in double-double arithmetic throughout: for the paths on which double precision runs
+/// out before the end (towards huge solutions, |z| ~ 1e6, whose Jacobian's condition number
+/// reaches 1e18 to 1e21, where a double-precision factorisation is noise and the corrector cannot
+/// converge). Runge-Kutta 4 predictor on the tangent, double-double Newton corrector; the
+/// step follows the first update, whose size grows like the step's fifth power. Returns the
+/// point at t = 1 rounded to doubles, or None when the steps run out or shrink below 1e-15.
+pub fn track_extended<H: ExtendedSystem<N>, const N: usize>(h: &H, z: &SVector<C, N>, t0: f64, initial_step: f64) -> Option<SVector<C, N>> {
+    // the point where double precision stopped is only as accurate as its corrector was
+    let (mut w, mut t) = (correct_extended(h, to_dd(z), t0)?.0, t0);
+    let mut step = initial_step.min(1.0 - t0);
+    let mut steps = 0;
+    while t < 1.0 {
+        let tangent = extended_tangent(h, &w, t)?;
+        loop {
+            steps += 1;
+            if steps > EXTENDED_MAX_STEPS {
+                return None;
+            }
+            let t_next = if step >= 1.0 - t { 1.0 } else { t + step };
+            let corrected = runge_kutta_extended(h, &w, &tangent, t, t_next - t).and_then(|p| correct_extended(h, p, t_next));
+            match corrected {
+                Some((corrected, error)) if error <= EXTENDED_MAX_ERROR => {
+                    let factor = (EXTENDED_TARGET_ERROR / error.max(1e-300)).powf(0.2).clamp(0.5, 2.0);
+                    step = (t_next - t) * factor;
+                    (w, t) = (corrected, t_next);
+                    break;
+                }
+                _ => {
+                    step = 0.5 * (t_next - t);
+                    if step < 1e-15 {
+                        return None;
+                    }
+                }
+            }
+        }
+    }
+    Some(to_doubles(&w))
 }

@@ -191,6 +191,19 @@ where
     (f, jac)
 }
 
+/// The derivative of the homogeneous equations along dp in double-double arithmetic, by
+/// dual numbers in the parameters (entry N, the patch's, is zero).
+pub fn extended_parameter_derivative<S, const N: usize, const N1: usize>(system: &S, w: &[ComplexDD; N1], p: &S::Params, dp: &S::Params) -> [ComplexDD; N1]
+where
+    S: System<N, N1> + ?Sized,
+{
+    let zero = ComplexDD::new(C::new(0.0, 0.0));
+    let moving = system.coefficients(p, dp, |c0, c1| Affine { c0, c1 });
+    let constant: [DualDD; N1] = std::array::from_fn(|i| DualDD { v: w[i], d: zero });
+    let f = system.equations(&constant, &moving);
+    std::array::from_fn(|r| if r < N { f[r].d } else { zero })
+}
+
 /// The affine equations F(z; p) from the generic formula (the homogeneous ones at s = 1).
 pub fn affine_residual<S, const N: usize, const N1: usize>(system: &S, z: &SVector<C, N>, p: &S::Params) -> SVector<C, N>
 where

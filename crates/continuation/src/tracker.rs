@@ -76,6 +76,9 @@ pub struct TrackerOptions {
     pub max_predictor_error: f64,
     /// A path whose unknowns grow past this norm is declared diverging.
     pub divergence_norm: f64,
+    /// Where double precision fails, track the rest of the path in double-double arithmetic
+    /// (`precision::track_extended`): the last resort of the paths that failed twice.
+    pub extended_finish: bool,
 }
 
 impl Default for TrackerOptions {
@@ -90,6 +93,7 @@ impl Default for TrackerOptions {
             target_predictor_error: 1e-3,
             max_predictor_error: 1e-2,
             divergence_norm: 1e8,
+            extended_finish: false,
         }
     }
 }
@@ -127,6 +131,10 @@ pub struct PathResult<const N: usize> {
     pub rejected_steps: usize,
     /// The corrector switched to extended-precision residuals on the way.
     pub extended: bool,
+    /// The last accepted point (z, t) before the corrector first stagnated (double
+    /// precision running out), or the last accepted point when it never did: where a
+    /// continuation in higher precision starts.
+    pub healthy: (SVector<C, N>, f64),
 }
 
 fn rel_norm<const N: usize>(dz: &SVector<C, N>, z: &SVector<C, N>) -> f64 {
@@ -241,11 +249,14 @@ fn track_with<H: Homotopy<N>, S, const N: usize>(
     // residuals in extended precision while double precision runs out (see NOISE_FLOOR)
     let mut extended = false;
     let (mut stagnations, mut extended_steps, mut ever_extended) = (0usize, 0usize, false);
-    let finish = |z, t, status, a, r, extended| PathResult { z, t, status, accepted_steps: a, rejected_steps: r, extended };
+    let mut healthy: Option<(SVector<C, N>, f64)> = None;
+    let finish = |z, t, status, a, r, extended, healthy: Option<(SVector<C, N>, f64)>| {
+        PathResult { z, t, status, accepted_steps: a, rejected_steps: r, extended, healthy: healthy.unwrap_or((z, t)) }
+    };
     let mut lu = Lu::workspace(h.jacobian_layout());
     h.residual_and_jacobian_into(&z0, 0.0, &mut SVector::zeros(), lu.matrix_mut());
     if !h.factorise_jacobian(&mut lu) {
-        return finish(z0, 0.0, PathStatus::SingularJacobian, 0, 0, false);
+        return finish(z0, 0.0, PathStatus::SingularJacobian, 0, 0, false, None);
     }
     let (mut t, mut z) = (0.0, z0);
     let mut prepared = prepare(&z, t, &lu);
@@ -253,7 +264,7 @@ fn track_with<H: Homotopy<N>, S, const N: usize>(
 
     while t < 1.0 {
         if accepted + rejected >= opts.max_steps {
-            return finish(z, t, PathStatus::TooManySteps, accepted, rejected, ever_extended);
+            return finish(z, t, PathStatus::TooManySteps, accepted, rejected, ever_extended, healthy);
         }
         let t_next = if step >= 1.0 - t { 1.0 } else { t + step };
         let dt = t_next - t;
@@ -279,7 +290,7 @@ fn track_with<H: Homotopy<N>, S, const N: usize>(
                     }
                 }
                 if zc.norm() > opts.divergence_norm {
-                    return finish(zc, t_next, PathStatus::Diverged, accepted + 1, rejected, ever_extended);
+                    return finish(zc, t_next, PathStatus::Diverged, accepted + 1, rejected, ever_extended, healthy);
                 }
                 prepared = prepare(&zc, t_next, &lu);
                 (t, z) = (t_next, zc);
@@ -290,17 +301,18 @@ fn track_with<H: Homotopy<N>, S, const N: usize>(
             failed => {
                 if matches!(failed, Correction::Stagnated) {
                     stagnations += 1;
+                    healthy.get_or_insert((z, t));
                 }
                 rejected += 1;
                 step = dt * 0.5;
                 if step < opts.min_step {
                     let status = if predicted.is_none() { PathStatus::SingularJacobian } else { PathStatus::StepSizeTooSmall };
-                    return finish(z, t, status, accepted, rejected, ever_extended);
+                    return finish(z, t, status, accepted, rejected, ever_extended, healthy);
                 }
             }
         }
     }
-    finish(z, t, PathStatus::Success, accepted, rejected, ever_extended)
+    finish(z, t, PathStatus::Success, accepted, rejected, ever_extended, healthy)
 }
 
 /// Track the solution `z0` of H(., 0) = 0 to t = 1 with a Runge-Kutta 4 predictor, whose

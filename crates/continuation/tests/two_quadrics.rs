@@ -158,7 +158,7 @@ fn monodromy_and_parameter_homotopy_find_the_four_solutions() {
     // a real target: a + 2b > 0 > a - 2b, two conjugate pairs
     let target = AB([C::from(1.0), C::from(0.8)]);
     let (mut harvest, mut effort) = (Harvest::<2, NoSymmetry>::default(), Effort::default());
-    let harvest_opts = HarvestOptions { tracker: TrackerOptions::default(), retries: 3, real_target: true, progress: None };
+    let harvest_opts = HarvestOptions { tracker: TrackerOptions::default(), retries: 3, real_target: true, progress: None, extended_last_resort: false };
     harvest_from::<TwoQuadrics, 2, 3>(&TwoQuadrics, &base, &found.solutions, &target, Some(4), &harvest_opts, &mut rng, &mut harvest, &mut effort);
     assert_eq!(harvest.points.len(), 4);
     let mut truth = SolutionSet::<2, NoSymmetry>::default();

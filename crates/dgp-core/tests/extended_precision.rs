@@ -37,7 +37,11 @@ fn groups_with_huge_solutions_are_complete() {
         let largest = r.solutions.iter().map(|s| s.position.iter().map(|x| x.norm()).fold(0.0, f64::max)).fold(0.0, f64::max);
         assert!(largest > 1e4, "group {:?}: the largest solution has |G| {largest:.1e}", c.group);
         for s in &r.solutions {
-            assert!(s.residual < if s.condition < 1e10 { 1e-10 } else { 1e-8 }, "residual {:.1e}", s.residual);
+            // in doubles the moment equations round terms of size |G|^2 that cancel, so the
+            // residual of a huge solution is about u |G| relative to the equation's scale
+            let size = s.position.iter().map(|x| x.norm()).fold(0.0, f64::max);
+            let bound = if s.condition < 1e10 { 1e-10 } else { 1e-8f64.max(1e-13 * size) };
+            assert!(s.residual < bound, "residual {:.1e} at |G| {size:.1e}, condition {:.1e}", s.residual, s.condition);
         }
     }
 }
@@ -123,5 +127,33 @@ fn the_conjugate_of_a_huge_solution_is_accepted_like_the_solution() {
         let huge: Vec<_> = r.solutions.iter().filter(|s| s.residual > 1e-9 && s.position[0].norm() > 1e5).collect();
         let pair = huge.iter().any(|u| huge.iter().any(|v| (0..3).all(|k| (u.position[k] - v.position[k].conj()).norm() < 1e-6 * u.position[k].norm())));
         assert!(pair, "sample {} group {:?}: no conjugate pair of huge solutions with residual above 1e-9", c.sample, c.group);
+    }
+}
+
+/// Groups of the seed-1 study (samples 213, 247 and 307 of the section-5.2 sampler) with a
+/// pair of still larger solutions (|G| ~ 1e6 to 1e7, condition numbers ~1e20) on whose
+/// paths the double-precision corrector cannot converge before t = 1: every solve, from any
+/// start and seed, stopped at 154 of 156 until the paths that failed twice were finished in
+/// double-double arithmetic (`precision::track_extended`).
+#[test]
+fn stalled_huge_pairs_are_finished_in_double_double_arithmetic() {
+    let cases: Vec<Case> = serde_json::from_str(include_str!("data/stalled_pair_groups.json")).unwrap();
+    let centre = HexagonSampler::default().centre();
+    let groups: Vec<Vec<usize>> = cases.iter().map(|c| c.group.clone()).collect();
+    let starts = family_starts(&centre, &groups, &SolveOptions::default()).unwrap();
+    let family = SolveOptions { starts: Some(Arc::new(starts)), ..SolveOptions::default() };
+    let reports: Vec<TautReport> = cases.par_iter().map(|c| solve_group(&c.robot, &c.group, &family).unwrap()).collect();
+    for (c, r) in cases.iter().zip(&reports) {
+        assert!(r.complete, "group {:?}: {} of {}", c.group, r.found, r.expected);
+        let size = |s: &dgp_core::taut::TautSolution| s.position.iter().map(|x| x.norm()).fold(0.0, f64::max);
+        let huge: Vec<_> = r.solutions.iter().filter(|s| size(s) > 1e6).collect();
+        assert_eq!(huge.len(), 2, "group {:?}: sizes {:?}", c.group, huge.iter().map(|s| size(s)).collect::<Vec<_>>());
+        // two distinct solutions, each satisfying the equations to the rounding of terms of
+        // size |G|^2 evaluated in doubles (about u |G| relative)
+        let gap = (0..3).map(|k| (huge[0].position[k] - huge[1].position[k]).norm()).fold(0.0, f64::max);
+        assert!(gap > 1e-6 * size(huge[0]), "group {:?}: the pair is one point", c.group);
+        for s in &huge {
+            assert!(s.residual < 1e-13 * size(s), "group {:?}: residual {:.1e} at |G| {:.1e}", c.group, s.residual, size(s));
+        }
     }
 }

@@ -184,8 +184,10 @@ pub fn validate_group(robot: &Robot, group: &[usize]) -> Result<()> {
 impl SolveOptions {
     /// The options of the engine's solve at a target. Conjugate completion is on: a robot is
     /// real, and at the complex targets of family starts no conjugate passes its checks.
-    fn harvest(&self) -> HarvestOptions {
-        HarvestOptions { tracker: self.tracker, retries: self.retries, real_target: true, progress: self.progress.clone() }
+    /// The double-double last resort too, except after a from-scratch solve: its paths end
+    /// where the first solve's did, and the last resort costs seconds a path.
+    fn harvest(&self, extended_last_resort: bool) -> HarvestOptions {
+        HarvestOptions { tracker: self.tracker, retries: self.retries, real_target: true, progress: self.progress.clone(), extended_last_resort }
     }
 }
 
@@ -200,8 +202,9 @@ fn harvest_group<const M: usize, const N: usize, const N1: usize>(
     rng: &mut ChaCha8Rng,
     harvest: &mut Harvest<N, QuaternionSign>,
     effort: &mut Effort,
+    extended_last_resort: bool,
 ) {
-    harvest_from::<TautCables<M>, N, N1>(&TautCables, start, starts, target, Some(expected_total), &opts.harvest(), rng, harvest, effort);
+    harvest_from::<TautCables<M>, N, N1>(&TautCables, start, starts, target, Some(expected_total), &opts.harvest(extended_last_resort), rng, harvest, effort);
 }
 
 fn solve_m<const M: usize, const N: usize, const N1: usize>(robot: &Robot, group: &[usize], opts: &SolveOptions) -> Result<TautReport> {
@@ -214,7 +217,7 @@ fn solve_m<const M: usize, const N: usize, const N1: usize>(robot: &Robot, group
     if opts.method != Method::General {
         let data = opts.starts.as_ref().and_then(|f| f.get(group)).map_or_else(|| embedded_data(M), Ok)?;
         let start = data.to_system::<M, N>()?;
-        harvest_group::<M, N, N1>(&start.params, &start.solutions, &target, expected_total, opts, &mut rng, &mut harvest, &mut effort);
+        harvest_group::<M, N, N1>(&start.params, &start.solutions, &target, expected_total, opts, &mut rng, &mut harvest, &mut effort, true);
     }
     let used_general = match opts.method {
         Method::Parameter => false,
@@ -227,7 +230,7 @@ fn solve_m<const M: usize, const N: usize, const N1: usize>(robot: &Robot, group
         let (base, result) = monodromy::solve_generic::<M, N, N1>(rng.gen(), &mono);
         effort.paths += result.paths_tracked;
         effort.cancelled |= result.cancelled;
-        harvest_group::<M, N, N1>(&base, &result.solutions, &target, expected_total, opts, &mut rng, &mut harvest, &mut effort);
+        harvest_group::<M, N, N1>(&base, &result.solutions, &target, expected_total, opts, &mut rng, &mut harvest, &mut effort, opts.method == Method::General);
     }
     let mut points = harvest.points.into_points();
     let harvested = points.len();
@@ -242,7 +245,7 @@ fn solve_m<const M: usize, const N: usize, const N1: usize>(robot: &Robot, group
             points.iter().for_each(|z| again.add(*z));
             let data = opts.starts.as_ref().and_then(|f| f.get(group)).map_or_else(|| embedded_data(M), Ok)?;
             let start = data.to_system::<M, N>()?;
-            harvest_group::<M, N, N1>(&start.params, &start.solutions, &target, expected_total, opts, &mut rng, &mut again, &mut effort);
+            harvest_group::<M, N, N1>(&start.params, &start.solutions, &target, expected_total, opts, &mut rng, &mut again, &mut effort, true);
             points = again.points.into_points();
             proven = certify_splitting_pairs::<M, N, N1>(&mut points, &target);
         }
@@ -506,7 +509,7 @@ fn family_start<const M: usize, const N: usize, const N1: usize>(
         // completion finds nothing to add and only the tracked end points count.
         let mut harvest = Harvest::default();
         let mut effort = Effort::default();
-        harvest_group::<M, N, N1>(&generic.params, &generic.solutions, &target, expected_total, opts, &mut rng, &mut harvest, &mut effort);
+        harvest_group::<M, N, N1>(&generic.params, &generic.solutions, &target, expected_total, opts, &mut rng, &mut harvest, &mut effort, true);
         if effort.cancelled {
             break; // left out: the group keeps the generic start
         }
@@ -542,7 +545,7 @@ mod tests {
         let (mut harvest, mut effort) = (Harvest::default(), Effort::default());
         let mut rng = ChaCha8Rng::seed_from_u64(5);
         harvest_group::<M, N, 11>(&start.params, &start.solutions, &target, total, &SolveOptions::default(), &mut rng,
-                                  &mut harvest, &mut effort);
+                                  &mut harvest, &mut effort, true);
         assert_eq!(harvest.points.len(), total, "the parameter homotopy should find every solution");
         (target, harvest.points.points().to_vec())
     }
