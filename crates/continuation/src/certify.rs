@@ -31,7 +31,7 @@
 use crate::endpoints::{SolutionSet, Symmetry};
 use crate::linalg::Lu;
 use crate::numbers::ball::{Ball, BallDD, BallJet, Jet};
-use crate::numbers::double_double::{solve_dd, ComplexDD, DoubleDouble};
+use crate::numbers::double_double::{solve_dd, solve_dd_columns, ComplexDD, DoubleDouble};
 use crate::numbers::Ring;
 use crate::system::{extended_residual_and_jacobian, System};
 use nalgebra::SVector;
@@ -187,6 +187,7 @@ fn refine_extended<S: System<N, N1>, const N: usize, const N1: usize>(system: &S
     let on_real = |c: C| if real { C::new(c.re, 0.0) } else { c };
     let mut c: [ComplexDD; N] = std::array::from_fn(|i| ComplexDD::new(on_real(z[i])));
     let patch = SVector::<C, N1>::zeros(); // the affine equations: s stays 1
+    let size = |v: &[ComplexDD; N]| v.iter().map(|x| x.to_c().norm()).fold(0.0, f64::max);
     for _ in 0..EXTENDED_NEWTON {
         let w: [ComplexDD; N1] = std::array::from_fn(|i| if i < N { c[i] } else { ComplexDD::new(C::new(1.0, 0.0)) });
         let (f, jac) = extended_residual_and_jacobian(system, &w, p, &patch);
@@ -195,6 +196,10 @@ fn refine_extended<S: System<N, N1>, const N: usize, const N1: usize>(system: &S
         c = std::array::from_fn(|i| c[i] + step[i]);
         if real {
             c.iter_mut().for_each(|v| v.im = DoubleDouble::new(0.0));
+        }
+        // an update at double-double rounding: the next ones would only repeat it
+        if size(&step) <= 1e-30 * (1.0 + size(&c)) {
+            break;
         }
     }
     Some(c)
@@ -229,14 +234,9 @@ fn certify_extended<S: System<N, N1>, const N: usize, const N1: usize>(
     let w: [ComplexDD; N1] = std::array::from_fn(|i| if i < N { c[i] } else { ComplexDD::new(C::new(1.0, 0.0)) });
     let (_, jac) = extended_residual_and_jacobian(system, &w, p, &SVector::<C, N1>::zeros());
     let affine_jac: [[ComplexDD; N]; N] = std::array::from_fn(|col| std::array::from_fn(|row| jac[col][row]));
-    let mut y = [[BallDD::constant(C::new(0.0, 0.0)); N]; N]; // y[i][l]: row i
-    for l in 0..N {
-        let unit: [ComplexDD; N] = std::array::from_fn(|i| ComplexDD::new(C::new(if i == l { 1.0 } else { 0.0 }, 0.0)));
-        let Some(column) = solve_dd(affine_jac, unit) else { return fail("the Jacobian is singular") };
-        for i in 0..N {
-            y[i][l] = BallDD::point(column[i]);
-        }
-    }
+    let identity: [[ComplexDD; N]; N] = std::array::from_fn(|l| std::array::from_fn(|i| ComplexDD::new(C::new(if i == l { 1.0 } else { 0.0 }, 0.0))));
+    let Some(inverse) = solve_dd_columns(affine_jac, identity) else { return fail("the Jacobian is singular") };
+    let y: [[BallDD; N]; N] = std::array::from_fn(|i| std::array::from_fn(|l| BallDD::point(inverse[l][i]))); // y[i][l]: row i
     if !y.iter().flatten().all(|b| b.is_finite()) {
         return fail("the Jacobian is numerically singular");
     }

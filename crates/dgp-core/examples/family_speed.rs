@@ -2,7 +2,9 @@
 //! systems adapted to the sampler's centre robot (`taut::family_starts`).
 //! Run: RAYON_NUM_THREADS=1 cargo run --release -p dgp-core --example family_speed
 //! Family solves alternate with and without certification (`SolveOptions::certify`).
-//! With `-- --family N` only the family solve runs, N times (for profiling).
+//! With `-- --family N` only the family solve runs, N times (for profiling); with
+//! `-- --compare N` certified and uncertified family solves alternate N times each
+//! (`bench/bench_certify.py`).
 
 use dgp_core::sampling::HexagonSampler;
 use dgp_core::taut::{family_starts, solve_group, SolveOptions};
@@ -22,12 +24,11 @@ fn main() {
     let uncertified = SolveOptions { certify: false, ..family.clone() };
     let robot = sampler.sample(&mut ChaCha8Rng::seed_from_u64(1));
     let args: Vec<String> = std::env::args().collect();
-    let runs: Vec<(&str, &SolveOptions)> = match args.iter().position(|a| a == "--family") {
-        Some(i) => {
-            let repeat: usize = args.get(i + 1).and_then(|n| n.parse().ok()).expect("--family N");
-            vec![("family", &family); repeat]
-        }
-        None => vec![("generic", &opts), ("family", &family), ("family, not certified", &uncertified), ("family", &family), ("family, not certified", &uncertified)],
+    let repeat = |flag: &str| args.iter().position(|a| a == flag).map(|i| args.get(i + 1).and_then(|n| n.parse::<usize>().ok()).expect("a number of runs"));
+    let runs: Vec<(&str, &SolveOptions)> = match (repeat("--family"), repeat("--compare")) {
+        (Some(n), _) => vec![("family", &family); n],
+        (_, Some(n)) => [("family", &family), ("family, not certified", &uncertified)].repeat(n),
+        _ => vec![("generic", &opts), ("family", &family), ("family, not certified", &uncertified), ("family", &family), ("family, not certified", &uncertified)],
     };
     for (name, o) in runs {
         let mut per_m = [0.0f64; 7];

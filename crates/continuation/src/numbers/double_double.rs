@@ -251,32 +251,41 @@ impl Ring for DualDD {
 
 /// Solve A x = b in double-double arithmetic by Gaussian elimination with partial
 /// pivoting (A column-major: `a[j][i]` is entry (i, j)); None when a pivot vanishes.
-pub fn solve_dd<const N: usize>(mut a: [[ComplexDD; N]; N], mut b: [ComplexDD; N]) -> Option<[ComplexDD; N]> {
+pub fn solve_dd<const N: usize>(a: [[ComplexDD; N]; N], b: [ComplexDD; N]) -> Option<[ComplexDD; N]> {
+    Some(solve_dd_columns(a, [b])?[0])
+}
+
+/// Solve A X = B for the K columns of B with one elimination (the inverse of A for B = I),
+/// as `solve_dd` does for each.
+pub fn solve_dd_columns<const N: usize, const K: usize>(mut a: [[ComplexDD; N]; N], mut b: [[ComplexDD; N]; K]) -> Option<[[ComplexDD; N]; K]> {
     for k in 0..N {
         let p = (k..N).max_by(|&i, &j| a[k][i].to_c().norm_sqr().total_cmp(&a[k][j].to_c().norm_sqr()))?;
         let pivot = a[k][p].to_c().norm_sqr();
         if pivot == 0.0 || !pivot.is_finite() {
             return None;
         }
-        for column in a.iter_mut() {
+        for column in a.iter_mut().chain(b.iter_mut()) {
             column.swap(k, p);
         }
-        b.swap(k, p);
         let inv = a[k][k].inv();
         for i in k + 1..N {
             let l = a[k][i] * inv;
             for j in k + 1..N {
                 a[j][i] = a[j][i] - l * a[j][k];
             }
-            b[i] = b[i] - l * b[k];
+            for column in b.iter_mut() {
+                column[i] = column[i] - l * column[k];
+            }
         }
     }
-    for k in (0..N).rev() {
-        let mut v = b[k];
-        for j in k + 1..N {
-            v = v - a[j][k] * b[j];
+    for column in b.iter_mut() {
+        for k in (0..N).rev() {
+            let mut v = column[k];
+            for j in k + 1..N {
+                v = v - a[j][k] * column[j];
+            }
+            column[k] = v * a[k][k].inv();
         }
-        b[k] = v * a[k][k].inv();
     }
     Some(b)
 }
