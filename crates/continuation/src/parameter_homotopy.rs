@@ -12,7 +12,7 @@ use crate::endpoints::Symmetry;
 use crate::linalg::{Layout, Lu};
 use crate::numbers::double_double::ComplexDD;
 use crate::numbers::series::Affine;
-use crate::precision::{polish_extended, track_extended, ExtendedSystem};
+use crate::precision::{polish_extended, track_extended, ExtendedSystem, EXTENDED_MAX_STEPS};
 use crate::system::{extended_parameter_derivative, extended_residual, extended_residual_and_jacobian, Parameters, System, SystemExpansion};
 use crate::tracker::{refine, refine_extended, track_pade, Homotopy, PathStatus, TaylorHomotopy, TrackerOptions};
 use nalgebra::{SMatrix, SVector};
@@ -181,8 +181,9 @@ pub fn track_leg<S: System<N, N1>, const N: usize, const N1: usize>(
         // Double precision ran out: the rest of the path in double-double arithmetic, from
         // where it stopped, else (a point too inaccurate for Newton's method to converge
         // from) from the last point before its corrector first stagnated.
-        let dd = track_extended(&h, &res.z, res.t, EXTENDED_FIRST_STEP)
-            .or_else(|| (res.healthy.1 < res.t).then(|| track_extended(&h, &res.healthy.0, res.healthy.1, EXTENDED_FIRST_STEP)).flatten());
+        let steps = opts.max_steps.min(EXTENDED_MAX_STEPS);
+        let dd = track_extended(&h, &res.z, res.t, EXTENDED_FIRST_STEP, steps)
+            .or_else(|| (res.healthy.1 < res.t).then(|| track_extended(&h, &res.healthy.0, res.healthy.1, EXTENDED_FIRST_STEP, steps)).flatten());
         if let Some(w) = dd {
             (res.z, res.t, res.status, res.extended) = (w, 1.0, PathStatus::Success, true);
         }

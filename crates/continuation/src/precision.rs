@@ -63,9 +63,10 @@ pub fn polish_extended<H: ExtendedSystem<N>, const N: usize>(h: &H, z: &SVector<
     None
 }
 
-/// Steps allowed to a path tracked in double-double arithmetic: such paths are the few that
-/// double precision could not finish, and each step costs about a millisecond.
-const EXTENDED_MAX_STEPS: usize = 10000;
+/// Steps allowed to a path tracked in double-double arithmetic (at most the tracker's own
+/// `max_steps`): such paths are the few that double precision could not finish, and each
+/// step costs about a millisecond.
+pub const EXTENDED_MAX_STEPS: usize = 10000;
 /// Relative size of the first Newton update (the predictor error) that the step size aims
 /// at, and above which a step is rejected.
 const EXTENDED_TARGET_ERROR: f64 = 1e-6;
@@ -142,8 +143,9 @@ fn runge_kutta_extended<H: ExtendedSystem<N>, const N: usize>(h: &H, w: &[Comple
 /// reaches 1e18 to 1e21, where a double-precision factorisation is noise and the corrector cannot
 /// converge). Runge-Kutta 4 predictor on the tangent, double-double Newton corrector; the
 /// step follows the first update, whose size grows like the step's fifth power. Returns the
-/// point at t = 1 rounded to doubles, or None when the steps run out or shrink below 1e-15.
-pub fn track_extended<H: ExtendedSystem<N>, const N: usize>(h: &H, z: &SVector<C, N>, t0: f64, initial_step: f64) -> Option<SVector<C, N>> {
+/// point at t = 1 rounded to doubles, or None when the `max_steps` steps (accepted and
+/// rejected) run out or shrink below 1e-15.
+pub fn track_extended<H: ExtendedSystem<N>, const N: usize>(h: &H, z: &SVector<C, N>, t0: f64, initial_step: f64, max_steps: usize) -> Option<SVector<C, N>> {
     // the point where double precision stopped is only as accurate as its corrector was
     let (mut w, mut t) = (correct_extended(h, to_dd(z), t0)?.0, t0);
     let mut step = initial_step.min(1.0 - t0);
@@ -152,7 +154,7 @@ pub fn track_extended<H: ExtendedSystem<N>, const N: usize>(h: &H, z: &SVector<C
         let tangent = extended_tangent(h, &w, t)?;
         loop {
             steps += 1;
-            if steps > EXTENDED_MAX_STEPS {
+            if steps > max_steps {
                 return None;
             }
             let t_next = if step >= 1.0 - t { 1.0 } else { t + step };
