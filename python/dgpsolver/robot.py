@@ -102,7 +102,7 @@ def to_user_units(values: Any, unit: float, what: str) -> np.ndarray:
     """Dimensionless results times their unit; a ValueError where that leaves the
     floating-point range (what: "position", "tension", ...)."""
     with np.errstate(over="ignore", invalid="ignore"):
-        out = np.asarray(values) * unit
+        out = np.asarray(np.asarray(values) * unit)
     if not np.all(np.isfinite(out)):
         kind = "force" if what.startswith("tension") else "length"
         raise ValueError(f"a solution's {what} is beyond the floating-point range (1.8e308) in these units:"

@@ -29,7 +29,7 @@ FLAG_NAMES = {-2: "not admissible", -1: "negative tension", 0: "nonnegative tens
 def _complex(values: Any) -> np.ndarray:
     """The engine's [re, im] pairs (nested) as a complex array."""
     array = np.asarray(values, dtype=float)
-    return array[..., 0] + 1j * array[..., 1]
+    return np.asarray(array[..., 0] + 1j * array[..., 1])
 
 
 @dataclass

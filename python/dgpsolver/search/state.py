@@ -110,7 +110,7 @@ class SearchState:
 
     @property
     def z(self) -> np.ndarray:
-        return np.array(self.z_re) + 1j * np.array(self.z_im)
+        return np.asarray(np.array(self.z_re) + 1j * np.array(self.z_im))
 
     def set_z(self, z: np.ndarray) -> None:
         self.z_re, self.z_im = z.real.tolist(), z.imag.tolist()
