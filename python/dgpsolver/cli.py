@@ -23,7 +23,7 @@ import numpy as np
 
 from ._core import __version__
 from .dgp.cli import add_solve_command
-from .engine import abandoned
+from .engine import abandoned, raise_unless_held
 from .errors import (EXIT_BAD_INPUT, EXIT_BROKEN_PIPE, EXIT_INCOMPLETE, EXIT_INTERNAL,  # noqa: F401
                      EXIT_INTERRUPTED, EXIT_OK, PROG, Terminated, UsageError)
 from .igp.cli import add_igp_command
@@ -128,9 +128,7 @@ def _signals_handled() -> Iterator[None]:
     def handler(signum: int, frame: Optional[FrameType]) -> None:
         for s in numbers:
             signal.signal(s, signal.SIG_IGN)
-        if signum == signal.SIGINT:
-            raise KeyboardInterrupt()
-        raise Terminated(signum)
+        raise_unless_held(KeyboardInterrupt() if signum == signal.SIGINT else Terminated(signum))
 
     for s in numbers:
         signal.signal(s, handler)

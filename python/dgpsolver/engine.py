@@ -18,13 +18,14 @@ the machine's cores are cut to the cores (`threads_option`).
 from __future__ import annotations
 
 import atexit
+import contextlib
 import math
 import numbers
 import os
 import re
 import threading
 import time
-from typing import Any, Callable, Optional, Protocol, TextIO, TypeVar
+from typing import Any, Callable, Iterator, Optional, Protocol, TextIO, TypeVar
 
 from .errors import PROG
 
@@ -80,7 +81,11 @@ def call(fn: Callable[..., T], *args: Any, deadline: Optional[float] = None,
     if threading.current_thread() is not threading.main_thread():
         return _call_here(fn, args, kwargs, deadline, handle)
     outcome: dict[str, Any] = {}
-    finished = threading.Event()
+    # A plain lock, held until the call returns: a signal that interrupts its acquire raises
+    # there and leaves nothing half-done, where Event.wait, interrupted while it takes back
+    # its condition's lock, fails with "release unlocked lock" instead of the signal's error.
+    running = threading.Lock()
+    running.acquire()
 
     def work() -> None:
         try:
@@ -88,11 +93,13 @@ def call(fn: Callable[..., T], *args: Any, deadline: Optional[float] = None,
         except BaseException as exc:  # handed to the waiting thread
             outcome["error"] = exc
         finally:
-            finished.set()
+            outcome["finished"] = True
+            running.release()
 
     worker = threading.Thread(target=work, name="dgpsolver-engine", daemon=True)
     _workers.add(worker)
-    worker.start()
+    with signals_held():
+        worker.start()
     try:
         while True:
             wait = heartbeat_seconds if heartbeat is not None else 3600.0
@@ -101,20 +108,61 @@ def call(fn: Callable[..., T], *args: Any, deadline: Optional[float] = None,
                 if left <= 0:
                     raise DeadlineReached()
                 wait = min(wait, left)
-            if finished.wait(wait):
+            if running.acquire(timeout=wait):
                 break
             if heartbeat is not None:
                 heartbeat()
     except BaseException:  # the deadline, a signal (KeyboardInterrupt, SystemExit), a failing heartbeat
         if handle is not None:
             handle.cancel()
-            if finished.wait(CANCEL_WAIT):
+            if _finishes(outcome, CANCEL_WAIT):
                 _workers.discard(worker)
         raise
     _workers.discard(worker)
     if "error" in outcome:
         raise outcome["error"]
     return outcome["value"]  # type: ignore[no-any-return]
+
+
+class _Held:
+    """Signal handlers' exceptions held back (see `signals_held`)."""
+    depth = 0
+    pending: Optional[BaseException] = None
+
+
+@contextlib.contextmanager
+def signals_held() -> Iterator[None]:
+    """A block that a signal handler's exception must not cut in the middle: Thread.start
+    waits on an Event, which an exception raised inside it can leave locked for ever. A
+    handler that raises through `raise_unless_held` raises when the block ends instead."""
+    _Held.depth += 1
+    try:
+        yield
+    finally:
+        _Held.depth -= 1
+        if _Held.depth == 0 and _Held.pending is not None:
+            exc, _Held.pending = _Held.pending, None
+            raise exc
+
+
+def raise_unless_held(exc: BaseException) -> None:
+    """For a signal handler: raise exc now, or at the end of the `signals_held` block that
+    the main thread is in."""
+    if _Held.depth:
+        _Held.pending = exc
+        return
+    raise exc
+
+
+def _finishes(outcome: dict[str, Any], seconds: float) -> bool:
+    """Whether the cancelled call of `call` returns within `seconds` (polled: no lock is
+    taken that a second signal could leave half-acquired)."""
+    end = time.monotonic() + seconds
+    while not outcome.get("finished"):
+        if time.monotonic() >= end:
+            return False
+        time.sleep(0.01)
+    return True
 
 
 def paths_heartbeat(progress: Optional[Callable[[int, int], None]], handle: Handle) -> Optional[Callable[[], None]]:

@@ -118,3 +118,47 @@ def test_study_keeps_its_samples_and_says_how_to_resume(tmp_path, signum, word):
     assert err == (f"dgpsolver: {word}: the completed samples are kept in {folder}, run the same command again"
                    " to resume\n")
     assert (folder / "study.json").exists() and leftovers(tmp_path) == []
+
+
+def test_a_signal_while_the_engine_thread_starts_is_raised_after_the_start(monkeypatch):
+    # Thread.start waits on an Event: an exception raised by a signal handler inside that
+    # wait can leave the Event's lock taken ("release unlocked lock", or a start that never
+    # returns). The handler of the command line raises through raise_unless_held, which
+    # holds the exception until the start is over.
+    import os
+    import threading
+    import traceback
+
+    from dgpsolver import engine
+
+    start = threading.Thread.start
+
+    def start_with_a_signal(thread: threading.Thread) -> None:
+        os.kill(os.getpid(), signal.SIGINT)  # its handler runs at the next Python step, inside start
+        start(thread)
+
+    previous = signal.signal(signal.SIGINT, lambda *_: engine.raise_unless_held(KeyboardInterrupt()))
+    monkeypatch.setattr(threading.Thread, "start", start_with_a_signal)
+    try:
+        with pytest.raises(KeyboardInterrupt) as caught:
+            engine.call(time.sleep, 0.2)
+    finally:
+        signal.signal(signal.SIGINT, previous)
+    files = [frame.filename for frame in traceback.extract_tb(caught.value.__traceback__)]
+    assert files[-1].endswith("engine.py") and not any(f.endswith("threading.py") for f in files)
+    # the thread was started and the call was left to run, as after any signal
+    assert engine.abandoned()
+    time.sleep(0.3)
+    assert not engine.abandoned()
+
+
+def test_raise_unless_held_raises_at_once_outside_a_held_block():
+    from dgpsolver import engine
+    with pytest.raises(KeyboardInterrupt):
+        engine.raise_unless_held(KeyboardInterrupt())
+    with pytest.raises(KeyboardInterrupt):
+        with engine.signals_held():
+            with engine.signals_held():
+                engine.raise_unless_held(KeyboardInterrupt())
+                reached = True  # nested blocks: the exception waits for the outermost end
+            assert reached
