@@ -8,9 +8,13 @@ command -v cargo >/dev/null || { echo "install.sh: cargo not found; install a Ru
 .venv/bin/python -m pip install --quiet --upgrade pip
 .venv/bin/python -m pip install --quiet "maturin>=1.5,<2" numpy pytest
 .venv/bin/maturin develop --release --quiet --extras test,dask
-# Chromium renders the HTML views in the browser tests (tests/python/test_pictures.py); as
-# root with apt, install Debian's package when it is missing.
-if ! command -v chromium >/dev/null && command -v apt-get >/dev/null && [ "$(id -u)" = 0 ]; then
-    { apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq chromium; } >/dev/null 2>&1 \
-        || echo "install.sh: could not install chromium (the browser tests need it)" >&2
+# Debian packages of the tests, installed when missing (as root with apt): Chromium renders
+# the HTML views in the browser tests (tests/python/test_pictures.py), PHCpack's blackbox
+# solver is the independent solve of tests/python/test_phcpack.py.
+missing=()
+command -v chromium >/dev/null || missing+=(chromium)
+command -v phc >/dev/null || missing+=(phcpack)
+if [ ${#missing[@]} -gt 0 ] && command -v apt-get >/dev/null && [ "$(id -u)" = 0 ]; then
+    { apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq "${missing[@]}"; } >/dev/null 2>&1 \
+        || echo "install.sh: could not install ${missing[*]} (the tests need them)" >&2
 fi

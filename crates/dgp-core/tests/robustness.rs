@@ -1,10 +1,10 @@
 //! Completeness over random robots drawn as in thesis section 5.2 (cable subsets of random
 //! 6-cable robots), on the default setting. A short result must always say so.
 //!
-//! Measured on these seeds: 200 of 200 complete for every m (1000 of 1000); 99.5% is
-//! asserted here. The hardest robots have pairs of huge solutions (|G| ~ 1e3-1e4 times the
-//! robot's size), which need the corrector's extended-precision residuals
-//! (tests/extended_precision.rs). Residuals are held to 1e-10 wherever the solution is not
+//! Measured on these seeds: 200 of 200 complete and proven complete (every solution
+//! certified) for every m (1000 of 1000); 99.5% of each is asserted here. The hardest
+//! robots have pairs of huge solutions (|G| ~ 1e3-1e4 times the robot's size), which need
+//! the corrector's extended-precision residuals (tests/extended_precision.rs). Residuals are held to 1e-10 wherever the solution is not
 //! ill-conditioned (condition number below 1e10 in the dimensionless frame).
 
 use dgp_core::sampling::HexagonSampler;
@@ -21,7 +21,7 @@ fn run(m: usize) {
     let sampler = HexagonSampler::default();
     let opts = SolveOptions::default();
     let mut rng = ChaCha8Rng::seed_from_u64(5200 + m as u64);
-    let mut complete = 0;
+    let (mut complete, mut proven) = (0, 0);
     for _ in 0..ROBOTS_PER_M {
         let robot = sampler.sample(&mut rng);
         let mut group = sample(&mut rng, 6, m).into_vec();
@@ -33,10 +33,13 @@ fn run(m: usize) {
             let bound = if s.condition < ILL_CONDITIONED { 1e-10 } else { 1e-8 };
             assert!(s.residual < bound, "m = {m}: residual {} at condition {:.1e}", s.residual, s.condition);
         }
+        assert!(!report.proven_complete || report.complete, "m = {m}: proven but not complete");
         complete += report.complete as usize;
+        proven += report.proven_complete as usize;
     }
-    println!("m = {m}: {complete} of {ROBOTS_PER_M} random robots complete");
+    println!("m = {m}: {complete} of {ROBOTS_PER_M} random robots complete, {proven} proven complete");
     assert!(complete as f64 >= MIN_COMPLETE_FRACTION * ROBOTS_PER_M as f64, "m = {m}: only {complete} of {ROBOTS_PER_M} complete");
+    assert!(proven as f64 >= MIN_COMPLETE_FRACTION * ROBOTS_PER_M as f64, "m = {m}: only {proven} of {ROBOTS_PER_M} proven complete");
 }
 
 #[test]
