@@ -82,6 +82,12 @@ pub trait System<const N: usize, const N1: usize>: Sync {
         (*f, *jac) = self.homogeneous_residual_and_jacobian(w, p, patch);
     }
 
+    /// Unknowns that each equation holds with degree at most one (the multipliers of a
+    /// balance), if the system has some (see `LinearUnknowns`).
+    fn linear_unknowns(&self) -> Option<LinearUnknowns<N>> {
+        None
+    }
+
     /// Where `homogeneous_residual_and_jacobian_into` stores the Jacobian's entries.
     fn jacobian_layout(&self) -> Layout<N1> {
         Layout::dense()
@@ -104,6 +110,17 @@ pub trait System<const N: usize, const N1: usize>: Sync {
         let (f, jac) = generic_residual_and_jacobian(self, &w, p, &SVector::zeros());
         (f.fixed_rows::<N>(0).into_owned(), jac.fixed_view::<N, N>(0, 0).into_owned())
     }
+}
+
+/// Unknowns l (entries `unknowns` of z) that each affine equation holds with degree at most
+/// one, and the equations that hold them. Where they are huge, two roots can be neighbours
+/// through infinity in l alone (the tensions of a cable robot on either side of a
+/// configuration where its cables' wrenches are dependent), and close in the chart where l
+/// is projective: l = l^ / mu, each equation k that holds l multiplied by mu.
+#[derive(Clone, Debug)]
+pub struct LinearUnknowns<const N: usize> {
+    pub unknowns: std::ops::Range<usize>,
+    pub in_equation: [bool; N],
 }
 
 /// The patch equation `patch . w - 1` on a ring.

@@ -41,14 +41,20 @@ def config_text(m: int, p: "npt.ArrayLike", comment: str = "") -> str:
 
 
 def real_table(m: int, p: "npt.ArrayLike", seed: int = 7) -> str:
-    """The real solutions of the robot of p (frame of section 3.1): G, Rodrigues parameters, tensions."""
+    """The real solutions of the robot of p (frame of section 3.1): G, Rodrigues parameters,
+    tensions, with as many decimals (6 at least) as it takes for no two rows to read alike."""
     result = solve_taut(thesis_frame(m, p), seed=seed)
     real = result.solutions.real()
     header = ["conf", "x", "y", "z", "e1", "e2", "e3"] + [f"tau{i + 1}" for i in range(m)]
-    rows = [[str(k + 1)] + [f"{v:.6f}" for v in real.position[k]] + [f"{v:.6f}" for v in real.rodrigues[k]]
-            + [f"{v:.6f}" for v in real.tensions[k]] for k in range(len(real))]
+    values = [[*real.position[k], *real.rodrigues[k], *real.tensions[k]] for k in range(len(real))]
+    for decimals in range(6, 16):
+        cells = [[f"{v:.{decimals}f}" for v in row] for row in values]
+        if len({tuple(c) for c in cells}) == len(cells):
+            break
+    rows = [[str(k + 1), *c] for k, c in enumerate(cells)] if values else []
     widths = [max([len(h)] + [len(r[c]) for r in rows]) for c, h in enumerate(header)]
-    lines = [f"real solutions: {len(real)} of {result.found} ({result.expected} expected)"]
+    proven = f"{result.verdict}, {int(np.sum(real.real_certified))} proven real"
+    lines = [f"real solutions: {len(real)} of {result.found} ({result.expected} expected; {proven})"]
     lines += ["  ".join(c.rjust(w) for c, w in zip(row, widths)) for row in [header] + rows]
     return "\n".join(lines) + "\n"
 

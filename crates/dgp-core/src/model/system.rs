@@ -10,7 +10,7 @@ use continuation::linalg::{Layout, Lu};
 use continuation::numbers::series::Affine;
 use continuation::numbers::Ring;
 use continuation::start_data::FlatParameters;
-use continuation::system::{Parameters, System};
+use continuation::system::{LinearUnknowns, Parameters, System};
 use nalgebra::{SMatrix, SVector};
 use num_complex::Complex64 as C;
 use rand_chacha::ChaCha8Rng;
@@ -62,6 +62,12 @@ impl<const M: usize, const N: usize, const N1: usize> System<N, N1> for TautCabl
 
     fn relative_residual(&self, z: &SVector<C, N>, p: &Params<M>) -> f64 {
         model::relative_residual::<M, N>(z, p)
+    }
+
+    /// The force-to-length ratios: the force and moment balances are linear in them, the
+    /// unit quaternion and the cable lengths free of them.
+    fn linear_unknowns(&self) -> Option<LinearUnknowns<N>> {
+        Some(LinearUnknowns { unknowns: 7..7 + M, in_equation: std::array::from_fn(|k| k > M) })
     }
 
     fn random_point(&self, rng: &mut ChaCha8Rng) -> Params<M> {
