@@ -153,20 +153,19 @@ impl<const N: usize, const N1: usize> Chart<N, N1> {
     /// The two estimates y + t v of a pair of roots near y (see the module comment), or None
     /// when the Jacobian is exactly singular or the model has no quadratic term.
     fn pair_estimates<S: System<N, N1>>(&self, system: &S, y: &SVector<C, N1>, p: &S::Params) -> Option<[SVector<C, N1>; 2]> {
-        // the near-null directions by two steps of inverse iteration: J^-1 (resp. J^-H) maps
-        // any vector mostly onto the right (left) singular vector of the smallest singular
-        // value, in coordinates scaled by their sizes so that huge ones (tensions) do not
-        // dominate the near-null direction
+        // the near-null directions by inverse iteration, in coordinates scaled by their sizes
+        // so that huge ones (tensions) do not dominate: J^-1 (resp. J^-H) maps any vector
+        // mostly onto the right (left) singular vector of the smallest singular value, and a
+        // step of (J^H J)^-1 (resp. (J J^H)^-1) sharpens it. (J^-1 again would not: for a
+        // matrix that is not normal it maps v onto u^H v times v, and u^H v can vanish.)
         let scale = SVector::<C, N1>::from_fn(|i, _| C::new(1.0 + y[i].norm(), 0.0));
         let jac = self.jacobian(system, y, p);
         let jac = SMatrix::<C, N1, N1>::from_fn(|r, c| jac[(r, c)] * scale[c]);
         let (lu, lu_adjoint) = (Lu::new(jac)?, Lu::new(jac.adjoint())?);
         let start = SVector::<C, N1>::from_fn(|i, _| C::new(1.0 + 0.1 * i as f64, 0.05 * i as f64));
-        let inverse_iteration = |lu: &Lu<N1>| {
-            let once = lu.solve(&start).normalize();
-            lu.solve(&once).normalize()
-        };
-        let (v, u) = (inverse_iteration(&lu).component_mul(&scale), inverse_iteration(&lu_adjoint));
+        let (right, left) = (lu.solve(&start).normalize(), lu_adjoint.solve(&start).normalize());
+        let v = lu.solve(&lu_adjoint.solve(&right)).normalize().component_mul(&scale);
+        let u = lu_adjoint.solve(&lu.solve(&left)).normalize();
         if !v.iter().chain(u.iter()).all(|c| c.re.is_finite() && c.im.is_finite()) {
             return None;
         }
