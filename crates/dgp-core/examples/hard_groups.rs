@@ -3,7 +3,8 @@
 //! to the sampler's centre, then three times by the parameter homotopy from the stored start
 //! and three times from scratch (seeds 1-6); the solutions the first solve missed are listed
 //! with their size and condition number, and those it found with a condition above 1e12.
-//! Run: cargo run --release -p dgp-core --example hard_groups -- groups.json
+//! Run: cargo run --release -p dgp-core --example hard_groups -- groups.json [--family-only]
+//! (--family-only: the study's solve alone, for a quick check of an engine change).
 
 use dgp_core::model::pose::same_solution;
 use dgp_core::robot::Robot;
@@ -28,7 +29,8 @@ fn same(u: &TautSolution, v: &TautSolution) -> bool {
 }
 
 fn main() {
-    let path = std::env::args().nth(1).unwrap();
+    let path = std::env::args().nth(1).expect("usage: hard_groups groups.json [--family-only]");
+    let seeds = if std::env::args().any(|a| a == "--family-only") { 0 } else { 6 };
     let cases: Vec<Case> = serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
     let centre = HexagonSampler::default().centre();
     for case in &cases {
@@ -38,7 +40,7 @@ fn main() {
         let base = solve_group(&case.robot, &case.group, &family).unwrap();
         print!("sample {} group {:?}: family {}/{} ({:.2} s, {} paths)", case.sample, case.group, base.found, base.expected, c.elapsed().as_secs_f64(), base.paths_tracked);
         let mut union: Vec<TautSolution> = base.solutions.clone();
-        for seed in 1..=6u64 {
+        for seed in 1..=seeds {
             let method = if seed > 3 { Method::General } else { Method::Parameter };
             let r = solve_group(&case.robot, &case.group, &SolveOptions { seed, method, ..SolveOptions::default() }).unwrap();
             print!(" | s{seed}{} {}", if seed > 3 { "g" } else { "p" }, r.found);

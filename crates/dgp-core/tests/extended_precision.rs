@@ -157,3 +157,26 @@ fn stalled_huge_pairs_are_finished_in_double_double_arithmetic() {
         }
     }
 }
+
+/// Groups of the seed-1 study (3-136 of sample 311, 3-256 and 4-1256 of sample 363) where
+/// every path from the start systems adapted to the sampler's centre stalls short of a pair
+/// of huge solutions (|G| ~ 7e6 to 4e7, condition ~1e20 to 1e24), in double and in
+/// double-double arithmetic alike, and a solve from scratch stopped at 154 of 156 (214 of
+/// 216) too: the paths from the stored generic start, tracked next, reach the pair.
+#[test]
+fn pairs_that_the_family_paths_miss_are_reached_from_the_generic_start() {
+    let cases: Vec<Case> = serde_json::from_str(include_str!("data/family_stalled_groups.json")).unwrap();
+    let centre = HexagonSampler::default().centre();
+    let groups: Vec<Vec<usize>> = cases.iter().map(|c| c.group.clone()).collect();
+    let starts = family_starts(&centre, &groups, &SolveOptions::default()).unwrap();
+    let family = SolveOptions { starts: Some(Arc::new(starts)), ..SolveOptions::default() };
+    let reports: Vec<TautReport> = cases.par_iter().map(|c| solve_group(&c.robot, &c.group, &family).unwrap()).collect();
+    for (c, r) in cases.iter().zip(&reports) {
+        assert!(r.complete, "group {:?}: {} of {}", c.group, r.found, r.expected);
+        let size = |s: &dgp_core::taut::TautSolution| s.position.iter().map(|x| x.norm()).fold(0.0, f64::max);
+        let huge: Vec<_> = r.solutions.iter().filter(|s| size(s) > 1e6).collect();
+        assert_eq!(huge.len(), 2, "group {:?}: sizes {:?}", c.group, huge.iter().map(|s| size(s)).collect::<Vec<_>>());
+        let gap = (0..3).map(|k| (huge[0].position[k] - huge[1].position[k]).norm()).fold(0.0, f64::max);
+        assert!(gap > 1e-6 * size(huge[0]), "group {:?}: the pair is one point", c.group);
+    }
+}

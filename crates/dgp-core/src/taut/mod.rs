@@ -215,9 +215,20 @@ fn solve_m<const M: usize, const N: usize, const N1: usize>(robot: &Robot, group
     let mut effort = Effort::default();
 
     if opts.method != Method::General {
-        let data = opts.starts.as_ref().and_then(|f| f.get(group)).map_or_else(|| embedded_data(M), Ok)?;
-        let start = data.to_system::<M, N>()?;
-        harvest_group::<M, N, N1>(&start.params, &start.solutions, &target, expected_total, opts, &mut rng, &mut harvest, &mut effort, true);
+        let family = opts.starts.as_ref().and_then(|f| f.get(group));
+        let adapted = family.is_some();
+        let start = family.map_or_else(|| embedded_data(M), Ok)?.to_system::<M, N>()?;
+        // the double-double last resort (seconds a path) only after the generic start's paths
+        harvest_group::<M, N, N1>(&start.params, &start.solutions, &target, expected_total, opts, &mut rng, &mut harvest, &mut effort, !adapted);
+        if adapted && harvest.points.len() < expected_total && !effort.cancelled {
+            // Paths from starts adapted to a family's centre robot can all stall short of a
+            // pair of huge solutions (|G| ~ 1e7 times the robot, condition ~1e22) that the
+            // paths from the stored generic start reach: those paths next, before a solve
+            // from scratch (groups 3-136 of sample 311 and 3-256, 4-1256 of sample 363 of
+            // the seed-1 study).
+            let generic = embedded_data(M)?.to_system::<M, N>()?;
+            harvest_group::<M, N, N1>(&generic.params, &generic.solutions, &target, expected_total, opts, &mut rng, &mut harvest, &mut effort, true);
+        }
     }
     let used_general = match opts.method {
         Method::Parameter => false,
