@@ -2,9 +2,9 @@
 //! systems adapted to the sampler's centre robot (`taut::family_starts`).
 //! Run: RAYON_NUM_THREADS=1 cargo run --release -p dgp-core --example family_speed
 //! Family solves alternate with and without certification (`SolveOptions::certify`).
-//! With `-- --family N` only the family solve runs, N times (for profiling); with
-//! `-- --compare N` certified and uncertified family solves alternate N times each
-//! (`bench/bench_certify.py`).
+//! With `-- --family N` only the family solve runs, N times (for profiling), with
+//! `-- --uncertified N` only the uncertified one; with `-- --compare N` certified and
+//! uncertified family solves alternate N times each (`bench/bench_certify.py`).
 
 use dgp_core::sampling::HexagonSampler;
 use dgp_core::taut::{family_starts, solve_group, SolveOptions};
@@ -25,9 +25,10 @@ fn main() {
     let robot = sampler.sample(&mut ChaCha8Rng::seed_from_u64(1));
     let args: Vec<String> = std::env::args().collect();
     let repeat = |flag: &str| args.iter().position(|a| a == flag).map(|i| args.get(i + 1).and_then(|n| n.parse::<usize>().ok()).expect("a number of runs"));
-    let runs: Vec<(&str, &SolveOptions)> = match (repeat("--family"), repeat("--compare")) {
-        (Some(n), _) => vec![("family", &family); n],
-        (_, Some(n)) => [("family", &family), ("family, not certified", &uncertified)].repeat(n),
+    let runs: Vec<(&str, &SolveOptions)> = match (repeat("--family"), repeat("--uncertified"), repeat("--compare")) {
+        (Some(n), _, _) => vec![("family", &family); n],
+        (_, Some(n), _) => vec![("family, not certified", &uncertified); n],
+        (_, _, Some(n)) => [("family", &family), ("family, not certified", &uncertified)].repeat(n),
         _ => vec![("generic", &opts), ("family", &family), ("family, not certified", &uncertified), ("family", &family), ("family, not certified", &uncertified)],
     };
     for (name, o) in runs {

@@ -11,7 +11,7 @@ use continuation::parameter_homotopy::ParameterHomotopy;
 use dgp_core::model::system::TautCables;
 use dgp_core::robot::Robot;
 use dgp_core::sampling::HexagonSampler;
-use dgp_core::taut::{family_starts, solve_group, Method, SolveOptions, TautReport};
+use dgp_core::taut::{family_starts, solve_group, Method, SolveOptions, TautReport, TautSolution};
 use std::sync::Arc;
 use dgp_core::taut::start_systems::{embedded_data, EXPECTED_SOLUTIONS};
 use continuation::tracker::Homotopy;
@@ -130,6 +130,31 @@ fn the_conjugate_of_a_huge_solution_is_accepted_like_the_solution() {
     }
 }
 
+/// Solve each case as a study does (family starts, the default method), check that it is
+/// complete with exactly two distinct solutions of |G| > 1e6, and return that pair.
+fn complete_with_a_huge_pair(cases_json: &str) -> Vec<(Vec<usize>, [TautSolution; 2])> {
+    let cases: Vec<Case> = serde_json::from_str(cases_json).unwrap();
+    let centre = HexagonSampler::default().centre();
+    let groups: Vec<Vec<usize>> = cases.iter().map(|c| c.group.clone()).collect();
+    let starts = family_starts(&centre, &groups, &SolveOptions::default()).unwrap();
+    let family = SolveOptions { starts: Some(Arc::new(starts)), ..SolveOptions::default() };
+    let reports: Vec<TautReport> = cases.par_iter().map(|c| solve_group(&c.robot, &c.group, &family).unwrap()).collect();
+    let size = |s: &TautSolution| s.position.iter().map(|x| x.norm()).fold(0.0, f64::max);
+    cases
+        .iter()
+        .zip(reports)
+        .map(|(c, r)| {
+            assert!(r.complete, "group {:?}: {} of {}", c.group, r.found, r.expected);
+            let huge: Vec<TautSolution> = r.solutions.into_iter().filter(|s| size(s) > 1e6).collect();
+            let sizes: Vec<f64> = huge.iter().map(size).collect();
+            let pair: [TautSolution; 2] = huge.try_into().unwrap_or_else(|_| panic!("group {:?}: sizes {sizes:?}", c.group));
+            let gap = (0..3).map(|k| (pair[0].position[k] - pair[1].position[k]).norm()).fold(0.0, f64::max);
+            assert!(gap > 1e-6 * size(&pair[0]), "group {:?}: the pair is one point", c.group);
+            (c.group.clone(), pair)
+        })
+        .collect()
+}
+
 /// Groups of the seed-1 study (samples 213, 247 and 307 of the section-5.2 sampler) with a
 /// pair of still larger solutions (|G| ~ 1e6 to 1e7, condition numbers ~1e20) on whose
 /// paths the double-precision corrector cannot converge before t = 1: every solve, from any
@@ -137,23 +162,12 @@ fn the_conjugate_of_a_huge_solution_is_accepted_like_the_solution() {
 /// double-double arithmetic (`precision::track_extended`).
 #[test]
 fn stalled_huge_pairs_are_finished_in_double_double_arithmetic() {
-    let cases: Vec<Case> = serde_json::from_str(include_str!("data/stalled_pair_groups.json")).unwrap();
-    let centre = HexagonSampler::default().centre();
-    let groups: Vec<Vec<usize>> = cases.iter().map(|c| c.group.clone()).collect();
-    let starts = family_starts(&centre, &groups, &SolveOptions::default()).unwrap();
-    let family = SolveOptions { starts: Some(Arc::new(starts)), ..SolveOptions::default() };
-    let reports: Vec<TautReport> = cases.par_iter().map(|c| solve_group(&c.robot, &c.group, &family).unwrap()).collect();
-    for (c, r) in cases.iter().zip(&reports) {
-        assert!(r.complete, "group {:?}: {} of {}", c.group, r.found, r.expected);
-        let size = |s: &dgp_core::taut::TautSolution| s.position.iter().map(|x| x.norm()).fold(0.0, f64::max);
-        let huge: Vec<_> = r.solutions.iter().filter(|s| size(s) > 1e6).collect();
-        assert_eq!(huge.len(), 2, "group {:?}: sizes {:?}", c.group, huge.iter().map(|s| size(s)).collect::<Vec<_>>());
-        // two distinct solutions, each satisfying the equations to the rounding of terms of
-        // size |G|^2 evaluated in doubles (about u |G| relative)
-        let gap = (0..3).map(|k| (huge[0].position[k] - huge[1].position[k]).norm()).fold(0.0, f64::max);
-        assert!(gap > 1e-6 * size(huge[0]), "group {:?}: the pair is one point", c.group);
-        for s in &huge {
-            assert!(s.residual < 1e-13 * size(s), "group {:?}: residual {:.1e} at |G| {:.1e}", c.group, s.residual, size(s));
+    for (group, pair) in complete_with_a_huge_pair(include_str!("data/stalled_pair_groups.json")) {
+        // each satisfies the equations to the rounding of terms of size |G|^2 evaluated in
+        // doubles (about u |G| relative)
+        for s in &pair {
+            let size = s.position.iter().map(|x| x.norm()).fold(0.0, f64::max);
+            assert!(s.residual < 1e-13 * size, "group {group:?}: residual {:.1e} at |G| {size:.1e}", s.residual);
         }
     }
 }
@@ -165,18 +179,5 @@ fn stalled_huge_pairs_are_finished_in_double_double_arithmetic() {
 /// 216) too: the paths from the stored generic start, tracked next, reach the pair.
 #[test]
 fn pairs_that_the_family_paths_miss_are_reached_from_the_generic_start() {
-    let cases: Vec<Case> = serde_json::from_str(include_str!("data/family_stalled_groups.json")).unwrap();
-    let centre = HexagonSampler::default().centre();
-    let groups: Vec<Vec<usize>> = cases.iter().map(|c| c.group.clone()).collect();
-    let starts = family_starts(&centre, &groups, &SolveOptions::default()).unwrap();
-    let family = SolveOptions { starts: Some(Arc::new(starts)), ..SolveOptions::default() };
-    let reports: Vec<TautReport> = cases.par_iter().map(|c| solve_group(&c.robot, &c.group, &family).unwrap()).collect();
-    for (c, r) in cases.iter().zip(&reports) {
-        assert!(r.complete, "group {:?}: {} of {}", c.group, r.found, r.expected);
-        let size = |s: &dgp_core::taut::TautSolution| s.position.iter().map(|x| x.norm()).fold(0.0, f64::max);
-        let huge: Vec<_> = r.solutions.iter().filter(|s| size(s) > 1e6).collect();
-        assert_eq!(huge.len(), 2, "group {:?}: sizes {:?}", c.group, huge.iter().map(|s| size(s)).collect::<Vec<_>>());
-        let gap = (0..3).map(|k| (huge[0].position[k] - huge[1].position[k]).norm()).fold(0.0, f64::max);
-        assert!(gap > 1e-6 * size(huge[0]), "group {:?}: the pair is one point", c.group);
-    }
+    complete_with_a_huge_pair(include_str!("data/family_stalled_groups.json"));
 }

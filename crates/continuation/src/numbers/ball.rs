@@ -122,27 +122,54 @@ impl Ring for Ball {
 /// v + sum_k d_k e_k with e_j e_k = 0 on balls (`Ball` or `BallDD`): a formula evaluated on
 /// it encloses its value and its whole gradient over a box in one pass (2K + 1 ball
 /// products per product, where K evaluations on one-direction duals would take 3K).
+///
+/// Most intermediate values of a model's formula depend on a few unknowns only (a cable's
+/// length on the position and the quaternion, not on the other cables' tensions): the
+/// derivatives that are exactly zero are marked so, and the operations skip them. Sums and
+/// products with an exact zero are exact, so the enclosures are those of the full
+/// computation, or tighter.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Jet<T, const K: usize> {
     pub v: T,
+    /// d_k; exactly zero where bit k of `nonzero` is clear.
     pub d: [T; K],
+    nonzero: u64,
 }
 
 /// The jets of double-precision balls.
 pub type BallJet<const K: usize> = Jet<Ball, K>;
 
 impl<T: Ring, const K: usize> Jet<T, K> {
+    const ZERO_DERIVATIVES: () = assert!(K <= 64, "a jet tracks at most 64 derivatives");
+
     /// The ball around the k-th unknown: derivative e_k.
     pub fn variable(v: T, k: usize) -> Self {
-        Jet { v, d: std::array::from_fn(|j| T::constant(C::new(if j == k { 1.0 } else { 0.0 }, 0.0))) }
+        let () = Self::ZERO_DERIVATIVES;
+        Jet { v, d: std::array::from_fn(|j| T::constant(C::new(if j == k { 1.0 } else { 0.0 }, 0.0))), nonzero: 1 << k }
     }
+
+    #[inline(always)]
+    fn has(&self, k: usize) -> bool {
+        self.nonzero >> k & 1 == 1
+    }
+}
+
+#[inline(always)]
+fn zero<T: Ring>() -> T {
+    T::constant(C::new(0.0, 0.0))
 }
 
 impl<T: Ring, const K: usize> Add for Jet<T, K> {
     type Output = Self;
     #[inline(always)]
     fn add(self, o: Self) -> Self {
-        Jet { v: self.v + o.v, d: std::array::from_fn(|k| self.d[k] + o.d[k]) }
+        let d = std::array::from_fn(|k| match (self.has(k), o.has(k)) {
+            (true, true) => self.d[k] + o.d[k],
+            (true, false) => self.d[k],
+            (false, true) => o.d[k],
+            (false, false) => zero(),
+        });
+        Jet { v: self.v + o.v, d, nonzero: self.nonzero | o.nonzero }
     }
 }
 
@@ -150,7 +177,13 @@ impl<T: Ring, const K: usize> Sub for Jet<T, K> {
     type Output = Self;
     #[inline(always)]
     fn sub(self, o: Self) -> Self {
-        Jet { v: self.v - o.v, d: std::array::from_fn(|k| self.d[k] - o.d[k]) }
+        let d = std::array::from_fn(|k| match (self.has(k), o.has(k)) {
+            (true, true) => self.d[k] - o.d[k],
+            (true, false) => self.d[k],
+            (false, true) => -o.d[k],
+            (false, false) => zero(),
+        });
+        Jet { v: self.v - o.v, d, nonzero: self.nonzero | o.nonzero }
     }
 }
 
@@ -158,7 +191,7 @@ impl<T: Ring, const K: usize> Neg for Jet<T, K> {
     type Output = Self;
     #[inline(always)]
     fn neg(self) -> Self {
-        Jet { v: -self.v, d: self.d.map(|d| -d) }
+        Jet { v: -self.v, d: self.d.map(|d| -d), nonzero: self.nonzero }
     }
 }
 
@@ -166,7 +199,13 @@ impl<T: Ring, const K: usize> Mul for Jet<T, K> {
     type Output = Self;
     #[inline(always)]
     fn mul(self, o: Self) -> Self {
-        Jet { v: self.v * o.v, d: std::array::from_fn(|k| self.v * o.d[k] + self.d[k] * o.v) }
+        let d = std::array::from_fn(|k| match (self.has(k), o.has(k)) {
+            (true, true) => self.v * o.d[k] + self.d[k] * o.v,
+            (true, false) => self.d[k] * o.v,
+            (false, true) => self.v * o.d[k],
+            (false, false) => zero(),
+        });
+        Jet { v: self.v * o.v, d, nonzero: self.nonzero | o.nonzero }
     }
 }
 
@@ -174,13 +213,14 @@ impl<T: Ring, const K: usize> Mul<C> for Jet<T, K> {
     type Output = Self;
     #[inline(always)]
     fn mul(self, c: C) -> Self {
-        Jet { v: self.v.scale(c), d: self.d.map(|d| d.scale(c)) }
+        let d = std::array::from_fn(|k| if self.has(k) { self.d[k].scale(c) } else { zero() });
+        Jet { v: self.v.scale(c), d, nonzero: self.nonzero }
     }
 }
 
 impl<T: Ring, const K: usize> Ring for Jet<T, K> {
     fn constant(c: C) -> Self {
-        Jet { v: T::constant(c), d: [T::constant(C::new(0.0, 0.0)); K] }
+        Jet { v: T::constant(c), d: [zero(); K], nonzero: 0 }
     }
     fn scale(self, c: C) -> Self {
         self * c
@@ -346,5 +386,26 @@ mod tests {
             assert!(contains(&f.d[0], a * b * 2.0));
             assert!(contains(&f.d[1], a * a));
         }
+    }
+
+    #[test]
+    fn derivatives_marked_zero_are_skipped_and_the_others_match_the_dense_formula() {
+        // g = (z w - 3 z) / 2 - w over K = 4: d_2 and d_3 stay exactly zero, d_0 and d_1
+        // are those of the dense product rule (v e + d v) with its zero terms
+        let (z, w) = (C::new(0.5, 0.25), C::new(-0.3, 0.8));
+        let x = BallJet::<4>::variable(Ball::new(z, 1e-9), 0);
+        let y = BallJet::<4>::variable(Ball::new(w, 1e-9), 1);
+        let g = (x * y - x * C::new(3.0, 0.0)).scale(C::new(0.5, 0.0)) - y;
+        for k in 2..4 {
+            assert_eq!(g.d[k], Ball::point(C::new(0.0, 0.0)));
+        }
+        for k in 0..8 {
+            let (a, b) = (z + C::from_polar(1e-9, k as f64), w + C::from_polar(1e-9, 2.0 * k as f64));
+            assert!(contains(&g.v, (a * b - a * 3.0) * 0.5 - b));
+            assert!(contains(&g.d[0], (b - 3.0) * 0.5));
+            assert!(contains(&g.d[1], a * 0.5 - 1.0));
+        }
+        let dense_d0 = (x.v * y.d[0] + x.d[0] * y.v - x.d[0].scale(C::new(3.0, 0.0))).scale(C::new(0.5, 0.0));
+        assert!(g.d[0].rad <= dense_d0.rad && (g.d[0].mid - dense_d0.mid).norm() <= 1e-15);
     }
 }
