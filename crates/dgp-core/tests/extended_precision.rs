@@ -172,11 +172,13 @@ fn stalled_huge_pairs_are_finished_in_double_double_arithmetic() {
     }
 }
 
-/// Groups of the seed-1 study (3-136 of sample 311, 3-256 and 4-1256 of sample 363) where
-/// every path from the start systems adapted to the sampler's centre stalls short of a pair
-/// of huge solutions (|G| ~ 7e6 to 4e7, condition ~1e20 to 1e24), in double and in
-/// double-double arithmetic alike, and a solve from scratch stopped at 154 of 156 (214 of
-/// 216) too: the paths from the stored generic start, tracked next, reach the pair.
+/// Groups of the seed-1 study (3-136 of sample 311, 3-256 and 4-1256 of sample 363, 3-346
+/// of sample 1134) where every path from the start systems adapted to the sampler's centre
+/// stalls short of a pair of huge solutions (|G| ~ 7e6 to 4e7, condition ~1e20 to 1e24), in
+/// double and in double-double arithmetic alike, and a solve from scratch stopped at 154 of
+/// 156 (214 of 216) too: the paths from the stored generic start, tracked next, reach the
+/// pair. In sample 1134 they do with the random choices of a solve from that start alone
+/// (the generator of the seed afresh), not with the family solve's generator as it stood.
 #[test]
 fn pairs_that_the_family_paths_miss_are_reached_from_the_generic_start() {
     complete_with_a_huge_pair(include_str!("data/family_stalled_groups.json"));

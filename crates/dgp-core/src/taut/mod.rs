@@ -224,10 +224,12 @@ fn solve_m<const M: usize, const N: usize, const N1: usize>(robot: &Robot, group
             // Paths from starts adapted to a family's centre robot can all stall short of a
             // pair of huge solutions (|G| ~ 1e7 times the robot, condition ~1e22) that the
             // paths from the stored generic start reach: those paths next, before a solve
-            // from scratch (groups 3-136 of sample 311 and 3-256, 4-1256 of sample 363 of
-            // the seed-1 study).
+            // from scratch (groups 3-136 of sample 311, 3-256 and 4-1256 of sample 363, 3-346
+            // of sample 1134 of the seed-1 study). With the random choices of a solve from that start alone
+            // (a fresh generator of the same seed), it finds at least what that solve finds.
             let generic = embedded_data(M)?.to_system::<M, N>()?;
-            harvest_group::<M, N, N1>(&generic.params, &generic.solutions, &target, expected_total, opts, &mut rng, &mut harvest, &mut effort, true);
+            let mut generic_rng = ChaCha8Rng::seed_from_u64(opts.seed);
+            harvest_group::<M, N, N1>(&generic.params, &generic.solutions, &target, expected_total, opts, &mut generic_rng, &mut harvest, &mut effort, true);
         }
     }
     let used_general = match opts.method {
