@@ -140,11 +140,11 @@ pub struct Jet<T, const K: usize> {
 pub type BallJet<const K: usize> = Jet<Ball, K>;
 
 impl<T: Ring, const K: usize> Jet<T, K> {
-    const ZERO_DERIVATIVES: () = assert!(K <= 64, "a jet tracks at most 64 derivatives");
+    const FITS_THE_MASK: () = assert!(K <= 64, "`nonzero` has a bit for at most 64 derivatives");
 
     /// The ball around the k-th unknown: derivative e_k.
     pub fn variable(v: T, k: usize) -> Self {
-        let () = Self::ZERO_DERIVATIVES;
+        let () = Self::FITS_THE_MASK;
         Jet { v, d: std::array::from_fn(|j| T::constant(C::new(if j == k { 1.0 } else { 0.0 }, 0.0))), nonzero: 1 << k }
     }
 

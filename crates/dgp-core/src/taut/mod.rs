@@ -207,6 +207,15 @@ fn harvest_group<const M: usize, const N: usize, const N1: usize>(
     harvest_from::<TautCables<M>, N, N1>(&TautCables, start, starts, target, Some(expected_total), &opts.harvest(extended_last_resort), rng, harvest, effort);
 }
 
+/// The start data of a group of m cables: the family's adapted start when `opts.starts`
+/// holds one (true), else the stored generic start (false).
+fn start_data<'a>(opts: &'a SolveOptions, group: &[usize], m: usize) -> Result<(&'a StartSystemData, bool)> {
+    match opts.starts.as_ref().and_then(|f| f.get(group)) {
+        Some(adapted) => Ok((adapted, true)),
+        None => Ok((embedded_data(m)?, false)),
+    }
+}
+
 fn solve_m<const M: usize, const N: usize, const N1: usize>(robot: &Robot, group: &[usize], opts: &SolveOptions) -> Result<TautReport> {
     let target = robot.scaled_params::<M>(group);
     let expected_total = EXPECTED_SOLUTIONS[M] + EXPECTED_BOUNDARY_SOLUTIONS[M];
@@ -215,9 +224,8 @@ fn solve_m<const M: usize, const N: usize, const N1: usize>(robot: &Robot, group
     let mut effort = Effort::default();
 
     if opts.method != Method::General {
-        let family = opts.starts.as_ref().and_then(|f| f.get(group));
-        let adapted = family.is_some();
-        let start = family.map_or_else(|| embedded_data(M), Ok)?.to_system::<M, N>()?;
+        let (data, adapted) = start_data(opts, group, M)?;
+        let start = data.to_system::<M, N>()?;
         // the double-double last resort (seconds a path) only after the generic start's paths
         harvest_group::<M, N, N1>(&start.params, &start.solutions, &target, expected_total, opts, &mut rng, &mut harvest, &mut effort, !adapted);
         if adapted && harvest.points.len() < expected_total && !effort.cancelled {
@@ -225,8 +233,9 @@ fn solve_m<const M: usize, const N: usize, const N1: usize>(robot: &Robot, group
             // pair of huge solutions (|G| ~ 1e7 times the robot, condition ~1e22) that the
             // paths from the stored generic start reach: those paths next, before a solve
             // from scratch (groups 3-136 of sample 311, 3-256 and 4-1256 of sample 363, 3-346
-            // of sample 1134 of the seed-1 study). With the random choices of a solve from that start alone
-            // (a fresh generator of the same seed), it finds at least what that solve finds.
+            // of sample 1134 of the seed-1 study). With the random choices of a solve from
+            // that start alone (a fresh generator of the same seed), it finds at least what
+            // that solve finds.
             let generic = embedded_data(M)?.to_system::<M, N>()?;
             let mut generic_rng = ChaCha8Rng::seed_from_u64(opts.seed);
             harvest_group::<M, N, N1>(&generic.params, &generic.solutions, &target, expected_total, opts, &mut generic_rng, &mut harvest, &mut effort, true);
@@ -256,8 +265,7 @@ fn solve_m<const M: usize, const N: usize, const N1: usize>(robot: &Robot, group
             // gammas, for the root their paths missed
             let mut again = Harvest::default();
             points.iter().for_each(|z| again.add(*z));
-            let data = opts.starts.as_ref().and_then(|f| f.get(group)).map_or_else(|| embedded_data(M), Ok)?;
-            let start = data.to_system::<M, N>()?;
+            let start = start_data(opts, group, M)?.0.to_system::<M, N>()?;
             harvest_group::<M, N, N1>(&start.params, &start.solutions, &target, expected_total, opts, &mut rng, &mut again, &mut effort, true);
             points = again.points.into_points();
             proven = certify_splitting_pairs::<M, N, N1>(&mut points, &target);
