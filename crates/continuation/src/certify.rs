@@ -6,9 +6,10 @@
 //! with rigorous rounding bounds (`numbers::ball`), contains every solution in X. If K(X)
 //! lies in the interior of X, X holds exactly one solution, and it is nonsingular (Krawczyk
 //! 1969; Rump, "Verification methods", Acta Numerica 2010, section 8, for the argument in
-//! any inclusion arithmetic, discs included). F(c) and F'(X) are the generic formula
-//! evaluated on balls and their duals, so the certificate is about the system as written,
-//! at the parameters given (which are doubles: a rounded input is certified as rounded).
+//! any inclusion arithmetic, discs included). F(c) is the generic formula evaluated on
+//! balls and F'(X) the system's Jacobian on balls (`System::affine_jacobian_on`: by default
+//! that formula on jets of balls), so the certificate is about the system as written, at
+//! the parameters given (which are doubles: a rounded input is certified as rounded).
 //!
 //! * Realness: for real parameters F(conj z) = conj F(z), so the conjugate of the unique
 //!   solution in a box that conjugation maps onto itself (centred on the real space) is a
@@ -30,10 +31,10 @@
 
 use crate::endpoints::{SolutionSet, Symmetry};
 use crate::linalg::Lu;
-use crate::numbers::ball::{Ball, BallDD, BallJet, Jet};
+use crate::numbers::ball::{Ball, BallDD};
 use crate::numbers::double_double::{solve_dd, solve_dd_columns, ComplexDD, DoubleDouble};
 use crate::numbers::Ring;
-use crate::system::{extended_residual_and_jacobian, System};
+use crate::system::System;
 use nalgebra::SVector;
 use num_complex::Complex64 as C;
 use rayon::prelude::*;
@@ -97,10 +98,9 @@ fn krawczyk<S: System<N, N1>, const N: usize, const N1: usize>(
     yf: &[Ball; N],
     r: f64,
 ) -> Test {
-    // F'(X) in one pass, on jets of the box (jac[k][row]: column k)
-    let z: [BallJet<N>; N] = std::array::from_fn(|i| BallJet::variable(Ball::new(centre[i], r), i));
-    let f = system.equations(&homogeneous_box::<BallJet<N>, N, N1>(z, BallJet::constant(C::new(1.0, 0.0))), coefficients);
-    let jac: [[Ball; N]; N] = std::array::from_fn(|k| std::array::from_fn(|row| f[row].d[k]));
+    // F'(X) over the box (jac[k][row]: column k)
+    let z: [Ball; N] = std::array::from_fn(|i| Ball::new(centre[i], r));
+    let jac = system.affine_jacobian_on(&z, coefficients);
     // With X_j - c_j the disc of radius r around 0, K_i lies in the disc around c_i - (Y f)_i
     // of radius r sum_j |M_ij|, M = I - Y F'(X) (Rump's form of the test). |M_ij| is bounded
     // from the midpoints and radii of F'(X): M_ij = delta_ij - sum_l Y_il mid_lj, computed
@@ -186,13 +186,12 @@ const EXTENDED_NEWTON: usize = 6;
 fn refine_extended<S: System<N, N1>, const N: usize, const N1: usize>(system: &S, z: &SVector<C, N>, p: &S::Params, real: bool) -> Option<[ComplexDD; N]> {
     let on_real = |c: C| if real { C::new(c.re, 0.0) } else { c };
     let mut c: [ComplexDD; N] = std::array::from_fn(|i| ComplexDD::new(on_real(z[i])));
-    let patch = SVector::<C, N1>::zeros(); // the affine equations: s stays 1
+    let coefficients = system.coefficients(p, p, |c, _| c);
     let size = |v: &[ComplexDD; N]| v.iter().map(|x| x.to_c().norm()).fold(0.0, f64::max);
     for _ in 0..EXTENDED_NEWTON {
-        let w: [ComplexDD; N1] = std::array::from_fn(|i| if i < N { c[i] } else { ComplexDD::new(C::new(1.0, 0.0)) });
-        let (f, jac) = extended_residual_and_jacobian(system, &w, p, &patch);
-        let affine_jac: [[ComplexDD; N]; N] = std::array::from_fn(|col| std::array::from_fn(|row| jac[col][row]));
-        let step = solve_dd(affine_jac, std::array::from_fn(|i| -f[i]))?;
+        let one = ComplexDD::new(C::new(1.0, 0.0));
+        let f = system.equations(&homogeneous_box::<ComplexDD, N, N1>(c, one), &coefficients);
+        let step = solve_dd(system.affine_jacobian_on(&c, &coefficients), std::array::from_fn(|i| -f[i]))?;
         c = std::array::from_fn(|i| c[i] + step[i]);
         if real {
             c.iter_mut().for_each(|v| v.im = DoubleDouble::new(0.0));
@@ -231,16 +230,14 @@ fn certify_extended<S: System<N, N1>, const N: usize, const N1: usize>(
         return Err(format!("the point is not within {MAX_RADIUS:.0e} of a solution (it is {moved:.1e} from the refined one)"));
     }
     // Y: the inverse of the double-double Jacobian at c, column by column
-    let w: [ComplexDD; N1] = std::array::from_fn(|i| if i < N { c[i] } else { ComplexDD::new(C::new(1.0, 0.0)) });
-    let (_, jac) = extended_residual_and_jacobian(system, &w, p, &SVector::<C, N1>::zeros());
-    let affine_jac: [[ComplexDD; N]; N] = std::array::from_fn(|col| std::array::from_fn(|row| jac[col][row]));
+    let coefficients = system.coefficients(p, p, |c, _| c);
+    let affine_jac = system.affine_jacobian_on(&c, &coefficients);
     let identity: [[ComplexDD; N]; N] = std::array::from_fn(|l| std::array::from_fn(|i| ComplexDD::new(C::new(if i == l { 1.0 } else { 0.0 }, 0.0))));
     let Some(inverse) = solve_dd_columns(affine_jac, identity) else { return fail("the Jacobian is singular") };
     let y: [[BallDD; N]; N] = std::array::from_fn(|i| std::array::from_fn(|l| BallDD::point(inverse[l][i]))); // y[i][l]: row i
     if !y.iter().flatten().all(|b| b.is_finite()) {
         return fail("the Jacobian is numerically singular");
     }
-    let coefficients = system.coefficients(p, p, |c, _| c);
     let one = BallDD::constant(C::new(1.0, 0.0));
     let point: [BallDD; N] = std::array::from_fn(|i| BallDD::point(c[i]));
     let f = system.equations(&homogeneous_box::<BallDD, N, N1>(point, one), &coefficients);
@@ -260,14 +257,14 @@ fn certify_extended<S: System<N, N1>, const N: usize, const N1: usize>(
             break;
         }
         // F'(X) over the box around c, then the rows of |I - Y F'(X)| weighted by the radii
-        let x: [Jet<BallDD, N>; N] = std::array::from_fn(|i| Jet::variable(BallDD { mid: c[i], rad: r * scale[i] }, i));
-        let fx = system.equations(&homogeneous_box::<Jet<BallDD, N>, N, N1>(x, Jet::constant(C::new(1.0, 0.0))), &coefficients);
+        let x: [BallDD; N] = std::array::from_fn(|i| BallDD { mid: c[i], rad: r * scale[i] });
+        let jac = system.affine_jacobian_on(&x, &coefficients);
         let mut widest: f64 = 0.0;
         let mut inside = true;
         for i in 0..N {
             let mut row = 0.0;
             for j in 0..N {
-                let product = (0..N).fold(BallDD::constant(C::new(0.0, 0.0)), |sum, l| sum + y[i][l] * fx[l].d[j]);
+                let product = (0..N).fold(BallDD::constant(C::new(0.0, 0.0)), |sum, l| sum + y[i][l] * jac[j][l]);
                 let m = BallDD::constant(C::new(if i == j { 1.0 } else { 0.0 }, 0.0)) - product;
                 row += m.mag() * scale[j];
             }

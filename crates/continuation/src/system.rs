@@ -17,6 +17,7 @@
 
 use crate::endpoints::Symmetry;
 use crate::linalg::{Layout, Lu};
+use crate::numbers::ball::Jet;
 use crate::numbers::double_double::{ComplexDD, DualDD};
 use crate::numbers::series::{Affine, Series};
 use crate::numbers::Ring;
@@ -104,6 +105,14 @@ pub trait System<const N: usize, const N1: usize>: Sync {
         generic_parameter_derivative(self, w, p, dp)
     }
 
+    /// The affine Jacobian F'(z) (s = 1) on a ring, column by column: jac[k][row] is
+    /// dF_row / dz_k. The certificates evaluate it on balls over a box. By default the
+    /// formula on jets (value and gradient through every operation); a system that writes its
+    /// derivatives out spares those passes, and its tests hold it to this default.
+    fn affine_jacobian_on<T: Ring + Mul<C, Output = T>>(&self, z: &[T; N], p: &Self::Coefficients<C>) -> [[T; N]; N] {
+        jet_affine_jacobian(self, z, p)
+    }
+
     /// The affine equations F(z; p) and their Jacobian (the homogeneous ones at s = 1).
     fn residual_and_jacobian(&self, z: &SVector<C, N>, p: &Self::Params) -> (SVector<C, N>, SMatrix<C, N, N>) {
         let w = SVector::<C, N1>::from_fn(|i, _| if i < N { z[i] } else { C::new(1.0, 0.0) });
@@ -121,6 +130,18 @@ pub trait System<const N: usize, const N1: usize>: Sync {
 pub struct LinearUnknowns<const N: usize> {
     pub unknowns: std::ops::Range<usize>,
     pub in_equation: [bool; N],
+}
+
+/// The affine Jacobian on a ring from the generic formula evaluated on jets: the default
+/// of `System::affine_jacobian_on`, and the reference for hand-written ones.
+pub fn jet_affine_jacobian<S, T, const N: usize, const N1: usize>(system: &S, z: &[T; N], p: &S::Coefficients<C>) -> [[T; N]; N]
+where
+    S: System<N, N1> + ?Sized,
+    T: Ring + Mul<C, Output = T>,
+{
+    let w: [Jet<T, N>; N1] = std::array::from_fn(|i| if i < N { Jet::variable(z[i], i) } else { Jet::constant(C::new(1.0, 0.0)) });
+    let f = system.equations(&w, p);
+    std::array::from_fn(|k| std::array::from_fn(|row| f[row].d[k]))
 }
 
 /// The patch equation `patch . w - 1` on a ring.

@@ -2,9 +2,11 @@
 //! continuation engine derives from their generic formulas: the all-taut model's Jacobians
 //! and parameter derivative, and the homogenised Jacobians of the inverse problems'
 //! families. Both sides are independent code; the formulas are themselves checked against
-//! finite differences (`model_derivatives.rs`, and continuation's own tests).
+//! finite differences (`model_derivatives.rs`, and continuation's own tests). The Jacobian
+//! the certificates take over a box is held to the affine one and to enclosing it.
 
-use continuation::system::{generic_parameter_derivative, generic_residual_and_jacobian, Parameters, System};
+use continuation::numbers::ball::Ball;
+use continuation::system::{generic_parameter_derivative, generic_residual_and_jacobian, jet_affine_jacobian, Parameters, System};
 use dgp_core::igp::families::{FixedOrientation, FreeOrientation, Seeded};
 use dgp_core::model::system::TautCables;
 use dgp_core::taut::monodromy::random_params;
@@ -39,6 +41,37 @@ fn compare<S: System<N, N1>, const N: usize, const N1: usize>(system: &S, p: &S:
     let (g1, j1) = generic_residual_and_jacobian(system, &at_one, p, &patch);
     assert!(close(&fa, &g1.fixed_rows::<N>(0).into_owned()) < 1e-13, "{what}: affine residual");
     assert!(close(&ja, &j1.fixed_view::<N, N>(0, 0).into_owned()) < 1e-13, "{what}: affine Jacobian");
+    jacobian_on_rings(system, &z, p, rng, what);
+}
+
+/// The Jacobian on rings that the certificates evaluate over boxes: on numbers, the affine
+/// Jacobian and that of the formula on jets; on balls, an enclosure of the Jacobian at
+/// every point of the box (checked at random points of it, on both sides).
+fn jacobian_on_rings<S: System<N, N1>, const N: usize, const N1: usize>(system: &S, z: &SVector<C, N>, p: &S::Params, rng: &mut ChaCha8Rng, what: &str) {
+    let coefficients = system.coefficients(p, p, |c, _| c);
+    let centre: [C; N] = std::array::from_fn(|i| z[i]);
+    let as_matrix = |jac: [[C; N]; N]| SMatrix::<C, N, N>::from_fn(|row, k| jac[k][row]);
+    let own = as_matrix(system.affine_jacobian_on(&centre, &coefficients));
+    let jets = as_matrix(jet_affine_jacobian(system, &centre, &coefficients));
+    let (_, affine) = system.residual_and_jacobian(z, p);
+    assert!(close(&own, &affine) < 1e-13, "{what}: Jacobian on numbers differs from the affine one by {:.1e}", close(&own, &affine));
+    assert!(close(&jets, &affine) < 1e-13, "{what}: Jacobian on jets differs from the affine one by {:.1e}", close(&jets, &affine));
+    for radius in [1e-9, 1e-3, 0.1] {
+        let balls: [Ball; N] = std::array::from_fn(|i| Ball::new(z[i], radius));
+        let enclosure = system.affine_jacobian_on(&balls, &coefficients);
+        for _ in 0..20 {
+            let y = SVector::<C, N>::from_fn(|i, _| z[i] + C::from_polar(radius * rng.gen_range(0.0..1.0), rng.gen_range(0.0..6.3)));
+            let (_, at_y) = system.residual_and_jacobian(&y, p);
+            for (k, column) in enclosure.iter().enumerate() {
+                for (row, entry) in column.iter().enumerate() {
+                    // the double-precision Jacobian at y is itself rounded: a relative 1e-14
+                    let slack = 1e-14 * (1.0 + at_y[(row, k)].norm());
+                    assert!((at_y[(row, k)] - entry.mid).norm() <= entry.rad + slack,
+                        "{what}: entry ({row}, {k}) at a point of the box of radius {radius:.0e} lies outside its ball");
+                }
+            }
+        }
+    }
 }
 
 fn taut<const M: usize, const N: usize, const N1: usize>(rng: &mut ChaCha8Rng) {

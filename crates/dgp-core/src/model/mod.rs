@@ -558,3 +558,80 @@ pub fn homogeneous_equations_on<T: Ring + Mul<P, Output = T>, P: Copy, const M: 
     }
     f
 }
+
+/// The affine Jacobian (s = 1) of `homogeneous_equations_on` on a ring, its derivatives
+/// written out, column by column: jac[k][row] = dF_row / dz_k. The certificates evaluate it
+/// on balls over a box, where jets would carry every derivative through every operation
+/// (several times the products, and large values to move).
+///   q.q - 1:                       2 q
+///   d_i.d_i - r_i:                 -2 d_i in x, -2 d_i . (dR/dq_k b_i) in q_k
+///   sum lambda_i d_i + F:          -sum lambda_i in x (diagonal), -sum lambda_i dR/dq_k b_i
+///                                  in q_k, d_i in lambda_i
+///   sum lambda_i (x + R b_i) x a_i + x x F:
+///                                  -skew(F + sum lambda_i a_i) in x,
+///                                  sum lambda_i (dR/dq_k b_i) x a_i in q_k,
+///                                  (x + R b_i) x a_i in lambda_i
+pub fn affine_jacobian_on<T: Ring + Mul<C, Output = T>, const M: usize, const N: usize>(z: &[T; N], p: &RingParams<C, M>) -> [[T; N]; N] {
+    debug_assert_eq!(N, M + 7);
+    let zero = T::constant(C::new(0.0, 0.0));
+    let mut jac = [[zero; N]; N];
+    let x = [z[0], z[1], z[2]];
+    let q = [z[3], z[4], z[5], z[6]];
+    let two = C::new(2.0, 0.0);
+    let (a, b, c, d) = (q[0] * two, q[1] * two, q[2] * two, q[3] * two);
+    // dR/dq_k, as `rotation_derivatives`
+    let dr = [
+        [[a, -d, c], [d, a, -b], [-c, b, a]],
+        [[b, c, d], [c, -b, -a], [d, a, -b]],
+        [[-c, b, a], [b, c, d], [-a, d, -c]],
+        [[-d, -a, b], [a, -d, c], [b, c, d]],
+    ];
+    let (rot, _) = rotation_on(q);
+    let (fr, mr) = (1 + M, 4 + M); // first rows of force and moment
+    for k in 0..4 {
+        jac[3 + k][0] = q[k] * two;
+    }
+    let mut lambda_sum = zero;
+    let mut moment_arm: [T; 3] = std::array::from_fn(|r| T::constant(p.load[r])); // F + sum lambda_i a_i
+    for i in 0..M {
+        let li = z[7 + i];
+        let (ai, bi) = (&p.a[i], &p.b[i]);
+        let mat_vec = |m: &[[T; 3]; 3]| -> [T; 3] { std::array::from_fn(|r| m[r][0] * bi[0] + m[r][1] * bi[1] + m[r][2] * bi[2]) };
+        let cols: [[T; 3]; 4] = std::array::from_fn(|k| mat_vec(&dr[k]));
+        let arm: [T; 3] = {
+            let rb = mat_vec(&rot);
+            std::array::from_fn(|r| x[r] + rb[r])
+        };
+        let di: [T; 3] = std::array::from_fn(|r| T::constant(ai[r]) - arm[r]);
+        for r in 0..3 {
+            jac[r][1 + i] = di[r] * -two;
+        }
+        for k in 0..4 {
+            jac[3 + k][1 + i] = (di[0] * cols[k][0] + di[1] * cols[k][1] + di[2] * cols[k][2]) * -two;
+        }
+        let torque = cross_with(&arm, ai);
+        for r in 0..3 {
+            jac[7 + i][fr + r] = di[r];
+            jac[7 + i][mr + r] = torque[r];
+            moment_arm[r] = moment_arm[r] + li * ai[r];
+        }
+        for k in 0..4 {
+            let turn = cross_with(&cols[k], ai);
+            for r in 0..3 {
+                jac[3 + k][fr + r] = jac[3 + k][fr + r] - cols[k][r] * li;
+                jac[3 + k][mr + r] = jac[3 + k][mr + r] + turn[r] * li;
+            }
+        }
+        lambda_sum = lambda_sum + li;
+    }
+    // d(x x v)/dx = -skew(v)
+    let v = moment_arm;
+    let skew = [[zero, -v[2], v[1]], [v[2], zero, -v[0]], [-v[1], v[0], zero]];
+    for r in 0..3 {
+        jac[r][fr + r] = -lambda_sum;
+        for c in 0..3 {
+            jac[c][mr + r] = -skew[r][c];
+        }
+    }
+    jac
+}

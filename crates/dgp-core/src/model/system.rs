@@ -60,6 +60,10 @@ impl<const M: usize, const N: usize, const N1: usize> System<N, N1> for TautCabl
         model::homogeneous_equations_on::<T, Q, M, N1>(w, p)
     }
 
+    fn affine_jacobian_on<T: Ring + Mul<C, Output = T>>(&self, z: &[T; N], p: &RingParams<C, M>) -> [[T; N]; N] {
+        model::affine_jacobian_on::<T, M, N>(z, p)
+    }
+
     fn relative_residual(&self, z: &SVector<C, N>, p: &Params<M>) -> f64 {
         model::relative_residual::<M, N>(z, p)
     }
