@@ -37,6 +37,7 @@ def solve_group_equilibria(
     tracker: Optional[dict[str, float]] = None,
     starts: Optional[FamilyStarts] = None,
     progress: Optional[Progress] = None,
+    certify: bool = True,
 ) -> dict[str, Any]: ...
 
 class Progress:

@@ -15,6 +15,7 @@ from unittest import mock
 import numpy as np
 import pyarrow.parquet as pq
 import pytest
+import dgpsolver
 from conftest import EXAMPLES, solve_once
 from dgpsolver import DgpResult, read_config, solve_taut
 from dgpsolver.cli import main
@@ -58,6 +59,22 @@ def test_table_5_3_every_group_proven_complete_and_every_real_configuration_cert
     confs = result.configurations(min_flag=-2)
     assert len(confs) == 114  # 110 listed in the files, and the inverted one-cable configurations
     assert all(c.certified and c.real_certified for c in confs)
+
+
+def test_a_solve_without_certificates_finds_the_same_equilibria_and_proves_nothing():
+    robot = read_config(TABLE_5_3).robot
+    proven, plain = solve_once(robot, sizes=[3]), dgpsolver.solve(robot, sizes=[3], certify=False)
+    assert [g.name for g in plain.groups] == [g.name for g in proven.groups] == ["3-123", "3-124", "3-134", "3-234"]
+    for a, b in zip(proven.groups, plain.groups):
+        assert a.proven_complete and b.complete and not b.proven_complete, b.name
+        assert b.verdict == "complete, not proven (certification off)" and b.status == "complete, not proven"
+        assert (b.found, b.complex, b.real) == (a.found, a.complex, a.real), b.name
+        np.testing.assert_allclose([c.position for c in b.configurations], [c.position for c in a.configurations],
+                                   atol=1e-9)
+        assert all(c.certified for c in a.configurations) and not any(c.certified for c in b.configurations)
+    assert not plain.proven_complete
+    with pytest.raises(ValueError, match="certify must be True or False, got 1"):
+        dgpsolver.solve(robot, sizes=[2], certify=1)
 
 
 def test_taut_solution_sets_carry_their_certificates():

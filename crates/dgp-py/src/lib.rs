@@ -345,8 +345,9 @@ pub(crate) fn tracker_options(settings: Option<&Bound<'_, PyDict>>) -> PyResult<
 /// for one cable) and real (a list of dicts, one per real equilibrium). `tracker` overrides
 /// path-tracking settings: max_steps, max_corrector_iterations, corrector_tolerance,
 /// min_step, max_step. progress: a `Progress` handle to watch or cancel the call.
+/// certify: prove each solution (Krawczyk's test); without it no group is proven complete.
 #[pyfunction]
-#[pyo3(signature = (a, b, g, load, lengths, group, method="parameter-then-general", threads=None, seed=1, tracker=None, starts=None, progress=None))]
+#[pyo3(signature = (a, b, g, load, lengths, group, method="parameter-then-general", threads=None, seed=1, tracker=None, starts=None, progress=None, certify=true))]
 #[allow(clippy::too_many_arguments)]
 fn solve_group_equilibria<'py>(
     py: Python<'py>,
@@ -362,13 +363,14 @@ fn solve_group_equilibria<'py>(
     tracker: Option<&Bound<'py, PyDict>>,
     starts: Option<&Bound<'py, starts::PyFamilyStarts>>,
     progress: Option<&Bound<'py, progress::PyProgress>>,
+    certify: bool,
 ) -> PyResult<Bound<'py, PyDict>> {
     let robot = robot_from_arrays(py, a, b, g, load, lengths)?;
     let group = cable_group(group)?;
     let method: Method = method.parse().map_err(|e: DgpError| value_error(e.to_string()))?;
     let threads = thread_count(threads)?;
     let starts = starts.map(|s| s.get().0.clone());
-    let opts = SolveOptions { method, seed, starts, tracker: tracker_options(tracker)?, progress: progress::handle(progress), ..SolveOptions::default() };
+    let opts = SolveOptions { method, seed, starts, tracker: tracker_options(tracker)?, progress: progress::handle(progress), certify, ..SolveOptions::default() };
     let solve = || solve_one_group(&robot, &group, &opts);
     let result = py.allow_threads(|| run_engine(threads, solve))?;
     group_result_dict(py, &result)

@@ -74,6 +74,7 @@ def solve(
     tracker: Optional[Mapping[str, float]] = None,
     starts: Optional["_core.FamilyStarts"] = None,
     time_limit: Optional[float] = None,
+    certify: bool = True,
 ) -> DgpResult:
     """Every equilibrium of `robot`: each group of taut cables with a size in `sizes` (default all).
 
@@ -89,6 +90,9 @@ def solve(
     within about one path's time, and solve waits for it). Groups not solved are reported
     incomplete (GroupResult.solved is False,
     DgpResult.unsolved names them); one-cable groups (closed form) are always solved.
+    certify: prove every solution with Krawczyk's test (the default); without it no group
+    of two or more cables is proven complete, and the solve takes about a tenth less time
+    (bench/bench_certify.py).
     The engine solves the robot's dimensionless form (Robot.dimensionless): classification
     and stability do not depend on the units, positions and tensions are scaled back.
     Raises ValueError for an invalid robot or option.
@@ -102,6 +106,8 @@ def solve(
         raise ValueError(f"invalid option: nsolmiss must be a positive integer, got {shown(nsolmiss)}")
     threads = threads_option(threads)
     tracker_dict = tracker_option(tracker)
+    if not isinstance(certify, bool):
+        raise ValueError(f"invalid option: certify must be True or False, got {shown(certify)}")
     deadline = None if time_limit is None else time.monotonic() + _seconds(time_limit)
     groups = cable_groups(robot.cables, sizes)
     unit = robot.dimensionless()
@@ -111,7 +117,7 @@ def solve(
                     heartbeat: Optional[Callable[[], None]]) -> GroupResult:
         d = call(_core.solve_group_equilibria, unit.a, unit.b, unit.g, unit.load, unit.lengths, group,
                  method=group_method, threads=threads, seed=seed, tracker=tracker_dict, starts=starts,
-                 deadline=deadline if len(group) > 1 else None, heartbeat=heartbeat, handle=handle)
+                 certify=certify, deadline=deadline if len(group) > 1 else None, heartbeat=heartbeat, handle=handle)
         return GroupResult._from_core(d, length, force)
 
     results: list[GroupResult] = []

@@ -78,12 +78,14 @@ def derived_robots(n: int, sizes: Sequence[int]) -> list[tuple[int, ...]]:
 
 
 def solve_sample(robot: Robot, sample: int, sizes: Sequence[int], method: str = "parameter-then-general",
-                 seed: int = 1, threads: Optional[int] = 1, starts: Any = None) -> dict[str, list[Any]]:
+                 seed: int = 1, threads: Optional[int] = 1, starts: Any = None,
+                 certify: bool = True) -> dict[str, list[Any]]:
     """The study's rows of one sample: one per derived robot with a number of cables in `sizes`.
 
     Returns the columns (COLUMNS) as lists. Every group of at least two taut cables with at
     most max(sizes) cables is solved once on the sample robot, with the engine's `seed`, from
-    the study's family start systems `starts` when given (dgpsolver.family_starts).
+    the study's family start systems `starts` when given (dgpsolver.family_starts);
+    `certify` as for dgpsolver.solve.
     """
     sets = derived_robots(robot.cables, sizes)
     if not sets:
@@ -91,7 +93,8 @@ def solve_sample(robot: Robot, sample: int, sizes: Sequence[int], method: str = 
     largest = max(len(k) for k in sets)
     multi = list(range(2, largest + 1))
     original, robot = robot, robot.dimensionless()
-    solved = solve(robot, sizes=multi, method=method, threads=threads, seed=seed, starts=starts) if multi else None
+    solved = solve(robot, sizes=multi, method=method, threads=threads, seed=seed, starts=starts,
+                   certify=certify) if multi else None
     groups = {g.group: _Group(robot, g) for g in (solved.groups if solved else ())}
 
     columns: dict[str, list[Any]] = {c: [] for c in COLUMNS}
