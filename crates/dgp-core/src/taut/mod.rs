@@ -248,11 +248,23 @@ fn solve_m<const M: usize, const N: usize, const N1: usize>(robot: &Robot, group
     };
     if used_general {
         // From scratch: monodromy at a fresh random point, then the same tracking to the robot.
+        // A group still incomplete after that is solved from scratch again, at other random
+        // points with other gammas: the paths to a pair of huge solutions near the isotropic
+        // directions at infinity (|G| ~ 1e7 to 1e8 times the robot, condition 1e22 to 1e25)
+        // stall from most starts, not from all (4 of the 11 groups the seed-1 study left
+        // incomplete in its first 6,298 samples come out complete from some of six other
+        // solves, the other 7 from none).
         let mono = MonodromyOptions { target: Some(expected_total), progress: opts.progress.clone(), ..Default::default() };
-        let (base, result) = monodromy::solve_generic::<M, N, N1>(rng.gen(), &mono);
-        effort.paths += result.paths_tracked;
-        effort.cancelled |= result.cancelled;
-        harvest_group::<M, N, N1>(&base, &result.solutions, &target, expected_total, opts, &mut rng, &mut harvest, &mut effort, opts.method == Method::General);
+        for attempt in 0..=RECOVERY_SOLVES {
+            let (base, result) = monodromy::solve_generic::<M, N, N1>(rng.gen(), &mono);
+            effort.paths += result.paths_tracked;
+            effort.cancelled |= result.cancelled;
+            let last_resort = opts.method == Method::General || attempt > 0;
+            harvest_group::<M, N, N1>(&base, &result.solutions, &target, expected_total, opts, &mut rng, &mut harvest, &mut effort, last_resort);
+            if harvest.points.len() >= expected_total || effort.cancelled {
+                break;
+            }
+        }
     }
     let mut points = harvest.points.into_points();
     let harvested = points.len();
@@ -409,6 +421,9 @@ fn sort_solutions(solutions: &mut Vec<TautSolution>) {
 
 /// Relative tension below which a cable of an m = 2 solution counts as slack.
 const ZERO_TENSION: f64 = 1e-8;
+
+/// Further solves from scratch for a group that the first one leaves incomplete.
+const RECOVERY_SOLVES: usize = 3;
 
 fn report_solution<const M: usize, const N: usize>(robot: &Robot, group: &[usize], target: &Params<M>, z: &SVector<C, N>) -> TautSolution {
     let scaling = robot.scaling();
