@@ -183,3 +183,12 @@ fn stalled_huge_pairs_are_finished_in_double_double_arithmetic() {
 fn pairs_that_the_family_paths_miss_are_reached_from_the_generic_start() {
     complete_with_a_huge_pair(include_str!("data/family_stalled_groups.json"));
 }
+
+/// A group of the seed-1 study (3-136 of sample 626) with a pair at |G| ~ 4e7, condition
+/// ~1e22, that the family's paths, the stored start's and the first solve from scratch all
+/// miss (154 of 156): the further solves from scratch, at other random points with other
+/// gammas, reach it.
+#[test]
+fn pairs_that_the_first_solve_from_scratch_misses_are_reached_by_the_next_ones() {
+    complete_with_a_huge_pair(include_str!("data/recovery_groups.json"));
+}
