@@ -183,15 +183,14 @@ const EXTENDED_NEWTON: usize = 6;
 
 /// The point refined by Newton's method in double-double arithmetic (residual, Jacobian and
 /// solve), kept on the real space when `real`; None when a Jacobian is singular.
-fn refine_extended<S: System<N, N1>, const N: usize, const N1: usize>(system: &S, z: &SVector<C, N>, p: &S::Params, real: bool) -> Option<[ComplexDD; N]> {
+fn refine_extended<S: System<N, N1>, const N: usize, const N1: usize>(system: &S, coefficients: &S::Coefficients<C>, z: &SVector<C, N>, real: bool) -> Option<[ComplexDD; N]> {
     let on_real = |c: C| if real { C::new(c.re, 0.0) } else { c };
     let mut c: [ComplexDD; N] = std::array::from_fn(|i| ComplexDD::new(on_real(z[i])));
-    let coefficients = system.coefficients(p, p, |c, _| c);
     let size = |v: &[ComplexDD; N]| v.iter().map(|x| x.to_c().norm()).fold(0.0, f64::max);
+    let one = ComplexDD::new(C::new(1.0, 0.0));
     for _ in 0..EXTENDED_NEWTON {
-        let one = ComplexDD::new(C::new(1.0, 0.0));
-        let f = system.equations(&homogeneous_box::<ComplexDD, N, N1>(c, one), &coefficients);
-        let step = solve_dd(system.affine_jacobian_on(&c, &coefficients), std::array::from_fn(|i| -f[i]))?;
+        let f = system.equations(&homogeneous_box::<ComplexDD, N, N1>(c, one), coefficients);
+        let step = solve_dd(system.affine_jacobian_on(&c, coefficients), std::array::from_fn(|i| -f[i]))?;
         c = std::array::from_fn(|i| c[i] + step[i]);
         if real {
             c.iter_mut().for_each(|v| v.im = DoubleDouble::new(0.0));
@@ -218,7 +217,8 @@ fn certify_extended<S: System<N, N1>, const N: usize, const N1: usize>(
     real: bool,
 ) -> Result<Certificate<N>, String> {
     let fail = |why: &str| Err(format!("{why} in double-double ball arithmetic"));
-    let Some(c) = refine_extended(system, z, p, real) else { return fail("a Jacobian is singular") };
+    let coefficients = system.coefficients(p, p, |c, _| c);
+    let Some(c) = refine_extended(system, &coefficients, z, real) else { return fail("a Jacobian is singular") };
     let rounded = SVector::<C, N>::from_fn(|i, _| c[i].to_c());
     if !rounded.iter().all(|v| v.re.is_finite() && v.im.is_finite()) {
         return fail("the refined point is not finite");
@@ -230,7 +230,6 @@ fn certify_extended<S: System<N, N1>, const N: usize, const N1: usize>(
         return Err(format!("the point is not within {MAX_RADIUS:.0e} of a solution (it is {moved:.1e} from the refined one)"));
     }
     // Y: the inverse of the double-double Jacobian at c, column by column
-    let coefficients = system.coefficients(p, p, |c, _| c);
     let affine_jac = system.affine_jacobian_on(&c, &coefficients);
     let identity: [[ComplexDD; N]; N] = std::array::from_fn(|l| std::array::from_fn(|i| ComplexDD::new(C::new(if i == l { 1.0 } else { 0.0 }, 0.0))));
     let Some(inverse) = solve_dd_columns(affine_jac, identity) else { return fail("the Jacobian is singular") };

@@ -130,8 +130,14 @@ pub fn skew(u: &Vec3) -> Matrix3<C> {
 /// The four matrices dR/dq_k (R is homogeneous quadratic, so R(q) = sum_k q_k dR/dq_k / 2).
 #[inline(always)]
 pub(crate) fn rotation_derivatives(q: &Vector4<C>) -> [[[C; 3]; 3]; 4] {
-    let t = |v: C| v * 2.0;
-    let (a, b, c, d) = (t(q[0]), t(q[1]), t(q[2]), t(q[3]));
+    rotation_derivatives_on([q[0], q[1], q[2], q[3]])
+}
+
+/// `rotation_derivatives` on a ring.
+#[inline(always)]
+pub(crate) fn rotation_derivatives_on<T: Ring>(q: [T; 4]) -> [[[T; 3]; 3]; 4] {
+    let two = C::new(2.0, 0.0);
+    let (a, b, c, d) = (q[0].scale(two), q[1].scale(two), q[2].scale(two), q[3].scale(two));
     [
         [[a, -d, c], [d, a, -b], [-c, b, a]],
         [[b, c, d], [c, -b, -a], [d, a, -b]],
@@ -578,21 +584,15 @@ pub fn affine_jacobian_on<T: Ring + Mul<C, Output = T>, const M: usize, const N:
     let x = [z[0], z[1], z[2]];
     let q = [z[3], z[4], z[5], z[6]];
     let two = C::new(2.0, 0.0);
-    let (a, b, c, d) = (q[0] * two, q[1] * two, q[2] * two, q[3] * two);
-    // dR/dq_k, as `rotation_derivatives`
-    let dr = [
-        [[a, -d, c], [d, a, -b], [-c, b, a]],
-        [[b, c, d], [c, -b, -a], [d, a, -b]],
-        [[-c, b, a], [b, c, d], [-a, d, -c]],
-        [[-d, -a, b], [a, -d, c], [b, c, d]],
-    ];
+    let dr = rotation_derivatives_on(q);
     let (rot, _) = rotation_on(q);
     let (fr, mr) = (1 + M, 4 + M); // first rows of force and moment
     for k in 0..4 {
         jac[3 + k][0] = q[k] * two;
     }
     let mut lambda_sum = zero;
-    let mut moment_arm: [T; 3] = std::array::from_fn(|r| T::constant(p.load[r])); // F + sum lambda_i a_i
+    // the moment's x x (F + sum lambda_i a_i): its derivative in x is -skew of that sum
+    let mut crossed_with_x: [T; 3] = std::array::from_fn(|r| T::constant(p.load[r]));
     for i in 0..M {
         let li = z[7 + i];
         let (ai, bi) = (&p.a[i], &p.b[i]);
@@ -613,7 +613,7 @@ pub fn affine_jacobian_on<T: Ring + Mul<C, Output = T>, const M: usize, const N:
         for r in 0..3 {
             jac[7 + i][fr + r] = di[r];
             jac[7 + i][mr + r] = torque[r];
-            moment_arm[r] = moment_arm[r] + li * ai[r];
+            crossed_with_x[r] = crossed_with_x[r] + li * ai[r];
         }
         for k in 0..4 {
             let turn = cross_with(&cols[k], ai);
@@ -624,8 +624,7 @@ pub fn affine_jacobian_on<T: Ring + Mul<C, Output = T>, const M: usize, const N:
         }
         lambda_sum = lambda_sum + li;
     }
-    // d(x x v)/dx = -skew(v)
-    let v = moment_arm;
+    let v = crossed_with_x;
     let skew = [[zero, -v[2], v[1]], [v[2], zero, -v[0]], [-v[1], v[0], zero]];
     for r in 0..3 {
         jac[r][fr + r] = -lambda_sum;
