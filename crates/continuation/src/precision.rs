@@ -128,7 +128,8 @@ fn axpy<const N: usize>(w: &[ComplexDD; N], v: &[ComplexDD; N], a: f64) -> [Comp
     std::array::from_fn(|i| w[i] + v[i] * a)
 }
 
-/// Classical Runge-Kutta 4 from (w, t) to t + dt, k1 the tangent at (w, t).
+/// Classical Runge-Kutta 4 from (w, t) to t + dt, k1 the tangent at (w, t): the first
+/// step's predictor, before a second point of the path is known.
 fn runge_kutta_extended<H: ExtendedSystem<N>, const N: usize>(h: &H, w: &[ComplexDD; N], k1: &[ComplexDD; N], t: f64, dt: f64) -> Option<[ComplexDD; N]> {
     let k2 = extended_tangent(h, &axpy(w, k1, 0.5 * dt), t + 0.5 * dt)?;
     let k3 = extended_tangent(h, &axpy(w, &k2, 0.5 * dt), t + 0.5 * dt)?;
@@ -137,43 +138,79 @@ fn runge_kutta_extended<H: ExtendedSystem<N>, const N: usize>(h: &H, w: &[Comple
     Some(axpy(w, &sum, dt / 6.0))
 }
 
+/// A point of the path with its tangent.
+#[derive(Clone, Copy)]
+struct PathPoint<const N: usize> {
+    w: [ComplexDD; N],
+    t: f64,
+    tangent: [ComplexDD; N],
+}
+
+/// The cubic through two points of the path with their tangents (Hermite), extrapolated to
+/// t: a predictor from values on the path only. Runge-Kutta's stages evaluate the tangent
+/// field off the path, and next to a huge solution (condition numbers of 1e20 and more) that
+/// field turns within a distance far below the path's own scale of variation: its steps
+/// there were a thousand times shorter than the path needs.
+fn hermite_extended<const N: usize>(a: &PathPoint<N>, b: &PathPoint<N>, t: f64) -> [ComplexDD; N] {
+    let span = b.t - a.t;
+    let u = (t - a.t) / span;
+    let (u2, u3) = (u * u, u * u * u);
+    let dd = |x: f64| ComplexDD::new(C::from(x));
+    let (wa, ta) = (dd(2.0 * u3 - 3.0 * u2 + 1.0), dd((u3 - 2.0 * u2 + u) * span));
+    let (wb, tb) = (dd(3.0 * u2 - 2.0 * u3), dd((u3 - u2) * span));
+    std::array::from_fn(|i| a.w[i] * wa + a.tangent[i] * ta + b.w[i] * wb + b.tangent[i] * tb)
+}
+
 /// Track the path of H through (z, t0) to t = 1 with residual, Jacobian and linear solves
 /// in double-double arithmetic throughout: for the paths on which double precision runs
 /// out before the end (towards huge solutions, |z| ~ 1e6, whose Jacobian's condition number
-/// reaches 1e18 to 1e21, where a double-precision factorisation is noise and the corrector cannot
-/// converge). Runge-Kutta 4 predictor on the tangent, double-double Newton corrector; the
-/// step follows the first update, whose size grows like the step's fifth power. Returns the
-/// point at t = 1 rounded to doubles, or None when the `max_steps` steps (accepted and
-/// rejected) run out or shrink below 1e-15.
+/// reaches 1e18 to 1e25, where a double-precision factorisation is noise and the corrector
+/// cannot converge). Hermite predictor from the last two points (Runge-Kutta 4 for the
+/// first step), double-double Newton corrector; the step follows the first update, whose
+/// size grows like the step's fourth power. Returns the point at t = 1 rounded to doubles,
+/// or None when the `max_steps` steps (accepted and rejected) run out or shrink below 1e-15.
 pub fn track_extended<H: ExtendedSystem<N>, const N: usize>(h: &H, z: &SVector<C, N>, t0: f64, initial_step: f64, max_steps: usize) -> Option<SVector<C, N>> {
     // the point where double precision stopped is only as accurate as its corrector was
-    let (mut w, mut t) = (correct_extended(h, to_dd(z), t0)?.0, t0);
+    let c0 = correct_extended(h, to_dd(z), t0);
+    if std::env::var("DD_DEBUG").is_ok() { eprintln!("DD: start at {t0:.9} {}", c0.is_some()); }
+    let w0 = c0?.0;
+    let mut here = PathPoint { w: w0, t: t0, tangent: extended_tangent(h, &w0, t0)? };
+    let mut before: Option<PathPoint<N>> = None;
     let mut step = initial_step.min(1.0 - t0);
     let mut steps = 0;
-    while t < 1.0 {
-        let tangent = extended_tangent(h, &w, t)?;
+    while here.t < 1.0 {
         loop {
             steps += 1;
             if steps > max_steps {
+                if std::env::var("DD_DEBUG").is_ok() { eprintln!("DD: out of steps at t {:.12} step {step:.3e}", here.t); }
                 return None;
             }
-            let t_next = if step >= 1.0 - t { 1.0 } else { t + step };
-            let corrected = runge_kutta_extended(h, &w, &tangent, t, t_next - t).and_then(|p| correct_extended(h, p, t_next));
-            match corrected {
+            let t_next = if step >= 1.0 - here.t { 1.0 } else { here.t + step };
+            let dt = t_next - here.t;
+            let predicted = match &before {
+                Some(before) => Some(hermite_extended(before, &here, t_next)),
+                None => runge_kutta_extended(h, &here.w, &here.tangent, here.t, dt),
+            };
+            match predicted.and_then(|p| correct_extended(h, p, t_next)) {
                 Some((corrected, error)) if error <= EXTENDED_MAX_ERROR => {
-                    let factor = (EXTENDED_TARGET_ERROR / error.max(1e-300)).powf(0.2).clamp(0.5, 2.0);
-                    step = (t_next - t) * factor;
-                    (w, t) = (corrected, t_next);
+                    let order = if before.is_some() { 0.25 } else { 0.2 };
+                    let factor = (EXTENDED_TARGET_ERROR / error.max(1e-300)).powf(order).clamp(0.5, 2.0);
+                    step = dt * factor;
+                    let tangent = extended_tangent(h, &corrected, t_next)?;
+                    before = Some(here);
+                    here = PathPoint { w: corrected, t: t_next, tangent };
                     break;
                 }
                 _ => {
-                    step = 0.5 * (t_next - t);
+                    step = 0.5 * dt;
                     if step < 1e-15 {
+                        if std::env::var("DD_DEBUG").is_ok() { eprintln!("DD: step too small at t {:.12} s {:.3e} steps {steps}", here.t, (here.w[N-1].to_c() / norm(&here.w)).norm()); }
                         return None;
                     }
                 }
             }
         }
     }
-    Some(to_doubles(&w))
+    if std::env::var("DD_DEBUG").is_ok() { eprintln!("DD: reached t = 1 in {steps} steps, s {:.3e}", (here.w[N-1].to_c() / norm(&here.w)).norm()); }
+    Some(to_doubles(&here.w))
 }

@@ -38,7 +38,7 @@ fn main() {
         let family = SolveOptions { starts: Some(Arc::new(starts)), ..SolveOptions::default() };
         let c = Instant::now();
         let base = solve_group(&case.robot, &case.group, &family).unwrap();
-        print!("sample {} group {:?}: family {}/{} ({:.2} s, {} paths)", case.sample, case.group, base.found, base.expected, c.elapsed().as_secs_f64(), base.paths_tracked);
+        print!("sample {} group {:?}: family {}/{} ({:.2} s, {} paths, {})", case.sample, case.group, base.found, base.expected, c.elapsed().as_secs_f64(), base.paths_tracked, base.verdict);
         let mut union: Vec<TautSolution> = base.solutions.clone();
         for seed in 1..=seeds {
             let method = if seed > 3 { Method::General } else { Method::Parameter };

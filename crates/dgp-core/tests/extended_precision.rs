@@ -184,11 +184,23 @@ fn pairs_that_the_family_paths_miss_are_reached_from_the_generic_start() {
     complete_with_a_huge_pair(include_str!("data/family_stalled_groups.json"));
 }
 
-/// A group of the seed-1 study (3-136 of sample 626) with a pair at |G| ~ 4e7, condition
-/// ~1e22, that the family's paths, the stored start's and the first solve from scratch all
-/// miss (154 of 156): the further solves from scratch, at other random points with other
-/// gammas, reach it.
+/// Groups of the seed-1 study (3-146 of sample 3363, 3-245 of 3665, 3-356 of 4307, 3-245 of
+/// 5026, 3-156 of 5425, 3-125 of 8695, 3-456 of 9901) with a pair at |G| ~ 2.5e7 to 3e9,
+/// condition 2e22 to 2e25, that every solve, from any start and seed, left at 154 of 156:
+/// the double-double continuation of its paths, with a Runge-Kutta predictor, took steps of
+/// 1e-8 near t = 1 (its stages evaluate the tangent field off the path, which turns within a
+/// far smaller distance there than the path itself) and ran out of steps; with the Hermite
+/// predictor on the path's own points it finishes them in a tenth of a second.
 #[test]
-fn pairs_that_the_first_solve_from_scratch_misses_are_reached_by_the_next_ones() {
+fn pairs_whose_paths_stalled_in_double_double_arithmetic_are_finished() {
+    complete_with_a_huge_pair(include_str!("data/late_stalled_groups.json"));
+}
+
+/// A group of the seed-1 study (4-1235 of sample 856) with a pair at |G| ~ 2.5e8, condition
+/// ~3e26, where the double-double continuation meets its noise floor before t = 1 from most
+/// starts: the solves from scratch at other random points with other gammas reach it, from
+/// the sixth on.
+#[test]
+fn pairs_that_the_first_solves_from_scratch_miss_are_reached_by_the_next_ones() {
     complete_with_a_huge_pair(include_str!("data/recovery_groups.json"));
 }

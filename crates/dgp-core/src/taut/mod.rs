@@ -250,18 +250,21 @@ fn solve_m<const M: usize, const N: usize, const N1: usize>(robot: &Robot, group
         // From scratch: monodromy at a fresh random point, then the same tracking to the robot.
         // A group still incomplete after that is solved from scratch again, at other random
         // points with other gammas: the paths to a pair of huge solutions near the isotropic
-        // directions at infinity (|G| ~ 1e7 to 1e8 times the robot, condition 1e22 to 1e25)
-        // stall from most starts, not from all (4 of the 11 groups the seed-1 study left
-        // incomplete in its first 6,298 samples come out complete from some of six other
-        // solves, the other 7 from none).
+        // directions at infinity (|G| ~ 1e7 to 1e9 times the robot, condition 1e22 to 1e26)
+        // stall at the double-double noise floor from most starts, not from all (group
+        // 4-1235 of sample 856 of the seed-1 study: from the sixth solve). A group short of
+        // more than a pair is rather a degenerate robot's, whose missing solutions no start
+        // reaches: it gets fewer of these solves.
         let mono = MonodromyOptions { target: Some(expected_total), progress: opts.progress.clone(), ..Default::default() };
-        for attempt in 0..=RECOVERY_SOLVES {
+        for attempt in 0.. {
             let (base, result) = monodromy::solve_generic::<M, N, N1>(rng.gen(), &mono);
             effort.paths += result.paths_tracked;
             effort.cancelled |= result.cancelled;
             let last_resort = opts.method == Method::General || attempt > 0;
             harvest_group::<M, N, N1>(&base, &result.solutions, &target, expected_total, opts, &mut rng, &mut harvest, &mut effort, last_resort);
-            if harvest.points.len() >= expected_total || effort.cancelled {
+            let missing = expected_total.saturating_sub(harvest.points.len());
+            let further = if missing <= 2 { PAIR_RECOVERY_SOLVES } else { RECOVERY_SOLVES };
+            if missing == 0 || effort.cancelled || attempt >= further {
                 break;
             }
         }
@@ -424,6 +427,9 @@ const ZERO_TENSION: f64 = 1e-8;
 
 /// Further solves from scratch for a group that the first one leaves incomplete.
 const RECOVERY_SOLVES: usize = 3;
+/// The same for a group short of one pair of solutions (one conjugate pair, or q ~ -q
+/// counted once).
+const PAIR_RECOVERY_SOLVES: usize = 6;
 
 fn report_solution<const M: usize, const N: usize>(robot: &Robot, group: &[usize], target: &Params<M>, z: &SVector<C, N>) -> TautSolution {
     let scaling = robot.scaling();
