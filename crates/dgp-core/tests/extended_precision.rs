@@ -199,7 +199,7 @@ fn pairs_whose_paths_stalled_in_double_double_arithmetic_are_finished() {
 /// A group of the seed-1 study (4-1235 of sample 856) with a pair at |G| ~ 2.5e8, condition
 /// ~3e26, where the double-double continuation meets its noise floor before t = 1 from most
 /// starts: the solves from scratch at other random points with other gammas reach it, from
-/// the sixth on.
+/// the sixth on (with seed 1).
 #[test]
 fn pairs_that_the_first_solves_from_scratch_miss_are_reached_by_the_next_ones() {
     complete_with_a_huge_pair(include_str!("data/recovery_groups.json"));

@@ -251,10 +251,11 @@ fn solve_m<const M: usize, const N: usize, const N1: usize>(robot: &Robot, group
         // A group still incomplete after that is solved from scratch again, at other random
         // points with other gammas: the paths to a pair of huge solutions near the isotropic
         // directions at infinity (|G| ~ 1e7 to 1e9 times the robot, condition 1e22 to 1e26)
-        // stall at the double-double noise floor from most starts, not from all (group
-        // 4-1235 of sample 856 of the seed-1 study: from the sixth solve). A group short of
-        // more than a pair is rather a degenerate robot's, whose missing solutions no start
-        // reaches: it gets fewer of these solves.
+        // stall at the double-double noise floor from most starts, not from all: group
+        // 4-1235 of sample 856 of the seed-1 study (condition ~3e26) came out complete from
+        // 6 of 9 seeds' first seven solves, and in the study's solve from the thirteenth,
+        // about one solve in ten. A group short of more than a pair is rather a degenerate
+        // robot's, whose missing solutions no start reaches: it gets fewer of these solves.
         let mono = MonodromyOptions { target: Some(expected_total), progress: opts.progress.clone(), ..Default::default() };
         for attempt in 0.. {
             let (base, result) = monodromy::solve_generic::<M, N, N1>(rng.gen(), &mono);
@@ -428,8 +429,9 @@ const ZERO_TENSION: f64 = 1e-8;
 /// Further solves from scratch for a group that the first one leaves incomplete.
 const RECOVERY_SOLVES: usize = 3;
 /// The same for a group short of one pair of solutions (one conjugate pair, or q ~ -q
-/// counted once).
-const PAIR_RECOVERY_SOLVES: usize = 6;
+/// counted once): a pair that about one solve in ten reaches is then still missed with a
+/// chance of about 0.9^13 = 25 %, at about 5 s a solve of 4 cables.
+const PAIR_RECOVERY_SOLVES: usize = 12;
 
 fn report_solution<const M: usize, const N: usize>(robot: &Robot, group: &[usize], target: &Params<M>, z: &SVector<C, N>) -> TautSolution {
     let scaling = robot.scaling();
