@@ -171,9 +171,7 @@ fn hermite_extended<const N: usize>(a: &PathPoint<N>, b: &PathPoint<N>, t: f64) 
 /// or None when the `max_steps` steps (accepted and rejected) run out or shrink below 1e-15.
 pub fn track_extended<H: ExtendedSystem<N>, const N: usize>(h: &H, z: &SVector<C, N>, t0: f64, initial_step: f64, max_steps: usize) -> Option<SVector<C, N>> {
     // the point where double precision stopped is only as accurate as its corrector was
-    let c0 = correct_extended(h, to_dd(z), t0);
-    if std::env::var("DD_DEBUG").is_ok() { eprintln!("DD: start at {t0:.9} {}", c0.is_some()); }
-    let w0 = c0?.0;
+    let w0 = correct_extended(h, to_dd(z), t0)?.0;
     let mut here = PathPoint { w: w0, t: t0, tangent: extended_tangent(h, &w0, t0)? };
     let mut before: Option<PathPoint<N>> = None;
     let mut step = initial_step.min(1.0 - t0);
@@ -182,7 +180,6 @@ pub fn track_extended<H: ExtendedSystem<N>, const N: usize>(h: &H, z: &SVector<C
         loop {
             steps += 1;
             if steps > max_steps {
-                if std::env::var("DD_DEBUG").is_ok() { eprintln!("DD: out of steps at t {:.12} step {step:.3e}", here.t); }
                 return None;
             }
             let t_next = if step >= 1.0 - here.t { 1.0 } else { here.t + step };
@@ -204,13 +201,11 @@ pub fn track_extended<H: ExtendedSystem<N>, const N: usize>(h: &H, z: &SVector<C
                 _ => {
                     step = 0.5 * dt;
                     if step < 1e-15 {
-                        if std::env::var("DD_DEBUG").is_ok() { eprintln!("DD: step too small at t {:.12} s {:.3e} steps {steps}", here.t, (here.w[N-1].to_c() / norm(&here.w)).norm()); }
                         return None;
                     }
                 }
             }
         }
     }
-    if std::env::var("DD_DEBUG").is_ok() { eprintln!("DD: reached t = 1 in {steps} steps, s {:.3e}", (here.w[N-1].to_c() / norm(&here.w)).norm()); }
     Some(to_doubles(&here.w))
 }
