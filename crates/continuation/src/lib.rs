@@ -18,6 +18,7 @@
 
 pub mod certify;
 pub mod clusters;
+pub mod endgame;
 pub mod endpoints;
 pub mod expansion;
 pub mod harvest;
@@ -27,6 +28,7 @@ pub mod numbers;
 pub mod parameter_homotopy;
 pub mod precision;
 pub mod progress;
+pub mod solve;
 pub mod start_data;
 pub mod system;
 pub mod tracker;

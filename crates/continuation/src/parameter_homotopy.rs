@@ -37,6 +37,12 @@ impl<'a, S: System<N, N1>, const N: usize, const N1: usize> ParameterHomotopy<'a
         (ParameterHomotopy { system, start: from.clone(), direction: from.delta(to), gamma, patch }, w0)
     }
 
+    /// The homotopy from `from` to `to` on a given patch (the legs of an end game, which
+    /// keep the patch of the path they continue).
+    pub fn on_patch(system: &'a S, from: &S::Params, to: &S::Params, gamma: C, patch: SVector<C, N1>) -> Self {
+        ParameterHomotopy { system, start: from.clone(), direction: from.delta(to), gamma, patch }
+    }
+
     fn s(&self, t: f64) -> C {
         self.gamma * t / (C::from(1.0) + (self.gamma - 1.0) * t)
     }

@@ -1,0 +1,186 @@
+//! The end of a path at a special target: the Cauchy end game.
+//!
+//! At a generic target every path of a parameter homotopy from a complete start set ends at
+//! a nonsingular solution. At a special member of the family (a symmetric or degenerate
+//! design) paths may end at a singular solution, several at one, at infinity, or on a
+//! positive-dimensional set, where the tracker's Newton corrector stalls. Near the target the
+//! path is then a Puiseux series z(rho) = sum_k a_k rho^(k/c) in the distance rho to the
+//! target along the parameter line, c the winding number: a loop of rho around 0 permutes c
+//! paths cyclically, and the mean of z over the c loops' sample points is a_0 up to a term of
+//! order |rho|^K (K sample points a loop): the end point, singular or not (the Cauchy
+//! integral formula; Morgan, Sommese and Wampler, "Computing singular solutions to polynomial
+//! systems", Adv. Appl. Math. 13, 1992). Estimates at radii shrinking geometrically are
+//! compared until two agree. Everything is done in the projective coordinates w = (z s, s)
+//! on the path's own patch, so that a path to infinity has a finite limit too (s = 0).
+//!
+//! The parameter line is P(rho) = target + rho (start - target): P is affine in rho, so a
+//! chord between two points of a loop is an ordinary straight parameter homotopy.
+
+use crate::parameter_homotopy::ParameterHomotopy;
+use crate::system::{Parameters, System};
+use crate::tracker::{refine, track_pade, PathStatus, TrackerOptions};
+use nalgebra::SVector;
+use num_complex::Complex64 as C;
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct EndgameOptions {
+    /// |rho| of the first loop, relative to the distance |start - target| of the line.
+    pub start_radius: f64,
+    /// Each further loop at this fraction of the previous radius.
+    pub ratio: f64,
+    /// Sample points (chords) per loop.
+    pub vertices: usize,
+    /// Loops around the target before a path that does not come back counts as failed.
+    pub max_winding: usize,
+    /// Radii tried before the estimates count as not converging.
+    pub max_radii: usize,
+    /// The first radius (its index k in |rho0| ratio^k) with a loop: larger loops often
+    /// enclose other points of the discriminant, where the path's branches meet too.
+    pub first_loop: usize,
+    /// Two successive estimates agree within this, relative to the point (on the patch).
+    pub tolerance: f64,
+}
+
+impl Default for EndgameOptions {
+    fn default() -> Self {
+        EndgameOptions { start_radius: 0.02, ratio: 0.25, vertices: 8, max_winding: 24, max_radii: 13, first_loop: 2, tolerance: 1e-7 }
+    }
+}
+
+/// A loop has come back to its start point when it is this close to it, relative to |w|:
+/// the sheets of a cycle at radius r are about r^(1/c) apart, far more than the tracking's
+/// rounding.
+const CLOSED: f64 = 1e-7;
+/// Below this |s| / |w| a limit is at infinity: the double-precision end points of paths to
+/// solutions that are merely huge (|z| up to ~1e9) lie above it.
+const AT_INFINITY: f64 = 1e-10;
+
+/// The limit of a path at the target, in projective coordinates on its patch.
+#[derive(Clone, Debug)]
+pub enum Limit<const N1: usize> {
+    /// A finite limit (s != 0), with the path's winding number.
+    Finite { w: SVector<C, N1>, winding: usize },
+    /// A limit on the hyperplane at infinity: `confirmed` when the Cauchy estimates
+    /// converged there, else judged by the path's growth alone (`diverging`), with winding
+    /// number 0 (not measured).
+    AtInfinity { w: SVector<C, N1>, winding: usize, confirmed: bool },
+    /// The path could not be finished: why.
+    Failed(String),
+}
+
+/// The parameter line through the target and the paths' leg homotopies on it.
+pub struct ApproachLine<'a, S: System<N, N1>, const N: usize, const N1: usize> {
+    pub system: &'a S,
+    target: S::Params,
+    direction: S::Params,
+    tracker: TrackerOptions,
+}
+
+impl<'a, S: System<N, N1>, const N: usize, const N1: usize> ApproachLine<'a, S, N, N1> {
+    /// The line through `target` towards `from` (a generic point: the line then meets the
+    /// family's discriminant at isolated points, rho = 0 possibly among them).
+    pub fn new(system: &'a S, target: &S::Params, from: &S::Params, tracker: TrackerOptions) -> Self {
+        ApproachLine { system, target: target.clone(), direction: target.delta(from), tracker }
+    }
+
+    /// P(rho).
+    pub fn at(&self, rho: C) -> S::Params {
+        self.target.shifted(&self.direction, rho)
+    }
+
+    /// Track w from P(a) to P(b) along the chord, on the patch; the end point refined by
+    /// Newton's method there. None when the tracker fails.
+    pub fn leg(&self, a: C, b: C, w: &SVector<C, N1>, patch: &SVector<C, N1>) -> Option<SVector<C, N1>> {
+        let (from, to) = (self.at(a), self.at(b));
+        let h = ParameterHomotopy::on_patch(self.system, &from, &to, C::from(1.0), *patch);
+        let result = track_pade(&h, *w, &self.tracker);
+        (result.status == PathStatus::Success).then(|| refine(&h, result.z, 1.0, 3).0)
+    }
+
+    /// The path through w at P(rho) continued by loops around the target: the mean of its
+    /// sample points over the loops it takes to come back (its winding number). None when a chord fails or the path does not come back.
+    fn cauchy_loop(&self, rho: C, w: &SVector<C, N1>, patch: &SVector<C, N1>, opts: &EndgameOptions) -> Option<(SVector<C, N1>, usize)> {
+        let k = opts.vertices;
+        let vertex = |j: usize| if j % k == 0 { rho } else { rho * C::from_polar(1.0, std::f64::consts::TAU * j as f64 / k as f64) };
+        let (mut sum, mut current) = (SVector::<C, N1>::zeros(), *w);
+        for winding in 1..=opts.max_winding {
+            for j in 0..k {
+                current = self.leg(vertex(j), vertex(j + 1), &current, patch)?;
+                sum += current;
+            }
+            if (current - w).norm() <= CLOSED * w.norm() {
+                let samples = (winding * k) as f64;
+                return Some((sum / C::from(samples), winding));
+            }
+        }
+        None
+    }
+
+    /// The limit at the target of the path through w at P(rho0), followed inwards along the
+    /// ray to the target at radii |rho0| ratio^k. At infinity when the path's valuation
+    /// settles: |s| / |w| shrinking by the same power of the ratio at each of the last
+    /// radii (s ~ rho^(m/c); at a finite limit, huge or not, s tends to a nonzero value).
+    /// Otherwise, from the radius `first_loop`, Cauchy loops until two successive estimates
+    /// agree with the same winding number.
+    pub fn limit(&self, rho0: C, w0: &SVector<C, N1>, patch: &SVector<C, N1>, opts: &EndgameOptions) -> Limit<N1> {
+        let (mut rho, mut w) = (rho0, *w0);
+        let mut previous: Option<(SVector<C, N1>, usize)> = None;
+        let mut valuations: Vec<f64> = Vec::new();
+        let mut s_before = w[N].norm() / w.norm();
+        for k in 0..opts.max_radii {
+            if k >= opts.first_loop {
+                let Some((estimate, winding)) = self.cauchy_loop(rho, &w, patch, opts) else {
+                    if growing(&valuations, s_before) {
+                        return Limit::AtInfinity { w, winding: 0, confirmed: false };
+                    }
+                    return Limit::Failed(format!("a loop around the target at radius {:.1e} failed or did not close", rho.norm()));
+                };
+                if let Some((before, before_winding)) = previous {
+                    // the estimates agree, and so do their s to their own size: a limit that
+                    // is merely near infinity keeps shrinking s until it reaches rounding
+                    let (s, ds) = (estimate[N].norm(), (estimate[N] - before[N]).norm());
+                    if winding == before_winding && (estimate - before).norm() <= opts.tolerance * estimate.norm() {
+                        if s <= AT_INFINITY * estimate.norm() {
+                            return Limit::AtInfinity { w: estimate, winding, confirmed: true };
+                        }
+                        if ds <= 1e-3 * s {
+                            return Limit::Finite { w: estimate, winding };
+                        }
+                    }
+                }
+                previous = Some((estimate, winding));
+            }
+            let next = rho * opts.ratio;
+            match self.leg(rho, next, &w, patch) {
+                Some(closer) => (rho, w) = (next, closer),
+                None if growing(&valuations, s_before) => return Limit::AtInfinity { w, winding: 0, confirmed: false },
+                None => return Limit::Failed(format!("the path failed on its way to radius {:.1e}", next.norm())),
+            }
+            let s = w[N].norm() / w.norm();
+            valuations.push((s / s_before).ln() / opts.ratio.ln());
+            s_before = s;
+            if diverging(&valuations, s) {
+                return Limit::AtInfinity { w, winding: 0, confirmed: false };
+            }
+        }
+        Limit::Failed(format!("the end game's estimates did not converge down to radius {:.1e}", rho.norm()))
+    }
+}
+
+/// The valuation test of a path to infinity: the last three estimates of the exponent v of
+/// |s| ~ rho^v are within 15 % of their mean and v >= 0.2 (winding numbers up to 5 for
+/// m = 1), with |s| / |w| already below 1e-4. A path to a huge finite solution shrinks s
+/// too until it nears its limit, so this judgement is reported as such, not as a proof.
+fn diverging(valuations: &[f64], s: f64) -> bool {
+    let [.., a, b, c] = valuations else { return false };
+    let mean = (a + b + c) / 3.0;
+    mean >= 0.2 && [a, b, c].iter().all(|v| (*v - mean).abs() <= 0.15 * mean) && s <= 1e-4
+}
+
+/// Where the end game fails (chords near a singular point at infinity, which double
+/// precision cannot follow), a path that still grows: |s| / |w| below 1e-3 and shrinking
+/// with an exponent of at least 0.1 at each of the last three radii.
+fn growing(valuations: &[f64], s: f64) -> bool {
+    let [.., a, b, c] = valuations else { return false };
+    [a, b, c].iter().all(|v| **v >= 0.1) && s <= 1e-3
+}

@@ -1,0 +1,317 @@
+//! Solving at a special target: every path of a complete start set tracked to the end, and
+//! each end classified (as HomotopyContinuation.jl's `solve` returns one result a path).
+//!
+//! The start set is first carried to a generic point P(rho0) of a parameter line through the
+//! target (`endgame::ApproachLine`), at a small complex distance rho0: there, as at any
+//! generic point, it is a complete set of distinct nonsingular solutions. Each path then
+//! goes on to the target: tracked straight there when it arrives at a well-conditioned
+//! point that no other path reaches, else by the Cauchy end game. By the parameter
+//! continuation theorem (Morgan and Sommese 1989; Sommese and Wampler 2005, theorem 7.1.6)
+//! the finite limits of these paths contain every isolated solution of the target, each as
+//! often as its multiplicity; the other paths end at infinity or on positive-dimensional
+//! sets of solutions. The finite limits are clustered, and a local dimension test at each
+//! singular one tells an isolated root from a point of a set of solutions.
+
+use crate::endgame::{ApproachLine, EndgameOptions, Limit};
+use crate::endpoints::{same_solution, SolutionSet, Symmetry};
+use crate::harvest::{harvest_from, Effort, Harvest, HarvestOptions};
+use crate::parameter_homotopy::{AtParameters, ParameterHomotopy};
+use crate::progress::track_each;
+use crate::system::System;
+use crate::tracker::{condition_number, refine};
+use nalgebra::{DMatrix, DVector, SVector};
+use num_complex::Complex64 as C;
+use rand::Rng;
+use rand_chacha::ChaCha8Rng;
+
+/// Above this condition number a path's end point is finished by the end game: it may be
+/// a singular solution that the tracker approached without resolving it.
+const WELL_CONDITIONED: f64 = 1e8;
+/// Relative residual of an end point tracked straight to the target.
+const DIRECT_RESIDUAL: f64 = 1e-10;
+
+/// How one path of the start set ended.
+#[derive(Clone, Debug)]
+pub enum PathEnd<const N: usize> {
+    /// A finite limit (canonical representative), with the path's winding number: 1 for a
+    /// path tracked straight to a well-conditioned end point.
+    Finite { z: SVector<C, N>, winding: usize },
+    /// A limit at infinity, `confirmed` by converged Cauchy estimates or judged by the
+    /// path's growth (see `endgame::Limit`).
+    AtInfinity { winding: usize, confirmed: bool },
+    /// Why the path could not be finished.
+    Failed(String),
+}
+
+/// The ends of every path of a start set at a target.
+#[derive(Clone, Debug)]
+pub struct EndSolve<const N: usize> {
+    pub ends: Vec<PathEnd<N>>,
+    pub effort: Effort,
+}
+
+/// Track every solution of `starts` (complete at `start`) to `target` and return each
+/// path's end (see the module comment). Paths the harvest could not carry to the end
+/// game's start point are reported failed.
+pub fn solve_to_the_end<S: System<N, N1>, const N: usize, const N1: usize>(
+    system: &S,
+    start: &S::Params,
+    starts: &[SVector<C, N>],
+    target: &S::Params,
+    harvest_options: &HarvestOptions,
+    endgame: &EndgameOptions,
+    rng: &mut ChaCha8Rng,
+) -> EndSolve<N> {
+    let rho0 = C::from_polar(endgame.start_radius, rng.gen_range(0.0..std::f64::consts::TAU));
+    let line = ApproachLine::new(system, target, start, harvest_options.tracker);
+    let near = line.at(rho0);
+    // P(rho0) is complex and generic: no conjugates, and every start solution has a
+    // distinct nonsingular partner there
+    let options = HarvestOptions { real_target: false, extended_last_resort: false, ..harvest_options.clone() };
+    let (mut harvest, mut effort) = (Harvest::default(), Effort::default());
+    harvest_from(system, start, starts, &near, Some(starts.len()), &options, rng, &mut harvest, &mut effort);
+    let points = harvest.points.into_points();
+    let progress = harvest_options.progress.as_deref();
+    let finish = |z: &SVector<C, N>, endgame_only: bool| finish_path(&line, rho0, z, endgame, endgame_only);
+    let (mut ends, skipped) = track_each(progress, &points, |z| Some(finish(z, false)));
+    effort.paths += points.len() - skipped;
+    effort.cancelled |= skipped > 0;
+    // Two paths tracked straight to one point: a singular solution met by paths of winding
+    // number one each (or a path that jumped): both go through the end game.
+    let suspects: Vec<usize> = (0..ends.len())
+        .filter(|&i| {
+            let Some(PathEnd::Finite { z, winding: 1 }) = &ends[i] else { return false };
+            ends.iter().enumerate().any(|(j, e)| j != i && matches!(e, Some(PathEnd::Finite { z: y, .. }) if same_solution::<S::Symmetry, N>(z, y)))
+        })
+        .collect();
+    let (again, _) = track_each(progress, &suspects, |&i| Some(finish(&points[i], true)));
+    for (&i, end) in suspects.iter().zip(again) {
+        if end.is_some() {
+            ends[i] = end;
+        }
+    }
+    let mut ends: Vec<PathEnd<N>> = ends.into_iter().map(|e| e.unwrap_or_else(|| PathEnd::Failed("cancelled".into()))).collect();
+    // Limits that fewer paths reach than their winding number: the loops enclosed other
+    // points of the discriminant close to the target, all of them, so that the estimates
+    // agreed without being a limit. Those paths again, with loops from smaller radii.
+    for retry in 1..=INCONSISTENT_RETRIES {
+        let inconsistent = inconsistent_windings::<S::Symmetry, N>(&ends);
+        if inconsistent.is_empty() {
+            break;
+        }
+        let smaller = EndgameOptions { first_loop: endgame.first_loop + 4 * retry, max_radii: endgame.max_radii + 4 * retry, ..*endgame };
+        let (again, _) = track_each(progress, &inconsistent, |&i| Some(finish_path(&line, rho0, &points[i], &smaller, true)));
+        for (&i, end) in inconsistent.iter().zip(again) {
+            ends[i] = end.unwrap_or_else(|| PathEnd::Failed("cancelled".into()));
+        }
+    }
+    for i in inconsistent_windings::<S::Symmetry, N>(&ends) {
+        let PathEnd::Finite { winding, .. } = ends[i] else { continue };
+        ends[i] = PathEnd::Failed(format!("winding number {winding} at a limit that fewer paths reach"));
+    }
+    let unreached = starts.len().saturating_sub(points.len());
+    ends.extend((0..unreached).map(|_| PathEnd::Failed("not carried to the end game's start point".into())));
+    EndSolve { ends, effort }
+}
+
+/// Further end games, from ever smaller radii, for paths whose limit is inconsistent.
+const INCONSISTENT_RETRIES: usize = 2;
+
+/// A winding number c says that c paths cycle into one limit: the paths at a finite limit
+/// that fewer paths reach than its largest winding number.
+fn inconsistent_windings<Sym: Symmetry<N>, const N: usize>(ends: &[PathEnd<N>]) -> Vec<usize> {
+    let finite: Vec<(usize, SVector<C, N>, usize)> =
+        ends.iter().enumerate().filter_map(|(i, e)| if let PathEnd::Finite { z, winding } = e { Some((i, *z, *winding)) } else { None }).collect();
+    finite
+        .iter()
+        .filter(|(_, z, _)| {
+            let at: Vec<_> = finite.iter().filter(|(_, y, _)| same_solution::<Sym, N>(z, y)).collect();
+            at.len() < at.iter().map(|(_, _, c)| *c).max().unwrap_or(1)
+        })
+        .map(|(i, _, _)| *i)
+        .collect()
+}
+
+/// The end of the path through z at P(rho0): straight to the target when it arrives at a
+/// well-conditioned point (unless `endgame_only`), else the Cauchy end game.
+fn finish_path<S: System<N, N1>, const N: usize, const N1: usize>(
+    line: &ApproachLine<S, N, N1>,
+    rho0: C,
+    z: &SVector<C, N>,
+    endgame: &EndgameOptions,
+    endgame_only: bool,
+) -> PathEnd<N> {
+    let system = line.system;
+    let (target, near) = (line.at(C::from(0.0)), line.at(rho0));
+    let (homotopy, w0) = ParameterHomotopy::through(system, &near, &target, C::from(1.0), z);
+    let patch = homotopy.patch;
+    let affine = |w: &SVector<C, N1>| SVector::<C, N>::from_fn(|i, _| w[i] / w[N]);
+    if !endgame_only {
+        if let Some(w) = line.leg(rho0, C::from(0.0), &w0, &patch) {
+            if w[N].norm() > 1e-6 * w.norm() {
+                let at_target = AtParameters { system, params: &target };
+                let (z, _) = refine(&at_target, affine(&w), 1.0, 4);
+                let (_, jacobian) = system.residual_and_jacobian(&z, &target);
+                if system.relative_residual(&z, &target) <= DIRECT_RESIDUAL && condition_number(&jacobian) <= WELL_CONDITIONED {
+                    return PathEnd::Finite { z: S::Symmetry::canonical(&z), winding: 1 };
+                }
+            }
+        }
+    }
+    match line.limit(rho0, &w0, &patch, endgame) {
+        Limit::Finite { w, winding } => PathEnd::Finite { z: S::Symmetry::canonical(&affine(&w)), winding },
+        Limit::AtInfinity { winding, confirmed, .. } => PathEnd::AtInfinity { winding, confirmed },
+        Limit::Failed(why) => PathEnd::Failed(why),
+    }
+}
+
+/// What a cluster of finite end points is.
+#[derive(Clone, Debug, PartialEq)]
+pub enum EndKind<const N: usize> {
+    /// An isolated solution reached by one path: nonsingular (to be certified).
+    Nonsingular,
+    /// An isolated singular solution: its multiplicity is the number of paths ending there.
+    Singular,
+    /// A point of a set of solutions of this dimension; `tangent` spans its tangent space
+    /// there (approximately: secants over a short distance).
+    PositiveDimensional { dimension: usize, tangent: Vec<SVector<C, N>> },
+}
+
+/// Finite end points that are one point, and what that point is.
+#[derive(Clone, Debug)]
+pub struct EndCluster<const N: usize> {
+    pub point: SVector<C, N>,
+    /// Paths ending there.
+    pub paths: usize,
+    /// Largest winding number among them.
+    pub winding: usize,
+    pub kind: EndKind<N>,
+}
+
+/// The finite ends clustered (modulo the symmetry) and classified.
+pub fn cluster_ends<S: System<N, N1>, const N: usize, const N1: usize>(system: &S, target: &S::Params, ends: &[PathEnd<N>]) -> Vec<EndCluster<N>> {
+    let mut set = SolutionSet::<N, S::Symmetry>::default();
+    let mut clusters: Vec<EndCluster<N>> = Vec::new();
+    for end in ends {
+        let PathEnd::Finite { z, winding } = end else { continue };
+        match set.insert(*z) {
+            Some(i) => {
+                clusters[i].paths += 1;
+                clusters[i].winding = clusters[i].winding.max(*winding);
+            }
+            None => clusters.push(EndCluster { point: *z, paths: 1, winding: *winding, kind: EndKind::Nonsingular }),
+        }
+    }
+    for cluster in &mut clusters {
+        let (_, jacobian) = system.residual_and_jacobian(&cluster.point, target);
+        let singular = cluster.paths > 1 || cluster.winding > 1 || condition_number(&jacobian) > WELL_CONDITIONED;
+        if singular {
+            let tangent = local_tangent(system, &cluster.point, target);
+            cluster.kind = if !tangent.is_empty() {
+                EndKind::PositiveDimensional { dimension: tangent.len(), tangent }
+            } else if cluster.paths > 1 || cluster.winding > 1 {
+                EndKind::Singular
+            } else {
+                EndKind::Nonsingular // one path, winding one: an ill-conditioned simple root
+            };
+        }
+    }
+    clusters
+}
+
+/// Right singular vectors of the Jacobian at z, smallest singular value first.
+fn null_directions<S: System<N, N1>, const N: usize, const N1: usize>(system: &S, z: &SVector<C, N>, p: &S::Params) -> Vec<SVector<C, N>> {
+    let (_, jacobian) = system.residual_and_jacobian(z, p);
+    let svd = DMatrix::from_fn(N, N, |r, c| jacobian[(r, c)]).svd(false, true);
+    let vt = svd.v_t.expect("requested");
+    let mut order: Vec<usize> = (0..N).collect();
+    order.sort_by(|&a, &b| svd.singular_values[a].total_cmp(&svd.singular_values[b]));
+    order.into_iter().map(|k| SVector::from_fn(|i, _| vt[(k, i)].conj())).collect()
+}
+
+/// Gauss-Newton on F(y) = 0 together with v_k^H (y - z) = offsets_k: a solution when the
+/// residual vanishes (the slice meets a set of solutions through z), None when it levels
+/// off above rounding (an isolated root: the slice misses it).
+fn on_slice<S: System<N, N1>, const N: usize, const N1: usize>(system: &S, z: &SVector<C, N>, p: &S::Params, directions: &[SVector<C, N>], offsets: &[C]) -> Option<SVector<C, N>> {
+    let d = directions.len();
+    let mut y = *z;
+    for (v, &o) in directions.iter().zip(offsets) {
+        y += v * o;
+    }
+    let scale = 1.0 + z.norm();
+    for _ in 0..40 {
+        let (f, jacobian) = system.residual_and_jacobian(&y, p);
+        let residual = DVector::from_fn(N + d, |r, _| if r < N { f[r] } else { directions[r - N].dotc(&(y - z)) - offsets[r - N] });
+        if residual.norm() <= 1e-11 * scale && system.relative_residual(&y, p) <= 1e-11 {
+            return Some(y);
+        }
+        let augmented = DMatrix::from_fn(N + d, N, |r, c| if r < N { jacobian[(r, c)] } else { directions[r - N][c].conj() });
+        let step = augmented.svd(true, true).solve(&(-residual), 1e-14).ok()?;
+        if !step.iter().all(|c| c.re.is_finite() && c.im.is_finite()) {
+            return None;
+        }
+        y += SVector::<C, N>::from_fn(|i, _| step[i]);
+    }
+    None
+}
+
+/// Offsets of the slices, relative to the point's size: two of them, so that a root that
+/// happens to lie on one slice does not pass for a set of solutions.
+const SLICE_OFFSETS: [f64; 2] = [1e-4, 3e-4];
+
+/// The local dimension test: the tangent directions of the set of solutions through z
+/// (empty for an isolated root). Dimension d when slices along the d most singular
+/// directions at two distances meet solutions, as they do at a point of a d-dimensional
+/// set and do not at an isolated root.
+pub fn local_tangent<S: System<N, N1>, const N: usize, const N1: usize>(system: &S, z: &SVector<C, N>, p: &S::Params) -> Vec<SVector<C, N>> {
+    let directions = null_directions(system, z, p);
+    let scale = 1.0 + z.norm();
+    let mut tangent = Vec::new();
+    for d in 1..N {
+        let slice = &directions[..d];
+        // generic complex coefficients, fixed so that the test is reproducible
+        let coefficients: Vec<C> = (0..d).map(|k| C::from_polar(1.0, 0.7 + 1.3 * k as f64)).collect();
+        let mut found = Vec::new();
+        for offset in SLICE_OFFSETS {
+            let offsets: Vec<C> = coefficients.iter().map(|c| c * offset * scale).collect();
+            match on_slice(system, z, p, slice, &offsets) {
+                Some(y) => found.push(y),
+                None => break,
+            }
+        }
+        if found.len() < SLICE_OFFSETS.len() {
+            break;
+        }
+        let secant = found[0] - z;
+        let mut t = secant / C::from(secant.norm());
+        for earlier in &tangent {
+            let e: &SVector<C, N> = earlier;
+            t -= e * e.dotc(&t);
+        }
+        if t.norm() > 1e-3 {
+            tangent.push(t / C::from(t.norm()));
+        } else {
+            tangent.push(directions[d - 1]);
+        }
+    }
+    tangent
+}
+
+/// A real point of the set of solutions through z, for real parameters: Gauss-Newton from
+/// the real part of z with minimum-norm steps (the Jacobian is rank-deficient along the set).
+pub fn real_point_near<S: System<N, N1>, const N: usize, const N1: usize>(system: &S, z: &SVector<C, N>, p: &S::Params) -> Option<SVector<C, N>> {
+    let mut y = z.map(|c| C::from(c.re));
+    for _ in 0..60 {
+        let (f, jacobian) = system.residual_and_jacobian(&y, p);
+        if system.relative_residual(&y, p) <= 1e-13 {
+            return Some(S::Symmetry::canonical(&y));
+        }
+        let (fr, jr) = (DVector::from_fn(N, |r, _| f[r].re), DMatrix::from_fn(N, N, |r, c| jacobian[(r, c)].re));
+        let step = jr.svd(true, true).solve(&(-fr), 1e-9 * jacobian.norm()).ok()?;
+        if !step.iter().all(|c| c.is_finite()) {
+            return None;
+        }
+        y += SVector::<C, N>::from_fn(|i, _| C::from(step[i]));
+    }
+    None
+}
