@@ -10,10 +10,12 @@ command -v cargo >/dev/null || { echo "install.sh: cargo not found; install a Ru
 .venv/bin/maturin develop --release --quiet --extras test,dask
 # Debian packages of the tests, installed when missing (as root with apt): Chromium renders
 # the HTML views in the browser tests (tests/python/test_pictures.py), PHCpack's blackbox
-# solver is the independent solve of tests/python/test_phcpack.py.
+# solver is the independent solve of tests/python/test_phcpack.py, Singular's exact
+# Groebner bases count the special robots' solutions in tests/python/test_special_robots.py.
 missing=()
 command -v chromium >/dev/null || missing+=(chromium)
 command -v phc >/dev/null || missing+=(phcpack)
+command -v Singular >/dev/null || missing+=(singular)
 if [ ${#missing[@]} -gt 0 ] && command -v apt-get >/dev/null && [ "$(id -u)" = 0 ]; then
     { apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq "${missing[@]}"; } >/dev/null 2>&1 \
         || echo "install.sh: could not install ${missing[*]} (the tests need them)" >&2

@@ -93,7 +93,12 @@ impl<'a, S: System<N, N1>, const N: usize, const N1: usize> ApproachLine<'a, S, 
     pub fn leg(&self, a: C, b: C, w: &SVector<C, N1>, patch: &SVector<C, N1>) -> Option<SVector<C, N1>> {
         let (from, to) = (self.at(a), self.at(b));
         let h = ParameterHomotopy::on_patch(self.system, &from, &to, C::from(1.0), *patch);
-        let result = track_pade(&h, *w, &self.tracker);
+        let mut result = track_pade(&h, *w, &self.tracker);
+        if result.status != PathStatus::Success {
+            // careful steps before giving up: a chord can pass close to a point of the
+            // discriminant, where the paths of two sheets come close
+            result = track_pade(&h, *w, &self.tracker.cautious());
+        }
         (result.status == PathStatus::Success).then(|| refine(&h, result.z, 1.0, 3).0)
     }
 
@@ -116,6 +121,22 @@ impl<'a, S: System<N, N1>, const N: usize, const N1: usize> ApproachLine<'a, S, 
         None
     }
 
+    /// The limit when a loop's estimate agrees with the previous loop's, with the same
+    /// winding number, and so does its s to its own size: a limit merely near infinity
+    /// keeps shrinking s until it reaches rounding.
+    fn agreed(previous: &Option<(SVector<C, N1>, usize)>, (estimate, winding): &(SVector<C, N1>, usize), opts: &EndgameOptions) -> Option<Limit<N1>> {
+        let (before, before_winding) = previous.as_ref()?;
+        let tolerance = opts.tolerance * estimate.norm();
+        if winding != before_winding || (estimate - before).norm() > tolerance {
+            return None;
+        }
+        let (s, ds) = (estimate[N].norm(), (estimate[N] - before[N]).norm());
+        if s <= AT_INFINITY * estimate.norm() {
+            return Some(Limit::AtInfinity { w: *estimate, winding: *winding, confirmed: true });
+        }
+        (ds <= 1e-3 * s).then_some(Limit::Finite { w: *estimate, winding: *winding })
+    }
+
     /// The limit at the target of the path through w at P(rho0), followed inwards along the
     /// ray to the target at radii |rho0| ratio^k. At infinity when the path's valuation
     /// settles: |s| / |w| shrinking by the same power of the ratio at each of the last
@@ -125,30 +146,32 @@ impl<'a, S: System<N, N1>, const N: usize, const N1: usize> ApproachLine<'a, S, 
     pub fn limit(&self, rho0: C, w0: &SVector<C, N1>, patch: &SVector<C, N1>, opts: &EndgameOptions) -> Limit<N1> {
         let (mut rho, mut w) = (rho0, *w0);
         let mut previous: Option<(SVector<C, N1>, usize)> = None;
+        let mut failed_loops = 0;
         let mut valuations: Vec<f64> = Vec::new();
         let mut s_before = w[N].norm() / w.norm();
         for k in 0..opts.max_radii {
             if k >= opts.first_loop {
-                let Some((estimate, winding)) = self.cauchy_loop(rho, &w, patch, opts) else {
-                    if growing(&valuations, s_before) {
-                        return Limit::AtInfinity { w, winding: 0, confirmed: false };
-                    }
-                    return Limit::Failed(format!("a loop around the target at radius {:.1e} failed or did not close", rho.norm()));
-                };
-                if let Some((before, before_winding)) = previous {
-                    // the estimates agree, and so do their s to their own size: a limit that
-                    // is merely near infinity keeps shrinking s until it reaches rounding
-                    let (s, ds) = (estimate[N].norm(), (estimate[N] - before[N]).norm());
-                    if winding == before_winding && (estimate - before).norm() <= opts.tolerance * estimate.norm() {
-                        if s <= AT_INFINITY * estimate.norm() {
-                            return Limit::AtInfinity { w: estimate, winding, confirmed: true };
+                match self.cauchy_loop(rho, &w, patch, opts) {
+                    Some(loop_end) => {
+                        failed_loops = 0;
+                        if let Some(limit) = Self::agreed(&previous, &loop_end, opts) {
+                            return limit;
                         }
-                        if ds <= 1e-3 * s {
-                            return Limit::Finite { w: estimate, winding };
+                        previous = Some(loop_end);
+                    }
+                    // a chord that passed too close to another point of the discriminant,
+                    // or a loop that does not close in time: the next, smaller radius
+                    None => {
+                        failed_loops += 1;
+                        previous = None;
+                        if failed_loops >= MAX_FAILED_LOOPS {
+                            if growing(&valuations, s_before) {
+                                return Limit::AtInfinity { w, winding: 0, confirmed: false };
+                            }
+                            return Limit::Failed(format!("loops around the target down to radius {:.1e} failed or did not close", rho.norm()));
                         }
                     }
                 }
-                previous = Some((estimate, winding));
             }
             let next = rho * opts.ratio;
             match self.leg(rho, next, &w, patch) {
@@ -166,6 +189,9 @@ impl<'a, S: System<N, N1>, const N: usize, const N1: usize> ApproachLine<'a, S, 
         Limit::Failed(format!("the end game's estimates did not converge down to radius {:.1e}", rho.norm()))
     }
 }
+
+/// Loops in a row that may fail before the path does.
+const MAX_FAILED_LOOPS: usize = 3;
 
 /// The valuation test of a path to infinity: the last three estimates of the exponent v of
 /// |s| ~ rho^v are within 15 % of their mean and v >= 0.2 (winding numbers up to 5 for

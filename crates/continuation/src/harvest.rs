@@ -82,6 +82,9 @@ pub struct HarvestOptions {
     /// When solutions are still missing after the rounds, finish the paths that failed
     /// twice in double-double arithmetic (`TrackerOptions::extended_finish`).
     pub extended_last_resort: bool,
+    /// Only the first round and the re-tracking of its suspect paths: no rounds through
+    /// random points, no last resort (a caller that first looks at what the ends are).
+    pub first_rounds_only: bool,
 }
 
 pub fn random_gamma(rng: &mut ChaCha8Rng) -> C {
@@ -170,6 +173,9 @@ pub fn harvest_from<S: System<N, N1>, const N: usize, const N1: usize>(
         failed_twice = suspects.iter().zip(&again).filter(|(_, end)| end.is_none()).map(|(&i, _)| i).collect();
         again.into_iter().flatten().for_each(|z| harvest.add(z));
         complete(harvest);
+    }
+    if opts.first_rounds_only {
+        return;
     }
     while expected.is_some() && missing(harvest) && effort.rounds - first_round < opts.retries {
         if cancelled(progress) {

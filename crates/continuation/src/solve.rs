@@ -67,7 +67,7 @@ pub fn solve_to_the_end<S: System<N, N1>, const N: usize, const N1: usize>(
     let near = line.at(rho0);
     // P(rho0) is complex and generic: no conjugates, and every start solution has a
     // distinct nonsingular partner there
-    let options = HarvestOptions { real_target: false, extended_last_resort: false, ..harvest_options.clone() };
+    let options = HarvestOptions { real_target: false, extended_last_resort: false, first_rounds_only: false, ..harvest_options.clone() };
     let (mut harvest, mut effort) = (Harvest::default(), Effort::default());
     harvest_from(system, start, starts, &near, Some(starts.len()), &options, rng, &mut harvest, &mut effort);
     let points = harvest.points.into_points();

@@ -158,7 +158,7 @@ fn monodromy_and_parameter_homotopy_find_the_four_solutions() {
     // a real target: a + 2b > 0 > a - 2b, two conjugate pairs
     let target = AB([C::from(1.0), C::from(0.8)]);
     let (mut harvest, mut effort) = (Harvest::<2, NoSymmetry>::default(), Effort::default());
-    let harvest_opts = HarvestOptions { tracker: TrackerOptions::default(), retries: 3, real_target: true, progress: None, extended_last_resort: false };
+    let harvest_opts = HarvestOptions { tracker: TrackerOptions::default(), retries: 3, real_target: true, progress: None, extended_last_resort: false, first_rounds_only: false };
     harvest_from::<TwoQuadrics, 2, 3>(&TwoQuadrics, &base, &found.solutions, &target, Some(4), &harvest_opts, &mut rng, &mut harvest, &mut effort);
     assert_eq!(harvest.points.len(), 4);
     let mut truth = SolutionSet::<2, NoSymmetry>::default();
@@ -266,5 +266,30 @@ mod certification {
         assert!(matches!(certify::<TwoQuadrics, 2, 3>(&TwoQuadrics, &nan, &degenerate, true), Certification::NotCertified(_)));
         let huge = SVector::from([C::new(1e300, 0.0), C::new(1e300, 0.0)]);
         assert!(matches!(certify::<TwoQuadrics, 2, 3>(&TwoQuadrics, &huge, &AB([C::from(1.0), C::from(0.3)]), true), Certification::NotCertified(_)));
+    }
+}
+
+/// The end game at special targets: a = 2b makes x = y, two double roots (x = y = +-sqrt(b)),
+/// each the limit of two paths; a = b = 0 leaves one root of multiplicity 4 at the origin.
+#[test]
+fn singular_roots_are_found_once_each_with_their_multiplicity() {
+    use continuation::endgame::EndgameOptions;
+    use continuation::solve::{cluster_ends, solve_to_the_end, EndKind, PathEnd};
+    let mut rng = ChaCha8Rng::seed_from_u64(7);
+    let start = TwoQuadrics.random_point(&mut rng);
+    let starts = closed_form(&start);
+    let options = HarvestOptions { tracker: TrackerOptions::default(), retries: 3, real_target: true, progress: None, extended_last_resort: false, first_rounds_only: false };
+    for (target, roots, multiplicity) in [(AB([C::from(2.0), C::from(1.0)]), vec![(1.0, 1.0), (-1.0, -1.0)], 2), (AB([C::from(0.0), C::from(0.0)]), vec![(0.0, 0.0)], 4)] {
+        let solve = solve_to_the_end::<TwoQuadrics, 2, 3>(&TwoQuadrics, &start, &starts, &target, &options, &EndgameOptions::default(), &mut rng);
+        assert_eq!(solve.ends.len(), 4);
+        assert!(solve.ends.iter().all(|e| matches!(e, PathEnd::Finite { .. })), "every path ends at a finite point: {:?}", solve.ends);
+        let clusters = cluster_ends::<TwoQuadrics, 2, 3>(&TwoQuadrics, &target, &solve.ends);
+        assert_eq!(clusters.len(), roots.len(), "each singular root once: {clusters:?}");
+        for (x, y) in roots {
+            let root = SVector::from([C::from(x), C::from(y)]);
+            let cluster = clusters.iter().find(|c| (c.point - root).norm() < 1e-6).expect("the root is among the limits");
+            assert_eq!(cluster.paths, multiplicity);
+            assert_eq!(cluster.kind, EndKind::Singular, "an isolated root, not a set of solutions");
+        }
     }
 }

@@ -7,6 +7,7 @@
 #![allow(clippy::useless_conversion)]
 
 use dgp_core::equilibria::{self, group_name, solve_one_group, Equilibrium, GroupResult};
+use dgp_core::taut::special::SolutionContinuum;
 use dgp_core::taut::{solve_group, Method, SolveOptions, TautReport, TautSolution};
 use continuation::tracker::TrackerOptions;
 use dgp_core::{DgpError, Robot};
@@ -173,6 +174,7 @@ fn solution_set<'py>(py: Python<'py>, solutions: &[TautSolution], cables: usize)
     d.set_item("real_certified", Array1::from_iter(solutions.iter().map(|s| s.real_certified)).into_pyarray_bound(py))?;
     d.set_item("box_radius", Array1::from_iter(solutions.iter().map(|s| s.box_radius.unwrap_or(f64::NAN))).into_pyarray_bound(py))?;
     d.set_item("not_certified", solutions.iter().map(|s| s.not_certified.clone()).collect::<Vec<_>>())?;
+    d.set_item("multiplicity", Array1::from_iter(solutions.iter().map(|s| s.multiplicity as i64)).into_pyarray_bound(py))?;
     Ok(d)
 }
 
@@ -263,6 +265,40 @@ fn report_counts<'py>(py: Python<'py>, report: &TautReport) -> PyResult<Bound<'p
     d.set_item("certified", report.certified)?;
     d.set_item("proven_complete", report.proven_complete)?;
     d.set_item("verdict", report.verdict.clone())?;
+    d.set_item("paths", report.paths)?;
+    d.set_item("finite", report.finite)?;
+    d.set_item("isolated", report.isolated)?;
+    d.set_item("singular", report.singular)?;
+    d.set_item("at_infinity", report.at_infinity)?;
+    d.set_item("at_infinity_confirmed", report.at_infinity_confirmed)?;
+    d.set_item("failed", report.failed)?;
+    d.set_item("special", report.special)?;
+    let continua = report.positive_dimensional.iter().map(|c| continuum_dict(py, c)).collect::<PyResult<Vec<_>>>()?;
+    d.set_item("positive_dimensional", continua)?;
+    Ok(d)
+}
+
+/// A set of solutions of positive dimension: its dimension, paths, what moves, and a real
+/// point of it (position, quaternion, tensions in the user's units) where one was found.
+fn continuum_dict<'py>(py: Python<'py>, c: &SolutionContinuum) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new_bound(py);
+    d.set_item("dimension", c.dimension)?;
+    d.set_item("paths", c.paths)?;
+    d.set_item("moves", c.moves.clone())?;
+    let real = c.real_point.as_ref().map(|s| {
+        let re = |v: &[Complex64]| v.iter().map(|x| x.re).collect::<Vec<f64>>();
+        (re(&s.position), re(&s.quaternion), re(&s.tensions))
+    });
+    match real {
+        Some((position, quaternion, tensions)) => {
+            let point = PyDict::new_bound(py);
+            point.set_item("position", position)?;
+            point.set_item("quaternion", quaternion)?;
+            point.set_item("tensions", tensions)?;
+            d.set_item("real_point", point)?;
+        }
+        None => d.set_item("real_point", py.None())?,
+    }
     Ok(d)
 }
 

@@ -137,6 +137,12 @@ class GroupResult:
     "proven complete (closed form)", "complete, not proven (why)", "not proven (...)" or
     "INCOMPLETE (found/expected)". False / "" for results read from files written before
     certificates.
+    paths: paths tracked from the start system; finite / isolated: isolated finite solutions
+    counted with multiplicity / distinct; singular: distinct singular ones; at_infinity (of
+    which at_infinity_confirmed by the end game), failed: paths; special: solved as a special
+    robot, every path to its end (the counts then say what the end points are, and found may
+    be below expected with the group complete); positive_dimensional: one dict per set of
+    solutions of positive dimension (dimension, paths, moves, real_point or None).
     """
 
     group: tuple[int, ...]
@@ -152,6 +158,15 @@ class GroupResult:
     solved: bool = True
     proven_complete: bool = False
     verdict: str = ""
+    paths: int = 0
+    finite: int = 0
+    isolated: int = 0
+    singular: int = 0
+    at_infinity: int = 0
+    at_infinity_confirmed: int = 0
+    failed: int = 0
+    special: bool = False
+    positive_dimensional: tuple[dict[str, Any], ...] = ()
 
     @property
     def name(self) -> str:
@@ -199,7 +214,16 @@ class GroupResult:
             proven_complete=bool(d.get("proven_complete", False)),
             verdict=str(d.get("verdict") or ("complete, not proven (no certificates)" if d["complete"]
                                              else f"INCOMPLETE ({taut.get('found')}/{taut.get('expected')})")),
+            **_path_counts(taut),
         )
+
+
+def _path_counts(d: Mapping[str, Any]) -> dict[str, Any]:
+    """What the paths of a group's solve ended at, from the engine's report or result.json."""
+    counts = {k: int(d.get(k) or 0) for k in ("paths", "finite", "isolated", "singular", "at_infinity",
+                                             "at_infinity_confirmed", "failed")}
+    return {**counts, "special": bool(d.get("special", False)),
+            "positive_dimensional": tuple(dict(c) for c in d.get("positive_dimensional") or ())}
 
 
 def unsolved_group(group: Sequence[int]) -> GroupResult:
@@ -289,6 +313,7 @@ def result_from_document(doc: dict[str, Any]) -> "DgpResult":
             solved=gd.get("solved", True),
             proven_complete=bool(gd.get("proven_complete", False)),
             verdict=str(gd.get("verdict", "")),
+            **_path_counts(gd.get("ends") or {}),
         ))
     return DgpResult(robot=Robot.from_dict(doc["robot"]), groups=tuple(groups), method=doc["method"], seed=doc["seed"],
                      unsolved=tuple(doc.get("unsolved", ())))

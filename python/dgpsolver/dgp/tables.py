@@ -3,7 +3,7 @@ tensions, the counts per number of taut cables, and the groups' verdicts."""
 
 from __future__ import annotations
 
-from ..io.output import verdict_text
+from ..io.output import ends_lines, verdict_text
 from ..robot import column_format
 from .result import DgpResult
 
@@ -48,6 +48,8 @@ def size_table(result: DgpResult) -> list[str]:
         else:
             found, expected = sum(g.found or 0 for g in gs), sum(g.expected or 0 for g in gs)
             field = f"{found}/{expected}" + ("" if all(g.complete for g in gs) else " INCOMPLETE")
+            if any(g.special for g in gs):
+                field += " (special: fewer isolated solutions)"
         proven = f"{sum(g.proven_complete for g in gs)}/{len(gs)}"
         rows.append([str(m), str(len(gs))] + [str(c) for c in counts] + [field, proven])
     return ["counts per number of taut cables"] + _aligned(header, rows)
@@ -58,8 +60,11 @@ def verdict_lines(result: DgpResult) -> list[str]:
     groups = result.groups
     missing = result.not_proven
     proven = len(groups) - len(missing)
+    special = [f"  {g.name}: {line}" for g in groups for line in ends_lines(g)]
+    if special:
+        special = ["special robot: the paths' ends and the sets of solutions of positive dimension"] + special + [""]
     if not missing:
-        return [f"verdict: every group proven complete ({proven} of {len(groups)}): no equilibrium is missing"]
+        return special + [f"verdict: every group proven complete ({proven} of {len(groups)}): no equilibrium is missing"]
     width = max(len(g.name) for g in missing)
-    return ([f"verdict: {proven} of {len(groups)} groups proven complete; not proven:"]
+    return (special + [f"verdict: {proven} of {len(groups)} groups proven complete; not proven:"]
             + [f"  {g.name:<{width}}  {verdict_text(g)}" for g in missing])

@@ -89,6 +89,12 @@ def _count_line(name: str, cells: Iterable[Any]) -> str:
 def _found_text(g: "GroupLike") -> str:
     if g.expected is None:
         return "closed form"
+    if g.special:
+        # a special robot: the isolated solutions found, not a count against the generic one
+        text = f"{g.isolated} isolated of {g.paths} paths, {g.at_infinity} at infinity"
+        if g.positive_dimensional:
+            text += f", {len(g.positive_dimensional)} set(s) of positive dimension"
+        return text if g.complete else text + f", {g.failed} failed  INCOMPLETE"
     text = f"{g.found}/{g.expected}"
     if g.expected_zero_tension:
         text += f" (+{g.found_zero_tension}/{g.expected_zero_tension} zero-tension)"
@@ -118,7 +124,8 @@ def summary_text(result: "ResultLike", source: Optional[str] = None) -> str:
     lines.append(_count_line("total", totals))
     short = result.incomplete
     if short:
-        names = ", ".join(f"{g.name} ({g.found} of {g.expected})" for g in short)
+        names = ", ".join(f"{g.name} ({g.failed} of {g.paths} paths failed)" if g.special else f"{g.name} ({g.found} of {g.expected})"
+                          for g in short)
         lines += ["", f"INCOMPLETE: {len(short)} group(s) short of the expected solutions: {names}"]
     if result.unsolved:
         lines.append(unsolved_text(result))
@@ -176,7 +183,10 @@ def group_summary_text(g: "GroupLike") -> str:
         if g.expected_zero_tension:
             lines.append(f"isolated solutions with a zero tension: {g.found_zero_tension} found,"
                          f" {g.expected_zero_tension} expected (they belong to the one-cable groups)")
-        if not g.complete:
+        lines += ends_lines(g)
+        if not g.complete and g.special:
+            lines.append(f"INCOMPLETE: {g.failed} path(s) of {g.paths} could not be finished")
+        elif not g.complete:
             lines.append(f"INCOMPLETE: {g.expected - (g.found or 0)} solution(s) of {g.expected} not found")
         if not g.solved:
             lines.append("not solved: the time limit was reached before this group was solved")
@@ -216,6 +226,28 @@ def configuration_document(conf: "ConfigurationLike", g: "npt.ArrayLike") -> dic
     }
 
 
+def _ends_document(g: "GroupLike") -> dict[str, Any]:
+    """What the paths of a group's solve ended at (see schema.md)."""
+    keys = ("paths", "finite", "isolated", "singular", "at_infinity", "at_infinity_confirmed", "failed", "special")
+    return {**{k: getattr(g, k) for k in keys}, "positive_dimensional": [dict(c) for c in g.positive_dimensional]}
+
+
+def ends_lines(g: "GroupLike") -> list[str]:
+    """A special group's end points in words, one line each: the paths, then each set of
+    solutions of positive dimension (listed apart from the isolated equilibria)."""
+    if not g.special:
+        return []
+    lines = [f"paths of the start system: {g.paths}; isolated finite solutions: {g.isolated}"
+             f" ({g.finite} with multiplicity, {g.singular} singular); at infinity: {g.at_infinity}"
+             f" ({g.at_infinity_confirmed} confirmed by the end game); failed: {g.failed}"]
+    for c in g.positive_dimensional:
+        point = c.get("real_point")
+        where = ("no real point found" if point is None else
+                 "real point G = (" + ", ".join(f"{v:.6g}" for v in point["position"]) + ")")
+        lines.append(f"set of solutions of dimension {c['dimension']} ({c['paths']} path(s)): {c['moves']}; {where}")
+    return lines
+
+
 def result_document(result: "ResultLike", source: Optional[str] = None) -> dict[str, Any]:
     """The JSON document of result.json ("unsolved" and the groups' "solved" only after a
     time limit, so that other documents read as before)."""
@@ -245,6 +277,7 @@ def result_document(result: "ResultLike", source: Optional[str] = None) -> dict[
                 "paths_tracked": gr.paths_tracked,
                 "counts": {"real": gr.real, "admissible": gr.admissible,
                            "nonnegative": gr.nonnegative, "feasible": gr.feasible},
+                **({"ends": _ends_document(gr)} if gr.expected is not None else {}),
                 "configurations": [configuration_document(c, g) for c in gr.configurations],
                 **({} if gr.solved else {"solved": False}),
             }

@@ -397,7 +397,7 @@ where
     let mut rng = ChaCha8Rng::seed_from_u64(opts.seed);
     let expected = Some(generic.1.len());
     let (mut harvest, mut effort) = (Harvest::default(), Effort { cancelled, ..Effort::default() });
-    let harvest_opts = HarvestOptions { tracker: opts.tracker, retries: opts.retries, real_target: true, progress: opts.progress.clone(), extended_last_resort: false };
+    let harvest_opts = HarvestOptions { tracker: opts.tracker, retries: opts.retries, real_target: true, progress: opts.progress.clone(), extended_last_resort: false, first_rounds_only: false };
     harvest_from::<F, N, N1>(family, &generic.0, &generic.1, target, expected, &harvest_opts, &mut rng, &mut harvest, &mut effort);
     let points = harvest
         .points

@@ -3,6 +3,7 @@
 //! from-scratch solve when solutions are still missing, refinement and reporting.
 
 pub mod monodromy;
+pub mod special;
 pub mod start_systems;
 
 use crate::error::{DgpError, Result};
@@ -116,6 +117,14 @@ pub struct TautSolution {
     /// Why the solution is not certified.
     #[serde(default)]
     pub not_certified: Option<String>,
+    /// Paths of the start system ending at the solution: 1 for a nonsingular solution, its
+    /// multiplicity for a singular one (special robots).
+    #[serde(default = "one")]
+    pub multiplicity: usize,
+}
+
+fn one() -> usize {
+    1
 }
 
 #[derive(Clone, Debug, Serialize, Deserialize)]
@@ -149,6 +158,34 @@ pub struct TautReport {
     /// "proven complete", "complete, not proven (why)" or "INCOMPLETE (found/expected)".
     #[serde(default)]
     pub verdict: String,
+    /// Paths tracked from the start system (one per solution of a generic robot).
+    #[serde(default)]
+    pub paths: usize,
+    /// Isolated finite solutions counted with multiplicity, and distinct.
+    #[serde(default)]
+    pub finite: usize,
+    #[serde(default)]
+    pub isolated: usize,
+    /// Distinct singular isolated solutions (multiplicity above one).
+    #[serde(default)]
+    pub singular: usize,
+    /// Paths ending at infinity, and those of them whose limit the end game confirmed there
+    /// (the others judged by their growth).
+    #[serde(default)]
+    pub at_infinity: usize,
+    #[serde(default)]
+    pub at_infinity_confirmed: usize,
+    /// Paths that could not be finished (for a generic robot's solve: the solutions short of
+    /// the generic count).
+    #[serde(default)]
+    pub failed: usize,
+    /// The group was solved as a special robot: every path tracked to its end by the end
+    /// game (`special`), the counts above from its end points.
+    #[serde(default)]
+    pub special: bool,
+    /// Sets of solutions of positive dimension that paths end on.
+    #[serde(default)]
+    pub positive_dimensional: Vec<special::SolutionContinuum>,
 }
 
 /// Solve the subproblem in which exactly the cables of `group` (0-based) are taut.
@@ -187,7 +224,7 @@ impl SolveOptions {
     /// The double-double last resort too, except after a from-scratch solve: its paths end
     /// where the first solve's did, and the last resort costs seconds a path.
     fn harvest(&self, extended_last_resort: bool) -> HarvestOptions {
-        HarvestOptions { tracker: self.tracker, retries: self.retries, real_target: true, progress: self.progress.clone(), extended_last_resort }
+        HarvestOptions { tracker: self.tracker, retries: self.retries, real_target: true, progress: self.progress.clone(), extended_last_resort, first_rounds_only: false }
     }
 }
 
@@ -207,6 +244,22 @@ fn harvest_group<const M: usize, const N: usize, const N1: usize>(
     harvest_from::<TautCables<M>, N, N1>(&TautCables, start, starts, target, Some(expected_total), &opts.harvest(extended_last_resort), rng, harvest, effort);
 }
 
+/// The first round of `harvest_group` and the re-tracking of its suspect paths only.
+#[allow(clippy::too_many_arguments)]
+fn first_rounds<const M: usize, const N: usize, const N1: usize>(
+    start: &Params<M>,
+    starts: &[SVector<C, N>],
+    target: &Params<M>,
+    expected_total: usize,
+    opts: &SolveOptions,
+    rng: &mut ChaCha8Rng,
+    harvest: &mut Harvest<N, QuaternionSign>,
+    effort: &mut Effort,
+) {
+    let options = HarvestOptions { first_rounds_only: true, ..opts.harvest(false) };
+    harvest_from::<TautCables<M>, N, N1>(&TautCables, start, starts, target, Some(expected_total), &options, rng, harvest, effort);
+}
+
 /// The start data of a group of m cables: the family's adapted start when `opts.starts`
 /// holds one (true), else the stored generic start (false).
 fn start_data<'a>(opts: &'a SolveOptions, group: &[usize], m: usize) -> Result<(&'a StartSystemData, bool)> {
@@ -223,9 +276,21 @@ fn solve_m<const M: usize, const N: usize, const N1: usize>(robot: &Robot, group
     let mut harvest = Harvest::default();
     let mut effort = Effort::default();
 
+    let mut special_tried = false;
     if opts.method != Method::General {
         let (data, adapted) = start_data(opts, group, M)?;
         let start = data.to_system::<M, N>()?;
+        first_rounds::<M, N, N1>(&start.params, &start.solutions, &target, expected_total, opts, &mut rng, &mut harvest, &mut effort);
+        if harvest.points.len() != expected_total && !effort.cancelled {
+            // Short of the generic count, or over it: a special robot (paths to infinity,
+            // to singular solutions, onto sets of solutions), or a generic one with hard
+            // paths. The end game tells them apart before the recovery's costly rounds.
+            special_tried = true;
+            let mut special_rng = ChaCha8Rng::seed_from_u64(opts.seed ^ SPECIAL_SEED);
+            if let Some(report) = special::endgame_report::<M, N, N1>(robot, group, &target, &start, opts, &mut special_rng) {
+                return Ok(report);
+            }
+        }
         // the double-double last resort (seconds a path) only after the generic start's paths
         harvest_group::<M, N, N1>(&start.params, &start.solutions, &target, expected_total, opts, &mut rng, &mut harvest, &mut effort, !adapted);
         if adapted && harvest.points.len() < expected_total && !effort.cancelled {
@@ -289,6 +354,18 @@ fn solve_m<const M: usize, const N: usize, const N1: usize>(robot: &Robot, group
         proofs = (!effort.cancelled).then_some(proven);
     }
     let (paths, rounds) = (effort.paths, effort.rounds);
+    // without certificates, only a count off the generic one sends a group to the end game
+    let settled = match &proofs {
+        Some(p) => p.distinct_certified() == expected_total && points.len() == expected_total,
+        None => points.len() == expected_total,
+    };
+    if !settled && !special_tried && !effort.cancelled {
+        let start = start_data(opts, group, M)?.0.to_system::<M, N>()?;
+        let mut special_rng = ChaCha8Rng::seed_from_u64(opts.seed ^ SPECIAL_SEED);
+        if let Some(report) = special::endgame_report::<M, N, N1>(robot, group, &target, &start, opts, &mut special_rng) {
+            return Ok(report);
+        }
+    }
     let mut solutions: Vec<TautSolution> = points
         .iter()
         .enumerate()
@@ -307,11 +384,15 @@ fn solve_m<const M: usize, const N: usize, const N1: usize>(robot: &Robot, group
     let complete = solutions.len() == expected && zero_tension.len() == expected_zero_tension && !cancelled;
     let certified = solutions.iter().chain(&zero_tension).filter(|s| s.certified).count();
     let found_total = solutions.len() + zero_tension.len();
+    // proven only when the certified, distinct solutions are all the end points: an extra,
+    // uncertified end point beside them is no proof of anything
+    let proven_complete = certified == expected_total && found_total == expected_total && !cancelled;
     let verdict = if cancelled {
         format!("INCOMPLETE ({found_total}/{expected_total}, cancelled)")
     } else {
         verdict(complete, opts.certify, certified, expected_total, found_total, solutions.iter().chain(&zero_tension))
     };
+    let finite = found_total;
     Ok(TautReport {
         group: group.to_vec(),
         expected,
@@ -327,8 +408,17 @@ fn solve_m<const M: usize, const N: usize, const N1: usize>(robot: &Robot, group
         cancelled,
         certified,
         // a cancelled solve claims nothing, even when its certificates would reach the count
-        proven_complete: certified == expected_total && !cancelled,
+        proven_complete,
         verdict,
+        paths: expected_total,
+        finite,
+        isolated: finite,
+        singular: 0,
+        at_infinity: 0,
+        at_infinity_confirmed: 0,
+        failed: expected_total.saturating_sub(finite),
+        special: false,
+        positive_dimensional: Vec::new(),
     })
 }
 
@@ -388,11 +478,13 @@ fn record_certificate<const N: usize>(s: &mut TautSolution, proofs: &SetCertific
 /// the generic count, and a member of the family has no more nonsingular isolated solutions
 /// than a generic one (the parameter continuation theorem; see the README).
 fn verdict<'a>(complete: bool, certify: bool, certified: usize, expected: usize, found: usize, mut solutions: impl Iterator<Item = &'a TautSolution>) -> String {
-    if certified == expected {
-        return "proven complete".into();
-    }
+    // more end points than solutions first: certificates reaching the count beside an
+    // extra end point prove nothing
     if found > expected {
         return format!("not proven ({found} end points for {expected} solutions: one is counted twice)");
+    }
+    if certified == expected {
+        return "proven complete".into();
     }
     if !complete {
         return format!("INCOMPLETE ({found}/{expected})");
@@ -422,6 +514,10 @@ fn sort_solutions(solutions: &mut Vec<TautSolution>) {
     keyed.sort_by(|u, v| order(&u.0, &v.0));
     solutions.extend(keyed.into_iter().map(|(_, s)| s));
 }
+
+/// Mixed into the seed for the end game's random choices, which are then the same whichever
+/// way a group came to it.
+const SPECIAL_SEED: u64 = 0x5EC1_A1E5;
 
 /// Relative tension below which a cable of an m = 2 solution counts as slack.
 const ZERO_TENSION: f64 = 1e-8;
@@ -473,6 +569,7 @@ fn report_solution<const M: usize, const N: usize>(robot: &Robot, group: &[usize
         real_certified: false,
         box_radius: None,
         not_certified: None,
+        multiplicity: 1,
     }
 }
 

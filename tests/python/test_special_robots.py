@@ -1,0 +1,90 @@
+"""Special robots (symmetric frames, equal lengths, aligned anchors, similar hexagons)
+against independent truth: Singular's exact count of the group's solutions with
+multiplicity modulo a prime (bench/singular_peer.py, the system written apart from the
+engine's model), and the equations checked here at the points reported on a set of
+solutions of positive dimension. The generic counts are only upper bounds there: the
+engine tracks every path to its end and says what the ends are."""
+
+from __future__ import annotations
+
+import re
+import shutil
+import sys
+
+import numpy as np
+import pytest
+from conftest import EXAMPLES, ROOT
+from dgpsolver import read_config, solve
+
+sys.path.insert(0, str(ROOT / "bench"))
+import singular_peer  # noqa: E402
+
+SPECIAL = EXAMPLES / "special"
+
+needs_singular = pytest.mark.skipif(shutil.which("Singular") is None, reason="Singular (scripts/install.sh installs it)")
+
+
+def group_of(result, name):
+    return next(g for g in result.groups if g.name == name)
+
+
+def rotation(q: np.ndarray) -> np.ndarray:
+    q0, q1, q2, q3 = q / np.linalg.norm(q)
+    return np.array([[q0 * q0 + q1 * q1 - q2 * q2 - q3 * q3, 2 * (q1 * q2 - q0 * q3), 2 * (q1 * q3 + q0 * q2)],
+                     [2 * (q1 * q2 + q0 * q3), q0 * q0 - q1 * q1 + q2 * q2 - q3 * q3, 2 * (q2 * q3 - q0 * q1)],
+                     [2 * (q1 * q3 - q0 * q2), 2 * (q2 * q3 + q0 * q1), q0 * q0 - q1 * q1 - q2 * q2 + q3 * q3]])
+
+
+@needs_singular
+@pytest.mark.parametrize("example, name, proven", [
+    ("square_frame.txt", "3-123", True),
+    ("square_frame.txt", "4-1234", False),
+    ("square_equal_lengths.txt", "3-123", True),
+    ("mirror_triangle.txt", "3-123", False),
+])
+def test_isolated_solutions_with_multiplicity_are_singulars_count(example, name, proven):
+    robot = read_config(SPECIAL / example).robot
+    cables = [int(c) - 1 for c in name.split("-")[1]]
+    dim, poses = singular_peer.count(robot.a, robot.b, robot.g, robot.load, robot.lengths, cables)
+    assert dim == 0 and poses < {3: 156, 4: 216}[len(cables)], "a special robot: fewer solutions than a generic one"
+    g = group_of(solve(robot, sizes=[len(cables)]), name)
+    assert g.special and g.paths == {3: 156, 4: 216}[len(cables)]
+    assert g.finite == poses, f"{g.finite} isolated solutions with multiplicity, Singular counts {poses}"
+    assert g.finite + g.at_infinity + g.failed + sum(c["paths"] for c in g.positive_dimensional) == g.paths
+    # never "N of M" against the generic count: the verdict says what the ends are
+    assert "of 156" not in g.verdict and "of 216)" not in g.verdict
+    assert g.proven_complete == proven, g.verdict
+    if proven:
+        assert g.verdict == "proven complete" and g.at_infinity == g.at_infinity_confirmed and g.failed == 0
+
+
+@needs_singular
+def test_anchors_on_one_vertical_line_give_a_curve_of_equilibria_turning_about_it():
+    robot = read_config(SPECIAL / "collinear_two_cables.txt").robot
+    dim, _ = singular_peer.count(robot.a, robot.b, robot.g, robot.load, robot.lengths, [0, 1])
+    assert dim == 1
+    g = group_of(solve(robot, sizes=[2]), "2-12")
+    assert g.isolated == 0 and g.failed == 0 and g.positive_dimensional
+    assert g.complete and not g.proven_complete and "positive dimension" in g.verdict
+    for c in g.positive_dimensional:
+        assert c["dimension"] == 1
+        axis = re.search(r"turns about the axis \(([^)]*)\)", c["moves"])
+        assert axis, c["moves"]
+        assert abs(abs(float(axis.group(1).split(",")[2])) - 1.0) < 1e-3, "the free rotation is about the vertical line"
+        assert "tensions stay the same" in c["moves"]
+        point = c["real_point"]
+        assert point is not None
+        x, r = np.array(point["position"]), rotation(np.array(point["quaternion"]))
+        for i in range(2):
+            d = robot.a[i] - x - r @ (robot.b[i] - robot.g)
+            assert abs(np.linalg.norm(d) - robot.lengths[i]) < 1e-9 * robot.lengths[i]
+
+
+@needs_singular
+def test_similar_hexagons_have_no_equilibrium_with_six_taut_cables():
+    robot = read_config(SPECIAL / "similar_hexagons.txt").robot
+    dim, poses = singular_peer.count(robot.a, robot.b, robot.g, robot.load, robot.lengths, list(range(6)))
+    assert dim == -1 and poses == 0
+    g = group_of(solve(robot, sizes=[6]), "6-123456")
+    assert g.special and g.isolated == 0 and not g.positive_dimensional
+    assert g.at_infinity == g.paths == 40 and g.failed == 0 and g.complete
