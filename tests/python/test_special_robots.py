@@ -48,11 +48,11 @@ def test_isolated_solutions_with_multiplicity_are_singulars_count(example, name,
     dim, poses = singular_peer.count(robot.a, robot.b, robot.g, robot.load, robot.lengths, cables)
     assert dim == 0 and poses < {3: 156, 4: 216}[len(cables)], "a special robot: fewer solutions than a generic one"
     g = group_of(solve(robot, sizes=[len(cables)]), name)
-    assert g.special and g.paths == {3: 156, 4: 216}[len(cables)]
+    assert g.special and g.paths == {3: 156, 4: 216}[len(cables)] and g.complete and g.failed == 0
     assert g.finite == poses, f"{g.finite} isolated solutions with multiplicity, Singular counts {poses}"
     assert g.finite + g.at_infinity + g.failed + sum(c["paths"] for c in g.positive_dimensional) == g.paths
     # never "N of M" against the generic count: the verdict says what the ends are
-    assert "of 156" not in g.verdict and "of 216)" not in g.verdict
+    assert not re.search(r"\(\d+/\d+\)", g.verdict) and "end points for" not in g.verdict, g.verdict
     assert g.proven_complete == proven, g.verdict
     if proven:
         assert g.verdict == "proven complete" and g.at_infinity == g.at_infinity_confirmed and g.failed == 0

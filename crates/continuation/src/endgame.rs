@@ -17,6 +17,7 @@
 //! chord between two points of a loop is an ordinary straight parameter homotopy.
 
 use crate::parameter_homotopy::ParameterHomotopy;
+use crate::precision::track_extended;
 use crate::system::{Parameters, System};
 use crate::tracker::{refine, track_pade, PathStatus, TrackerOptions};
 use nalgebra::SVector;
@@ -91,6 +92,13 @@ impl<'a, S: System<N, N1>, const N: usize, const N1: usize> ApproachLine<'a, S, 
     /// Track w from P(a) to P(b) along the chord, on the patch; the end point refined by
     /// Newton's method there. None when the tracker fails.
     pub fn leg(&self, a: C, b: C, w: &SVector<C, N1>, patch: &SVector<C, N1>) -> Option<SVector<C, N1>> {
+        self.leg_with(a, b, w, patch, false)
+    }
+
+    /// `leg`, finished in double-double arithmetic where double precision runs out when
+    /// `extended` (the legs along the ray: a failed loop only moves the loops inwards, a
+    /// failed leg along the ray ends the path).
+    fn leg_with(&self, a: C, b: C, w: &SVector<C, N1>, patch: &SVector<C, N1>, extended: bool) -> Option<SVector<C, N1>> {
         let (from, to) = (self.at(a), self.at(b));
         let h = ParameterHomotopy::on_patch(self.system, &from, &to, C::from(1.0), *patch);
         let mut result = track_pade(&h, *w, &self.tracker);
@@ -98,6 +106,13 @@ impl<'a, S: System<N, N1>, const N: usize, const N1: usize> ApproachLine<'a, S, 
             // careful steps before giving up: a chord can pass close to a point of the
             // discriminant, where the paths of two sheets come close
             result = track_pade(&h, *w, &self.tracker.cautious());
+        }
+        if result.status != PathStatus::Success && extended {
+            // double precision ran out next to a singular limit: the rest of the leg in
+            // double-double arithmetic, from where it stopped
+            if let Some(end) = track_extended(&h, &result.z, result.t, 1e-6, EXTENDED_LEG_STEPS) {
+                (result.z, result.status) = (end, PathStatus::Success);
+            }
         }
         (result.status == PathStatus::Success).then(|| refine(&h, result.z, 1.0, 3).0)
     }
@@ -174,7 +189,7 @@ impl<'a, S: System<N, N1>, const N: usize, const N1: usize> ApproachLine<'a, S, 
                 }
             }
             let next = rho * opts.ratio;
-            match self.leg(rho, next, &w, patch) {
+            match self.leg_with(rho, next, &w, patch, true) {
                 Some(closer) => (rho, w) = (next, closer),
                 None if growing(&valuations, s_before) => return Limit::AtInfinity { w, winding: 0, confirmed: false },
                 None => return Limit::Failed(format!("the path failed on its way to radius {:.1e}", next.norm())),
@@ -182,13 +197,17 @@ impl<'a, S: System<N, N1>, const N: usize, const N1: usize> ApproachLine<'a, S, 
             let s = w[N].norm() / w.norm();
             valuations.push((s / s_before).ln() / opts.ratio.ln());
             s_before = s;
-            if diverging(&valuations, s) {
+            // judged by growth once the loops had their chance to confirm the limit
+            if diverging(&valuations, s) && (k >= opts.first_loop + 2 || failed_loops > 0) {
                 return Limit::AtInfinity { w, winding: 0, confirmed: false };
             }
         }
         Limit::Failed(format!("the end game's estimates did not converge down to radius {:.1e}", rho.norm()))
     }
 }
+
+/// Steps of a leg's double-double continuation (about a millisecond each).
+const EXTENDED_LEG_STEPS: usize = 1_000;
 
 /// Loops in a row that may fail before the path does.
 const MAX_FAILED_LOOPS: usize = 3;

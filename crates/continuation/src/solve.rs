@@ -53,7 +53,42 @@ pub struct EndSolve<const N: usize> {
 /// Track every solution of `starts` (complete at `start`) to `target` and return each
 /// path's end (see the module comment). Paths the harvest could not carry to the end
 /// game's start point are reported failed.
+///
+/// A path can fail where its ray to the target passes next to another point of the
+/// discriminant near the target: the whole solve is then run again along another ray (every
+/// path along the same one, so that the limits stay a bijection's), up to `RAYS` rays, and
+/// the run with the fewest failed paths is kept.
 pub fn solve_to_the_end<S: System<N, N1>, const N: usize, const N1: usize>(
+    system: &S,
+    start: &S::Params,
+    starts: &[SVector<C, N>],
+    target: &S::Params,
+    harvest_options: &HarvestOptions,
+    endgame: &EndgameOptions,
+    rng: &mut ChaCha8Rng,
+) -> EndSolve<N> {
+    let failures = |solve: &EndSolve<N>| solve.ends.iter().filter(|e| matches!(e, PathEnd::Failed(_))).count();
+    let mut best = solve_along_a_ray(system, start, starts, target, harvest_options, endgame, rng);
+    let mut effort = best.effort;
+    for _ in 1..RAYS {
+        if failures(&best) == 0 || effort.cancelled {
+            break;
+        }
+        let again = solve_along_a_ray(system, start, starts, target, harvest_options, endgame, rng);
+        (effort.paths, effort.rounds, effort.cancelled) = (effort.paths + again.effort.paths, effort.rounds + again.effort.rounds, effort.cancelled | again.effort.cancelled);
+        if failures(&again) < failures(&best) {
+            best = again;
+        }
+    }
+    best.effort = effort;
+    best
+}
+
+/// Rays to the target tried at most (see `solve_to_the_end`).
+const RAYS: usize = 3;
+
+/// `solve_to_the_end` along one ray, at a random angle.
+fn solve_along_a_ray<S: System<N, N1>, const N: usize, const N1: usize>(
     system: &S,
     start: &S::Params,
     starts: &[SVector<C, N>],

@@ -10,7 +10,7 @@ from typing import Any, Optional, TextIO
 from ..engine import integer, number, threads_note
 from ..errors import EXIT_INCOMPLETE, EXIT_OK, PROG, UsageError
 from ..io.config import read_config
-from ..io.output import check_output_folder, dumps, result_document, unsolved_text, verdict_text, write_results
+from ..io.output import check_output_folder, dumps, incomplete_text, result_document, unsolved_text, verdict_text, write_results
 from ..taut import METHODS
 from .result import DgpResult
 from .solver import solve
@@ -125,8 +125,7 @@ def _run_solve(args: argparse.Namespace) -> int:
         raise ValueError(f"{cfg.source}: {exc}") from None
     if args.output is not None:
         write_results(result, args.output, source=cfg.source, plots=args.plot, html=args.html)
-    short = [f"{g.name} ({g.found} of {g.expected})" for g in result.incomplete]
-    warnings = [f"INCOMPLETE: {len(short)} group(s) short of the expected solutions: {', '.join(short)}"] if short else []
+    warnings = [incomplete_text(result)] if result.incomplete else []
     if result.unsolved:
         warnings.append(f"{unsolved_text(result)} (--time-limit {args.time_limit:g} s)")
     if args.json:

@@ -122,14 +122,19 @@ def summary_text(result: "ResultLike", source: Optional[str] = None) -> str:
         totals = [t + c for t, c in zip(totals, cells)]
         lines.append(_count_line(g.name, cells) + "  " + _found_text(g))
     lines.append(_count_line("total", totals))
-    short = result.incomplete
-    if short:
-        names = ", ".join(f"{g.name} ({g.failed} of {g.paths} paths failed)" if g.special else f"{g.name} ({g.found} of {g.expected})"
-                          for g in short)
-        lines += ["", f"INCOMPLETE: {len(short)} group(s) short of the expected solutions: {names}"]
+    if result.incomplete:
+        lines += ["", incomplete_text(result)]
     if result.unsolved:
         lines.append(unsolved_text(result))
     return "\n".join(lines) + "\n"
+
+
+def incomplete_text(result: "ResultLike") -> str:
+    """The line that names the incomplete groups: short of the generic count, or (special
+    robots) with paths that could not be finished."""
+    names = ", ".join(f"{g.name} ({g.failed} of {g.paths} paths not finished)" if g.special else f"{g.name} ({g.found} of {g.expected})"
+                      for g in result.incomplete)
+    return f"INCOMPLETE: {len(result.incomplete)} group(s) short of the expected solutions: {names}"
 
 
 def proof_line(result: "ResultLike") -> str:

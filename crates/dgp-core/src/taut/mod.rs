@@ -707,6 +707,23 @@ mod tests {
     }
 
     #[test]
+    fn certificates_reaching_the_count_beside_an_extra_end_point_prove_nothing() {
+        // 156 certified solutions and one more, uncertified end point (a duplicate of one
+        // of them that the boxes did not catch): the count is met, the set is not proven
+        let (target, all) = complete_set();
+        let group = [0, 1, 2];
+        let robot = Robot { a: vec![[0.0; 3]; 3], b: vec![[0.0; 3]; 3], g: [0.0; 3], load: [0.0, 0.0, 1.0], lengths: vec![1.0; 3] };
+        let mut solutions: Vec<TautSolution> = all.iter().map(|z| report_solution(&robot, &group, &target, z)).collect();
+        solutions.iter_mut().for_each(|s| s.certified = true);
+        let mut duplicate = solutions[0].clone();
+        duplicate.certified = false;
+        solutions.push(duplicate);
+        let expected = EXPECTED_SOLUTIONS[M];
+        let text = verdict(true, true, expected, expected, solutions.len(), solutions.iter());
+        assert!(text.starts_with("not proven"), "{text}");
+    }
+
+    #[test]
     fn add_conjugates_restores_the_conjugates_no_path_reached() {
         let (target, all) = complete_set();
         let (kept, dropped) = halves(&all);
