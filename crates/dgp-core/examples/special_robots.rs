@@ -21,7 +21,7 @@ fn main() {
             case.name, case.group, clock.elapsed().as_secs_f64(), r.paths, r.finite, r.isolated, r.singular, r.found_zero_tension, r.at_infinity, r.at_infinity_confirmed, r.failed, r.positive_dimensional.len(), r.verdict
         );
         for set in &r.positive_dimensional {
-            println!("   dimension {}, {} paths, real point: {}; {}", set.dimension, set.paths, set.real_point.is_some(), set.moves);
+            println!("   dimension {}, {} paths, real point: {:?}; point residual {:.1e}; {}", set.dimension, set.paths, set.real_point.as_ref().map(|r| (r.residual, r.position.map(|c| c.re))), set.point.residual, set.moves);
         }
     }
 }

@@ -214,16 +214,26 @@ class GroupResult:
             proven_complete=bool(d.get("proven_complete", False)),
             verdict=str(d.get("verdict") or ("complete, not proven (no certificates)" if d["complete"]
                                              else f"INCOMPLETE ({taut.get('found')}/{taut.get('expected')})")),
-            **_path_counts(taut),
+            **_path_counts(taut, length, force),
         )
 
 
-def _path_counts(d: Mapping[str, Any]) -> dict[str, Any]:
-    """What the paths of a group's solve ended at, from the engine's report or result.json."""
+def _path_counts(d: Mapping[str, Any], length: float = 1.0, force: float = 1.0) -> dict[str, Any]:
+    """What the paths of a group's solve ended at, from the engine's report (its real points
+    of sets of solutions multiplied by the units of a dimensionless robot) or result.json."""
     counts = {k: int(d.get(k) or 0) for k in ("paths", "finite", "isolated", "singular", "at_infinity",
                                              "at_infinity_confirmed", "failed")}
+
+    def in_units(c: Mapping[str, Any]) -> dict[str, Any]:
+        point = c.get("real_point")
+        if point is not None:
+            point = {"position": [float(v) * length for v in point["position"]],
+                     "quaternion": [float(v) for v in point["quaternion"]],
+                     "tensions": [float(v) * force for v in point["tensions"]]}
+        return {**c, "real_point": point}
+
     return {**counts, "special": bool(d.get("special", False)),
-            "positive_dimensional": tuple(dict(c) for c in d.get("positive_dimensional") or ())}
+            "positive_dimensional": tuple(in_units(c) for c in d.get("positive_dimensional") or ())}
 
 
 def unsolved_group(group: Sequence[int]) -> GroupResult:
