@@ -210,7 +210,8 @@ def run_mutation(case: tuple[int, str, str], folder: Path) -> None:
     for f in out.rglob("*"):
         if f.is_file():
             content = f.read_text().lower()
-            assert not re.search(r"\b(nan|inf|infinity)\b", content), (where, f)
+            # no number written as nan or inf ("paths at infinity" is a count's name)
+            assert not re.search(r"\b(nan|inf|infinity)\b", content.replace("at infinity", "")), (where, f)
     if proc.returncode == 3:
         assert "INCOMPLETE" in proc.stdout, where
     independent_check(path, out)

@@ -27,6 +27,9 @@ use rand_chacha::ChaCha8Rng;
 /// Above this condition number a path's end point is finished by the end game: it may be
 /// a singular solution that the tracker approached without resolving it.
 const WELL_CONDITIONED: f64 = 1e8;
+/// Largest relative residual of an end game's finite limit: a singular root's estimate is
+/// accurate to about the end game's tolerance (1e-7), its residual smaller still.
+const LIMIT_RESIDUAL: f64 = 1e-7;
 /// Relative residual of an end point tracked straight to the target.
 const DIRECT_RESIDUAL: f64 = 1e-10;
 
@@ -194,7 +197,16 @@ fn finish_path<S: System<N, N1>, const N: usize, const N1: usize>(
         }
     }
     match line.limit(rho0, &w0, &patch, endgame) {
-        Limit::Finite { w, winding } => PathEnd::Finite { z: S::Symmetry::canonical(&affine(&w)), winding },
+        Limit::Finite { w, winding } => {
+            // the estimates agreed: their limit must also solve the equations (to the
+            // accuracy of a singular root's estimate), or the loops deceived them
+            let z = affine(&w);
+            let residual = system.relative_residual(&z, &target);
+            if residual > LIMIT_RESIDUAL || !residual.is_finite() {
+                return PathEnd::Failed(format!("the end game's limit is no solution (relative residual {residual:.1e})"));
+            }
+            PathEnd::Finite { z: S::Symmetry::canonical(&z), winding }
+        }
         Limit::AtInfinity { winding, confirmed, .. } => PathEnd::AtInfinity { winding, confirmed },
         Limit::Failed(why) => PathEnd::Failed(why),
     }
