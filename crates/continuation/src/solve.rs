@@ -129,11 +129,14 @@ fn solve_along_a_ray<S: System<N, N1>, const N: usize, const N1: usize>(
         }
     }
     let mut ends: Vec<PathEnd<N>> = ends.into_iter().map(|e| e.unwrap_or_else(|| PathEnd::Failed("cancelled".into()))).collect();
-    // Limits that fewer paths reach than their winding number: the loops enclosed other
-    // points of the discriminant close to the target, all of them, so that the estimates
-    // agreed without being a limit. Those paths again, with loops from smaller radii.
+    // Limits that fewer paths reach than their winding number, or that solve nothing: the
+    // loops enclosed other points of the discriminant close to the target, all of them, so
+    // that the estimates agreed without being a limit. Those paths again, and the paths that
+    // failed, with loops from smaller radii.
     for retry in 1..=INCONSISTENT_RETRIES {
-        let inconsistent = inconsistent_windings::<S::Symmetry, N>(&ends);
+        let mut inconsistent = inconsistent_windings::<S::Symmetry, N>(&ends);
+        inconsistent.extend((0..ends.len()).filter(|&i| matches!(ends[i], PathEnd::Failed(_))));
+        inconsistent.sort_unstable();
         if inconsistent.is_empty() {
             break;
         }

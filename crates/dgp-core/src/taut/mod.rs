@@ -235,29 +235,12 @@ fn harvest_group<const M: usize, const N: usize, const N1: usize>(
     starts: &[SVector<C, N>],
     target: &Params<M>,
     expected_total: usize,
-    opts: &SolveOptions,
-    rng: &mut ChaCha8Rng,
-    harvest: &mut Harvest<N, QuaternionSign>,
-    effort: &mut Effort,
-    extended_last_resort: bool,
-) {
-    harvest_from::<TautCables<M>, N, N1>(&TautCables, start, starts, target, Some(expected_total), &opts.harvest(extended_last_resort), rng, harvest, effort);
-}
-
-/// The first round of `harvest_group` and the re-tracking of its suspect paths only.
-#[allow(clippy::too_many_arguments)]
-fn first_rounds<const M: usize, const N: usize, const N1: usize>(
-    start: &Params<M>,
-    starts: &[SVector<C, N>],
-    target: &Params<M>,
-    expected_total: usize,
-    opts: &SolveOptions,
+    options: &HarvestOptions,
     rng: &mut ChaCha8Rng,
     harvest: &mut Harvest<N, QuaternionSign>,
     effort: &mut Effort,
 ) {
-    let options = HarvestOptions { first_rounds_only: true, ..opts.harvest(false) };
-    harvest_from::<TautCables<M>, N, N1>(&TautCables, start, starts, target, Some(expected_total), &options, rng, harvest, effort);
+    harvest_from::<TautCables<M>, N, N1>(&TautCables, start, starts, target, Some(expected_total), options, rng, harvest, effort);
 }
 
 /// The start data of a group of m cables: the family's adapted start when `opts.starts`
@@ -280,7 +263,9 @@ fn solve_m<const M: usize, const N: usize, const N1: usize>(robot: &Robot, group
     if opts.method != Method::General {
         let (data, adapted) = start_data(opts, group, M)?;
         let start = data.to_system::<M, N>()?;
-        first_rounds::<M, N, N1>(&start.params, &start.solutions, &target, expected_total, opts, &mut rng, &mut harvest, &mut effort);
+        // the first round and the re-tracking of its suspect paths only
+        let first_rounds = HarvestOptions { first_rounds_only: true, ..opts.harvest(false) };
+        harvest_group::<M, N, N1>(&start.params, &start.solutions, &target, expected_total, &first_rounds, &mut rng, &mut harvest, &mut effort);
         if harvest.points.len() != expected_total && !effort.cancelled {
             // Short of the generic count, or over it: a special robot (paths to infinity,
             // to singular solutions, onto sets of solutions), or a generic one with hard
@@ -292,7 +277,7 @@ fn solve_m<const M: usize, const N: usize, const N1: usize>(robot: &Robot, group
             }
         }
         // the double-double last resort (seconds a path) only after the generic start's paths
-        harvest_group::<M, N, N1>(&start.params, &start.solutions, &target, expected_total, opts, &mut rng, &mut harvest, &mut effort, !adapted);
+        harvest_group::<M, N, N1>(&start.params, &start.solutions, &target, expected_total, &opts.harvest(!adapted), &mut rng, &mut harvest, &mut effort);
         if adapted && harvest.points.len() < expected_total && !effort.cancelled {
             // Paths from starts adapted to a family's centre robot can all stall short of a
             // pair of huge solutions (|G| ~ 1e7 times the robot, condition ~1e22) that the
@@ -303,7 +288,7 @@ fn solve_m<const M: usize, const N: usize, const N1: usize>(robot: &Robot, group
             // that solve finds.
             let generic = embedded_data(M)?.to_system::<M, N>()?;
             let mut generic_rng = ChaCha8Rng::seed_from_u64(opts.seed);
-            harvest_group::<M, N, N1>(&generic.params, &generic.solutions, &target, expected_total, opts, &mut generic_rng, &mut harvest, &mut effort, true);
+            harvest_group::<M, N, N1>(&generic.params, &generic.solutions, &target, expected_total, &opts.harvest(true), &mut generic_rng, &mut harvest, &mut effort);
         }
     }
     let used_general = match opts.method {
@@ -327,7 +312,7 @@ fn solve_m<const M: usize, const N: usize, const N1: usize>(robot: &Robot, group
             effort.paths += result.paths_tracked;
             effort.cancelled |= result.cancelled;
             let last_resort = opts.method == Method::General || attempt > 0;
-            harvest_group::<M, N, N1>(&base, &result.solutions, &target, expected_total, opts, &mut rng, &mut harvest, &mut effort, last_resort);
+            harvest_group::<M, N, N1>(&base, &result.solutions, &target, expected_total, &opts.harvest(last_resort), &mut rng, &mut harvest, &mut effort);
             let missing = expected_total.saturating_sub(harvest.points.len());
             let further = if missing <= 2 { PAIR_RECOVERY_SOLVES } else { RECOVERY_SOLVES };
             if missing == 0 || effort.cancelled || attempt >= further {
@@ -347,7 +332,7 @@ fn solve_m<const M: usize, const N: usize, const N1: usize>(robot: &Robot, group
             let mut again = Harvest::default();
             points.iter().for_each(|z| again.add(*z));
             let start = start_data(opts, group, M)?.0.to_system::<M, N>()?;
-            harvest_group::<M, N, N1>(&start.params, &start.solutions, &target, expected_total, opts, &mut rng, &mut again, &mut effort, true);
+            harvest_group::<M, N, N1>(&start.params, &start.solutions, &target, expected_total, &opts.harvest(true), &mut rng, &mut again, &mut effort);
             points = again.points.into_points();
             proven = certify_splitting_pairs::<M, N, N1>(&mut points, &target);
         }
@@ -650,7 +635,7 @@ fn family_start<const M: usize, const N: usize, const N1: usize>(
         // completion finds nothing to add and only the tracked end points count.
         let mut harvest = Harvest::default();
         let mut effort = Effort::default();
-        harvest_group::<M, N, N1>(&generic.params, &generic.solutions, &target, expected_total, opts, &mut rng, &mut harvest, &mut effort, true);
+        harvest_group::<M, N, N1>(&generic.params, &generic.solutions, &target, expected_total, &opts.harvest(true), &mut rng, &mut harvest, &mut effort);
         if effort.cancelled {
             break; // left out: the group keeps the generic start
         }
@@ -685,8 +670,7 @@ mod tests {
         let total = EXPECTED_SOLUTIONS[M] + EXPECTED_BOUNDARY_SOLUTIONS[M];
         let (mut harvest, mut effort) = (Harvest::default(), Effort::default());
         let mut rng = ChaCha8Rng::seed_from_u64(5);
-        harvest_group::<M, N, 11>(&start.params, &start.solutions, &target, total, &SolveOptions::default(), &mut rng,
-                                  &mut harvest, &mut effort, true);
+        harvest_group::<M, N, 11>(&start.params, &start.solutions, &target, total, &SolveOptions::default().harvest(true), &mut rng, &mut harvest, &mut effort);
         assert_eq!(harvest.points.len(), total, "the parameter homotopy should find every solution");
         (target, harvest.points.points().to_vec())
     }
