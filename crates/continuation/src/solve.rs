@@ -30,6 +30,8 @@ const WELL_CONDITIONED: f64 = 1e8;
 /// Largest relative residual of an end game's finite limit: a singular root's estimate is
 /// accurate to about the end game's tolerance (1e-7), its residual smaller still.
 const LIMIT_RESIDUAL: f64 = 1e-7;
+/// The same, absolute, for limits where every term of the equations vanishes.
+const LIMIT_ABSOLUTE_RESIDUAL: f64 = 1e-10;
 /// Relative residual of an end point tracked straight to the target.
 const DIRECT_RESIDUAL: f64 = 1e-10;
 
@@ -205,7 +207,10 @@ fn finish_path<S: System<N, N1>, const N: usize, const N1: usize>(
             // accuracy of a singular root's estimate), or the loops deceived them
             let z = affine(&w);
             let residual = system.relative_residual(&z, &target);
-            if residual > LIMIT_RESIDUAL || !residual.is_finite() {
+            // relative to terms that all vanish (a root at the origin with zero
+            // coefficients) the residual is no test: then the absolute one
+            let absolute = system.residual_and_jacobian(&z, &target).0.norm();
+            if !(residual <= LIMIT_RESIDUAL || absolute <= LIMIT_ABSOLUTE_RESIDUAL) {
                 return PathEnd::Failed(format!("the end game's limit is no solution (relative residual {residual:.1e})"));
             }
             PathEnd::Finite { z: S::Symmetry::canonical(&z), winding }
