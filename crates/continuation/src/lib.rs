@@ -15,6 +15,9 @@
 //!   start set, with re-tracking rounds and conjugate completion; `monodromy`: complete
 //!   solution sets from a few solutions; `start_data`: their stored form; `progress`: the
 //!   cancel flag and path counts that another thread sees and sets during a solve.
+//! * `endgame`: the Cauchy end game of a path at a special target; `solve`: every path of a
+//!   complete start set tracked to its end at such a target and its end classified (finite
+//!   with multiplicity, at infinity, on a set of positive dimension, failed).
 
 pub mod certify;
 pub mod clusters;

@@ -8,7 +8,8 @@
 //!   the tracker's inner loop), the engine's `System` on it (`model::system::TautCables`),
 //!   and the q ~ -q symmetry of poses (`model::pose`).
 //! * `taut`: one group of taut cables solved: stored start systems, parameter homotopy with
-//!   re-tracking, the from-scratch solve by monodromy, start systems adapted to a family.
+//!   re-tracking, the from-scratch solve by monodromy, start systems adapted to a family,
+//!   and the groups of special robots solved to the end (`taut::special`).
 //! * `equilibria`: every group of taut cables of a robot, classified (admissibility,
 //!   tension signs, stability from the reduced Hessian).
 //! * `igp`: the inverse problems, their polynomial families as `System`s of the same engine.
