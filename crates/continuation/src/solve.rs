@@ -72,14 +72,70 @@ pub fn solve_to_the_end<S: System<N, N1>, const N: usize, const N1: usize>(
     endgame: &EndgameOptions,
     rng: &mut ChaCha8Rng,
 ) -> EndSolve<N> {
+    // one ray at a random angle: the start set carried near the target, every path finished
+    let along_a_ray = |rng: &mut ChaCha8Rng| -> EndSolve<N> {
+        let rho0 = C::from_polar(endgame.start_radius, rng.gen_range(0.0..std::f64::consts::TAU));
+        let line = ApproachLine::new(system, target, start, harvest_options.tracker);
+        let near = line.at(rho0);
+        // P(rho0) is complex and generic: no conjugates, and every start solution has a
+        // distinct nonsingular partner there
+        let options = HarvestOptions { real_target: false, extended_last_resort: false, first_rounds_only: false, ..harvest_options.clone() };
+        let (mut harvest, mut effort) = (Harvest::default(), Effort::default());
+        harvest_from(system, start, starts, &near, Some(starts.len()), &options, rng, &mut harvest, &mut effort);
+        let points = harvest.points.into_points();
+        let progress = harvest_options.progress.as_deref();
+        let finish = |z: &SVector<C, N>, endgame_only: bool| finish_path(&line, rho0, z, endgame, endgame_only);
+        let (mut ends, skipped) = track_each(progress, &points, |z| Some(finish(z, false)));
+        effort.paths += points.len() - skipped;
+        effort.cancelled |= skipped > 0;
+        // Two paths tracked straight to one point: a singular solution met by paths of winding
+        // number one each (or a path that jumped): both go through the end game.
+        let suspects: Vec<usize> = (0..ends.len())
+            .filter(|&i| {
+                let Some(PathEnd::Finite { z, winding: 1 }) = &ends[i] else { return false };
+                ends.iter().enumerate().any(|(j, e)| j != i && matches!(e, Some(PathEnd::Finite { z: y, .. }) if same_solution::<S::Symmetry, N>(z, y)))
+            })
+            .collect();
+        let (again, _) = track_each(progress, &suspects, |&i| Some(finish(&points[i], true)));
+        for (&i, end) in suspects.iter().zip(again) {
+            if end.is_some() {
+                ends[i] = end;
+            }
+        }
+        let mut ends: Vec<PathEnd<N>> = ends.into_iter().map(|e| e.unwrap_or_else(|| PathEnd::Failed("cancelled".into()))).collect();
+        // Limits that fewer paths reach than their winding number, or that solve nothing: the
+        // loops enclosed other points of the discriminant close to the target, all of them, so
+        // that the estimates agreed without being a limit. Those paths again, and the paths that
+        // failed, with loops from smaller radii.
+        for retry in 1..=INCONSISTENT_RETRIES {
+            let mut inconsistent = inconsistent_windings::<S::Symmetry, N>(&ends);
+            inconsistent.extend((0..ends.len()).filter(|&i| matches!(ends[i], PathEnd::Failed(_))));
+            inconsistent.sort_unstable();
+            if inconsistent.is_empty() {
+                break;
+            }
+            let smaller = EndgameOptions { first_loop: endgame.first_loop + 4 * retry, max_radii: endgame.max_radii + 4 * retry, ..*endgame };
+            let (again, _) = track_each(progress, &inconsistent, |&i| Some(finish_path(&line, rho0, &points[i], &smaller, true)));
+            for (&i, end) in inconsistent.iter().zip(again) {
+                ends[i] = end.unwrap_or_else(|| PathEnd::Failed("cancelled".into()));
+            }
+        }
+        for i in inconsistent_windings::<S::Symmetry, N>(&ends) {
+            let PathEnd::Finite { winding, .. } = ends[i] else { continue };
+            ends[i] = PathEnd::Failed(format!("winding number {winding} at a limit that fewer paths reach"));
+        }
+        let unreached = starts.len().saturating_sub(points.len());
+        ends.extend((0..unreached).map(|_| PathEnd::Failed("not carried to the end game's start point".into())));
+        EndSolve { ends, effort }
+    };
     let failures = |solve: &EndSolve<N>| solve.ends.iter().filter(|e| matches!(e, PathEnd::Failed(_))).count();
-    let mut best = solve_along_a_ray(system, start, starts, target, harvest_options, endgame, rng);
+    let mut best = along_a_ray(rng);
     let mut effort = best.effort;
     for _ in 1..RAYS {
         if failures(&best) == 0 || effort.cancelled {
             break;
         }
-        let again = solve_along_a_ray(system, start, starts, target, harvest_options, endgame, rng);
+        let again = along_a_ray(rng);
         (effort.paths, effort.rounds, effort.cancelled) = (effort.paths + again.effort.paths, effort.rounds + again.effort.rounds, effort.cancelled | again.effort.cancelled);
         if failures(&again) < failures(&best) {
             best = again;
@@ -91,71 +147,6 @@ pub fn solve_to_the_end<S: System<N, N1>, const N: usize, const N1: usize>(
 
 /// Rays to the target tried at most (see `solve_to_the_end`).
 const RAYS: usize = 3;
-
-/// `solve_to_the_end` along one ray, at a random angle.
-fn solve_along_a_ray<S: System<N, N1>, const N: usize, const N1: usize>(
-    system: &S,
-    start: &S::Params,
-    starts: &[SVector<C, N>],
-    target: &S::Params,
-    harvest_options: &HarvestOptions,
-    endgame: &EndgameOptions,
-    rng: &mut ChaCha8Rng,
-) -> EndSolve<N> {
-    let rho0 = C::from_polar(endgame.start_radius, rng.gen_range(0.0..std::f64::consts::TAU));
-    let line = ApproachLine::new(system, target, start, harvest_options.tracker);
-    let near = line.at(rho0);
-    // P(rho0) is complex and generic: no conjugates, and every start solution has a
-    // distinct nonsingular partner there
-    let options = HarvestOptions { real_target: false, extended_last_resort: false, first_rounds_only: false, ..harvest_options.clone() };
-    let (mut harvest, mut effort) = (Harvest::default(), Effort::default());
-    harvest_from(system, start, starts, &near, Some(starts.len()), &options, rng, &mut harvest, &mut effort);
-    let points = harvest.points.into_points();
-    let progress = harvest_options.progress.as_deref();
-    let finish = |z: &SVector<C, N>, endgame_only: bool| finish_path(&line, rho0, z, endgame, endgame_only);
-    let (mut ends, skipped) = track_each(progress, &points, |z| Some(finish(z, false)));
-    effort.paths += points.len() - skipped;
-    effort.cancelled |= skipped > 0;
-    // Two paths tracked straight to one point: a singular solution met by paths of winding
-    // number one each (or a path that jumped): both go through the end game.
-    let suspects: Vec<usize> = (0..ends.len())
-        .filter(|&i| {
-            let Some(PathEnd::Finite { z, winding: 1 }) = &ends[i] else { return false };
-            ends.iter().enumerate().any(|(j, e)| j != i && matches!(e, Some(PathEnd::Finite { z: y, .. }) if same_solution::<S::Symmetry, N>(z, y)))
-        })
-        .collect();
-    let (again, _) = track_each(progress, &suspects, |&i| Some(finish(&points[i], true)));
-    for (&i, end) in suspects.iter().zip(again) {
-        if end.is_some() {
-            ends[i] = end;
-        }
-    }
-    let mut ends: Vec<PathEnd<N>> = ends.into_iter().map(|e| e.unwrap_or_else(|| PathEnd::Failed("cancelled".into()))).collect();
-    // Limits that fewer paths reach than their winding number, or that solve nothing: the
-    // loops enclosed other points of the discriminant close to the target, all of them, so
-    // that the estimates agreed without being a limit. Those paths again, and the paths that
-    // failed, with loops from smaller radii.
-    for retry in 1..=INCONSISTENT_RETRIES {
-        let mut inconsistent = inconsistent_windings::<S::Symmetry, N>(&ends);
-        inconsistent.extend((0..ends.len()).filter(|&i| matches!(ends[i], PathEnd::Failed(_))));
-        inconsistent.sort_unstable();
-        if inconsistent.is_empty() {
-            break;
-        }
-        let smaller = EndgameOptions { first_loop: endgame.first_loop + 4 * retry, max_radii: endgame.max_radii + 4 * retry, ..*endgame };
-        let (again, _) = track_each(progress, &inconsistent, |&i| Some(finish_path(&line, rho0, &points[i], &smaller, true)));
-        for (&i, end) in inconsistent.iter().zip(again) {
-            ends[i] = end.unwrap_or_else(|| PathEnd::Failed("cancelled".into()));
-        }
-    }
-    for i in inconsistent_windings::<S::Symmetry, N>(&ends) {
-        let PathEnd::Finite { winding, .. } = ends[i] else { continue };
-        ends[i] = PathEnd::Failed(format!("winding number {winding} at a limit that fewer paths reach"));
-    }
-    let unreached = starts.len().saturating_sub(points.len());
-    ends.extend((0..unreached).map(|_| PathEnd::Failed("not carried to the end game's start point".into())));
-    EndSolve { ends, effort }
-}
 
 /// Further end games, from ever smaller radii, for paths whose limit is inconsistent.
 const INCONSISTENT_RETRIES: usize = 2;
