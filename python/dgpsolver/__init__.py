@@ -27,6 +27,12 @@ The layers, each importing only from those above it (tests/python/test_layout.py
 `dgpsolver.realsearch` is the former name of `dgpsolver.search`.
 """
 
+# First, before the imports below (a second or more): the `dgpsolver` program's signal
+# handlers and standard streams (errors.at_program_start).
+from .errors import at_program_start
+
+at_program_start()
+
 from ._core import __version__
 from .dgp import Configuration, DgpResult, FamilyStarts, GroupResult, cable_groups, family_starts, group_name, solve
 from .igp import IgpProblem, IgpResult, igp_problem, read_igp, solve_igp

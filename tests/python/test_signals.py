@@ -27,7 +27,8 @@ def slow_robot(folder: Path) -> Path:
 
 
 def handles_sigterm(pid: int) -> bool:
-    """Whether the process has installed its SIGTERM handler (the command has started)."""
+    """Whether the process has installed its SIGTERM handler (the program's first step, before
+    its imports)."""
     try:
         status = Path(f"/proc/{pid}/status").read_text()
     except OSError:
@@ -113,11 +114,68 @@ def test_search_on_several_processes(tmp_path, signum, word):
 def test_study_keeps_its_samples_and_says_how_to_resume(tmp_path, signum, word):
     folder = tmp_path / "s"
     code, err, seconds = signalled(["study", str(folder), "--samples", "5000", "--quiet", "--sizes", "2,3"], signum,
-                                   tmp_path, after=1.5)
+                                   tmp_path, ready=lambda: (folder / "study.json").exists())
     assert code == 128 + signum and seconds < 5
     assert err == (f"dgpsolver: {word}: the completed samples are kept in {folder}, run the same command again"
                    " to resume\n")
     assert (folder / "study.json").exists() and leftovers(tmp_path) == []
+
+
+def mapped(pid: int) -> str:
+    try:
+        return Path(f"/proc/{pid}/maps").read_text()
+    except OSError:
+        return ""
+
+
+# The compiled module imported last of those the command line needs (motion.result's csv):
+# while it is not mapped, the program is still importing.
+LAST_IMPORT = "/_csv."
+
+
+# What pip writes as the console script `dgpsolver`.
+CONSOLE_SCRIPT = """import sys
+from dgpsolver.cli import main
+if __name__ == '__main__':
+    sys.exit(main())
+"""
+
+
+@pytest.mark.skipif(not Path("/proc/self/maps").exists(), reason="reads /proc")
+@pytest.mark.parametrize("signum,word", SIGNALS)
+@pytest.mark.parametrize("how", ["-m", "console script"])
+def test_a_signal_during_the_imports_gives_the_usual_line(tmp_path, signum, word, how):
+    # the handlers are there from the package's first line, long before the imports end; the
+    # signal is sent three times, as an impatient user or a scheduler does
+    script = tmp_path / "bin" / "dgpsolver"
+    script.parent.mkdir()
+    script.write_text(CONSOLE_SCRIPT)
+    command = ["-m", "dgpsolver"] if how == "-m" else [str(script)]
+    out_dir = tmp_path / "out"
+    proc = subprocess.Popen([sys.executable, *command, "solve", str(EXAMPLES / "table_5_2.txt"), "-o", str(out_dir)],
+                            cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            env={"PYTHONPATH": str(ROOT / "python"), "PATH": "/usr/bin:/bin"})
+    started = time.monotonic()
+    while not handles_sigterm(proc.pid) and proc.poll() is None and time.monotonic() - started < 30:
+        pass
+    importing = LAST_IMPORT not in mapped(proc.pid)
+    for _ in range(3):
+        if proc.poll() is None:
+            proc.send_signal(signum)
+            time.sleep(0.005)
+    out, err = proc.communicate(timeout=60)
+    assert importing, "the handlers came only after the imports"
+    assert (proc.returncode, err, out) == (128 + signum, f"dgpsolver: {word}\n", "")
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["bin"]
+
+
+def test_the_handlers_of_the_start_are_the_programs_only():
+    # a program that imports the package keeps Python's own handlers
+    code = ("import signal, dgpsolver; print(signal.getsignal(signal.SIGINT) is signal.default_int_handler,"
+            " signal.getsignal(signal.SIGTERM) is signal.SIG_DFL)")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True,
+                         env={"PYTHONPATH": str(ROOT / "python"), "PATH": "/usr/bin:/bin"}).stdout
+    assert out == "True True\n"
 
 
 def test_a_signal_while_the_engine_thread_starts_is_raised_after_the_start(monkeypatch):
