@@ -32,8 +32,8 @@ import contextlib
 import json
 import math
 import os
+import secrets
 import shutil
-import tempfile
 from typing import TYPE_CHECKING, Any, Iterable, Iterator, Optional
 
 import numpy as np
@@ -322,12 +322,19 @@ def is_output_folder(folder: str) -> bool:
 
 
 def check_output_folder(folder: str, overwrite: bool = False) -> None:
-    """Refuse before solving what write_results would refuse after: an empty name, an
-    existing folder (with overwrite, one that is not an output folder), a missing parent,
-    a parent where no folder can be created."""
+    """Refuse before solving what write_results would refuse after: an empty name, a name
+    that is not UTF-8 text, an existing folder (with overwrite, one that is not an output
+    folder), a missing parent, a parent where the staging folder cannot be created (tried
+    with the very name length staged_folder uses: a name a few characters short of the
+    file system's limit fails there)."""
     folder = os.fspath(folder)
     if not folder:
         raise ValueError("the output folder's name is empty")
+    try:
+        folder.encode("utf-8")
+    except UnicodeEncodeError:  # bytes of another encoding, kept by the file system codec as surrogates
+        raise ValueError(f"{shown_name(folder)}: the output folder's name is not UTF-8 text; choose another"
+                         " with -o") from None
     if os.path.lexists(folder) and not (overwrite and os.path.isdir(folder) and is_output_folder(folder)):
         if overwrite:
             raise ValueError(f"{folder}: exists and is not an output folder of dgpsolver (no result.json of its"
@@ -335,11 +342,36 @@ def check_output_folder(folder: str, overwrite: bool = False) -> None:
         raise ValueError(f"{folder}: the output folder exists; remove it or choose another with -o")
     parent, name = os.path.split(os.path.abspath(folder))
     if not os.path.isdir(parent):
-        raise ValueError(f"{folder}: the parent folder {parent} does not exist")
+        why = "is not a folder" if os.path.lexists(parent) else "does not exist"
+        raise ValueError(f"{folder}: the parent folder {parent} {why}")
     try:
-        os.rmdir(tempfile.mkdtemp(prefix=f".{name}.", suffix=".check", dir=parent))
+        os.rmdir(_new_folder_beside(parent, name, STAGING_SUFFIX))
     except OSError as exc:
         raise ValueError(f"{folder}: cannot create the output folder there: {exc.strerror or exc}") from None
+
+
+def shown_name(name: str) -> str:
+    """A file name as it can be printed: bytes that are not UTF-8 as \\xNN."""
+    return os.fsencode(name).decode("utf-8", errors="backslashreplace")
+
+
+# The staging folder of staged_folder, and the earlier folder it replaces, beside the target.
+STAGING_SUFFIX = ".partial"
+OLD_SUFFIX = ".old"
+
+
+def _new_folder_beside(parent: str, name: str, suffix: str) -> str:
+    """A new empty folder `.NAME.xxxxxxxx<suffix>` in `parent`. Made by os.mkdir, so that it
+    has the permissions the umask gives (tempfile.mkdtemp's are 0700, which the output
+    folder would keep after its rename)."""
+    for _ in range(100):
+        path = os.path.join(parent, f".{name}.{secrets.token_hex(4)}{suffix}")
+        try:
+            os.mkdir(path)
+            return path
+        except FileExistsError:
+            continue
+    raise FileExistsError(f"no free temporary name beside {os.path.join(parent, name)}")
 
 
 @contextlib.contextmanager
@@ -353,7 +385,7 @@ def staged_folder(folder: str, overwrite: bool = False) -> Iterator[str]:
     parent, name = os.path.split(os.path.abspath(folder))
     staging: Optional[str] = None
     try:
-        staging = tempfile.mkdtemp(prefix=f".{name}.", suffix=".partial", dir=parent)
+        staging = _new_folder_beside(parent, name, STAGING_SUFFIX)
         yield staging
         _move_into_place(staging, folder, overwrite)
         staging = None
@@ -371,7 +403,7 @@ def _move_into_place(staging: str, folder: str, overwrite: bool) -> None:
     if not (overwrite and is_output_folder(folder)):
         raise ValueError(f"{folder}: the output folder appeared while the results were written")
     parent, name = os.path.split(os.path.abspath(folder))
-    old = tempfile.mkdtemp(prefix=f".{name}.", suffix=".old", dir=parent)
+    old = _new_folder_beside(parent, name, OLD_SUFFIX)
     os.rename(folder, os.path.join(old, name))
     try:
         os.rename(staging, folder)
