@@ -4,20 +4,25 @@ Each feature's cli.py registers its subcommand's parser and a handler returning 
 (dgpsolver.errors); bad input of any kind ends with one line `dgpsolver: error: <message>` on
 stderr and exit code 2. Ctrl-C ends with `dgpsolver: interrupted` and exit code 130, SIGTERM
 with `dgpsolver: terminated` and 143 (SIGHUP: 129), after whatever was being written is
-removed; a closed output pipe (`dgpsolver solve X | head -1`) ends quietly with 141.
+removed; a closed output pipe (`dgpsolver solve X | head -1`) ends quietly with 141. A
+program started with standard output closed (`>&-`) runs to the end, writes its files and
+then says in one line that it could not print its results, exit code 2, as when standard
+output cannot be written (`> /dev/full`); with standard error closed, the error lines go to
+standard output.
 """
 
 from __future__ import annotations
 
 import argparse
 import contextlib
+import io
 import os
 import signal
 import sys
 import threading
 import warnings
 from types import FrameType
-from typing import Any, Callable, Iterator, Optional, Sequence
+from typing import Any, Callable, Iterator, Optional, Sequence, TextIO, cast
 
 import numpy as np
 
@@ -63,15 +68,86 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     """Run the CLI; returns the exit code (0 ok, 1 internal error, 2 bad input, 3 incomplete
     result, 130 / 143 interrupted / terminated, 141 output pipe closed). As the program
     (argv None), it ends the process itself when an abandoned engine call still runs."""
-    code = _main(argv)
+    out, err = _Stream(sys.stdout, "standard output"), _Stream(sys.stderr, "standard error")
+    saved = sys.stdout, sys.stderr
+    sys.stdout, sys.stderr = cast(TextIO, out), cast(TextIO, err)
+    try:
+        try:
+            code = _main(argv)
+        except SystemExit as exc:  # argparse's --help and --version
+            if out.lost and exc.code in (0, None):
+                raise SystemExit(_output_lost()) from None
+            raise
+        if out.lost and code in (EXIT_OK, EXIT_INCOMPLETE):
+            code = _output_lost()
+    finally:
+        sys.stdout, sys.stderr = saved
+    if out.failed:
+        _silence_stdout()
     if argv is None and abandoned():
         for stream in (sys.stdout, sys.stderr):
             try:
-                stream.flush()
+                if stream is not None:
+                    stream.flush()
             except (OSError, ValueError):
                 pass
         os._exit(code)
     return code
+
+
+def _output_lost() -> int:
+    _error_line("error: standard output is closed: the results could not be printed (the files the"
+                " command writes are written)")
+    return EXIT_BAD_INPUT
+
+
+class _Stream:
+    """sys.stdout or sys.stderr while main runs. A stream the program was started without
+    (None: `>&-`) takes the writes and drops them, noting that output was lost; a write error
+    other than a closed pipe (a full disk, `> /dev/full`) is an OSError naming the stream."""
+
+    def __init__(self, stream: Optional[TextIO], name: str):
+        self.stream = stream
+        self.name = name
+        self.lost = False    # text was written while the stream is closed
+        self.failed = False  # a write or flush raised
+
+    @property
+    def closed_at_start(self) -> bool:
+        return self.stream is None
+
+    def write(self, text: str) -> int:
+        if self.stream is None:
+            self.lost = self.lost or bool(text)
+            return len(text)
+        return int(self._call(self.stream.write, text))
+
+    def flush(self) -> None:
+        if self.stream is not None:
+            self._call(self.stream.flush)
+
+    def isatty(self) -> bool:
+        return self.stream is not None and self.stream.isatty()
+
+    def fileno(self) -> int:
+        if self.stream is None:
+            raise io.UnsupportedOperation(f"{self.name} is closed")
+        return self.stream.fileno()
+
+    def _call(self, method: Callable[..., Any], *args: Any) -> Any:
+        try:
+            return method(*args)
+        except BrokenPipeError:  # the reader went away: cli reports it as such
+            self.failed = True
+            raise
+        except OSError as exc:
+            self.failed = True
+            raise OSError(exc.errno, f"cannot write: {exc.strerror or exc}", self.name) from None
+
+    def __getattr__(self, name: str) -> Any:  # encoding, buffer, ... of the stream itself
+        if self.stream is None:
+            raise AttributeError(f"{self.name} is closed")
+        return getattr(self.stream, name)
 
 
 def _main(argv: Optional[Sequence[str]]) -> int:
@@ -155,9 +231,11 @@ def _error_line(message: str) -> None:
     line = " ".join(message.splitlines())
     if len(line) > 2000:  # whatever a message quotes, the line stays readable
         line = line[:1000] + " ... " + line[-500:]
+    # with standard error closed, on standard output
+    stream = sys.stdout if sys.stderr is None or getattr(sys.stderr, "closed_at_start", False) else sys.stderr
     try:
-        print(f"{PROG}: {line}", file=sys.stderr, flush=True)
-    except OSError:
+        print(f"{PROG}: {line}", file=stream, flush=True)
+    except (OSError, ValueError):
         pass
 
 

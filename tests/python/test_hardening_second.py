@@ -6,6 +6,7 @@ at start-up are in test_signals.py."""
 from __future__ import annotations
 
 import os
+import shlex
 import stat
 import subprocess
 import sys
@@ -82,3 +83,102 @@ def test_a_name_that_is_not_utf8_is_refused_before_solving(tmp_path, capsys, no_
     assert main(["solve", TABLE_5_2, "-o", name, "--quiet"]) == 2
     one_line_error(capsys, "\\xff: the output folder's name is not UTF-8 text")
     assert list(tmp_path.iterdir()) == []
+
+
+# ---- closed and full standard streams ---------------------------------------------------
+
+ENV = {"PYTHONPATH": str(ROOT / "python"), "PATH": "/usr/bin:/bin"}
+
+
+def run_shell(args: list[str], redirect: str, cwd) -> subprocess.CompletedProcess:
+    """`dgpsolver ARGS REDIRECT` through sh's exec, so that `>&-` starts the program with the
+    stream really closed (not open on /dev/null)."""
+    command = " ".join(shlex.quote(a) for a in [sys.executable, "-m", "dgpsolver", *args])
+    return subprocess.run(["sh", "-c", f"exec {command} {redirect}"], capture_output=True, text=True, cwd=cwd,
+                          env=ENV, timeout=300)
+
+
+CLOSED_STDOUT = ("dgpsolver: error: standard output is closed: the results could not be printed (the files the"
+                 " command writes are written)\n")
+
+
+def test_closed_standard_output_still_writes_the_folder_and_says_so(tmp_path):
+    proc = run_shell(["solve", TABLE_5_2, "-o", "out", "--quiet"], ">&-", tmp_path)
+    assert (proc.returncode, proc.stdout, proc.stderr) == (2, "", CLOSED_STDOUT)
+    assert (tmp_path / "out" / "result.json").exists() and (tmp_path / "out" / "Summary").exists()
+
+
+def test_closed_standard_input(tmp_path):
+    proc = run_shell(["solve", "-"], "<&-", tmp_path)
+    assert (proc.returncode, proc.stdout) == (2, "")
+    assert proc.stderr == "dgpsolver: error: <stdin>: cannot read: standard input is closed\n"
+    # a named file needs no standard input
+    proc = run_shell(["solve", TABLE_5_2, "--quiet"], "<&-", tmp_path)
+    assert proc.returncode == 0 and "proven complete" in proc.stdout and proc.stderr == ""
+
+
+def test_closed_standard_error(tmp_path):
+    # the progress bar has nowhere to go, and an error line goes to standard output
+    proc = run_shell(["solve", TABLE_5_2, "-o", "out"], "2>&-", tmp_path)
+    assert proc.returncode == 0 and "results written to out" in proc.stdout
+    proc = run_shell(["solve", str(tmp_path / "missing.txt")], "2>&-", tmp_path)
+    assert (proc.returncode, proc.stderr) == (2, "")
+    assert proc.stdout == f"dgpsolver: error: {tmp_path / 'missing.txt'}: cannot read: No such file or directory\n"
+
+
+def test_every_standard_stream_closed(tmp_path):
+    proc = run_shell(["solve", TABLE_5_2, "-o", "out"], "<&- >&- 2>&-", tmp_path)
+    assert proc.returncode == 2 and (tmp_path / "out" / "result.json").exists()
+
+
+def test_a_closed_stream_keeps_its_file_descriptor_from_the_files_the_program_opens(tmp_path):
+    # the console script's start: fd 1 is /dev/null at once, not the first file opened
+    script = tmp_path / "dgpsolver"
+    script.write_text("import os, sys\nimport dgpsolver\nsys.stderr.write(os.readlink('/proc/self/fd/1'))\n")
+    proc = subprocess.run(["sh", "-c", f"exec {shlex.quote(sys.executable)} {shlex.quote(str(script))} >&-"],
+                          capture_output=True, text=True, env=ENV, timeout=60)
+    assert (proc.returncode, proc.stderr) == (0, os.devnull)
+
+
+@pytest.mark.skipif(not os.path.exists("/dev/full"), reason="needs /dev/full")
+def test_a_full_standard_output_is_named(tmp_path):
+    proc = run_shell(["solve", TABLE_5_2, "-o", "out", "--json"], "> /dev/full", tmp_path)
+    assert proc.returncode == 2
+    assert proc.stderr == "dgpsolver: error: standard output: cannot write: No space left on device\n"
+    assert (tmp_path / "out" / "result.json").exists()
+    proc = run_shell(["--version"], ">&-", tmp_path)
+    assert (proc.returncode, proc.stderr) == (2, CLOSED_STDOUT)
+
+
+# ---- messages that name the file ----------------------------------------------------------
+
+def test_a_damaged_study_json_is_named_on_resume(tmp_path, capsys):
+    folder = tmp_path / "s"
+    folder.mkdir()
+    (folder / "study.json").write_text("{\n")
+    assert main(["study", str(folder), "--samples", "1", "--sizes", "2", "--quiet", "--no-plots"]) == 2
+    one_line_error(capsys, f"{folder / 'study.json'}:2: not valid JSON", "cannot be resumed")
+    (folder / "study.json").write_text("[1, 2]\n")
+    assert main(["study", str(folder), "--samples", "1", "--sizes", "2", "--quiet", "--no-plots"]) == 2
+    one_line_error(capsys, f"{folder / 'study.json'}: not a dgpsolver study")
+
+
+@pytest.mark.skipif(not os.path.exists("/dev/full"), reason="needs /dev/full")
+def test_a_full_disk_names_the_file_of_a_study_and_of_a_search_checkpoint(tmp_path, capsys):
+    folder = tmp_path / "s"
+    args = ["study", str(folder), "--samples", "1", "--sizes", "2", "--quiet", "--no-plots"]
+    assert main(args) == 0
+    capsys.readouterr()
+    for name in ("tables.txt", "results.parquet.tmp"):  # a file written in place, and one renamed into place
+        (folder / "tables.txt").unlink(missing_ok=True)
+        (folder / name).symlink_to("/dev/full")
+        assert main(args) == 2
+        written = folder / name.removesuffix(".tmp")
+        one_line_error(capsys, f"{written}: ", "No space left on device")
+        (folder / name).unlink(missing_ok=True)
+    checkpoint = tmp_path / "ck"
+    checkpoint.mkdir()
+    (checkpoint / "m2_seed1.json.tmp").symlink_to("/dev/full")
+    assert main(["search", "--cables", "2", "--budget", "3", "--quiet", "--checkpoint", str(checkpoint)]) == 2
+    one_line_error(capsys, f"{checkpoint / 'm2_seed1.json'}: No space left on device")
+    assert list(checkpoint.iterdir()) == []

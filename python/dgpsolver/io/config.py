@@ -189,6 +189,8 @@ def read_bytes(path: PathLike) -> tuple[str, bytes]:
     are ValueErrors naming it."""
     name = os.fspath(path)
     if name == STDIN:
+        if sys.stdin is None:  # the program was started with it closed (`<&-`)
+            raise ValueError("<stdin>: cannot read: standard input is closed")
         return "<stdin>", _read_limited("<stdin>", sys.stdin.buffer)
     if not name:
         raise ValueError("the input file's name is empty")

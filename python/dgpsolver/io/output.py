@@ -312,6 +312,18 @@ def dumps(doc: Any, indent: int = 0) -> str:
 
 # ---- the folder -----------------------------------------------------------------------
 
+@contextlib.contextmanager
+def writing(path: str) -> Iterator[None]:
+    """An OSError inside that names no file (write and close on a full disk: "No space left
+    on device") names `path`, the file the user knows."""
+    try:
+        yield
+    except OSError as exc:
+        if exc.filename is not None or isinstance(exc, BrokenPipeError):
+            raise
+        raise OSError(exc.errno, exc.strerror or str(exc), path) from None
+
+
 def is_output_folder(folder: str) -> bool:
     """Whether `folder` is an output folder written by write_results (its result.json says so)."""
     try:

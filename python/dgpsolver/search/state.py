@@ -13,6 +13,7 @@ from typing import Optional, Sequence
 import numpy as np
 import numpy.typing as npt
 
+from ..io.output import writing
 from .distances import real_separation
 from .solutions import EXPECTED, real_mask, solution_vectors
 from .starts import PARALLEL_HEIGHT, near_parallel_start, random_start
@@ -152,9 +153,10 @@ def save_state(state: SearchState, path: str) -> None:
     """Write the checkpoint atomically, so a run stopped at any moment resumes."""
     tmp = f"{path}.tmp"
     try:
-        with open(tmp, "w", encoding="utf-8") as f:
-            json.dump(asdict(state), f)
-        os.replace(tmp, path)
+        with writing(path):
+            with open(tmp, "w", encoding="utf-8") as f:
+                json.dump(asdict(state), f)
+            os.replace(tmp, path)
     except BaseException:  # an error or an interruption: the previous checkpoint stays, alone
         if os.path.exists(tmp):
             os.remove(tmp)

@@ -35,6 +35,8 @@ import numpy as np
 import pyarrow as pa
 import pyarrow.compute as pc
 
+from ..io.output import writing
+
 Z95 = 1.959963984540054
 THESIS_SAMPLES = 500
 
@@ -308,10 +310,10 @@ class StudyResult:
             raise ValueError("no folder to write the report to")
         os.makedirs(folder, exist_ok=True)
         paths = [os.path.join(folder, "tables.txt"), os.path.join(folder, "tables.csv")]
-        with open(paths[0], "w", encoding="utf-8") as f:
+        with writing(paths[0]), open(paths[0], "w", encoding="utf-8") as f:
             f.write(self.text() + "\n")
         rows = self.rows()
-        with open(paths[1], "w", encoding="utf-8", newline="") as f:
+        with writing(paths[1]), open(paths[1], "w", encoding="utf-8", newline="") as f:
             writer = csv.DictWriter(f, fieldnames=list(rows[0]) if rows else ["table"])
             writer.writeheader()
             writer.writerows(rows)
@@ -349,7 +351,8 @@ class StudyResult:
             fig.suptitle(f"{title}, {self.samples} samples", fontsize=10)
             fig.tight_layout()
             path = os.path.join(folder, name)
-            fig.savefig(path, dpi=110)
+            with writing(path):
+                fig.savefig(path, dpi=110)
             plt.close(fig)
             paths.append(path)
         return paths

@@ -22,6 +22,7 @@ import pyarrow as pa
 import pyarrow.compute as pc
 import pyarrow.parquet as pq
 
+from ..io.output import writing
 from .derived import COLUMNS, MAX_CABLES, PROOF_COLUMNS
 
 STUDY_FORMAT = "dgpsolver-study"
@@ -46,8 +47,7 @@ class StudyFolder:
         """Create the folder, or check that an existing one holds the same study."""
         meta = os.path.join(self.path, "study.json")
         if os.path.exists(meta):
-            with open(meta, encoding="utf-8") as f:
-                stored = json.load(f)
+            stored = _read_definition(meta)
             if stored.get("format") != STUDY_FORMAT:
                 raise ValueError(f"{meta}: not a dgpsolver study (format {stored.get('format')!r})")
             for key, value in definition.items():
@@ -131,6 +131,25 @@ def proven(table: pa.Table) -> pa.ChunkedArray:
     return pc.fill_null(pc.equal(unproven, 0), False)
 
 
+def _read_definition(meta: str) -> dict[str, Any]:
+    """study.json of a folder being resumed; a damaged one is a ValueError naming it."""
+    damaged = "the study folder cannot be resumed; repair the file or use another folder"
+    try:
+        with open(meta, encoding="utf-8") as f:
+            stored = json.load(f)
+    except json.JSONDecodeError as exc:
+        raise ValueError(f"{meta}:{exc.lineno}: not valid JSON ({exc.msg}): {damaged}") from None
+    except UnicodeDecodeError:
+        raise ValueError(f"{meta}: not a text file (invalid UTF-8): {damaged}") from None
+    except RecursionError:
+        raise ValueError(f"{meta}: not valid JSON here (nested too deeply): {damaged}") from None
+    except OSError as exc:
+        raise ValueError(f"{meta}: cannot read: {exc.strerror or exc}") from None
+    if not isinstance(stored, dict):
+        raise ValueError(f"{meta}: not a dgpsolver study (a JSON {type(stored).__name__}, not an object)")
+    return stored
+
+
 def _plain(value: Any) -> Any:
     """JSON-comparable form (tuples as lists)."""
     return json.loads(json.dumps(value))
@@ -140,8 +159,9 @@ def _write_table_atomic(table: pa.Table, path: str) -> None:
     """Write a Parquet file under a temporary name and rename it: whole or absent (the
     temporary file is removed on any error or interruption)."""
     try:
-        pq.write_table(table, path + ".tmp")
-        os.replace(path + ".tmp", path)
+        with writing(path):
+            pq.write_table(table, path + ".tmp")
+            os.replace(path + ".tmp", path)
     except BaseException:
         _remove(path + ".tmp")
         raise
@@ -149,9 +169,10 @@ def _write_table_atomic(table: pa.Table, path: str) -> None:
 
 def _write_atomic(path: str, text: str) -> None:
     try:
-        with open(path + ".tmp", "w", encoding="utf-8") as f:
+        with writing(path), open(path + ".tmp", "w", encoding="utf-8") as f:
             f.write(text)
-        os.replace(path + ".tmp", path)
+        with writing(path):
+            os.replace(path + ".tmp", path)
     except BaseException:
         _remove(path + ".tmp")
         raise
