@@ -97,9 +97,11 @@ def call(fn: Callable[..., T], *args: Any, deadline: Optional[float] = None,
             running.release()
 
     worker = threading.Thread(target=work, name="dgpsolver-engine", daemon=True)
-    _workers.add(worker)
     with signals_held():
         worker.start()
+        # listed once started: a signal just before the start leaves no thread that the
+        # exit would try to join ("cannot join thread before it is started")
+        _workers.add(worker)
     try:
         while True:
             wait = heartbeat_seconds if heartbeat is not None else 3600.0

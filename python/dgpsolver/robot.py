@@ -264,3 +264,11 @@ class Robot:
         with open(path, "w", encoding="utf-8") as f:
             json.dump(self.to_dict(), f, indent=1)
             f.write("\n")
+
+
+# The engine's first look at a numpy array fetches numpy's array API, running Python code of
+# numpy's (once per process); a signal's KeyboardInterrupt raised in there makes the engine
+# panic with a traceback. So it is done now, while the package is imported: the `dgpsolver`
+# program's start-up handlers end it cleanly during the imports (errors.at_program_start).
+_core.validate_robot(np.array([[0.0, 0.0, 1.0]]), np.zeros((1, 3)), np.zeros(3), np.array([0.0, 0.0, 1.0]),
+                     np.array([1.0]))

@@ -115,7 +115,7 @@ def test_study_keeps_its_samples_and_says_how_to_resume(tmp_path, signum, word):
     folder = tmp_path / "s"
     code, err, seconds = signalled(["study", str(folder), "--samples", "5000", "--quiet", "--sizes", "2,3"], signum,
                                    tmp_path, ready=lambda: (folder / "study.json").exists())
-    assert code == 128 + signum and seconds < 5
+    assert code == 128 + signum and seconds < 5, err
     assert err == (f"dgpsolver: {word}: the completed samples are kept in {folder}, run the same command again"
                    " to resume\n")
     assert (folder / "study.json").exists() and leftovers(tmp_path) == []
@@ -220,3 +220,38 @@ def test_raise_unless_held_raises_at_once_outside_a_held_block():
                 engine.raise_unless_held(KeyboardInterrupt())
                 reached = True  # nested blocks: the exception waits for the outermost end
             assert reached
+
+
+def test_a_signal_just_before_the_engine_thread_starts_leaves_no_thread_to_join(monkeypatch):
+    # the exit joins the engine threads still listed: one that never started cannot be
+    # joined ("Exception ignored in atexit callback ... cannot join thread before it is started")
+    import contextlib
+
+    from dgpsolver import engine
+
+    @contextlib.contextmanager
+    def signal_first():
+        raise KeyboardInterrupt()
+        yield
+
+    monkeypatch.setattr(engine, "signals_held", signal_first)
+    with pytest.raises(KeyboardInterrupt):
+        engine.call(time.sleep, 0.0)
+    assert all(worker.ident is not None for worker in engine._workers)
+
+
+def test_the_engine_has_looked_at_numpy_once_the_package_is_imported():
+    # the engine's first numpy array runs numpy's Python code (its version, its array API):
+    # a signal's KeyboardInterrupt in there made the engine panic with a traceback. Done by
+    # the import, where the program's start-up handlers end it cleanly.
+    code = ("import sys, numpy as np, dgpsolver\n"
+            "from dgpsolver import _core\n"
+            "calls = []\n"
+            "sys.setprofile(lambda frame, event, arg: calls.append(frame.f_code.co_filename) if event == 'call' else None)\n"
+            "_core.validate_robot(np.array([[0.0, 0, 1]]), np.zeros((1, 3)), np.zeros(3), np.array([0.0, 0, 1]),"
+            " np.array([1.0]))\n"
+            "sys.setprofile(None)\n"
+            "print(calls)\n")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True,
+                         env={"PYTHONPATH": str(ROOT / "python"), "PATH": "/usr/bin:/bin"}).stdout
+    assert out == "[]\n"
