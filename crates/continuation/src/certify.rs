@@ -25,9 +25,14 @@
 //! (`numbers::ball::BallDD`), up to condition numbers of about 1e28. The second tier's box
 //! is centred on the refined point rounded to doubles and covers the proven box around it.
 //!
-//! A box is only accepted up to a radius of `MAX_RADIUS` (1 + |c|): the certificate
-//! says that the reported point is within that distance of a solution, so a point that is
-//! merely near a solution (a Newton step of 1e-6 away) is not certified.
+//! Boxes are per coordinate: the disc around c_i has radius r (1 + |c_i|), so that a
+//! solution whose coordinates differ in size by many orders (tensions of 1e5 beside
+//! positions of 1) is held in a box that is small relative to each coordinate, not to the
+//! largest. A box is only accepted up to r = `MAX_RADIUS`: the certificate says that its
+//! centre is within that distance of a solution in every coordinate, so a point that is
+//! merely near a solution (a Newton step of 1e-6 away) is not certified. The centre is the
+//! point to report: it is the end point itself, its real part, or (second tier) the end
+//! point refined in double-double arithmetic.
 
 use crate::endpoints::{SolutionSet, Symmetry};
 use crate::linalg::Lu;
@@ -39,7 +44,7 @@ use nalgebra::SVector;
 use num_complex::Complex64 as C;
 use rayon::prelude::*;
 
-/// Largest accepted radius of a certified box, relative to 1 + |c| (max norm).
+/// Largest accepted radius of a certified box in each coordinate, relative to 1 + |c_i|.
 pub const MAX_RADIUS: f64 = 1e-8;
 /// Inflations of the box tried after the first radius, each by this factor.
 const INFLATIONS: usize = 3;
@@ -48,10 +53,11 @@ const INFLATION: f64 = 8.0;
 /// A box proven to hold exactly one solution.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Certificate<const N: usize> {
-    /// The box's centre: the reported point, or its real part for a real solution.
+    /// The box's centre: the point to report (the end point, its real part for a real
+    /// solution, or the end point refined in double-double arithmetic).
     pub centre: SVector<C, N>,
-    /// Radius of the disc around each coordinate.
-    pub radius: f64,
+    /// Radius of the disc around each coordinate of the centre.
+    pub radii: SVector<f64, N>,
     /// The box is centred on the real space and the parameters are real: the solution is real.
     pub real: bool,
 }
@@ -63,6 +69,18 @@ pub enum Certification<const N: usize> {
     NotCertified(String),
 }
 
+impl<const N: usize> Certificate<N> {
+    /// The largest radius over the coordinates.
+    pub fn radius(&self) -> f64 {
+        self.radii.max()
+    }
+
+    /// Whether z lies in the box (each coordinate within its radius of the centre's).
+    pub fn contains(&self, z: &SVector<C, N>) -> bool {
+        (0..N).all(|k| (z[k] - self.centre[k]).norm() <= self.radii[k])
+    }
+}
+
 impl<const N: usize> Certification<N> {
     pub fn certificate(&self) -> Option<&Certificate<N>> {
         match self {
@@ -70,10 +88,6 @@ impl<const N: usize> Certification<N> {
             Certification::NotCertified(_) => None,
         }
     }
-}
-
-fn size<const N: usize>(z: &SVector<C, N>) -> f64 {
-    z.iter().map(|c| c.re.abs().max(c.im.abs())).fold(0.0, f64::max)
 }
 
 /// The affine coordinates (z, s = 1) on balls, for the generic formula.
@@ -89,20 +103,20 @@ enum Test {
     NotFinite,
 }
 
-/// Krawczyk's test on the box of radius r around c, with y = F'(c)^-1 and Y F(c) enclosed.
+/// Krawczyk's test on the box of radii rho around c, with y = F'(c)^-1 and Y F(c) enclosed.
 fn krawczyk<S: System<N, N1>, const N: usize, const N1: usize>(
     system: &S,
     coefficients: &S::Coefficients<C>,
     centre: &SVector<C, N>,
     y: &nalgebra::SMatrix<C, N, N>,
     yf: &[Ball; N],
-    r: f64,
+    rho: &[f64; N],
 ) -> Test {
     // F'(X) over the box (jac[k][row]: column k)
-    let z: [Ball; N] = std::array::from_fn(|i| Ball::new(centre[i], r));
+    let z: [Ball; N] = std::array::from_fn(|i| Ball::new(centre[i], rho[i]));
     let jac = system.affine_jacobian_on(&z, coefficients);
-    // With X_j - c_j the disc of radius r around 0, K_i lies in the disc around c_i - (Y f)_i
-    // of radius r sum_j |M_ij|, M = I - Y F'(X) (Rump's form of the test). |M_ij| is bounded
+    // With X_j - c_j the disc of radius rho_j around 0, K_i lies in the disc around
+    // c_i - (Y f)_i of radius sum_j |M_ij| rho_j, M = I - Y F'(X) (Rump's form of the test). |M_ij| is bounded
     // from the midpoints and radii of F'(X): M_ij = delta_ij - sum_l Y_il mid_lj, computed
     // in doubles with its rounding bounded by (N + 4) 3u sum_l |Y_il| |mid_lj| (+ 1 for the
     // delta), plus sum_l |Y_il| rad_lj for the balls' radii. |.| is the 1-norm throughout.
@@ -119,16 +133,16 @@ fn krawczyk<S: System<N, N1>, const N: usize, const N1: usize>(
                 spread += abs1(yl) * entry.rad;
             }
             let m = C::new(if i == j { 1.0 } else { 0.0 }, 0.0) - product;
-            row += abs1(m) + spread + (N as f64 + 4.0) * 3.0 * u * (size + 1.0);
+            row += (abs1(m) + spread + (N as f64 + 4.0) * 3.0 * u * (size + 1.0)) * rho[j];
         }
-        // the sums above, of nonnegative terms, are off by at most (3N + 8) u relative
-        let row = row * (1.0 + (4 * N + 16) as f64 * u) + f64::MIN_POSITIVE;
-        // K_i - c_i lies in the disc of radius |Y f|_i + r row around 0
-        let reach = yf[i].mag() + r * row * (1.0 + 2.0 * u);
+        // the sums above, of nonnegative terms, are off by at most (3N + 10) u relative
+        let row = row * (1.0 + (4 * N + 20) as f64 * u) + f64::MIN_POSITIVE;
+        // K_i - c_i lies in the disc of radius |Y f|_i + row around 0
+        let reach = (yf[i].mag() + row) * (1.0 + 2.0 * u);
         if !reach.is_finite() || !row.is_finite() {
             return Test::NotFinite;
         }
-        if reach * (1.0 + 2.0 * u) >= r {
+        if reach * (1.0 + 2.0 * u) >= rho[i] {
             return Test::Outside;
         }
     }
@@ -146,28 +160,26 @@ pub fn certify<S: System<N, N1>, const N: usize, const N1: usize>(
     if !z.iter().all(|c| c.re.is_finite() && c.im.is_finite()) {
         return Certification::NotCertified("the point is not finite".into());
     }
-    let limit = MAX_RADIUS * (1.0 + size(z));
-    let imaginary = z.iter().map(|c| c.im.abs()).fold(0.0, f64::max);
-    let real = real_parameters && imaginary < limit;
+    let real = real_parameters && z.iter().all(|c| c.im.abs() < MAX_RADIUS * (1.0 + c.norm()));
     if real {
         let centre = z.map(|c| C::new(c.re, 0.0));
-        if let Ok(radius) = certify_at(system, &centre, p, limit) {
-            return Certification::Certified(Certificate { centre, radius, real: true });
+        if let Ok(radii) = certify_at(system, &centre, p) {
+            return Certification::Certified(Certificate { centre, radii, real: true });
         }
     }
-    let reason = match certify_at(system, z, p, limit) {
-        Ok(radius) => return Certification::Certified(Certificate { centre: *z, radius, real: false }),
+    let reason = match certify_at(system, z, p) {
+        Ok(radii) => return Certification::Certified(Certificate { centre: *z, radii, real: false }),
         Err(reason) => reason,
     };
     // Double precision ran out (the residual's rounding at the point, about the condition
     // number times u, exceeds what a box of a usable size absorbs): again around a centre
     // refined in double-double arithmetic, with its residual enclosed in double-double balls.
     if real {
-        if let Ok(c) = certify_extended(system, z, p, limit, true) {
+        if let Ok(c) = certify_extended(system, z, p, true) {
             return Certification::Certified(c);
         }
     }
-    match certify_extended(system, z, p, limit, false) {
+    match certify_extended(system, z, p, false) {
         Ok(c) => Certification::Certified(c),
         Err(extended) => Certification::NotCertified(format!("{reason}; {extended}")),
     }
@@ -208,12 +220,11 @@ fn refine_extended<S: System<N, N1>, const N: usize, const N1: usize>(system: &S
 /// Jacobian at c, M = I - Y F'(X) in double-double balls. Rounding then enters at about
 /// u^2 times the condition number, so points of condition up to about 1e28 can pass. The
 /// certificate's box is centred on c rounded to doubles and covers the proven box around c;
-/// the point z itself must lie within `limit` of c.
+/// the point z itself must lie within `MAX_RADIUS` of c (relative, in each coordinate).
 fn certify_extended<S: System<N, N1>, const N: usize, const N1: usize>(
     system: &S,
     z: &SVector<C, N>,
     p: &S::Params,
-    limit: f64,
     real: bool,
 ) -> Result<Certificate<N>, String> {
     let fail = |why: &str| Err(format!("{why} in double-double ball arithmetic"));
@@ -223,10 +234,11 @@ fn certify_extended<S: System<N, N1>, const N: usize, const N1: usize>(
     if !rounded.iter().all(|v| v.re.is_finite() && v.im.is_finite()) {
         return fail("the refined point is not finite");
     }
-    // |c_i - rounded_i| and |z - c|, bounded above in doubles
+    // |c_i - rounded_i| and |z_i - c_i|, bounded above in doubles, relative to 1 + |c_i|
     let slack: [f64; N] = std::array::from_fn(|i| (c[i].re.lo.abs() + c[i].im.lo.abs()) * (1.0 + 4.0 * f64::EPSILON));
-    let moved = (0..N).map(|i| ((z[i] - rounded[i]).norm() + slack[i]) * (1.0 + 4.0 * f64::EPSILON)).fold(0.0, f64::max);
-    if moved > limit {
+    let scale: [f64; N] = std::array::from_fn(|i| 1.0 + c[i].to_c().norm());
+    let moved = (0..N).map(|i| ((z[i] - rounded[i]).norm() + slack[i]) * (1.0 + 4.0 * f64::EPSILON) / scale[i]).fold(0.0, f64::max);
+    if moved > MAX_RADIUS {
         return Err(format!("the point is not within {MAX_RADIUS:.0e} of a solution (it is {moved:.1e} from the refined one)"));
     }
     // Y: the inverse of the double-double Jacobian at c, column by column
@@ -245,14 +257,11 @@ fn certify_extended<S: System<N, N1>, const N: usize, const N1: usize>(
     if !step.is_finite() {
         return fail("the residual is not finite");
     }
-    // The box's radii follow the coordinates' sizes (r s_i): solutions whose coordinates
-    // differ in size by many orders (tensions of 1e5 beside positions of 1) are certified
-    // in boxes that are small relative to each coordinate, not to the largest.
-    let scale: [f64; N] = std::array::from_fn(|i| 1.0 + c[i].to_c().norm());
+    // the box's radii follow the coordinates' sizes, r s_i (see the module comment)
     let step = (0..N).map(|i| yf[i].mag() / scale[i]).fold(0.0, f64::max);
     let mut r = (4.0 * step).max(1e-30);
     for attempt in 0..=2 * INFLATIONS {
-        if (0..N).any(|i| r * scale[i] + moved > limit) {
+        if (0..N).any(|i| r * scale[i] + slack[i] > MAX_RADIUS * scale[i]) {
             break;
         }
         // F'(X) over the box around c, then the rows of |I - Y F'(X)| weighted by the radii
@@ -277,9 +286,9 @@ fn certify_extended<S: System<N, N1>, const N: usize, const N1: usize>(
             inside &= reach < r;
         }
         if inside {
-            let largest = (0..N).map(|i| upward_sum(r * scale[i] * (1.0 + f64::EPSILON), slack[i])).fold(0.0, f64::max);
+            let radii = SVector::from_fn(|i, _| upward_sum(r * scale[i] * (1.0 + f64::EPSILON), slack[i]));
             let centre = if real { rounded.map(|v| C::new(v.re, 0.0)) } else { rounded };
-            return Ok(Certificate { centre, radius: largest, real });
+            return Ok(Certificate { centre, radii, real });
         }
         // Near a singular point |M| grows like kappa r: the test passes for step + kappa r^2
         // < r, between the roots of that quadratic; aim at their geometric mean sqrt(step /
@@ -290,13 +299,12 @@ fn certify_extended<S: System<N, N1>, const N: usize, const N1: usize>(
     fail("Krawczyk's test fails")
 }
 
-/// The half-width of a certified box around `centre`, or why there is none within `limit`.
+/// The radii of a certified box around `centre`, or why there is none within `MAX_RADIUS`.
 fn certify_at<S: System<N, N1>, const N: usize, const N1: usize>(
     system: &S,
     centre: &SVector<C, N>,
     p: &S::Params,
-    limit: f64,
-) -> Result<f64, String> {
+) -> Result<SVector<f64, N>, String> {
     let coefficients = system.coefficients(p, p, |c, _| c);
     let (_, jac) = system.residual_and_jacobian(centre, p);
     let Some(lu) = Lu::new(jac) else {
@@ -310,21 +318,24 @@ fn certify_at<S: System<N, N1>, const N: usize, const N1: usize>(
     let point: [Ball; N] = std::array::from_fn(|i| Ball::point(centre[i]));
     let f = system.equations(&homogeneous_box::<Ball, N, N1>(point, Ball::point(C::new(1.0, 0.0))), &coefficients);
     let yf: [Ball; N] = std::array::from_fn(|i| (0..N).fold(Ball::point(C::new(0.0, 0.0)), |sum, j| sum + f[j] * y[(i, j)]));
-    let step = yf.iter().map(|c| c.mag()).fold(0.0, f64::max);
+    // the box's radii follow the coordinates' sizes, r s_i (see the module comment)
+    let scale: [f64; N] = std::array::from_fn(|i| 1.0 + centre[i].norm());
+    let step = (0..N).map(|i| yf[i].mag() / scale[i]).fold(0.0, f64::max);
     if !step.is_finite() {
         return Err("the residual is not finite at the point".into());
     }
-    if step > 0.5 * limit {
+    if step > 0.5 * MAX_RADIUS {
         return Err(format!("the point is not within {MAX_RADIUS:.0e} of a solution (Newton step {step:.1e})"));
     }
     // the smallest box that can contain K(X): a little more than the step, and above rounding
-    let mut r = (4.0 * step).max(1e-13 * (1.0 + size(centre)));
+    let mut r = (4.0 * step).max(1e-13);
     for _ in 0..=INFLATIONS {
-        if r > limit {
+        if r > MAX_RADIUS {
             break;
         }
-        match krawczyk(system, &coefficients, centre, &y, &yf, r) {
-            Test::Inside => return Ok(r),
+        let rho: [f64; N] = std::array::from_fn(|i| r * scale[i]);
+        match krawczyk(system, &coefficients, centre, &y, &yf, &rho) {
+            Test::Inside => return Ok(SVector::from(rho)),
             Test::NotFinite => return Err("ball evaluation overflowed".into()),
             Test::Outside => r *= INFLATION,
         }
@@ -336,9 +347,8 @@ fn certify_at<S: System<N, N1>, const N: usize, const N1: usize>(
 /// Whether two boxes are disjoint: in some coordinate the discs' centres are farther apart
 /// than the sum of the radii (a lower bound of the distance against an upper bound of the
 /// sum, so that touching boxes count as overlapping).
-fn disjoint<const N: usize>(a: &SVector<C, N>, ra: f64, b: &SVector<C, N>, rb: f64) -> bool {
-    let reach = (ra + rb) * (ra + rb) * (1.0 + 16.0 * f64::EPSILON);
-    (0..N).any(|k| (a[k] - b[k]).norm_sqr() * (1.0 - 16.0 * f64::EPSILON) > reach)
+fn disjoint<const N: usize>(a: &SVector<C, N>, ra: &SVector<f64, N>, b: &SVector<C, N>, rb: &SVector<f64, N>) -> bool {
+    (0..N).any(|k| (a[k] - b[k]).norm_sqr() * (1.0 - 16.0 * f64::EPSILON) > (ra[k] + rb[k]) * (ra[k] + rb[k]) * (1.0 + 16.0 * f64::EPSILON))
 }
 
 /// For each point, the index of another point equal to its complex conjugate (modulo the
@@ -410,8 +420,9 @@ pub fn certify_set<S: System<N, N1>, const N: usize, const N1: usize>(
                 // the centre nearest the reported point: the conjugate or its symmetric image
                 let image = S::Symmetry::image(&conjugate);
                 let centre = if (points[i] - conjugate).norm() <= (points[i] - image).norm() { conjugate } else { image };
-                if points[i].iter().zip(centre.iter()).all(|(a, b)| (a - b).norm() < c.radius) {
-                    Certification::Certified(Certificate { centre, radius: c.radius, real: false })
+                let box_of_conjugate = Certificate { centre, radii: c.radii, real: false };
+                if box_of_conjugate.contains(&points[i]) {
+                    Certification::Certified(box_of_conjugate)
                 } else {
                     certify(system, &points[i], p, real_parameters)
                 }
@@ -419,16 +430,17 @@ pub fn certify_set<S: System<N, N1>, const N: usize, const N1: usize>(
             Certification::NotCertified(_) => certify(system, &points[i], p, real_parameters),
         };
     }
-    let boxes: Vec<Option<(SVector<C, N>, SVector<C, N>, f64)>> = certifications
+    // the symmetry changes signs of coordinates: the image of a box has the same radii
+    let boxes: Vec<Option<(SVector<C, N>, SVector<C, N>, SVector<f64, N>)>> = certifications
         .iter()
-        .map(|c| c.certificate().map(|c| (c.centre, S::Symmetry::image(&c.centre), c.radius)))
+        .map(|c| c.certificate().map(|c| (c.centre, S::Symmetry::image(&c.centre), c.radii)))
         .collect();
     let mut overlapping = Vec::new();
     for i in 0..boxes.len() {
         let Some((a, _, ra)) = &boxes[i] else { continue };
         for j in i + 1..boxes.len() {
             let Some((b, b_image, rb)) = &boxes[j] else { continue };
-            if !disjoint(a, *ra, b, *rb) || !disjoint(a, *ra, b_image, *rb) {
+            if !disjoint(a, ra, b, rb) || !disjoint(a, ra, b_image, rb) {
                 overlapping.push((i, j));
             }
         }

@@ -34,4 +34,5 @@ pub mod progress;
 pub mod solve;
 pub mod start_data;
 pub mod system;
+pub mod trace;
 pub mod tracker;

@@ -217,7 +217,7 @@ mod certification {
         // 1e-12 away it is the same root, certified within a box that holds it
         let close = root + SVector::from([C::new(1e-12, 0.0), C::new(0.0, 0.0)]);
         let Certification::Certified(c) = certify::<TwoQuadrics, 2, 3>(&TwoQuadrics, &close, &target, true) else { panic!("not certified") };
-        assert!(c.real && (c.centre - root).iter().all(|d| d.norm() < c.radius));
+        assert!(c.real && c.contains(&root));
     }
 
     #[test]
@@ -243,11 +243,11 @@ mod certification {
         assert_eq!((set.distinct_certified(), set.real_certified()), (4, 4), "{:?}", set.certifications);
         for (root, c) in roots.iter().zip(&set.certifications) {
             let Certification::Certified(c) = c else { unreachable!() };
-            assert!(c.radius < 1e-15, "box radius {:e}", c.radius);
+            assert!(c.radius() < 1e-15, "box radius {:e}", c.radius());
             // the exact root (u +- v)/2 with v = 2^-26 lies in the box
             let v = 2f64.powi(-26);
             let u = (2.0 + f64::EPSILON).sqrt();
-            assert!([(u + v) / 2.0, (u - v) / 2.0, -(u + v) / 2.0, -(u - v) / 2.0].iter().any(|x| (c.centre[0].re - x).abs() <= c.radius + 1e-16), "{root:?}");
+            assert!([(u + v) / 2.0, (u - v) / 2.0, -(u + v) / 2.0, -(u - v) / 2.0].iter().any(|x| (c.centre[0].re - x).abs() <= c.radii[0] + 1e-16), "{root:?}");
         }
         // the same tier refuses a point 1e-6 away, and two end points of one root overlap
         let moved = roots[0] + SVector::from([C::new(1e-6, 0.0), C::new(0.0, 0.0)]);
@@ -291,5 +291,21 @@ fn singular_roots_are_found_once_each_with_their_multiplicity() {
             assert_eq!(cluster.paths, multiplicity);
             assert_eq!(cluster.kind, EndKind::Singular, "an isolated root, not a set of solutions");
         }
+    }
+}
+
+#[test]
+fn the_trace_test_accepts_the_four_solutions_and_finds_the_one_left_out() {
+    use continuation::trace::trace_test;
+    let base = AB([C::new(0.7, -0.2), C::new(0.3, 0.4)]);
+    let all = closed_form(&base);
+    let opts = MonodromyOptions::default();
+    let complete = trace_test::<TwoQuadrics, 2, 3, 3, 4>(&TwoQuadrics, &base, &all, 5, &opts).expect("no path lost");
+    assert!(complete.complete(), "the complete set: trace {:e}, {} missing", complete.value, complete.missing);
+    assert!(complete.cut > 4);
+    for left_out in 0..4 {
+        let part: Vec<_> = all.iter().enumerate().filter(|&(i, _)| i != left_out).map(|(_, z)| *z).collect();
+        let partial = trace_test::<TwoQuadrics, 2, 3, 3, 4>(&TwoQuadrics, &base, &part, 5, &opts).expect("no path lost");
+        assert!(!partial.complete() && partial.missing == 1, "without solution {left_out}: {partial:?}");
     }
 }

@@ -173,6 +173,9 @@ fn solution_set<'py>(py: Python<'py>, solutions: &[TautSolution], cables: usize)
     d.set_item("certified", Array1::from_iter(solutions.iter().map(|s| s.certified)).into_pyarray_bound(py))?;
     d.set_item("real_certified", Array1::from_iter(solutions.iter().map(|s| s.real_certified)).into_pyarray_bound(py))?;
     d.set_item("box_radius", Array1::from_iter(solutions.iter().map(|s| s.box_radius.unwrap_or(f64::NAN))).into_pyarray_bound(py))?;
+    d.set_item("position_radius", Array1::from_iter(solutions.iter().map(|s| s.position_radius.unwrap_or(f64::NAN))).into_pyarray_bound(py))?;
+    d.set_item("orientation_radius", Array1::from_iter(solutions.iter().map(|s| s.orientation_radius.unwrap_or(f64::NAN))).into_pyarray_bound(py))?;
+    d.set_item("tension_radius", Array1::from_iter(solutions.iter().map(|s| s.tension_radius.unwrap_or(f64::NAN))).into_pyarray_bound(py))?;
     d.set_item("not_certified", solutions.iter().map(|s| s.not_certified.clone()).collect::<Vec<_>>())?;
     d.set_item("multiplicity", Array1::from_iter(solutions.iter().map(|s| s.multiplicity as i64)).into_pyarray_bound(py))?;
     Ok(d)
@@ -316,6 +319,9 @@ pub(crate) fn equilibrium_dict<'py>(py: Python<'py>, e: &Equilibrium) -> PyResul
     d.set_item("certified", e.certified)?;
     d.set_item("real_certified", e.real_certified)?;
     d.set_item("box_radius", e.box_radius)?;
+    d.set_item("position_radius", e.position_radius)?;
+    d.set_item("orientation_radius", e.orientation_radius)?;
+    d.set_item("tension_radius", e.tension_radius)?;
     Ok(d)
 }
 

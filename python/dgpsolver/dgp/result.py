@@ -50,10 +50,13 @@ class Configuration:
     cable only, the fraction of the free rotation in which every other cable is slack.
     certified: the engine proved (Krawczyk's test in ball arithmetic) that a unique
     nonsingular solution lies in a small box around this one; real_certified: and that it is
-    real; box_radius: the box's radius around each coordinate in the engine's dimensionless
-    frame, None when the engine does not give it (one taut cable, solved in closed form,
-    counts as certified). False / None for results read from files written before
-    certificates.
+    real. The configuration reported is the box's centre. box_radius: the box's largest
+    half-width over the coordinates in the engine's dimensionless frame; position_radius
+    (length unit), orientation_radius (quaternion) and tension_radius (force unit, the largest
+    over the cables): its half-widths around each coordinate of the position, of the
+    quaternion and of the tensions. None when the engine does not give them (one taut cable,
+    solved in closed form, counts as certified). False / None for results read from files
+    written before certificates.
     """
 
     group: tuple[int, ...]
@@ -69,6 +72,9 @@ class Configuration:
     certified: bool = False
     real_certified: bool = False
     box_radius: Optional[float] = None
+    position_radius: Optional[float] = None
+    orientation_radius: Optional[float] = None
+    tension_radius: Optional[float] = None
 
     @property
     def name(self) -> str:
@@ -108,13 +114,17 @@ class Configuration:
             certified=bool(d.get("certified", False)),
             real_certified=bool(d.get("real_certified", False)),
             box_radius=_optional_radius(d.get("box_radius")),
+            position_radius=_optional_radius(d.get("position_radius"), length),
+            orientation_radius=_optional_radius(d.get("orientation_radius")),
+            tension_radius=_optional_radius(d.get("tension_radius"), force),
         )
 
 
-def _optional_radius(value: Any) -> Optional[float]:
+def _optional_radius(value: Any, unit: float = 1.0) -> Optional[float]:
+    """A half-width in the unit given (None when absent or not finite)."""
     if value is None:
         return None
-    radius = float(value)
+    radius = float(value) * unit
     return radius if np.isfinite(radius) else None
 
 

@@ -228,6 +228,8 @@ def configuration_document(conf: "ConfigurationLike", g: "npt.ArrayLike") -> dic
         "certified": conf.certified,
         "real_certified": conf.real_certified,
         "box_radius": None if conf.box_radius is None else _finite(conf.box_radius),
+        **{key: None if getattr(conf, key) is None else _finite(getattr(conf, key))
+           for key in ("position_radius", "orientation_radius", "tension_radius")},
     }
 
 

@@ -46,6 +46,9 @@ def _solutions_json(sols: SolutionSet, group: Sequence[int]) -> list[dict[str, A
             "certified": bool(sols.certified[k]),
             "real_certified": bool(sols.real_certified[k]),
             "box_radius": _finite_or_none(sols.box_radius[k]),
+            "position_radius": _finite_or_none(sols.position_radius[k]),
+            "orientation_radius": _finite_or_none(sols.orientation_radius[k]),
+            "tension_radius": _finite_or_none(sols.tension_radius[k]),
             "not_certified": sols.not_certified[k],
         })
     return out

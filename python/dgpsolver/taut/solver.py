@@ -15,7 +15,8 @@ from ..robot import Robot, to_user_units
 METHODS = ("parameter", "parameter-then-general", "general")
 
 _FIELDS = ("position", "quaternion", "rotation", "tensions", "is_real", "residual", "condition", "zero_tension_cable",
-           "certified", "real_certified", "box_radius", "not_certified")
+           "certified", "real_certified", "box_radius", "not_certified", "position_radius", "orientation_radius",
+           "tension_radius")
 
 
 @dataclass(frozen=True, eq=False)
@@ -32,9 +33,13 @@ class SolutionSet:
     The engine's certificates (Krawczyk's test in ball arithmetic): certified (k,) bool, a
     unique nonsingular solution is proven to lie in a box around the point; real_certified
     (k,) bool, the solution is proven real (its box is centred on the real space); box_radius
-    (k,) float, the radius of the disc around each coordinate, in the engine's dimensionless
-    frame (Robot.dimensionless), NaN when not certified; not_certified (k,) object: why a
-    solution is not certified (a str), None when it is.
+    (k,) float, the box's largest half-width over the coordinates, in the engine's
+    dimensionless frame (Robot.dimensionless), NaN when not certified; position_radius,
+    orientation_radius, tension_radius (k,) float: its half-widths around each coordinate of
+    the position (length unit), of the quaternion and of the tensions (force unit, the largest
+    over the cables), NaN when not certified; not_certified (k,) object: why a solution is
+    not certified (a str), None when it is. A certified solution is reported as its box's
+    centre.
     """
 
     position: np.ndarray
@@ -49,6 +54,9 @@ class SolutionSet:
     real_certified: np.ndarray
     box_radius: np.ndarray
     not_certified: np.ndarray
+    position_radius: np.ndarray
+    orientation_radius: np.ndarray
+    tension_radius: np.ndarray
 
     @classmethod
     def _from_core(cls, d: Mapping[str, Any], length: float = 1.0, force: float = 1.0) -> "SolutionSet":
@@ -64,6 +72,8 @@ class SolutionSet:
         fields["not_certified"][:] = list(reasons)
         fields["position"] = to_user_units(d["position"], length, "position")
         fields["tensions"] = to_user_units(d["tensions"], force, "tension")
+        for key, unit in (("position_radius", length), ("orientation_radius", 1.0), ("tension_radius", force)):
+            fields[key] = np.asarray(d.get(key, np.full(k, np.nan)), dtype=np.float64) * unit
         return cls(**fields)
 
     def __len__(self) -> int:

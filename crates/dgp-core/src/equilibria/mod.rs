@@ -52,9 +52,16 @@ pub struct Equilibrium {
     pub certified: bool,
     #[serde(default)]
     pub real_certified: bool,
-    /// Radius of the certified box (`TautSolution::box_radius`).
+    /// Radii of the certified box (`TautSolution::box_radius`, `position_radius`,
+    /// `orientation_radius`, `tension_radius`).
     #[serde(default)]
     pub box_radius: Option<f64>,
+    #[serde(default)]
+    pub position_radius: Option<f64>,
+    #[serde(default)]
+    pub orientation_radius: Option<f64>,
+    #[serde(default)]
+    pub tension_radius: Option<f64>,
 }
 
 #[derive(Clone, Debug, Serialize, Deserialize)]
@@ -157,6 +164,7 @@ fn classify(robot: &Robot, group: &[usize], s: &TautSolution) -> Equilibrium {
     let taut_tensions: Vec<f64> = s.tensions.iter().map(|t| t.re).collect();
     let mut e = classify_pose(robot, group, &x, &rot, s.quaternion.map(|c| c.re), &taut_tensions, s.residual);
     (e.certified, e.real_certified, e.box_radius) = (s.certified, s.real_certified, s.box_radius);
+    (e.position_radius, e.orientation_radius, e.tension_radius) = (s.position_radius, s.orientation_radius, s.tension_radius);
     e
 }
 
@@ -207,6 +215,9 @@ pub fn classify_pose(
         certified: false,
         real_certified: false,
         box_radius: None,
+        position_radius: None,
+        orientation_radius: None,
+        tension_radius: None,
     }
 }
 
@@ -254,6 +265,9 @@ fn one_cable(robot: &Robot, h: usize) -> GroupResult {
             certified: true,
             real_certified: true,
             box_radius: None,
+            position_radius: None,
+            orientation_radius: None,
+            tension_radius: None,
         });
         if reach == 0.0 {
             break; // G on the cable: the two cases coincide

@@ -103,17 +103,28 @@ pub struct TautSolution {
     /// For the isolated zero-tension solutions of m = 2: the position in the group of the
     /// cable whose tension vanishes.
     pub zero_tension_cable: Option<usize>,
-    /// Proven: exactly one solution lies in the box of half-width `box_radius` (every real
-    /// and imaginary part, dimensionless frame) around the reported point, and that box is
-    /// disjoint from the other solutions' (q ~ -q included).
+    /// Proven: exactly one solution lies in the certified box around the reported point (the
+    /// box's centre), and that box is disjoint from the other solutions' (q ~ -q included).
+    /// Its half-widths around each coordinate (real and imaginary parts) are
+    /// `position_radius`, `orientation_radius` and `tension_radius`.
     #[serde(default)]
     pub certified: bool,
     /// Proven real: the box is centred on the real space (its centre is the point's real
     /// part) and the robot is real.
     #[serde(default)]
     pub real_certified: bool,
+    /// The box's largest half-width over the coordinates, in the engine's dimensionless frame.
     #[serde(default)]
     pub box_radius: Option<f64>,
+    /// Half-width of the box around each coordinate of the position (the user's length unit).
+    #[serde(default)]
+    pub position_radius: Option<f64>,
+    /// Half-width around each coordinate of the quaternion.
+    #[serde(default)]
+    pub orientation_radius: Option<f64>,
+    /// Half-width around each tension (the user's force unit), the largest over the cables.
+    #[serde(default)]
+    pub tension_radius: Option<f64>,
     /// Why the solution is not certified.
     #[serde(default)]
     pub not_certified: Option<String>,
@@ -355,9 +366,11 @@ fn solve_m<const M: usize, const N: usize, const N1: usize>(robot: &Robot, group
         .iter()
         .enumerate()
         .map(|(i, z)| {
-            let mut s = report_solution(robot, group, &target, z);
+            // a certified point is reported as its box's centre: the box is around it
+            let point = proofs.as_ref().and_then(|p| p.certifications[i].certificate()).map_or(*z, |c| c.centre);
+            let mut s = report_solution(robot, group, &target, &point);
             if let Some(proofs) = &proofs {
-                record_certificate(&mut s, proofs, i);
+                record_certificate(&mut s, robot, group, proofs, i);
             }
             s
         })
@@ -442,17 +455,27 @@ fn certify_splitting_pairs<const M: usize, const N: usize, const N1: usize>(poin
 
 /// Copy point i's certificate into its solution; a box that overlaps another's is no proof
 /// of a distinct solution.
-fn record_certificate<const N: usize>(s: &mut TautSolution, proofs: &SetCertification<N>, i: usize) {
+fn record_certificate<const N: usize>(s: &mut TautSolution, robot: &Robot, group: &[usize], proofs: &SetCertification<N>, i: usize) {
     let overlap = proofs.overlapping.iter().find(|&&(a, b)| a == i || b == i);
+    let record_box = |s: &mut TautSolution, radii: &SVector<f64, N>| {
+        // from the dimensionless frame: positions scale with the length unit, tensions
+        // tau_i = lambda_i rho_i with the force per length unit
+        let scaling = robot.scaling();
+        let largest = |range: std::ops::Range<usize>, factor: &dyn Fn(usize) -> f64| range.map(|k| radii[k] * factor(k)).fold(0.0, f64::max);
+        s.box_radius = Some(radii.max());
+        s.position_radius = Some(largest(0..3, &|_| scaling.length));
+        s.orientation_radius = Some(largest(3..7, &|_| 1.0));
+        s.tension_radius = Some(largest(7..N, &|k| scaling.lambda_to_user(C::from(1.0)).re * robot.lengths[group[k - 7]]));
+    };
     match (&proofs.certifications[i], overlap) {
         (Certification::Certified(c), None) => {
             s.certified = true;
             s.real_certified = c.real;
-            s.box_radius = Some(c.radius);
+            record_box(s, &c.radii);
         }
         (Certification::Certified(c), Some(_)) => {
             // the indices are those of the end points before sorting: not the user's
-            s.box_radius = Some(c.radius);
+            record_box(s, &c.radii);
             s.not_certified = Some("its box overlaps that of another end point (one solution may be counted twice)".into());
         }
         (Certification::NotCertified(why), _) => s.not_certified = Some(why.clone()),
@@ -553,6 +576,9 @@ fn report_solution<const M: usize, const N: usize>(robot: &Robot, group: &[usize
         certified: false,
         real_certified: false,
         box_radius: None,
+        position_radius: None,
+        orientation_radius: None,
+        tension_radius: None,
         not_certified: None,
         multiplicity: 1,
     }

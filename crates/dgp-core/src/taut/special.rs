@@ -84,12 +84,14 @@ pub(super) fn endgame_report<const M: usize, const N: usize, const N1: usize>(
         .iter()
         .enumerate()
         .map(|(i, cluster)| {
-            let mut s = report_solution(robot, group, target, &cluster.point);
+            // a certified point is reported as its box's centre: the box is around it
+            let certificate = proofs.as_ref().filter(|_| cluster.kind != EndKind::Singular).and_then(|p| p.certifications[i].certificate());
+            let mut s = report_solution(robot, group, target, &certificate.map_or(cluster.point, |c| c.centre));
             if cluster.kind == EndKind::Singular {
                 s.multiplicity = cluster.paths;
                 s.not_certified = Some(format!("a singular solution of multiplicity {} (Krawczyk's test proves nonsingular ones only)", cluster.paths));
             } else if let Some(proofs) = &proofs {
-                record_certificate(&mut s, proofs, i);
+                record_certificate(&mut s, robot, group, proofs, i);
             }
             s
         })

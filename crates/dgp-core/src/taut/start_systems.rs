@@ -9,7 +9,8 @@ use serde::{Deserialize, Serialize};
 use std::sync::OnceLock;
 
 /// Generic numbers of solutions with all m cables taut and every tension nonzero
-/// (thesis sections 4.1.4 and 4.2), indexed by m.
+/// (thesis sections 4.1.4 and 4.2), indexed by m: the sizes of the stored start systems,
+/// which `tests/start_systems_trace.rs` proves complete by the trace test without them.
 pub const EXPECTED_SOLUTIONS: [usize; 7] = [0, 0, 24, 156, 216, 140, 40];
 
 /// Isolated solutions with one zero tension (m = 2 only: one cable along the load through
