@@ -292,6 +292,12 @@ def shown(value: Any, limit: int = 40) -> str:
 _shown = shown
 
 
+def shown_name(name: str) -> str:
+    """A file name as text that can be printed and written: the bytes of a name that is not
+    UTF-8 (kept by Python as surrogates, which a UTF-8 file or terminal refuses) as \\xNN."""
+    return os.fsencode(name).decode("utf-8", errors="backslashreplace")
+
+
 def tracker_option(settings: Any) -> Optional[dict[str, float]]:
     """Path-tracking settings checked as the engine would, with readable numbers in the
     messages: known names, positive finite values, whole counts, min_step <= max_step

@@ -182,3 +182,116 @@ def test_a_full_disk_names_the_file_of_a_study_and_of_a_search_checkpoint(tmp_pa
     assert main(["search", "--cables", "2", "--budget", "3", "--quiet", "--checkpoint", str(checkpoint)]) == 2
     one_line_error(capsys, f"{checkpoint / 'm2_seed1.json'}: No space left on device")
     assert list(checkpoint.iterdir()) == []
+
+
+def test_an_input_file_whose_name_is_not_utf8_is_solved_and_named_in_text(tmp_path):
+    # with a strict UTF-8 standard output (PYTHONIOENCODING, or a UTF-8 locale), the name's
+    # surrogates once failed the Summary and the printout after the whole solve
+    name = os.fsdecode(b"robot\xff.txt")
+    (tmp_path / name).write_text((EXAMPLES / "table_5_2.txt").read_text())
+    proc = subprocess.run([sys.executable, "-m", "dgpsolver", "solve", name, "-o", "out", "--quiet"], cwd=tmp_path,
+                          capture_output=True, text=True, env={**ENV, "PYTHONIOENCODING": "utf-8"}, timeout=120)
+    assert (proc.returncode, proc.stderr) == (0, "")
+    assert "DGP-Solver results for robot\\xff.txt" in (tmp_path / "out" / "Summary").read_text()
+    proc = subprocess.run([sys.executable, "-m", "dgpsolver", "solve", os.fsdecode(b"missing\xff.txt")], cwd=tmp_path,
+                          capture_output=True, text=True, env={**ENV, "PYTHONIOENCODING": "utf-8"}, timeout=120)
+    assert (proc.returncode, proc.stderr) == (2, "dgpsolver: error: missing\\xff.txt: cannot read: No such file or"
+                                                 " directory\n")
+
+
+def test_a_study_folder_whose_name_is_not_utf8_is_refused_before_solving(tmp_path, capsys, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    assert main(["study", os.fsdecode(b"s\xff"), "--samples", "1", "--sizes", "2", "--quiet", "--no-plots"]) == 2
+    one_line_error(capsys, "s\\xff: the output folder's name is not UTF-8 text")
+    assert list(tmp_path.iterdir()) == []
+
+
+# ---- trajectory files ---------------------------------------------------------------------
+
+BAR = """Coordinates Points A: -1, 0, 0; 1, 0, 0
+Coordinates Points B: -0.2, 0, -0.3; 0.2, 0, -0.3
+Coordinates Point G: 0, 0, 0
+Load: 0, 0, 10
+Cable Lengths: 1.2, 1.2
+CONFIG
+END
+"""
+SAMPLES = "".join(f"{t},{1.2 + 0.1 * t},1.2\n" for t in range(5))
+
+
+@pytest.fixture
+def bar(tmp_path) -> str:
+    path = tmp_path / "bar.txt"
+    path.write_text(BAR)
+    return str(path)
+
+
+def test_a_byte_order_mark_before_the_header_is_read(tmp_path, bar, capsys):
+    from dgpsolver.motion import read_trajectory
+
+    plain, marked = tmp_path / "plain.csv", tmp_path / "marked.csv"
+    plain.write_text("t,rho_1,rho_2\n" + SAMPLES)
+    marked.write_bytes(b"\xef\xbb\xbf" + plain.read_bytes())  # what a spreadsheet writes
+    a, b = read_trajectory(plain, 2), read_trajectory(marked, 2)
+    assert a.t.tolist() == b.t.tolist() and a.lengths.tolist() == b.lengths.tolist()
+    assert main(["track", bar, str(marked), "--quiet"]) == 0
+    assert "5 samples" in capsys.readouterr().out
+
+
+def test_a_fifo_trajectory_with_no_writer_does_not_hang(tmp_path, bar, capsys, monkeypatch):
+    import threading
+
+    import dgpsolver.io.config as config
+
+    monkeypatch.setattr(config, "FIFO_WAIT", 0.5)
+    fifo = tmp_path / "traj.csv"
+    os.mkfifo(fifo)
+    codes: list[int] = []
+    thread = threading.Thread(target=lambda: codes.append(main(["track", bar, str(fifo), "--quiet"])), daemon=True)
+    thread.start()
+    thread.join(20)
+    if thread.is_alive():  # a reader blocked in open(): a writer that closes at once lets it go
+        os.close(os.open(fifo, os.O_WRONLY))
+        thread.join(20)
+        pytest.fail("reading the trajectory from a named pipe with no writer hung")
+    assert codes == [2]
+    one_line_error(capsys, f"{fifo}: a named pipe with nothing written to it (waited 0.5 s)")
+
+
+def test_a_fifo_trajectory_with_a_writer_is_read(tmp_path, bar, capsys):
+    fifo = tmp_path / "traj.csv"
+    os.mkfifo(fifo)
+    text = "t,rho_1,rho_2\n" + SAMPLES
+    writer = subprocess.Popen([sys.executable, "-c", f"open({str(fifo)!r}, 'w').write({text!r})"])
+    try:
+        assert main(["track", bar, str(fifo), "--quiet"]) == 0
+    finally:
+        writer.wait(20)
+    assert "5 samples" in capsys.readouterr().out
+
+
+@pytest.mark.parametrize("value", ["1e308", "1.7976931348623157e308", "2e300"])
+def test_a_length_beyond_1e300_in_a_trajectory_is_refused(tmp_path, bar, capsys, value):
+    traj = tmp_path / "traj.csv"
+    traj.write_text(f"t,rho_1,rho_2\n0,1.2,1.2\n1,1.2,1.2\n2,{value},1.2\n")
+    assert main(["track", bar, str(traj), "-o", str(tmp_path / "out")]) == 2
+    one_line_error(capsys, f"{traj}:4: rho_1 (column 2) is {float(value):g}, larger than 1e+300")
+    assert not (tmp_path / "out").exists()
+
+
+def test_a_length_beyond_1e300_given_as_arrays_is_refused():
+    import dgpsolver
+    from dgpsolver import Robot
+
+    robot = Robot(a=[[-1, 0, 0], [1, 0, 0]], b=[[-0.2, 0, -0.3], [0.2, 0, -0.3]], g=[0, 0, 0], load=[0, 0, 10],
+                  lengths=[1.2, 1.2])
+    with pytest.raises(ValueError, match=r"^<trajectory>: sample 2: rho_2 \(column 3\) is 1e\+308, larger than"):
+        dgpsolver.track(robot, ([0, 1], [[1.2, 1.2], [1.2, 1e308]]))
+
+
+def test_a_trajectory_without_line_ends_is_refused_not_read_whole(tmp_path, bar, capsys):
+    traj = tmp_path / "traj.csv"
+    traj.write_text("t,rho_1,rho_2\n" + "0" * 100_000)
+    assert main(["track", bar, str(traj)]) == 2
+    one_line_error(capsys, f"{traj}:2: a line longer than 65536 bytes")
+

@@ -64,6 +64,7 @@ when the problem has no line).
 
 from __future__ import annotations
 
+import contextlib
 import json
 import math
 import os
@@ -72,9 +73,9 @@ import select
 import stat
 import sys
 from dataclasses import dataclass, field
-from typing import Any, Callable, Mapping, Optional, Union
+from typing import Any, BinaryIO, Callable, Iterator, Mapping, Optional, Union
 
-from ..engine import SEED_LIMIT, TRACKER_NUMBERS, shown
+from ..engine import SEED_LIMIT, TRACKER_NUMBERS, shown, shown_name
 from ..robot import MAX_CABLES, PathLike, Robot
 
 if sys.version_info >= (3, 11):
@@ -187,32 +188,48 @@ def read_bytes(path: PathLike) -> tuple[str, bytes]:
     """The file's name and contents ("-": standard input, named <stdin>); a file that cannot
     be read, a named pipe with nothing written to it and a file larger than MAX_INPUT_BYTES
     are ValueErrors naming it."""
+    with opened_input(path) as (name, f):
+        raw = _read_limited(name, f)
+        if not raw and name != "<stdin>" and stat.S_ISFIFO(os.fstat(f.fileno()).st_mode):
+            raise ValueError(f"{name}: a named pipe with nothing written to it")
+    return name, raw
+
+
+@contextlib.contextmanager
+def opened_input(path: PathLike) -> Iterator[tuple[str, BinaryIO]]:
+    """(the name for messages, the file open for reading in binary) of an input file ("-":
+    standard input, named <stdin>, left open). A file that cannot be opened or read, and a
+    named pipe that no writer opens within FIFO_WAIT seconds, are ValueErrors naming it; a
+    name that is not UTF-8 is shown with its bytes as \\xNN."""
     name = os.fspath(path)
     if name == STDIN:
         if sys.stdin is None:  # the program was started with it closed (`<&-`)
             raise ValueError("<stdin>: cannot read: standard input is closed")
-        return "<stdin>", _read_limited("<stdin>", sys.stdin.buffer)
+        yield "<stdin>", sys.stdin.buffer
+        return
     if not name:
         raise ValueError("the input file's name is empty")
+    label = shown_name(name)
     try:
-        if stat.S_ISFIFO(os.stat(name).st_mode):
-            # Opening a named pipe waits for a writer, for ever if none comes: open it without
-            # waiting, give a writer FIFO_WAIT seconds to start, then read as usual.
-            fd = os.open(name, os.O_RDONLY | os.O_NONBLOCK)
-            with os.fdopen(fd, "rb") as f:
-                poller = select.poll()
-                poller.register(fd, select.POLLIN | select.POLLHUP)
-                if not poller.poll(int(FIFO_WAIT * 1000)):
-                    raise ValueError(f"{name}: a named pipe with nothing written to it (waited {FIFO_WAIT:g} s)")
-                os.set_blocking(fd, True)
-                raw = _read_limited(name, f)
-            if not raw:
-                raise ValueError(f"{name}: a named pipe with nothing written to it")
-            return name, raw
-        with open(name, "rb") as f:
-            return name, _read_limited(name, f)
+        f = _open_fifo(name, label) if stat.S_ISFIFO(os.stat(name).st_mode) else open(name, "rb")
+        with f:
+            yield label, f
     except OSError as exc:
-        raise ValueError(f"{name}: cannot read: {exc.strerror or exc}") from None
+        raise ValueError(f"{label}: cannot read: {exc.strerror or exc}") from None
+
+
+def _open_fifo(name: str, label: str) -> BinaryIO:
+    # Opening a named pipe waits for a writer, for ever if none comes: open it without
+    # waiting, give a writer FIFO_WAIT seconds to start, then read as usual.
+    fd = os.open(name, os.O_RDONLY | os.O_NONBLOCK)
+    f = os.fdopen(fd, "rb")
+    poller = select.poll()
+    poller.register(fd, select.POLLIN | select.POLLHUP)
+    if not poller.poll(int(FIFO_WAIT * 1000)):
+        f.close()
+        raise ValueError(f"{label}: a named pipe with nothing written to it (waited {FIFO_WAIT:g} s)")
+    os.set_blocking(fd, True)
+    return f
 
 
 def _read_limited(name: str, f: Any) -> bytes:

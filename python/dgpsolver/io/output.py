@@ -39,6 +39,8 @@ from typing import TYPE_CHECKING, Any, Iterable, Iterator, Optional
 import numpy as np
 import numpy.typing as npt
 
+from ..engine import shown_name
+
 if TYPE_CHECKING:
     from ..protocols import ConfigurationLike, GroupLike, ResultLike
 
@@ -344,11 +346,7 @@ def check_output_folder(folder: str, overwrite: bool = False) -> None:
     folder = os.fspath(folder)
     if not folder:
         raise ValueError("the output folder's name is empty")
-    try:
-        folder.encode("utf-8")
-    except UnicodeEncodeError:  # bytes of another encoding, kept by the file system codec as surrogates
-        raise ValueError(f"{shown_name(folder)}: the output folder's name is not UTF-8 text; choose another"
-                         " with -o") from None
+    check_text_name(folder)
     if os.path.lexists(folder) and not (overwrite and os.path.isdir(folder) and is_output_folder(folder)):
         if overwrite:
             raise ValueError(f"{folder}: exists and is not an output folder of dgpsolver (no result.json of its"
@@ -364,9 +362,13 @@ def check_output_folder(folder: str, overwrite: bool = False) -> None:
         raise ValueError(f"{folder}: cannot create the output folder there: {exc.strerror or exc}") from None
 
 
-def shown_name(name: str) -> str:
-    """A file name as it can be printed: bytes that are not UTF-8 as \\xNN."""
-    return os.fsencode(name).decode("utf-8", errors="backslashreplace")
+def check_text_name(folder: str) -> None:
+    """Refuse a folder name that is not UTF-8 text (bytes of another encoding, which Python
+    keeps as surrogates): the messages and files that name the folder could not be written."""
+    try:
+        folder.encode("utf-8")
+    except UnicodeEncodeError:
+        raise ValueError(f"{shown_name(folder)}: the output folder's name is not UTF-8 text; choose another") from None
 
 
 # The staging folder of staged_folder, and the earlier folder it replaces, beside the target.

@@ -7,24 +7,36 @@ A trajectory file is CSV with a header `t,rho_1,...,rho_n` and one sample per li
     0.0, 10.29326, 11.09527
     0.5, 10.5, 11.0
 
-t must increase strictly; every length must be positive and finite. Between samples the
-lengths move linearly. Every problem is one ValueError "<file>:<line>: <problem>".
+t must increase strictly; every length must be positive, finite and at most 1e300 (as a
+robot's). Between samples the lengths move linearly. A UTF-8 byte-order mark before the
+header (spreadsheets write one) is allowed. Every problem is one ValueError
+"<file>:<line>: <problem>".
 """
 
 from __future__ import annotations
 
+import json
 import math
 import os
+import stat
+from array import array
 from dataclasses import dataclass
-from typing import Any, Optional, Sequence, Union
+from typing import Any, BinaryIO, Iterable, Iterator, Optional, Sequence, Union
 
 import numpy as np
 import numpy.typing as npt
 
+from ..io.config import opened_input
+from ..robot import MAX_MAGNITUDE
+
 PathLike = Union[str, "os.PathLike[str]"]
 
-# A trajectory file is read whole; beyond this it is refused rather than filling memory.
+# A trajectory file is read line by line into arrays; beyond this it is refused.
 MAX_TRAJECTORY_BYTES = 200_000_000
+# Longest line: a sample of six lengths is under 200 characters (and /dev/zero has no end of line).
+MAX_LINE_BYTES = 1 << 16
+# A UTF-8 byte-order mark, as spreadsheets write it before the header.
+BOM = "\ufeff"
 
 
 @dataclass(frozen=True)
@@ -44,7 +56,14 @@ class Trajectory:
         return int(self.lengths.shape[1])
 
     def to_document(self) -> dict[str, Any]:
-        return {"t": [float(v) for v in self.t], "lengths": [[float(v) for v in row] for row in self.lengths]}
+        return {"t": self.t.tolist(), "lengths": self.lengths.tolist()}
+
+    def to_json(self) -> str:
+        """json.dumps(to_document()), the document the engine reads, built a block of samples
+        at a time (a million samples need no million Python lists at once)."""
+        block = 10_000
+        rows = ", ".join(json.dumps(self.lengths[k:k + block].tolist())[1:-1] for k in range(0, self.samples, block))
+        return f'{{"t": {json.dumps(self.t.tolist())}, "lengths": [{rows}]}}'
 
 
 def make_trajectory(t: Any, lengths: Any, source: str = "<trajectory>") -> Trajectory:
@@ -58,7 +77,13 @@ def make_trajectory(t: Any, lengths: Any, source: str = "<trajectory>") -> Traje
         raise ValueError(f"{source}: t must be a non-empty 1-D array, got shape {times.shape}")
     if rho.ndim != 2 or rho.shape[0] != times.size:
         raise ValueError(f"{source}: lengths must have shape ({times.size}, n), got shape {rho.shape}")
-    for k in range(times.size):
+    # the first bad sample, found by numpy, is worded by _check_sample
+    with np.errstate(invalid="ignore"):
+        good = np.isfinite(times) & np.all(np.isfinite(rho) & (rho > 0) & (rho <= MAX_MAGNITUDE), axis=1)
+        good[1:] &= times[1:] > times[:-1]
+    bad = np.flatnonzero(~good)
+    if bad.size:
+        k = int(bad[0])
         _check_sample(times, rho, k, f"{source}: sample {k + 1}")
     times.flags.writeable = False
     rho.flags.writeable = False
@@ -71,30 +96,52 @@ def _check_sample(times: np.ndarray, rho: np.ndarray, k: int, where: str) -> Non
     if k > 0 and not times[k] > times[k - 1]:
         raise ValueError(f"{where}: t = {times[k]:g} does not increase (previous t = {times[k - 1]:g})")
     for i, r in enumerate(rho[k]):
-        if not (math.isfinite(r) and r > 0):
-            raise ValueError(f"{where}: rho_{i + 1} is {r}, it must be positive and finite")
+        _check_length(float(r), i, where)
+
+
+def _check_length(r: float, i: int, where: str) -> None:
+    if not (math.isfinite(r) and r > 0):
+        raise ValueError(f"{where}: rho_{i + 1} is {cell_text(r)}, it must be positive and finite")
+    if r > MAX_MAGNITUDE:  # as a robot's lengths (dgpsolver.robot)
+        raise ValueError(f"{where}: rho_{i + 1} (column {i + 2}) is {cell_text(r)}, larger than"
+                         f" {MAX_MAGNITUDE:.0e}: give the robot and its trajectory in a larger unit of length")
 
 
 def read_trajectory(path: PathLike, cables: Optional[int] = None) -> Trajectory:
-    """Read a trajectory CSV file; `cables`, when given, is the robot's number of cables."""
-    name = os.fspath(path)
-    try:
-        if os.path.getsize(name) > MAX_TRAJECTORY_BYTES:
+    """Read a trajectory CSV file ("-": standard input), line by line; `cables`, when given,
+    is the robot's number of cables. A named pipe is given as long as a robot file to start."""
+    with opened_input(path) as (name, f):
+        if not stat.S_ISFIFO(os.fstat(f.fileno()).st_mode) and os.fstat(f.fileno()).st_size > MAX_TRAJECTORY_BYTES:
             raise ValueError(f"{name}: larger than {MAX_TRAJECTORY_BYTES} bytes")
-        with open(name, encoding="utf-8") as f:
-            text = f.read()
-    except UnicodeDecodeError:
-        raise ValueError(f"{name}: not a text file (UTF-8)") from None
-    except OSError as exc:
-        raise ValueError(f"{name}: cannot read the trajectory: {exc.strerror or exc}") from None
-    return parse_trajectory(text, name, cables)
+        return parse_trajectory(_lines(f, name), name, cables)
 
 
-def parse_trajectory(text: str, source: str, cables: Optional[int] = None) -> Trajectory:
+def _lines(f: BinaryIO, name: str) -> Iterator[str]:
+    """The lines of a binary file as text (UTF-8, a byte-order mark first allowed), each
+    checked for its length and the total for MAX_TRAJECTORY_BYTES."""
+    read = 0
+    for number, raw in enumerate(iter(lambda: f.readline(MAX_LINE_BYTES + 1), b""), start=1):
+        read += len(raw)
+        if read > MAX_TRAJECTORY_BYTES:
+            raise ValueError(f"{name}: larger than {MAX_TRAJECTORY_BYTES} bytes")
+        if len(raw) > MAX_LINE_BYTES:
+            raise ValueError(f"{name}:{number}: a line longer than {MAX_LINE_BYTES} bytes, not a trajectory")
+        try:
+            yield raw.decode("utf-8")
+        except UnicodeDecodeError:
+            raise ValueError(f"{name}:{number}: not a text file (invalid UTF-8)") from None
+
+
+def parse_trajectory(text: Union[str, Iterable[str]], source: str, cables: Optional[int] = None) -> Trajectory:
+    """A trajectory from its text, or from its lines (read_trajectory streams them)."""
+    lines = text.splitlines() if isinstance(text, str) else text
     header: Optional[Sequence[str]] = None
-    times: list[float] = []
-    rows: list[list[float]] = []
-    for number, raw in enumerate(text.splitlines(), start=1):
+    times = array("d")
+    rows = array("d")   # the lengths, sample after sample
+    last_t = -math.inf
+    for number, raw in enumerate(lines, start=1):
+        if number == 1 and raw.startswith(BOM):
+            raw = raw[1:]
         line = raw.split("#", 1)[0].strip()
         if not line:
             continue
@@ -117,21 +164,23 @@ def parse_trajectory(text: str, source: str, cables: Optional[int] = None) -> Tr
                 values.append(float(cell))
             except ValueError:
                 raise ValueError(f"{where}: {name} is {cell[:40]!r}, not a number") from None
-        t, rho = values[0], values[1:]
+        t = values[0]
         if not math.isfinite(t):
             raise ValueError(f"{where}: t is {cell_text(t)}, not a finite number")
-        if times and not t > times[-1]:
-            raise ValueError(f"{where}: t = {t:g} does not increase (previous t = {times[-1]:g})")
-        for i, r in enumerate(rho):
-            if not (math.isfinite(r) and r > 0):
-                raise ValueError(f"{where}: rho_{i + 1} is {cell_text(r)}, it must be positive and finite")
+        if times and not t > last_t:
+            raise ValueError(f"{where}: t = {t:g} does not increase (previous t = {last_t:g})")
+        for i, r in enumerate(values[1:]):
+            if not (0 < r <= MAX_MAGNITUDE):  # also NaN
+                _check_length(r, i, where)
         times.append(t)
-        rows.append(rho)
+        rows.extend(values[1:])
+        last_t = t
     if header is None:
         raise ValueError(f"{source}: empty trajectory (no header t,rho_1,...,rho_n)")
     if not times:
         raise ValueError(f"{source}: no samples after the header")
-    return make_trajectory(times, rows, source)
+    lengths = np.frombuffer(rows, dtype=np.float64).reshape(len(times), len(header) - 1)
+    return make_trajectory(np.frombuffer(times, dtype=np.float64), lengths, source)
 
 
 def cell_text(v: float) -> str:

@@ -57,7 +57,9 @@ def run(args: argparse.Namespace) -> int:
     from .sampling import robots_from_json
 
     from ..engine import PathsProgress
+    from ..io.output import check_text_name
 
+    check_text_name(args.folder)
     robots = robots_from_json(args.robots) if args.robots else None
     starts_paths = None if args.quiet else PathsProgress(sys.stderr, "family start systems")
     try:
