@@ -295,3 +295,56 @@ def test_a_trajectory_without_line_ends_is_refused_not_read_whole(tmp_path, bar,
     assert main(["track", bar, str(traj)]) == 2
     one_line_error(capsys, f"{traj}:2: a line longer than 65536 bytes")
 
+
+# ---- igp: the field the user wrote, with its line -------------------------------------------
+
+IGP_ROBOT = """a = [[0, 0, 0], [10, 0, 0], [0, 12, 0], [5, 5, 5]]
+b = [[1, 0, 0], [0, 1, 0], [0, 0, 1], [1, 1, 1]]
+load = [0, 0, 10]
+[assign]
+"""
+
+
+@pytest.mark.parametrize("assign,line,message", [
+    ("rodrigues = [1e308, 1e308, 0]\nplanes = [{ normal = [1, 0, 0], offset = 1 }]\n", 5,
+     "[assign] rodrigues [1e+308, 1e+308, 0.0]: too large to give a rotation"),
+    ("position = [3.0, 4.0, 7.0]\nplanes = [{ normal = [1e-320, 0, 0], offset = 1 }]\n", 6,
+     "[assign] planes[0].normal [1e-320, 0.0, 0.0] is too short"),
+    ("position = [1e300, 4.0, 7.0]\nplanes = [{ normal = [1, 0, 0], offset = 1 }]\n", 5,
+     "[assign] position: 1e+300 is"),
+    ("# planes = [{ normal = [1, 1, 1] }]\nplanes = [\n  { normal = [1, 0, 0], offset = 1 },  # point = [1, 2, 3]\n"
+     "  { offset = 1e200, normal = [1e-100, 0, 0] },\n  { normal = [0, 1, 0], offset = 2 },\n"
+     "  { normal = [0, 0, 1], offset = 3 },\n]\n", 8,
+     "[assign] planes[1] (offset / largest component of the normal: how far the plane is from the origin): 1e+300 is"),
+    ("planes = [{ normal = [1, 0, 0], offset = 1 }, { normal = [0, 1, 0], offset = 1 }, { normal = [0, 0, 1],"
+     " offset = 1 },\n  { normal = [1, 1, 0], offset = 1, point = [1e300, 0, 0] }]\n", 6,
+     "[assign] planes[3].point: 1e+300 is"),
+    ("position = [3.0, 4.0, 7.0]\nplanes = [{ normal = [1, 0, 0], offset = 1, point = [0, \"x\", 0] }]\n", 6,
+     "[assign] planes[0].point[1] is 'x', not a number"),
+])
+def test_igp_messages_name_the_field_and_its_line(tmp_path, capsys, assign, line, message):
+    path = tmp_path / "p.toml"
+    path.write_text(IGP_ROBOT + assign)
+    assert main(["igp", str(path)]) == 2
+    one_line_error(capsys, f"{path}:{line}: {message}")
+
+
+def test_igp_json_messages_have_the_line_too(tmp_path, capsys):
+    import json
+
+    doc = {"a": [[0, 0, 0], [10, 0, 0], [0, 12, 0]], "b": [[1, 0, 0], [0, 1, 0], [0, 0, 1]], "load": [0, 0, 10],
+           "assign": {"position": [3, 4, 7], "rodrigues": [1e308, 1e308, 0]}}
+    path = tmp_path / "p.json"
+    path.write_text(json.dumps(doc, indent=1))
+    line = next(i for i, text in enumerate(path.read_text().splitlines(), start=1) if '"rodrigues"' in text)
+    assert main(["igp", str(path)]) == 2
+    one_line_error(capsys, f"{path}:{line}: [assign] rodrigues [1e+308, 1e+308, 0.0]: too large")
+
+
+def test_a_huge_quaternion_is_the_same_turn():
+    from dgpsolver import igp_problem
+
+    a, b, load = [[0, 0, 0], [10, 0, 0], [0, 12, 0]], [[1, 0, 0], [0, 1, 0], [0, 0, 1]], [0, 0, 10]
+    huge = igp_problem(a, b, load, {"quaternion": [1e308, 1e308, 0, 0]})
+    plain = igp_problem(a, b, load, {"quaternion": [1, 1, 0, 0]})
+    assert huge.assignment == plain.assignment
