@@ -3,6 +3,8 @@ the trajectory files, the command line and the output folder."""
 
 from __future__ import annotations
 
+import csv
+import io
 import json
 import math
 import os
@@ -143,10 +145,10 @@ def test_cli_writes_the_folder(config, tmp_path, capsys):
     assert "slack 1" in printed and "5 samples, 1 event(s) (1 slack)" in printed
     assert sorted(os.listdir(out)) == ["events.csv", "timeline.csv", "track.json"]
     timeline = (out / "timeline.csv").read_text().splitlines()
-    assert timeline[0] == "t,x,y,z,q0,q1,q2,q3,tau_1,tau_2,taut,margin,event,other_stable"
+    assert timeline[0] == "t,x,y,z,q0,q1,q2,q3,tau_1,tau_2,taut,margin,event,other_stable,before_jump"
     assert len(timeline) == 1 + 5 + 1                 # samples and the slack event
-    assert timeline[1].split(",")[-2:] == ["start", "0"]
-    assert timeline[-1].split(",")[-2:] == ["end", "0"] and ',2,' in timeline[-1]  # taut: cable 2 alone
+    assert timeline[1].split(",")[-3:] == ["start", "0", ""]
+    assert timeline[-1].split(",")[-3:] == ["end", "0", ""] and ',2,' in timeline[-1]  # taut: cable 2 alone
     doc = json.loads((out / "track.json").read_text())
     assert doc["format"] == "dgpsolver-track" and [e["kind"] for e in doc["events"]] == ["start", "slack", "end"]
     assert doc["events"][1]["cable"] == 1
@@ -244,6 +246,30 @@ def test_jump_lands_where_an_independent_constrained_minimisation_goes():
     assert np.linalg.norm(result.positions[landing] - fold.position) > 0.1 * scale
     # the cables left taut at the minimum are the landing's taut set
     assert set(np.flatnonzero(slack(found.x) < 1e-9)) == set(np.flatnonzero(result.taut[landing]))
+    # timeline.csv has the pose where the branch ended just before the landing's row (a step
+    # when plotted, not a steep line), marked before_jump, with the tensions that hold it
+    rows = list(csv.DictReader(io.StringIO(result.timeline_csv())))
+    assert len(rows) == len(result.t) + 1 and sum(r["before_jump"] == "1" for r in rows) == 1
+    k = next(i for i, r in enumerate(rows) if r["before_jump"] == "1")
+    fold_row, landed = rows[k], rows[k + 1]
+    assert float(fold_row["t"]) == jump.t == float(landed["t"]) and landed["event"] == "jump"
+    assert fold_row["event"] == fold_row["margin"] == "" and landed["before_jump"] == ""
+    assert np.allclose([float(fold_row[c]) for c in ("x", "y", "z")], fold.position, rtol=1e-14)
+    assert np.allclose([float(fold_row[f"q{i}"]) for i in range(4)], fold.quaternion, rtol=1e-14)
+    assert fold_row["taut"] == ",".join(str(i + 1) for i in jump.taut_before)
+    tau = np.array([float(fold_row[f"tau_{i + 1}"]) for i in range(robot.cables)])
+    # an equilibrium: the tensions balance the load and its moment (conftest's check), and
+    # they continue those of the branch (the last sample before the fold)
+    r0 = Rotation.from_quat(np.roll(fold.quaternion, -1)).as_matrix()
+    arms = (robot.b - robot.g) @ r0.T
+    along = robot.a - (fold.position + arms)
+    units = along / np.linalg.norm(along, axis=1)[:, None]
+    force = (tau[:, None] * units).sum(axis=0) + robot.load
+    moment = np.cross(arms, tau[:, None] * units).sum(axis=0)
+    assert np.linalg.norm(force) < 1e-9 * np.linalg.norm(robot.load)
+    assert np.linalg.norm(moment) < 1e-9 * np.linalg.norm(robot.load) * scale
+    assert np.all(tau[list(jump.taut_before)] > 0) and np.all(np.delete(tau, list(jump.taut_before)) == 0)
+    assert np.max(np.abs(tau - result.tensions[before])) < 0.5
 
 
 def test_cli_plots(config, tmp_path):

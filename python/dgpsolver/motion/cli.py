@@ -85,7 +85,8 @@ def _run_track(args: argparse.Namespace) -> int:
     if args.output is not None:
         result.write(args.output, plots=args.plot)
     if args.json:
-        print(result.to_json())
+        result.write_json(sys.stdout)
+        print()
     else:
         lines = [] if args.quiet else result.event_table() + [""]
         if result.stable_at_start > 1 and not args.quiet:

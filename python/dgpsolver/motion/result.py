@@ -8,17 +8,24 @@ import io
 import json
 import math
 import os
+from array import array
 from dataclasses import dataclass, field
-from typing import Any, Optional
+from typing import Any, Iterator, Optional, TextIO
 
 import numpy as np
 
+from ..igp.problem import rotation_from_quaternion
 from ..io.output import dumps, staged_folder
 from ..robot import Robot
 
 TRACK_FORMAT = "dgpsolver-track"
 TRACK_VERSION = 1
 EVENT_KINDS = ("start", "slack", "taut", "jump", "end", "lost")
+# Rows converted to Python values at a time when the documents are written: a million rows
+# are never a million Python dicts at once.
+BLOCK = 10_000
+# The first columns of timeline.csv; then tau_1..tau_n, taut, margin, event, other_stable, before_jump.
+TIMELINE_HEADER = ["t", "x", "y", "z", "q0", "q1", "q2", "q3"]
 
 
 @dataclass(frozen=True)
@@ -90,29 +97,30 @@ class TrackResult:
     @classmethod
     def _from_core(cls, doc: dict[str, Any], robot: Robot, source: Optional[str] = None,
                    options: Optional[dict[str, Any]] = None) -> "TrackResult":
-        rows = doc["rows"]
-        n = robot.cables
-        taut = np.zeros((len(rows), n), dtype=bool)
-        for k, r in enumerate(rows):
-            taut[k, r["taut"]] = True
-        events = [_event(e) for e in doc["events"]]
-        return cls(
-            t=np.array([r["t"] for r in rows], dtype=np.float64),
-            positions=np.array([r["position"] for r in rows], dtype=np.float64).reshape(-1, 3),
-            quaternions=np.array([r["quaternion"] for r in rows], dtype=np.float64).reshape(-1, 4),
-            tensions=np.array([r["tensions"] for r in rows], dtype=np.float64).reshape(-1, n),
-            taut=taut,
-            margin=np.array([_nan(r["margin"]) for r in rows], dtype=np.float64),
-            other_stable=np.array([-1 if r["other_stable"] is None else r["other_stable"] for r in rows], dtype=np.int64),
-            sample=np.array([-1 if r["sample"] is None else r["sample"] for r in rows], dtype=np.int64),
-            event=np.array([-1 if r["event"] is None else r["event"] for r in rows], dtype=np.int64),
-            events=events,
-            robot=robot,
-            stable_at_start=int(doc["stable_at_start"]),
-            complete=bool(doc["complete"]),
-            source=source,
-            options=dict(options or {}),
-        )
+        columns = _Columns(robot.cables)
+        for r in doc["rows"]:
+            columns.add(r)
+        return columns.result(doc, robot, source, options)
+
+    @classmethod
+    def _from_core_text(cls, text: str, robot: Robot, source: Optional[str] = None,
+                        options: Optional[dict[str, Any]] = None) -> "TrackResult":
+        """From the engine's JSON text, its rows decoded one at a time into the arrays (as a
+        list of dicts, a million rows would take gigabytes)."""
+        head = '{"rows":['
+        if not text.startswith(head):  # not the engine's compact layout: all at once
+            return cls._from_core(json.loads(text), robot, source, options)
+        columns = _Columns(robot.cables)
+        decoder = json.JSONDecoder()
+        pos = len(head)
+        while text[pos] != "]":
+            row, pos = decoder.raw_decode(text, pos)
+            columns.add(row)
+            if text[pos] == ",":
+                pos += 1
+        rest = text[pos + 1:]  # ',"events":[...],...}' or '}'
+        doc = json.loads("{" + rest[1:]) if rest.startswith(",") else {}
+        return columns.result(doc, robot, source, options)
 
     @property
     def samples(self) -> np.ndarray:
@@ -132,11 +140,21 @@ class TrackResult:
 
     # ---- documents ---------------------------------------------------------------
 
-    def to_dict(self) -> dict[str, Any]:
-        """The JSON document of track.json (io/schema.md)."""
-        def finite(v: float) -> Optional[float]:
-            return float(v) if math.isfinite(v) else None
+    def _rows(self) -> Iterator[tuple[float, Optional[int], list[float], list[float], list[float], list[int],
+                                      Optional[float], Optional[int], Optional[int]]]:
+        """Each row's values as Python numbers, as track.json gives them: t, sample, position,
+        quaternion, tensions, taut (1-based), margin, event, other_stable (None for none)."""
+        for a in range(0, len(self.t), BLOCK):
+            b = a + BLOCK
+            columns = zip(self.t[a:b].tolist(), self.sample[a:b].tolist(), self.positions[a:b].tolist(),
+                          self.quaternions[a:b].tolist(), self.tensions[a:b].tolist(), self.taut[a:b].tolist(),
+                          self.margin[a:b].tolist(), self.event[a:b].tolist(), self.other_stable[a:b].tolist())
+            for t, sample, position, quaternion, tensions, taut, margin, event, others in columns:
+                yield (t, sample if sample >= 0 else None, position, quaternion, tensions,
+                       [i + 1 for i, on in enumerate(taut) if on], margin if math.isfinite(margin) else None,
+                       event if event >= 0 else None, others if others >= 0 else None)
 
+    def _header(self) -> dict[str, Any]:
         return {
             "format": TRACK_FORMAT,
             "version": TRACK_VERSION,
@@ -145,40 +163,80 @@ class TrackResult:
             "options": self.options,
             "complete": self.complete,
             "stable_at_start": self.stable_at_start,
-            "rows": [
-                {
-                    "t": float(self.t[k]),
-                    "sample": int(self.sample[k]) if self.sample[k] >= 0 else None,
-                    "position": [float(v) for v in self.positions[k]],
-                    "quaternion": [float(v) for v in self.quaternions[k]],
-                    "tensions": [float(v) for v in self.tensions[k]],
-                    "taut": [int(i) + 1 for i in np.flatnonzero(self.taut[k])],
-                    "margin": finite(float(self.margin[k])),
-                    "event": int(self.event[k]) if self.event[k] >= 0 else None,
-                    "other_stable": int(self.other_stable[k]) if self.other_stable[k] >= 0 else None,
-                }
-                for k in range(len(self.t))
-            ],
-            "events": [_event_document(e) for e in self.events],
         }
 
+    def to_dict(self) -> dict[str, Any]:
+        """The JSON document of track.json (io/schema.md)."""
+        keys = ("t", "sample", "position", "quaternion", "tensions", "taut", "margin", "event", "other_stable")
+        return {**self._header(), "rows": [dict(zip(keys, row)) for row in self._rows()],
+                "events": [_event_document(e) for e in self.events]}
+
     def to_json(self) -> str:
-        return dumps(self.to_dict())
+        out = io.StringIO()
+        self.write_json(out)
+        return out.getvalue()
+
+    def write_json(self, out: TextIO) -> None:
+        """to_json's text, dumps(to_dict()), written a row at a time."""
+        marker = "\x00rows"  # no other string of the document holds a NUL
+        before, _, after = dumps({**self._header(), "rows": marker,
+                                  "events": [_event_document(e) for e in self.events]}).partition(json.dumps(marker))
+        for name in ("t", "positions", "quaternions", "tensions"):
+            if not np.all(np.isfinite(getattr(self, name))):  # as json.dumps(allow_nan=False) says
+                raise ValueError(f"Out of range float values are not JSON compliant (track {name})")
+
+        def listed(values: list[Any]) -> str:  # json.dumps of a list of numbers
+            return "[" + ", ".join(map(repr, values)) + "]"
+
+        def optional(value: Any) -> str:
+            return "null" if value is None else repr(value)
+
+        out.write(before)
+        first = True
+        for t, sample, position, quaternion, tensions, taut, margin, event, others in self._rows():
+            out.write(f'{"[" if first else ","}\n  {{\n   "t": {t!r},\n   "sample": {optional(sample)},\n'
+                      f'   "position": {listed(position)},\n   "quaternion": {listed(quaternion)},\n'
+                      f'   "tensions": {listed(tensions)},\n   "taut": {listed(taut)},\n'
+                      f'   "margin": {optional(margin)},\n   "event": {optional(event)},\n'
+                      f'   "other_stable": {optional(others)}\n  }}')
+            first = False
+        out.write("[]" if first else "\n ]")
+        out.write(after)
 
     def timeline_csv(self) -> str:
-        n = self.robot.cables
         out = io.StringIO()
-        w = csv.writer(out, lineterminator="\n")
-        w.writerow(["t", "x", "y", "z", "q0", "q1", "q2", "q3"] + [f"tau_{i + 1}" for i in range(n)]
-                   + ["taut", "margin", "event", "other_stable"])
-        for k in range(len(self.t)):
-            event = self.events[int(self.event[k])].label() if self.event[k] >= 0 else ""
-            w.writerow([repr(float(self.t[k]))] + [f"{v:.15g}" for v in self.positions[k]]
-                       + [f"{v:.15g}" for v in self.quaternions[k]] + [f"{v:.15g}" for v in self.tensions[k]]
-                       + [_taut_text(np.flatnonzero(self.taut[k])),
-                          f"{self.margin[k]:.15g}" if math.isfinite(self.margin[k]) else "",
-                          event, str(int(self.other_stable[k])) if self.other_stable[k] >= 0 else ""])
+        self.write_timeline(out)
         return out.getvalue()
+
+    def write_timeline(self, out: TextIO) -> None:
+        """timeline.csv: a row per sample and per event, and before each jump a row for the
+        pose where the branch ended (column before_jump 1; io/schema.md)."""
+        n = self.robot.cables
+        w = csv.writer(out, lineterminator="\n")
+        w.writerow(TIMELINE_HEADER + [f"tau_{i + 1}" for i in range(n)] + ["taut", "margin", "event", "other_stable",
+                                                                            "before_jump"])
+
+        def numbers(values: list[float]) -> list[str]:
+            return [f"{v:.15g}" for v in values]
+
+        for t, _, position, quaternion, tensions, taut, margin, event, others in self._rows():
+            if event is not None and self.events[event].fold is not None:
+                w.writerow(self._before_jump(self.events[event]))
+            w.writerow([repr(t)] + numbers(position) + numbers(quaternion) + numbers(tensions)
+                       + [",".join(map(str, taut)), "" if margin is None else f"{margin:.15g}",
+                          "" if event is None else self.events[event].label(), "" if others is None else str(others),
+                          ""])
+
+    def _before_jump(self, jump: Event) -> list[str]:
+        """The timeline row of the pose where a jump's branch ended (its fold): the tensions
+        from the statics of that pose and the taut cables before the jump (blank where they
+        do not balance the load), no margin (it vanishes at a fold)."""
+        assert jump.fold is not None
+        position, quaternion = jump.fold.position, jump.fold.quaternion
+        tensions = fold_tensions(self.robot, position, quaternion, jump.taut_before)
+        cells = [""] * self.robot.cables if tensions is None else [f"{v:.15g}" for v in tensions.tolist()]
+        return ([repr(float(jump.t))] + [f"{v:.15g}" for v in position.tolist()]
+                + [f"{v:.15g}" for v in quaternion.tolist()] + cells + [_taut_text(jump.taut_before), "", "", "", "1"])
 
     def events_csv(self) -> str:
         out = io.StringIO()
@@ -205,16 +263,82 @@ class TrackResult:
         """The output folder: timeline.csv, events.csv, track.json, written whole or not at all;
         with plots, the pictures too (timeline.png, track.gif, track.html)."""
         with staged_folder(os.fspath(folder)) as staging:
-            for name, text in (("timeline.csv", self.timeline_csv()), ("events.csv", self.events_csv()),
-                               ("track.json", self.to_json() + "\n")):
-                with open(os.path.join(staging, name), "w", encoding="utf-8") as f:
-                    f.write(text)
+            with open(os.path.join(staging, "timeline.csv"), "w", encoding="utf-8") as f:
+                self.write_timeline(f)
+            with open(os.path.join(staging, "events.csv"), "w", encoding="utf-8") as f:
+                f.write(self.events_csv())
+            with open(os.path.join(staging, "track.json"), "w", encoding="utf-8") as f:
+                self.write_json(f)
+                f.write("\n")
             if plots:
                 from ..plotting import animate, html_view, plot_timeline
 
                 plot_timeline(self, os.path.join(staging, "timeline.png"))
                 animate(self, os.path.join(staging, "track.gif"))
                 html_view(self, os.path.join(staging, "track.html"))
+
+
+class _Columns:
+    """The engine's rows gathered into flat arrays, one row at a time."""
+
+    def __init__(self, cables: int):
+        self.n = cables
+        self.t, self.positions, self.quaternions = array("d"), array("d"), array("d")
+        self.tensions, self.margin = array("d"), array("d")
+        self.taut = array("b")
+        self.other_stable, self.sample, self.event = array("q"), array("q"), array("q")
+
+    def add(self, r: dict[str, Any]) -> None:
+        self.t.append(r["t"])
+        self.positions.extend(r["position"])
+        self.quaternions.extend(r["quaternion"])
+        self.tensions.extend(r["tensions"])
+        taut = [0] * self.n
+        for i in r["taut"]:
+            taut[i] = 1
+        self.taut.extend(taut)
+        self.margin.append(_nan(r["margin"]))
+        self.other_stable.append(-1 if r["other_stable"] is None else r["other_stable"])
+        self.sample.append(-1 if r["sample"] is None else r["sample"])
+        self.event.append(-1 if r["event"] is None else r["event"])
+
+    def result(self, doc: dict[str, Any], robot: Robot, source: Optional[str],
+               options: Optional[dict[str, Any]]) -> TrackResult:
+        """doc: the engine's document but for its rows (events, stable_at_start, complete)."""
+        def floats(a: "array[float]", width: int) -> np.ndarray:
+            return np.array(a, dtype=np.float64).reshape(-1, width)
+
+        return TrackResult(
+            t=np.array(self.t, dtype=np.float64), positions=floats(self.positions, 3),
+            quaternions=floats(self.quaternions, 4), tensions=floats(self.tensions, self.n),
+            taut=np.array(self.taut, dtype=bool).reshape(-1, self.n), margin=np.array(self.margin, dtype=np.float64),
+            other_stable=np.array(self.other_stable, dtype=np.int64), sample=np.array(self.sample, dtype=np.int64),
+            event=np.array(self.event, dtype=np.int64), events=[_event(e) for e in doc["events"]], robot=robot,
+            stable_at_start=int(doc["stable_at_start"]), complete=bool(doc["complete"]), source=source,
+            options=dict(options or {}))
+
+
+def fold_tensions(robot: Robot, position: np.ndarray, quaternion: np.ndarray,
+                  taut: tuple[int, ...]) -> Optional[np.ndarray]:
+    """(n,) the tensions that hold the platform at a pose with the cables `taut` (0-based)
+    taut and the others slack (0), by least squares on the force and moment balance about G;
+    None where they do not balance the load (a pose that is not an equilibrium of them)."""
+    cables = list(taut)
+    if not cables:
+        return None
+    rotation = rotation_from_quaternion(quaternion)
+    arms = (robot.b[cables] - robot.g) @ rotation.T           # B_i - G in the fixed frame
+    along = robot.a[cables] - (np.asarray(position) + arms)   # towards A_i
+    units = along / np.linalg.norm(along, axis=1)[:, None]
+    wrench = np.vstack([units.T, np.cross(arms, units).T])
+    load = -np.concatenate([robot.load, np.zeros(3)])
+    tau = np.linalg.lstsq(wrench, load, rcond=None)[0]
+    scale = np.linalg.norm(robot.load) + float(np.abs(tau).sum())
+    if not np.linalg.norm(wrench @ tau - load) <= 1e-8 * scale:
+        return None
+    full = np.zeros(robot.cables)
+    full[cables] = tau
+    return full
 
 
 def _event(e: dict[str, Any]) -> Event:

@@ -56,8 +56,7 @@ def track(robot: Robot, path: Union[Trajectory, tuple[Any, Any]], start: StartSp
     stride = integer_option(stride, "stride", minimum=0)
     seed = seed_option(seed)
     start_doc = _start_document(start, robot.cables)
-    text = call(_core.track_json, robot.a, robot.b, robot.g, robot.load, traj.lengths[0],
-                json.dumps(traj.to_document()), start=json.dumps(start_doc), stride=stride, seed=seed,
-                threads=threads_option(threads))
+    text = call(_core.track_json, robot.a, robot.b, robot.g, robot.load, traj.lengths[0], traj.to_json(),
+                start=json.dumps(start_doc), stride=stride, seed=seed, threads=threads_option(threads))
     options = {"start": start_doc, "stride": stride, "seed": seed, "trajectory": traj.source}
-    return TrackResult._from_core(json.loads(text), robot, source=source, options=options)
+    return TrackResult._from_core_text(text, robot, source=source, options=options)
