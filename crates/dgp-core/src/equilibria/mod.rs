@@ -168,9 +168,16 @@ fn classify(robot: &Robot, group: &[usize], s: &TautSolution) -> Equilibrium {
     e
 }
 
+/// The length unit of the stability frame: the mean length of the taut cables.
+pub fn taut_length_unit(lengths: impl ExactSizeIterator<Item = f64>) -> f64 {
+    let n = lengths.len().max(1) as f64;
+    lengths.sum::<f64>() / n
+}
+
 /// Flag, stability and tensions of a real pose with the cables of `group` taut (tensions in
-/// group order). Stability is decided in the dimensionless frame (see `stability`), every
-/// tolerance is relative: the same robot in other units gets the same verdicts.
+/// group order). Stability is decided in the dimensionless frame of the taut cables (see
+/// `stability`), every tolerance is relative: the same robot in other units gets the same
+/// verdicts.
 pub fn classify_pose(
     robot: &Robot,
     group: &[usize],
@@ -182,8 +189,9 @@ pub fn classify_pose(
 ) -> Equilibrium {
     let g = v3(robot.g);
     let load = v3(robot.load).norm();
-    // the dimensionless frame: lengths over the mean cable length, forces over |load|
-    let length = robot.length_scale();
+    // the dimensionless frame of the taut cables: lengths over their mean length, forces
+    // over |load| (the slack cables' lengths change neither the pose nor its eigenvalues)
+    let length = taut_length_unit(group.iter().map(|&i| robot.lengths[i]));
     let a: Vec<Vector3<f64>> = group.iter().map(|&i| v3(robot.a[i]) / length).collect();
     let b: Vec<Vector3<f64>> = group.iter().map(|&i| (v3(robot.b[i]) - g) / length).collect();
     let lambda: Vec<f64> = group.iter().zip(taut_tensions).map(|(&i, t)| (t / load) / (robot.lengths[i] / length)).collect();

@@ -10,10 +10,11 @@
 //! [d_i^T, (r_i x d_i)^T] (equation (5.13)); the equilibrium is stable when H restricted to it
 //! (H_r = N^T H N, equation (5.14)) is positive definite.
 //!
-//! The classification (`equilibria::classify_pose`) evaluates all this in the robot's
-//! dimensionless frame (lengths over the mean cable length, forces over |load|): there u and
-//! phi have the same units, so the orthonormal tangent basis, the eigenvalues and the
-//! neutral-direction test do not depend on the units of the input.
+//! The classification (`equilibria::classify_pose`) evaluates all this in the dimensionless
+//! frame of the taut cables (lengths over their mean length, forces over |load|; a slack
+//! cable's length changes nothing): there u and phi have the same units, so the orthonormal
+//! tangent basis, the eigenvalues and the neutral-direction test do not depend on the units
+//! of the input.
 
 use nalgebra::{DMatrix, Matrix3, Matrix6, SymmetricEigen, Vector3};
 

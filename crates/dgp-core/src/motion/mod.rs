@@ -21,13 +21,15 @@
 //! neutral one. A fully constrained pose (6 taut cables) has no free direction: margin NaN.
 //!
 //! Everything is computed in the dimensionless frame of the robot at t0 (`Robot::scaling`)
-//! and scaled back; the margin is reported in the unit of a solve at the current lengths
-//! (load per mean current cable length), so it equals a solve's smallest eigenvalue.
+//! and scaled back; the margin is reported in the frame of a solve at the current lengths
+//! (lengths over the mean current length of the taut cables, forces over |load|), so it
+//! equals a solve's smallest eigenvalue and no slack cable's length enters it.
 
 pub mod jump;
 pub mod system;
 
 use crate::equilibria::stability::{TautEquilibrium, NEUTRAL};
+use crate::equilibria::taut_length_unit;
 use crate::equilibria::{solve_equilibria, Flag, GroupResult};
 use crate::error::{DgpError, Result};
 use crate::robot::Robot;
@@ -383,7 +385,7 @@ impl Tracker<'_> {
                     return Err(DgpError::InvalidOption(format!("start configuration index {i} (conf {} of the solve's table) is not stable and feasible", i + 1)));
                 }
                 let st = pick((g, e), None);
-                Ok((st.clone(), format!("configuration {i} of the solve at t0, taut {}", taut_text(&st.taut))))
+                Ok((st.clone(), format!("conf {} of the solve's table at t0, taut {}", i + 1, taut_text(&st.taut))))
             }
             Start::Pose { position, quaternion: q, taut } => {
                 let mut taut = taut.clone();
@@ -494,9 +496,16 @@ impl Tracker<'_> {
     /// Reduced-Hessian eigenvalues of a state (dimensionless, the unit of the frame), with
     /// the tangent basis, so that the eigenvectors can be mapped to (u, phi).
     fn hessian(&self, st: &State) -> (Vec<f64>, nalgebra::DMatrix<f64>, nalgebra::DMatrix<f64>) {
-        let a: Vec<Vector3<f64>> = st.taut.iter().map(|&i| self.frame.a[i]).collect();
-        let b: Vec<Vector3<f64>> = st.taut.iter().map(|&i| self.frame.b[i]).collect();
-        let eq = TautEquilibrium { x: st.x, rotation: st.rotation(), a: &a, b: &b, lambda: &st.lambda };
+        self.hessian_in(st, 1.0)
+    }
+
+    /// The same in the frame whose length unit is k times the frame's: lengths divided by k,
+    /// tensions per length multiplied by k.
+    fn hessian_in(&self, st: &State, k: f64) -> (Vec<f64>, nalgebra::DMatrix<f64>, nalgebra::DMatrix<f64>) {
+        let a: Vec<Vector3<f64>> = st.taut.iter().map(|&i| self.frame.a[i] / k).collect();
+        let b: Vec<Vector3<f64>> = st.taut.iter().map(|&i| self.frame.b[i] / k).collect();
+        let lambda: Vec<f64> = st.lambda.iter().map(|l| l * k).collect();
+        let eq = TautEquilibrium { x: st.x / k, rotation: st.rotation(), a: &a, b: &b, lambda: &lambda };
         let basis = eq.tangent_basis();
         if basis.ncols() == 0 {
             return (Vec::new(), basis, nalgebra::DMatrix::zeros(0, 0));
@@ -511,7 +520,12 @@ impl Tracker<'_> {
     /// Smallest reduced-Hessian eigenvalue in the frame's unit, without the neutral
     /// rotation about the cable line of one taut cable; NaN when there is no free direction.
     fn margin(&self, st: &State) -> f64 {
-        let (values, _, _) = self.hessian(st);
+        self.margin_in(st, 1.0)
+    }
+
+    /// The margin in the frame whose length unit is k times the frame's (`hessian_in`).
+    fn margin_in(&self, st: &State, k: f64) -> f64 {
+        let (values, _, _) = self.hessian_in(st, k);
         let size = values.iter().fold(1.0_f64, |a, &b| a.max(b.abs()));
         let free = values.iter().copied().filter(|v| st.taut.len() > 1 || v.abs() > NEUTRAL * size);
         free.fold(f64::NAN, f64::min)
@@ -848,14 +862,17 @@ impl Tracker<'_> {
             tensions[i] = st.lambda[k] * rho[i] * s.force;
         }
         let q = if st.q[0] < 0.0 { -st.q } else { st.q };
-        let mean = rho.iter().sum::<f64>() / rho.len() as f64;
+        // reported in the frame of the taut cables at their current lengths (rho is in the
+        // frame's unit), as a solve at these lengths classifies the pose: no slack cable's
+        // length enters it
+        let taut_unit = taut_length_unit(st.taut.iter().map(|&i| rho[i]));
         Row {
             t: st.t,
             position: [p[0].re, p[1].re, p[2].re],
             quaternion: [q[0], q[1], q[2], q[3]],
             tensions,
             taut: st.taut.clone(),
-            margin: self.margin(st) * mean,
+            margin: self.margin_in(st, taut_unit),
             event: None,
             sample: None,
             other_stable: None,
