@@ -164,11 +164,21 @@ pub fn certify<S: System<N, N1>, const N: usize, const N1: usize>(
     if real {
         let centre = z.map(|c| C::new(c.re, 0.0));
         if let Ok(radii) = certify_at(system, &centre, p) {
-            return Certification::Certified(Certificate { centre, radii, real: true });
+            return Certification::Certified(Certificate {
+                centre,
+                radii,
+                real: true,
+            });
         }
     }
     let reason = match certify_at(system, z, p) {
-        Ok(radii) => return Certification::Certified(Certificate { centre: *z, radii, real: false }),
+        Ok(radii) => {
+            return Certification::Certified(Certificate {
+                centre: *z,
+                radii,
+                real: false,
+            })
+        }
         Err(reason) => reason,
     };
     // Double precision ran out (the residual's rounding at the point, about the condition
@@ -187,7 +197,11 @@ pub fn certify<S: System<N, N1>, const N: usize, const N1: usize>(
 
 /// a + b rounded upwards (both nonnegative).
 fn upward_sum(a: f64, b: f64) -> f64 {
-    if b == 0.0 { a } else { (a + b) * (1.0 + f64::EPSILON) }
+    if b == 0.0 {
+        a
+    } else {
+        (a + b) * (1.0 + f64::EPSILON)
+    }
 }
 
 /// Iterations of the double-double Newton refinement of a centre.
@@ -195,14 +209,22 @@ const EXTENDED_NEWTON: usize = 6;
 
 /// The point refined by Newton's method in double-double arithmetic (residual, Jacobian and
 /// solve), kept on the real space when `real`; None when a Jacobian is singular.
-fn refine_extended<S: System<N, N1>, const N: usize, const N1: usize>(system: &S, coefficients: &S::Coefficients<C>, z: &SVector<C, N>, real: bool) -> Option<[ComplexDD; N]> {
+fn refine_extended<S: System<N, N1>, const N: usize, const N1: usize>(
+    system: &S,
+    coefficients: &S::Coefficients<C>,
+    z: &SVector<C, N>,
+    real: bool,
+) -> Option<[ComplexDD; N]> {
     let on_real = |c: C| if real { C::new(c.re, 0.0) } else { c };
     let mut c: [ComplexDD; N] = std::array::from_fn(|i| ComplexDD::new(on_real(z[i])));
     let size = |v: &[ComplexDD; N]| v.iter().map(|x| x.to_c().norm()).fold(0.0, f64::max);
     let one = ComplexDD::new(C::new(1.0, 0.0));
     for _ in 0..EXTENDED_NEWTON {
         let f = system.equations(&homogeneous_box::<ComplexDD, N, N1>(c, one), coefficients);
-        let step = solve_dd(system.affine_jacobian_on(&c, coefficients), std::array::from_fn(|i| -f[i]))?;
+        let step = solve_dd(
+            system.affine_jacobian_on(&c, coefficients),
+            std::array::from_fn(|i| -f[i]),
+        )?;
         c = std::array::from_fn(|i| c[i] + step[i]);
         if real {
             c.iter_mut().for_each(|v| v.im = DoubleDouble::new(0.0));
@@ -229,7 +251,9 @@ fn certify_extended<S: System<N, N1>, const N: usize, const N1: usize>(
 ) -> Result<Certificate<N>, String> {
     let fail = |why: &str| Err(format!("{why} in double-double ball arithmetic"));
     let coefficients = system.coefficients(p, p, |c, _| c);
-    let Some(c) = refine_extended(system, &coefficients, z, real) else { return fail("a Jacobian is singular") };
+    let Some(c) = refine_extended(system, &coefficients, z, real) else {
+        return fail("a Jacobian is singular");
+    };
     let rounded = SVector::<C, N>::from_fn(|i, _| c[i].to_c());
     if !rounded.iter().all(|v| v.re.is_finite() && v.im.is_finite()) {
         return fail("the refined point is not finite");
@@ -237,14 +261,21 @@ fn certify_extended<S: System<N, N1>, const N: usize, const N1: usize>(
     // |c_i - rounded_i| and |z_i - c_i|, bounded above in doubles, relative to 1 + |c_i|
     let slack: [f64; N] = std::array::from_fn(|i| (c[i].re.lo.abs() + c[i].im.lo.abs()) * (1.0 + 4.0 * f64::EPSILON));
     let scale: [f64; N] = std::array::from_fn(|i| 1.0 + c[i].to_c().norm());
-    let moved = (0..N).map(|i| ((z[i] - rounded[i]).norm() + slack[i]) * (1.0 + 4.0 * f64::EPSILON) / scale[i]).fold(0.0, f64::max);
+    let moved = (0..N)
+        .map(|i| ((z[i] - rounded[i]).norm() + slack[i]) * (1.0 + 4.0 * f64::EPSILON) / scale[i])
+        .fold(0.0, f64::max);
     if moved > MAX_RADIUS {
-        return Err(format!("the point is not within {MAX_RADIUS:.0e} of a solution (it is {moved:.1e} from the refined one)"));
+        return Err(format!(
+            "the point is not within {MAX_RADIUS:.0e} of a solution (it is {moved:.1e} from the refined one)"
+        ));
     }
     // Y: the inverse of the double-double Jacobian at c, column by column
     let affine_jac = system.affine_jacobian_on(&c, &coefficients);
-    let identity: [[ComplexDD; N]; N] = std::array::from_fn(|l| std::array::from_fn(|i| ComplexDD::new(C::new(if i == l { 1.0 } else { 0.0 }, 0.0))));
-    let Some(inverse) = solve_dd_columns(affine_jac, identity) else { return fail("the Jacobian is singular") };
+    let identity: [[ComplexDD; N]; N] =
+        std::array::from_fn(|l| std::array::from_fn(|i| ComplexDD::new(C::new(if i == l { 1.0 } else { 0.0 }, 0.0))));
+    let Some(inverse) = solve_dd_columns(affine_jac, identity) else {
+        return fail("the Jacobian is singular");
+    };
     let y: [[BallDD; N]; N] = std::array::from_fn(|i| std::array::from_fn(|l| BallDD::point(inverse[l][i]))); // y[i][l]: row i
     if !y.iter().flatten().all(|b| b.is_finite()) {
         return fail("the Jacobian is numerically singular");
@@ -252,7 +283,8 @@ fn certify_extended<S: System<N, N1>, const N: usize, const N1: usize>(
     let one = BallDD::constant(C::new(1.0, 0.0));
     let point: [BallDD; N] = std::array::from_fn(|i| BallDD::point(c[i]));
     let f = system.equations(&homogeneous_box::<BallDD, N, N1>(point, one), &coefficients);
-    let yf: [BallDD; N] = std::array::from_fn(|i| (0..N).fold(BallDD::constant(C::new(0.0, 0.0)), |sum, j| sum + y[i][j] * f[j]));
+    let yf: [BallDD; N] =
+        std::array::from_fn(|i| (0..N).fold(BallDD::constant(C::new(0.0, 0.0)), |sum, j| sum + y[i][j] * f[j]));
     let step = yf.iter().map(|b| b.mag()).fold(0.0, f64::max);
     if !step.is_finite() {
         return fail("the residual is not finite");
@@ -265,7 +297,10 @@ fn certify_extended<S: System<N, N1>, const N: usize, const N1: usize>(
             break;
         }
         // F'(X) over the box around c, then the rows of |I - Y F'(X)| weighted by the radii
-        let x: [BallDD; N] = std::array::from_fn(|i| BallDD { mid: c[i], rad: r * scale[i] });
+        let x: [BallDD; N] = std::array::from_fn(|i| BallDD {
+            mid: c[i],
+            rad: r * scale[i],
+        });
         let jac = system.affine_jacobian_on(&x, &coefficients);
         let mut widest: f64 = 0.0;
         let mut inside = true;
@@ -287,14 +322,22 @@ fn certify_extended<S: System<N, N1>, const N: usize, const N1: usize>(
         }
         if inside {
             let radii = SVector::from_fn(|i, _| upward_sum(r * scale[i] * (1.0 + f64::EPSILON), slack[i]));
-            let centre = if real { rounded.map(|v| C::new(v.re, 0.0)) } else { rounded };
+            let centre = if real {
+                rounded.map(|v| C::new(v.re, 0.0))
+            } else {
+                rounded
+            };
             return Ok(Certificate { centre, radii, real });
         }
         // Near a singular point |M| grows like kappa r: the test passes for step + kappa r^2
         // < r, between the roots of that quadratic; aim at their geometric mean sqrt(step /
         // kappa) once, else widen the box (|M| dominated by a part that does not shrink).
         let kappa = widest / r;
-        r = if attempt == 0 && 4.0 * kappa * step < 1.0 && widest > 1.0 { (step / kappa).sqrt() } else { r * INFLATION * INFLATION };
+        r = if attempt == 0 && 4.0 * kappa * step < 1.0 && widest > 1.0 {
+            (step / kappa).sqrt()
+        } else {
+            r * INFLATION * INFLATION
+        };
     }
     fail("Krawczyk's test fails")
 }
@@ -316,8 +359,12 @@ fn certify_at<S: System<N, N1>, const N: usize, const N1: usize>(
     }
     // F(c) enclosed, and Y F(c): the Newton step, whose size the box must exceed
     let point: [Ball; N] = std::array::from_fn(|i| Ball::point(centre[i]));
-    let f = system.equations(&homogeneous_box::<Ball, N, N1>(point, Ball::point(C::new(1.0, 0.0))), &coefficients);
-    let yf: [Ball; N] = std::array::from_fn(|i| (0..N).fold(Ball::point(C::new(0.0, 0.0)), |sum, j| sum + f[j] * y[(i, j)]));
+    let f = system.equations(
+        &homogeneous_box::<Ball, N, N1>(point, Ball::point(C::new(1.0, 0.0))),
+        &coefficients,
+    );
+    let yf: [Ball; N] =
+        std::array::from_fn(|i| (0..N).fold(Ball::point(C::new(0.0, 0.0)), |sum, j| sum + f[j] * y[(i, j)]));
     // the box's radii follow the coordinates' sizes, r s_i (see the module comment)
     let scale: [f64; N] = std::array::from_fn(|i| 1.0 + centre[i].norm());
     let step = (0..N).map(|i| yf[i].mag() / scale[i]).fold(0.0, f64::max);
@@ -325,7 +372,9 @@ fn certify_at<S: System<N, N1>, const N: usize, const N1: usize>(
         return Err("the residual is not finite at the point".into());
     }
     if step > 0.5 * MAX_RADIUS {
-        return Err(format!("the point is not within {MAX_RADIUS:.0e} of a solution (Newton step {step:.1e})"));
+        return Err(format!(
+            "the point is not within {MAX_RADIUS:.0e} of a solution (Newton step {step:.1e})"
+        ));
     }
     // the smallest box that can contain K(X): a little more than the step, and above rounding
     let mut r = (4.0 * step).max(1e-13);
@@ -340,15 +389,21 @@ fn certify_at<S: System<N, N1>, const N: usize, const N1: usize>(
             Test::Outside => r *= INFLATION,
         }
     }
-    let condition = jac.iter().map(|c| c.norm()).fold(0.0, f64::max) * y.iter().map(|c| c.norm()).fold(0.0, f64::max) * N as f64;
-    Err(format!("Krawczyk's test fails in double-precision ball arithmetic (condition ~{condition:.0e})"))
+    let condition =
+        jac.iter().map(|c| c.norm()).fold(0.0, f64::max) * y.iter().map(|c| c.norm()).fold(0.0, f64::max) * N as f64;
+    Err(format!(
+        "Krawczyk's test fails in double-precision ball arithmetic (condition ~{condition:.0e})"
+    ))
 }
 
 /// Whether two boxes are disjoint: in some coordinate the discs' centres are farther apart
 /// than the sum of the radii (a lower bound of the distance against an upper bound of the
 /// sum, so that touching boxes count as overlapping).
 fn disjoint<const N: usize>(a: &SVector<C, N>, ra: &SVector<f64, N>, b: &SVector<C, N>, rb: &SVector<f64, N>) -> bool {
-    (0..N).any(|k| (a[k] - b[k]).norm_sqr() * (1.0 - 16.0 * f64::EPSILON) > (ra[k] + rb[k]) * (ra[k] + rb[k]) * (1.0 + 16.0 * f64::EPSILON))
+    (0..N).any(|k| {
+        (a[k] - b[k]).norm_sqr() * (1.0 - 16.0 * f64::EPSILON)
+            > (ra[k] + rb[k]) * (ra[k] + rb[k]) * (1.0 + 16.0 * f64::EPSILON)
+    })
 }
 
 /// For each point, the index of another point equal to its complex conjugate (modulo the
@@ -384,12 +439,18 @@ impl<const N: usize> SetCertification<N> {
     /// Points proven to be distinct solutions: certified and in no overlapping pair.
     pub fn distinct_certified(&self) -> usize {
         (0..self.certifications.len())
-            .filter(|&i| self.certifications[i].certificate().is_some() && !self.overlapping.iter().any(|&(a, b)| a == i || b == i))
+            .filter(|&i| {
+                self.certifications[i].certificate().is_some()
+                    && !self.overlapping.iter().any(|&(a, b)| a == i || b == i)
+            })
             .count()
     }
 
     pub fn real_certified(&self) -> usize {
-        self.certifications.iter().filter(|c| c.certificate().map_or(false, |c| c.real)).count()
+        self.certifications
+            .iter()
+            .filter(|c| c.certificate().map_or(false, |c| c.real))
+            .count()
     }
 }
 
@@ -403,7 +464,11 @@ pub fn certify_set<S: System<N, N1>, const N: usize, const N1: usize>(
 ) -> SetCertification<N> {
     // At real parameters the conjugate of a certified box is a certified box of the
     // conjugate solution: one certificate serves both points of a conjugate pair.
-    let partner = if real_parameters { conjugate_partners::<S::Symmetry, N>(points) } else { vec![None; points.len()] };
+    let partner = if real_parameters {
+        conjugate_partners::<S::Symmetry, N>(points)
+    } else {
+        vec![None; points.len()]
+    };
     let mut certifications: Vec<Certification<N>> = points
         .par_iter()
         .enumerate()
@@ -413,14 +478,24 @@ pub fn certify_set<S: System<N, N1>, const N: usize, const N1: usize>(
         })
         .collect();
     for i in 0..points.len() {
-        let Some(j) = partner[i].filter(|&j| j < i) else { continue };
+        let Some(j) = partner[i].filter(|&j| j < i) else {
+            continue;
+        };
         certifications[i] = match &certifications[j] {
             Certification::Certified(c) => {
                 let conjugate = c.centre.map(|v| v.conj());
                 // the centre nearest the reported point: the conjugate or its symmetric image
                 let image = S::Symmetry::image(&conjugate);
-                let centre = if (points[i] - conjugate).norm() <= (points[i] - image).norm() { conjugate } else { image };
-                let box_of_conjugate = Certificate { centre, radii: c.radii, real: false };
+                let centre = if (points[i] - conjugate).norm() <= (points[i] - image).norm() {
+                    conjugate
+                } else {
+                    image
+                };
+                let box_of_conjugate = Certificate {
+                    centre,
+                    radii: c.radii,
+                    real: false,
+                };
                 if box_of_conjugate.contains(&points[i]) {
                     Certification::Certified(box_of_conjugate)
                 } else {
@@ -433,7 +508,10 @@ pub fn certify_set<S: System<N, N1>, const N: usize, const N1: usize>(
     // the symmetry changes signs of coordinates: the image of a box has the same radii
     let boxes: Vec<Option<(SVector<C, N>, SVector<C, N>, SVector<f64, N>)>> = certifications
         .iter()
-        .map(|c| c.certificate().map(|c| (c.centre, S::Symmetry::image(&c.centre), c.radii)))
+        .map(|c| {
+            c.certificate()
+                .map(|c| (c.centre, S::Symmetry::image(&c.centre), c.radii))
+        })
         .collect();
     let mut overlapping = Vec::new();
     for i in 0..boxes.len() {
@@ -445,5 +523,8 @@ pub fn certify_set<S: System<N, N1>, const N: usize, const N1: usize>(
             }
         }
     }
-    SetCertification { certifications, overlapping }
+    SetCertification {
+        certifications,
+        overlapping,
+    }
 }

@@ -37,7 +37,10 @@ enum Chart<const N: usize, const N1: usize> {
     Affine,
     /// y = (z with l replaced by l^ = mu l, mu) on c . l^ = 1, the equations that hold l
     /// multiplied by mu.
-    Multipliers { linear: LinearUnknowns<N>, c: SVector<C, N> },
+    Multipliers {
+        linear: LinearUnknowns<N>,
+        c: SVector<C, N>,
+    },
 }
 
 impl<const N: usize, const N1: usize> Chart<N, N1> {
@@ -48,7 +51,13 @@ impl<const N: usize, const N1: usize> Chart<N, N1> {
         if !(size > 0.0 && size.is_finite()) {
             return None;
         }
-        let c = SVector::from_fn(|i, _| if linear.unknowns.contains(&i) { z[i].conj() / size } else { C::new(0.0, 0.0) });
+        let c = SVector::from_fn(|i, _| {
+            if linear.unknowns.contains(&i) {
+                z[i].conj() / size
+            } else {
+                C::new(0.0, 0.0)
+            }
+        });
         Some(Chart::Multipliers { linear, c })
     }
 
@@ -70,7 +79,13 @@ impl<const N: usize, const N1: usize> Chart<N, N1> {
     fn to_affine(&self, y: &SVector<C, N1>) -> Option<SVector<C, N>> {
         let z = match self {
             Chart::Affine => SVector::<C, N>::from_fn(|i, _| y[i] / y[N]),
-            Chart::Multipliers { linear, .. } => SVector::from_fn(|i, _| if linear.unknowns.contains(&i) { y[i] / y[N] } else { y[i] }),
+            Chart::Multipliers { linear, .. } => SVector::from_fn(|i, _| {
+                if linear.unknowns.contains(&i) {
+                    y[i] / y[N]
+                } else {
+                    y[i]
+                }
+            }),
         };
         z.iter().all(|c| c.re.is_finite() && c.im.is_finite()).then_some(z)
     }
@@ -101,7 +116,13 @@ impl<const N: usize, const N1: usize> Chart<N, N1> {
                 };
                 let (held, free) = (at(true), at(false));
                 let mu = y[N];
-                let mut f: [T; N1] = std::array::from_fn(|k| if k < N && linear.in_equation[k] { held[k] + (mu - one) * free[k] } else { held[k] });
+                let mut f: [T; N1] = std::array::from_fn(|k| {
+                    if k < N && linear.in_equation[k] {
+                        held[k] + (mu - one) * free[k]
+                    } else {
+                        held[k]
+                    }
+                });
                 f[N] = linear.unknowns.clone().fold(-one, |sum, i| sum + y[i].scale(c[i]));
                 f
             }
@@ -113,7 +134,8 @@ impl<const N: usize, const N1: usize> Chart<N, N1> {
         let coefficients = system.coefficients(p, p, |c, _| c);
         let mut jac = SMatrix::<C, N1, N1>::zeros();
         for k in 0..N1 {
-            let seeded: [Series<2>; N1] = std::array::from_fn(|i| Series::linear(y[i], C::new(if i == k { 1.0 } else { 0.0 }, 0.0)));
+            let seeded: [Series<2>; N1] =
+                std::array::from_fn(|i| Series::linear(y[i], C::new(if i == k { 1.0 } else { 0.0 }, 0.0)));
             let column = self.equations(system, &seeded, &coefficients);
             (0..N1).for_each(|r| jac[(r, k)] = column[r].0[1]);
         }
@@ -124,13 +146,19 @@ impl<const N: usize, const N1: usize> Chart<N, N1> {
     /// to, rounded to doubles, or None.
     fn newton<S: System<N, N1>>(&self, system: &S, y: &SVector<C, N1>, p: &S::Params) -> Option<SVector<C, N1>> {
         let zero = ComplexDD::new(C::new(0.0, 0.0));
-        let coefficients = system.coefficients(p, p, |c0, _| Affine { c0, c1: C::new(0.0, 0.0) });
+        let coefficients = system.coefficients(p, p, |c0, _| Affine {
+            c0,
+            c1: C::new(0.0, 0.0),
+        });
         let mut c: [ComplexDD; N1] = std::array::from_fn(|i| ComplexDD::new(y[i]));
         let scale = 1.0 + y.norm();
         for _ in 0..ITERATIONS {
             let mut f = [zero; N1];
             let jac: [[ComplexDD; N1]; N1] = std::array::from_fn(|k| {
-                let along: [DualDD; N1] = std::array::from_fn(|i| DualDD { v: c[i], d: if i == k { ComplexDD::new(C::new(1.0, 0.0)) } else { zero } });
+                let along: [DualDD; N1] = std::array::from_fn(|i| DualDD {
+                    v: c[i],
+                    d: if i == k { ComplexDD::new(C::new(1.0, 0.0)) } else { zero },
+                });
                 let column = self.equations(system, &along, &coefficients);
                 if k == 0 {
                     f = column.map(|e| e.v);
@@ -152,7 +180,12 @@ impl<const N: usize, const N1: usize> Chart<N, N1> {
 
     /// The two estimates y + t v of a pair of roots near y (see the module comment), or None
     /// when the Jacobian is exactly singular or the model has no quadratic term.
-    fn pair_estimates<S: System<N, N1>>(&self, system: &S, y: &SVector<C, N1>, p: &S::Params) -> Option<[SVector<C, N1>; 2]> {
+    fn pair_estimates<S: System<N, N1>>(
+        &self,
+        system: &S,
+        y: &SVector<C, N1>,
+        p: &S::Params,
+    ) -> Option<[SVector<C, N1>; 2]> {
         // the near-null directions by inverse iteration, in coordinates scaled by their sizes
         // so that huge ones (tensions) do not dominate: J^-1 (resp. J^-H) maps any vector
         // mostly onto the right (left) singular vector of the smallest singular value, and a
@@ -187,7 +220,11 @@ impl<const N: usize, const N1: usize> Chart<N, N1> {
 /// Newton's method on the affine equations in double-double arithmetic throughout, from z:
 /// the root it converges to (quadratically, after at most a few damped-free steps), rounded
 /// to doubles, or None.
-pub fn newton_extended<S: System<N, N1>, const N: usize, const N1: usize>(system: &S, z: &SVector<C, N>, p: &S::Params) -> Option<SVector<C, N>> {
+pub fn newton_extended<S: System<N, N1>, const N: usize, const N1: usize>(
+    system: &S,
+    z: &SVector<C, N>,
+    p: &S::Params,
+) -> Option<SVector<C, N>> {
     let chart = Chart::<N, N1>::Affine;
     chart.to_affine(&chart.newton(system, &chart.to_chart(z), p)?)
 }
@@ -198,7 +235,11 @@ pub fn newton_extended<S: System<N, N1>, const N: usize, const N1: usize>(system
 /// between two nearly coincident roots), in affine coordinates and, if the system has
 /// linear unknowns, in their projective chart (roots that are neighbours through infinity).
 /// Distinct converged points, possibly none.
-pub fn roots_near<S: System<N, N1>, const N: usize, const N1: usize>(system: &S, z: &SVector<C, N>, p: &S::Params) -> Vec<SVector<C, N>> {
+pub fn roots_near<S: System<N, N1>, const N: usize, const N1: usize>(
+    system: &S,
+    z: &SVector<C, N>,
+    p: &S::Params,
+) -> Vec<SVector<C, N>> {
     let mut roots: Vec<SVector<C, N>> = Vec::new();
     let add = |root: Option<SVector<C, N>>, roots: &mut Vec<SVector<C, N>>| {
         if let Some(root) = root {
@@ -215,7 +256,10 @@ pub fn roots_near<S: System<N, N1>, const N: usize, const N1: usize>(system: &S,
         // at a root (a0 = 0) the model's second estimate is the neighbour's, sharper than at z
         for centre in refined.iter().chain(std::iter::once(&y)) {
             for start in chart.pair_estimates(system, centre, p).into_iter().flatten() {
-                add(chart.newton(system, &start, p).and_then(|r| chart.to_affine(&r)), &mut roots);
+                add(
+                    chart.newton(system, &start, p).and_then(|r| chart.to_affine(&r)),
+                    &mut roots,
+                );
             }
         }
         refined_z = refined_z.or_else(|| refined.and_then(|r| chart.to_affine(&r)));

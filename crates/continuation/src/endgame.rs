@@ -44,7 +44,15 @@ pub struct EndgameOptions {
 
 impl Default for EndgameOptions {
     fn default() -> Self {
-        EndgameOptions { start_radius: 0.02, ratio: 0.25, vertices: 8, max_winding: 24, max_radii: 13, first_loop: 2, tolerance: 1e-7 }
+        EndgameOptions {
+            start_radius: 0.02,
+            ratio: 0.25,
+            vertices: 8,
+            max_winding: 24,
+            max_radii: 13,
+            first_loop: 2,
+            tolerance: 1e-7,
+        }
     }
 }
 
@@ -64,7 +72,11 @@ pub enum Limit<const N1: usize> {
     /// A limit on the hyperplane at infinity: `confirmed` when the Cauchy estimates
     /// converged there, else judged by the path's growth alone (`diverging`), with winding
     /// number 0 (not measured).
-    AtInfinity { w: SVector<C, N1>, winding: usize, confirmed: bool },
+    AtInfinity {
+        w: SVector<C, N1>,
+        winding: usize,
+        confirmed: bool,
+    },
     /// The path could not be finished: why.
     Failed(String),
 }
@@ -81,7 +93,12 @@ impl<'a, S: System<N, N1>, const N: usize, const N1: usize> ApproachLine<'a, S, 
     /// The line through `target` towards `from` (a generic point: the line then meets the
     /// family's discriminant at isolated points, rho = 0 possibly among them).
     pub fn new(system: &'a S, target: &S::Params, from: &S::Params, tracker: TrackerOptions) -> Self {
-        ApproachLine { system, target: target.clone(), direction: target.delta(from), tracker }
+        ApproachLine {
+            system,
+            target: target.clone(),
+            direction: target.delta(from),
+            tracker,
+        }
     }
 
     /// P(rho).
@@ -98,7 +115,14 @@ impl<'a, S: System<N, N1>, const N: usize, const N1: usize> ApproachLine<'a, S, 
     /// `leg`, finished in double-double arithmetic where double precision runs out when
     /// `extended` (the legs along the ray: a failed loop only moves the loops inwards, a
     /// failed leg along the ray ends the path).
-    fn leg_with(&self, a: C, b: C, w: &SVector<C, N1>, patch: &SVector<C, N1>, extended: bool) -> Option<SVector<C, N1>> {
+    fn leg_with(
+        &self,
+        a: C,
+        b: C,
+        w: &SVector<C, N1>,
+        patch: &SVector<C, N1>,
+        extended: bool,
+    ) -> Option<SVector<C, N1>> {
         let (from, to) = (self.at(a), self.at(b));
         let h = ParameterHomotopy::on_patch(self.system, &from, &to, C::from(1.0), *patch);
         let mut result = track_pade(&h, *w, &self.tracker);
@@ -119,9 +143,21 @@ impl<'a, S: System<N, N1>, const N: usize, const N1: usize> ApproachLine<'a, S, 
 
     /// The path through w at P(rho) continued by loops around the target: the mean of its
     /// sample points over the loops it takes to come back (its winding number). None when a chord fails or the path does not come back.
-    fn cauchy_loop(&self, rho: C, w: &SVector<C, N1>, patch: &SVector<C, N1>, opts: &EndgameOptions) -> Option<(SVector<C, N1>, usize)> {
+    fn cauchy_loop(
+        &self,
+        rho: C,
+        w: &SVector<C, N1>,
+        patch: &SVector<C, N1>,
+        opts: &EndgameOptions,
+    ) -> Option<(SVector<C, N1>, usize)> {
         let k = opts.vertices;
-        let vertex = |j: usize| if j % k == 0 { rho } else { rho * C::from_polar(1.0, std::f64::consts::TAU * j as f64 / k as f64) };
+        let vertex = |j: usize| {
+            if j % k == 0 {
+                rho
+            } else {
+                rho * C::from_polar(1.0, std::f64::consts::TAU * j as f64 / k as f64)
+            }
+        };
         let (mut sum, mut current) = (SVector::<C, N1>::zeros(), *w);
         for winding in 1..=opts.max_winding {
             for j in 0..k {
@@ -139,7 +175,11 @@ impl<'a, S: System<N, N1>, const N: usize, const N1: usize> ApproachLine<'a, S, 
     /// The limit when a loop's estimate agrees with the previous loop's, with the same
     /// winding number, and so does its s to its own size: a limit merely near infinity
     /// keeps shrinking s until it reaches rounding.
-    fn agreed(previous: &Option<(SVector<C, N1>, usize)>, (estimate, winding): &(SVector<C, N1>, usize), opts: &EndgameOptions) -> Option<Limit<N1>> {
+    fn agreed(
+        previous: &Option<(SVector<C, N1>, usize)>,
+        (estimate, winding): &(SVector<C, N1>, usize),
+        opts: &EndgameOptions,
+    ) -> Option<Limit<N1>> {
         let (before, before_winding) = previous.as_ref()?;
         let tolerance = opts.tolerance * estimate.norm();
         if winding != before_winding || (estimate - before).norm() > tolerance {
@@ -147,9 +187,16 @@ impl<'a, S: System<N, N1>, const N: usize, const N1: usize> ApproachLine<'a, S, 
         }
         let (s, ds) = (estimate[N].norm(), (estimate[N] - before[N]).norm());
         if s <= AT_INFINITY * estimate.norm() {
-            return Some(Limit::AtInfinity { w: *estimate, winding: *winding, confirmed: true });
+            return Some(Limit::AtInfinity {
+                w: *estimate,
+                winding: *winding,
+                confirmed: true,
+            });
         }
-        (ds <= 1e-3 * s).then_some(Limit::Finite { w: *estimate, winding: *winding })
+        (ds <= 1e-3 * s).then_some(Limit::Finite {
+            w: *estimate,
+            winding: *winding,
+        })
     }
 
     /// The limit at the target of the path through w at P(rho0), followed inwards along the
@@ -181,9 +228,16 @@ impl<'a, S: System<N, N1>, const N: usize, const N1: usize> ApproachLine<'a, S, 
                         previous = None;
                         if failed_loops >= MAX_FAILED_LOOPS {
                             if growing(&valuations, s_before) {
-                                return Limit::AtInfinity { w, winding: 0, confirmed: false };
+                                return Limit::AtInfinity {
+                                    w,
+                                    winding: 0,
+                                    confirmed: false,
+                                };
                             }
-                            return Limit::Failed(format!("loops around the target down to radius {:.1e} failed or did not close", rho.norm()));
+                            return Limit::Failed(format!(
+                                "loops around the target down to radius {:.1e} failed or did not close",
+                                rho.norm()
+                            ));
                         }
                     }
                 }
@@ -191,7 +245,13 @@ impl<'a, S: System<N, N1>, const N: usize, const N1: usize> ApproachLine<'a, S, 
             let next = rho * opts.ratio;
             match self.leg_with(rho, next, &w, patch, true) {
                 Some(closer) => (rho, w) = (next, closer),
-                None if growing(&valuations, s_before) => return Limit::AtInfinity { w, winding: 0, confirmed: false },
+                None if growing(&valuations, s_before) => {
+                    return Limit::AtInfinity {
+                        w,
+                        winding: 0,
+                        confirmed: false,
+                    }
+                }
                 None => return Limit::Failed(format!("the path failed on its way to radius {:.1e}", next.norm())),
             }
             let s = w[N].norm() / w.norm();
@@ -199,10 +259,17 @@ impl<'a, S: System<N, N1>, const N: usize, const N1: usize> ApproachLine<'a, S, 
             s_before = s;
             // judged by growth once the loops had their chance to confirm the limit
             if diverging(&valuations, s) && (k >= opts.first_loop + 2 || failed_loops > 0) {
-                return Limit::AtInfinity { w, winding: 0, confirmed: false };
+                return Limit::AtInfinity {
+                    w,
+                    winding: 0,
+                    confirmed: false,
+                };
             }
         }
-        Limit::Failed(format!("the end game's estimates did not converge down to radius {:.1e}", rho.norm()))
+        Limit::Failed(format!(
+            "the end game's estimates did not converge down to radius {:.1e}",
+            rho.norm()
+        ))
     }
 }
 

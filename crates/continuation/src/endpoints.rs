@@ -74,13 +74,21 @@ pub struct SolutionSet<const N: usize, S: Symmetry<N>> {
 
 impl<const N: usize, S: Symmetry<N>> Default for SolutionSet<N, S> {
     fn default() -> Self {
-        SolutionSet { points: Vec::new(), by_key: Vec::new(), symmetry: PhantomData }
+        SolutionSet {
+            points: Vec::new(),
+            by_key: Vec::new(),
+            symmetry: PhantomData,
+        }
     }
 }
 
 impl<const N: usize, S: Symmetry<N>> SolutionSet<N, S> {
     fn weight(k: usize) -> f64 {
-        if S::fixes(k) { KEY_WEIGHTS[k % KEY_WEIGHTS.len()] } else { 0.0 }
+        if S::fixes(k) {
+            KEY_WEIGHTS[k % KEY_WEIGHTS.len()]
+        } else {
+            0.0
+        }
     }
 
     fn key(z: &SVector<C, N>) -> f64 {
@@ -115,7 +123,9 @@ impl<const N: usize, S: Symmetry<N>> SolutionSet<N, S> {
             return Some(existing);
         }
         let entry = (Self::key(&z), self.points.len());
-        let at = self.by_key.partition_point(|&e| e.0 < entry.0 || (e.0 == entry.0 && e.1 < entry.1));
+        let at = self
+            .by_key
+            .partition_point(|&e| e.0 < entry.0 || (e.0 == entry.0 && e.1 < entry.1));
         self.by_key.insert(at, entry);
         self.points.push(z);
         None

@@ -25,18 +25,34 @@ pub struct SeriesExpansion<'a, S: System<N, N1> + ?Sized, const N: usize, const 
 
 impl<'a, S: System<N, N1> + ?Sized, const N: usize, const N1: usize> SeriesExpansion<'a, S, N, N1> {
     pub fn new(system: &'a S, patch: &SVector<C, N1>, moving: S::Coefficients<Affine>) -> Self {
-        SeriesExpansion { system, patch: *patch, moving, x: [SVector::zeros(); ORDERS], known: 0 }
+        SeriesExpansion {
+            system,
+            patch: *patch,
+            moving,
+            x: [SVector::zeros(); ORDERS],
+            known: 0,
+        }
     }
 
     /// Coefficient K - 1 of the residual on series of K terms, with the known coefficients.
     fn top_coefficient<const K: usize>(&self) -> SVector<C, N1> {
-        let w: [Series<K>; N1] = std::array::from_fn(|i| Series(std::array::from_fn(|k| if k < self.known { self.x[k][i] } else { C::new(0.0, 0.0) })));
+        let w: [Series<K>; N1] = std::array::from_fn(|i| {
+            Series(std::array::from_fn(|k| {
+                if k < self.known {
+                    self.x[k][i]
+                } else {
+                    C::new(0.0, 0.0)
+                }
+            }))
+        });
         let f = residual_on(self.system, &w, &self.moving, &self.patch);
         SVector::from_fn(|r, _| f[r].0[K - 1])
     }
 }
 
-impl<'a, S: System<N, N1> + ?Sized, const N: usize, const N1: usize> PathExpansion<N1> for SeriesExpansion<'a, S, N, N1> {
+impl<'a, S: System<N, N1> + ?Sized, const N: usize, const N1: usize> PathExpansion<N1>
+    for SeriesExpansion<'a, S, N, N1>
+{
     fn next_residual(&mut self) -> SVector<C, N1> {
         match self.known {
             1 => self.top_coefficient::<2>(),
@@ -53,7 +69,9 @@ impl<'a, S: System<N, N1> + ?Sized, const N: usize, const N1: usize> PathExpansi
     }
 }
 
-impl<'a, S: System<N, N1> + ?Sized, const N: usize, const N1: usize> SystemExpansion<N1, S::Coefficients<Affine>> for SeriesExpansion<'a, S, N, N1> {
+impl<'a, S: System<N, N1> + ?Sized, const N: usize, const N1: usize> SystemExpansion<N1, S::Coefficients<Affine>>
+    for SeriesExpansion<'a, S, N, N1>
+{
     fn restart(&mut self, w: &SVector<C, N1>, moving: S::Coefficients<Affine>) {
         self.x[0] = *w;
         self.known = 1;

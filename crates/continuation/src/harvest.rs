@@ -19,7 +19,9 @@ pub struct Harvest<const N: usize, S: Symmetry<N>> {
 
 impl<const N: usize, S: Symmetry<N>> Default for Harvest<N, S> {
     fn default() -> Self {
-        Harvest { points: SolutionSet::default() }
+        Harvest {
+            points: SolutionSet::default(),
+        }
     }
 }
 
@@ -111,7 +113,9 @@ fn track_all<S: System<N, N1>, const N: usize, const N1: usize>(
     progress: Option<&Progress>,
     effort: &mut Effort,
 ) -> Vec<Option<SVector<C, N>>> {
-    let (ends, skipped) = track_each(progress, indices, |&i| track_through(system, chain, gamma, starts[i], tracker));
+    let (ends, skipped) = track_each(progress, indices, |&i| {
+        track_through(system, chain, gamma, starts[i], tracker)
+    });
     effort.paths += indices.len() - skipped;
     effort.cancelled |= skipped > 0;
     ends
@@ -145,7 +149,16 @@ pub fn harvest_from<S: System<N, N1>, const N: usize, const N1: usize>(
     let progress = opts.progress.as_deref();
     let all: Vec<usize> = (0..starts.len()).collect();
     let gamma = first_gamma(rng);
-    let ends = track_all(system, &[start, target], gamma, starts, &all, &opts.tracker, progress, effort);
+    let ends = track_all(
+        system,
+        &[start, target],
+        gamma,
+        starts,
+        &all,
+        &opts.tracker,
+        progress,
+        effort,
+    );
     effort.rounds += 1;
     let points: Vec<SVector<C, N>> = ends.iter().flatten().copied().collect();
     let owner = first_occurrence::<S::Symmetry, N>(&points);
@@ -168,9 +181,23 @@ pub fn harvest_from<S: System<N, N1>, const N: usize, const N1: usize>(
     let first_round = effort.rounds;
     let mut failed_twice = Vec::new();
     if missing(harvest) && !suspects.is_empty() && opts.retries > 0 {
-        let again = track_all(system, &[start, target], gamma, starts, &suspects, &opts.tracker.cautious(), progress, effort);
+        let again = track_all(
+            system,
+            &[start, target],
+            gamma,
+            starts,
+            &suspects,
+            &opts.tracker.cautious(),
+            progress,
+            effort,
+        );
         effort.rounds += 1;
-        failed_twice = suspects.iter().zip(&again).filter(|(_, end)| end.is_none()).map(|(&i, _)| i).collect();
+        failed_twice = suspects
+            .iter()
+            .zip(&again)
+            .filter(|(_, end)| end.is_none())
+            .map(|(&i, _)| i)
+            .collect();
         again.into_iter().flatten().for_each(|z| harvest.add(z));
         complete(harvest);
     }
@@ -184,18 +211,44 @@ pub fn harvest_from<S: System<N, N1>, const N: usize, const N1: usize>(
         }
         let via = system.random_point(rng);
         let gamma = random_gamma(rng);
-        let ends = track_all(system, &[start, &via, target], gamma, starts, &all, &opts.tracker.cautious(), progress, effort);
+        let ends = track_all(
+            system,
+            &[start, &via, target],
+            gamma,
+            starts,
+            &all,
+            &opts.tracker.cautious(),
+            progress,
+            effort,
+        );
         effort.rounds += 1;
         ends.into_iter().flatten().for_each(|z| harvest.add(z));
         complete(harvest);
     }
-    if opts.extended_last_resort && expected.is_some() && missing(harvest) && !failed_twice.is_empty() && !cancelled(progress) {
+    if opts.extended_last_resort
+        && expected.is_some()
+        && missing(harvest)
+        && !failed_twice.is_empty()
+        && !cancelled(progress)
+    {
         // The last resort: paths that double precision cannot finish (towards huge
         // solutions, condition numbers of 1e18 to 1e21) finished in double-double
         // arithmetic, at a millisecond a step: only the paths that failed twice, when the
         // other rounds did not find what they missed.
-        let last_resort = TrackerOptions { extended_finish: true, ..opts.tracker.cautious() };
-        let ends = track_all(system, &[start, target], gamma, starts, &failed_twice, &last_resort, progress, effort);
+        let last_resort = TrackerOptions {
+            extended_finish: true,
+            ..opts.tracker.cautious()
+        };
+        let ends = track_all(
+            system,
+            &[start, target],
+            gamma,
+            starts,
+            &failed_twice,
+            &last_resort,
+            progress,
+            effort,
+        );
         effort.rounds += 1;
         ends.into_iter().flatten().for_each(|z| harvest.add(z));
         complete(harvest);

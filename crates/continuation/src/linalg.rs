@@ -23,7 +23,10 @@ pub struct Layout<const N: usize> {
 impl<const N: usize> Layout<N> {
     /// The matrix as it is, every entry possibly nonzero.
     pub fn dense() -> Self {
-        Layout { row: std::array::from_fn(|i| i), col: std::array::from_fn(|i| i) }
+        Layout {
+            row: std::array::from_fn(|i| i),
+            col: std::array::from_fn(|i| i),
+        }
     }
 
     /// The entry (r, c) of the system stored as the matrix `stored` of this layout.
@@ -47,14 +50,23 @@ pub struct Lu<const N: usize> {
 impl<const N: usize> Lu<N> {
     /// Factorise; None when a pivot is exactly zero or not finite.
     pub fn new(a: SMatrix<C, N, N>) -> Option<Self> {
-        let mut lu = Lu { lu: a, ..Lu::workspace(Layout::dense()) };
+        let mut lu = Lu {
+            lu: a,
+            ..Lu::workspace(Layout::dense())
+        };
         lu.factorise_in_place().then_some(lu)
     }
 
     /// Storage for `matrix_mut` and `factorise_in_place`: the tracker writes each Jacobian
     /// straight into it, which spares copying the matrix in and the factorisation out.
     pub fn workspace(layout: Layout<N>) -> Self {
-        Lu { lu: SMatrix::zeros(), perm: [0; N], inverse_pivots: [C::new(0.0, 0.0); N], source: [0; N], layout }
+        Lu {
+            lu: SMatrix::zeros(),
+            perm: [0; N],
+            inverse_pivots: [C::new(0.0, 0.0); N],
+            source: [0; N],
+            layout,
+        }
     }
 
     /// The matrix to factorise next, stored as the layout says.
@@ -139,7 +151,13 @@ impl<const N: usize> Lu<N> {
 /// and the elimination of column k from rows k+1..end (rows past `end` are zero in column
 /// k). False when the pivot is zero or not finite.
 #[inline(always)]
-fn eliminate<const N: usize>(data: &mut [C], perm: &mut [usize; N], inverse_pivots: &mut [C; N], k: usize, end: usize) -> bool {
+fn eliminate<const N: usize>(
+    data: &mut [C],
+    perm: &mut [usize; N],
+    inverse_pivots: &mut [C; N],
+    k: usize,
+    end: usize,
+) -> bool {
     let col_k = &data[k * N..k * N + end];
     let (mut p, mut best) = (k, col_k[k].norm_sqr());
     for (i, v) in col_k.iter().enumerate().skip(k + 1) {
@@ -198,7 +216,10 @@ mod tests {
             }
         });
         let b = SVector::<C, 5>::from_fn(|i, _| C::new(i as f64 - 1.5, 0.5));
-        let layout = Layout { row: [0, 2, 1, 3, 4], col: [2, 3, 4, 0, 1] };
+        let layout = Layout {
+            row: [0, 2, 1, 3, 4],
+            col: [2, 3, 4, 0, 1],
+        };
         let mut lu = Lu::workspace(layout);
         for r in 0..5 {
             for c in 0..5 {

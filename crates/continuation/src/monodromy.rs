@@ -27,7 +27,13 @@ pub struct MonodromyOptions {
 
 impl Default for MonodromyOptions {
     fn default() -> Self {
-        MonodromyOptions { stall_loops: 5, max_loops: 200, target: None, tracker: TrackerOptions::default().cautious(), progress: None }
+        MonodromyOptions {
+            stall_loops: 5,
+            max_loops: 200,
+            target: None,
+            tracker: TrackerOptions::default().cautious(),
+            progress: None,
+        }
     }
 }
 
@@ -56,8 +62,9 @@ pub fn monodromy<S: System<N, N1>, const N: usize, const N1: usize>(
         let p1 = system.random_point(rng);
         let p2 = system.random_point(rng);
         let chain = [base, &p1, &p2, base];
-        let (ends, skipped) =
-            track_each(opts.progress.as_deref(), known.points(), |z| track_through(system, &chain, C::from(1.0), *z, &opts.tracker));
+        let (ends, skipped) = track_each(opts.progress.as_deref(), known.points(), |z| {
+            track_through(system, &chain, C::from(1.0), *z, &opts.tracker)
+        });
         paths += known.len() - skipped;
         loops += 1;
         let added = known.extend(ends.into_iter().flatten());
@@ -67,5 +74,10 @@ pub fn monodromy<S: System<N, N1>, const N: usize, const N1: usize>(
         }
         stall = if added == 0 { stall + 1 } else { 0 };
     }
-    MonodromyResult { solutions: known.into_points(), loops, paths_tracked: paths, cancelled }
+    MonodromyResult {
+        solutions: known.into_points(),
+        loops,
+        paths_tracked: paths,
+        cancelled,
+    }
 }

@@ -13,7 +13,10 @@ use crate::linalg::{Layout, Lu};
 use crate::numbers::double_double::ComplexDD;
 use crate::numbers::series::Affine;
 use crate::precision::{polish_extended, track_extended, ExtendedSystem, EXTENDED_MAX_STEPS};
-use crate::system::{extended_parameter_derivative, extended_residual, extended_residual_and_jacobian, Parameters, System, SystemExpansion};
+use crate::system::{
+    extended_parameter_derivative, extended_residual, extended_residual_and_jacobian, Parameters, System,
+    SystemExpansion,
+};
 use crate::tracker::{refine, refine_extended, track_pade, Homotopy, PathStatus, TaylorHomotopy, TrackerOptions};
 use nalgebra::{SMatrix, SVector};
 use num_complex::Complex64 as C;
@@ -30,17 +33,38 @@ pub struct ParameterHomotopy<'a, S: System<N, N1>, const N: usize, const N1: usi
 impl<'a, S: System<N, N1>, const N: usize, const N1: usize> ParameterHomotopy<'a, S, N, N1> {
     /// The homotopy from `from` to `to` on the patch through the affine start point z0,
     /// with z0's homogeneous coordinates.
-    pub fn through(system: &'a S, from: &S::Params, to: &S::Params, gamma: C, z0: &SVector<C, N>) -> (Self, SVector<C, N1>) {
+    pub fn through(
+        system: &'a S,
+        from: &S::Params,
+        to: &S::Params,
+        gamma: C,
+        z0: &SVector<C, N>,
+    ) -> (Self, SVector<C, N1>) {
         assert_eq!(N1, N + 1, "the homogeneous coordinates are the unknowns and s");
         let w0 = SVector::<C, N1>::from_fn(|i, _| if i < N { z0[i] } else { C::from(1.0) });
         let patch = w0.map(|c| c.conj()) * C::from(1.0 / w0.norm_squared());
-        (ParameterHomotopy { system, start: from.clone(), direction: from.delta(to), gamma, patch }, w0)
+        (
+            ParameterHomotopy {
+                system,
+                start: from.clone(),
+                direction: from.delta(to),
+                gamma,
+                patch,
+            },
+            w0,
+        )
     }
 
     /// The homotopy from `from` to `to` on a given patch (the legs of an end game, which
     /// keep the patch of the path they continue).
     pub fn on_patch(system: &'a S, from: &S::Params, to: &S::Params, gamma: C, patch: SVector<C, N1>) -> Self {
-        ParameterHomotopy { system, start: from.clone(), direction: from.delta(to), gamma, patch }
+        ParameterHomotopy {
+            system,
+            start: from.clone(),
+            direction: from.delta(to),
+            gamma,
+            patch,
+        }
     }
 
     fn s(&self, t: f64) -> C {
@@ -59,17 +83,26 @@ impl<'a, S: System<N, N1>, const N: usize, const N1: usize> ParameterHomotopy<'a
 
     /// The parameters at t, moving with s: p(t) + (s - s(t)) dp.
     fn moving(&self, t: f64) -> S::Coefficients<Affine> {
-        self.system.coefficients(&self.params_at(t), &self.direction, |c0, c1| Affine { c0, c1 })
+        self.system
+            .coefficients(&self.params_at(t), &self.direction, |c0, c1| Affine { c0, c1 })
     }
 }
 
 impl<'a, S: System<N, N1>, const N: usize, const N1: usize> Homotopy<N1> for ParameterHomotopy<'a, S, N, N1> {
     fn residual_and_jacobian(&self, w: &SVector<C, N1>, t: f64) -> (SVector<C, N1>, SMatrix<C, N1, N1>) {
-        self.system.homogeneous_residual_and_jacobian(w, &self.params_at(t), &self.patch)
+        self.system
+            .homogeneous_residual_and_jacobian(w, &self.params_at(t), &self.patch)
     }
 
-    fn residual_and_jacobian_into(&self, w: &SVector<C, N1>, t: f64, f: &mut SVector<C, N1>, jac: &mut SMatrix<C, N1, N1>) {
-        self.system.homogeneous_residual_and_jacobian_into(w, &self.params_at(t), &self.patch, f, jac)
+    fn residual_and_jacobian_into(
+        &self,
+        w: &SVector<C, N1>,
+        t: f64,
+        f: &mut SVector<C, N1>,
+        jac: &mut SMatrix<C, N1, N1>,
+    ) {
+        self.system
+            .homogeneous_residual_and_jacobian_into(w, &self.params_at(t), &self.patch, f, jac)
     }
 
     fn jacobian_layout(&self) -> Layout<N1> {
@@ -81,7 +114,9 @@ impl<'a, S: System<N, N1>, const N: usize, const N1: usize> Homotopy<N1> for Par
     }
 
     fn t_derivative(&self, w: &SVector<C, N1>, t: f64) -> SVector<C, N1> {
-        self.system.homogeneous_parameter_derivative(w, &self.params_at(t), &self.direction) * self.ds_dt(t)
+        self.system
+            .homogeneous_parameter_derivative(w, &self.params_at(t), &self.direction)
+            * self.ds_dt(t)
     }
 
     /// The same formula on double-double numbers (the parameters at t stay doubles).
@@ -169,7 +204,12 @@ pub enum LegEnd<const N: usize> {
     AtInfinity(f64),
     /// The tracker stopped at time t, or the end point failed the residual test; with |s| / |w|
     /// where it stopped.
-    Failed { t: f64, status: PathStatus, residual: f64, at_infinity: f64 },
+    Failed {
+        t: f64,
+        status: PathStatus,
+        residual: f64,
+        at_infinity: f64,
+    },
 }
 
 /// Track z0 from `from` to `to` in projective coordinates on the patch through z0.
@@ -188,8 +228,11 @@ pub fn track_leg<S: System<N, N1>, const N: usize, const N1: usize>(
         // where it stopped, else (a point too inaccurate for Newton's method to converge
         // from) from the last point before its corrector first stagnated.
         let steps = opts.max_steps.min(EXTENDED_MAX_STEPS);
-        let dd = track_extended(&h, &res.z, res.t, EXTENDED_FIRST_STEP, steps)
-            .or_else(|| (res.healthy.1 < res.t).then(|| track_extended(&h, &res.healthy.0, res.healthy.1, EXTENDED_FIRST_STEP, steps)).flatten());
+        let dd = track_extended(&h, &res.z, res.t, EXTENDED_FIRST_STEP, steps).or_else(|| {
+            (res.healthy.1 < res.t)
+                .then(|| track_extended(&h, &res.healthy.0, res.healthy.1, EXTENDED_FIRST_STEP, steps))
+                .flatten()
+        });
         if let Some(w) = dd {
             (res.z, res.t, res.status, res.extended) = (w, 1.0, PathStatus::Success, true);
         }
@@ -197,7 +240,12 @@ pub fn track_leg<S: System<N, N1>, const N: usize, const N1: usize>(
     let finished = res.status == PathStatus::Success || res.t >= FINISH_BY_NEWTON_AFTER;
     let at_infinity = res.z[N].norm() / res.z.norm();
     if !finished {
-        return LegEnd::Failed { t: res.t, status: res.status, residual: f64::NAN, at_infinity };
+        return LegEnd::Failed {
+            t: res.t,
+            status: res.status,
+            residual: f64::NAN,
+            at_infinity,
+        };
     }
     if at_infinity < AT_INFINITY {
         return LegEnd::AtInfinity(at_infinity);
@@ -205,13 +253,20 @@ pub fn track_leg<S: System<N, N1>, const N: usize, const N1: usize>(
     let affine = |w: &SVector<C, N1>| SVector::<C, N>::from_fn(|i, _| w[i] / w[N]);
     // p(1) as the tracker saw it (start + 1 * direction, which may round differently from `to`)
     let end_params = h.params_at(1.0);
-    let at_target = AtParameters { system, params: &end_params };
+    let at_target = AtParameters {
+        system,
+        params: &end_params,
+    };
     // Near infinity the Jacobian may be too ill-conditioned for double precision (see
     // `precision`): the end point is polished with double-double Newton steps and kept as
     // it is, since affine Newton steps in double precision would move it by rounding; its
     // double-precision residual is only rounding-limited.
     let near_infinity = res.extended || at_infinity < NEAR_INFINITY;
-    let polished = if near_infinity { polish_extended(&h, &res.z, 1.0) } else { None };
+    let polished = if near_infinity {
+        polish_extended(&h, &res.z, 1.0)
+    } else {
+        None
+    };
     let (mut refined, bound) = match polished {
         // Newton's method converged quadratically in double-double arithmetic: a root is
         // there. At |z| ~ 1e6 the residual in doubles is only the rounding of terms of size
@@ -226,7 +281,10 @@ pub fn track_leg<S: System<N, N1>, const N: usize, const N1: usize>(
             let tracked = res.status == PathStatus::Success;
             let w = if tracked { res.z } else { refine(&h, res.z, 1.0, 30).0 };
             let iterations = if tracked { 4 } else { 30 };
-            (refine(&at_target, affine(&w), 1.0, iterations).0, if tracked { TRACKED_END_RESIDUAL } else { END_RESIDUAL })
+            (
+                refine(&at_target, affine(&w), 1.0, iterations).0,
+                if tracked { TRACKED_END_RESIDUAL } else { END_RESIDUAL },
+            )
         }
     };
     let mut residual = system.relative_residual(&refined, to);
@@ -247,7 +305,12 @@ pub fn track_leg<S: System<N, N1>, const N: usize, const N1: usize>(
         }
     }
     if residual > bound {
-        return LegEnd::Failed { t: res.t, status: res.status, residual, at_infinity };
+        return LegEnd::Failed {
+            t: res.t,
+            status: res.status,
+            residual,
+            at_infinity,
+        };
     }
     LegEnd::Finite(refined)
 }

@@ -44,7 +44,11 @@ fn norm<const N: usize>(v: &[ComplexDD; N]) -> f64 {
 
 /// Newton's method on H(., t) = 0 from z, requiring contraction at every iteration; the
 /// converged point rounded to doubles, or None.
-pub fn polish_extended<H: ExtendedSystem<N>, const N: usize>(h: &H, z: &SVector<C, N>, t: f64) -> Option<SVector<C, N>> {
+pub fn polish_extended<H: ExtendedSystem<N>, const N: usize>(
+    h: &H,
+    z: &SVector<C, N>,
+    t: f64,
+) -> Option<SVector<C, N>> {
     let mut w: [ComplexDD; N] = std::array::from_fn(|i| ComplexDD::new(z[i]));
     let mut previous = f64::INFINITY;
     for k in 1..=MAX_ITERATIONS {
@@ -88,7 +92,11 @@ fn to_doubles<const N: usize>(w: &[ComplexDD; N]) -> SVector<C, N> {
 
 /// Newton's method at fixed t in double-double arithmetic, contracting at every iteration:
 /// the converged point and the relative size of its first update.
-fn correct_extended<H: ExtendedSystem<N>, const N: usize>(h: &H, mut w: [ComplexDD; N], t: f64) -> Option<([ComplexDD; N], f64)> {
+fn correct_extended<H: ExtendedSystem<N>, const N: usize>(
+    h: &H,
+    mut w: [ComplexDD; N],
+    t: f64,
+) -> Option<([ComplexDD; N], f64)> {
     let (mut previous, mut first) = (f64::INFINITY, 0.0);
     for k in 1..=4 {
         let (f, jac) = h.extended_system(&w, t);
@@ -130,7 +138,13 @@ fn axpy<const N: usize>(w: &[ComplexDD; N], v: &[ComplexDD; N], a: f64) -> [Comp
 
 /// Classical Runge-Kutta 4 from (w, t) to t + dt, k1 the tangent at (w, t): the first
 /// step's predictor, before a second point of the path is known.
-fn runge_kutta_extended<H: ExtendedSystem<N>, const N: usize>(h: &H, w: &[ComplexDD; N], k1: &[ComplexDD; N], t: f64, dt: f64) -> Option<[ComplexDD; N]> {
+fn runge_kutta_extended<H: ExtendedSystem<N>, const N: usize>(
+    h: &H,
+    w: &[ComplexDD; N],
+    k1: &[ComplexDD; N],
+    t: f64,
+    dt: f64,
+) -> Option<[ComplexDD; N]> {
     let k2 = extended_tangent(h, &axpy(w, k1, 0.5 * dt), t + 0.5 * dt)?;
     let k3 = extended_tangent(h, &axpy(w, &k2, 0.5 * dt), t + 0.5 * dt)?;
     let k4 = extended_tangent(h, &axpy(w, &k3, dt), t + dt)?;
@@ -169,10 +183,20 @@ fn hermite_extended<const N: usize>(a: &PathPoint<N>, b: &PathPoint<N>, t: f64) 
 /// first step), double-double Newton corrector; the step follows the first update, whose
 /// size grows like the step's fourth power. Returns the point at t = 1 rounded to doubles,
 /// or None when the `max_steps` steps (accepted and rejected) run out or shrink below 1e-15.
-pub fn track_extended<H: ExtendedSystem<N>, const N: usize>(h: &H, z: &SVector<C, N>, t0: f64, initial_step: f64, max_steps: usize) -> Option<SVector<C, N>> {
+pub fn track_extended<H: ExtendedSystem<N>, const N: usize>(
+    h: &H,
+    z: &SVector<C, N>,
+    t0: f64,
+    initial_step: f64,
+    max_steps: usize,
+) -> Option<SVector<C, N>> {
     // the point where double precision stopped is only as accurate as its corrector was
     let w0 = correct_extended(h, to_dd(z), t0)?.0;
-    let mut here = PathPoint { w: w0, t: t0, tangent: extended_tangent(h, &w0, t0)? };
+    let mut here = PathPoint {
+        w: w0,
+        t: t0,
+        tangent: extended_tangent(h, &w0, t0)?,
+    };
     let mut before: Option<PathPoint<N>> = None;
     let mut step = initial_step.min(1.0 - t0);
     let mut steps = 0;
@@ -195,7 +219,11 @@ pub fn track_extended<H: ExtendedSystem<N>, const N: usize>(h: &H, z: &SVector<C
                     step = dt * factor;
                     let tangent = extended_tangent(h, &corrected, t_next)?;
                     before = Some(here);
-                    here = PathPoint { w: corrected, t: t_next, tangent };
+                    here = PathPoint {
+                        w: corrected,
+                        t: t_next,
+                        tangent,
+                    };
                     break;
                 }
                 _ => {

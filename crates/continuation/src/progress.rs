@@ -71,7 +71,11 @@ pub fn track_each<T: Sync, R: Send>(
     let ends: Vec<Result<Option<R>, ()>> = items
         .par_iter()
         .map(|item| {
-            let end = if progress.is_cancelled() { Err(()) } else { Ok(track(item)) };
+            let end = if progress.is_cancelled() {
+                Err(())
+            } else {
+                Ok(track(item))
+            };
             progress.finish();
             end
         })
@@ -94,13 +98,17 @@ mod tests {
         // the first path tracked cancels the call: every later one is skipped
         let tracked = AtomicUsize::new(0);
         let progress = Progress::new();
-        let (ends, skipped) = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap().install(|| {
-            track_each(Some(&progress), &items, |&i| {
-                tracked.fetch_add(1, Ordering::Relaxed);
-                progress.cancel();
-                Some(i)
-            })
-        });
+        let (ends, skipped) = rayon::ThreadPoolBuilder::new()
+            .num_threads(1)
+            .build()
+            .unwrap()
+            .install(|| {
+                track_each(Some(&progress), &items, |&i| {
+                    tracked.fetch_add(1, Ordering::Relaxed);
+                    progress.cancel();
+                    Some(i)
+                })
+            });
         assert!(skipped == 99 && progress.is_cancelled());
         assert_eq!(tracked.load(Ordering::Relaxed), 1);
         assert_eq!(ends.iter().flatten().count(), 1);
@@ -110,7 +118,10 @@ mod tests {
     #[test]
     fn without_a_handle_every_path_is_tracked() {
         let items = [1, 2, 3];
-        assert_eq!(track_each(None, &items, |&i| Some(i)), (vec![Some(1), Some(2), Some(3)], 0));
+        assert_eq!(
+            track_each(None, &items, |&i| Some(i)),
+            (vec![Some(1), Some(2), Some(3)], 0)
+        );
         assert!(!cancelled(None));
     }
 }

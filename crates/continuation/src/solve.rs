@@ -79,9 +79,24 @@ pub fn solve_to_the_end<S: System<N, N1>, const N: usize, const N1: usize>(
         let near = line.at(rho0);
         // P(rho0) is complex and generic: no conjugates, and every start solution has a
         // distinct nonsingular partner there
-        let options = HarvestOptions { real_target: false, extended_last_resort: false, first_rounds_only: false, ..harvest_options.clone() };
+        let options = HarvestOptions {
+            real_target: false,
+            extended_last_resort: false,
+            first_rounds_only: false,
+            ..harvest_options.clone()
+        };
         let (mut harvest, mut effort) = (Harvest::default(), Effort::default());
-        harvest_from(system, start, starts, &near, Some(starts.len()), &options, rng, &mut harvest, &mut effort);
+        harvest_from(
+            system,
+            start,
+            starts,
+            &near,
+            Some(starts.len()),
+            &options,
+            rng,
+            &mut harvest,
+            &mut effort,
+        );
         let points = harvest.points.into_points();
         let progress = harvest_options.progress.as_deref();
         let finish = |z: &SVector<C, N>, endgame_only: bool| finish_path(&line, rho0, z, endgame, endgame_only);
@@ -92,8 +107,12 @@ pub fn solve_to_the_end<S: System<N, N1>, const N: usize, const N1: usize>(
         // number one each (or a path that jumped): both go through the end game.
         let suspects: Vec<usize> = (0..ends.len())
             .filter(|&i| {
-                let Some(PathEnd::Finite { z, winding: 1 }) = &ends[i] else { return false };
-                ends.iter().enumerate().any(|(j, e)| j != i && matches!(e, Some(PathEnd::Finite { z: y, .. }) if same_solution::<S::Symmetry, N>(z, y)))
+                let Some(PathEnd::Finite { z, winding: 1 }) = &ends[i] else {
+                    return false;
+                };
+                ends.iter().enumerate().any(|(j, e)| {
+                    j != i && matches!(e, Some(PathEnd::Finite { z: y, .. }) if same_solution::<S::Symmetry, N>(z, y))
+                })
             })
             .collect();
         let (again, _) = track_each(progress, &suspects, |&i| Some(finish(&points[i], true)));
@@ -102,7 +121,10 @@ pub fn solve_to_the_end<S: System<N, N1>, const N: usize, const N1: usize>(
                 ends[i] = end;
             }
         }
-        let mut ends: Vec<PathEnd<N>> = ends.into_iter().map(|e| e.unwrap_or_else(|| PathEnd::Failed("cancelled".into()))).collect();
+        let mut ends: Vec<PathEnd<N>> = ends
+            .into_iter()
+            .map(|e| e.unwrap_or_else(|| PathEnd::Failed("cancelled".into())))
+            .collect();
         // Limits that fewer paths reach than their winding number, or that solve nothing: the
         // loops enclosed other points of the discriminant close to the target, all of them, so
         // that the estimates agreed without being a limit. Those paths again, and the paths that
@@ -114,14 +136,22 @@ pub fn solve_to_the_end<S: System<N, N1>, const N: usize, const N1: usize>(
             if inconsistent.is_empty() {
                 break;
             }
-            let smaller = EndgameOptions { first_loop: endgame.first_loop + 4 * retry, max_radii: endgame.max_radii + 4 * retry, ..*endgame };
-            let (again, _) = track_each(progress, &inconsistent, |&i| Some(finish_path(&line, rho0, &points[i], &smaller, true)));
+            let smaller = EndgameOptions {
+                first_loop: endgame.first_loop + 4 * retry,
+                max_radii: endgame.max_radii + 4 * retry,
+                ..*endgame
+            };
+            let (again, _) = track_each(progress, &inconsistent, |&i| {
+                Some(finish_path(&line, rho0, &points[i], &smaller, true))
+            });
             for (&i, end) in inconsistent.iter().zip(again) {
                 ends[i] = end.unwrap_or_else(|| PathEnd::Failed("cancelled".into()));
             }
         }
         for i in inconsistent_windings::<S::Symmetry, N>(&ends) {
-            let PathEnd::Finite { winding, .. } = ends[i] else { continue };
+            let PathEnd::Finite { winding, .. } = ends[i] else {
+                continue;
+            };
             ends[i] = PathEnd::Failed(format!("winding number {winding} at a limit that fewer paths reach"));
         }
         let unreached = starts.len().saturating_sub(points.len());
@@ -136,7 +166,11 @@ pub fn solve_to_the_end<S: System<N, N1>, const N: usize, const N1: usize>(
             break;
         }
         let again = along_a_ray(rng);
-        (effort.paths, effort.rounds, effort.cancelled) = (effort.paths + again.effort.paths, effort.rounds + again.effort.rounds, effort.cancelled | again.effort.cancelled);
+        (effort.paths, effort.rounds, effort.cancelled) = (
+            effort.paths + again.effort.paths,
+            effort.rounds + again.effort.rounds,
+            effort.cancelled | again.effort.cancelled,
+        );
         if failures(&again) < failures(&best) {
             best = again;
         }
@@ -154,12 +188,24 @@ const INCONSISTENT_RETRIES: usize = 2;
 /// A winding number c says that c paths cycle into one limit: the paths at a finite limit
 /// that fewer paths reach than its largest winding number.
 fn inconsistent_windings<Sym: Symmetry<N>, const N: usize>(ends: &[PathEnd<N>]) -> Vec<usize> {
-    let finite: Vec<(usize, SVector<C, N>, usize)> =
-        ends.iter().enumerate().filter_map(|(i, e)| if let PathEnd::Finite { z, winding } = e { Some((i, *z, *winding)) } else { None }).collect();
+    let finite: Vec<(usize, SVector<C, N>, usize)> = ends
+        .iter()
+        .enumerate()
+        .filter_map(|(i, e)| {
+            if let PathEnd::Finite { z, winding } = e {
+                Some((i, *z, *winding))
+            } else {
+                None
+            }
+        })
+        .collect();
     finite
         .iter()
         .filter(|(_, z, _)| {
-            let at: Vec<_> = finite.iter().filter(|(_, y, _)| same_solution::<Sym, N>(z, y)).collect();
+            let at: Vec<_> = finite
+                .iter()
+                .filter(|(_, y, _)| same_solution::<Sym, N>(z, y))
+                .collect();
             at.len() < at.iter().map(|(_, _, c)| *c).max().unwrap_or(1)
         })
         .map(|(i, _, _)| *i)
@@ -183,11 +229,19 @@ fn finish_path<S: System<N, N1>, const N: usize, const N1: usize>(
     if !endgame_only {
         if let Some(w) = line.leg(rho0, C::from(0.0), &w0, &patch) {
             if w[N].norm() > 1e-6 * w.norm() {
-                let at_target = AtParameters { system, params: &target };
+                let at_target = AtParameters {
+                    system,
+                    params: &target,
+                };
                 let (z, _) = refine(&at_target, affine(&w), 1.0, 4);
                 let (_, jacobian) = system.residual_and_jacobian(&z, &target);
-                if system.relative_residual(&z, &target) <= DIRECT_RESIDUAL && condition_number(&jacobian) <= WELL_CONDITIONED {
-                    return PathEnd::Finite { z: S::Symmetry::canonical(&z), winding: 1 };
+                if system.relative_residual(&z, &target) <= DIRECT_RESIDUAL
+                    && condition_number(&jacobian) <= WELL_CONDITIONED
+                {
+                    return PathEnd::Finite {
+                        z: S::Symmetry::canonical(&z),
+                        winding: 1,
+                    };
                 }
             }
         }
@@ -202,9 +256,14 @@ fn finish_path<S: System<N, N1>, const N: usize, const N1: usize>(
             // coefficients) the residual is no test: then the absolute one
             let absolute = system.residual_and_jacobian(&z, &target).0.norm();
             if !(residual <= LIMIT_RESIDUAL || absolute <= LIMIT_ABSOLUTE_RESIDUAL) {
-                return PathEnd::Failed(format!("the end game's limit is no solution (relative residual {residual:.1e})"));
+                return PathEnd::Failed(format!(
+                    "the end game's limit is no solution (relative residual {residual:.1e})"
+                ));
             }
-            PathEnd::Finite { z: S::Symmetry::canonical(&z), winding }
+            PathEnd::Finite {
+                z: S::Symmetry::canonical(&z),
+                winding,
+            }
         }
         Limit::AtInfinity { winding, confirmed, .. } => PathEnd::AtInfinity { winding, confirmed },
         Limit::Failed(why) => PathEnd::Failed(why),
@@ -220,7 +279,10 @@ pub enum EndKind<const N: usize> {
     Singular,
     /// A point of a set of solutions of this dimension; `tangent` spans its tangent space
     /// there (approximately: secants over a short distance).
-    PositiveDimensional { dimension: usize, tangent: Vec<SVector<C, N>> },
+    PositiveDimensional {
+        dimension: usize,
+        tangent: Vec<SVector<C, N>>,
+    },
 }
 
 /// Finite end points that are one point, and what that point is.
@@ -235,7 +297,11 @@ pub struct EndCluster<const N: usize> {
 }
 
 /// The finite ends clustered (modulo the symmetry) and classified.
-pub fn cluster_ends<S: System<N, N1>, const N: usize, const N1: usize>(system: &S, target: &S::Params, ends: &[PathEnd<N>]) -> Vec<EndCluster<N>> {
+pub fn cluster_ends<S: System<N, N1>, const N: usize, const N1: usize>(
+    system: &S,
+    target: &S::Params,
+    ends: &[PathEnd<N>],
+) -> Vec<EndCluster<N>> {
     let mut set = SolutionSet::<N, S::Symmetry>::default();
     let mut clusters: Vec<EndCluster<N>> = Vec::new();
     for end in ends {
@@ -245,7 +311,12 @@ pub fn cluster_ends<S: System<N, N1>, const N: usize, const N1: usize>(system: &
                 clusters[i].paths += 1;
                 clusters[i].winding = clusters[i].winding.max(*winding);
             }
-            None => clusters.push(EndCluster { point: *z, paths: 1, winding: *winding, kind: EndKind::Nonsingular }),
+            None => clusters.push(EndCluster {
+                point: *z,
+                paths: 1,
+                winding: *winding,
+                kind: EndKind::Nonsingular,
+            }),
         }
     }
     for cluster in &mut clusters {
@@ -254,7 +325,10 @@ pub fn cluster_ends<S: System<N, N1>, const N: usize, const N1: usize>(system: &
         if singular {
             let tangent = local_tangent(system, &cluster.point, target);
             cluster.kind = if !tangent.is_empty() {
-                EndKind::PositiveDimensional { dimension: tangent.len(), tangent }
+                EndKind::PositiveDimensional {
+                    dimension: tangent.len(),
+                    tangent,
+                }
             } else if cluster.paths > 1 || cluster.winding > 1 {
                 EndKind::Singular
             } else {
@@ -266,19 +340,32 @@ pub fn cluster_ends<S: System<N, N1>, const N: usize, const N1: usize>(system: &
 }
 
 /// Right singular vectors of the Jacobian at z, smallest singular value first.
-fn null_directions<S: System<N, N1>, const N: usize, const N1: usize>(system: &S, z: &SVector<C, N>, p: &S::Params) -> Vec<SVector<C, N>> {
+fn null_directions<S: System<N, N1>, const N: usize, const N1: usize>(
+    system: &S,
+    z: &SVector<C, N>,
+    p: &S::Params,
+) -> Vec<SVector<C, N>> {
     let (_, jacobian) = system.residual_and_jacobian(z, p);
     let svd = DMatrix::from_fn(N, N, |r, c| jacobian[(r, c)]).svd(false, true);
     let vt = svd.v_t.expect("requested");
     let mut order: Vec<usize> = (0..N).collect();
     order.sort_by(|&a, &b| svd.singular_values[a].total_cmp(&svd.singular_values[b]));
-    order.into_iter().map(|k| SVector::from_fn(|i, _| vt[(k, i)].conj())).collect()
+    order
+        .into_iter()
+        .map(|k| SVector::from_fn(|i, _| vt[(k, i)].conj()))
+        .collect()
 }
 
 /// Gauss-Newton on F(y) = 0 together with v_k^H (y - z) = offsets_k: a solution when the
 /// residual vanishes (the slice meets a set of solutions through z), None when it levels
 /// off above rounding (an isolated root: the slice misses it).
-fn on_slice<S: System<N, N1>, const N: usize, const N1: usize>(system: &S, z: &SVector<C, N>, p: &S::Params, directions: &[SVector<C, N>], offsets: &[C]) -> Option<SVector<C, N>> {
+fn on_slice<S: System<N, N1>, const N: usize, const N1: usize>(
+    system: &S,
+    z: &SVector<C, N>,
+    p: &S::Params,
+    directions: &[SVector<C, N>],
+    offsets: &[C],
+) -> Option<SVector<C, N>> {
     let d = directions.len();
     let mut y = *z;
     for (v, &o) in directions.iter().zip(offsets) {
@@ -287,11 +374,23 @@ fn on_slice<S: System<N, N1>, const N: usize, const N1: usize>(system: &S, z: &S
     let scale = 1.0 + z.norm();
     for _ in 0..40 {
         let (f, jacobian) = system.residual_and_jacobian(&y, p);
-        let residual = DVector::from_fn(N + d, |r, _| if r < N { f[r] } else { directions[r - N].dotc(&(y - z)) - offsets[r - N] });
+        let residual = DVector::from_fn(N + d, |r, _| {
+            if r < N {
+                f[r]
+            } else {
+                directions[r - N].dotc(&(y - z)) - offsets[r - N]
+            }
+        });
         if residual.norm() <= 1e-11 * scale && system.relative_residual(&y, p) <= 1e-11 {
             return Some(y);
         }
-        let augmented = DMatrix::from_fn(N + d, N, |r, c| if r < N { jacobian[(r, c)] } else { directions[r - N][c].conj() });
+        let augmented = DMatrix::from_fn(N + d, N, |r, c| {
+            if r < N {
+                jacobian[(r, c)]
+            } else {
+                directions[r - N][c].conj()
+            }
+        });
         let step = augmented.svd(true, true).solve(&(-residual), 1e-14).ok()?;
         if !step.iter().all(|c| c.re.is_finite() && c.im.is_finite()) {
             return None;
@@ -309,7 +408,11 @@ const SLICE_OFFSETS: [f64; 2] = [1e-4, 3e-4];
 /// (empty for an isolated root). Dimension d when slices along the d most singular
 /// directions at two distances meet solutions, as they do at a point of a d-dimensional
 /// set and do not at an isolated root.
-pub fn local_tangent<S: System<N, N1>, const N: usize, const N1: usize>(system: &S, z: &SVector<C, N>, p: &S::Params) -> Vec<SVector<C, N>> {
+pub fn local_tangent<S: System<N, N1>, const N: usize, const N1: usize>(
+    system: &S,
+    z: &SVector<C, N>,
+    p: &S::Params,
+) -> Vec<SVector<C, N>> {
     let directions = null_directions(system, z, p);
     let scale = 1.0 + z.norm();
     let mut tangent = Vec::new();
@@ -345,14 +448,21 @@ pub fn local_tangent<S: System<N, N1>, const N: usize, const N1: usize>(system: 
 
 /// A real point of the set of solutions through z, for real parameters: Gauss-Newton from
 /// the real part of z with minimum-norm steps (the Jacobian is rank-deficient along the set).
-pub fn real_point_near<S: System<N, N1>, const N: usize, const N1: usize>(system: &S, z: &SVector<C, N>, p: &S::Params) -> Option<SVector<C, N>> {
+pub fn real_point_near<S: System<N, N1>, const N: usize, const N1: usize>(
+    system: &S,
+    z: &SVector<C, N>,
+    p: &S::Params,
+) -> Option<SVector<C, N>> {
     let mut y = z.map(|c| C::from(c.re));
     for _ in 0..60 {
         let (f, jacobian) = system.residual_and_jacobian(&y, p);
         if system.relative_residual(&y, p) <= 1e-13 {
             return Some(S::Symmetry::canonical(&y));
         }
-        let (fr, jr) = (DVector::from_fn(N, |r, _| f[r].re), DMatrix::from_fn(N, N, |r, c| jacobian[(r, c)].re));
+        let (fr, jr) = (
+            DVector::from_fn(N, |r, _| f[r].re),
+            DMatrix::from_fn(N, N, |r, c| jacobian[(r, c)].re),
+        );
         let step = jr.svd(true, true).solve(&(-fr), 1e-9 * jacobian.norm()).ok()?;
         if !step.iter().all(|c| c.is_finite()) {
             return None;

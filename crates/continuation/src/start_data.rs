@@ -40,7 +40,12 @@ fn pack(v: &[C]) -> Vec<[f64; 2]> {
 }
 
 impl StartData {
-    pub fn from_system<P: FlatParameters, const N: usize>(seed: u64, loops: usize, paths: usize, system: &StartSystem<P, N>) -> Self {
+    pub fn from_system<P: FlatParameters, const N: usize>(
+        seed: u64,
+        loops: usize,
+        paths: usize,
+        system: &StartSystem<P, N>,
+    ) -> Self {
         StartData {
             seed,
             monodromy_loops: loops,
@@ -52,7 +57,8 @@ impl StartData {
 
     /// The solution set, or a message saying what does not fit.
     pub fn to_system<P: FlatParameters, const N: usize>(&self) -> Result<StartSystem<P, N>, String> {
-        let params = P::from_flat(&pairs(&self.params)).ok_or_else(|| format!("{} parameters do not fit the system", self.params.len()))?;
+        let params = P::from_flat(&pairs(&self.params))
+            .ok_or_else(|| format!("{} parameters do not fit the system", self.params.len()))?;
         let mut solutions = Vec::with_capacity(self.solutions.len());
         for s in &self.solutions {
             if s.len() != N {

@@ -55,7 +55,12 @@ pub trait System<const N: usize, const N1: usize>: Sync {
         Self: 'a;
 
     /// Each coefficient `make(c, dc)` from the entries c of p and dc of a direction dp.
-    fn coefficients<Q: Copy>(&self, p: &Self::Params, dp: &Self::Params, make: impl Fn(C, C) -> Q) -> Self::Coefficients<Q>;
+    fn coefficients<Q: Copy>(
+        &self,
+        p: &Self::Params,
+        dp: &Self::Params,
+        make: impl Fn(C, C) -> Q,
+    ) -> Self::Coefficients<Q>;
 
     /// The N homogeneous equations at w in entries 0..N; entry N, the patch, is the engine's
     /// (leave it zero).
@@ -73,13 +78,25 @@ pub trait System<const N: usize, const N1: usize>: Sync {
 
     /// The homogeneous residual (patch included) and its Jacobian, in the order of the
     /// equations and unknowns.
-    fn homogeneous_residual_and_jacobian(&self, w: &SVector<C, N1>, p: &Self::Params, patch: &SVector<C, N1>) -> (SVector<C, N1>, SMatrix<C, N1, N1>) {
+    fn homogeneous_residual_and_jacobian(
+        &self,
+        w: &SVector<C, N1>,
+        p: &Self::Params,
+        patch: &SVector<C, N1>,
+    ) -> (SVector<C, N1>, SMatrix<C, N1, N1>) {
         generic_residual_and_jacobian(self, w, p, patch)
     }
 
     /// The same written into `f` and `jac`, the Jacobian stored as `jacobian_layout` says:
     /// the tracker's inner loop.
-    fn homogeneous_residual_and_jacobian_into(&self, w: &SVector<C, N1>, p: &Self::Params, patch: &SVector<C, N1>, f: &mut SVector<C, N1>, jac: &mut SMatrix<C, N1, N1>) {
+    fn homogeneous_residual_and_jacobian_into(
+        &self,
+        w: &SVector<C, N1>,
+        p: &Self::Params,
+        patch: &SVector<C, N1>,
+        f: &mut SVector<C, N1>,
+        jac: &mut SMatrix<C, N1, N1>,
+    ) {
         (*f, *jac) = self.homogeneous_residual_and_jacobian(w, p, patch);
     }
 
@@ -101,7 +118,12 @@ pub trait System<const N: usize, const N1: usize>: Sync {
 
     /// The derivative of the homogeneous equations along the parameter direction dp (zero
     /// in the patch row).
-    fn homogeneous_parameter_derivative(&self, w: &SVector<C, N1>, p: &Self::Params, dp: &Self::Params) -> SVector<C, N1> {
+    fn homogeneous_parameter_derivative(
+        &self,
+        w: &SVector<C, N1>,
+        p: &Self::Params,
+        dp: &Self::Params,
+    ) -> SVector<C, N1> {
         generic_parameter_derivative(self, w, p, dp)
     }
 
@@ -117,7 +139,10 @@ pub trait System<const N: usize, const N1: usize>: Sync {
     fn residual_and_jacobian(&self, z: &SVector<C, N>, p: &Self::Params) -> (SVector<C, N>, SMatrix<C, N, N>) {
         let w = SVector::<C, N1>::from_fn(|i, _| if i < N { z[i] } else { C::new(1.0, 0.0) });
         let (f, jac) = generic_residual_and_jacobian(self, &w, p, &SVector::zeros());
-        (f.fixed_rows::<N>(0).into_owned(), jac.fixed_view::<N, N>(0, 0).into_owned())
+        (
+            f.fixed_rows::<N>(0).into_owned(),
+            jac.fixed_view::<N, N>(0, 0).into_owned(),
+        )
     }
 }
 
@@ -134,12 +159,22 @@ pub struct LinearUnknowns<const N: usize> {
 
 /// The affine Jacobian on a ring from the generic formula evaluated on jets: the default
 /// of `System::affine_jacobian_on`, and the reference for hand-written ones.
-pub fn jet_affine_jacobian<S, T, const N: usize, const N1: usize>(system: &S, z: &[T; N], p: &S::Coefficients<C>) -> [[T; N]; N]
+pub fn jet_affine_jacobian<S, T, const N: usize, const N1: usize>(
+    system: &S,
+    z: &[T; N],
+    p: &S::Coefficients<C>,
+) -> [[T; N]; N]
 where
     S: System<N, N1> + ?Sized,
     T: Ring + Mul<C, Output = T>,
 {
-    let w: [Jet<T, N>; N1] = std::array::from_fn(|i| if i < N { Jet::variable(z[i], i) } else { Jet::constant(C::new(1.0, 0.0)) });
+    let w: [Jet<T, N>; N1] = std::array::from_fn(|i| {
+        if i < N {
+            Jet::variable(z[i], i)
+        } else {
+            Jet::constant(C::new(1.0, 0.0))
+        }
+    });
     let f = system.equations(&w, p);
     std::array::from_fn(|k| std::array::from_fn(|row| f[row].d[k]))
 }
@@ -155,7 +190,12 @@ pub fn patch_equation<T: Ring, const N1: usize>(w: &[T; N1], patch: &SVector<C, 
 }
 
 /// The homogeneous residual (patch included) on a ring.
-pub fn residual_on<S, T, Q, const N: usize, const N1: usize>(system: &S, w: &[T; N1], p: &S::Coefficients<Q>, patch: &SVector<C, N1>) -> [T; N1]
+pub fn residual_on<S, T, Q, const N: usize, const N1: usize>(
+    system: &S,
+    w: &[T; N1],
+    p: &S::Coefficients<Q>,
+    patch: &SVector<C, N1>,
+) -> [T; N1]
 where
     S: System<N, N1> + ?Sized,
     T: Ring + Mul<Q, Output = T>,
@@ -167,7 +207,12 @@ where
 }
 
 /// Residual and Jacobian from the generic formula on series of two terms, one column each.
-pub fn generic_residual_and_jacobian<S, const N: usize, const N1: usize>(system: &S, w: &SVector<C, N1>, p: &S::Params, patch: &SVector<C, N1>) -> (SVector<C, N1>, SMatrix<C, N1, N1>)
+pub fn generic_residual_and_jacobian<S, const N: usize, const N1: usize>(
+    system: &S,
+    w: &SVector<C, N1>,
+    p: &S::Params,
+    patch: &SVector<C, N1>,
+) -> (SVector<C, N1>, SMatrix<C, N1, N1>)
 where
     S: System<N, N1> + ?Sized,
 {
@@ -175,7 +220,8 @@ where
     let mut f = SVector::<C, N1>::zeros();
     let mut jac = SMatrix::<C, N1, N1>::zeros();
     for k in 0..N1 {
-        let seeded: [Series<2>; N1] = std::array::from_fn(|i| Series::linear(w[i], C::new(if i == k { 1.0 } else { 0.0 }, 0.0)));
+        let seeded: [Series<2>; N1] =
+            std::array::from_fn(|i| Series::linear(w[i], C::new(if i == k { 1.0 } else { 0.0 }, 0.0)));
         let column = residual_on(system, &seeded, &fixed, patch);
         for r in 0..N1 {
             if k == 0 {
@@ -188,7 +234,12 @@ where
 }
 
 /// The derivative along dp from the generic formula, the parameters moving as p + u dp.
-pub fn generic_parameter_derivative<S, const N: usize, const N1: usize>(system: &S, w: &SVector<C, N1>, p: &S::Params, dp: &S::Params) -> SVector<C, N1>
+pub fn generic_parameter_derivative<S, const N: usize, const N1: usize>(
+    system: &S,
+    w: &SVector<C, N1>,
+    p: &S::Params,
+    dp: &S::Params,
+) -> SVector<C, N1>
 where
     S: System<N, N1> + ?Sized,
 {
@@ -199,7 +250,12 @@ where
 }
 
 /// The homogeneous residual evaluated in double-double arithmetic, rounded to doubles.
-pub fn extended_residual<S, const N: usize, const N1: usize>(system: &S, w: &SVector<C, N1>, p: &S::Params, patch: &SVector<C, N1>) -> SVector<C, N1>
+pub fn extended_residual<S, const N: usize, const N1: usize>(
+    system: &S,
+    w: &SVector<C, N1>,
+    p: &S::Params,
+    patch: &SVector<C, N1>,
+) -> SVector<C, N1>
 where
     S: System<N, N1> + ?Sized,
 {
@@ -211,15 +267,26 @@ where
 
 /// The homogeneous residual and its Jacobian (column-major) in double-double arithmetic,
 /// by dual numbers on the generic formula.
-pub fn extended_residual_and_jacobian<S, const N: usize, const N1: usize>(system: &S, w: &[ComplexDD; N1], p: &S::Params, patch: &SVector<C, N1>) -> ([ComplexDD; N1], [[ComplexDD; N1]; N1])
+pub fn extended_residual_and_jacobian<S, const N: usize, const N1: usize>(
+    system: &S,
+    w: &[ComplexDD; N1],
+    p: &S::Params,
+    patch: &SVector<C, N1>,
+) -> ([ComplexDD; N1], [[ComplexDD; N1]; N1])
 where
     S: System<N, N1> + ?Sized,
 {
     let zero = ComplexDD::new(C::new(0.0, 0.0));
-    let fixed = system.coefficients(p, p, |c0, _| Affine { c0, c1: C::new(0.0, 0.0) });
+    let fixed = system.coefficients(p, p, |c0, _| Affine {
+        c0,
+        c1: C::new(0.0, 0.0),
+    });
     let mut f = [zero; N1];
     let jac = std::array::from_fn(|k| {
-        let along: [DualDD; N1] = std::array::from_fn(|i| DualDD { v: w[i], d: if i == k { ComplexDD::new(C::new(1.0, 0.0)) } else { zero } });
+        let along: [DualDD; N1] = std::array::from_fn(|i| DualDD {
+            v: w[i],
+            d: if i == k { ComplexDD::new(C::new(1.0, 0.0)) } else { zero },
+        });
         let column = residual_on(system, &along, &fixed, patch);
         if k == 0 {
             f = column.map(|c| c.v);
@@ -231,7 +298,12 @@ where
 
 /// The derivative of the homogeneous equations along dp in double-double arithmetic, by
 /// dual numbers in the parameters (entry N, the patch's, is zero).
-pub fn extended_parameter_derivative<S, const N: usize, const N1: usize>(system: &S, w: &[ComplexDD; N1], p: &S::Params, dp: &S::Params) -> [ComplexDD; N1]
+pub fn extended_parameter_derivative<S, const N: usize, const N1: usize>(
+    system: &S,
+    w: &[ComplexDD; N1],
+    p: &S::Params,
+    dp: &S::Params,
+) -> [ComplexDD; N1]
 where
     S: System<N, N1> + ?Sized,
 {
@@ -243,7 +315,11 @@ where
 }
 
 /// The affine equations F(z; p) from the generic formula (the homogeneous ones at s = 1).
-pub fn affine_residual<S, const N: usize, const N1: usize>(system: &S, z: &SVector<C, N>, p: &S::Params) -> SVector<C, N>
+pub fn affine_residual<S, const N: usize, const N1: usize>(
+    system: &S,
+    z: &SVector<C, N>,
+    p: &S::Params,
+) -> SVector<C, N>
 where
     S: System<N, N1> + ?Sized,
 {

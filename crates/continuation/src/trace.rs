@@ -59,7 +59,12 @@ impl<P: Parameters, const N: usize> Parameters for CutParameters<P, N> {
     }
 
     fn delta(&self, to: &Self) -> Self {
-        CutParameters { t: to.t - self.t, base: self.base.delta(&to.base), direction: self.direction.delta(&to.direction), slice: to.slice - self.slice }
+        CutParameters {
+            t: to.t - self.t,
+            base: self.base.delta(&to.base),
+            direction: self.direction.delta(&to.direction),
+            slice: to.slice - self.slice,
+        }
     }
 }
 
@@ -131,12 +136,25 @@ where
     where
         Self: 'b;
 
-    fn coefficients<Q: Copy>(&self, p: &Self::Params, dp: &Self::Params, make: impl Fn(C, C) -> Q) -> Self::Coefficients<Q> {
+    fn coefficients<Q: Copy>(
+        &self,
+        p: &Self::Params,
+        dp: &Self::Params,
+        make: impl Fn(C, C) -> Q,
+    ) -> Self::Coefficients<Q> {
         let nodes = NODES.map(|mu| {
             let mu = C::from(mu);
-            self.system.coefficients(&p.base.shifted(&p.direction, mu), &dp.base.shifted(&dp.direction, mu), &make)
+            self.system.coefficients(
+                &p.base.shifted(&p.direction, mu),
+                &dp.base.shifted(&dp.direction, mu),
+                &make,
+            )
         });
-        CutCoefficients { t: make(p.t, dp.t), nodes, slice: std::array::from_fn(|k| make(p.slice[k], dp.slice[k])) }
+        CutCoefficients {
+            t: make(p.t, dp.t),
+            nodes,
+            slice: std::array::from_fn(|k| make(p.slice[k], dp.slice[k])),
+        }
     }
 
     fn equations<T: Ring + Mul<Q, Output = T>, Q: Copy>(&self, w: &[T; N3], p: &Self::Coefficients<Q>) -> [T; N3] {
@@ -163,7 +181,10 @@ where
     fn relative_residual(&self, z: &SVector<C, N2>, p: &Self::Params) -> f64 {
         let (inner, mu) = (SVector::<C, N>::from_fn(|i, _| z[i]), z[N]);
         let on_line = self.system.relative_residual(&inner, &p.base.shifted(&p.direction, mu));
-        let terms: Vec<C> = (0..N).filter(|&k| S::Symmetry::fixes(k)).map(|k| p.slice[k] * inner[k]).collect();
+        let terms: Vec<C> = (0..N)
+            .filter(|&k| S::Symmetry::fixes(k))
+            .map(|k| p.slice[k] * inner[k])
+            .collect();
         let value = mu * (terms.iter().sum::<C>() - 1.0) + p.t;
         // mu is of size one along the line (v is a whole random direction): where mu and t
         // vanish (the tested set) the equation is measured against that scale
@@ -175,17 +196,39 @@ where
     fn random_point(&self, rng: &mut ChaCha8Rng) -> Self::Params {
         let base = self.system.random_point(rng);
         let direction = self.system.random_point(rng).delta(&self.system.random_point(rng));
-        let slice = SVector::from_fn(|k, _| if S::Symmetry::fixes(k) { C::new(rng.gen_range(-1.0..1.0), rng.gen_range(-1.0..1.0)) } else { C::from(0.0) });
-        CutParameters { t: C::new(rng.gen_range(-1.0..1.0), rng.gen_range(-1.0..1.0)), base, direction, slice }
+        let slice = SVector::from_fn(|k, _| {
+            if S::Symmetry::fixes(k) {
+                C::new(rng.gen_range(-1.0..1.0), rng.gen_range(-1.0..1.0))
+            } else {
+                C::from(0.0)
+            }
+        });
+        CutParameters {
+            t: C::new(rng.gen_range(-1.0..1.0), rng.gen_range(-1.0..1.0)),
+            base,
+            direction,
+            slice,
+        }
     }
 
     /// From the system's own (fast) residual and Jacobian at the three nodes, by the same
     /// combination as `equations` (which stays the reference: see the tests).
-    fn homogeneous_residual_and_jacobian(&self, w: &SVector<C, N3>, p: &Self::Params, patch: &SVector<C, N3>) -> (SVector<C, N3>, SMatrix<C, N3, N3>) {
+    fn homogeneous_residual_and_jacobian(
+        &self,
+        w: &SVector<C, N3>,
+        p: &Self::Params,
+        patch: &SVector<C, N3>,
+    ) -> (SVector<C, N3>, SMatrix<C, N3, N3>) {
         assert!(N2 == N + 1 && N3 == N + 2, "the cut has the unknowns and mu");
         let (mu, s) = (w[N], w[N + 1]);
         let inner = SVector::<C, N1>::from_fn(|i, _| if i < N { w[i] } else { s });
-        let [(h0, j0), (h1, j1), (h2, j2)] = NODES.map(|node| self.system.homogeneous_residual_and_jacobian(&inner, &p.base.shifted(&p.direction, C::from(node)), &SVector::zeros()));
+        let [(h0, j0), (h1, j1), (h2, j2)] = NODES.map(|node| {
+            self.system.homogeneous_residual_and_jacobian(
+                &inner,
+                &p.base.shifted(&p.direction, C::from(node)),
+                &SVector::zeros(),
+            )
+        });
         let (d1, d2) = ((h1 - h2) * C::from(0.5), (h1 + h2) * C::from(0.5) - h0);
         let (jd1, jd2) = ((j1 - j2) * C::from(0.5), (j1 + j2) * C::from(0.5) - j0);
         let (ss, smu, mumu) = (s * s, s * mu, mu * mu);
@@ -215,7 +258,11 @@ where
         (f, jac)
     }
 
-    fn expansion<'b>(&'b self, patch: &SVector<C, N3>, moving: Self::Coefficients<Affine>) -> SeriesExpansion<'b, Self, N2, N3> {
+    fn expansion<'b>(
+        &'b self,
+        patch: &SVector<C, N3>,
+        moving: Self::Coefficients<Affine>,
+    ) -> SeriesExpansion<'b, Self, N2, N3> {
         SeriesExpansion::new(self, patch, moving)
     }
 }
@@ -279,10 +326,16 @@ where
     base.base = params.clone();
     let at = |t: C| CutParameters { t, ..base.clone() };
     let t1 = C::from_polar(1.0, rng.gen_range(0.0..std::f64::consts::TAU));
-    let lifted: Vec<SVector<C, N2>> = solutions.iter().map(|z| SVector::from_fn(|i, _| if i < N { z[i] } else { C::from(0.0) })).collect();
+    let lifted: Vec<SVector<C, N2>> = solutions
+        .iter()
+        .map(|z| SVector::from_fn(|i, _| if i < N { z[i] } else { C::from(0.0) }))
+        .collect();
 
     // The tested set at t1, and the rest of the cut there by monodromy.
-    let seeds: Vec<SVector<C, N2>> = carry::<Cut<S, N, N1>, N2, N3>(&cut, &lifted, &at(C::from(0.0)), &at(t1), opts).into_iter().flatten().collect();
+    let seeds: Vec<SVector<C, N2>> = carry::<Cut<S, N, N1>, N2, N3>(&cut, &lifted, &at(C::from(0.0)), &at(t1), opts)
+        .into_iter()
+        .flatten()
+        .collect();
     let found = monodromy::<Cut<S, N, N1>, N2, N3>(&cut, &at(t1), seeds, &mut rng, opts);
     if found.cancelled {
         return Err("cancelled".into());
@@ -301,11 +354,20 @@ where
     }
     let paths = found.paths_tracked + solutions.len() + 2 * found.solutions.len();
 
-    let fixed: Vec<usize> = (0..N2).filter(|&k| <CutSymmetry<S::Symmetry, N> as Symmetry<N2>>::fixes(k)).collect();
-    let trace = |level: &[SVector<C, N2>]| DVector::from_fn(fixed.len(), |c, _| level.iter().map(|w| w[fixed[c]]).sum::<C>());
-    let size = |level: &[SVector<C, N2>]| level.iter().map(|w| fixed.iter().map(|&k| w[k].norm()).sum::<f64>()).sum::<f64>();
+    let fixed: Vec<usize> = (0..N2)
+        .filter(|&k| <CutSymmetry<S::Symmetry, N> as Symmetry<N2>>::fixes(k))
+        .collect();
+    let trace =
+        |level: &[SVector<C, N2>]| DVector::from_fn(fixed.len(), |c, _| level.iter().map(|w| w[fixed[c]]).sum::<C>());
+    let size = |level: &[SVector<C, N2>]| {
+        level
+            .iter()
+            .map(|w| fixed.iter().map(|&k| w[k].norm()).sum::<f64>())
+            .sum::<f64>()
+    };
     let scale = size(&levels[0]).max(size(&found.solutions)).max(size(&levels[1]));
-    let value = (trace(&found.solutions) - (trace(&levels[0]) + trace(&levels[1])) * C::from(0.5)).norm() / scale.max(1e-300);
+    let value =
+        (trace(&found.solutions) - (trace(&levels[0]) + trace(&levels[1])) * C::from(0.5)).norm() / scale.max(1e-300);
 
     // At t = 0 the cut is the hyperplane's points and mu = 0: those must be the tested set.
     let mut tested = SolutionSet::<N, S::Symmetry>::default();
@@ -315,5 +377,12 @@ where
         .filter(|w| w[N].norm() <= 1e-8 * (1.0 + w.norm()))
         .filter(|w| tested.find(&SVector::from_fn(|i, _| w[i])).is_none())
         .count();
-    Ok(TraceTest { solutions: solutions.len(), cut: found.solutions.len(), monodromy_loops: found.loops, paths_tracked: paths, value, missing })
+    Ok(TraceTest {
+        solutions: solutions.len(),
+        cut: found.solutions.len(),
+        monodromy_loops: found.loops,
+        paths_tracked: paths,
+        value,
+        missing,
+    })
 }

@@ -204,7 +204,11 @@ fn correct<H: Homotopy<N>, const N: usize>(
             return Correction::Failed;
         }
         if k > 1 && size > 0.25 * previous {
-            return if previous < NOISE_FLOOR { Correction::Stagnated } else { Correction::Failed };
+            return if previous < NOISE_FLOOR {
+                Correction::Stagnated
+            } else {
+                Correction::Failed
+            };
         }
         // Converged when this update is below the tolerance, or when Newton's quadratic
         // convergence (next update ~ size^2 / previous^2 * size) puts the error of the
@@ -218,7 +222,13 @@ fn correct<H: Homotopy<N>, const N: usize>(
     Correction::Failed
 }
 
-fn runge_kutta<H: Homotopy<N>, const N: usize>(h: &H, z: &SVector<C, N>, dz: &SVector<C, N>, t: f64, t_next: f64) -> Option<SVector<C, N>> {
+fn runge_kutta<H: Homotopy<N>, const N: usize>(
+    h: &H,
+    z: &SVector<C, N>,
+    dz: &SVector<C, N>,
+    t: f64,
+    t_next: f64,
+) -> Option<SVector<C, N>> {
     let dt = t_next - t;
     let half = C::from(0.5 * dt);
     let k2 = tangent(h, &(z + dz * half), t + 0.5 * dt)?;
@@ -250,8 +260,14 @@ fn track_with<H: Homotopy<N>, S, const N: usize>(
     let mut extended = false;
     let (mut stagnations, mut extended_steps, mut ever_extended) = (0usize, 0usize, false);
     let mut healthy: Option<(SVector<C, N>, f64)> = None;
-    let finish = |z, t, status, a, r, extended, healthy: Option<(SVector<C, N>, f64)>| {
-        PathResult { z, t, status, accepted_steps: a, rejected_steps: r, extended, healthy: healthy.unwrap_or((z, t)) }
+    let finish = |z, t, status, a, r, extended, healthy: Option<(SVector<C, N>, f64)>| PathResult {
+        z,
+        t,
+        status,
+        accepted_steps: a,
+        rejected_steps: r,
+        extended,
+        healthy: healthy.unwrap_or((z, t)),
     };
     let mut lu = Lu::workspace(h.jacobian_layout());
     h.residual_and_jacobian_into(&z0, 0.0, &mut SVector::zeros(), lu.matrix_mut());
@@ -264,7 +280,15 @@ fn track_with<H: Homotopy<N>, S, const N: usize>(
 
     while t < 1.0 {
         if accepted + rejected >= opts.max_steps {
-            return finish(z, t, PathStatus::TooManySteps, accepted, rejected, ever_extended, healthy);
+            return finish(
+                z,
+                t,
+                PathStatus::TooManySteps,
+                accepted,
+                rejected,
+                ever_extended,
+                healthy,
+            );
         }
         let t_next = if step >= 1.0 - t { 1.0 } else { t + step };
         let dt = t_next - t;
@@ -274,8 +298,11 @@ fn track_with<H: Homotopy<N>, S, const N: usize>(
             None => Correction::Failed,
         };
         match outcome {
-            Correction::Stagnated if !extended && stagnations + 1 >= STAGNATIONS_BEFORE_EXTENDED
-                && h.extended_residual(&z, t).is_some() => {
+            Correction::Stagnated
+                if !extended
+                    && stagnations + 1 >= STAGNATIONS_BEFORE_EXTENDED
+                    && h.extended_residual(&z, t).is_some() =>
+            {
                 // the same step again, with accurate residuals
                 rejected += 1;
                 (extended, ever_extended) = (true, true);
@@ -290,7 +317,15 @@ fn track_with<H: Homotopy<N>, S, const N: usize>(
                     }
                 }
                 if zc.norm() > opts.divergence_norm {
-                    return finish(zc, t_next, PathStatus::Diverged, accepted + 1, rejected, ever_extended, healthy);
+                    return finish(
+                        zc,
+                        t_next,
+                        PathStatus::Diverged,
+                        accepted + 1,
+                        rejected,
+                        ever_extended,
+                        healthy,
+                    );
                 }
                 prepared = prepare(&zc, t_next, &lu);
                 (t, z) = (t_next, zc);
@@ -306,7 +341,11 @@ fn track_with<H: Homotopy<N>, S, const N: usize>(
                 rejected += 1;
                 step = dt * 0.5;
                 if step < opts.min_step {
-                    let status = if predicted.is_none() { PathStatus::SingularJacobian } else { PathStatus::StepSizeTooSmall };
+                    let status = if predicted.is_none() {
+                        PathStatus::SingularJacobian
+                    } else {
+                        PathStatus::StepSizeTooSmall
+                    };
                     return finish(z, t, status, accepted, rejected, ever_extended, healthy);
                 }
             }
@@ -321,7 +360,14 @@ fn track_with<H: Homotopy<N>, S, const N: usize>(
 /// 5 times as many steps and was slower). Works for any homotopy.
 pub fn track<H: Homotopy<N>, const N: usize>(h: &H, z0: SVector<C, N>, opts: &TrackerOptions) -> PathResult<N> {
     let tangent_at = |z: &SVector<C, N>, t: f64, lu: &Lu<N>| lu.solve(&(-h.t_derivative(z, t)));
-    track_with(h, z0, opts, tangent_at, |dz, z, t, t_next| runge_kutta(h, z, dz, t, t_next), |_| opts.initial_step)
+    track_with(
+        h,
+        z0,
+        opts,
+        tangent_at,
+        |dz, z, t, t_next| runge_kutta(h, z, dz, t, t_next),
+        |_| opts.initial_step,
+    )
 }
 
 /// Taylor coefficients x_0 = z, x_1, .., x_4 of the path through (z, t) in the homotopy's
@@ -368,10 +414,16 @@ pub fn pade_prediction<const N: usize>(x: &[SVector<C, N>; 5], u: C) -> SVector<
 /// factorisation per step instead of the three of Runge-Kutta's extra stages, and a rejected
 /// step retries from the same coefficients. With the same tolerances it takes about a third
 /// fewer steps than Runge-Kutta 4 on the parameter homotopies it was measured on (10 to 14 unknowns).
-pub fn track_pade<H: TaylorHomotopy<N>, const N: usize>(h: &H, z0: SVector<C, N>, opts: &TrackerOptions) -> PathResult<N> {
+pub fn track_pade<H: TaylorHomotopy<N>, const N: usize>(
+    h: &H,
+    z0: SVector<C, N>,
+    opts: &TrackerOptions,
+) -> PathResult<N> {
     let mut expansion = h.new_expansion();
     let expand = |z: &SVector<C, N>, t: f64, lu: &Lu<N>| taylor_coefficients(h, &mut expansion, z, t, lu);
-    let predict = |x: &[SVector<C, N>; 5], _: &SVector<C, N>, t, t_next: f64| Some(pade_prediction(x, h.local_step(t, t_next - t)));
+    let predict = |x: &[SVector<C, N>; 5], _: &SVector<C, N>, t, t_next: f64| {
+        Some(pade_prediction(x, h.local_step(t, t_next - t)))
+    };
     track_with(h, z0, opts, expand, predict, |x| taylor_first_step(h, x, opts))
 }
 
@@ -379,7 +431,11 @@ pub fn track_pade<H: TaylorHomotopy<N>, const N: usize>(h: &H, z0: SVector<C, N>
 /// target predictor error, |x_4| |u|^4 = target (1 + |z|), converted from u to t, within
 /// [initial_step, max_step]. A fixed first step would spend three or four steps doubling up
 /// to the size a smooth path allows; a path that needs smaller steps starts as before.
-fn taylor_first_step<H: TaylorHomotopy<N>, const N: usize>(h: &H, x: &[SVector<C, N>; 5], opts: &TrackerOptions) -> f64 {
+fn taylor_first_step<H: TaylorHomotopy<N>, const N: usize>(
+    h: &H,
+    x: &[SVector<C, N>; 5],
+    opts: &TrackerOptions,
+) -> f64 {
     let probe = opts.initial_step;
     let speed = h.local_step(0.0, probe).norm() / probe;
     let u = (opts.target_predictor_error * (1.0 + x[0].norm()) / x[4].norm()).powf(0.25);
@@ -393,20 +449,40 @@ fn taylor_first_step<H: TaylorHomotopy<N>, const N: usize>(h: &H, x: &[SVector<C
 /// Newton refinement of a point of H(., t) = 0 to (near) machine precision. Keeps the
 /// iterate of smallest residual, so an ill-conditioned point is never made worse.
 /// Returns the refined point and its residual norm.
-pub fn refine<H: Homotopy<N>, const N: usize>(h: &H, z: SVector<C, N>, t: f64, iterations: usize) -> (SVector<C, N>, f64) {
+pub fn refine<H: Homotopy<N>, const N: usize>(
+    h: &H,
+    z: SVector<C, N>,
+    t: f64,
+    iterations: usize,
+) -> (SVector<C, N>, f64) {
     refine_with(h, z, t, iterations, false)
 }
 
 /// `refine` with the residuals in extended precision where the homotopy offers it: for end
 /// points where double-precision residuals are mostly rounding (see `extended`).
-pub fn refine_extended<H: Homotopy<N>, const N: usize>(h: &H, z: SVector<C, N>, t: f64, iterations: usize) -> (SVector<C, N>, f64) {
+pub fn refine_extended<H: Homotopy<N>, const N: usize>(
+    h: &H,
+    z: SVector<C, N>,
+    t: f64,
+    iterations: usize,
+) -> (SVector<C, N>, f64) {
     refine_with(h, z, t, iterations, true)
 }
 
-fn refine_with<H: Homotopy<N>, const N: usize>(h: &H, z: SVector<C, N>, t: f64, iterations: usize, extended: bool) -> (SVector<C, N>, f64) {
+fn refine_with<H: Homotopy<N>, const N: usize>(
+    h: &H,
+    z: SVector<C, N>,
+    t: f64,
+    iterations: usize,
+    extended: bool,
+) -> (SVector<C, N>, f64) {
     let evaluate = |z: &SVector<C, N>| {
         let (f, jac) = h.residual_and_jacobian(z, t);
-        let f = if extended { h.extended_residual(z, t).unwrap_or(f) } else { f };
+        let f = if extended {
+            h.extended_residual(z, t).unwrap_or(f)
+        } else {
+            f
+        };
         (f, jac)
     };
     let (mut f, mut jac) = evaluate(&z);
@@ -443,7 +519,9 @@ fn refine_with<H: Homotopy<N>, const N: usize>(h: &H, z: SVector<C, N>, t: f64, 
 pub fn condition_number<const N: usize>(jac: &SMatrix<C, N, N>) -> f64 {
     let inf_norm = |m: &SMatrix<C, N, N>| {
         // |c| as sqrt(re^2 + im^2): Complex::norm's overflow-safe hypot is several times slower
-        (0..N).map(|i| (0..N).map(|j| m[(i, j)].norm_sqr().sqrt()).sum::<f64>()).fold(0.0, f64::max)
+        (0..N)
+            .map(|i| (0..N).map(|j| m[(i, j)].norm_sqr().sqrt()).sum::<f64>())
+            .fold(0.0, f64::max)
     };
     match Lu::new(*jac) {
         Some(lu) => inf_norm(jac) * inf_norm(&lu.inverse()),
@@ -478,13 +556,23 @@ mod tests {
     #[test]
     fn refine_stops_where_the_updates_reach_rounding() {
         // a simple root 1e-8 away: two updates reach it, the third evaluation only confirms
-        let simple = Counted { multiplicity: 1, evaluations: AtomicUsize::new(0) };
+        let simple = Counted {
+            multiplicity: 1,
+            evaluations: AtomicUsize::new(0),
+        };
         let (z, residual) = refine(&simple, SVector::from([C::new(1.0 + 1e-8, 1e-8)]), 1.0, 30);
         assert!((z[0] - 1.0).norm() < 1e-15 && residual < 1e-15);
-        assert!(simple.evaluations.load(Ordering::Relaxed) <= 3, "{} evaluations", simple.evaluations.load(Ordering::Relaxed));
+        assert!(
+            simple.evaluations.load(Ordering::Relaxed) <= 3,
+            "{} evaluations",
+            simple.evaluations.load(Ordering::Relaxed)
+        );
         // a double root: Newton halves the error at each update, and the loop ends at the
         // first update below ROUNDING_UPDATE (24 updates) instead of going on to 1e-15 (36)
-        let double = Counted { multiplicity: 2, evaluations: AtomicUsize::new(0) };
+        let double = Counted {
+            multiplicity: 2,
+            evaluations: AtomicUsize::new(0),
+        };
         let (z, _) = refine(&double, SVector::from([C::new(1.0 + 1e-4, 0.0)]), 1.0, 200);
         assert!((z[0] - 1.0).norm() < 1e-10);
         let used = double.evaluations.load(Ordering::Relaxed);

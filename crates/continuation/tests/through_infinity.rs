@@ -50,7 +50,8 @@ impl System<2, 3> for Reciprocal {
 
     fn relative_residual(&self, z: &SVector<C, 2>, p: &D) -> f64 {
         let (x, l) = (z[0], z[1]);
-        ((l * x - 1.0).norm() / (l.norm() * x.norm() + 1.0)).max((x * x - p.0).norm() / (x.norm_sqr() + p.0.norm()).max(1e-300))
+        ((l * x - 1.0).norm() / (l.norm() * x.norm() + 1.0))
+            .max((x * x - p.0).norm() / (x.norm_sqr() + p.0.norm()).max(1e-300))
     }
 
     fn random_point(&self, rng: &mut ChaCha8Rng) -> D {
@@ -58,7 +59,10 @@ impl System<2, 3> for Reciprocal {
     }
 
     fn linear_unknowns(&self) -> Option<LinearUnknowns<2>> {
-        self.declared.then(|| LinearUnknowns { unknowns: 1..2, in_equation: [true, false] })
+        self.declared.then(|| LinearUnknowns {
+            unknowns: 1..2,
+            in_equation: [true, false],
+        })
     }
 
     fn expansion<'a>(&'a self, patch: &SVector<C, 3>, moving: Affine) -> SeriesExpansion<'a, Self, 2, 3> {
@@ -72,10 +76,14 @@ fn the_neighbour_through_infinity_is_found_in_the_chart_of_the_linear_unknowns()
         let d = D(C::new(root * root, 0.0));
         let a = SVector::from([C::new(root, 0.0), C::new(1.0 / root, 0.0)]);
         let b = -a;
-        let near = |roots: &[SVector<C, 2>], z: &SVector<C, 2>| roots.iter().any(|r| (r - z).norm() <= 1e-12 * z.norm());
+        let near =
+            |roots: &[SVector<C, 2>], z: &SVector<C, 2>| roots.iter().any(|r| (r - z).norm() <= 1e-12 * z.norm());
         let found = roots_near(&Reciprocal { declared: true }, &a, &d);
         assert!(near(&found, &a) && near(&found, &b), "root {root:e}: {found:?}");
         let affine_only = roots_near(&Reciprocal { declared: false }, &a, &d);
-        assert!(near(&affine_only, &a) && !near(&affine_only, &b), "root {root:e}: {affine_only:?}");
+        assert!(
+            near(&affine_only, &a) && !near(&affine_only, &b),
+            "root {root:e}: {affine_only:?}"
+        );
     }
 }

@@ -6,13 +6,13 @@
 use continuation::endpoints::{NoSymmetry, SolutionSet};
 use continuation::expansion::SeriesExpansion;
 use continuation::harvest::{harvest_from, Effort, Harvest, HarvestOptions};
+use continuation::linalg::{Layout, Lu};
 use continuation::monodromy::{monodromy, MonodromyOptions};
 use continuation::numbers::series::Affine;
 use continuation::numbers::Ring;
 use continuation::parameter_homotopy::ParameterHomotopy;
 use continuation::system::{Parameters, System, SystemExpansion};
 use continuation::tracker::{taylor_coefficients, Homotopy, PathExpansion, TaylorHomotopy, TrackerOptions};
-use continuation::linalg::{Layout, Lu};
 use nalgebra::{SMatrix, SVector};
 use num_complex::Complex64 as C;
 use rand::{Rng, SeedableRng};
@@ -50,7 +50,11 @@ impl System<2, 3> for TwoQuadrics {
     fn equations<T: Ring + Mul<Q, Output = T>, Q: Copy>(&self, w: &[T; 3], p: &[Q; 2]) -> [T; 3] {
         let (x, y, s) = (w[0], w[1], w[2]);
         let s2 = s * s;
-        [x * x + y * y - s2 * p[0], x * y - s2 * p[1], T::constant(C::new(0.0, 0.0))]
+        [
+            x * x + y * y - s2 * p[0],
+            x * y - s2 * p[1],
+            T::constant(C::new(0.0, 0.0)),
+        ]
     }
 
     fn relative_residual(&self, z: &SVector<C, 2>, p: &AB) -> f64 {
@@ -99,7 +103,12 @@ fn the_jacobian_from_the_formula_matches_finite_differences() {
         let (g, _) = TwoQuadrics.homogeneous_residual_and_jacobian(&shifted, &p, &patch);
         for r in 0..3 {
             let fd = (g[r] - f[r]) / h;
-            assert!((fd - jac[(r, c)]).norm() < 1e-6, "entry ({r}, {c}): {} against {}", jac[(r, c)], fd);
+            assert!(
+                (fd - jac[(r, c)]).norm() < 1e-6,
+                "entry ({r}, {c}): {} against {}",
+                jac[(r, c)],
+                fd
+            );
         }
     }
     // the patch row is the engine's: patch . w - 1
@@ -137,12 +146,25 @@ fn the_path_series_predicts_the_path() {
         let taylor = x[0] + (x[1] + (x[2] + (x[3] + x[4] * u) * u) * u) * u;
         // the exact point at t = dt, in affine coordinates, is the closed-form root nearest to z0
         let p = h.params_at(dt);
-        let exact = closed_form(&p).into_iter().min_by(|a, b| (a - z0).norm().total_cmp(&(b - z0).norm())).unwrap();
+        let exact = closed_form(&p)
+            .into_iter()
+            .min_by(|a, b| (a - z0).norm().total_cmp(&(b - z0).norm()))
+            .unwrap();
         let affine = SVector::<C, 2>::from([taylor[0] / taylor[2], taylor[1] / taylor[2]]);
-        assert!((affine - exact).norm() < 50.0 * dt.powi(5), "step {dt}: error {:.1e}", (affine - exact).norm());
+        assert!(
+            (affine - exact).norm() < 50.0 * dt.powi(5),
+            "step {dt}: error {:.1e}",
+            (affine - exact).norm()
+        );
     }
     // the expansion restarts cleanly at another point
-    expansion.restart(&w0, [Affine { c0: C::from(1.0), c1: C::from(0.0) }; 2]);
+    expansion.restart(
+        &w0,
+        [Affine {
+            c0: C::from(1.0),
+            c1: C::from(0.0),
+        }; 2],
+    );
     let _ = expansion.next_residual();
 }
 
@@ -158,8 +180,25 @@ fn monodromy_and_parameter_homotopy_find_the_four_solutions() {
     // a real target: a + 2b > 0 > a - 2b, two conjugate pairs
     let target = AB([C::from(1.0), C::from(0.8)]);
     let (mut harvest, mut effort) = (Harvest::<2, NoSymmetry>::default(), Effort::default());
-    let harvest_opts = HarvestOptions { tracker: TrackerOptions::default(), retries: 3, real_target: true, progress: None, extended_last_resort: false, first_rounds_only: false };
-    harvest_from::<TwoQuadrics, 2, 3>(&TwoQuadrics, &base, &found.solutions, &target, Some(4), &harvest_opts, &mut rng, &mut harvest, &mut effort);
+    let harvest_opts = HarvestOptions {
+        tracker: TrackerOptions::default(),
+        retries: 3,
+        real_target: true,
+        progress: None,
+        extended_last_resort: false,
+        first_rounds_only: false,
+    };
+    harvest_from::<TwoQuadrics, 2, 3>(
+        &TwoQuadrics,
+        &base,
+        &found.solutions,
+        &target,
+        Some(4),
+        &harvest_opts,
+        &mut rng,
+        &mut harvest,
+        &mut effort,
+    );
     assert_eq!(harvest.points.len(), 4);
     let mut truth = SolutionSet::<2, NoSymmetry>::default();
     truth.extend(closed_form(&target));
@@ -167,14 +206,37 @@ fn monodromy_and_parameter_homotopy_find_the_four_solutions() {
         assert!(truth.find(z).is_some(), "{z:?} is not a root");
         assert!(TwoQuadrics.relative_residual(z, &target) < 1e-14);
     }
-    let real = harvest.points.points().iter().filter(|z| continuation::endpoints::is_real::<NoSymmetry, 2>(z)).count();
+    let real = harvest
+        .points
+        .points()
+        .iter()
+        .filter(|z| continuation::endpoints::is_real::<NoSymmetry, 2>(z))
+        .count();
     assert_eq!(real, 0, "a - 2b < 0: x - y is imaginary, no root is real");
 
     // and one whose four solutions are real: a > 2|b|
     let target = AB([C::from(1.0), C::from(0.3)]);
     let mut harvest = Harvest::<2, NoSymmetry>::default();
-    harvest_from::<TwoQuadrics, 2, 3>(&TwoQuadrics, &base, &found.solutions, &target, Some(4), &harvest_opts, &mut rng, &mut harvest, &mut effort);
-    assert_eq!(harvest.points.points().iter().filter(|z| continuation::endpoints::is_real::<NoSymmetry, 2>(z)).count(), 4);
+    harvest_from::<TwoQuadrics, 2, 3>(
+        &TwoQuadrics,
+        &base,
+        &found.solutions,
+        &target,
+        Some(4),
+        &harvest_opts,
+        &mut rng,
+        &mut harvest,
+        &mut effort,
+    );
+    assert_eq!(
+        harvest
+            .points
+            .points()
+            .iter()
+            .filter(|z| continuation::endpoints::is_real::<NoSymmetry, 2>(z))
+            .count(),
+        4
+    );
 }
 
 #[test]
@@ -213,10 +275,15 @@ mod certification {
         let target = AB([C::from(1.0), C::from(0.3)]);
         let root = closed_form(&target)[0];
         let moved = root + SVector::from([C::new(1e-6, 0.0), C::new(0.0, 0.0)]);
-        assert!(matches!(certify::<TwoQuadrics, 2, 3>(&TwoQuadrics, &moved, &target, true), Certification::NotCertified(_)));
+        assert!(matches!(
+            certify::<TwoQuadrics, 2, 3>(&TwoQuadrics, &moved, &target, true),
+            Certification::NotCertified(_)
+        ));
         // 1e-12 away it is the same root, certified within a box that holds it
         let close = root + SVector::from([C::new(1e-12, 0.0), C::new(0.0, 0.0)]);
-        let Certification::Certified(c) = certify::<TwoQuadrics, 2, 3>(&TwoQuadrics, &close, &target, true) else { panic!("not certified") };
+        let Certification::Certified(c) = certify::<TwoQuadrics, 2, 3>(&TwoQuadrics, &close, &target, true) else {
+            panic!("not certified")
+        };
         assert!(c.real && c.contains(&root));
     }
 
@@ -224,7 +291,12 @@ mod certification {
     fn two_end_points_of_one_root_are_not_two_solutions() {
         let target = AB([C::from(1.0), C::from(0.3)]);
         let roots = closed_form(&target);
-        let twice = vec![roots[0], roots[1], roots[0] + SVector::from([C::new(3e-15, 0.0), C::new(0.0, 0.0)]), roots[2]];
+        let twice = vec![
+            roots[0],
+            roots[1],
+            roots[0] + SVector::from([C::new(3e-15, 0.0), C::new(0.0, 0.0)]),
+            roots[2],
+        ];
         let set = certify_set::<TwoQuadrics, 2, 3>(&TwoQuadrics, &twice, &target, true);
         assert_eq!(set.overlapping, vec![(0, 2)]);
         assert_eq!(set.distinct_certified(), 2);
@@ -240,20 +312,39 @@ mod certification {
         let target = AB([C::from(1.0 + f64::EPSILON), C::from(0.5)]);
         let roots = closed_form(&target);
         let set = certify_set::<TwoQuadrics, 2, 3>(&TwoQuadrics, &roots, &target, true);
-        assert_eq!((set.distinct_certified(), set.real_certified()), (4, 4), "{:?}", set.certifications);
+        assert_eq!(
+            (set.distinct_certified(), set.real_certified()),
+            (4, 4),
+            "{:?}",
+            set.certifications
+        );
         for (root, c) in roots.iter().zip(&set.certifications) {
             let Certification::Certified(c) = c else { unreachable!() };
             assert!(c.radius() < 1e-15, "box radius {:e}", c.radius());
             // the exact root (u +- v)/2 with v = 2^-26 lies in the box
             let v = 2f64.powi(-26);
             let u = (2.0 + f64::EPSILON).sqrt();
-            assert!([(u + v) / 2.0, (u - v) / 2.0, -(u + v) / 2.0, -(u - v) / 2.0].iter().any(|x| (c.centre[0].re - x).abs() <= c.radii[0] + 1e-16), "{root:?}");
+            assert!(
+                [(u + v) / 2.0, (u - v) / 2.0, -(u + v) / 2.0, -(u - v) / 2.0]
+                    .iter()
+                    .any(|x| (c.centre[0].re - x).abs() <= c.radii[0] + 1e-16),
+                "{root:?}"
+            );
         }
         // the same tier refuses a point 1e-6 away, and two end points of one root overlap
         let moved = roots[0] + SVector::from([C::new(1e-6, 0.0), C::new(0.0, 0.0)]);
-        assert!(matches!(certify::<TwoQuadrics, 2, 3>(&TwoQuadrics, &moved, &target, true), Certification::NotCertified(_)));
-        let twice = vec![roots[0], roots[0] + SVector::from([C::new(1e-12, 0.0), C::new(0.0, 0.0)])];
-        assert_eq!(certify_set::<TwoQuadrics, 2, 3>(&TwoQuadrics, &twice, &target, true).overlapping, vec![(0, 1)]);
+        assert!(matches!(
+            certify::<TwoQuadrics, 2, 3>(&TwoQuadrics, &moved, &target, true),
+            Certification::NotCertified(_)
+        ));
+        let twice = vec![
+            roots[0],
+            roots[0] + SVector::from([C::new(1e-12, 0.0), C::new(0.0, 0.0)]),
+        ];
+        assert_eq!(
+            certify_set::<TwoQuadrics, 2, 3>(&TwoQuadrics, &twice, &target, true).overlapping,
+            vec![(0, 1)]
+        );
     }
 
     #[test]
@@ -261,11 +352,20 @@ mod certification {
         // at a = b = 0 the origin is a root of multiplicity 4
         let degenerate = AB([C::from(0.0), C::from(0.0)]);
         let origin = SVector::from([C::new(0.0, 0.0), C::new(0.0, 0.0)]);
-        assert!(matches!(certify::<TwoQuadrics, 2, 3>(&TwoQuadrics, &origin, &degenerate, true), Certification::NotCertified(_)));
+        assert!(matches!(
+            certify::<TwoQuadrics, 2, 3>(&TwoQuadrics, &origin, &degenerate, true),
+            Certification::NotCertified(_)
+        ));
         let nan = SVector::from([C::new(f64::NAN, 0.0), C::new(1.0, 0.0)]);
-        assert!(matches!(certify::<TwoQuadrics, 2, 3>(&TwoQuadrics, &nan, &degenerate, true), Certification::NotCertified(_)));
+        assert!(matches!(
+            certify::<TwoQuadrics, 2, 3>(&TwoQuadrics, &nan, &degenerate, true),
+            Certification::NotCertified(_)
+        ));
         let huge = SVector::from([C::new(1e300, 0.0), C::new(1e300, 0.0)]);
-        assert!(matches!(certify::<TwoQuadrics, 2, 3>(&TwoQuadrics, &huge, &AB([C::from(1.0), C::from(0.3)]), true), Certification::NotCertified(_)));
+        assert!(matches!(
+            certify::<TwoQuadrics, 2, 3>(&TwoQuadrics, &huge, &AB([C::from(1.0), C::from(0.3)]), true),
+            Certification::NotCertified(_)
+        ));
     }
 }
 
@@ -278,18 +378,47 @@ fn singular_roots_are_found_once_each_with_their_multiplicity() {
     let mut rng = ChaCha8Rng::seed_from_u64(7);
     let start = TwoQuadrics.random_point(&mut rng);
     let starts = closed_form(&start);
-    let options = HarvestOptions { tracker: TrackerOptions::default(), retries: 3, real_target: true, progress: None, extended_last_resort: false, first_rounds_only: false };
-    for (target, roots, multiplicity) in [(AB([C::from(2.0), C::from(1.0)]), vec![(1.0, 1.0), (-1.0, -1.0)], 2), (AB([C::from(0.0), C::from(0.0)]), vec![(0.0, 0.0)], 4)] {
-        let solve = solve_to_the_end::<TwoQuadrics, 2, 3>(&TwoQuadrics, &start, &starts, &target, &options, &EndgameOptions::default(), &mut rng);
+    let options = HarvestOptions {
+        tracker: TrackerOptions::default(),
+        retries: 3,
+        real_target: true,
+        progress: None,
+        extended_last_resort: false,
+        first_rounds_only: false,
+    };
+    for (target, roots, multiplicity) in [
+        (AB([C::from(2.0), C::from(1.0)]), vec![(1.0, 1.0), (-1.0, -1.0)], 2),
+        (AB([C::from(0.0), C::from(0.0)]), vec![(0.0, 0.0)], 4),
+    ] {
+        let solve = solve_to_the_end::<TwoQuadrics, 2, 3>(
+            &TwoQuadrics,
+            &start,
+            &starts,
+            &target,
+            &options,
+            &EndgameOptions::default(),
+            &mut rng,
+        );
         assert_eq!(solve.ends.len(), 4);
-        assert!(solve.ends.iter().all(|e| matches!(e, PathEnd::Finite { .. })), "every path ends at a finite point: {:?}", solve.ends);
+        assert!(
+            solve.ends.iter().all(|e| matches!(e, PathEnd::Finite { .. })),
+            "every path ends at a finite point: {:?}",
+            solve.ends
+        );
         let clusters = cluster_ends::<TwoQuadrics, 2, 3>(&TwoQuadrics, &target, &solve.ends);
         assert_eq!(clusters.len(), roots.len(), "each singular root once: {clusters:?}");
         for (x, y) in roots {
             let root = SVector::from([C::from(x), C::from(y)]);
-            let cluster = clusters.iter().find(|c| (c.point - root).norm() < 1e-6).expect("the root is among the limits");
+            let cluster = clusters
+                .iter()
+                .find(|c| (c.point - root).norm() < 1e-6)
+                .expect("the root is among the limits");
             assert_eq!(cluster.paths, multiplicity);
-            assert_eq!(cluster.kind, EndKind::Singular, "an isolated root, not a set of solutions");
+            assert_eq!(
+                cluster.kind,
+                EndKind::Singular,
+                "an isolated root, not a set of solutions"
+            );
         }
     }
 }
@@ -301,11 +430,25 @@ fn the_trace_test_accepts_the_four_solutions_and_finds_the_one_left_out() {
     let all = closed_form(&base);
     let opts = MonodromyOptions::default();
     let complete = trace_test::<TwoQuadrics, 2, 3, 3, 4>(&TwoQuadrics, &base, &all, 5, &opts).expect("no path lost");
-    assert!(complete.complete(), "the complete set: trace {:e}, {} missing", complete.value, complete.missing);
+    assert!(
+        complete.complete(),
+        "the complete set: trace {:e}, {} missing",
+        complete.value,
+        complete.missing
+    );
     assert!(complete.cut > 4);
     for left_out in 0..4 {
-        let part: Vec<_> = all.iter().enumerate().filter(|&(i, _)| i != left_out).map(|(_, z)| *z).collect();
-        let partial = trace_test::<TwoQuadrics, 2, 3, 3, 4>(&TwoQuadrics, &base, &part, 5, &opts).expect("no path lost");
-        assert!(!partial.complete() && partial.missing == 1, "without solution {left_out}: {partial:?}");
+        let part: Vec<_> = all
+            .iter()
+            .enumerate()
+            .filter(|&(i, _)| i != left_out)
+            .map(|(_, z)| *z)
+            .collect();
+        let partial =
+            trace_test::<TwoQuadrics, 2, 3, 3, 4>(&TwoQuadrics, &base, &part, 5, &opts).expect("no path lost");
+        assert!(
+            !partial.complete() && partial.missing == 1,
+            "without solution {left_out}: {partial:?}"
+        );
     }
 }

@@ -3,14 +3,14 @@
 //! homotopy (m = 3 and m = 6).
 //! Run: cargo bench -p dgp-core --bench kernels
 
-use criterion::{black_box, criterion_group, criterion_main, Criterion};
-use continuation::parameter_homotopy::{track_through, ParameterHomotopy};
-use dgp_core::model::system::TautCables;
 use continuation::linalg::Lu;
+use continuation::parameter_homotopy::{track_through, ParameterHomotopy};
+use continuation::tracker::{taylor_coefficients, Homotopy, TaylorHomotopy, TrackerOptions};
+use criterion::{black_box, criterion_group, criterion_main, Criterion};
 use dgp_core::model::homogeneous_residual_and_jacobian;
+use dgp_core::model::system::TautCables;
 use dgp_core::sampling::HexagonSampler;
 use dgp_core::taut::start_systems::embedded_data;
-use continuation::tracker::{taylor_coefficients, Homotopy, TaylorHomotopy, TrackerOptions};
 use nalgebra::SVector;
 use num_complex::Complex64 as C;
 use rand::SeedableRng;
@@ -32,7 +32,8 @@ fn kernels<const M: usize, const N: usize, const N1: usize>(c: &mut Criterion) {
     c.bench_function(&format!("m={M} LU factor+solve (N={N1})"), |b| {
         b.iter(|| Lu::new(black_box(jac)).map(|lu| lu.solve(&f)))
     });
-    let (h, w0) = ParameterHomotopy::<TautCables<M>, N, N1>::through(&TautCables, &start.params, &target, C::from(1.0), &z);
+    let (h, w0) =
+        ParameterHomotopy::<TautCables<M>, N, N1>::through(&TautCables, &start.params, &target, C::from(1.0), &z);
     let lu = Lu::new(h.residual_and_jacobian(&w0, 0.3).1).unwrap();
     let mut expansion = h.new_expansion();
     c.bench_function(&format!("m={M} Taylor coefficients of a step"), |b| {
@@ -40,7 +41,15 @@ fn kernels<const M: usize, const N: usize, const N1: usize>(c: &mut Criterion) {
     });
     let opts = TrackerOptions::default();
     c.bench_function(&format!("m={M} one path to a random robot"), |b| {
-        b.iter(|| track_through::<TautCables<M>, N, N1>(&TautCables, &[&start.params, &target], C::from_polar(1.0, 0.7), black_box(z), &opts))
+        b.iter(|| {
+            track_through::<TautCables<M>, N, N1>(
+                &TautCables,
+                &[&start.params, &target],
+                C::from_polar(1.0, 0.7),
+                black_box(z),
+                &opts,
+            )
+        })
     });
 }
 

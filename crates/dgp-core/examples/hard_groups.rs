@@ -17,7 +17,11 @@ use std::sync::Arc;
 use std::time::Instant;
 
 #[derive(Deserialize)]
-struct Case { sample: usize, group: Vec<usize>, robot: Robot }
+struct Case {
+    sample: usize,
+    group: Vec<usize>,
+    robot: Robot,
+}
 
 /// Position and quaternion: what tells two solutions apart.
 fn pose(s: &TautSolution) -> SVector<Complex64, 7> {
@@ -29,34 +33,76 @@ fn same(u: &TautSolution, v: &TautSolution) -> bool {
 }
 
 fn main() {
-    let path = std::env::args().nth(1).expect("usage: hard_groups groups.json [--family-only]");
-    let seeds = if std::env::args().any(|a| a == "--family-only") { 0 } else { 6 };
+    let path = std::env::args()
+        .nth(1)
+        .expect("usage: hard_groups groups.json [--family-only]");
+    let seeds = if std::env::args().any(|a| a == "--family-only") {
+        0
+    } else {
+        6
+    };
     let cases: Vec<Case> = serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
     let centre = HexagonSampler::default().centre();
     for case in &cases {
         let starts = family_starts(&centre, &[case.group.clone()], &SolveOptions::default()).unwrap();
-        let family = SolveOptions { starts: Some(Arc::new(starts)), ..SolveOptions::default() };
+        let family = SolveOptions {
+            starts: Some(Arc::new(starts)),
+            ..SolveOptions::default()
+        };
         let c = Instant::now();
         let base = solve_group(&case.robot, &case.group, &family).unwrap();
-        print!("sample {} group {:?}: family {}/{} ({:.2} s, {} paths, {})", case.sample, case.group, base.found, base.expected, c.elapsed().as_secs_f64(), base.paths_tracked, base.verdict);
+        print!(
+            "sample {} group {:?}: family {}/{} ({:.2} s, {} paths, {})",
+            case.sample,
+            case.group,
+            base.found,
+            base.expected,
+            c.elapsed().as_secs_f64(),
+            base.paths_tracked,
+            base.verdict
+        );
         let mut union: Vec<TautSolution> = base.solutions.clone();
         for seed in 1..=seeds {
             let method = if seed > 3 { Method::General } else { Method::Parameter };
-            let r = solve_group(&case.robot, &case.group, &SolveOptions { seed, method, ..SolveOptions::default() }).unwrap();
+            let r = solve_group(
+                &case.robot,
+                &case.group,
+                &SolveOptions {
+                    seed,
+                    method,
+                    ..SolveOptions::default()
+                },
+            )
+            .unwrap();
             print!(" | s{seed}{} {}", if seed > 3 { "g" } else { "p" }, r.found);
-            for s in r.solutions { if !union.iter().any(|u| same(u, &s)) { union.push(s); } }
+            for s in r.solutions {
+                if !union.iter().any(|u| same(u, &s)) {
+                    union.push(s);
+                }
+            }
         }
         println!(" | union {}", union.len());
         for s in &union {
             if !base.solutions.iter().any(|u| same(u, s)) {
                 let size = s.position.iter().map(|c| c.norm()).fold(0.0, f64::max);
-                println!("   missing: real {} |G| {:.3e} cond {:.2e} res {:.1e} pos {:?}", s.is_real, size, s.condition, s.residual, s.position.map(|c| format!("{:.4e}", c)));
+                println!(
+                    "   missing: real {} |G| {:.3e} cond {:.2e} res {:.1e} pos {:?}",
+                    s.is_real,
+                    size,
+                    s.condition,
+                    s.residual,
+                    s.position.map(|c| format!("{:.4e}", c))
+                );
             }
         }
         for s in &base.solutions {
             let size = s.position.iter().map(|c| c.norm()).fold(0.0, f64::max);
-            if s.condition > 1e12 { println!("   found ill: real {} |G| {:.3e} cond {:.2e}", s.is_real, size, s.condition); }
+            if s.condition > 1e12 {
+                println!(
+                    "   found ill: real {} |G| {:.3e} cond {:.2e}",
+                    s.is_real, size, s.condition
+                );
+            }
         }
     }
 }
-

@@ -7,11 +7,11 @@
 //! LONG=n lists the paths of more than n steps.
 
 use continuation::parameter_homotopy::ParameterHomotopy;
+use continuation::tracker::{track, track_pade, PathStatus, TrackerOptions};
 use dgp_core::model::system::TautCables;
 use dgp_core::sampling::HexagonSampler;
-use dgp_core::taut::{family_starts, SolveOptions};
 use dgp_core::taut::start_systems::embedded_data;
-use continuation::tracker::{track, track_pade, PathStatus, TrackerOptions};
+use dgp_core::taut::{family_starts, SolveOptions};
 use num_complex::Complex64 as C;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -44,8 +44,18 @@ fn statistics<const M: usize, const N: usize, const N1: usize>(robots: u64) {
         let robot = HexagonSampler::default().sample(&mut ChaCha8Rng::seed_from_u64(seed));
         let target = robot.scaled_params::<M>(&group);
         for (i, z0) in start.solutions.iter().enumerate() {
-            let (h, w0) = ParameterHomotopy::<TautCables<M>, N, N1>::through(&TautCables, &start.params, &target, C::from_polar(1.0, 0.7), z0);
-            let res = if std::env::var("RK4").is_ok() { track(&h, w0, &opts) } else { track_pade(&h, w0, &opts) };
+            let (h, w0) = ParameterHomotopy::<TautCables<M>, N, N1>::through(
+                &TautCables,
+                &start.params,
+                &target,
+                C::from_polar(1.0, 0.7),
+                z0,
+            );
+            let res = if std::env::var("RK4").is_ok() {
+                track(&h, w0, &opts)
+            } else {
+                track_pade(&h, w0, &opts)
+            };
             paths += 1;
             accepted += res.accepted_steps;
             rejected += res.rejected_steps;
@@ -67,7 +77,9 @@ fn statistics<const M: usize, const N: usize, const N1: usize>(robots: u64) {
 }
 
 fn main() {
-    let robots = std::env::args().nth(1).map_or(3, |s| s.parse().expect("number of robots"));
+    let robots = std::env::args()
+        .nth(1)
+        .map_or(3, |s| s.parse().expect("number of robots"));
     statistics::<2, 9, 10>(robots);
     statistics::<3, 10, 11>(robots);
     statistics::<4, 11, 12>(robots);

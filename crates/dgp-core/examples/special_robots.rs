@@ -8,7 +8,11 @@ use serde::Deserialize;
 use std::time::Instant;
 
 #[derive(Deserialize)]
-struct Case { name: String, group: Vec<usize>, robot: Robot }
+struct Case {
+    name: String,
+    group: Vec<usize>,
+    robot: Robot,
+}
 
 fn main() {
     let path = std::env::args().nth(1).expect("usage: special_robots robots.json");
@@ -21,7 +25,14 @@ fn main() {
             case.name, case.group, clock.elapsed().as_secs_f64(), r.paths, r.finite, r.isolated, r.singular, r.found_zero_tension, r.at_infinity, r.at_infinity_confirmed, r.failed, r.positive_dimensional.len(), r.verdict
         );
         for set in &r.positive_dimensional {
-            println!("   dimension {}, {} paths, real point: {:?}; point residual {:.1e}; {}", set.dimension, set.paths, set.real_point.as_ref().map(|r| (r.residual, r.position.map(|c| c.re))), set.point.residual, set.moves);
+            println!(
+                "   dimension {}, {} paths, real point: {:?}; point residual {:.1e}; {}",
+                set.dimension,
+                set.paths,
+                set.real_point.as_ref().map(|r| (r.residual, r.position.map(|c| c.re))),
+                set.point.residual,
+                set.moves
+            );
         }
     }
 }

@@ -18,8 +18,8 @@
 pub mod equilibria;
 pub mod error;
 pub mod igp;
-pub mod motion;
 pub mod model;
+pub mod motion;
 pub mod realsearch;
 pub mod robot;
 pub mod sampling;

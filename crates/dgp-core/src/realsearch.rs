@@ -9,11 +9,11 @@
 //! 7m - 8 numbers for m >= 3 (7 for m = 2). The unknowns z = (x, q, lambda) are those of
 //! `model`, in this frame (x is the position of G); the pose part is (x, q).
 
-use crate::model::pose::{canonical, is_real, pose_distance};
 use crate::error::{DgpError, Result};
-use continuation::linalg;
+use crate::model::pose::{canonical, is_real, pose_distance};
 use crate::model::{self, Params, Vec3};
 use crate::robot::Robot;
+use continuation::linalg;
 use continuation::tracker::ROUNDING_UPDATE;
 use nalgebra::{DMatrix, SVector};
 use num_complex::Complex64 as C;
@@ -65,7 +65,10 @@ fn check(m: usize, p: &[f64]) -> Result<()> {
     }
     let n = parameter_count(m);
     if p.len() != n {
-        return Err(DgpError::InvalidRobot(format!("{} reduced parameters given, {m} cables need {n}", p.len())));
+        return Err(DgpError::InvalidRobot(format!(
+            "{} reduced parameters given, {m} cables need {n}",
+            p.len()
+        )));
     }
     if p.iter().any(|v| !v.is_finite()) {
         return Err(DgpError::InvalidRobot("a reduced parameter is not finite".into()));
@@ -77,7 +80,13 @@ fn check(m: usize, p: &[f64]) -> Result<()> {
 /// unit load along z). `solve_group` on it reports solutions in the same frame as the search.
 pub fn robot(m: usize, p: &[f64]) -> Result<Robot> {
     check(m, p)?;
-    let mut r = Robot { a: vec![[0.0; 3]; m], b: vec![[0.0; 3]; m], g: [0.0; 3], load: [0.0, 0.0, 1.0], lengths: vec![1.0; m] };
+    let mut r = Robot {
+        a: vec![[0.0; 3]; m],
+        b: vec![[0.0; 3]; m],
+        g: [0.0; 3],
+        load: [0.0, 0.0, 1.0],
+        lengths: vec![1.0; m],
+    };
     for (slot, &v) in slots(m).iter().zip(p) {
         match *slot {
             Slot::Length(i) => r.lengths[i] = v,
@@ -123,7 +132,10 @@ fn slot_directions<const M: usize>(p: &[f64]) -> Vec<Params<M>> {
 
 fn to_vector<const N: usize>(z: &[C]) -> Result<SVector<C, N>> {
     if z.len() != N {
-        return Err(DgpError::InvalidRobot(format!("a solution vector has {} entries, {N} expected", z.len())));
+        return Err(DgpError::InvalidRobot(format!(
+            "a solution vector has {} entries, {N} expected",
+            z.len()
+        )));
     }
     Ok(SVector::<C, N>::from_column_slice(z))
 }
@@ -157,7 +169,8 @@ fn sensitivities_m<const M: usize, const N: usize>(p: &[f64], zs: &[Vec<C>]) -> 
         .map(|(h, z)| {
             let z = to_vector::<N>(z)?;
             let (_, fz) = model::residual_and_jacobian::<M, N>(&z, &params);
-            let lu = linalg::Lu::new(fz).ok_or_else(|| DgpError::InvalidRobot(format!("solution {h}: singular Jacobian")))?;
+            let lu = linalg::Lu::new(fz)
+                .ok_or_else(|| DgpError::InvalidRobot(format!("solution {h}: singular Jacobian")))?;
             let mut dz = DMatrix::<C>::zeros(N, directions.len());
             for (k, d) in directions.iter().enumerate() {
                 dz.set_column(k, &lu.solve(&-model::parameter_derivative::<M, N>(&z, &params, d)));
@@ -207,7 +220,10 @@ fn newton_one<const M: usize, const N: usize>(params: &Params<M>, mut z: SVector
     for _ in 0..NEWTON_ITERATIONS {
         let previous = update;
         let (f, jac) = model::residual_and_jacobian::<M, N>(&z, params);
-        let Some(dz) = linalg::solve(jac, &(-f)) else { update = f64::INFINITY; break };
+        let Some(dz) = linalg::solve(jac, &(-f)) else {
+            update = f64::INFINITY;
+            break;
+        };
         if !dz.iter().all(|c| c.re.is_finite() && c.im.is_finite()) {
             update = f64::INFINITY;
             break;
@@ -241,7 +257,13 @@ fn newton_m<const M: usize, const N: usize>(p: &[f64], starts: &[Vec<C>]) -> Res
         .map(|s| {
             let (z, residual, update) = newton_one::<M, N>(&params, to_vector::<N>(s)?);
             let z = canonical(&z.map(flush_negligible));
-            Ok(NewtonPoint { z: z.iter().copied().collect(), converged: converged(residual, update), is_real: is_real(&z), residual, update })
+            Ok(NewtonPoint {
+                z: z.iter().copied().collect(),
+                converged: converged(residual, update),
+                is_real: is_real(&z),
+                residual,
+                update,
+            })
         })
         .collect()
 }
@@ -270,7 +292,8 @@ fn split_m<const M: usize, const N: usize>(p: &[f64], z: &[C]) -> Result<Vec<Vec
             let w = canonical(&w);
             // Near the centre only: a far real solution is another solution of the set.
             let near = pose_distance(&w, &canonical(&centre)) < 10.0 * t / scale + 1e-6;
-            if converged(residual, update) && is_real(&w) && near && !found.iter().any(|u| pose_distance(u, &w) < 1e-9) {
+            if converged(residual, update) && is_real(&w) && near && !found.iter().any(|u| pose_distance(u, &w) < 1e-9)
+            {
                 found.push(w);
             }
         }
@@ -278,5 +301,9 @@ fn split_m<const M: usize, const N: usize>(p: &[f64], z: &[C]) -> Result<Vec<Vec
             break;
         }
     }
-    Ok(found.into_iter().take(2).map(|w| w.iter().map(|c| C::from(c.re)).collect()).collect())
+    Ok(found
+        .into_iter()
+        .take(2)
+        .map(|w| w.iter().map(|c| C::from(c.re)).collect())
+        .collect())
 }

@@ -69,7 +69,10 @@ impl Robot {
         }
         for (i, &rho) in self.lengths.iter().enumerate() {
             if !rho.is_finite() || rho <= 0.0 {
-                return bad(format!("length of cable {} is {rho}, it must be positive and finite", i + 1));
+                return bad(format!(
+                    "length of cable {} is {rho}, it must be positive and finite",
+                    i + 1
+                ));
             }
         }
         if norm(self.load) == 0.0 {
@@ -103,7 +106,11 @@ impl Robot {
                 origin[k] += p[k] / n;
             }
         }
-        Scaling { origin, length: self.length_scale(), force: norm(self.load) }
+        Scaling {
+            origin,
+            length: self.length_scale(),
+            force: norm(self.load),
+        }
     }
 
     /// Dimensionless parameters of the subproblem in which exactly the cables of `group`

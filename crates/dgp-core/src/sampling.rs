@@ -48,7 +48,9 @@ impl HexagonSampler {
     pub fn centre(&self) -> Robot {
         Robot {
             a: (0..6).map(|i| vertex(self.base_radius, i, 0.0)).collect(),
-            b: (0..6).map(|i| vertex(self.platform_radius, i, self.platform_offset)).collect(),
+            b: (0..6)
+                .map(|i| vertex(self.platform_radius, i, self.platform_offset))
+                .collect(),
             g: [0.0; 3],
             load: [0.0, 0.0, self.load],
             lengths: vec![0.5 * (self.min_length + self.max_length); 6],
@@ -60,12 +62,27 @@ impl HexagonSampler {
         let mut cube = |centre: [f64; 3], side: f64| -> [f64; 3] {
             std::array::from_fn(|k| centre[k] + side * (rng.gen::<f64>() - 0.5))
         };
-        let a = (0..6).map(|i| cube(vertex(self.base_radius, i, 0.0), self.base_cube)).collect();
-        let b = (0..6)
-            .map(|i| cube(vertex(self.platform_radius, i, self.platform_offset), self.platform_cube))
+        let a = (0..6)
+            .map(|i| cube(vertex(self.base_radius, i, 0.0), self.base_cube))
             .collect();
-        let lengths = (0..6).map(|_| rng.gen_range(self.min_length..self.max_length)).collect();
-        Robot { a, b, g: [0.0; 3], load: [0.0, 0.0, self.load], lengths }
+        let b = (0..6)
+            .map(|i| {
+                cube(
+                    vertex(self.platform_radius, i, self.platform_offset),
+                    self.platform_cube,
+                )
+            })
+            .collect();
+        let lengths = (0..6)
+            .map(|_| rng.gen_range(self.min_length..self.max_length))
+            .collect();
+        Robot {
+            a,
+            b,
+            g: [0.0; 3],
+            load: [0.0, 0.0, self.load],
+            lengths,
+        }
     }
 }
 

@@ -5,8 +5,12 @@ use dgp_core::{DgpError, Robot};
 
 fn robot(n: usize) -> Robot {
     Robot {
-        a: (0..n).map(|i| [10.0 * (i as f64).cos(), 10.0 * (i as f64).sin(), 0.0]).collect(),
-        b: (0..n).map(|i| [3.0 * (i as f64).cos(), 3.0 * (i as f64).sin(), 1.5]).collect(),
+        a: (0..n)
+            .map(|i| [10.0 * (i as f64).cos(), 10.0 * (i as f64).sin(), 0.0])
+            .collect(),
+        b: (0..n)
+            .map(|i| [3.0 * (i as f64).cos(), 3.0 * (i as f64).sin(), 1.5])
+            .collect(),
         g: [0.0; 3],
         load: [0.0, 0.0, 10.0],
         lengths: vec![12.0; n],
@@ -95,7 +99,11 @@ fn unknown_method_name() {
 fn invalid_one_cable_group() {
     let r = robot(3);
     let err = dgp_core::equilibria::solve_one_group(&r, &[3], &SolveOptions::default()).expect_err("no cable 4");
-    assert!(err.to_string().contains("cables [4] are not distinct cables among 1..3"), "{err}");
+    assert!(
+        err.to_string()
+            .contains("cables [4] are not distinct cables among 1..3"),
+        "{err}"
+    );
     let mut bad = robot(3);
     bad.load = [0.0; 3];
     let err = dgp_core::equilibria::solve_one_group(&bad, &[0], &SolveOptions::default()).expect_err("zero load");
@@ -112,7 +120,13 @@ fn tiny_and_huge_loads_are_loads() {
         scaled.load = r.load.map(|c| c * scale);
         let report = solve_group(&scaled, &[0, 1], &SolveOptions::default()).expect("a valid load");
         assert_eq!(report.found, reference.found);
-        let (t, t0) = (report.solutions[0].tensions[0].re, reference.solutions[0].tensions[0].re);
-        assert!((t / scale - t0).abs() < 1e-8 * t0.abs().max(1.0), "tension {t} at load scale {scale}");
+        let (t, t0) = (
+            report.solutions[0].tensions[0].re,
+            reference.solutions[0].tensions[0].re,
+        );
+        assert!(
+            (t / scale - t0).abs() < 1e-8 * t0.abs().max(1.0),
+            "tension {t} at load scale {scale}"
+        );
     }
 }

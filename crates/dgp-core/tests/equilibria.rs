@@ -4,9 +4,9 @@
 
 mod common;
 use common::{floats, robot, tables};
+use dgp_core::equilibria::stability::TautEquilibrium;
 use dgp_core::equilibria::{group_name, groups, solve_equilibria, Equilibrium, Flag};
 use dgp_core::taut::SolveOptions;
-use dgp_core::equilibria::stability::TautEquilibrium;
 use dgp_core::Robot;
 use nalgebra::{DVector, Matrix3, Rotation3, Vector3};
 use serde_json::Value;
@@ -36,33 +36,65 @@ fn check_table(name: &str, stable: &[i64], known_short: &[&str]) {
     assert_eq!(results.len(), (1 << r.cables()) - 1);
     let found: Vec<(&Equilibrium, String)> = results
         .iter()
-        .flat_map(|g| g.real.iter().filter(|e| e.flag >= Flag::NonnegativeTensions).map(move |e| (e, group_name(&g.group))))
+        .flat_map(|g| {
+            g.real
+                .iter()
+                .filter(|e| e.flag >= Flag::NonnegativeTensions)
+                .map(move |e| (e, group_name(&g.group)))
+        })
         .collect();
     let incomplete: Vec<String> = results
         .iter()
         .filter(|g| !g.complete())
-        .map(|g| format!("{} ({} of {})", group_name(&g.group), g.taut.as_ref().unwrap().found, g.taut.as_ref().unwrap().expected))
+        .map(|g| {
+            format!(
+                "{} ({} of {})",
+                group_name(&g.group),
+                g.taut.as_ref().unwrap().found,
+                g.taut.as_ref().unwrap().expected
+            )
+        })
         .collect();
     for g in &incomplete {
         println!("{name}: incomplete group {g}");
     }
     assert!(
-        incomplete.iter().all(|g| known_short.iter().any(|k| g.starts_with(&format!("{k} ")))),
+        incomplete
+            .iter()
+            .all(|g| known_short.iter().any(|k| g.starts_with(&format!("{k} ")))),
         "{name}: incomplete groups {incomplete:?}"
     );
     let listed = table["solutions"].as_array().unwrap();
     for conf in listed {
         let hits: Vec<_> = found.iter().filter(|(e, _)| listed_matches(e, conf)).collect();
-        assert_eq!(hits.len(), 1, "{name} conf. {}: matched {} times", conf["conf"], hits.len());
+        assert_eq!(
+            hits.len(),
+            1,
+            "{name} conf. {}: matched {} times",
+            conf["conf"],
+            hits.len()
+        );
         let is_stable = hits[0].0.flag == Flag::Feasible;
-        assert_eq!(is_stable, stable.contains(&conf["conf"].as_i64().unwrap()), "{name} conf. {} stability", conf["conf"]);
+        assert_eq!(
+            is_stable,
+            stable.contains(&conf["conf"].as_i64().unwrap()),
+            "{name} conf. {} stability",
+            conf["conf"]
+        );
     }
-    let extra: Vec<_> = found.iter().filter(|(e, _)| !listed.iter().any(|c| listed_matches(e, c))).collect();
+    let extra: Vec<_> = found
+        .iter()
+        .filter(|(e, _)| !listed.iter().any(|c| listed_matches(e, c)))
+        .collect();
     for (e, g) in &extra {
         println!("{name}: unlisted admissible nonnegative-tension configuration in group {g}: G = {:?}, tensions {:?}, residual {:.1e}", e.position, e.tensions, e.residual);
         assert!(e.residual < 1e-10);
     }
-    assert!(extra.is_empty(), "{name}: {} configurations not in the table", extra.len());
+    assert!(
+        extra.is_empty(),
+        "{name}: {} configurations not in the table",
+        extra.len()
+    );
 }
 
 #[test]
@@ -159,10 +191,19 @@ fn reduced_hessian_matches_finite_differences_of_the_energy() {
                 let a: Vec<_> = result.group.iter().map(|&i| Vector3::from(r.a[i])).collect();
                 let b: Vec<_> = result.group.iter().map(|&i| Vector3::from(r.b[i]) - g).collect();
                 let lambda: Vec<_> = result.group.iter().map(|&i| e.tensions[i] / r.lengths[i]).collect();
-                let eq = TautEquilibrium { x, rotation: rot, a: &a, b: &b, lambda: &lambda };
+                let eq = TautEquilibrium {
+                    x,
+                    rotation: rot,
+                    a: &a,
+                    b: &b,
+                    lambda: &lambda,
+                };
                 let n = eq.tangent_basis();
                 let h = eq.hessian();
-                let manifold = Manifold { robot: &r, group: result.group.clone() };
+                let manifold = Manifold {
+                    robot: &r,
+                    group: result.group.clone(),
+                };
                 let e0 = manifold.energy_after(x, rot, &[0.0; 6]);
                 let eps = 1e-4;
                 for k in 0..n.ncols() {
@@ -175,7 +216,11 @@ fn reduced_hessian_matches_finite_differences_of_the_energy() {
                     let v = nalgebra::Vector6::from_column_slice(&dir);
                     let analytic = (v.transpose() * h * v)[0];
                     let scale = h.norm();
-                    assert!((fd - analytic).abs() < 1e-4 * scale, "{name} group {:?}: FD {fd} vs reduced Hessian {analytic}", result.group);
+                    assert!(
+                        (fd - analytic).abs() < 1e-4 * scale,
+                        "{name} group {:?}: FD {fd} vs reduced Hessian {analytic}",
+                        result.group
+                    );
                     checked += 1;
                 }
             }
@@ -205,28 +250,58 @@ fn one_cable_admissible_fraction_matches_dense_sampling() {
         for h in 0..robot.cables() {
             let arm = Vector3::from(robot.b[h]) - g;
             let b_h = Vector3::from(robot.a[h]) + down.into_inner() * robot.lengths[h];
-            for x in [b_h + down.into_inner() * arm.norm(), b_h - down.into_inner() * arm.norm()] {
+            for x in [
+                b_h + down.into_inner() * arm.norm(),
+                b_h - down.into_inner() * arm.norm(),
+            ] {
                 let base = UnitQuaternion::rotation_between(&arm, &(b_h - x)).unwrap();
                 let turns: Vec<UnitQuaternion<f64>> = (0..samples)
-                    .map(|i| UnitQuaternion::from_axis_angle(&down, std::f64::consts::TAU * (i as f64 + 0.5) / samples as f64) * base)
+                    .map(|i| {
+                        UnitQuaternion::from_axis_angle(
+                            &down,
+                            std::f64::consts::TAU * (i as f64 + 0.5) / samples as f64,
+                        ) * base
+                    })
                     .collect();
-                let distance = |r: &Robot, k: usize, turn: &UnitQuaternion<f64>| (Vector3::from(r.a[k]) - x - turn * (Vector3::from(r.b[k]) - g)).norm();
+                let distance = |r: &Robot, k: usize, turn: &UnitQuaternion<f64>| {
+                    (Vector3::from(r.a[k]) - x - turn * (Vector3::from(r.b[k]) - g)).norm()
+                };
                 let mut r = robot.clone();
                 for k in (0..r.cables()).filter(|&k| k != h) {
-                    let (low, high) = turns.iter().map(|t| distance(&robot, k, t)).fold((f64::INFINITY, 0.0f64), |(l, u), d| (l.min(d), u.max(d)));
+                    let (low, high) = turns
+                        .iter()
+                        .map(|t| distance(&robot, k, t))
+                        .fold((f64::INFINITY, 0.0f64), |(l, u), d| (l.min(d), u.max(d)));
                     r.lengths[k] = low + (high - low) * rng.gen_range(0.7..1.05);
                 }
-                let fitting = turns.iter().filter(|t| (0..r.cables()).filter(|&k| k != h).all(|k| distance(&r, k, t) <= r.lengths[k])).count();
+                let fitting = turns
+                    .iter()
+                    .filter(|t| {
+                        (0..r.cables())
+                            .filter(|&k| k != h)
+                            .all(|k| distance(&r, k, t) <= r.lengths[k])
+                    })
+                    .count();
                 let sampled = fitting as f64 / samples as f64;
                 let result = solve_one_group(&r, &[h], &SolveOptions::default()).unwrap();
-                let e = result.real.iter().find(|e| (Vector3::from(e.position) - x).norm() < 1e-9 * x.norm()).expect("the equilibrium at x");
+                let e = result
+                    .real
+                    .iter()
+                    .find(|e| (Vector3::from(e.position) - x).norm() < 1e-9 * x.norm())
+                    .expect("the equilibrium at x");
                 let exact = e.admissible_fraction.unwrap();
-                assert!((exact - sampled).abs() < 5.0 / samples as f64, "seed {seed} cable {h}: {exact} against {sampled}");
+                assert!(
+                    (exact - sampled).abs() < 5.0 / samples as f64,
+                    "seed {seed} cable {h}: {exact} against {sampled}"
+                );
                 assert_eq!(e.flag != Flag::NotAdmissible, exact > 0.0);
                 checked += 1;
                 partial += usize::from(exact > 0.01 && exact < 0.99);
             }
         }
     }
-    assert!(checked == 48 && partial >= 10, "{partial} of {checked} equilibria with a partly admissible turn");
+    assert!(
+        checked == 48 && partial >= 10,
+        "{partial} of {checked} equilibria with a partly admissible turn"
+    );
 }

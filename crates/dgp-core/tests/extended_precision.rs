@@ -6,20 +6,20 @@
 //! double-double residuals; the counts are the known generic ones.
 
 use continuation::numbers::double_double::ComplexDD;
-use continuation::precision::ExtendedSystem;
 use continuation::parameter_homotopy::ParameterHomotopy;
+use continuation::precision::ExtendedSystem;
+use continuation::tracker::Homotopy;
 use dgp_core::model::system::TautCables;
 use dgp_core::robot::Robot;
 use dgp_core::sampling::HexagonSampler;
-use dgp_core::taut::{family_starts, solve_group, Method, SolveOptions, TautReport, TautSolution};
-use std::sync::Arc;
 use dgp_core::taut::start_systems::{embedded_data, EXPECTED_SOLUTIONS};
-use continuation::tracker::Homotopy;
+use dgp_core::taut::{family_starts, solve_group, Method, SolveOptions, TautReport, TautSolution};
 use num_complex::Complex64 as C;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
 use serde::Deserialize;
+use std::sync::Arc;
 
 #[derive(Deserialize)]
 struct Case {
@@ -30,18 +30,38 @@ struct Case {
 #[test]
 fn groups_with_huge_solutions_are_complete() {
     let cases: Vec<Case> = serde_json::from_str(include_str!("data/near_infinity_groups.json")).unwrap();
-    let reports: Vec<_> = cases.par_iter().map(|c| solve_group(&c.robot, &c.group, &SolveOptions::default()).unwrap()).collect();
+    let reports: Vec<_> = cases
+        .par_iter()
+        .map(|c| solve_group(&c.robot, &c.group, &SolveOptions::default()).unwrap())
+        .collect();
     for (c, r) in cases.iter().zip(&reports) {
         assert_eq!(r.expected, EXPECTED_SOLUTIONS[c.group.len()]);
         assert!(r.complete, "group {:?}: {} of {}", c.group, r.found, r.expected);
-        let largest = r.solutions.iter().map(|s| s.position.iter().map(|x| x.norm()).fold(0.0, f64::max)).fold(0.0, f64::max);
-        assert!(largest > 1e4, "group {:?}: the largest solution has |G| {largest:.1e}", c.group);
+        let largest = r
+            .solutions
+            .iter()
+            .map(|s| s.position.iter().map(|x| x.norm()).fold(0.0, f64::max))
+            .fold(0.0, f64::max);
+        assert!(
+            largest > 1e4,
+            "group {:?}: the largest solution has |G| {largest:.1e}",
+            c.group
+        );
         for s in &r.solutions {
             // in doubles the moment equations round terms of size |G|^2 that cancel, so the
             // residual of a huge solution is about u |G| relative to the equation's scale
             let size = s.position.iter().map(|x| x.norm()).fold(0.0, f64::max);
-            let bound = if s.condition < 1e10 { 1e-10 } else { 1e-8f64.max(1e-13 * size) };
-            assert!(s.residual < bound, "residual {:.1e} at |G| {size:.1e}, condition {:.1e}", s.residual, s.condition);
+            let bound = if s.condition < 1e10 {
+                1e-10
+            } else {
+                1e-8f64.max(1e-13 * size)
+            };
+            assert!(
+                s.residual < bound,
+                "residual {:.1e} at |G| {size:.1e}, condition {:.1e}",
+                s.residual,
+                s.condition
+            );
         }
     }
 }
@@ -52,7 +72,13 @@ fn extended_residual_agrees_with_the_double_one_to_rounding() {
     let target = robot.scaled_params::<4>(&[0, 1, 2, 3]);
     let start = embedded_data(4).unwrap().to_system::<4, 11>().unwrap();
     for z0 in start.solutions.iter().take(20) {
-        let (h, w) = ParameterHomotopy::<TautCables<4>, 11, 12>::through(&TautCables, &start.params, &target, C::from_polar(1.0, 0.4), z0);
+        let (h, w) = ParameterHomotopy::<TautCables<4>, 11, 12>::through(
+            &TautCables,
+            &start.params,
+            &target,
+            C::from_polar(1.0, 0.4),
+            z0,
+        );
         for t in [0.0, 0.3, 0.8] {
             let (f, _) = h.residual_and_jacobian(&w, t);
             let g = h.extended_residual(&w, t).unwrap();
@@ -63,7 +89,10 @@ fn extended_residual_agrees_with_the_double_one_to_rounding() {
             for k in 0..12 {
                 assert!((g_wide[k].to_c() - g[k]).norm() <= 1e-15 * (1.0 + g[k].norm()));
                 for i in 0..12 {
-                    assert!((jac_wide[k][i].to_c() - jac[(i, k)]).norm() < 1e-13 * (1.0 + jac.norm()), "t = {t}: entry ({i}, {k})");
+                    assert!(
+                        (jac_wide[k][i].to_c() - jac[(i, k)]).norm() < 1e-13 * (1.0 + jac.norm()),
+                        "t = {t}: entry ({i}, {k})"
+                    );
                 }
             }
             // w solves H(., 0): at t = 0 both residuals are rounding-sized
@@ -91,8 +120,15 @@ struct StudyCase {
 fn solve_as_the_study_did(cases: &[StudyCase]) -> Vec<TautReport> {
     let groups: Vec<Vec<usize>> = cases.iter().map(|c| c.group.clone()).collect();
     let starts = family_starts(&HexagonSampler::default().centre(), &groups, &SolveOptions::default()).unwrap();
-    let opts = SolveOptions { method: Method::Parameter, starts: Some(Arc::new(starts)), ..SolveOptions::default() };
-    cases.par_iter().map(|c| solve_group(&c.robot, &c.group, &opts).unwrap()).collect()
+    let opts = SolveOptions {
+        method: Method::Parameter,
+        starts: Some(Arc::new(starts)),
+        ..SolveOptions::default()
+    };
+    cases
+        .par_iter()
+        .map(|c| solve_group(&c.robot, &c.group, &opts).unwrap())
+        .collect()
 }
 
 /// Groups in which two paths end at one huge solution (condition number ~1e16 and more):
@@ -105,7 +141,12 @@ fn end_points_of_one_huge_solution_are_merged() {
     for (c, r) in cases.iter().zip(&solve_as_the_study_did(&cases)) {
         assert_eq!(r.found, r.expected, "sample {} group {:?}", c.sample, c.group);
         let largest = r.solutions.iter().map(|s| s.condition).fold(0.0, f64::max);
-        assert!(largest > 1e14, "sample {} group {:?}: largest condition number {largest:.1e}", c.sample, c.group);
+        assert!(
+            largest > 1e14,
+            "sample {} group {:?}: largest condition number {largest:.1e}",
+            c.sample,
+            c.group
+        );
     }
 }
 
@@ -125,8 +166,15 @@ fn the_conjugate_of_a_huge_solution_is_accepted_like_the_solution() {
         // the case still exercises the bound: a conjugate pair of huge solutions (whose end
         // points' residuals exceed 1e-9; the certified centres reported are refined)
         let huge: Vec<_> = r.solutions.iter().filter(|s| s.position[0].norm() > 1e5).collect();
-        let pair = huge.iter().any(|u| huge.iter().any(|v| (0..3).all(|k| (u.position[k] - v.position[k].conj()).norm() < 1e-6 * u.position[k].norm())));
-        assert!(pair, "sample {} group {:?}: no conjugate pair of huge solutions", c.sample, c.group);
+        let pair = huge.iter().any(|u| {
+            huge.iter()
+                .any(|v| (0..3).all(|k| (u.position[k] - v.position[k].conj()).norm() < 1e-6 * u.position[k].norm()))
+        });
+        assert!(
+            pair,
+            "sample {} group {:?}: no conjugate pair of huge solutions",
+            c.sample, c.group
+        );
     }
 }
 
@@ -137,8 +185,14 @@ fn complete_with_a_huge_pair(cases_json: &str) -> Vec<(Vec<usize>, [TautSolution
     let centre = HexagonSampler::default().centre();
     let groups: Vec<Vec<usize>> = cases.iter().map(|c| c.group.clone()).collect();
     let starts = family_starts(&centre, &groups, &SolveOptions::default()).unwrap();
-    let family = SolveOptions { starts: Some(Arc::new(starts)), ..SolveOptions::default() };
-    let reports: Vec<TautReport> = cases.par_iter().map(|c| solve_group(&c.robot, &c.group, &family).unwrap()).collect();
+    let family = SolveOptions {
+        starts: Some(Arc::new(starts)),
+        ..SolveOptions::default()
+    };
+    let reports: Vec<TautReport> = cases
+        .par_iter()
+        .map(|c| solve_group(&c.robot, &c.group, &family).unwrap())
+        .collect();
     let size = |s: &TautSolution| s.position.iter().map(|x| x.norm()).fold(0.0, f64::max);
     cases
         .iter()
@@ -147,9 +201,17 @@ fn complete_with_a_huge_pair(cases_json: &str) -> Vec<(Vec<usize>, [TautSolution
             assert!(r.complete, "group {:?}: {} of {}", c.group, r.found, r.expected);
             let huge: Vec<TautSolution> = r.solutions.into_iter().filter(|s| size(s) > 1e6).collect();
             let sizes: Vec<f64> = huge.iter().map(size).collect();
-            let pair: [TautSolution; 2] = huge.try_into().unwrap_or_else(|_| panic!("group {:?}: sizes {sizes:?}", c.group));
-            let gap = (0..3).map(|k| (pair[0].position[k] - pair[1].position[k]).norm()).fold(0.0, f64::max);
-            assert!(gap > 1e-6 * size(&pair[0]), "group {:?}: the pair is one point", c.group);
+            let pair: [TautSolution; 2] = huge
+                .try_into()
+                .unwrap_or_else(|_| panic!("group {:?}: sizes {sizes:?}", c.group));
+            let gap = (0..3)
+                .map(|k| (pair[0].position[k] - pair[1].position[k]).norm())
+                .fold(0.0, f64::max);
+            assert!(
+                gap > 1e-6 * size(&pair[0]),
+                "group {:?}: the pair is one point",
+                c.group
+            );
             (c.group.clone(), pair)
         })
         .collect()
@@ -167,7 +229,11 @@ fn stalled_huge_pairs_are_finished_in_double_double_arithmetic() {
         // doubles (about u |G| relative)
         for s in &pair {
             let size = s.position.iter().map(|x| x.norm()).fold(0.0, f64::max);
-            assert!(s.residual < 1e-13 * size, "group {group:?}: residual {:.1e} at |G| {size:.1e}", s.residual);
+            assert!(
+                s.residual < 1e-13 * size,
+                "group {group:?}: residual {:.1e} at |G| {size:.1e}",
+                s.residual
+            );
         }
     }
 }

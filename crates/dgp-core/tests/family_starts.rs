@@ -3,20 +3,29 @@
 
 use dgp_core::model::{relative_residual, Params};
 use dgp_core::sampling::HexagonSampler;
-use dgp_core::taut::{family_starts, solve_group, SolveOptions, TautReport};
 use dgp_core::taut::start_systems::{EXPECTED_BOUNDARY_SOLUTIONS, EXPECTED_SOLUTIONS};
+use dgp_core::taut::{family_starts, solve_group, SolveOptions, TautReport};
 use num_complex::Complex64 as C;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use std::sync::Arc;
 
 fn groups() -> Vec<Vec<usize>> {
-    vec![vec![0, 3], vec![0, 2, 4], vec![1, 2, 3, 5], vec![0, 1, 2, 3, 4], vec![0, 1, 2, 3, 4, 5]]
+    vec![
+        vec![0, 3],
+        vec![0, 2, 4],
+        vec![1, 2, 3, 5],
+        vec![0, 1, 2, 3, 4],
+        vec![0, 1, 2, 3, 4, 5],
+    ]
 }
 
 fn check_start<const M: usize, const N: usize>(data: &dgp_core::taut::start_systems::StartSystemData) {
     let system = data.to_system::<M, N>().unwrap();
-    assert_eq!(system.solutions.len(), EXPECTED_SOLUTIONS[M] + EXPECTED_BOUNDARY_SOLUTIONS[M]);
+    assert_eq!(
+        system.solutions.len(),
+        EXPECTED_SOLUTIONS[M] + EXPECTED_BOUNDARY_SOLUTIONS[M]
+    );
     let max_im = system.params.to_flat().iter().map(|c| c.im.abs()).fold(0.0, f64::max);
     assert!(max_im > 1e-3, "the start point must be complex");
     for (i, z) in system.solutions.iter().enumerate() {
@@ -47,7 +56,11 @@ fn family_starts_are_complete_and_give_the_same_solutions() {
     let sampler = HexagonSampler::default();
     let opts = SolveOptions::default();
     let starts = family_starts(&sampler.centre(), &groups(), &opts).unwrap();
-    assert_eq!(starts.groups.len(), groups().len(), "every group gets a complete adapted start");
+    assert_eq!(
+        starts.groups.len(),
+        groups().len(),
+        "every group gets a complete adapted start"
+    );
     for g in &starts.groups {
         match g.group.len() {
             2 => check_start::<2, 9>(&g.start),
@@ -57,7 +70,10 @@ fn family_starts_are_complete_and_give_the_same_solutions() {
             _ => check_start::<6, 13>(&g.start),
         }
     }
-    let adapted = SolveOptions { starts: Some(Arc::new(starts)), ..SolveOptions::default() };
+    let adapted = SolveOptions {
+        starts: Some(Arc::new(starts)),
+        ..SolveOptions::default()
+    };
     let mut rng = ChaCha8Rng::seed_from_u64(11);
     for _ in 0..2 {
         let robot = sampler.sample(&mut rng);
@@ -65,7 +81,10 @@ fn family_starts_are_complete_and_give_the_same_solutions() {
             let generic = solve_group(&robot, &group, &opts).unwrap();
             let family = solve_group(&robot, &group, &adapted).unwrap();
             assert!(generic.complete && family.complete, "group {group:?}");
-            assert!(same_sets(&generic, &family), "group {group:?}: the two starts give different solutions");
+            assert!(
+                same_sets(&generic, &family),
+                "group {group:?}: the two starts give different solutions"
+            );
         }
     }
 }

@@ -6,7 +6,9 @@
 //! the certificates take over a box is held to the affine one and to enclosing it.
 
 use continuation::numbers::ball::Ball;
-use continuation::system::{generic_parameter_derivative, generic_residual_and_jacobian, jet_affine_jacobian, Parameters, System};
+use continuation::system::{
+    generic_parameter_derivative, generic_residual_and_jacobian, jet_affine_jacobian, Parameters, System,
+};
 use dgp_core::igp::families::{FixedOrientation, FreeOrientation, Seeded};
 use dgp_core::model::system::TautCables;
 use dgp_core::taut::monodromy::random_params;
@@ -24,50 +26,92 @@ fn close<const R: usize, const K: usize>(a: &SMatrix<C, R, K>, b: &SMatrix<C, R,
 }
 
 /// The system's own residual, Jacobian and parameter derivative against the generic ones.
-fn compare<S: System<N, N1>, const N: usize, const N1: usize>(system: &S, p: &S::Params, dp: &S::Params, rng: &mut ChaCha8Rng, what: &str) {
+fn compare<S: System<N, N1>, const N: usize, const N1: usize>(
+    system: &S,
+    p: &S::Params,
+    dp: &S::Params,
+    rng: &mut ChaCha8Rng,
+    what: &str,
+) {
     let w = random_w::<N1>(rng);
     let patch = random_w::<N1>(rng);
     let (f, jac) = system.homogeneous_residual_and_jacobian(&w, p, &patch);
     let (g, reference) = generic_residual_and_jacobian(system, &w, p, &patch);
-    assert!(close(&f, &g) < 1e-13, "{what}: residual differs by {:.1e}", close(&f, &g));
-    assert!(close(&jac, &reference) < 1e-13, "{what}: Jacobian differs by {:.1e}", close(&jac, &reference));
+    assert!(
+        close(&f, &g) < 1e-13,
+        "{what}: residual differs by {:.1e}",
+        close(&f, &g)
+    );
+    assert!(
+        close(&jac, &reference) < 1e-13,
+        "{what}: Jacobian differs by {:.1e}",
+        close(&jac, &reference)
+    );
     let derivative = system.homogeneous_parameter_derivative(&w, p, dp);
     let generic = generic_parameter_derivative(system, &w, p, dp);
-    assert!(close(&derivative, &generic) < 1e-13, "{what}: parameter derivative differs by {:.1e}", close(&derivative, &generic));
+    assert!(
+        close(&derivative, &generic) < 1e-13,
+        "{what}: parameter derivative differs by {:.1e}",
+        close(&derivative, &generic)
+    );
     // the affine Jacobian: the homogeneous one at s = 1
     let z = SVector::<C, N>::from_fn(|i, _| w[i] / w[N]);
     let (fa, ja) = system.residual_and_jacobian(&z, p);
     let at_one = SVector::<C, N1>::from_fn(|i, _| if i < N { z[i] } else { C::from(1.0) });
     let (g1, j1) = generic_residual_and_jacobian(system, &at_one, p, &patch);
-    assert!(close(&fa, &g1.fixed_rows::<N>(0).into_owned()) < 1e-13, "{what}: affine residual");
-    assert!(close(&ja, &j1.fixed_view::<N, N>(0, 0).into_owned()) < 1e-13, "{what}: affine Jacobian");
+    assert!(
+        close(&fa, &g1.fixed_rows::<N>(0).into_owned()) < 1e-13,
+        "{what}: affine residual"
+    );
+    assert!(
+        close(&ja, &j1.fixed_view::<N, N>(0, 0).into_owned()) < 1e-13,
+        "{what}: affine Jacobian"
+    );
     jacobian_on_rings(system, &z, p, rng, what);
 }
 
 /// The Jacobian on rings that the certificates evaluate over boxes: on numbers, the affine
 /// Jacobian and that of the formula on jets; on balls, an enclosure of the Jacobian at
 /// every point of the box (checked at random points of it, on both sides).
-fn jacobian_on_rings<S: System<N, N1>, const N: usize, const N1: usize>(system: &S, z: &SVector<C, N>, p: &S::Params, rng: &mut ChaCha8Rng, what: &str) {
+fn jacobian_on_rings<S: System<N, N1>, const N: usize, const N1: usize>(
+    system: &S,
+    z: &SVector<C, N>,
+    p: &S::Params,
+    rng: &mut ChaCha8Rng,
+    what: &str,
+) {
     let coefficients = system.coefficients(p, p, |c, _| c);
     let centre: [C; N] = std::array::from_fn(|i| z[i]);
     let as_matrix = |jac: [[C; N]; N]| SMatrix::<C, N, N>::from_fn(|row, k| jac[k][row]);
     let own = as_matrix(system.affine_jacobian_on(&centre, &coefficients));
     let jets = as_matrix(jet_affine_jacobian(system, &centre, &coefficients));
     let (_, affine) = system.residual_and_jacobian(z, p);
-    assert!(close(&own, &affine) < 1e-13, "{what}: Jacobian on numbers differs from the affine one by {:.1e}", close(&own, &affine));
-    assert!(close(&jets, &affine) < 1e-13, "{what}: Jacobian on jets differs from the affine one by {:.1e}", close(&jets, &affine));
+    assert!(
+        close(&own, &affine) < 1e-13,
+        "{what}: Jacobian on numbers differs from the affine one by {:.1e}",
+        close(&own, &affine)
+    );
+    assert!(
+        close(&jets, &affine) < 1e-13,
+        "{what}: Jacobian on jets differs from the affine one by {:.1e}",
+        close(&jets, &affine)
+    );
     for radius in [1e-9, 1e-3, 0.1] {
         let balls: [Ball; N] = std::array::from_fn(|i| Ball::new(z[i], radius));
         let enclosure = system.affine_jacobian_on(&balls, &coefficients);
         for _ in 0..20 {
-            let y = SVector::<C, N>::from_fn(|i, _| z[i] + C::from_polar(radius * rng.gen_range(0.0..1.0), rng.gen_range(0.0..6.3)));
+            let y = SVector::<C, N>::from_fn(|i, _| {
+                z[i] + C::from_polar(radius * rng.gen_range(0.0..1.0), rng.gen_range(0.0..6.3))
+            });
             let (_, at_y) = system.residual_and_jacobian(&y, p);
             for (k, column) in enclosure.iter().enumerate() {
                 for (row, entry) in column.iter().enumerate() {
                     // the double-precision Jacobian at y is itself rounded: a relative 1e-14
                     let slack = 1e-14 * (1.0 + at_y[(row, k)].norm());
-                    assert!((at_y[(row, k)] - entry.mid).norm() <= entry.rad + slack,
-                        "{what}: entry ({row}, {k}) at a point of the box of radius {radius:.0e} lies outside its ball");
+                    assert!(
+                        (at_y[(row, k)] - entry.mid).norm() <= entry.rad + slack,
+                        "{what}: entry ({row}, {k}) at a point of the box of radius {radius:.0e} lies outside its ball"
+                    );
                 }
             }
         }
@@ -80,14 +124,22 @@ fn taut<const M: usize, const N: usize, const N1: usize>(rng: &mut ChaCha8Rng) {
 }
 
 fn families<const M: usize, const N: usize, const N1: usize, const NF: usize, const NF1: usize>(rng: &mut ChaCha8Rng) {
-    let free = FreeOrientation::<M> { at_g: std::array::from_fn(|k| k % 2 == 0) };
+    let free = FreeOrientation::<M> {
+        at_g: std::array::from_fn(|k| k % 2 == 0),
+    };
     let (p, _) = Seeded::<N, N1>::seed(&free, rng);
     let (q, _) = Seeded::<N, N1>::seed(&free, rng);
     compare::<_, N, N1>(&free, &p, &p.delta(&q), rng, &format!("{M} cables, free orientation"));
     if M >= 3 {
         let (p, _) = Seeded::<NF, NF1>::seed(&FixedOrientation::<M>, rng);
         let (q, _) = Seeded::<NF, NF1>::seed(&FixedOrientation::<M>, rng);
-        compare::<_, NF, NF1>(&FixedOrientation::<M>, &p, &p.delta(&q), rng, &format!("{M} cables, fixed orientation"));
+        compare::<_, NF, NF1>(
+            &FixedOrientation::<M>,
+            &p,
+            &p.delta(&q),
+            rng,
+            &format!("{M} cables, fixed orientation"),
+        );
     }
 }
 

@@ -4,8 +4,8 @@
 
 mod common;
 
-use dgp_core::igp::{check_feasibility, solve_igp, Assignment, Geometry, IgpReport, PointOnPlane};
 use dgp_core::igp::planar::Mode;
+use dgp_core::igp::{check_feasibility, solve_igp, Assignment, Geometry, IgpReport, PointOnPlane};
 use dgp_core::taut::{solve_group, SolveOptions};
 use dgp_core::Robot;
 use nalgebra::{Matrix3, Rotation3, Vector3};
@@ -35,7 +35,11 @@ fn assert_residuals(r: &IgpReport) {
 fn plane_through_g(g: [f64; 3], axis: usize) -> PointOnPlane {
     let mut normal = [0.0; 3];
     normal[axis] = 1.0;
-    PointOnPlane { point: [0.0; 3], normal, offset: g[axis] }
+    PointOnPlane {
+        point: [0.0; 3],
+        normal,
+        offset: g[axis],
+    }
 }
 
 #[test]
@@ -43,18 +47,41 @@ fn table_4_1_orientation_and_plane_has_5_real_solutions() {
     let t = &common::tables()["table_4_1"];
     let s6 = 6f64.sqrt();
     let n = vec3(&t["n_times_sqrt6"]).map(|v| v / s6);
-    let geometry = Geometry { a: points(&t["a"]), b: points(&t["b_minus_G_fixed"]), g: [0.0; 3], load: [0.0, 0.0, 10.0] };
+    let geometry = Geometry {
+        a: points(&t["a"]),
+        b: points(&t["b_minus_G_fixed"]),
+        g: [0.0; 3],
+        load: [0.0, 0.0, 10.0],
+    };
     let identity = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
-    let plane = PointOnPlane { point: [0.0; 3], normal: n, offset: 3.0 / s6 };
-    let report = solve_igp(&geometry, &Assignment::Spatial { rotation: Some(identity), planes: vec![plane] }, &SolveOptions::default()).unwrap();
+    let plane = PointOnPlane {
+        point: [0.0; 3],
+        normal: n,
+        offset: 3.0 / s6,
+    };
+    let report = solve_igp(
+        &geometry,
+        &Assignment::Spatial {
+            rotation: Some(identity),
+            planes: vec![plane],
+        },
+        &SolveOptions::default(),
+    )
+    .unwrap();
     assert_eq!(report.expected, Some(5));
     assert_eq!(report.found, 5, "{report:?}");
-    assert_eq!(real_count(&report), t["real_potential_solutions"].as_u64().unwrap() as usize);
+    assert_eq!(
+        real_count(&report),
+        t["real_potential_solutions"].as_u64().unwrap() as usize
+    );
     assert!(report.complete);
     assert_residuals(&report);
     for s in &report.solutions {
         let x = s.position.map(|c| c.re);
-        assert!((n[0] * x[0] + n[1] * x[1] + n[2] * x[2] - 3.0 / s6).abs() < 1e-9, "G on the plane");
+        assert!(
+            (n[0] * x[0] + n[1] * x[1] + n[2] * x[2] - 3.0 / s6).abs() < 1e-9,
+            "G on the plane"
+        );
     }
 }
 
@@ -62,10 +89,24 @@ fn table_4_1_orientation_and_plane_has_5_real_solutions() {
 fn table_4_2_position_and_fifth_point_on_a_plane_has_32_solutions() {
     let t = &common::tables()["table_4_2"];
     let g = vec3(&t["G"]);
-    let geometry = Geometry { a: points(&t["a"]), b: points(&t["b"]), g: [0.0; 3], load: [0.0, 0.0, 10.0] };
+    let geometry = Geometry {
+        a: points(&t["a"]),
+        b: points(&t["b"]),
+        g: [0.0; 3],
+        load: [0.0, 0.0, 10.0],
+    };
     let mut planes: Vec<PointOnPlane> = (0..3).map(|k| plane_through_g(g, k)).collect();
-    planes.push(PointOnPlane { point: vec3(&t["b5"]), normal: vec3(&t["n"]), offset: t["d"].as_f64().unwrap() });
-    let report = solve_igp(&geometry, &Assignment::Spatial { rotation: None, planes }, &SolveOptions::default()).unwrap();
+    planes.push(PointOnPlane {
+        point: vec3(&t["b5"]),
+        normal: vec3(&t["n"]),
+        offset: t["d"].as_f64().unwrap(),
+    });
+    let report = solve_igp(
+        &geometry,
+        &Assignment::Spatial { rotation: None, planes },
+        &SolveOptions::default(),
+    )
+    .unwrap();
     assert_eq!(report.expected, Some(32));
     assert_eq!(report.generic, Some(32));
     assert_eq!(report.found, 32, "{}", report.found);
@@ -75,11 +116,23 @@ fn table_4_2_position_and_fifth_point_on_a_plane_has_32_solutions() {
     // real and 8 clearly complex (imaginary parts 0.13 to 0.22, condition numbers below 1e4),
     // for either sign of the load. Each real one is checked as an equilibrium by the DGP.
     let real = real_count(&report);
-    assert!(real >= 24 && real <= t["real_potential_solutions"].as_u64().unwrap() as usize, "{real} real");
+    assert!(
+        real >= 24 && real <= t["real_potential_solutions"].as_u64().unwrap() as usize,
+        "{real} real"
+    );
     let s = report.solutions.iter().find(|s| s.is_real).unwrap();
-    let robot = Robot { a: geometry.a.clone(), b: geometry.b.clone(), g: geometry.g, load: geometry.load, lengths: s.lengths.iter().map(|l| l.re).collect() };
+    let robot = Robot {
+        a: geometry.a.clone(),
+        b: geometry.b.clone(),
+        g: geometry.g,
+        load: geometry.load,
+        lengths: s.lengths.iter().map(|l| l.re).collect(),
+    };
     let dgp = solve_group(&robot, &[0, 1, 2, 3], &SolveOptions::default()).unwrap();
-    assert!(dgp.solutions.iter().any(|d| (0..3).all(|k| (d.position[k] - s.position[k]).norm() < 1e-6)));
+    assert!(dgp
+        .solutions
+        .iter()
+        .any(|d| (0..3).all(|k| (d.position[k] - s.position[k]).norm() < 1e-6)));
 }
 
 /// A robot of the section 5.2 kind with m cables.
@@ -89,14 +142,31 @@ fn random_geometry(rng: &mut ChaCha8Rng, m: usize) -> Geometry {
     let mut b = Vec::new();
     for i in 0..m {
         let angle = std::f64::consts::TAU * i as f64 / 6.0;
-        a.push([10.0 * angle.cos() + jitter(2.0), 10.0 * angle.sin() + jitter(2.0), jitter(2.0)]);
-        b.push([3.5 * angle.cos() + jitter(0.5), 3.5 * angle.sin() + jitter(0.5), -1.5 + jitter(0.5)]);
+        a.push([
+            10.0 * angle.cos() + jitter(2.0),
+            10.0 * angle.sin() + jitter(2.0),
+            jitter(2.0),
+        ]);
+        b.push([
+            3.5 * angle.cos() + jitter(0.5),
+            3.5 * angle.sin() + jitter(0.5),
+            -1.5 + jitter(0.5),
+        ]);
     }
-    Geometry { a, b, g: [0.0; 3], load: [0.0, 0.0, 10.0] }
+    Geometry {
+        a,
+        b,
+        g: [0.0; 3],
+        load: [0.0, 0.0, 10.0],
+    }
 }
 
 fn random_rotation(rng: &mut ChaCha8Rng) -> [[f64; 3]; 3] {
-    let axis = Vector3::new(rng.gen_range(-1.0..1.0), rng.gen_range(-1.0..1.0), rng.gen_range(-1.0..1.0));
+    let axis = Vector3::new(
+        rng.gen_range(-1.0..1.0),
+        rng.gen_range(-1.0..1.0),
+        rng.gen_range(-1.0..1.0),
+    );
     let r = Rotation3::from_scaled_axis(axis.normalize() * rng.gen_range(0.0..0.6));
     std::array::from_fn(|i| std::array::from_fn(|j| r[(i, j)]))
 }
@@ -104,12 +174,24 @@ fn random_rotation(rng: &mut ChaCha8Rng) -> [[f64; 3]; 3] {
 /// The DGP of the full group at a real solution's lengths returns that pose.
 fn dgp_finds_pose(geometry: &Geometry, report: &IgpReport) -> bool {
     let s = report.solutions.iter().find(|s| s.is_real).expect("a real solution");
-    let robot = Robot { a: geometry.a.clone(), b: geometry.b.clone(), g: geometry.g, load: geometry.load, lengths: s.lengths.iter().map(|l| l.re).collect() };
+    let robot = Robot {
+        a: geometry.a.clone(),
+        b: geometry.b.clone(),
+        g: geometry.g,
+        load: geometry.load,
+        lengths: s.lengths.iter().map(|l| l.re).collect(),
+    };
     let group: Vec<usize> = (0..geometry.a.len()).collect();
     let dgp = solve_group(&robot, &group, &SolveOptions::default()).unwrap();
     dgp.solutions.iter().any(|d| {
-        let dx: f64 = (0..3).map(|k| (d.position[k].re - s.position[k].re).powi(2)).sum::<f64>().sqrt();
-        let dr: f64 = (0..9).map(|k| (d.rotation[k / 3][k % 3].re - s.rotation[k / 3][k % 3].re).powi(2)).sum::<f64>().sqrt();
+        let dx: f64 = (0..3)
+            .map(|k| (d.position[k].re - s.position[k].re).powi(2))
+            .sum::<f64>()
+            .sqrt();
+        let dr: f64 = (0..9)
+            .map(|k| (d.rotation[k / 3][k % 3].re - s.rotation[k / 3][k % 3].re).powi(2))
+            .sum::<f64>()
+            .sqrt();
         d.is_real && dx < 1e-6 && dr < 1e-6
     })
 }
@@ -120,7 +202,15 @@ fn three_cables_orientation_assigned_has_one_nontrivial_solution() {
     for _ in 0..3 {
         let geometry = random_geometry(&mut rng, 3);
         let rotation = Some(random_rotation(&mut rng));
-        let report = solve_igp(&geometry, &Assignment::Spatial { rotation, planes: vec![] }, &SolveOptions::default()).unwrap();
+        let report = solve_igp(
+            &geometry,
+            &Assignment::Spatial {
+                rotation,
+                planes: vec![],
+            },
+            &SolveOptions::default(),
+        )
+        .unwrap();
         assert_eq!(report.generic, Some(1));
         assert_eq!(report.found, 1);
         assert!(report.solutions[0].is_real, "the single solution of real data is real");
@@ -147,7 +237,15 @@ fn three_cables_orientation_assigned_with_delta_zero() {
     geometry.a[2] = [a[2][0] + shift.x, a[2][1] + shift.y, a[2][2]];
     let u3 = v(geometry.b[2]) - v(geometry.b[0]) - (v(geometry.a[2]) - v(geometry.a[0]));
     assert!((u2.x * u3.y - u2.y * u3.x).abs() < 1e-12, "Delta = 0");
-    let report = solve_igp(&geometry, &Assignment::Spatial { rotation: Some(identity), planes: vec![] }, &SolveOptions::default()).unwrap();
+    let report = solve_igp(
+        &geometry,
+        &Assignment::Spatial {
+            rotation: Some(identity),
+            planes: vec![],
+        },
+        &SolveOptions::default(),
+    )
+    .unwrap();
     assert_eq!(report.found, 1, "{report:?}");
     assert_residuals(&report);
     assert!(dgp_finds_pose(&geometry, &report));
@@ -159,7 +257,12 @@ fn three_cables_position_assigned_has_24_solutions() {
     let geometry = random_geometry(&mut rng, 3);
     let g = [0.5, -0.3, 11.0];
     let planes = (0..3).map(|k| plane_through_g(g, k)).collect();
-    let report = solve_igp(&geometry, &Assignment::Spatial { rotation: None, planes }, &SolveOptions::default()).unwrap();
+    let report = solve_igp(
+        &geometry,
+        &Assignment::Spatial { rotation: None, planes },
+        &SolveOptions::default(),
+    )
+    .unwrap();
     assert_eq!(report.generic, Some(24));
     assert_eq!(report.found, 24);
     assert_residuals(&report);
@@ -178,7 +281,11 @@ fn three_cables_position_assigned_keeps_half_turns() {
     let turn = Rotation3::from_axis_angle(&Vector3::x_axis(), std::f64::consts::PI).into_inner();
     let x = Vector3::new(0.3, 0.2, 9.0);
     let c = |v: Vector3<f64>| v.map(C::from);
-    let arms: Vec<Vec3> = geometry.b.iter().map(|p| c(turn * Vector3::new(p[0], p[1], p[2]))).collect();
+    let arms: Vec<Vec3> = geometry
+        .b
+        .iter()
+        .map(|p| c(turn * Vector3::new(p[0], p[1], p[2])))
+        .collect();
     let lambda: Vec<C> = (0..3).map(|_| C::from(rng.gen_range(0.5..1.5))).collect();
     let mut a: Vec<Vec3> = geometry.a.iter().map(|p| c(Vector3::new(p[0], p[1], p[2]))).collect();
     dgp_core::taut::monodromy::balance_moment(&c(x), &arms, &lambda, &mut a, &[0, 1, 2]);
@@ -186,10 +293,18 @@ fn three_cables_position_assigned_keeps_half_turns() {
     geometry.a = a.iter().map(|p| [p.x.re, p.y.re, p.z.re]).collect();
     geometry.load = [load.x.re, load.y.re, load.z.re];
     let planes = (0..3).map(|k| plane_through_g([x.x, x.y, x.z], k)).collect();
-    let report = solve_igp(&geometry, &Assignment::Spatial { rotation: None, planes }, &SolveOptions::default()).unwrap();
+    let report = solve_igp(
+        &geometry,
+        &Assignment::Spatial { rotation: None, planes },
+        &SolveOptions::default(),
+    )
+    .unwrap();
     assert_eq!(report.found, 24);
     assert_residuals(&report);
-    let found = report.solutions.iter().any(|s| s.is_real && (0..9).all(|k| (s.rotation[k / 3][k % 3].re - turn[(k / 3, k % 3)]).abs() < 1e-8));
+    let found = report
+        .solutions
+        .iter()
+        .any(|s| s.is_real && (0..9).all(|k| (s.rotation[k / 3][k % 3].re - turn[(k / 3, k % 3)]).abs() < 1e-8));
     assert!(found, "the half-turn pose is a solution");
 }
 
@@ -198,13 +313,41 @@ fn four_cables_orientation_and_plane_counts() {
     let mut rng = ChaCha8Rng::seed_from_u64(35);
     let geometry = random_geometry(&mut rng, 4);
     let rotation = Some(random_rotation(&mut rng));
-    let tilted = PointOnPlane { point: [0.0; 3], normal: [0.2, -0.1, 1.0], offset: 10.0 };
-    let report = solve_igp(&geometry, &Assignment::Spatial { rotation, planes: vec![tilted] }, &SolveOptions::default()).unwrap();
+    let tilted = PointOnPlane {
+        point: [0.0; 3],
+        normal: [0.2, -0.1, 1.0],
+        offset: 10.0,
+    };
+    let report = solve_igp(
+        &geometry,
+        &Assignment::Spatial {
+            rotation,
+            planes: vec![tilted],
+        },
+        &SolveOptions::default(),
+    )
+    .unwrap();
     assert_eq!((report.generic, report.found), (Some(5), 5));
     assert_residuals(&report);
-    let vertical = PointOnPlane { point: [0.0; 3], normal: [1.0, 0.4, 0.0], offset: 0.5 };
-    let report = solve_igp(&geometry, &Assignment::Spatial { rotation, planes: vec![vertical] }, &SolveOptions::default()).unwrap();
-    assert_eq!((report.expected, report.found), (Some(4), 4), "a plane parallel to the load loses one");
+    let vertical = PointOnPlane {
+        point: [0.0; 3],
+        normal: [1.0, 0.4, 0.0],
+        offset: 0.5,
+    };
+    let report = solve_igp(
+        &geometry,
+        &Assignment::Spatial {
+            rotation,
+            planes: vec![vertical],
+        },
+        &SolveOptions::default(),
+    )
+    .unwrap();
+    assert_eq!(
+        (report.expected, report.found),
+        (Some(4), 4),
+        "a plane parallel to the load loses one"
+    );
     assert_residuals(&report);
 }
 
@@ -214,8 +357,17 @@ fn four_cables_position_and_point_on_plane_has_32_solutions() {
     let geometry = random_geometry(&mut rng, 4);
     let g = [0.2, 0.1, 10.5];
     let mut planes: Vec<PointOnPlane> = (0..3).map(|k| plane_through_g(g, k)).collect();
-    planes.push(PointOnPlane { point: [1.0, 0.5, -0.5], normal: [0.3, 0.9, -0.2], offset: 0.7 });
-    let report = solve_igp(&geometry, &Assignment::Spatial { rotation: None, planes }, &SolveOptions::default()).unwrap();
+    planes.push(PointOnPlane {
+        point: [1.0, 0.5, -0.5],
+        normal: [0.3, 0.9, -0.2],
+        offset: 0.7,
+    });
+    let report = solve_igp(
+        &geometry,
+        &Assignment::Spatial { rotation: None, planes },
+        &SolveOptions::default(),
+    )
+    .unwrap();
     assert_eq!((report.generic, report.found), (Some(32), 32));
     assert_residuals(&report);
 }
@@ -263,12 +415,31 @@ fn five_cables_orientation_and_line_has_three_solutions() {
     let (p, u) = (Vector3::new(0.1, -0.2, 10.0), Vector3::new(0.3, 0.2, 1.0).normalize());
     let n1 = u.cross(&Vector3::x()).normalize();
     let n2 = u.cross(&n1);
-    let planes = [n1, n2].iter().map(|n| PointOnPlane { point: [0.0; 3], normal: [n.x, n.y, n.z], offset: n.dot(&p) }).collect();
-    let report = solve_igp(&geometry, &Assignment::Spatial { rotation: Some(rotation), planes }, &SolveOptions::default()).unwrap();
+    let planes = [n1, n2]
+        .iter()
+        .map(|n| PointOnPlane {
+            point: [0.0; 3],
+            normal: [n.x, n.y, n.z],
+            offset: n.dot(&p),
+        })
+        .collect();
+    let report = solve_igp(
+        &geometry,
+        &Assignment::Spatial {
+            rotation: Some(rotation),
+            planes,
+        },
+        &SolveOptions::default(),
+    )
+    .unwrap();
     assert_eq!(report.generic, Some(3));
     assert_eq!(report.found, 3);
     assert_residuals(&report);
-    assert_eq!(line_determinant_roots(&geometry, &rotation, p, u), 3, "det M(t) has degree 3");
+    assert_eq!(
+        line_determinant_roots(&geometry, &rotation, p, u),
+        3,
+        "det M(t) has degree 3"
+    );
 }
 
 #[test]
@@ -278,7 +449,12 @@ fn six_cables_whole_pose_has_one_solution() {
     let rotation = Some(random_rotation(&mut rng));
     let g = [0.3, -0.4, 11.0];
     let planes = (0..3).map(|k| plane_through_g(g, k)).collect();
-    let report = solve_igp(&geometry, &Assignment::Spatial { rotation, planes }, &SolveOptions::default()).unwrap();
+    let report = solve_igp(
+        &geometry,
+        &Assignment::Spatial { rotation, planes },
+        &SolveOptions::default(),
+    )
+    .unwrap();
     assert_eq!((report.generic, report.found), (Some(1), 1));
     assert_residuals(&report);
     let s = &report.solutions[0];
@@ -291,13 +467,26 @@ fn two_cables_planar_cases() {
     let geometry = random_geometry(&mut rng, 2);
     let opts = SolveOptions::default();
     let case = |a: Assignment| solve_igp(&geometry, &a, &opts).unwrap();
-    let r = case(Assignment::AngleAndX { theta: 0.1, mode: Mode::I, x: 4.0 });
+    let r = case(Assignment::AngleAndX {
+        theta: 0.1,
+        mode: Mode::I,
+        x: 4.0,
+    });
     assert_eq!(r.found, 1);
     assert_residuals(&r);
-    let r = case(Assignment::AngleAndZ { theta: -0.2, mode: Mode::II, z: 9.0 });
+    let r = case(Assignment::AngleAndZ {
+        theta: -0.2,
+        mode: Mode::II,
+        z: 9.0,
+    });
     assert_eq!(r.found, 2);
     assert_residuals(&r);
-    let r = case(Assignment::AngleAndNearest { theta: 0.1, mode: Mode::I, x: 4.0, z: 10.0 });
+    let r = case(Assignment::AngleAndNearest {
+        theta: 0.1,
+        mode: Mode::I,
+        x: 4.0,
+        z: 10.0,
+    });
     assert_eq!(r.found, 4);
     let d: Vec<f64> = r.solutions.iter().filter_map(|s| s.distance).collect();
     assert!(d.windows(2).all(|w| w[0] <= w[1]), "nearest first");
@@ -312,7 +501,11 @@ fn two_cables_planar_cases() {
     let g = a1 + frames.plane.column(0) * 4.0 + frames.plane.column(2) * 10.0;
     let planes = [frames.plane.column(0).into_owned(), frames.plane.column(2).into_owned()]
         .iter()
-        .map(|n| PointOnPlane { point: [0.0; 3], normal: [n.x, n.y, n.z], offset: n.dot(&g) })
+        .map(|n| PointOnPlane {
+            point: [0.0; 3],
+            normal: [n.x, n.y, n.z],
+            offset: n.dot(&g),
+        })
         .collect();
     let spatial = case(Assignment::Spatial { rotation: None, planes });
     assert_eq!(spatial.found, 8, "{spatial:?}");
@@ -329,7 +522,15 @@ fn two_cables_planar_cases() {
 fn feasibility_check_finds_the_assigned_pose() {
     let mut rng = ChaCha8Rng::seed_from_u64(40);
     let geometry = random_geometry(&mut rng, 3);
-    let report = solve_igp(&geometry, &Assignment::Spatial { rotation: Some(random_rotation(&mut rng)), planes: vec![] }, &SolveOptions::default()).unwrap();
+    let report = solve_igp(
+        &geometry,
+        &Assignment::Spatial {
+            rotation: Some(random_rotation(&mut rng)),
+            planes: vec![],
+        },
+        &SolveOptions::default(),
+    )
+    .unwrap();
     let check = check_feasibility(&geometry, &report.solutions[0], &SolveOptions::default()).unwrap();
     assert!(check.assigned_found);
     let flag = report.solutions[0].equilibrium.as_ref().unwrap().flag;
@@ -343,13 +544,46 @@ fn bad_assignments_are_reported() {
     let geometry = random_geometry(&mut rng, 4);
     let opts = SolveOptions::default();
     let not_rotation = [[1.0, 0.1, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
-    let zero = PointOnPlane { point: [0.0; 3], normal: [0.0; 3], offset: 1.0 };
-    let ok = PointOnPlane { point: [0.0; 3], normal: [0.0, 0.0, 1.0], offset: 1.0 };
+    let zero = PointOnPlane {
+        point: [0.0; 3],
+        normal: [0.0; 3],
+        offset: 1.0,
+    };
+    let ok = PointOnPlane {
+        point: [0.0; 3],
+        normal: [0.0, 0.0, 1.0],
+        offset: 1.0,
+    };
     let cases = [
-        (Assignment::Spatial { rotation: Some(not_rotation), planes: vec![ok] }, "not a rotation matrix"),
-        (Assignment::Spatial { rotation: Some(common_identity()), planes: vec![zero] }, "normal has zero length"),
-        (Assignment::Spatial { rotation: Some(common_identity()), planes: vec![] }, "needs 4 assigned pose variables"),
-        (Assignment::AngleAndX { theta: 0.0, mode: Mode::I, x: 1.0 }, "for 2 cables"),
+        (
+            Assignment::Spatial {
+                rotation: Some(not_rotation),
+                planes: vec![ok],
+            },
+            "not a rotation matrix",
+        ),
+        (
+            Assignment::Spatial {
+                rotation: Some(common_identity()),
+                planes: vec![zero],
+            },
+            "normal has zero length",
+        ),
+        (
+            Assignment::Spatial {
+                rotation: Some(common_identity()),
+                planes: vec![],
+            },
+            "needs 4 assigned pose variables",
+        ),
+        (
+            Assignment::AngleAndX {
+                theta: 0.0,
+                mode: Mode::I,
+                x: 1.0,
+            },
+            "for 2 cables",
+        ),
     ];
     for (a, message) in cases {
         let err = solve_igp(&geometry, &a, &opts).unwrap_err().to_string();

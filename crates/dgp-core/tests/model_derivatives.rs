@@ -90,7 +90,10 @@ fn check_homogeneous<const M: usize, const N: usize, const N1: usize>(seed: u64)
     let down: Vec<C> = flat.iter().zip(&step).map(|(a, b)| a - b).collect();
     let fd = (eval(&w, &Params::from_flat(&up)).0 - eval(&w, &Params::from_flat(&down)).0) / C::from(2.0 * h);
     let an = homogeneous_parameter_derivative::<M, N1>(&w, &p, &dir);
-    assert!((fd - an).norm() / (1.0 + fd.norm()) < 1e-8, "m = {M}: homogeneous parameter derivative");
+    assert!(
+        (fd - an).norm() / (1.0 + fd.norm()) < 1e-8,
+        "m = {M}: homogeneous parameter derivative"
+    );
     // At s = 1 the homogenised equations are the affine ones.
     let mut w1 = w;
     w1[N] = C::from(1.0);
@@ -119,20 +122,34 @@ fn check_solver_layout<const M: usize, const N1: usize>(
     assert_eq!(&f_stored, f, "m = {M}: the residual keeps the order of the equations");
     for r in 0..N1 {
         for c in 0..N1 {
-            assert_eq!(layout.entry(lu.matrix_mut(), r, c), jac[(r, c)], "m = {M}: entry ({r}, {c})");
+            assert_eq!(
+                layout.entry(lu.matrix_mut(), r, c),
+                jac[(r, c)],
+                "m = {M}: entry ({r}, {c})"
+            );
         }
     }
     let stored = *lu.matrix_mut();
     for c in 0..M {
         for r in TENSION_ROWS..N1 {
-            assert_eq!(stored[(r, c)], C::new(0.0, 0.0), "m = {M}: stored ({r}, {c}) is in the skipped block");
+            assert_eq!(
+                stored[(r, c)],
+                C::new(0.0, 0.0),
+                "m = {M}: stored ({r}, {c}) is in the skipped block"
+            );
         }
     }
     assert!(lu.factorise_sparse_in_place::<M, TENSION_ROWS>());
     let x = lu.solve(f);
     let dense = Lu::new(*jac).unwrap().solve(f);
-    assert!((jac * x - f).norm() < 1e-12 * (1.0 + jac.norm() * x.norm()), "m = {M}: J x = f");
-    assert!((x - dense).norm() < 1e-10 * (1.0 + dense.norm()), "m = {M}: as the dense solve");
+    assert!(
+        (jac * x - f).norm() < 1e-12 * (1.0 + jac.norm() * x.norm()),
+        "m = {M}: J x = f"
+    );
+    assert!(
+        (x - dense).norm() < 1e-10 * (1.0 + dense.norm()),
+        "m = {M}: as the dense solve"
+    );
 }
 
 #[test]

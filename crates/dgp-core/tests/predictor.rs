@@ -3,16 +3,18 @@
 //! expansion against the series residual, and the expansion of a path against points of the
 //! path found by Newton's method.
 
-use continuation::parameter_homotopy::ParameterHomotopy;
-use dgp_core::model::system::TautCables;
-use dgp_core::model::expansion::ResidualExpansion;
 use continuation::linalg::Lu;
-use dgp_core::model::{homogeneous_parameter_derivative, homogeneous_residual_and_jacobian, homogeneous_residual_on, RingParams};
-use dgp_core::taut::monodromy::random_params;
-use dgp_core::sampling::HexagonSampler;
 use continuation::numbers::series::{Affine, Series};
-use dgp_core::taut::start_systems::embedded_data;
+use continuation::parameter_homotopy::ParameterHomotopy;
 use continuation::tracker::{pade_prediction, refine, taylor_coefficients, Homotopy, PathExpansion, TaylorHomotopy};
+use dgp_core::model::expansion::ResidualExpansion;
+use dgp_core::model::system::TautCables;
+use dgp_core::model::{
+    homogeneous_parameter_derivative, homogeneous_residual_and_jacobian, homogeneous_residual_on, RingParams,
+};
+use dgp_core::sampling::HexagonSampler;
+use dgp_core::taut::monodromy::random_params;
+use dgp_core::taut::start_systems::embedded_data;
 use nalgebra::SVector;
 use num_complex::Complex64 as C;
 use rand::SeedableRng;
@@ -24,19 +26,27 @@ fn series_residual<const M: usize, const N1: usize>() {
     let w = SVector::<C, N1>::from_fn(|i, _| C::new(0.4 - 0.07 * i as f64, 0.1 + 0.03 * i as f64));
     let patch = SVector::<C, N1>::from_fn(|i, _| C::new(0.1 * i as f64, -0.2));
     let (f, jac) = homogeneous_residual_and_jacobian::<M, N1>(&w, &p, &patch);
-    let numbers = homogeneous_residual_on::<C, C, M, N1>(&w.into(), &RingParams::from_params(&p, &dp, |c0, _| c0), &patch);
+    let numbers =
+        homogeneous_residual_on::<C, C, M, N1>(&w.into(), &RingParams::from_params(&p, &dp, |c0, _| c0), &patch);
     assert!((SVector::from(numbers) - f).norm() < 1e-13 * (1.0 + f.norm()));
 
     // On the series w + v u with the parameters p + dp u, the coefficient of u is
     // H_w v + H_p dp.
     let v = SVector::<C, N1>::from_fn(|i, _| C::new(0.05 * i as f64, 0.3));
     let series: [Series<2>; N1] = std::array::from_fn(|i| Series([w[i], v[i]]));
-    let out = homogeneous_residual_on::<Series<2>, Affine, M, N1>(&series, &RingParams::from_params(&p, &dp, |c0, c1| Affine { c0, c1 }), &patch);
+    let out = homogeneous_residual_on::<Series<2>, Affine, M, N1>(
+        &series,
+        &RingParams::from_params(&p, &dp, |c0, c1| Affine { c0, c1 }),
+        &patch,
+    );
     let mut expected = jac * v + homogeneous_parameter_derivative::<M, N1>(&w, &p, &dp);
     expected[M + 7] = patch.dot(&v); // the patch row does not depend on the parameters
     for i in 0..N1 {
         assert!((out[i].0[0] - f[i]).norm() < 1e-13 * (1.0 + f.norm()));
-        assert!((out[i].0[1] - expected[i]).norm() < 1e-12 * (1.0 + expected.norm()), "m = {M}, row {i}");
+        assert!(
+            (out[i].0[1] - expected[i]).norm() < 1e-12 * (1.0 + expected.norm()),
+            "m = {M}, row {i}"
+        );
     }
 }
 
@@ -47,7 +57,9 @@ fn expansion_matches_series<const M: usize, const N1: usize>() {
     let mut rng = ChaCha8Rng::seed_from_u64(10 + M as u64);
     let (p, dp) = (random_params::<M>(&mut rng), random_params::<M>(&mut rng));
     let x: [SVector<C, N1>; 5] = std::array::from_fn(|k| {
-        SVector::from_fn(|i, _| C::new(0.4 - 0.07 * i as f64 + 0.1 * k as f64, 0.1 + 0.03 * (i * k) as f64) / (1.0 + k as f64))
+        SVector::from_fn(|i, _| {
+            C::new(0.4 - 0.07 * i as f64 + 0.1 * k as f64, 0.1 + 0.03 * (i * k) as f64) / (1.0 + k as f64)
+        })
     });
     let patch = SVector::<C, N1>::from_fn(|i, _| C::new(0.1 * i as f64, -0.2));
     let affine = RingParams::from_params(&p, &dp, |c0, c1| Affine { c0, c1 });
@@ -56,14 +68,22 @@ fn expansion_matches_series<const M: usize, const N1: usize>() {
         // A second round checks that a restarted expansion forgets the first path.
         let shift = C::new(0.01 * round as f64, 0.0);
         expansion.restart(&x[0].add_scalar(shift), affine.clone());
-        let series: [Series<5>; N1] = std::array::from_fn(|i| Series(std::array::from_fn(|k| if k == 0 { x[0][i] + shift } else { x[k][i] })));
+        let series: [Series<5>; N1] =
+            std::array::from_fn(|i| Series(std::array::from_fn(|k| if k == 0 { x[0][i] + shift } else { x[k][i] })));
         for k in 1..5 {
-            let truncated: [Series<5>; N1] = std::array::from_fn(|i| Series(std::array::from_fn(|j| if j < k { series[i].0[j] } else { C::from(0.0) })));
+            let truncated: [Series<5>; N1] = std::array::from_fn(|i| {
+                Series(std::array::from_fn(
+                    |j| if j < k { series[i].0[j] } else { C::from(0.0) },
+                ))
+            });
             let reference = homogeneous_residual_on::<Series<5>, Affine, M, N1>(&truncated, &affine, &patch);
             let next = expansion.next_residual();
             for i in 0..N1 {
                 let expected = reference[i].0[k];
-                assert!((next[i] - expected).norm() < 1e-12 * (1.0 + expected.norm()), "m = {M}, order {k}, row {i}");
+                assert!(
+                    (next[i] - expected).norm() < 1e-12 * (1.0 + expected.norm()),
+                    "m = {M}, order {k}, row {i}"
+                );
             }
             if k < 4 {
                 expansion.push(&x[k]);
@@ -94,7 +114,11 @@ fn errors<H: TaylorHomotopy<N1>, const N1: usize>(h: &H, x: &[SVector<C, N1>; 5]
     let pade = pade_prediction(x, u);
     let (exact, residual) = refine(h, pade, t0 + dt, 20);
     // converged: the residual is rounding, of the size of the largest terms (|w|^4)
-    assert!(residual < 1e-15 * (1.0 + exact.norm()).powi(4), "Newton did not converge on the path: residual {residual:.2e}, |w| {:.2e}", exact.norm());
+    assert!(
+        residual < 1e-15 * (1.0 + exact.norm()).powi(4),
+        "Newton did not converge on the path: residual {residual:.2e}, |w| {:.2e}",
+        exact.norm()
+    );
     ((exact - taylor).norm(), (exact - pade).norm())
 }
 
@@ -103,7 +127,13 @@ fn expansion<const M: usize, const N: usize, const N1: usize>() {
     let robot = HexagonSampler::default().sample(&mut ChaCha8Rng::seed_from_u64(3));
     let group: Vec<usize> = (0..M).collect();
     let target = robot.scaled_params::<M>(&group);
-    let (h, w0) = ParameterHomotopy::<TautCables<M>, N, N1>::through(&TautCables, &start.params, &target, C::from_polar(1.0, 0.9), &start.solutions[5]);
+    let (h, w0) = ParameterHomotopy::<TautCables<M>, N, N1>::through(
+        &TautCables,
+        &start.params,
+        &target,
+        C::from_polar(1.0, 0.9),
+        &start.solutions[5],
+    );
     let lu = Lu::new(h.residual_and_jacobian(&w0, 0.0).1).unwrap();
     let x = taylor_coefficients(&h, &mut h.new_expansion(), &w0, 0.0, &lu);
     // Both approximations match the path to order 4: halving the step divides the error by
@@ -113,7 +143,10 @@ fn expansion<const M: usize, const N: usize, const N1: usize>() {
     let (taylor_small, pade_small) = errors(&h, &x, 0.0, dt / 2.0);
     for (name, big, small) in [("Taylor", taylor_big, taylor_small), ("Pade", pade_big, pade_small)] {
         let ratio = big / small;
-        assert!((22.0..46.0).contains(&ratio), "m = {M}: {name} error ratio {ratio} ({big:.1e} / {small:.1e})");
+        assert!(
+            (22.0..46.0).contains(&ratio),
+            "m = {M}: {name} error ratio {ratio} ({big:.1e} / {small:.1e})"
+        );
     }
 }
 

@@ -13,7 +13,7 @@ fn three_cables() -> Vec<f64> {
         1.05, 0.93, // rho_2, rho_3
         1.30, 0.05, // A_2 (x, z)
         0.60, 1.10, -0.04, // A_3
-        0.45, // B_2 (x)
+        0.45,  // B_2 (x)
         0.20, 0.40, // B_3 (x, y)
         0.20, 0.15, -0.12, // G
     ]
@@ -23,7 +23,11 @@ fn three_cables() -> Vec<f64> {
 fn solutions(m: usize, p: &[f64]) -> Vec<Vec<C>> {
     let r = robot(m, p).unwrap();
     let group: Vec<usize> = (0..m).collect();
-    let opts = SolveOptions { method: Method::Parameter, seed: 3, ..SolveOptions::default() };
+    let opts = SolveOptions {
+        method: Method::Parameter,
+        seed: 3,
+        ..SolveOptions::default()
+    };
     let report = solve_group(&r, &group, &opts).unwrap();
     assert!(report.complete, "the test robot must be solved completely");
     report
@@ -41,7 +45,10 @@ fn solutions(m: usize, p: &[f64]) -> Vec<Vec<C>> {
 #[test]
 fn parameter_vector_follows_equation_4_54() {
     // (m - 1) lengths, 3m - 4 base and 3m - 6 platform coordinates (1 for m = 2), G
-    assert_eq!((2..=6).map(parameter_count).collect::<Vec<_>>(), vec![7, 13, 20, 27, 34]);
+    assert_eq!(
+        (2..=6).map(parameter_count).collect::<Vec<_>>(),
+        vec![7, 13, 20, 27, 34]
+    );
     let p = three_cables();
     let r = robot(3, &p).unwrap();
     assert_eq!(r.a[0], [0.0; 3]);
@@ -68,7 +75,10 @@ fn sensitivities_match_finite_differences() {
         down[k] -= h;
         // first-order predictions as starts; Newton then lands on the same solutions at p +- h
         let start = |s: f64| -> Vec<Vec<C>> {
-            zs.iter().zip(&jac).map(|(z, j)| (0..z.len()).map(|r| z[r] + j[(r, k)] * s).collect()).collect()
+            zs.iter()
+                .zip(&jac)
+                .map(|(z, j)| (0..z.len()).map(|r| z[r] + j[(r, k)] * s).collect())
+                .collect()
         };
         let plus = newton(m, &up, &start(h)).unwrap();
         let minus = newton(m, &down, &start(-h)).unwrap();
@@ -90,7 +100,10 @@ fn newton_returns_the_solutions_and_their_kind() {
     let (m, p) = (3, three_cables());
     let zs = solutions(m, &p);
     // from starts perturbed by 1e-4, Newton converges back to each solution
-    let perturbed: Vec<Vec<C>> = zs.iter().map(|z| z.iter().map(|c| c + C::new(1e-4, -1e-4)).collect()).collect();
+    let perturbed: Vec<Vec<C>> = zs
+        .iter()
+        .map(|z| z.iter().map(|c| c + C::new(1e-4, -1e-4)).collect())
+        .collect();
     let points = newton(m, &p, &perturbed).unwrap();
     let mut real = 0;
     for (z, pt) in zs.iter().zip(&points) {
@@ -111,7 +124,10 @@ fn newton_returns_the_solutions_and_their_kind() {
 fn split_finds_nothing_real_near_a_well_separated_complex_pair() {
     let (m, p) = (3, three_cables());
     let zs = solutions(m, &p);
-    let z = zs.iter().find(|z| z[..7].iter().map(|c| c.im.abs()).sum::<f64>() > 0.1).expect("a complex solution");
+    let z = zs
+        .iter()
+        .find(|z| z[..7].iter().map(|c| c.im.abs()).sum::<f64>() > 0.1)
+        .expect("a complex solution");
     assert!(split_pair(m, &p, z).unwrap().is_empty());
 }
 
@@ -121,11 +137,22 @@ fn repeated_newton_leaves_no_subnormal_parts() {
     // Newton squares each time, must end at zero rather than as ever smaller subnormals (on
     // which arithmetic is many times slower).
     let (m, p) = (3, three_cables());
-    let mut zs: Vec<Vec<C>> = solutions(m, &p).into_iter().map(|z| z.iter().map(|c| c + C::new(0.0, 1e-9 * c.re.signum())).collect()).collect();
+    let mut zs: Vec<Vec<C>> = solutions(m, &p)
+        .into_iter()
+        .map(|z| z.iter().map(|c| c + C::new(0.0, 1e-9 * c.re.signum())).collect())
+        .collect();
     for _ in 0..12 {
         zs = newton(m, &p, &zs).unwrap().into_iter().map(|pt| pt.z).collect();
     }
-    let subnormal = zs.iter().flatten().filter(|c| c.re.is_subnormal() || c.im.is_subnormal()).count();
-    let tiny = zs.iter().flatten().filter(|c| (c.im != 0.0 && c.im.abs() < 1e-150) || (c.re != 0.0 && c.re.abs() < 1e-150)).count();
+    let subnormal = zs
+        .iter()
+        .flatten()
+        .filter(|c| c.re.is_subnormal() || c.im.is_subnormal())
+        .count();
+    let tiny = zs
+        .iter()
+        .flatten()
+        .filter(|c| (c.im != 0.0 && c.im.abs() < 1e-150) || (c.re != 0.0 && c.re.abs() < 1e-150))
+        .count();
     assert_eq!((subnormal, tiny), (0, 0));
 }

@@ -28,18 +28,35 @@ fn run(m: usize) {
         group.sort_unstable();
         let report = solve_group(&robot, &group, &opts).expect("sampled robots are valid");
         assert!(report.found <= report.expected && report.found_zero_tension <= report.expected_zero_tension);
-        assert_eq!(report.complete, report.found == report.expected && report.found_zero_tension == report.expected_zero_tension);
+        assert_eq!(
+            report.complete,
+            report.found == report.expected && report.found_zero_tension == report.expected_zero_tension
+        );
         for s in report.solutions.iter().chain(&report.zero_tension) {
             let bound = if s.condition < ILL_CONDITIONED { 1e-10 } else { 1e-8 };
-            assert!(s.residual < bound, "m = {m}: residual {} at condition {:.1e}", s.residual, s.condition);
+            assert!(
+                s.residual < bound,
+                "m = {m}: residual {} at condition {:.1e}",
+                s.residual,
+                s.condition
+            );
         }
-        assert!(!report.proven_complete || report.complete, "m = {m}: proven but not complete");
+        assert!(
+            !report.proven_complete || report.complete,
+            "m = {m}: proven but not complete"
+        );
         complete += report.complete as usize;
         proven += report.proven_complete as usize;
     }
     println!("m = {m}: {complete} of {ROBOTS_PER_M} random robots complete, {proven} proven complete");
-    assert!(complete as f64 >= MIN_COMPLETE_FRACTION * ROBOTS_PER_M as f64, "m = {m}: only {complete} of {ROBOTS_PER_M} complete");
-    assert!(proven as f64 >= MIN_COMPLETE_FRACTION * ROBOTS_PER_M as f64, "m = {m}: only {proven} of {ROBOTS_PER_M} proven complete");
+    assert!(
+        complete as f64 >= MIN_COMPLETE_FRACTION * ROBOTS_PER_M as f64,
+        "m = {m}: only {complete} of {ROBOTS_PER_M} complete"
+    );
+    assert!(
+        proven as f64 >= MIN_COMPLETE_FRACTION * ROBOTS_PER_M as f64,
+        "m = {m}: only {proven} of {ROBOTS_PER_M} proven complete"
+    );
 }
 
 #[test]

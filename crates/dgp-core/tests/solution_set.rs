@@ -24,7 +24,11 @@ fn clustered_points(rng: &mut ChaCha8Rng) -> Vec<SVector<C, N>> {
         for factor in [0.3e-6, 0.99e-6, 1.01e-6, 3e-6] {
             let mut d = random_point(rng, 1.0);
             d *= C::from(factor * scale / d.norm());
-            let near = if rng.gen_bool(0.5) { p + d } else { flip_quaternion(&(p + d)) };
+            let near = if rng.gen_bool(0.5) {
+                p + d
+            } else {
+                flip_quaternion(&(p + d))
+            };
             points.push(near);
         }
     }
@@ -65,7 +69,9 @@ fn first_occurrence_points_to_the_earliest_equal_distinct_point() {
     let points = clustered_points(&mut rng);
     let owner = first_occurrence(&points);
     for (i, p) in points.iter().enumerate() {
-        let expected = (0..i).find(|&j| owner[j] == j && same_solution(&points[j], p)).unwrap_or(i);
+        let expected = (0..i)
+            .find(|&j| owner[j] == j && same_solution(&points[j], p))
+            .unwrap_or(i);
         assert_eq!(owner[i], expected, "point {i}");
     }
     assert!(owner.iter().enumerate().any(|(i, &o)| o != i));

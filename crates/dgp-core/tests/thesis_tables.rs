@@ -57,7 +57,9 @@ fn table_5_2_has_24_solutions_and_the_six_listed_configurations() {
     assert_eq!((report.found, report.found_zero_tension), (24, 16));
     assert!(report.complete);
     for s in &report.zero_tension {
-        let cable = s.zero_tension_cable.expect("zero-tension solutions name their slack cable");
+        let cable = s
+            .zero_tension_cable
+            .expect("zero-tension solutions name their slack cable");
         assert!(s.tensions[cable].norm() < 1e-6);
     }
     assert_conjugate_pairs(&report);
@@ -77,7 +79,10 @@ fn table_5_3_all_taut_has_216_solutions_and_conf_6() {
     assert_eq!((report.expected, report.found), (216, 216));
     assert_conjugate_pairs(&report);
     let listed = listed_with_taut(table, &[0, 1, 2, 3]);
-    assert_eq!(listed.iter().map(|c| c["conf"].as_i64().unwrap()).collect::<Vec<_>>(), vec![6]);
+    assert_eq!(
+        listed.iter().map(|c| c["conf"].as_i64().unwrap()).collect::<Vec<_>>(),
+        vec![6]
+    );
     let tensions = floats(&listed[0]["tension"]);
     assert!(report.solutions.iter().any(|s| matches(s, &listed[0], &tensions)));
 }
@@ -89,10 +94,17 @@ fn table_5_4_all_taut_has_140_solutions_and_confs_12_13() {
     assert_eq!((report.expected, report.found), (140, 140));
     assert_conjugate_pairs(&report);
     let listed = listed_with_taut(table, &[0, 1, 2, 3, 4]);
-    assert_eq!(listed.iter().map(|c| c["conf"].as_i64().unwrap()).collect::<Vec<_>>(), vec![12, 13]);
+    assert_eq!(
+        listed.iter().map(|c| c["conf"].as_i64().unwrap()).collect::<Vec<_>>(),
+        vec![12, 13]
+    );
     for conf in &listed {
         let tensions = floats(&conf["tension"]);
-        assert!(report.solutions.iter().any(|s| matches(s, conf, &tensions)), "conf. {} missing", conf["conf"]);
+        assert!(
+            report.solutions.iter().any(|s| matches(s, conf, &tensions)),
+            "conf. {} missing",
+            conf["conf"]
+        );
     }
 }
 
@@ -134,7 +146,10 @@ fn every_thesis_robot_is_proven_complete() {
         assert_eq!(report.certified, report.expected + report.expected_zero_tension);
         for s in report.solutions.iter().chain(&report.zero_tension) {
             assert!(s.certified, "{name}: {:?}", s.not_certified);
-            assert_eq!(s.real_certified, s.is_real, "{name}: realness proven exactly for the real solutions");
+            assert_eq!(
+                s.real_certified, s.is_real,
+                "{name}: realness proven exactly for the real solutions"
+            );
             assert!(s.box_radius.unwrap() <= 1e-8);
         }
     }
@@ -150,6 +165,11 @@ fn every_group_of_table_5_4_is_proven_complete() {
     let groups = dgp_core::equilibria::solve_equilibria(&robot(table), None, &SolveOptions::default()).unwrap();
     assert_eq!(groups.len(), 31); // every group of the 5 cables
     for g in &groups {
-        assert!(g.proven_complete(), "{}: {}", dgp_core::equilibria::group_name(&g.group), g.verdict());
+        assert!(
+            g.proven_complete(),
+            "{}: {}",
+            dgp_core::equilibria::group_name(&g.group),
+            g.verdict()
+        );
     }
 }

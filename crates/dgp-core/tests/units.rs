@@ -14,7 +14,14 @@ use dgp_core::taut::SolveOptions;
 use dgp_core::Robot;
 
 /// (length scale, force scale) pairs: each alone at both extremes, then both at once.
-const SCALES: [(f64, f64); 6] = [(1e-150, 1.0), (1e-20, 1.0), (1e150, 1.0), (1.0, 1e-100), (1.0, 1e100), (1e150, 1e-100)];
+const SCALES: [(f64, f64); 6] = [
+    (1e-150, 1.0),
+    (1e-20, 1.0),
+    (1e150, 1.0),
+    (1.0, 1e-100),
+    (1.0, 1e100),
+    (1e150, 1e-100),
+];
 
 fn scaled_robot(robot: &Robot, length: f64, force: f64) -> Robot {
     let p = |v: &[f64; 3]| v.map(|c| c * length);
@@ -29,10 +36,17 @@ fn scaled_robot(robot: &Robot, length: f64, force: f64) -> Robot {
 
 fn assert_same_equilibrium(reference: &Equilibrium, got: &Equilibrium, what: &str) {
     assert_eq!((got.flag, got.stable), (reference.flag, reference.stable), "{what}");
-    assert_eq!(got.hessian_eigenvalues.len(), reference.hessian_eigenvalues.len(), "{what}");
+    assert_eq!(
+        got.hessian_eigenvalues.len(),
+        reference.hessian_eigenvalues.len(),
+        "{what}"
+    );
     let size = reference.hessian_eigenvalues.iter().fold(0.0f64, |m, v| m.max(v.abs()));
     for (u, v) in reference.hessian_eigenvalues.iter().zip(&got.hessian_eigenvalues) {
-        assert!((u - v).abs() <= 1e-9 * size.max(f64::MIN_POSITIVE), "{what}: eigenvalue {v:e} for {u:e}");
+        assert!(
+            (u - v).abs() <= 1e-9 * size.max(f64::MIN_POSITIVE),
+            "{what}: eigenvalue {v:e} for {u:e}"
+        );
     }
 }
 
@@ -40,7 +54,12 @@ fn assert_same_groups(reference: &[GroupResult], got: &[GroupResult], what: &str
     assert_eq!(reference.len(), got.len());
     for (r, g) in reference.iter().zip(got) {
         assert_eq!(r.group, g.group);
-        assert_eq!((g.complete(), g.real.len(), g.complex), (r.complete(), r.real.len(), r.complex), "{what} group {:?}", r.group);
+        assert_eq!(
+            (g.complete(), g.real.len(), g.complex),
+            (r.complete(), r.real.len(), r.complex),
+            "{what} group {:?}",
+            r.group
+        );
         for (k, (u, v)) in r.real.iter().zip(&g.real).enumerate() {
             assert_same_equilibrium(u, v, &format!("{what} group {:?} equilibrium {k}", r.group));
         }
@@ -48,13 +67,20 @@ fn assert_same_groups(reference: &[GroupResult], got: &[GroupResult], what: &str
 }
 
 fn feasible(results: &[GroupResult]) -> Vec<&Equilibrium> {
-    results.iter().filter(|g| g.group.len() > 1).flat_map(|g| g.real.iter().filter(|e| e.flag >= Flag::NonnegativeTensions)).collect()
+    results
+        .iter()
+        .filter(|g| g.group.len() > 1)
+        .flat_map(|g| g.real.iter().filter(|e| e.flag >= Flag::NonnegativeTensions))
+        .collect()
 }
 
 #[test]
 fn table_5_3_in_any_units_has_the_same_classification() {
     let robot = common::robot(&common::tables()["table_5_3"]);
-    let opts = SolveOptions { certify: false, ..SolveOptions::default() };
+    let opts = SolveOptions {
+        certify: false,
+        ..SolveOptions::default()
+    };
     let reference = solve_equilibria(&robot, Some(&[2, 3, 4]), &opts).unwrap();
     // the thesis' Table 5.3: six configurations with nonnegative tensions, 4 and 6 stable
     let confs = feasible(&reference);
@@ -72,15 +98,43 @@ fn table_4_1(platform: f64, length: f64, force: f64) -> IgpReport {
     let v = |p: &serde_json::Value| -> [f64; 3] { std::array::from_fn(|k| p[k].as_f64().unwrap()) };
     let s6 = 6f64.sqrt();
     let n = v(&t["n_times_sqrt6"]).map(|c| c / s6);
-    let points = |key: &str, s: f64| t[key].as_array().unwrap().iter().map(|p| v(p).map(|c| c * s * length)).collect();
-    let geometry = Geometry { a: points("a", 1.0), b: points("b_minus_G_fixed", platform), g: [0.0; 3], load: [0.0, 0.0, 10.0 * force] };
+    let points = |key: &str, s: f64| {
+        t[key]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|p| v(p).map(|c| c * s * length))
+            .collect()
+    };
+    let geometry = Geometry {
+        a: points("a", 1.0),
+        b: points("b_minus_G_fixed", platform),
+        g: [0.0; 3],
+        load: [0.0, 0.0, 10.0 * force],
+    };
     let identity = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
-    let plane = PointOnPlane { point: [0.0; 3], normal: n, offset: 3.0 / s6 * length };
-    solve_igp(&geometry, &Assignment::Spatial { rotation: Some(identity), planes: vec![plane] }, &SolveOptions::default()).unwrap()
+    let plane = PointOnPlane {
+        point: [0.0; 3],
+        normal: n,
+        offset: 3.0 / s6 * length,
+    };
+    solve_igp(
+        &geometry,
+        &Assignment::Spatial {
+            rotation: Some(identity),
+            planes: vec![plane],
+        },
+        &SolveOptions::default(),
+    )
+    .unwrap()
 }
 
 fn assert_same_igp(reference: &IgpReport, got: &IgpReport, what: &str) {
-    assert_eq!((got.found, got.complete), (reference.found, reference.complete), "{what}");
+    assert_eq!(
+        (got.found, got.complete),
+        (reference.found, reference.complete),
+        "{what}"
+    );
     for (k, (r, g)) in reference.solutions.iter().zip(&got.solutions).enumerate() {
         assert_eq!(r.is_real, g.is_real, "{what} solution {k}");
         match (&r.equilibrium, &g.equilibrium) {
@@ -94,10 +148,21 @@ fn assert_same_igp(reference: &IgpReport, got: &IgpReport, what: &str) {
 #[test]
 fn the_inverse_problem_in_any_units_has_the_same_classification() {
     let reference = table_4_1(1.0, 1.0, 1.0);
-    let classified = reference.solutions.iter().filter_map(|s| s.equilibrium.as_ref()).count();
-    assert!(reference.complete && classified == 5, "Table 4.1: five real solutions, each classified");
+    let classified = reference
+        .solutions
+        .iter()
+        .filter_map(|s| s.equilibrium.as_ref())
+        .count();
+    assert!(
+        reference.complete && classified == 5,
+        "Table 4.1: five real solutions, each classified"
+    );
     for (length, force) in SCALES {
-        assert_same_igp(&reference, &table_4_1(1.0, length, force), &format!("lengths x {length:e}, load x {force:e}"));
+        assert_same_igp(
+            &reference,
+            &table_4_1(1.0, length, force),
+            &format!("lengths x {length:e}, load x {force:e}"),
+        );
     }
 }
 
@@ -106,9 +171,21 @@ fn small_eigenvalues_keep_their_verdict_in_any_units() {
     // a platform 1e-4 times as large: the rotations about G are nearly free, the reduced
     // Hessian's eigenvalues are small compared to 1 in the dimensionless frame
     let reference = table_4_1(1e-4, 1.0, 1.0);
-    let eigenvalues: Vec<f64> = reference.solutions.iter().filter_map(|s| s.equilibrium.as_ref()).flat_map(|e| e.hessian_eigenvalues.clone()).collect();
-    assert!(!eigenvalues.is_empty() && eigenvalues.iter().any(|v| v.abs() < 1e-2), "{eigenvalues:?}");
+    let eigenvalues: Vec<f64> = reference
+        .solutions
+        .iter()
+        .filter_map(|s| s.equilibrium.as_ref())
+        .flat_map(|e| e.hessian_eigenvalues.clone())
+        .collect();
+    assert!(
+        !eigenvalues.is_empty() && eigenvalues.iter().any(|v| v.abs() < 1e-2),
+        "{eigenvalues:?}"
+    );
     for (length, force) in SCALES {
-        assert_same_igp(&reference, &table_4_1(1e-4, length, force), &format!("lengths x {length:e}, load x {force:e}"));
+        assert_same_igp(
+            &reference,
+            &table_4_1(1e-4, length, force),
+            &format!("lengths x {length:e}, load x {force:e}"),
+        );
     }
 }

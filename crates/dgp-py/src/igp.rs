@@ -7,12 +7,27 @@ use dgp_core::igp::{check_feasibility, solve_igp, Assignment, Geometry, IgpSolut
 use dgp_core::taut::SolveOptions;
 use pyo3::prelude::*;
 
-fn geometry<'py>(py: Python<'py>, a: &Bound<'py, PyAny>, b: &Bound<'py, PyAny>, g: &Bound<'py, PyAny>, load: &Bound<'py, PyAny>) -> PyResult<Geometry> {
-    Ok(Geometry { a: points(py, a, "a")?, b: points(py, b, "b")?, g: vector3(py, g, "g")?, load: vector3(py, load, "load")? })
+fn geometry<'py>(
+    py: Python<'py>,
+    a: &Bound<'py, PyAny>,
+    b: &Bound<'py, PyAny>,
+    g: &Bound<'py, PyAny>,
+    load: &Bound<'py, PyAny>,
+) -> PyResult<Geometry> {
+    Ok(Geometry {
+        a: points(py, a, "a")?,
+        b: points(py, b, "b")?,
+        g: vector3(py, g, "g")?,
+        load: vector3(py, load, "load")?,
+    })
 }
 
 fn options(seed: u64, progress: Option<&Bound<'_, PyProgress>>) -> SolveOptions {
-    SolveOptions { seed, progress: handle(progress), ..Default::default() }
+    SolveOptions {
+        seed,
+        progress: handle(progress),
+        ..Default::default()
+    }
 }
 
 /// Every solution of an inverse problem; `assignment` is the JSON of the engine's
@@ -32,7 +47,8 @@ fn solve_igp_json<'py>(
     progress: Option<&Bound<'py, PyProgress>>,
 ) -> PyResult<String> {
     let geometry = geometry(py, a, b, g, load)?;
-    let assignment: Assignment = serde_json::from_str(assignment).map_err(|e| value_error(format!("assignment: {e}")))?;
+    let assignment: Assignment =
+        serde_json::from_str(assignment).map_err(|e| value_error(format!("assignment: {e}")))?;
     let threads = thread_count(threads)?;
     let opts = options(seed, progress);
     let report = py.allow_threads(|| run_engine(threads, || solve_igp(&geometry, &assignment, &opts)))?;

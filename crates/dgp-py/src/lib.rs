@@ -6,10 +6,10 @@
 // pyo3 0.22's #[pyfunction] expansion trips this lint on every PyResult return.
 #![allow(clippy::useless_conversion)]
 
+use continuation::tracker::TrackerOptions;
 use dgp_core::equilibria::{self, group_name, solve_one_group, Equilibrium, GroupResult};
 use dgp_core::taut::special::SolutionContinuum;
 use dgp_core::taut::{solve_group, Method, SolveOptions, TautReport, TautSolution};
-use continuation::tracker::TrackerOptions;
 use dgp_core::{DgpError, Robot};
 use numpy::ndarray::{Array1, Array2, Array3};
 use numpy::{Complex64, IntoPyArray, PyArrayDyn, PyArrayMethods};
@@ -33,7 +33,10 @@ pub(crate) fn value_error(msg: impl Into<String>) -> PyErr {
 pub(crate) fn shape_text(shape: &[usize]) -> String {
     match shape {
         [n] => format!("({n},)"),
-        _ => format!("({})", shape.iter().map(|d| d.to_string()).collect::<Vec<_>>().join(", ")),
+        _ => format!(
+            "({})",
+            shape.iter().map(|d| d.to_string()).collect::<Vec<_>>().join(", ")
+        ),
     }
 }
 
@@ -55,7 +58,10 @@ pub(crate) fn points(py: Python<'_>, obj: &Bound<'_, PyAny>, name: &str) -> PyRe
         return Ok(Vec::new());
     }
     if shape.len() != 2 || shape[1] != 3 {
-        return Err(value_error(format!("{name} must have shape (n, 3), got shape {}", shape_text(&shape))));
+        return Err(value_error(format!(
+            "{name} must have shape (n, 3), got shape {}",
+            shape_text(&shape)
+        )));
     }
     Ok(data.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect())
 }
@@ -63,7 +69,10 @@ pub(crate) fn points(py: Python<'_>, obj: &Bound<'_, PyAny>, name: &str) -> PyRe
 pub(crate) fn vector3(py: Python<'_>, obj: &Bound<'_, PyAny>, name: &str) -> PyResult<[f64; 3]> {
     let (shape, data) = float_array(py, obj, name)?;
     if shape != [3] {
-        return Err(value_error(format!("{name} must have shape (3,), got shape {}", shape_text(&shape))));
+        return Err(value_error(format!(
+            "{name} must have shape (3,), got shape {}",
+            shape_text(&shape)
+        )));
     }
     Ok([data[0], data[1], data[2]])
 }
@@ -71,7 +80,10 @@ pub(crate) fn vector3(py: Python<'_>, obj: &Bound<'_, PyAny>, name: &str) -> PyR
 pub(crate) fn vector(py: Python<'_>, obj: &Bound<'_, PyAny>, name: &str) -> PyResult<Vec<f64>> {
     let (shape, data) = float_array(py, obj, name)?;
     if shape.len() != 1 {
-        return Err(value_error(format!("{name} must have shape (n,), got shape {}", shape_text(&shape))));
+        return Err(value_error(format!(
+            "{name} must have shape (n,), got shape {}",
+            shape_text(&shape)
+        )));
     }
     Ok(data)
 }
@@ -138,7 +150,9 @@ pub(crate) fn thread_count(threads: Option<i64>) -> PyResult<Option<usize>> {
     match threads {
         None => Ok(None),
         Some(n) if n >= 1 => Ok(Some(n as usize)),
-        Some(n) => Err(value_error(format!("invalid option: threads is {n}, it must be at least 1"))),
+        Some(n) => Err(value_error(format!(
+            "invalid option: threads is {n}, it must be at least 1"
+        ))),
     }
 }
 
@@ -158,26 +172,85 @@ fn solution_set<'py>(py: Python<'py>, solutions: &[TautSolution], cables: usize)
     }
     let position: Vec<Complex64> = solutions.iter().flat_map(|s| s.position).collect();
     let quaternion: Vec<Complex64> = solutions.iter().flat_map(|s| s.quaternion).collect();
-    let rotation: Vec<Complex64> = solutions.iter().flat_map(|s| s.rotation.into_iter().flatten()).collect();
+    let rotation: Vec<Complex64> = solutions
+        .iter()
+        .flat_map(|s| s.rotation.into_iter().flatten())
+        .collect();
     let zero_cable = |s: &TautSolution| s.zero_tension_cable.map_or(-1, |c| c as i64);
 
     let d = PyDict::new_bound(py);
-    d.set_item("position", Array2::from_shape_vec((k, 3), position).map_err(shape_err)?.into_pyarray_bound(py))?;
-    d.set_item("quaternion", Array2::from_shape_vec((k, 4), quaternion).map_err(shape_err)?.into_pyarray_bound(py))?;
-    d.set_item("rotation", Array3::from_shape_vec((k, 3, 3), rotation).map_err(shape_err)?.into_pyarray_bound(py))?;
-    d.set_item("tensions", Array2::from_shape_vec((k, cables), tensions).map_err(shape_err)?.into_pyarray_bound(py))?;
-    d.set_item("is_real", Array1::from_iter(solutions.iter().map(|s| s.is_real)).into_pyarray_bound(py))?;
-    d.set_item("residual", Array1::from_iter(solutions.iter().map(|s| s.residual)).into_pyarray_bound(py))?;
-    d.set_item("condition", Array1::from_iter(solutions.iter().map(|s| s.condition)).into_pyarray_bound(py))?;
-    d.set_item("zero_tension_cable", Array1::from_iter(solutions.iter().map(zero_cable)).into_pyarray_bound(py))?;
-    d.set_item("certified", Array1::from_iter(solutions.iter().map(|s| s.certified)).into_pyarray_bound(py))?;
-    d.set_item("real_certified", Array1::from_iter(solutions.iter().map(|s| s.real_certified)).into_pyarray_bound(py))?;
-    d.set_item("box_radius", Array1::from_iter(solutions.iter().map(|s| s.box_radius.unwrap_or(f64::NAN))).into_pyarray_bound(py))?;
-    d.set_item("position_radius", Array1::from_iter(solutions.iter().map(|s| s.position_radius.unwrap_or(f64::NAN))).into_pyarray_bound(py))?;
-    d.set_item("orientation_radius", Array1::from_iter(solutions.iter().map(|s| s.orientation_radius.unwrap_or(f64::NAN))).into_pyarray_bound(py))?;
-    d.set_item("tension_radius", Array1::from_iter(solutions.iter().map(|s| s.tension_radius.unwrap_or(f64::NAN))).into_pyarray_bound(py))?;
-    d.set_item("not_certified", solutions.iter().map(|s| s.not_certified.clone()).collect::<Vec<_>>())?;
-    d.set_item("multiplicity", Array1::from_iter(solutions.iter().map(|s| s.multiplicity as i64)).into_pyarray_bound(py))?;
+    d.set_item(
+        "position",
+        Array2::from_shape_vec((k, 3), position)
+            .map_err(shape_err)?
+            .into_pyarray_bound(py),
+    )?;
+    d.set_item(
+        "quaternion",
+        Array2::from_shape_vec((k, 4), quaternion)
+            .map_err(shape_err)?
+            .into_pyarray_bound(py),
+    )?;
+    d.set_item(
+        "rotation",
+        Array3::from_shape_vec((k, 3, 3), rotation)
+            .map_err(shape_err)?
+            .into_pyarray_bound(py),
+    )?;
+    d.set_item(
+        "tensions",
+        Array2::from_shape_vec((k, cables), tensions)
+            .map_err(shape_err)?
+            .into_pyarray_bound(py),
+    )?;
+    d.set_item(
+        "is_real",
+        Array1::from_iter(solutions.iter().map(|s| s.is_real)).into_pyarray_bound(py),
+    )?;
+    d.set_item(
+        "residual",
+        Array1::from_iter(solutions.iter().map(|s| s.residual)).into_pyarray_bound(py),
+    )?;
+    d.set_item(
+        "condition",
+        Array1::from_iter(solutions.iter().map(|s| s.condition)).into_pyarray_bound(py),
+    )?;
+    d.set_item(
+        "zero_tension_cable",
+        Array1::from_iter(solutions.iter().map(zero_cable)).into_pyarray_bound(py),
+    )?;
+    d.set_item(
+        "certified",
+        Array1::from_iter(solutions.iter().map(|s| s.certified)).into_pyarray_bound(py),
+    )?;
+    d.set_item(
+        "real_certified",
+        Array1::from_iter(solutions.iter().map(|s| s.real_certified)).into_pyarray_bound(py),
+    )?;
+    d.set_item(
+        "box_radius",
+        Array1::from_iter(solutions.iter().map(|s| s.box_radius.unwrap_or(f64::NAN))).into_pyarray_bound(py),
+    )?;
+    d.set_item(
+        "position_radius",
+        Array1::from_iter(solutions.iter().map(|s| s.position_radius.unwrap_or(f64::NAN))).into_pyarray_bound(py),
+    )?;
+    d.set_item(
+        "orientation_radius",
+        Array1::from_iter(solutions.iter().map(|s| s.orientation_radius.unwrap_or(f64::NAN))).into_pyarray_bound(py),
+    )?;
+    d.set_item(
+        "tension_radius",
+        Array1::from_iter(solutions.iter().map(|s| s.tension_radius.unwrap_or(f64::NAN))).into_pyarray_bound(py),
+    )?;
+    d.set_item(
+        "not_certified",
+        solutions.iter().map(|s| s.not_certified.clone()).collect::<Vec<_>>(),
+    )?;
+    d.set_item(
+        "multiplicity",
+        Array1::from_iter(solutions.iter().map(|s| s.multiplicity as i64)).into_pyarray_bound(py),
+    )?;
     Ok(d)
 }
 
@@ -208,7 +281,9 @@ fn validate_robot<'py>(
     load: &Bound<'py, PyAny>,
     lengths: &Bound<'py, PyAny>,
 ) -> PyResult<()> {
-    robot_from_arrays(py, a, b, g, load, lengths)?.validate().map_err(|e| value_error(e.to_string()))
+    robot_from_arrays(py, a, b, g, load, lengths)?
+        .validate()
+        .map_err(|e| value_error(e.to_string()))
 }
 
 /// Every equilibrium of the robot with exactly the cables of `group` (0-based) taut.
@@ -242,14 +317,23 @@ fn solve_taut<'py>(
     let method: Method = method.parse().map_err(|e: DgpError| value_error(e.to_string()))?;
     let threads = thread_count(threads)?;
     let starts = starts.map(|s| s.get().0.clone());
-    let opts = SolveOptions { method, seed, starts, progress: progress::handle(progress), ..SolveOptions::default() };
+    let opts = SolveOptions {
+        method,
+        seed,
+        starts,
+        progress: progress::handle(progress),
+        ..SolveOptions::default()
+    };
 
     let report = py.allow_threads(|| run_engine(threads, || solve_group(&robot, &group, &opts)))?;
 
     let d = report_counts(py, &report)?;
     d.set_item("group", report.group.clone())?;
     d.set_item("solutions", solution_set(py, &report.solutions, report.group.len())?)?;
-    d.set_item("zero_tension", solution_set(py, &report.zero_tension, report.group.len())?)?;
+    d.set_item(
+        "zero_tension",
+        solution_set(py, &report.zero_tension, report.group.len())?,
+    )?;
     Ok(d)
 }
 
@@ -276,7 +360,11 @@ fn report_counts<'py>(py: Python<'py>, report: &TautReport) -> PyResult<Bound<'p
     d.set_item("at_infinity_confirmed", report.at_infinity_confirmed)?;
     d.set_item("failed", report.failed)?;
     d.set_item("special", report.special)?;
-    let continua = report.positive_dimensional.iter().map(|c| continuum_dict(py, c)).collect::<PyResult<Vec<_>>>()?;
+    let continua = report
+        .positive_dimensional
+        .iter()
+        .map(|c| continuum_dict(py, c))
+        .collect::<PyResult<Vec<_>>>()?;
     d.set_item("positive_dimensional", continua)?;
     Ok(d)
 }
@@ -309,7 +397,10 @@ pub(crate) fn equilibrium_dict<'py>(py: Python<'py>, e: &Equilibrium) -> PyResul
     let d = PyDict::new_bound(py);
     d.set_item("flag", e.flag as i32)?;
     d.set_item("position", e.position.to_vec())?;
-    d.set_item("rotation", e.rotation.map(|r| r.iter().map(|row| row.to_vec()).collect::<Vec<_>>()))?;
+    d.set_item(
+        "rotation",
+        e.rotation.map(|r| r.iter().map(|row| row.to_vec()).collect::<Vec<_>>()),
+    )?;
     d.set_item("quaternion", e.quaternion.map(|q| q.to_vec()))?;
     d.set_item("tensions", e.tensions.clone())?;
     d.set_item("hessian_eigenvalues", e.hessian_eigenvalues.clone())?;
@@ -337,7 +428,11 @@ fn group_result_dict<'py>(py: Python<'py>, r: &GroupResult) -> PyResult<Bound<'p
         Some(report) => d.set_item("taut", report_counts(py, report)?)?,
         None => d.set_item("taut", py.None())?,
     }
-    let real = r.real.iter().map(|e| equilibrium_dict(py, e)).collect::<PyResult<Vec<_>>>()?;
+    let real = r
+        .real
+        .iter()
+        .map(|e| equilibrium_dict(py, e))
+        .collect::<PyResult<Vec<_>>>()?;
     d.set_item("real", real)?;
     Ok(d)
 }
@@ -348,13 +443,21 @@ pub(crate) fn tracker_options(settings: Option<&Bound<'_, PyDict>>) -> PyResult<
     let Some(settings) = settings else { return Ok(t) };
     for (key, value) in settings.iter() {
         let key: String = key.extract()?;
-        let bad = || value_error(format!("invalid option: tracker setting {key} must be a positive number, got {value}"));
+        let bad = || {
+            value_error(format!(
+                "invalid option: tracker setting {key} must be a positive number, got {value}"
+            ))
+        };
         let number: f64 = value.extract().map_err(|_| bad())?;
         if !(number.is_finite() && number > 0.0) {
             return Err(bad());
         }
         let count = || -> PyResult<usize> {
-            if number.fract() == 0.0 { Ok(number as usize) } else { Err(bad()) }
+            if number.fract() == 0.0 {
+                Ok(number as usize)
+            } else {
+                Err(bad())
+            }
         };
         match key.as_str() {
             "max_steps" => t.max_steps = count()?,
@@ -412,7 +515,15 @@ fn solve_group_equilibria<'py>(
     let method: Method = method.parse().map_err(|e: DgpError| value_error(e.to_string()))?;
     let threads = thread_count(threads)?;
     let starts = starts.map(|s| s.get().0.clone());
-    let opts = SolveOptions { method, seed, starts, tracker: tracker_options(tracker)?, progress: progress::handle(progress), certify, ..SolveOptions::default() };
+    let opts = SolveOptions {
+        method,
+        seed,
+        starts,
+        tracker: tracker_options(tracker)?,
+        progress: progress::handle(progress),
+        certify,
+        ..SolveOptions::default()
+    };
     let solve = || solve_one_group(&robot, &group, &opts);
     let result = py.allow_threads(|| run_engine(threads, solve))?;
     group_result_dict(py, &result)

@@ -26,11 +26,21 @@ fn track_json<'py>(
     threads: Option<i64>,
 ) -> PyResult<String> {
     let robot = robot_from_arrays(py, a, b, g, load, lengths)?;
-    let trajectory: Trajectory = serde_json::from_str(trajectory).map_err(|e| value_error(format!("trajectory: {e}")))?;
+    let trajectory: Trajectory =
+        serde_json::from_str(trajectory).map_err(|e| value_error(format!("trajectory: {e}")))?;
     let start: Start = serde_json::from_str(start).map_err(|e| value_error(format!("start: {e}")))?;
     let threads = thread_count(threads)?;
-    let solve = SolveOptions { seed, certify: false, ..SolveOptions::default() };
-    let opts = TrackOptions { start, stride, solve, ..TrackOptions::default() };
+    let solve = SolveOptions {
+        seed,
+        certify: false,
+        ..SolveOptions::default()
+    };
+    let opts = TrackOptions {
+        start,
+        stride,
+        solve,
+        ..TrackOptions::default()
+    };
     let result = py.allow_threads(|| run_engine(threads, || track(&robot, &trajectory, &opts)))?;
     serde_json::to_string(&result).map_err(|e| value_error(e.to_string()))
 }

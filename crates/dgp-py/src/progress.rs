@@ -42,7 +42,12 @@ impl PyProgress {
     }
 
     fn __repr__(&self) -> String {
-        format!("Progress({}/{} paths{})", self.0.done(), self.0.total(), if self.0.is_cancelled() { ", cancelled" } else { "" })
+        format!(
+            "Progress({}/{} paths{})",
+            self.0.done(),
+            self.0.total(),
+            if self.0.is_cancelled() { ", cancelled" } else { "" }
+        )
     }
 }
 

@@ -20,7 +20,10 @@ fn complex_rows(py: Python<'_>, obj: &Bound<'_, PyAny>, name: &str, n: usize) ->
     let view = array.as_array();
     let shape = view.shape().to_vec();
     if shape.len() != 2 || shape[1] != n {
-        return Err(value_error(format!("{name} must have shape (k, {n}), got shape {}", shape_text(&shape))));
+        return Err(value_error(format!(
+            "{name} must have shape (k, {n}), got shape {}",
+            shape_text(&shape)
+        )));
     }
     let flat: Vec<Complex64> = view.iter().copied().collect();
     Ok(flat.chunks_exact(n).map(|c| c.to_vec()).collect())
@@ -68,7 +71,10 @@ fn realsearch_sensitivities<'py>(
     let zs = complex_rows(py, z, "z", 7 + m)?;
     let mats = py.allow_threads(|| run_engine(None, || realsearch::sensitivities(m, &p, &zs)))?;
     let (n, np) = (7 + m, p.len());
-    let flat: Vec<Complex64> = mats.iter().flat_map(|j| (0..n).flat_map(move |r| (0..np).map(move |c| j[(r, c)]))).collect();
+    let flat: Vec<Complex64> = mats
+        .iter()
+        .flat_map(|j| (0..n).flat_map(move |r| (0..np).map(move |c| j[(r, c)])))
+        .collect();
     let array = Array3::from_shape_vec((zs.len(), n, np), flat).map_err(|e| value_error(e.to_string()))?;
     Ok(array.into_dyn().into_pyarray_bound(py))
 }
@@ -91,10 +97,22 @@ fn realsearch_newton<'py>(
     let d = PyDict::new_bound(py);
     let z = Array2::from_shape_vec((k, 7 + m), flat).map_err(|e| value_error(e.to_string()))?;
     d.set_item("z", z.into_pyarray_bound(py))?;
-    d.set_item("converged", Array1::from_iter(points.iter().map(|q| q.converged)).into_pyarray_bound(py))?;
-    d.set_item("is_real", Array1::from_iter(points.iter().map(|q| q.is_real)).into_pyarray_bound(py))?;
-    d.set_item("residual", Array1::from_iter(points.iter().map(|q| q.residual)).into_pyarray_bound(py))?;
-    d.set_item("update", Array1::from_iter(points.iter().map(|q| q.update)).into_pyarray_bound(py))?;
+    d.set_item(
+        "converged",
+        Array1::from_iter(points.iter().map(|q| q.converged)).into_pyarray_bound(py),
+    )?;
+    d.set_item(
+        "is_real",
+        Array1::from_iter(points.iter().map(|q| q.is_real)).into_pyarray_bound(py),
+    )?;
+    d.set_item(
+        "residual",
+        Array1::from_iter(points.iter().map(|q| q.residual)).into_pyarray_bound(py),
+    )?;
+    d.set_item(
+        "update",
+        Array1::from_iter(points.iter().map(|q| q.update)).into_pyarray_bound(py),
+    )?;
     Ok(d)
 }
 

@@ -25,7 +25,8 @@ impl PyFamilyStarts {
 
     #[staticmethod]
     fn from_json(text: &str) -> PyResult<Self> {
-        let starts: FamilyStarts = serde_json::from_str(text).map_err(|e| value_error(format!("family starts: {e}")))?;
+        let starts: FamilyStarts =
+            serde_json::from_str(text).map_err(|e| value_error(format!("family starts: {e}")))?;
         Ok(PyFamilyStarts(Arc::new(starts)))
     }
 
@@ -58,7 +59,11 @@ fn family_starts_for<'py>(
     let robot = robot_from_arrays(py, a, b, g, load, lengths)?;
     let groups: Vec<Vec<usize>> = groups.iter().map(cable_group).collect::<PyResult<_>>()?;
     let threads = thread_count(threads)?;
-    let opts = SolveOptions { seed, progress: handle(progress), ..SolveOptions::default() };
+    let opts = SolveOptions {
+        seed,
+        progress: handle(progress),
+        ..SolveOptions::default()
+    };
     let starts = py.allow_threads(|| run_engine(threads, || family_starts(&robot, &groups, &opts)))?;
     Ok(PyFamilyStarts(Arc::new(starts)))
 }

@@ -30,7 +30,11 @@ fn abs1(c: C) -> f64 {
 #[inline(always)]
 fn upward(r: f64) -> f64 {
     let bound = r * (1.0 + 16.0 * U) + f64::MIN_POSITIVE;
-    if bound.is_nan() { f64::INFINITY } else { bound }
+    if bound.is_nan() {
+        f64::INFINITY
+    } else {
+        bound
+    }
 }
 
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -71,7 +75,10 @@ impl Add for Ball {
     #[inline(always)]
     fn add(self, o: Ball) -> Ball {
         let mid = self.mid + o.mid;
-        Ball { mid, rad: upward(self.rad + o.rad + U * abs1(mid)) }
+        Ball {
+            mid,
+            rad: upward(self.rad + o.rad + U * abs1(mid)),
+        }
     }
 }
 
@@ -80,7 +87,10 @@ impl Sub for Ball {
     #[inline(always)]
     fn sub(self, o: Ball) -> Ball {
         let mid = self.mid - o.mid;
-        Ball { mid, rad: upward(self.rad + o.rad + U * abs1(mid)) }
+        Ball {
+            mid,
+            rad: upward(self.rad + o.rad + U * abs1(mid)),
+        }
     }
 }
 
@@ -88,7 +98,10 @@ impl Neg for Ball {
     type Output = Ball;
     #[inline(always)]
     fn neg(self) -> Ball {
-        Ball { mid: -self.mid, rad: self.rad }
+        Ball {
+            mid: -self.mid,
+            rad: self.rad,
+        }
     }
 }
 
@@ -97,7 +110,10 @@ impl Mul for Ball {
     #[inline(always)]
     fn mul(self, o: Ball) -> Ball {
         let (a, b) = (abs1(self.mid), abs1(o.mid));
-        Ball { mid: self.mid * o.mid, rad: upward(a * o.rad + b * self.rad + self.rad * o.rad + ROUNDING * a * b) }
+        Ball {
+            mid: self.mid * o.mid,
+            rad: upward(a * o.rad + b * self.rad + self.rad * o.rad + ROUNDING * a * b),
+        }
     }
 }
 
@@ -106,7 +122,10 @@ impl Mul<C> for Ball {
     #[inline(always)]
     fn mul(self, c: C) -> Ball {
         let (a, b) = (abs1(self.mid), abs1(c));
-        Ball { mid: self.mid * c, rad: upward(b * self.rad + ROUNDING * a * b) }
+        Ball {
+            mid: self.mid * c,
+            rad: upward(b * self.rad + ROUNDING * a * b),
+        }
     }
 }
 
@@ -145,7 +164,11 @@ impl<T: Ring, const K: usize> Jet<T, K> {
     /// The ball around the k-th unknown: derivative e_k.
     pub fn variable(v: T, k: usize) -> Self {
         let () = Self::FITS_THE_MASK;
-        Jet { v, d: std::array::from_fn(|j| T::constant(C::new(if j == k { 1.0 } else { 0.0 }, 0.0))), nonzero: 1 << k }
+        Jet {
+            v,
+            d: std::array::from_fn(|j| T::constant(C::new(if j == k { 1.0 } else { 0.0 }, 0.0))),
+            nonzero: 1 << k,
+        }
     }
 
     #[inline(always)]
@@ -169,7 +192,11 @@ impl<T: Ring, const K: usize> Add for Jet<T, K> {
             (false, true) => o.d[k],
             (false, false) => zero(),
         });
-        Jet { v: self.v + o.v, d, nonzero: self.nonzero | o.nonzero }
+        Jet {
+            v: self.v + o.v,
+            d,
+            nonzero: self.nonzero | o.nonzero,
+        }
     }
 }
 
@@ -183,7 +210,11 @@ impl<T: Ring, const K: usize> Sub for Jet<T, K> {
             (false, true) => -o.d[k],
             (false, false) => zero(),
         });
-        Jet { v: self.v - o.v, d, nonzero: self.nonzero | o.nonzero }
+        Jet {
+            v: self.v - o.v,
+            d,
+            nonzero: self.nonzero | o.nonzero,
+        }
     }
 }
 
@@ -191,7 +222,11 @@ impl<T: Ring, const K: usize> Neg for Jet<T, K> {
     type Output = Self;
     #[inline(always)]
     fn neg(self) -> Self {
-        Jet { v: -self.v, d: self.d.map(|d| -d), nonzero: self.nonzero }
+        Jet {
+            v: -self.v,
+            d: self.d.map(|d| -d),
+            nonzero: self.nonzero,
+        }
     }
 }
 
@@ -205,7 +240,11 @@ impl<T: Ring, const K: usize> Mul for Jet<T, K> {
             (false, true) => self.v * o.d[k],
             (false, false) => zero(),
         });
-        Jet { v: self.v * o.v, d, nonzero: self.nonzero | o.nonzero }
+        Jet {
+            v: self.v * o.v,
+            d,
+            nonzero: self.nonzero | o.nonzero,
+        }
     }
 }
 
@@ -214,13 +253,21 @@ impl<T: Ring, const K: usize> Mul<C> for Jet<T, K> {
     #[inline(always)]
     fn mul(self, c: C) -> Self {
         let d = std::array::from_fn(|k| if self.has(k) { self.d[k].scale(c) } else { zero() });
-        Jet { v: self.v.scale(c), d, nonzero: self.nonzero }
+        Jet {
+            v: self.v.scale(c),
+            d,
+            nonzero: self.nonzero,
+        }
     }
 }
 
 impl<T: Ring, const K: usize> Ring for Jet<T, K> {
     fn constant(c: C) -> Self {
-        Jet { v: T::constant(c), d: [zero(); K], nonzero: 0 }
+        Jet {
+            v: T::constant(c),
+            d: [zero(); K],
+            nonzero: 0,
+        }
     }
     fn scale(self, c: C) -> Self {
         self * c
@@ -275,7 +322,10 @@ impl Add for BallDD {
     #[inline(always)]
     fn add(self, o: BallDD) -> BallDD {
         let rounding = DD_SUM * (abs1_dd(self.mid) + abs1_dd(o.mid)) + DD_UNDERFLOW;
-        BallDD { mid: self.mid + o.mid, rad: upward(self.rad + o.rad + rounding) }
+        BallDD {
+            mid: self.mid + o.mid,
+            rad: upward(self.rad + o.rad + rounding),
+        }
     }
 }
 
@@ -291,7 +341,10 @@ impl Neg for BallDD {
     type Output = BallDD;
     #[inline(always)]
     fn neg(self) -> BallDD {
-        BallDD { mid: -self.mid, rad: self.rad }
+        BallDD {
+            mid: -self.mid,
+            rad: self.rad,
+        }
     }
 }
 
@@ -301,7 +354,10 @@ impl Mul for BallDD {
     fn mul(self, o: BallDD) -> BallDD {
         let (a, b) = (abs1_dd(self.mid), abs1_dd(o.mid));
         let rad = a * o.rad + b * self.rad + self.rad * o.rad + DD_PRODUCT * a * b + DD_UNDERFLOW;
-        BallDD { mid: self.mid * o.mid, rad: upward(rad) }
+        BallDD {
+            mid: self.mid * o.mid,
+            rad: upward(rad),
+        }
     }
 }
 
@@ -362,14 +418,32 @@ mod tests {
     fn double_double_balls_enclose_what_double_balls_round_away() {
         // (1 + 2^-60)^2 - 1 = 2^-59 + 2^-120: lost in doubles, kept (and enclosed) here
         let one = ComplexDD::new(C::new(1.0, 0.0));
-        let x = BallDD::point(one + ComplexDD { re: DoubleDouble { hi: 2f64.powi(-60), lo: 0.0 }, im: DoubleDouble::new(0.0) });
+        let x = BallDD::point(
+            one + ComplexDD {
+                re: DoubleDouble {
+                    hi: 2f64.powi(-60),
+                    lo: 0.0,
+                },
+                im: DoubleDouble::new(0.0),
+            },
+        );
         let y = x * x - BallDD::point(one);
-        let exact = DoubleDouble { hi: 2f64.powi(-59), lo: 2f64.powi(-120) };
+        let exact = DoubleDouble {
+            hi: 2f64.powi(-59),
+            lo: 2f64.powi(-120),
+        };
         assert!((y.mid.re - exact).to_f64().abs() <= y.rad && y.rad < 1e-30, "{y:?}");
         let doubles = Ball::point(C::new(1.0 + 2f64.powi(-60), 0.0));
-        assert_eq!((doubles * doubles - Ball::point(C::new(1.0, 0.0))).mid.re, 0.0, "the double midpoint loses it");
+        assert_eq!(
+            (doubles * doubles - Ball::point(C::new(1.0, 0.0))).mid.re,
+            0.0,
+            "the double midpoint loses it"
+        );
         // a radius carries through products like the double balls' does
-        let z = BallDD { mid: ComplexDD::new(C::new(0.5, 0.25)), rad: 1e-20 } * BallDD::point(ComplexDD::new(C::new(-2.0, 1.0)));
+        let z = BallDD {
+            mid: ComplexDD::new(C::new(0.5, 0.25)),
+            rad: 1e-20,
+        } * BallDD::point(ComplexDD::new(C::new(-2.0, 1.0)));
         assert!(z.rad >= 1e-20 * 2.0 && z.rad < 1e-19);
     }
 
@@ -381,7 +455,10 @@ mod tests {
         let y = BallJet::<2>::variable(Ball::new(w, 1e-6), 1);
         let f = x * x * y;
         for k in 0..8 {
-            let (a, b) = (z + C::from_polar(1e-6, k as f64), w + C::from_polar(1e-6, 2.0 * k as f64));
+            let (a, b) = (
+                z + C::from_polar(1e-6, k as f64),
+                w + C::from_polar(1e-6, 2.0 * k as f64),
+            );
             assert!(contains(&f.v, a * a * b));
             assert!(contains(&f.d[0], a * b * 2.0));
             assert!(contains(&f.d[1], a * a));
@@ -400,7 +477,10 @@ mod tests {
             assert_eq!(g.d[k], Ball::point(C::new(0.0, 0.0)));
         }
         for k in 0..8 {
-            let (a, b) = (z + C::from_polar(1e-9, k as f64), w + C::from_polar(1e-9, 2.0 * k as f64));
+            let (a, b) = (
+                z + C::from_polar(1e-9, k as f64),
+                w + C::from_polar(1e-9, 2.0 * k as f64),
+            );
             assert!(contains(&g.v, (a * b - a * 3.0) * 0.5 - b));
             assert!(contains(&g.d[0], (b - 3.0) * 0.5));
             assert!(contains(&g.d[1], a * 0.5 - 1.0));

@@ -79,7 +79,10 @@ impl Neg for DoubleDouble {
     type Output = DoubleDouble;
     #[inline(always)]
     fn neg(self) -> DoubleDouble {
-        DoubleDouble { hi: -self.hi, lo: -self.lo }
+        DoubleDouble {
+            hi: -self.hi,
+            lo: -self.lo,
+        }
     }
 }
 
@@ -122,7 +125,10 @@ pub struct ComplexDD {
 
 impl ComplexDD {
     pub fn new(c: C) -> Self {
-        ComplexDD { re: DoubleDouble::new(c.re), im: DoubleDouble::new(c.im) }
+        ComplexDD {
+            re: DoubleDouble::new(c.re),
+            im: DoubleDouble::new(c.im),
+        }
     }
 
     /// The nearest complex double.
@@ -136,7 +142,10 @@ impl ComplexDD {
 
     pub fn inv(self) -> ComplexDD {
         let d = self.norm_sqr();
-        ComplexDD { re: self.re / d, im: -(self.im / d) }
+        ComplexDD {
+            re: self.re / d,
+            im: -(self.im / d),
+        }
     }
 }
 
@@ -144,7 +153,10 @@ impl Add for ComplexDD {
     type Output = ComplexDD;
     #[inline(always)]
     fn add(self, o: ComplexDD) -> ComplexDD {
-        ComplexDD { re: self.re + o.re, im: self.im + o.im }
+        ComplexDD {
+            re: self.re + o.re,
+            im: self.im + o.im,
+        }
     }
 }
 
@@ -152,7 +164,10 @@ impl Sub for ComplexDD {
     type Output = ComplexDD;
     #[inline(always)]
     fn sub(self, o: ComplexDD) -> ComplexDD {
-        ComplexDD { re: self.re - o.re, im: self.im - o.im }
+        ComplexDD {
+            re: self.re - o.re,
+            im: self.im - o.im,
+        }
     }
 }
 
@@ -160,7 +175,10 @@ impl Neg for ComplexDD {
     type Output = ComplexDD;
     #[inline(always)]
     fn neg(self) -> ComplexDD {
-        ComplexDD { re: -self.re, im: -self.im }
+        ComplexDD {
+            re: -self.re,
+            im: -self.im,
+        }
     }
 }
 
@@ -168,7 +186,10 @@ impl Mul for ComplexDD {
     type Output = ComplexDD;
     #[inline(always)]
     fn mul(self, o: ComplexDD) -> ComplexDD {
-        ComplexDD { re: self.re * o.re - self.im * o.im, im: self.re * o.im + self.im * o.re }
+        ComplexDD {
+            re: self.re * o.re - self.im * o.im,
+            im: self.re * o.im + self.im * o.re,
+        }
     }
 }
 
@@ -203,7 +224,10 @@ impl Add for DualDD {
     type Output = DualDD;
     #[inline(always)]
     fn add(self, o: DualDD) -> DualDD {
-        DualDD { v: self.v + o.v, d: self.d + o.d }
+        DualDD {
+            v: self.v + o.v,
+            d: self.d + o.d,
+        }
     }
 }
 
@@ -211,7 +235,10 @@ impl Sub for DualDD {
     type Output = DualDD;
     #[inline(always)]
     fn sub(self, o: DualDD) -> DualDD {
-        DualDD { v: self.v - o.v, d: self.d - o.d }
+        DualDD {
+            v: self.v - o.v,
+            d: self.d - o.d,
+        }
     }
 }
 
@@ -227,7 +254,10 @@ impl Mul for DualDD {
     type Output = DualDD;
     #[inline(always)]
     fn mul(self, o: DualDD) -> DualDD {
-        DualDD { v: self.v * o.v, d: self.v * o.d + self.d * o.v }
+        DualDD {
+            v: self.v * o.v,
+            d: self.v * o.d + self.d * o.v,
+        }
     }
 }
 
@@ -236,16 +266,25 @@ impl Mul<Affine> for DualDD {
     type Output = DualDD;
     #[inline(always)]
     fn mul(self, p: Affine) -> DualDD {
-        DualDD { v: self.v * p.c0, d: self.d * p.c0 + self.v * p.c1 }
+        DualDD {
+            v: self.v * p.c0,
+            d: self.d * p.c0 + self.v * p.c1,
+        }
     }
 }
 
 impl Ring for DualDD {
     fn constant(c: C) -> Self {
-        DualDD { v: ComplexDD::new(c), d: ComplexDD::new(C::new(0.0, 0.0)) }
+        DualDD {
+            v: ComplexDD::new(c),
+            d: ComplexDD::new(C::new(0.0, 0.0)),
+        }
     }
     fn scale(self, c: C) -> Self {
-        DualDD { v: self.v * c, d: self.d * c }
+        DualDD {
+            v: self.v * c,
+            d: self.d * c,
+        }
     }
 }
 
@@ -257,7 +296,10 @@ pub fn solve_dd<const N: usize>(a: [[ComplexDD; N]; N], b: [ComplexDD; N]) -> Op
 
 /// Solve A X = B for the K columns of B with one elimination (the inverse of A for B = I),
 /// as `solve_dd` does for each.
-pub fn solve_dd_columns<const N: usize, const K: usize>(mut a: [[ComplexDD; N]; N], mut b: [[ComplexDD; N]; K]) -> Option<[[ComplexDD; N]; K]> {
+pub fn solve_dd_columns<const N: usize, const K: usize>(
+    mut a: [[ComplexDD; N]; N],
+    mut b: [[ComplexDD; N]; K],
+) -> Option<[[ComplexDD; N]; K]> {
     for k in 0..N {
         let p = (k..N).max_by(|&i, &j| a[k][i].to_c().norm_sqr().total_cmp(&a[k][j].to_c().norm_sqr()))?;
         let pivot = a[k][p].to_c().norm_sqr();
@@ -317,7 +359,10 @@ mod tests {
         let m = |x: f64| ComplexDD::new(C::new(x, 0.0));
         let a = [[m(1.0), m(1.0)], [m(1.0), m(1.0) + m(e) * m(e)]]; // columns
         let x = solve_dd(a, [m(2.0), m(2.0) + m(e) * m(e)]).unwrap();
-        assert!((x[0].to_c() - C::new(1.0, 0.0)).norm() < 1e-10 && (x[1].to_c() - C::new(1.0, 0.0)).norm() < 1e-10, "{x:?}");
+        assert!(
+            (x[0].to_c() - C::new(1.0, 0.0)).norm() < 1e-10 && (x[1].to_c() - C::new(1.0, 0.0)).norm() < 1e-10,
+            "{x:?}"
+        );
     }
 
     #[test]

@@ -3,8 +3,8 @@
 //! coefficients) and double-double numbers (residuals and Newton steps where double
 //! precision runs out).
 
-pub mod double_double;
 pub mod ball;
+pub mod double_double;
 pub mod series;
 
 use num_complex::Complex64 as C;

@@ -96,7 +96,13 @@ impl<const K: usize> Mul<Affine> for Series<K> {
     type Output = Self;
     #[inline(always)]
     fn mul(self, p: Affine) -> Self {
-        Series(std::array::from_fn(|k| if k == 0 { self.0[0] * p.c0 } else { self.0[k] * p.c0 + self.0[k - 1] * p.c1 }))
+        Series(std::array::from_fn(|k| {
+            if k == 0 {
+                self.0[0] * p.c0
+            } else {
+                self.0[k] * p.c0 + self.0[k - 1] * p.c1
+            }
+        }))
     }
 }
 

@@ -10,9 +10,15 @@ use std::time::Instant;
 
 fn generate<const M: usize, const N: usize, const N1: usize>(dir: &std::path::Path, seed: u64) -> std::io::Result<()> {
     let started = Instant::now();
-    let opts = MonodromyOptions { stall_loops: 12, ..Default::default() };
+    let opts = MonodromyOptions {
+        stall_loops: 12,
+        ..Default::default()
+    };
     let (params, result) = solve_generic::<M, N, N1>(seed, &opts);
-    let sys = StartSystem::<M, N> { params, solutions: result.solutions };
+    let sys = StartSystem::<M, N> {
+        params,
+        solutions: result.solutions,
+    };
     let data = StartSystemData::from_system(seed, result.loops, result.paths_tracked, &sys);
     let path = dir.join(format!("start_m{M}.json"));
     std::fs::write(&path, serde_json::to_string(&data).expect("serialisable"))?;
@@ -32,7 +38,10 @@ fn generate<const M: usize, const N: usize, const N1: usize>(dir: &std::path::Pa
 fn main() -> std::io::Result<()> {
     let mut args = std::env::args().skip(1);
     let dir = std::path::PathBuf::from(args.next().unwrap_or_else(|| "crates/dgp-core/data".into()));
-    let seed: u64 = args.next().map(|s| s.parse().expect("SEED must be an integer")).unwrap_or(20141);
+    let seed: u64 = args
+        .next()
+        .map(|s| s.parse().expect("SEED must be an integer"))
+        .unwrap_or(20141);
     std::fs::create_dir_all(&dir)?;
     generate::<2, 9, 10>(&dir, seed)?;
     generate::<3, 10, 11>(&dir, seed)?;

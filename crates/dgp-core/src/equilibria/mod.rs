@@ -7,10 +7,10 @@
 
 pub mod stability;
 
+use crate::equilibria::stability::{is_stable, TautEquilibrium};
 use crate::error::{DgpError, Result};
 use crate::robot::Robot;
 use crate::taut::{solve_group, validate_group, SolveOptions, TautReport, TautSolution};
-use crate::equilibria::stability::{is_stable, TautEquilibrium};
 use nalgebra::{Matrix3, Rotation3, Unit, Vector3};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -91,7 +91,9 @@ impl GroupResult {
 
     /// The taut report's verdict ("proven complete" in closed form for one taut cable).
     pub fn verdict(&self) -> String {
-        self.taut.as_ref().map_or_else(|| "proven complete (closed form)".into(), |t| t.verdict.clone())
+        self.taut
+            .as_ref()
+            .map_or_else(|| "proven complete (closed form)".into(), |t| t.verdict.clone())
     }
 }
 
@@ -106,7 +108,9 @@ pub fn group_name(group: &[usize]) -> String {
 pub fn groups(n: usize, sizes: Option<&[usize]>) -> Result<Vec<Vec<usize>>> {
     if let Some(sizes) = sizes {
         if let Some(&bad) = sizes.iter().find(|&&k| k == 0 || k > n) {
-            return Err(DgpError::InvalidGroup(format!("cable group size {bad}: the robot has {n} cables")));
+            return Err(DgpError::InvalidGroup(format!(
+                "cable group size {bad}: the robot has {n} cables"
+            )));
         }
     }
     let mut out = Vec::new();
@@ -114,8 +118,10 @@ pub fn groups(n: usize, sizes: Option<&[usize]>) -> Result<Vec<Vec<usize>>> {
         if sizes.map_or(false, |s| !s.contains(&size)) {
             continue;
         }
-        let mut all: Vec<Vec<usize>> =
-            (0u32..1 << n).filter(|mask| mask.count_ones() as usize == size).map(|mask| (0..n).filter(|i| mask >> i & 1 == 1).collect()).collect();
+        let mut all: Vec<Vec<usize>> = (0u32..1 << n)
+            .filter(|mask| mask.count_ones() as usize == size)
+            .map(|mask| (0..n).filter(|i| mask >> i & 1 == 1).collect())
+            .collect();
         all.sort();
         out.extend(all);
     }
@@ -136,9 +142,19 @@ pub fn solve_one_group(robot: &Robot, group: &[usize], opts: &SolveOptions) -> R
         return Ok(one_cable(robot, group[0]));
     }
     let report = solve_group(robot, group, opts)?;
-    let real: Vec<Equilibrium> = report.solutions.iter().filter(|s| s.is_real).map(|s| classify(robot, group, s)).collect();
+    let real: Vec<Equilibrium> = report
+        .solutions
+        .iter()
+        .filter(|s| s.is_real)
+        .map(|s| classify(robot, group, s))
+        .collect();
     let complex = report.solutions.len() - real.len();
-    Ok(GroupResult { group: group.to_vec(), taut: Some(report), real, complex })
+    Ok(GroupResult {
+        group: group.to_vec(),
+        taut: Some(report),
+        real,
+        complex,
+    })
 }
 
 fn v3(p: [f64; 3]) -> Vector3<f64> {
@@ -162,9 +178,18 @@ fn classify(robot: &Robot, group: &[usize], s: &TautSolution) -> Equilibrium {
     let x = Vector3::new(s.position[0].re, s.position[1].re, s.position[2].re);
     let rot = Matrix3::from_fn(|r, c| s.rotation[r][c].re);
     let taut_tensions: Vec<f64> = s.tensions.iter().map(|t| t.re).collect();
-    let mut e = classify_pose(robot, group, &x, &rot, s.quaternion.map(|c| c.re), &taut_tensions, s.residual);
+    let mut e = classify_pose(
+        robot,
+        group,
+        &x,
+        &rot,
+        s.quaternion.map(|c| c.re),
+        &taut_tensions,
+        s.residual,
+    );
     (e.certified, e.real_certified, e.box_radius) = (s.certified, s.real_certified, s.box_radius);
-    (e.position_radius, e.orientation_radius, e.tension_radius) = (s.position_radius, s.orientation_radius, s.tension_radius);
+    (e.position_radius, e.orientation_radius, e.tension_radius) =
+        (s.position_radius, s.orientation_radius, s.tension_radius);
     e
 }
 
@@ -194,8 +219,18 @@ pub fn classify_pose(
     let length = taut_length_unit(group.iter().map(|&i| robot.lengths[i]));
     let a: Vec<Vector3<f64>> = group.iter().map(|&i| v3(robot.a[i]) / length).collect();
     let b: Vec<Vector3<f64>> = group.iter().map(|&i| (v3(robot.b[i]) - g) / length).collect();
-    let lambda: Vec<f64> = group.iter().zip(taut_tensions).map(|(&i, t)| (t / load) / (robot.lengths[i] / length)).collect();
-    let eq = TautEquilibrium { x: x / length, rotation: *rot, a: &a, b: &b, lambda: &lambda };
+    let lambda: Vec<f64> = group
+        .iter()
+        .zip(taut_tensions)
+        .map(|(&i, t)| (t / load) / (robot.lengths[i] / length))
+        .collect();
+    let eq = TautEquilibrium {
+        x: x / length,
+        rotation: *rot,
+        a: &a,
+        b: &b,
+        lambda: &lambda,
+    };
     let eigenvalues = eq.reduced_hessian_eigenvalues();
     let stable = is_stable(&eigenvalues, eq.hessian_size());
     let admissible = slack_cables_fit(robot, group, x, rot);
@@ -241,7 +276,11 @@ fn one_cable(robot: &Robot, h: usize) -> GroupResult {
     let reach = arm.norm();
     let mut real = Vec::new();
     for below in [true, false] {
-        let x = if below { anchor + down * reach } else { anchor - down * reach };
+        let x = if below {
+            anchor + down * reach
+        } else {
+            anchor - down * reach
+        };
         // A rotation that maps the platform arm G -> B_h onto the fixed direction G -> B_h;
         // every equilibrium is this one turned about the cable line.
         let target = anchor - x;
@@ -249,7 +288,9 @@ fn one_cable(robot: &Robot, h: usize) -> GroupResult {
             Matrix3::identity()
         } else {
             Rotation3::rotation_between(&arm, &target)
-                .unwrap_or_else(|| Rotation3::from_axis_angle(&Unit::new_normalize(any_perpendicular(&arm)), std::f64::consts::PI))
+                .unwrap_or_else(|| {
+                    Rotation3::from_axis_angle(&Unit::new_normalize(any_perpendicular(&arm)), std::f64::consts::PI)
+                })
                 .into_inner()
         };
         let fraction = admissible_fraction(robot, h, &x, &base, &down);
@@ -281,7 +322,12 @@ fn one_cable(robot: &Robot, h: usize) -> GroupResult {
             break; // G on the cable: the two cases coincide
         }
     }
-    GroupResult { group: vec![h], taut: None, real, complex: 0 }
+    GroupResult {
+        group: vec![h],
+        taut: None,
+        real,
+        complex: 0,
+    }
 }
 
 /// The fraction of the free rotation about the cable line `down` (through x) of a one-cable
@@ -321,17 +367,27 @@ fn admissible_fraction(robot: &Robot, h: usize, x: &Vector3<f64>, base: &Matrix3
         offset <= half || TAU - offset <= half
     };
     // the arcs' end points cut the circle into pieces, each inside every arc or not
-    let mut cuts: Vec<f64> = arcs.iter().flat_map(|&(c, w)| [(c - w).rem_euclid(TAU), (c + w).rem_euclid(TAU)]).collect();
+    let mut cuts: Vec<f64> = arcs
+        .iter()
+        .flat_map(|&(c, w)| [(c - w).rem_euclid(TAU), (c + w).rem_euclid(TAU)])
+        .collect();
     cuts.sort_by(f64::total_cmp);
     let pieces = (0..cuts.len()).map(|i| {
         let to = if i + 1 < cuts.len() { cuts[i + 1] } else { cuts[0] + TAU };
         (cuts[i], to - cuts[i])
     });
-    let total: f64 = pieces.filter(|&(from, length)| arcs.iter().all(|a| inside(from + length / 2.0, a))).map(|(_, length)| length).sum();
+    let total: f64 = pieces
+        .filter(|&(from, length)| arcs.iter().all(|a| inside(from + length / 2.0, a)))
+        .map(|(_, length)| length)
+        .sum();
     (total / TAU).min(1.0)
 }
 
 fn any_perpendicular(v: &Vector3<f64>) -> Vector3<f64> {
-    let trial = if v[0].abs() < 0.9 * v.norm() { Vector3::x() } else { Vector3::y() };
+    let trial = if v[0].abs() < 0.9 * v.norm() {
+        Vector3::x()
+    } else {
+        Vector3::y()
+    };
     v.cross(&trial)
 }

@@ -71,7 +71,10 @@ impl<const M: usize> FreeOrientation<M> {
 
     /// The affine equations and their hand-written Jacobian (the generic formula's are the
     /// reference, see the tests).
-    fn affine_residual_and_jacobian<const N: usize>(z: &SVector<C, N>, p: &FreeParams<M>) -> (SVector<C, N>, SMatrix<C, N, N>) {
+    fn affine_residual_and_jacobian<const N: usize>(
+        z: &SVector<C, N>,
+        p: &FreeParams<M>,
+    ) -> (SVector<C, N>, SMatrix<C, N, N>) {
         debug_assert_eq!(N, M + 7);
         let (x, q, lambda) = Self::parts(z);
         let rot = rotation(&q);
@@ -131,7 +134,11 @@ impl<const M: usize> FreeOrientation<M> {
     }
 
     fn parts<const N: usize>(z: &SVector<C, N>) -> (Vec3, Vector4<C>, [C; M]) {
-        (Vec3::new(z[0], z[1], z[2]), Vector4::new(z[3], z[4], z[5], z[6]), std::array::from_fn(|i| z[7 + i]))
+        (
+            Vec3::new(z[0], z[1], z[2]),
+            Vector4::new(z[3], z[4], z[5], z[6]),
+            std::array::from_fn(|i| z[7 + i]),
+        )
     }
 }
 
@@ -188,7 +195,12 @@ impl<const M: usize, const N: usize, const N1: usize> System<N, N1> for FreeOrie
     type Symmetry = QuaternionSign;
     type Expansion<'a> = SeriesExpansion<'a, Self, N, N1>;
 
-    fn coefficients<Q: Copy>(&self, p: &FreeParams<M>, dp: &FreeParams<M>, make: impl Fn(C, C) -> Q) -> FreeCoefficients<Q, M> {
+    fn coefficients<Q: Copy>(
+        &self,
+        p: &FreeParams<M>,
+        dp: &FreeParams<M>,
+        make: impl Fn(C, C) -> Q,
+    ) -> FreeCoefficients<Q, M> {
         FreeCoefficients {
             a: std::array::from_fn(|i| entries(&p.a[i], &dp.a[i], &make)),
             b: std::array::from_fn(|i| entries(&p.b[i], &dp.b[i], &make)),
@@ -246,7 +258,9 @@ impl<const M: usize, const N: usize, const N1: usize> System<N, N1> for FreeOrie
         }
         let mut worst = f[0].norm() / q.norm_squared().max(1.0);
         for r in 0..3 {
-            worst = worst.max(f[1 + r].norm() / force).max(f[4 + r].norm() / moment.max(f64::MIN_POSITIVE));
+            worst = worst
+                .max(f[1 + r].norm() / force)
+                .max(f[4 + r].norm() / moment.max(f64::MIN_POSITIVE));
         }
         for k in 0..M {
             let scale = p.n[k].norm() * (xn + (rot * p.p[k]).norm()) + p.d[k].norm();
@@ -266,12 +280,26 @@ impl<const M: usize, const N: usize, const N1: usize> System<N, N1> for FreeOrie
         }
     }
 
-    fn expansion<'a>(&'a self, patch: &SVector<C, N1>, moving: FreeCoefficients<Affine, M>) -> SeriesExpansion<'a, Self, N, N1> {
+    fn expansion<'a>(
+        &'a self,
+        patch: &SVector<C, N1>,
+        moving: FreeCoefficients<Affine, M>,
+    ) -> SeriesExpansion<'a, Self, N, N1> {
         SeriesExpansion::new(self, patch, moving)
     }
 
-    fn homogeneous_residual_and_jacobian(&self, w: &SVector<C, N1>, p: &FreeParams<M>, patch: &SVector<C, N1>) -> (SVector<C, N1>, SMatrix<C, N1, N1>) {
-        homogenised(|z| Self::affine_residual_and_jacobian::<N>(z, p), &Self::degrees::<N>(), w, patch)
+    fn homogeneous_residual_and_jacobian(
+        &self,
+        w: &SVector<C, N1>,
+        p: &FreeParams<M>,
+        patch: &SVector<C, N1>,
+    ) -> (SVector<C, N1>, SMatrix<C, N1, N1>) {
+        homogenised(
+            |z| Self::affine_residual_and_jacobian::<N>(z, p),
+            &Self::degrees::<N>(),
+            w,
+            patch,
+        )
     }
 
     fn residual_and_jacobian(&self, z: &SVector<C, N>, p: &FreeParams<M>) -> (SVector<C, N>, SMatrix<C, N, N>) {
@@ -293,7 +321,17 @@ impl<const M: usize, const N: usize, const N1: usize> Seeded<N, N1> for FreeOrie
         let n: [Vec3; M] = std::array::from_fn(|_| random_vec3(rng, 1.0));
         let p: [Vec3; M] = std::array::from_fn(|k| if self.at_g[k] { zero3() } else { random_vec3(rng, 0.3) });
         let d = std::array::from_fn(|k| n[k].dot(&(x + rot * p[k])));
-        (FreeParams { a: dgp.a, b: dgp.b, load: dgp.load, n, p, d }, z)
+        (
+            FreeParams {
+                a: dgp.a,
+                b: dgp.b,
+                load: dgp.load,
+                n,
+                p,
+                d,
+            },
+            z,
+        )
     }
 }
 
@@ -321,7 +359,10 @@ impl<const M: usize> FixedOrientation<M> {
 
     /// The affine equations and their hand-written Jacobian (the generic formula's are the
     /// reference, see the tests).
-    fn affine_residual_and_jacobian<const N: usize>(z: &SVector<C, N>, p: &FixedParams<M>) -> (SVector<C, N>, SMatrix<C, N, N>) {
+    fn affine_residual_and_jacobian<const N: usize>(
+        z: &SVector<C, N>,
+        p: &FixedParams<M>,
+    ) -> (SVector<C, N>, SMatrix<C, N, N>) {
         debug_assert_eq!(N, M + 3);
         let x = Vec3::new(z[0], z[1], z[2]);
         let mut f = SVector::<C, N>::zeros();
@@ -359,7 +400,6 @@ impl<const M: usize> FixedOrientation<M> {
         }
         (f, j)
     }
-
 }
 
 /// The parameters of `FixedOrientation` as coefficients of the formula.
@@ -395,7 +435,12 @@ impl<const M: usize, const N: usize, const N1: usize> System<N, N1> for FixedOri
     type Symmetry = NoSymmetry;
     type Expansion<'a> = SeriesExpansion<'a, Self, N, N1>;
 
-    fn coefficients<Q: Copy>(&self, p: &FixedParams<M>, dp: &FixedParams<M>, make: impl Fn(C, C) -> Q) -> FixedCoefficients<Q, M> {
+    fn coefficients<Q: Copy>(
+        &self,
+        p: &FixedParams<M>,
+        dp: &FixedParams<M>,
+        make: impl Fn(C, C) -> Q,
+    ) -> FixedCoefficients<Q, M> {
         FixedCoefficients {
             a: std::array::from_fn(|i| entries(&p.a[i], &dp.a[i], &make)),
             arm: std::array::from_fn(|i| entries(&p.arm[i], &dp.arm[i], &make)),
@@ -444,7 +489,9 @@ impl<const M: usize, const N: usize, const N1: usize> System<N, N1> for FixedOri
         }
         let mut worst: f64 = 0.0;
         for r in 0..3 {
-            worst = worst.max(f[r].norm() / force).max(f[3 + r].norm() / moment.max(f64::MIN_POSITIVE));
+            worst = worst
+                .max(f[r].norm() / force)
+                .max(f[3 + r].norm() / moment.max(f64::MIN_POSITIVE));
         }
         for k in 0..Self::PLANES {
             let scale = p.n[k].norm() * xn + p.d[k].norm();
@@ -458,17 +505,43 @@ impl<const M: usize, const N: usize, const N1: usize> System<N, N1> for FixedOri
             a: std::array::from_fn(|_| random_vec3(rng, 0.8)),
             arm: std::array::from_fn(|_| random_vec3(rng, 0.3)),
             load: random_vec3(rng, 1.0),
-            n: std::array::from_fn(|k| if k < Self::PLANES { random_vec3(rng, 1.0) } else { zero3() }),
-            d: std::array::from_fn(|k| if k < Self::PLANES { random_complex(rng, 0.5) } else { C::from(0.0) }),
+            n: std::array::from_fn(|k| {
+                if k < Self::PLANES {
+                    random_vec3(rng, 1.0)
+                } else {
+                    zero3()
+                }
+            }),
+            d: std::array::from_fn(|k| {
+                if k < Self::PLANES {
+                    random_complex(rng, 0.5)
+                } else {
+                    C::from(0.0)
+                }
+            }),
         }
     }
 
-    fn expansion<'a>(&'a self, patch: &SVector<C, N1>, moving: FixedCoefficients<Affine, M>) -> SeriesExpansion<'a, Self, N, N1> {
+    fn expansion<'a>(
+        &'a self,
+        patch: &SVector<C, N1>,
+        moving: FixedCoefficients<Affine, M>,
+    ) -> SeriesExpansion<'a, Self, N, N1> {
         SeriesExpansion::new(self, patch, moving)
     }
 
-    fn homogeneous_residual_and_jacobian(&self, w: &SVector<C, N1>, p: &FixedParams<M>, patch: &SVector<C, N1>) -> (SVector<C, N1>, SMatrix<C, N1, N1>) {
-        homogenised(|z| Self::affine_residual_and_jacobian::<N>(z, p), &Self::degrees::<N>(), w, patch)
+    fn homogeneous_residual_and_jacobian(
+        &self,
+        w: &SVector<C, N1>,
+        p: &FixedParams<M>,
+        patch: &SVector<C, N1>,
+    ) -> (SVector<C, N1>, SMatrix<C, N1, N1>) {
+        homogenised(
+            |z| Self::affine_residual_and_jacobian::<N>(z, p),
+            &Self::degrees::<N>(),
+            w,
+            patch,
+        )
     }
 
     fn residual_and_jacobian(&self, z: &SVector<C, N>, p: &FixedParams<M>) -> (SVector<C, N>, SMatrix<C, N, N>) {
@@ -485,7 +558,13 @@ impl<const M: usize, const N: usize, const N1: usize> Seeded<N, N1> for FixedOri
         let all: Vec<usize> = (0..M).collect();
         balance_moment(&x, &arm, &lambda, &mut a, &all);
         let load = -(0..M).map(|i| (a[i] - x - arm[i]) * lambda[i]).sum::<Vec3>();
-        let n: [Vec3; M] = std::array::from_fn(|k| if k < Self::PLANES { random_vec3(rng, 1.0) } else { zero3() });
+        let n: [Vec3; M] = std::array::from_fn(|k| {
+            if k < Self::PLANES {
+                random_vec3(rng, 1.0)
+            } else {
+                zero3()
+            }
+        });
         let d = std::array::from_fn(|k| n[k].dot(&x));
         let z = SVector::<C, N>::from_fn(|k, _| if k < 3 { x[k] } else { lambda[k - 3] });
         (FixedParams { a, arm, load, n, d }, z)

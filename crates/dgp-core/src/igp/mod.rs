@@ -67,14 +67,33 @@ pub struct PointOnPlane {
 pub enum Assignment {
     /// An optional rotation matrix (rows; maps platform vectors to the fixed frame) and
     /// points on planes: 3 for the rotation plus one per plane must equal the cables.
-    Spatial { rotation: Option<[[f64; 3]; 3]>, planes: Vec<PointOnPlane> },
+    Spatial {
+        rotation: Option<[[f64; 3]; 3]>,
+        planes: Vec<PointOnPlane>,
+    },
     /// Two cables: theta (radians) in operation mode I or II, and x or z of G in the plane frame.
-    AngleAndX { theta: f64, mode: Mode, x: f64 },
-    AngleAndZ { theta: f64, mode: Mode, z: f64 },
+    AngleAndX {
+        theta: f64,
+        mode: Mode,
+        x: f64,
+    },
+    AngleAndZ {
+        theta: f64,
+        mode: Mode,
+        z: f64,
+    },
     /// Two cables: theta and a wanted (x, z) of G; the stationary points of the distance.
-    AngleAndNearest { theta: f64, mode: Mode, x: f64, z: f64 },
+    AngleAndNearest {
+        theta: f64,
+        mode: Mode,
+        x: f64,
+        z: f64,
+    },
     /// Two cables: (x, z) of G in the plane frame; both modes.
-    PlanarPosition { x: f64, z: f64 },
+    PlanarPosition {
+        x: f64,
+        z: f64,
+    },
 }
 
 /// One potential configuration, in the user's units.
@@ -143,8 +162,19 @@ impl Geometry {
         // A robot with placeholder lengths of the base's size checks everything but the
         // lengths, with tolerances relative to that size whatever the units.
         let (_, spread, _) = self.scaling();
-        let size = if spread.is_finite() && spread > 0.0 { spread } else { 1.0 };
-        Robot { a: self.a.clone(), b: self.b.clone(), g: self.g, load: self.load, lengths: vec![size; self.a.len()] }.validate()?;
+        let size = if spread.is_finite() && spread > 0.0 {
+            spread
+        } else {
+            1.0
+        };
+        Robot {
+            a: self.a.clone(),
+            b: self.b.clone(),
+            g: self.g,
+            load: self.load,
+            lengths: vec![size; self.a.len()],
+        }
+        .validate()?;
         if self.a.len() < 2 {
             return Err(DgpError::InvalidRobot("the inverse problem needs 2 to 6 cables".into()));
         }
@@ -177,10 +207,16 @@ fn check_rotation(r: &[[f64; 3]; 3]) -> Result<Matrix3<f64>> {
 }
 
 fn check_plane(k: usize, plane: &PointOnPlane) -> Result<Vector3<f64>> {
-    finite(&[plane.point.as_slice(), plane.normal.as_slice(), &[plane.offset]].concat(), &format!("plane {}", k + 1))?;
+    finite(
+        &[plane.point.as_slice(), plane.normal.as_slice(), &[plane.offset]].concat(),
+        &format!("plane {}", k + 1),
+    )?;
     let n = v3(plane.normal);
     if n.norm() == 0.0 {
-        return Err(DgpError::InvalidOption(format!("plane {}: the normal has zero length", k + 1)));
+        return Err(DgpError::InvalidOption(format!(
+            "plane {}: the normal has zero length",
+            k + 1
+        )));
     }
     Ok(n)
 }
@@ -192,24 +228,36 @@ pub fn solve_igp(geometry: &Geometry, assignment: &Assignment, opts: &SolveOptio
     match assignment {
         Assignment::Spatial { rotation, planes } => {
             let rotation = rotation.as_ref().map(check_rotation).transpose()?;
-            let normals = planes.iter().enumerate().map(|(k, p)| check_plane(k, p)).collect::<Result<Vec<_>>>()?;
+            let normals = planes
+                .iter()
+                .enumerate()
+                .map(|(k, p)| check_plane(k, p))
+                .collect::<Result<Vec<_>>>()?;
             let assigned = 3 * rotation.is_some() as usize + planes.len();
             if assigned != m {
                 return Err(DgpError::InvalidOption(format!(
                     "a {m}-cable robot needs {m} assigned pose variables, got {assigned} ({}{} plane constraint{})",
-                    if rotation.is_some() { "3 for the rotation and " } else { "" },
+                    if rotation.is_some() {
+                        "3 for the rotation and "
+                    } else {
+                        ""
+                    },
                     planes.len(),
                     if planes.len() == 1 { "" } else { "s" }
                 )));
             }
             if rotation.is_some() && m < 3 {
-                return Err(DgpError::InvalidOption("with 2 cables give the in-plane angle theta, not a rotation matrix".into()));
+                return Err(DgpError::InvalidOption(
+                    "with 2 cables give the in-plane angle theta, not a rotation matrix".into(),
+                ));
             }
             spatial(geometry, rotation, planes, &normals, opts)
         }
         _ => {
             if m != 2 {
-                return Err(DgpError::InvalidOption(format!("the planar assignments are for 2 cables, the robot has {m}")));
+                return Err(DgpError::InvalidOption(format!(
+                    "the planar assignments are for 2 cables, the robot has {m}"
+                )));
             }
             planar_case(geometry, assignment)
         }
@@ -238,7 +286,11 @@ fn expected_count(geometry: &Geometry, rotation: bool, planes: &[PointOnPlane]) 
 /// unit ones, so it does not depend on how the planes were written).
 fn independent_normals(planes: &[PointOnPlane]) -> bool {
     let unit = |p: &PointOnPlane| v3(p.normal).normalize();
-    planes.len() == 3 && Matrix3::from_columns(&[unit(&planes[0]), unit(&planes[1]), unit(&planes[2])]).determinant().abs() > 1e-9
+    planes.len() == 3
+        && Matrix3::from_columns(&[unit(&planes[0]), unit(&planes[1]), unit(&planes[2])])
+            .determinant()
+            .abs()
+            > 1e-9
 }
 
 /// Generic solution sets, computed once per family structure and reused.
@@ -253,7 +305,11 @@ const STALL_LOOPS: usize = 10;
 
 /// The family's generic solution set, and whether a cancel cut its monodromy short (such a
 /// set is not cached).
-fn generic_set<F, const N: usize, const N1: usize>(family: &F, key: String, opts: &SolveOptions) -> (Arc<(F::Params, Vec<SVector<C, N>>)>, bool)
+fn generic_set<F, const N: usize, const N1: usize>(
+    family: &F,
+    key: String,
+    opts: &SolveOptions,
+) -> (Arc<(F::Params, Vec<SVector<C, N>>)>, bool)
 where
     F: Seeded<N, N1>,
     F::Params: 'static,
@@ -266,7 +322,13 @@ where
     }
     let mut rng = ChaCha8Rng::seed_from_u64(opts.seed ^ 0x1f9_2014);
     let (base, z0) = family.seed(&mut rng);
-    let loops = MonodromyOptions { stall_loops: STALL_LOOPS, max_loops: 400, target: None, tracker: opts.tracker.cautious(), progress: opts.progress.clone() };
+    let loops = MonodromyOptions {
+        stall_loops: STALL_LOOPS,
+        max_loops: 400,
+        target: None,
+        tracker: opts.tracker.cautious(),
+        progress: opts.progress.clone(),
+    };
     let found = monodromy::<F, N, N1>(family, &base, vec![z0], &mut rng, &loops);
     let set = Arc::new((base, found.solutions));
     if !found.cancelled {
@@ -297,7 +359,11 @@ fn spatial(
         .zip(normals)
         .map(|(p, n)| {
             let unit = n / n.norm();
-            (c3(unit), c3((v3(p.point) - g) / length), C::from((p.offset / n.norm() - unit.dot(&centre)) / length))
+            (
+                c3(unit),
+                c3((v3(p.point) - g) / length),
+                C::from((p.offset / n.norm() - unit.dot(&centre)) / length),
+            )
         })
         .collect();
     let expected = expected_count(geometry, rotation_given.is_some(), planes);
@@ -396,19 +462,52 @@ where
     let (generic, cancelled) = generic_set::<F, N, N1>(family, key, opts);
     let mut rng = ChaCha8Rng::seed_from_u64(opts.seed);
     let expected = Some(generic.1.len());
-    let (mut harvest, mut effort) = (Harvest::default(), Effort { cancelled, ..Effort::default() });
-    let harvest_opts = HarvestOptions { tracker: opts.tracker, retries: opts.retries, real_target: true, progress: opts.progress.clone(), extended_last_resort: false, first_rounds_only: false };
-    harvest_from::<F, N, N1>(family, &generic.0, &generic.1, target, expected, &harvest_opts, &mut rng, &mut harvest, &mut effort);
+    let (mut harvest, mut effort) = (
+        Harvest::default(),
+        Effort {
+            cancelled,
+            ..Effort::default()
+        },
+    );
+    let harvest_opts = HarvestOptions {
+        tracker: opts.tracker,
+        retries: opts.retries,
+        real_target: true,
+        progress: opts.progress.clone(),
+        extended_last_resort: false,
+        first_rounds_only: false,
+    };
+    harvest_from::<F, N, N1>(
+        family,
+        &generic.0,
+        &generic.1,
+        target,
+        expected,
+        &harvest_opts,
+        &mut rng,
+        &mut harvest,
+        &mut effort,
+    );
     let points = harvest
         .points
         .points()
         .iter()
         .map(|z| {
             let (x, q, lambda) = split(z);
-            EndPoint { x, q, lambda, condition: condition_number(&family.residual_and_jacobian(z, target).1) }
+            EndPoint {
+                x,
+                q,
+                lambda,
+                condition: condition_number(&family.residual_and_jacobian(z, target).1),
+            }
         })
         .collect();
-    Ends { points, generic: generic.1.len(), paths: effort.paths, cancelled: effort.cancelled }
+    Ends {
+        points,
+        generic: generic.1.len(),
+        paths: effort.paths,
+        cancelled: effort.cancelled,
+    }
 }
 
 fn free<const M: usize, const N: usize, const N1: usize>(
@@ -428,15 +527,29 @@ fn free<const M: usize, const N: usize, const N1: usize>(
         d: std::array::from_fn(|k| planes[k].2),
     };
     let family = FreeOrientation::<M> { at_g };
-    let key = format!("free{M}:{}", at_g.iter().map(|&g| if g { 'g' } else { 'p' }).collect::<String>());
+    let key = format!(
+        "free{M}:{}",
+        at_g.iter().map(|&g| if g { 'g' } else { 'p' }).collect::<String>()
+    );
     solve_in_family::<_, N, N1>(&family, key, &target, opts, |z| {
-        (Vec3::new(z[0], z[1], z[2]), Vector4::new(z[3], z[4], z[5], z[6]), (0..M).map(|i| z[7 + i]).collect())
+        (
+            Vec3::new(z[0], z[1], z[2]),
+            Vector4::new(z[3], z[4], z[5], z[6]),
+            (0..M).map(|i| z[7 + i]).collect(),
+        )
     })
 }
 
 /// A solution in the user's units with lengths, tensions, residual and classification; None
 /// for a trivial one (some cable of zero length).
-fn user_solution(geometry: &Geometry, x: Vec3, q: Vector4<C>, lambda: &[C], condition: Option<f64>, planes: &[PointOnPlane]) -> Option<IgpSolution> {
+fn user_solution(
+    geometry: &Geometry,
+    x: Vec3,
+    q: Vector4<C>,
+    lambda: &[C],
+    condition: Option<f64>,
+    planes: &[PointOnPlane],
+) -> Option<IgpSolution> {
     let (_, scale, force) = geometry.scaling();
     let rot = rotation(&q);
     let g = c3(v3(geometry.g));
@@ -451,16 +564,34 @@ fn user_solution(geometry: &Geometry, x: Vec3, q: Vector4<C>, lambda: &[C], cond
     }
     let tensions: Vec<C> = lambda.iter().zip(&lengths).map(|(l, r)| l * r).collect();
     let size = 1.0 + x.norm() / scale + lambda.iter().map(|l| l.norm() * scale / force).fold(0.0, f64::max);
-    let imaginary = x.iter().map(|c| c.im.abs() / scale).chain(q.iter().map(|c| c.im.abs())).chain(lambda.iter().map(|l| l.im.abs() * scale / force));
+    let imaginary = x
+        .iter()
+        .map(|c| c.im.abs() / scale)
+        .chain(q.iter().map(|c| c.im.abs()))
+        .chain(lambda.iter().map(|l| l.im.abs() * scale / force));
     let is_real = imaginary.fold(0.0, f64::max) <= crate::model::pose::REAL_TOLERANCE * size;
     let residual = user_residual(geometry, &x, &rot, lambda, planes);
     let quaternion = [q[0], q[1], q[2], q[3]];
     let equilibrium = is_real.then(|| {
-        let robot = Robot { a: geometry.a.clone(), b: geometry.b.clone(), g: geometry.g, load: geometry.load, lengths: lengths.iter().map(|l| l.re).collect() };
+        let robot = Robot {
+            a: geometry.a.clone(),
+            b: geometry.b.clone(),
+            g: geometry.g,
+            load: geometry.load,
+            lengths: lengths.iter().map(|l| l.re).collect(),
+        };
         let group: Vec<usize> = (0..geometry.cables()).collect();
         let real_rot = rot.map(|c| c.re);
         let taut: Vec<f64> = tensions.iter().map(|t| t.re).collect();
-        classify_pose(&robot, &group, &x.map(|c| c.re), &real_rot, quaternion.map(|c| c.re), &taut, residual)
+        classify_pose(
+            &robot,
+            &group,
+            &x.map(|c| c.re),
+            &real_rot,
+            quaternion.map(|c| c.re),
+            &taut,
+            residual,
+        )
     });
     Some(IgpSolution {
         position: [x[0], x[1], x[2]],
@@ -518,7 +649,11 @@ fn sort_solutions(solutions: &mut [IgpSolution], length: f64) {
     };
     solutions.sort_by(|u, v| {
         let (ku, kv) = (key(u), key(v));
-        ku.iter().zip(&kv).map(|(a, b)| a.total_cmp(b)).find(|o| o.is_ne()).unwrap_or(std::cmp::Ordering::Equal)
+        ku.iter()
+            .zip(&kv)
+            .map(|(a, b)| a.total_cmp(b))
+            .find(|o| o.is_ne())
+            .unwrap_or(std::cmp::Ordering::Equal)
     });
 }
 
@@ -534,7 +669,9 @@ pub fn planar_frames(geometry: &Geometry) -> Result<PlanarFrames> {
     let span = v3(geometry.a[1]) - v3(geometry.a[0]);
     let horizontal = span - down * span.dot(&down);
     if horizontal.norm() <= 1e-9 * span.norm() {
-        return Err(DgpError::InvalidRobot("A_1 A_2 is parallel to the load: the plane of the cables is undetermined".into()));
+        return Err(DgpError::InvalidRobot(
+            "A_1 A_2 is parallel to the load: the plane of the cables is undetermined".into(),
+        ));
     }
     let ex = horizontal.normalize();
     let plane = Matrix3::from_columns(&[ex, down.cross(&ex), down]);
@@ -542,7 +679,9 @@ pub fn planar_frames(geometry: &Geometry) -> Result<PlanarFrames> {
     let (b1, b2) = (v3(geometry.b[0]) - g, v3(geometry.b[1]) - g);
     let normal = b1.cross(&b2);
     if normal.norm() <= 1e-9 * b1.norm().max(b2.norm()).max(f64::MIN_POSITIVE).powi(2) {
-        return Err(DgpError::InvalidRobot("G, B_1 and B_2 are collinear: the platform plane is undetermined".into()));
+        return Err(DgpError::InvalidRobot(
+            "G, B_1 and B_2 are collinear: the platform plane is undetermined".into(),
+        ));
     }
     let ey = normal.normalize();
     let ex = (b2 - b1).normalize();
@@ -555,8 +694,18 @@ fn planar_case(geometry: &Geometry, assignment: &Assignment) -> Result<IgpReport
     let (_, length, _) = geometry.scaling();
     let a1 = v3(geometry.a[0]);
     let g = v3(geometry.g);
-    let in_plane = |v: Vector3<f64>| [v.dot(&frames.plane.column(0)) / length, v.dot(&frames.plane.column(2)) / length];
-    let on_platform = |v: Vector3<f64>| [v.dot(&frames.platform.column(0)) / length, v.dot(&frames.platform.column(2)) / length];
+    let in_plane = |v: Vector3<f64>| {
+        [
+            v.dot(&frames.plane.column(0)) / length,
+            v.dot(&frames.plane.column(2)) / length,
+        ]
+    };
+    let on_platform = |v: Vector3<f64>| {
+        [
+            v.dot(&frames.platform.column(0)) / length,
+            v.dot(&frames.platform.column(2)) / length,
+        ]
+    };
     let robot = PlanarRobot {
         a2: in_plane(v3(geometry.a[1]) - a1),
         b: [on_platform(v3(geometry.b[0]) - g), on_platform(v3(geometry.b[1]) - g)],
@@ -566,24 +715,49 @@ fn planar_case(geometry: &Geometry, assignment: &Assignment) -> Result<IgpReport
         Assignment::AngleAndX { theta, mode, x } => {
             check(theta, "theta")?;
             check(x, "x")?;
-            ("2 cables, theta and x of G", 1, planar::angle_and_x(&robot, mode, theta, x / length)?.into_iter().map(|s| (s, None)).collect())
+            (
+                "2 cables, theta and x of G",
+                1,
+                planar::angle_and_x(&robot, mode, theta, x / length)?
+                    .into_iter()
+                    .map(|s| (s, None))
+                    .collect(),
+            )
         }
         Assignment::AngleAndZ { theta, mode, z } => {
             check(theta, "theta")?;
             check(z, "z")?;
-            ("2 cables, theta and z of G", 2, planar::angle_and_z(&robot, mode, theta, z / length)?.into_iter().map(|s| (s, None)).collect())
+            (
+                "2 cables, theta and z of G",
+                2,
+                planar::angle_and_z(&robot, mode, theta, z / length)?
+                    .into_iter()
+                    .map(|s| (s, None))
+                    .collect(),
+            )
         }
         Assignment::AngleAndNearest { theta, mode, x, z } => {
             check(theta, "theta")?;
             check(x, "x")?;
             check(z, "z")?;
             let out = planar::angle_and_nearest(&robot, mode, theta, x / length, z / length)?;
-            ("2 cables, theta and the equilibrium nearest to a wanted G", 4, out.into_iter().map(|(s, d)| (s, Some(d * length))).collect())
+            (
+                "2 cables, theta and the equilibrium nearest to a wanted G",
+                4,
+                out.into_iter().map(|(s, d)| (s, Some(d * length))).collect(),
+            )
         }
         Assignment::PlanarPosition { x, z } => {
             check(x, "x")?;
             check(z, "z")?;
-            ("2 cables, position of G", 8, planar::position(&robot, x / length, z / length)?.into_iter().map(|s| (s, None)).collect())
+            (
+                "2 cables, position of G",
+                8,
+                planar::position(&robot, x / length, z / length)?
+                    .into_iter()
+                    .map(|s| (s, None))
+                    .collect(),
+            )
         }
         Assignment::Spatial { .. } => unreachable!("handled by the caller"),
     };
@@ -593,12 +767,36 @@ fn planar_case(geometry: &Geometry, assignment: &Assignment) -> Result<IgpReport
         let plane = frames.plane.map(C::from);
         let x = c3(a1) + plane * Vec3::new(s.x * length, C::from(0.0), s.z * length);
         let local = match s.mode {
-            Mode::I => Matrix3::new(s.cos, C::from(0.0), s.sin, C::from(0.0), C::from(1.0), C::from(0.0), -s.sin, C::from(0.0), s.cos),
-            Mode::II => Matrix3::new(s.cos, C::from(0.0), s.sin, C::from(0.0), C::from(-1.0), C::from(0.0), s.sin, C::from(0.0), -s.cos),
+            Mode::I => Matrix3::new(
+                s.cos,
+                C::from(0.0),
+                s.sin,
+                C::from(0.0),
+                C::from(1.0),
+                C::from(0.0),
+                -s.sin,
+                C::from(0.0),
+                s.cos,
+            ),
+            Mode::II => Matrix3::new(
+                s.cos,
+                C::from(0.0),
+                s.sin,
+                C::from(0.0),
+                C::from(-1.0),
+                C::from(0.0),
+                s.sin,
+                C::from(0.0),
+                -s.cos,
+            ),
         };
         let rot = plane * local * frames.platform.map(C::from).transpose();
         let q = quaternion_of(&rot);
-        let lambda: Vec<C> = s.lambda.iter().map(|&l| l * (v3(geometry.load).norm() / length)).collect();
+        let lambda: Vec<C> = s
+            .lambda
+            .iter()
+            .map(|&l| l * (v3(geometry.load).norm() / length))
+            .collect();
         match user_solution(geometry, x, q, &lambda, None, &[]) {
             Some(mut sol) => {
                 sol.mode = Some(s.mode);
@@ -638,16 +836,36 @@ pub fn quaternion_of(r: &Matrix3<C>) -> Vector4<C> {
     let t = re.trace();
     let q = if t > re[(0, 0)].max(re[(1, 1)]).max(re[(2, 2)]) {
         let s = (C::from(1.0) + r.trace()).sqrt() * 2.0;
-        Vector4::new(s / 4.0, (r[(2, 1)] - r[(1, 2)]) / s, (r[(0, 2)] - r[(2, 0)]) / s, (r[(1, 0)] - r[(0, 1)]) / s)
+        Vector4::new(
+            s / 4.0,
+            (r[(2, 1)] - r[(1, 2)]) / s,
+            (r[(0, 2)] - r[(2, 0)]) / s,
+            (r[(1, 0)] - r[(0, 1)]) / s,
+        )
     } else if re[(0, 0)] >= re[(1, 1)] && re[(0, 0)] >= re[(2, 2)] {
         let s = (C::from(1.0) + r[(0, 0)] - r[(1, 1)] - r[(2, 2)]).sqrt() * 2.0;
-        Vector4::new((r[(2, 1)] - r[(1, 2)]) / s, s / 4.0, (r[(0, 1)] + r[(1, 0)]) / s, (r[(0, 2)] + r[(2, 0)]) / s)
+        Vector4::new(
+            (r[(2, 1)] - r[(1, 2)]) / s,
+            s / 4.0,
+            (r[(0, 1)] + r[(1, 0)]) / s,
+            (r[(0, 2)] + r[(2, 0)]) / s,
+        )
     } else if re[(1, 1)] >= re[(2, 2)] {
         let s = (C::from(1.0) + r[(1, 1)] - r[(0, 0)] - r[(2, 2)]).sqrt() * 2.0;
-        Vector4::new((r[(0, 2)] - r[(2, 0)]) / s, (r[(0, 1)] + r[(1, 0)]) / s, s / 4.0, (r[(1, 2)] + r[(2, 1)]) / s)
+        Vector4::new(
+            (r[(0, 2)] - r[(2, 0)]) / s,
+            (r[(0, 1)] + r[(1, 0)]) / s,
+            s / 4.0,
+            (r[(1, 2)] + r[(2, 1)]) / s,
+        )
     } else {
         let s = (C::from(1.0) + r[(2, 2)] - r[(0, 0)] - r[(1, 1)]).sqrt() * 2.0;
-        Vector4::new((r[(1, 0)] - r[(0, 1)]) / s, (r[(0, 2)] + r[(2, 0)]) / s, (r[(1, 2)] + r[(2, 1)]) / s, s / 4.0)
+        Vector4::new(
+            (r[(1, 0)] - r[(0, 1)]) / s,
+            (r[(0, 2)] + r[(2, 0)]) / s,
+            (r[(1, 2)] + r[(2, 1)]) / s,
+            s / 4.0,
+        )
     };
     let zv = SVector::<C, 7>::from_fn(|k, _| if k >= 3 { q[k - 3] } else { C::from(0.0) });
     let zv = crate::model::pose::canonical(&zv);
@@ -674,7 +892,9 @@ const SAME_POSE: f64 = 1e-6;
 
 pub fn check_feasibility(geometry: &Geometry, solution: &IgpSolution, opts: &SolveOptions) -> Result<FeasibilityCheck> {
     if !solution.is_real {
-        return Err(DgpError::InvalidOption("only a real solution can be checked by the DGP".into()));
+        return Err(DgpError::InvalidOption(
+            "only a real solution can be checked by the DGP".into(),
+        ));
     }
     let robot = Robot {
         a: geometry.a.clone(),
@@ -689,13 +909,34 @@ pub fn check_feasibility(geometry: &Geometry, solution: &IgpSolution, opts: &Sol
     let r0 = solution.rotation.map(|row| row.map(|c| c.re));
     let is_assigned = |e: &Equilibrium| {
         let dx = (0..3).map(|k| (e.position[k] - x0[k]).powi(2)).sum::<f64>().sqrt() / scale;
-        let dr = e.rotation.map_or(f64::INFINITY, |r| (0..9).map(|k| (r[k / 3][k % 3] - r0[k / 3][k % 3]).powi(2)).sum::<f64>().sqrt());
+        let dr = e.rotation.map_or(f64::INFINITY, |r| {
+            (0..9)
+                .map(|k| (r[k / 3][k % 3] - r0[k / 3][k % 3]).powi(2))
+                .sum::<f64>()
+                .sqrt()
+        });
         dx < SAME_POSE && dr < SAME_POSE
     };
     let full = robot.cables();
-    let assigned_found = results.iter().filter(|g| g.group.len() == full).flat_map(|g| g.real.iter()).any(is_assigned);
-    let feasible: Vec<(Vec<usize>, Equilibrium)> =
-        results.iter().flat_map(|g| g.real.iter().filter(|e| e.flag == Flag::Feasible).map(move |e| (g.group.clone(), e.clone()))).collect();
+    let assigned_found = results
+        .iter()
+        .filter(|g| g.group.len() == full)
+        .flat_map(|g| g.real.iter())
+        .any(is_assigned);
+    let feasible: Vec<(Vec<usize>, Equilibrium)> = results
+        .iter()
+        .flat_map(|g| {
+            g.real
+                .iter()
+                .filter(|e| e.flag == Flag::Feasible)
+                .map(move |e| (g.group.clone(), e.clone()))
+        })
+        .collect();
     let unique = feasible.len() == 1 && feasible[0].0.len() == full && is_assigned(&feasible[0].1);
-    Ok(FeasibilityCheck { feasible, assigned_found, unique, complete: results.iter().all(|g| g.complete()) })
+    Ok(FeasibilityCheck {
+        feasible,
+        assigned_found,
+        unique,
+        complete: results.iter().all(|g| g.complete()),
+    })
 }

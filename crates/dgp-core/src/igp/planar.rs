@@ -60,7 +60,10 @@ pub fn evaluate(e: &[C; 5], x: C, z: C) -> C {
 /// Cable tensions per unit length (lambda_1, lambda_2) for a load (0, q) along z at G = (X, Z):
 /// the force balance, solved in the least-squares sense together with the moment balance.
 pub fn lambdas(robot: &PlanarRobot, r: &[[C; 2]; 2], x: C, z: C, load: f64) -> [C; 2] {
-    let a = [[C::from(0.0), C::from(0.0)], [C::from(robot.a2[0]), C::from(robot.a2[1])]];
+    let a = [
+        [C::from(0.0), C::from(0.0)],
+        [C::from(robot.a2[0]), C::from(robot.a2[1])],
+    ];
     let d: [[C; 2]; 2] = std::array::from_fn(|i| [a[i][0] - x - r[i][0], a[i][1] - z - r[i][1]]);
     let m: [C; 2] = std::array::from_fn(|i| r[i][1] * d[i][0] - r[i][0] * d[i][1]);
     // Rows: force x, force z, moment about G; right-hand side (0, -load, 0).
@@ -78,7 +81,10 @@ pub fn lambdas(robot: &PlanarRobot, r: &[[C; 2]; 2], x: C, z: C, load: f64) -> [
         }
     }
     let det = g[0][0] * g[1][1] - g[0][1] * g[1][0];
-    [(h[0] * g[1][1] - h[1] * g[0][1]) / det, (g[0][0] * h[1] - g[1][0] * h[0]) / det]
+    [
+        (h[0] * g[1][1] - h[1] * g[0][1]) / det,
+        (g[0][0] * h[1] - g[1][0] * h[0]) / det,
+    ]
 }
 
 /// Roots of sum c_k t^k, highest degree with a coefficient above `rel` times the largest.
@@ -102,7 +108,9 @@ pub fn polynomial_roots(coefficients: &[C]) -> Vec<C> {
             C::from(0.0)
         }
     });
-    let roots = nalgebra::Schur::new(companion).eigenvalues().expect("complex Schur form always has eigenvalues");
+    let roots = nalgebra::Schur::new(companion)
+        .eigenvalues()
+        .expect("complex Schur form always has eigenvalues");
     // Newton polish on the polynomial itself.
     roots
         .iter()
@@ -131,11 +139,15 @@ pub fn polynomial_roots(coefficients: &[C]) -> Vec<C> {
 /// Coefficients of a polynomial of degree <= `degree` from its values on a circle (inverse DFT).
 pub fn interpolate(degree: usize, radius: f64, f: impl Fn(C) -> C) -> Vec<C> {
     let n = degree + 1;
-    let nodes: Vec<C> = (0..n).map(|k| C::from_polar(radius, std::f64::consts::TAU * k as f64 / n as f64)).collect();
+    let nodes: Vec<C> = (0..n)
+        .map(|k| C::from_polar(radius, std::f64::consts::TAU * k as f64 / n as f64))
+        .collect();
     let values: Vec<C> = nodes.iter().map(|&t| f(t)).collect();
     (0..n)
         .map(|j| {
-            let sum: C = (0..n).map(|k| values[k] * C::from_polar(1.0, -std::f64::consts::TAU * (j * k) as f64 / n as f64)).sum();
+            let sum: C = (0..n)
+                .map(|k| values[k] * C::from_polar(1.0, -std::f64::consts::TAU * (j * k) as f64 / n as f64))
+                .sum();
             sum / (n as f64 * radius.powi(j as i32))
         })
         .collect()
@@ -154,7 +166,14 @@ pub struct PlanarSolution {
 
 fn solution(robot: &PlanarRobot, mode: Mode, cos: C, sin: C, x: C, z: C) -> PlanarSolution {
     let r = arms(robot, mode, cos, sin);
-    PlanarSolution { mode, cos, sin, x, z, lambda: lambdas(robot, &r, x, z, 1.0) }
+    PlanarSolution {
+        mode,
+        cos,
+        sin,
+        x,
+        z,
+        lambda: lambdas(robot, &r, x, z, 1.0),
+    }
 }
 
 fn degenerate(what: &str) -> DgpError {
@@ -186,7 +205,9 @@ pub fn angle_and_z(robot: &PlanarRobot, mode: Mode, theta: f64, z: f64) -> Resul
     let z = C::from(z);
     let roots = polynomial_roots(&[e[0] + e[2] * z, e[1] + e[4] * z, e[3]]);
     if roots.is_empty() {
-        return Err(degenerate("p(X) vanishes identically or has no root: G moves on a line perpendicular to the load"));
+        return Err(degenerate(
+            "p(X) vanishes identically or has no root: G moves on a line perpendicular to the load",
+        ));
     }
     Ok(roots.into_iter().map(|x| solution(robot, mode, c, s, x, z)).collect())
 }
@@ -194,7 +215,13 @@ pub fn angle_and_z(robot: &PlanarRobot, mode: Mode, theta: f64, z: f64) -> Resul
 /// theta and a wanted position (Xd, Zd): the stationary points of |G - Gd|^2 on p = 0, from
 /// the Lagrangian; (X, Z) is linear in the multiplier mu, and p(X(mu), Z(mu)) D(mu)^2 is a
 /// quartic. Returned with their distances, nearest first.
-pub fn angle_and_nearest(robot: &PlanarRobot, mode: Mode, theta: f64, xd: f64, zd: f64) -> Result<Vec<(PlanarSolution, f64)>> {
+pub fn angle_and_nearest(
+    robot: &PlanarRobot,
+    mode: Mode,
+    theta: f64,
+    xd: f64,
+    zd: f64,
+) -> Result<Vec<(PlanarSolution, f64)>> {
     let (c, s) = (C::from(theta.cos()), C::from(theta.sin()));
     let e = coefficients(robot, &arms(robot, mode, c, s));
     let (xd, zd) = (C::from(xd), C::from(zd));
@@ -219,7 +246,9 @@ pub fn angle_and_nearest(robot: &PlanarRobot, mode: Mode, theta: f64, xd: f64, z
         })
         .collect();
     if out.is_empty() {
-        return Err(degenerate("the equilibrium curve p = 0 is degenerate for this orientation"));
+        return Err(degenerate(
+            "the equilibrium curve p = 0 is degenerate for this orientation",
+        ));
     }
     out.sort_by(|a, b| a.1.total_cmp(&b.1));
     Ok(out)

@@ -52,7 +52,18 @@ fn cross_times<const K: usize>(u: &[Coefficients; 3], p: &[Affine; 3]) -> [C; 3]
 }
 
 /// The quaternion products q_a q_b, in the order of `QUATERNION_PAIRS`.
-const QUATERNION_PAIRS: [(usize, usize); 10] = [(0, 0), (1, 1), (2, 2), (3, 3), (0, 1), (0, 2), (0, 3), (1, 2), (1, 3), (2, 3)];
+const QUATERNION_PAIRS: [(usize, usize); 10] = [
+    (0, 0),
+    (1, 1),
+    (2, 2),
+    (3, 3),
+    (0, 1),
+    (0, 2),
+    (0, 3),
+    (1, 2),
+    (1, 3),
+    (2, 3),
+];
 
 /// The homogenised residual of an m-cable robot along a path w(u) = w_0 + w_1 u + ...,
 /// whose parameters move as p + u dp, with the coefficients of its intermediate quantities.
@@ -166,7 +177,8 @@ impl<const M: usize, const N1: usize> ResidualExpansion<M, N1> {
         for i in 0..M {
             let lambda = &self.w[7 + i];
             let d = &self.d[i];
-            f[1 + i] = (0..3).fold(ZERO, |sum, r| sum + product::<K>(&d[r], &d[r])) - times::<K>(&self.s4, &self.params.r[i]);
+            f[1 + i] =
+                (0..3).fold(ZERO, |sum, r| sum + product::<K>(&d[r], &d[r])) - times::<K>(&self.s4, &self.params.r[i]);
             for r in 0..3 {
                 force[r] += product::<K>(&d[r], lambda);
                 moment[r] += product::<K>(&self.torque[i][r], lambda);

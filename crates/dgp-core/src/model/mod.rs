@@ -24,12 +24,12 @@ pub mod expansion;
 pub mod pose;
 pub mod system;
 
-use nalgebra::{Matrix3, SMatrix, SVector, Vector3, Vector4};
 use continuation::linalg::Layout;
 use continuation::numbers::Ring;
 use continuation::system::patch_equation;
-use std::ops::Mul;
+use nalgebra::{Matrix3, SMatrix, SVector, Vector3, Vector4};
 use num_complex::Complex64 as C;
+use std::ops::Mul;
 
 pub type Vec3 = Vector3<C>;
 
@@ -153,7 +153,11 @@ fn mat_vec(m: &[[C; 3]; 3], v: &Vec3) -> [C; 3] {
 
 #[inline(always)]
 fn cross(u: &[C; 3], v: &[C; 3]) -> [C; 3] {
-    [u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0]]
+    [
+        u[1] * v[2] - u[2] * v[1],
+        u[2] * v[0] - u[0] * v[2],
+        u[0] * v[1] - u[1] * v[0],
+    ]
 }
 
 #[inline(always)]
@@ -206,7 +210,10 @@ fn affine_block<const M: usize, const N: usize, const N1: usize>(
     let mut patch = SVector::<C, N1>::zeros();
     patch[N] = C::from(1.0);
     let (f, jac) = homogeneous_residual_and_jacobian::<M, N1>(&w, p, &patch);
-    (f.fixed_rows::<N>(0).into_owned(), jac.fixed_view::<N, N>(0, 0).into_owned())
+    (
+        f.fixed_rows::<N>(0).into_owned(),
+        jac.fixed_view::<N, N>(0, 0).into_owned(),
+    )
 }
 
 /// Entry (r, c) of skew(u).
@@ -247,10 +254,7 @@ pub fn parameter_derivative<const M: usize, const N: usize>(
 }
 
 /// Full Jacobian with respect to the flat parameter vector (N x (7m + 3)).
-pub fn parameter_jacobian<const M: usize, const N: usize>(
-    z: &SVector<C, N>,
-    p: &Params<M>,
-) -> nalgebra::DMatrix<C> {
+pub fn parameter_jacobian<const M: usize, const N: usize>(z: &SVector<C, N>, p: &Params<M>) -> nalgebra::DMatrix<C> {
     let len = Params::<M>::LEN;
     let mut jac = nalgebra::DMatrix::<C>::zeros(N, len);
     let mut unit = vec![C::new(0.0, 0.0); len];
@@ -320,7 +324,10 @@ pub fn homogeneous_residual_and_jacobian<const M: usize, const N1: usize>(
 /// operations for m = 4, 55% for m = 6.
 pub fn solver_layout<const M: usize, const N1: usize>() -> Layout<N1> {
     debug_assert_eq!(N1, M + 8);
-    Layout { row: std::array::from_fn(|r| solver_row::<M>(r)), col: std::array::from_fn(|c| solver_col::<M>(c)) }
+    Layout {
+        row: std::array::from_fn(|r| solver_row::<M>(r)),
+        col: std::array::from_fn(|c| solver_col::<M>(c)),
+    }
 }
 
 /// The equations that contain the tensions: force, moment and the patch. Stored first, so
@@ -329,19 +336,33 @@ pub const TENSION_ROWS: usize = 7;
 
 #[inline(always)]
 const fn solver_row<const M: usize>(r: usize) -> usize {
-    if r > M { r - (M + 1) } else { r + TENSION_ROWS }
+    if r > M {
+        r - (M + 1)
+    } else {
+        r + TENSION_ROWS
+    }
 }
 
 #[inline(always)]
 const fn solver_col<const M: usize>(c: usize) -> usize {
     // x and q (7 unknowns) after the m tensions; s stays last
-    if c < 7 { c + M } else if c < 7 + M { c - 7 } else { c }
+    if c < 7 {
+        c + M
+    } else if c < 7 + M {
+        c - 7
+    } else {
+        c
+    }
 }
 
 /// Where the Jacobian entry (r, c) is stored.
 #[inline(always)]
 fn at<const M: usize, const SOLVER_ORDER: bool>(r: usize, c: usize) -> (usize, usize) {
-    if SOLVER_ORDER { (solver_row::<M>(r), solver_col::<M>(c)) } else { (r, c) }
+    if SOLVER_ORDER {
+        (solver_row::<M>(r), solver_col::<M>(c))
+    } else {
+        (r, c)
+    }
 }
 
 /// `homogeneous_residual_and_jacobian` written into `f` and `jac`, the Jacobian in the
@@ -388,7 +409,9 @@ pub fn homogeneous_residual_and_jacobian_into<const M: usize, const N1: usize, c
         let li = w[7 + i];
         let a = [p.a[i][0], p.a[i][1], p.a[i][2]];
         let cols: [[C; 3]; 4] = std::array::from_fn(|k| mat_vec(&dr[k], &p.b[i]));
-        let pi: [C; 3] = std::array::from_fn(|r| (cols[0][r] * q[0] + cols[1][r] * q[1] + cols[2][r] * q[2] + cols[3][r] * q[3]) * 0.5);
+        let pi: [C; 3] = std::array::from_fn(|r| {
+            (cols[0][r] * q[0] + cols[1][r] * q[1] + cols[2][r] * q[2] + cols[3][r] * q[3]) * 0.5
+        });
         let d: [C; 3] = std::array::from_fn(|r| a[r] * s2 - x[r] * s - pi[r]);
         let d_ds: [C; 3] = std::array::from_fn(|r| a[r] * s * 2.0 - x[r]);
         let arm: [C; 3] = std::array::from_fn(|r| x[r] * s + pi[r]);
@@ -510,7 +533,11 @@ pub(crate) fn rotation_on<T: Ring>(q: [T; 4]) -> ([[T; 3]; 3], T) {
 /// u x v for u on the ring of the unknowns and v on that of the parameters.
 #[inline(always)]
 pub(crate) fn cross_with<T: Ring + Mul<P, Output = T>, P: Copy>(u: &[T; 3], v: &[P; 3]) -> [T; 3] {
-    [u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0]]
+    [
+        u[1] * v[2] - u[2] * v[1],
+        u[2] * v[0] - u[0] * v[2],
+        u[0] * v[1] - u[1] * v[0],
+    ]
 }
 
 /// The homogenised residual of `homogeneous_residual_and_jacobian` (patch row included),
@@ -577,7 +604,10 @@ pub fn homogeneous_equations_on<T: Ring + Mul<P, Output = T>, P: Copy, const M: 
 ///                                  -skew(F + sum lambda_i a_i) in x,
 ///                                  sum lambda_i (dR/dq_k b_i) x a_i in q_k,
 ///                                  (x + R b_i) x a_i in lambda_i
-pub fn affine_jacobian_on<T: Ring + Mul<C, Output = T>, const M: usize, const N: usize>(z: &[T; N], p: &RingParams<C, M>) -> [[T; N]; N] {
+pub fn affine_jacobian_on<T: Ring + Mul<C, Output = T>, const M: usize, const N: usize>(
+    z: &[T; N],
+    p: &RingParams<C, M>,
+) -> [[T; N]; N] {
     debug_assert_eq!(N, M + 7);
     let zero = T::constant(C::new(0.0, 0.0));
     let mut jac = [[zero; N]; N];
@@ -596,7 +626,9 @@ pub fn affine_jacobian_on<T: Ring + Mul<C, Output = T>, const M: usize, const N:
     for i in 0..M {
         let li = z[7 + i];
         let (ai, bi) = (&p.a[i], &p.b[i]);
-        let mat_vec = |m: &[[T; 3]; 3]| -> [T; 3] { std::array::from_fn(|r| m[r][0] * bi[0] + m[r][1] * bi[1] + m[r][2] * bi[2]) };
+        let mat_vec = |m: &[[T; 3]; 3]| -> [T; 3] {
+            std::array::from_fn(|r| m[r][0] * bi[0] + m[r][1] * bi[1] + m[r][2] * bi[2])
+        };
         let cols: [[T; 3]; 4] = std::array::from_fn(|k| mat_vec(&dr[k]));
         let arm: [T; 3] = {
             let rb = mat_vec(&rot);

@@ -71,7 +71,10 @@ impl<const M: usize, const N: usize, const N1: usize> System<N, N1> for TautCabl
     /// The force-to-length ratios: the force and moment balances are linear in them, the
     /// unit quaternion and the cable lengths free of them.
     fn linear_unknowns(&self) -> Option<LinearUnknowns<N>> {
-        Some(LinearUnknowns { unknowns: 7..7 + M, in_equation: std::array::from_fn(|k| k > M) })
+        Some(LinearUnknowns {
+            unknowns: 7..7 + M,
+            in_equation: std::array::from_fn(|k| k > M),
+        })
     }
 
     fn random_point(&self, rng: &mut ChaCha8Rng) -> Params<M> {
@@ -82,11 +85,23 @@ impl<const M: usize, const N: usize, const N1: usize> System<N, N1> for TautCabl
         ResidualExpansion::new(patch, moving)
     }
 
-    fn homogeneous_residual_and_jacobian(&self, w: &SVector<C, N1>, p: &Params<M>, patch: &SVector<C, N1>) -> (SVector<C, N1>, SMatrix<C, N1, N1>) {
+    fn homogeneous_residual_and_jacobian(
+        &self,
+        w: &SVector<C, N1>,
+        p: &Params<M>,
+        patch: &SVector<C, N1>,
+    ) -> (SVector<C, N1>, SMatrix<C, N1, N1>) {
         model::homogeneous_residual_and_jacobian::<M, N1>(w, p, patch)
     }
 
-    fn homogeneous_residual_and_jacobian_into(&self, w: &SVector<C, N1>, p: &Params<M>, patch: &SVector<C, N1>, f: &mut SVector<C, N1>, jac: &mut SMatrix<C, N1, N1>) {
+    fn homogeneous_residual_and_jacobian_into(
+        &self,
+        w: &SVector<C, N1>,
+        p: &Params<M>,
+        patch: &SVector<C, N1>,
+        f: &mut SVector<C, N1>,
+        jac: &mut SMatrix<C, N1, N1>,
+    ) {
         model::homogeneous_residual_and_jacobian_into::<M, N1, true>(w, p, patch, f, jac)
     }
 

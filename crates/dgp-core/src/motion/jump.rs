@@ -52,7 +52,14 @@ fn terms(frame: &Frame, rho: &[f64], x: &Vector3<f64>, rot: &Matrix3<f64>, nu: &
             continue;
         }
         let rd = r.cross(&d);
-        let grad = Vector6::new(-2.0 * d[0], -2.0 * d[1], -2.0 * d[2], -2.0 * rd[0], -2.0 * rd[1], -2.0 * rd[2]);
+        let grad = Vector6::new(
+            -2.0 * d[0],
+            -2.0 * d[1],
+            -2.0 * d[2],
+            -2.0 * rd[0],
+            -2.0 * rd[1],
+            -2.0 * rd[2],
+        );
         gradient += grad * w;
         // second variation of g (twice the block of stability.rs), plus the penalty's
         // Gauss-Newton term mu grad grad^T
@@ -64,24 +71,44 @@ fn terms(frame: &Frame, rho: &[f64], x: &Vector3<f64>, rot: &Matrix3<f64>, nu: &
         block.fixed_view_mut::<3, 3>(3, 3).copy_from(&rr);
         hessian += block * (2.0 * w) + grad * grad.transpose() * mu;
     }
-    Terms { value, gradient, hessian }
+    Terms {
+        value,
+        gradient,
+        hessian,
+    }
 }
 
 fn moved(x: &Vector3<f64>, rot: &Matrix3<f64>, y: &Vector6<f64>) -> (Vector3<f64>, Matrix3<f64>) {
     let phi = Vector3::new(y[3], y[4], y[5]);
-    (x + Vector3::new(y[0], y[1], y[2]), Rotation3::new(phi).into_inner() * rot)
+    (
+        x + Vector3::new(y[0], y[1], y[2]),
+        Rotation3::new(phi).into_inner() * rot,
+    )
 }
 
 /// Minimise L for fixed multipliers, from (x, R): Newton steps damped until the Hessian is
 /// positive definite, and steps along a direction of negative curvature where it is not,
 /// so that the descent does not stop at a saddle (a fold's neighbourhood is nearly one).
-fn inner(frame: &Frame, rho: &[f64], mut x: Vector3<f64>, mut rot: Matrix3<f64>, nu: &[f64], mu: f64) -> (Vector3<f64>, Matrix3<f64>) {
+fn inner(
+    frame: &Frame,
+    rho: &[f64],
+    mut x: Vector3<f64>,
+    mut rot: Matrix3<f64>,
+    nu: &[f64],
+    mu: f64,
+) -> (Vector3<f64>, Matrix3<f64>) {
     let mut damping = 1e-6;
     for _ in 0..2000 {
         let t = terms(frame, rho, &x, &rot, nu, mu);
         let scale = t.hessian.diagonal().amax().max(1.0);
         let eig = SymmetricEigen::new(t.hessian);
-        let (k, lowest) = eig.eigenvalues.iter().copied().enumerate().min_by(|a, b| a.1.total_cmp(&b.1)).expect("6 eigenvalues");
+        let (k, lowest) = eig
+            .eigenvalues
+            .iter()
+            .copied()
+            .enumerate()
+            .min_by(|a, b| a.1.total_cmp(&b.1))
+            .expect("6 eigenvalues");
         let curved = lowest < -1e-10 * scale;
         if t.gradient.norm() <= GRADIENT_TOLERANCE && !curved {
             break;
@@ -89,14 +116,22 @@ fn inner(frame: &Frame, rho: &[f64], mut x: Vector3<f64>, mut rot: Matrix3<f64>,
         let mut candidates: Vec<Vector6<f64>> = Vec::new();
         if curved {
             let v: Vector6<f64> = eig.eigenvectors.column(k).into_owned();
-            candidates.push(if v.dot(&t.gradient) > 0.0 { -v * MAX_STEP } else { v * MAX_STEP });
+            candidates.push(if v.dot(&t.gradient) > 0.0 {
+                -v * MAX_STEP
+            } else {
+                v * MAX_STEP
+            });
         }
         let mut best: Option<(f64, Vector3<f64>, Matrix3<f64>)> = None;
         for _ in 0..60 {
             let system = t.hessian + Matrix6::identity() * (damping * scale);
             if let Some(c) = system.cholesky() {
                 let step = c.solve(&(-t.gradient));
-                candidates.push(if step.norm() > MAX_STEP { step * (MAX_STEP / step.norm()) } else { step });
+                candidates.push(if step.norm() > MAX_STEP {
+                    step * (MAX_STEP / step.norm())
+                } else {
+                    step
+                });
                 break;
             }
             damping *= 10.0;
@@ -144,7 +179,9 @@ pub fn descend(frame: &Frame, rho: &[f64], x0: Vector3<f64>, r0: Matrix3<f64>) -
     let mut nu = vec![0.0; n];
     let mut mu = 10.0;
     let mut last_violation = f64::INFINITY;
-    let constraint = |x: &Vector3<f64>, rot: &Matrix3<f64>, i: usize| (frame.a[i] - x - rot * frame.b[i]).norm_squared() - rho[i] * rho[i];
+    let constraint = |x: &Vector3<f64>, rot: &Matrix3<f64>, i: usize| {
+        (frame.a[i] - x - rot * frame.b[i]).norm_squared() - rho[i] * rho[i]
+    };
     for _ in 0..60 {
         (x, rot) = inner(frame, rho, x, rot, &nu, mu);
         let violation = (0..n).map(|i| constraint(&x, &rot, i).max(0.0)).fold(0.0, f64::max);
@@ -168,7 +205,20 @@ pub fn descend(frame: &Frame, rho: &[f64], x0: Vector3<f64>, r0: Matrix3<f64>) -
         let r = rot * frame.b[i];
         let d = frame.a[i] - x - r;
         let rd = r.cross(&d);
-        gradient += Vector6::new(-2.0 * d[0], -2.0 * d[1], -2.0 * d[2], -2.0 * rd[0], -2.0 * rd[1], -2.0 * rd[2]) * nu[i];
+        gradient += Vector6::new(
+            -2.0 * d[0],
+            -2.0 * d[1],
+            -2.0 * d[2],
+            -2.0 * rd[0],
+            -2.0 * rd[1],
+            -2.0 * rd[2],
+        ) * nu[i];
     }
-    Descent { x, rotation: rot, multipliers: nu, violation, stationarity: gradient.norm() }
+    Descent {
+        x,
+        rotation: rot,
+        multipliers: nu,
+        violation,
+        stationarity: gradient.norm(),
+    }
 }

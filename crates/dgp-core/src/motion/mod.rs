@@ -53,7 +53,11 @@ impl Trajectory {
             return bad("no samples".into());
         }
         if self.lengths.len() != self.t.len() {
-            return bad(format!("{} times but {} rows of lengths", self.t.len(), self.lengths.len()));
+            return bad(format!(
+                "{} times but {} rows of lengths",
+                self.t.len(),
+                self.lengths.len()
+            ));
         }
         for (k, (&t, row)) in self.t.iter().zip(&self.lengths).enumerate() {
             if !t.is_finite() {
@@ -66,7 +70,12 @@ impl Trajectory {
                 return bad(format!("sample {}: {} lengths for {cables} cables", k + 1, row.len()));
             }
             if let Some(i) = row.iter().position(|r| !(r.is_finite() && *r > 0.0)) {
-                return bad(format!("sample {}: length of cable {} is {}, it must be positive and finite", k + 1, i + 1, row[i]));
+                return bad(format!(
+                    "sample {}: length of cable {} is {}, it must be positive and finite",
+                    k + 1,
+                    i + 1,
+                    row[i]
+                ));
             }
         }
         Ok(())
@@ -96,7 +105,11 @@ pub enum Start {
     Index(usize),
     /// A pose (position of G, unit quaternion) and its taut cables (0-based), corrected to
     /// the nearest equilibrium of that group at t0.
-    Pose { position: [f64; 3], quaternion: [f64; 4], taut: Vec<usize> },
+    Pose {
+        position: [f64; 3],
+        quaternion: [f64; 4],
+        taut: Vec<usize>,
+    },
 }
 
 #[derive(Clone, Debug)]
@@ -112,7 +125,15 @@ pub struct TrackOptions {
 
 impl Default for TrackOptions {
     fn default() -> Self {
-        TrackOptions { start: Start::LowestEnergy, stride: 0, solve: SolveOptions { certify: false, ..SolveOptions::default() }, max_change: 0.02 }
+        TrackOptions {
+            start: Start::LowestEnergy,
+            stride: 0,
+            solve: SolveOptions {
+                certify: false,
+                ..SolveOptions::default()
+            },
+            max_change: 0.02,
+        }
     }
 }
 
@@ -209,7 +230,13 @@ impl State {
 
     fn with_z(&self, t: f64, z: &DVector<f64>) -> State {
         let q = Vector4::new(z[3], z[4], z[5], z[6]);
-        State { t, taut: self.taut.clone(), x: Vector3::new(z[0], z[1], z[2]), q: q / q.norm(), lambda: z.rows(7, self.taut.len()).iter().copied().collect() }
+        State {
+            t,
+            taut: self.taut.clone(),
+            x: Vector3::new(z[0], z[1], z[2]),
+            q: q / q.norm(),
+            lambda: z.rows(7, self.taut.len()).iter().copied().collect(),
+        }
     }
 
     fn rotation(&self) -> Matrix3<f64> {
@@ -251,7 +278,10 @@ struct Tracker<'a> {
 pub fn track(robot: &Robot, traj: &Trajectory, opts: &TrackOptions) -> Result<TrackResult> {
     robot.validate()?;
     traj.validate(robot.cables())?;
-    let at_start = Robot { lengths: traj.lengths[0].clone(), ..robot.clone() };
+    let at_start = Robot {
+        lengths: traj.lengths[0].clone(),
+        ..robot.clone()
+    };
     at_start.validate()?;
     let span = traj.t[traj.t.len() - 1] - traj.t[0];
     let mut tracker = Tracker {
@@ -270,7 +300,12 @@ pub fn track(robot: &Robot, traj: &Trajectory, opts: &TrackOptions) -> Result<Tr
     tracker.event(&state, EventKind::Start, None, note, state.taut.clone(), None);
     tracker.sample_row(&state, 0, Some(&solve));
     let complete = tracker.run(state)?;
-    Ok(TrackResult { rows: tracker.rows, events: tracker.events, stable_at_start, complete })
+    Ok(TrackResult {
+        rows: tracker.rows,
+        events: tracker.events,
+        stable_at_start,
+        complete,
+    })
 }
 
 /// (group index, equilibrium index) of every feasible equilibrium of a solve.
@@ -304,11 +339,22 @@ impl Tracker<'_> {
 
     fn user_robot(&self, t: f64) -> Robot {
         let (rho, _) = self.traj.on_segment(self.segment(t), t);
-        Robot { lengths: rho, ..self.robot.clone() }
+        Robot {
+            lengths: rho,
+            ..self.robot.clone()
+        }
     }
 
     /// The state of a solve's equilibrium (user units) with the taut cables of its group.
-    fn state_of(&self, t: f64, group: &[usize], position: [f64; 3], rot: Option<Matrix3<f64>>, tensions: &[f64], like: Option<&Matrix3<f64>>) -> State {
+    fn state_of(
+        &self,
+        t: f64,
+        group: &[usize],
+        position: [f64; 3],
+        rot: Option<Matrix3<f64>>,
+        tensions: &[f64],
+        like: Option<&Matrix3<f64>>,
+    ) -> State {
         let s = &self.frame.scaling;
         let x = Vector3::from(s.to_internal_point(position));
         let (rho, _) = self.lengths(self.segment(t), t);
@@ -317,7 +363,13 @@ impl Tracker<'_> {
             Some(r) => r,
             None => self.hang(group[0], like.copied().unwrap_or_else(Matrix3::identity)),
         };
-        let mut st = State { t, taut: group.to_vec(), x, q: quaternion(&rot), lambda };
+        let mut st = State {
+            t,
+            taut: group.to_vec(),
+            x,
+            q: quaternion(&rot),
+            lambda,
+        };
         if group.len() == 1 {
             st = self.one_cable(&st, t);
         }
@@ -334,7 +386,14 @@ impl Tracker<'_> {
         match Rotation3::rotation_between(&arm, &up) {
             Some(turn) => turn.into_inner() * rot,
             // arm pointing straight down: half a turn about any horizontal axis
-            None => Rotation3::from_axis_angle(&nalgebra::Unit::new_normalize(any_perpendicular(&up)), std::f64::consts::PI).into_inner() * rot,
+            None => {
+                Rotation3::from_axis_angle(
+                    &nalgebra::Unit::new_normalize(any_perpendicular(&up)),
+                    std::f64::consts::PI,
+                )
+                .into_inner()
+                    * rot
+            }
         }
     }
 
@@ -345,7 +404,13 @@ impl Tracker<'_> {
         let rot = self.hang(h, st.rotation());
         let down = self.frame.load.normalize();
         let x = self.frame.a[h] + down * rho[h] - rot * self.frame.b[h];
-        State { t, taut: vec![h], x, q: quaternion(&rot), lambda: vec![1.0 / rho[h]] }
+        State {
+            t,
+            taut: vec![h],
+            x,
+            q: quaternion(&rot),
+            lambda: vec![1.0 / rho[h]],
+        }
     }
 
     /// The start state and a sentence about it.
@@ -362,11 +427,17 @@ impl Tracker<'_> {
             Start::LowestEnergy => {
                 let best = stable.iter().copied().min_by(|a, b| energy(a).total_cmp(&energy(b)));
                 let Some(best) = best else {
-                    return Err(DgpError::InvalidOption("no stable feasible equilibrium at the trajectory's first lengths".into()));
+                    return Err(DgpError::InvalidOption(
+                        "no stable feasible equilibrium at the trajectory's first lengths".into(),
+                    ));
                 };
                 let st = pick(best, None);
                 let note = if stable.len() > 1 {
-                    format!("lowest potential energy of {} stable feasible equilibria, taut {}", stable.len(), taut_text(&st.taut))
+                    format!(
+                        "lowest potential energy of {} stable feasible equilibria, taut {}",
+                        stable.len(),
+                        taut_text(&st.taut)
+                    )
                 } else {
                     format!("the only stable feasible equilibrium, taut {}", taut_text(&st.taut))
                 };
@@ -376,18 +447,38 @@ impl Tracker<'_> {
                 let listed: Vec<(usize, usize)> = solve
                     .iter()
                     .enumerate()
-                    .flat_map(|(g, gr)| gr.real.iter().enumerate().filter(|(_, e)| e.flag >= Flag::NonnegativeTensions).map(move |(e, _)| (g, e)))
+                    .flat_map(|(g, gr)| {
+                        gr.real
+                            .iter()
+                            .enumerate()
+                            .filter(|(_, e)| e.flag >= Flag::NonnegativeTensions)
+                            .map(move |(e, _)| (g, e))
+                    })
                     .collect();
                 let Some(&(g, e)) = listed.get(*i) else {
                     return Err(DgpError::InvalidOption(format!("start configuration index {i} (conf {} of the solve's table): the solve at t0 has {} configurations with nonnegative tensions", i + 1, listed.len())));
                 };
                 if solve[g].real[e].flag != Flag::Feasible {
-                    return Err(DgpError::InvalidOption(format!("start configuration index {i} (conf {} of the solve's table) is not stable and feasible", i + 1)));
+                    return Err(DgpError::InvalidOption(format!(
+                        "start configuration index {i} (conf {} of the solve's table) is not stable and feasible",
+                        i + 1
+                    )));
                 }
                 let st = pick((g, e), None);
-                Ok((st.clone(), format!("conf {} of the solve's table at t0, taut {}", i + 1, taut_text(&st.taut))))
+                Ok((
+                    st.clone(),
+                    format!(
+                        "conf {} of the solve's table at t0, taut {}",
+                        i + 1,
+                        taut_text(&st.taut)
+                    ),
+                ))
             }
-            Start::Pose { position, quaternion: q, taut } => {
+            Start::Pose {
+                position,
+                quaternion: q,
+                taut,
+            } => {
                 let mut taut = taut.clone();
                 taut.sort_unstable();
                 taut.dedup();
@@ -401,15 +492,25 @@ impl Tracker<'_> {
                 let rot = rotation(&(qn / qn.norm()));
                 let s = &self.frame.scaling;
                 let x = Vector3::from(s.to_internal_point(*position));
-                let guess = State { t: t0, taut: taut.clone(), x, q: quaternion(&rot), lambda: vec![1.0 / taut.len() as f64; taut.len()] };
+                let guess = State {
+                    t: t0,
+                    taut: taut.clone(),
+                    x,
+                    q: quaternion(&rot),
+                    lambda: vec![1.0 / taut.len() as f64; taut.len()],
+                };
                 let st = if taut.len() == 1 {
                     self.one_cable(&guess, t0)
                 } else {
                     let guess = self.with_least_squares_tensions(guess);
-                    self.newton(&guess, t0, 0, 30).ok_or_else(|| DgpError::InvalidOption("start pose: no equilibrium of its taut cables near it".into()))?
+                    self.newton(&guess, t0, 0, 30).ok_or_else(|| {
+                        DgpError::InvalidOption("start pose: no equilibrium of its taut cables near it".into())
+                    })?
                 };
                 if !(self.feasible_state(&st)) {
-                    return Err(DgpError::InvalidOption("start pose: the equilibrium near it is not stable and feasible".into()));
+                    return Err(DgpError::InvalidOption(
+                        "start pose: the equilibrium near it is not stable and feasible".into(),
+                    ));
                 }
                 Ok((st.clone(), format!("given pose, taut {}", taut_text(&st.taut))))
             }
@@ -474,7 +575,11 @@ impl Tracker<'_> {
             // a singular point of the branch (a cable becoming taut where a neutral rotation
             // of one cable does not stretch it): the least-norm tangent, which leaves the
             // neutral direction alone
-            _ => jac.svd(true, true).solve(&-ft, 1e-9).ok().filter(|dz| dz.iter().all(|v| v.is_finite())),
+            _ => jac
+                .svd(true, true)
+                .solve(&-ft, 1e-9)
+                .ok()
+                .filter(|dz| dz.iter().all(|v| v.is_finite())),
         }
     }
 
@@ -505,7 +610,13 @@ impl Tracker<'_> {
         let a: Vec<Vector3<f64>> = st.taut.iter().map(|&i| self.frame.a[i] / k).collect();
         let b: Vec<Vector3<f64>> = st.taut.iter().map(|&i| self.frame.b[i] / k).collect();
         let lambda: Vec<f64> = st.lambda.iter().map(|l| l * k).collect();
-        let eq = TautEquilibrium { x: st.x / k, rotation: st.rotation(), a: &a, b: &b, lambda: &lambda };
+        let eq = TautEquilibrium {
+            x: st.x / k,
+            rotation: st.rotation(),
+            a: &a,
+            b: &b,
+            lambda: &lambda,
+        };
         let basis = eq.tangent_basis();
         if basis.ncols() == 0 {
             return (Vec::new(), basis, nalgebra::DMatrix::zeros(0, 0));
@@ -527,7 +638,10 @@ impl Tracker<'_> {
     fn margin_in(&self, st: &State, k: f64) -> f64 {
         let (values, _, _) = self.hessian_in(st, k);
         let size = values.iter().fold(1.0_f64, |a, &b| a.max(b.abs()));
-        let free = values.iter().copied().filter(|v| st.taut.len() > 1 || v.abs() > NEUTRAL * size);
+        let free = values
+            .iter()
+            .copied()
+            .filter(|v| st.taut.len() > 1 || v.abs() > NEUTRAL * size);
         free.fold(f64::NAN, f64::min)
     }
 
@@ -554,7 +668,11 @@ impl Tracker<'_> {
 
     /// An event function shifted by SLACK: nonnegative before the event.
     fn value(&self, st: &State, which: Which) -> f64 {
-        self.values(st).0.iter().find(|(w, _)| *w == which).map_or(f64::NAN, |(_, v)| *v + SLACK)
+        self.values(st)
+            .0
+            .iter()
+            .find(|(w, _)| *w == which)
+            .map_or(f64::NAN, |(_, v)| *v + SLACK)
     }
 
     /// Follow the branch from `state` to the end of the trajectory; false when it stopped
@@ -581,7 +699,11 @@ impl Tracker<'_> {
                 let next = self.advance(&state, t_try, seg);
                 let crossing = next.as_ref().map(|n| {
                     let after = self.values(n).0;
-                    before.iter().filter(|(w, v)| *v >= -SLACK && after.iter().any(|(w2, v2)| w2 == w && *v2 < -SLACK)).map(|(w, _)| *w).collect::<Vec<_>>()
+                    before
+                        .iter()
+                        .filter(|(w, v)| *v >= -SLACK && after.iter().any(|(w2, v2)| w2 == w && *v2 < -SLACK))
+                        .map(|(w, _)| *w)
+                        .collect::<Vec<_>>()
                 });
                 match (next, crossing) {
                     (Some(next), Some(crossing)) if crossing.is_empty() => {
@@ -609,7 +731,11 @@ impl Tracker<'_> {
                             self.lost(&at, "the taut set keeps changing at one instant".into());
                             return Ok(false);
                         }
-                        let motion = if at.t > state.t { Some(&state) } else { previous.as_ref() };
+                        let motion = if at.t > state.t {
+                            Some(&state)
+                        } else {
+                            previous.as_ref()
+                        };
                         let motion = motion.map(|s| (s.x, s.q));
                         match self.handle(at, which, seg, motion)? {
                             Some(s) => state = s,
@@ -636,7 +762,9 @@ impl Tracker<'_> {
                     }
                 }
             }
-            let solve = (self.opts.stride > 0 && (seg + 1) % self.opts.stride == 0).then(|| solve_equilibria(&self.user_robot(t_end), None, &self.opts.solve)).transpose()?;
+            let solve = (self.opts.stride > 0 && (seg + 1) % self.opts.stride == 0)
+                .then(|| solve_equilibria(&self.user_robot(t_end), None, &self.opts.solve))
+                .transpose()?;
             state.t = t_end;
             self.sample_row(&state, seg + 1, solve.as_deref());
         }
@@ -651,7 +779,10 @@ impl Tracker<'_> {
     fn locate(&self, from: &State, t_b: f64, seg: usize, which: Which) -> State {
         let mut lo = from.clone();
         let mut f_lo = self.value(&lo, which);
-        let (mut t_hi, mut f_hi) = (t_b, self.advance(from, t_b, seg).map_or(f64::NAN, |s| self.value(&s, which)));
+        let (mut t_hi, mut f_hi) = (
+            t_b,
+            self.advance(from, t_b, seg).map_or(f64::NAN, |s| self.value(&s, which)),
+        );
         let mut side = 0i32;
         for _ in 0..200 {
             if t_hi - lo.t <= self.tol_t || f_lo == 0.0 {
@@ -697,12 +828,22 @@ impl Tracker<'_> {
             return lo;
         }
         // the root itself, from the state before it
-        let t_root = if f_hi.is_finite() && f_lo.is_finite() && f_lo != f_hi { lo.t + (t_hi - lo.t) * f_lo / (f_lo - f_hi) } else { lo.t };
+        let t_root = if f_hi.is_finite() && f_lo.is_finite() && f_lo != f_hi {
+            lo.t + (t_hi - lo.t) * f_lo / (f_lo - f_hi)
+        } else {
+            lo.t
+        };
         self.advance(&lo, t_root, seg).unwrap_or(lo)
     }
 
     /// Apply an event at state `at`; the state to go on from, or None after a `Lost` event.
-    fn handle(&mut self, at: State, which: Which, seg: usize, motion: Option<(Vector3<f64>, Vector4<f64>)>) -> Result<Option<State>> {
+    fn handle(
+        &mut self,
+        at: State,
+        which: Which,
+        seg: usize,
+        motion: Option<(Vector3<f64>, Vector4<f64>)>,
+    ) -> Result<Option<State>> {
         let before = at.taut.clone();
         match which {
             Which::Slack(i) => {
@@ -716,7 +857,8 @@ impl Tracker<'_> {
                 }
                 // one cable left: stable only with B above G on the load line (else the
                 // platform falls over: a jump from this pose)
-                let inverted = next.taut.len() == 1 && (next.rotation() * self.frame.b[next.taut[0]]).dot(&self.frame.load) > 0.0;
+                let inverted =
+                    next.taut.len() == 1 && (next.rotation() * self.frame.b[next.taut[0]]).dot(&self.frame.load) > 0.0;
                 if next.taut.len() == 1 && !inverted {
                     next = self.one_cable(&next, at.t);
                 }
@@ -758,7 +900,10 @@ impl Tracker<'_> {
             tries.push((jump::descend(&self.frame, &rho, x0, r0), d));
         }
         let energy = |d: &jump::Descent| -self.frame.load.dot(&d.x);
-        let (best, best_dir) = tries.into_iter().min_by(|a, b| energy(&a.0).total_cmp(&energy(&b.0))).expect("one descent");
+        let (best, best_dir) = tries
+            .into_iter()
+            .min_by(|a, b| energy(&a.0).total_cmp(&energy(&b.0)))
+            .expect("one descent");
         let robot = self.user_robot(at.t);
         let solve = solve_equilibria(&robot, None, &self.opts.solve)?;
         let candidates = feasible(&solve);
@@ -767,13 +912,24 @@ impl Tracker<'_> {
         for (g, e) in candidates {
             let eq = &solve[g].real[e];
             let rot_e = eq.rotation.map(|r| Matrix3::from_fn(|i, j| r[i][j]));
-            let st = self.state_of(at.t, &solve[g].group, eq.position, rot_e, &eq.tensions, Some(&best.rotation));
+            let st = self.state_of(
+                at.t,
+                &solve[g].group,
+                eq.position,
+                rot_e,
+                &eq.tensions,
+                Some(&best.rotation),
+            );
             let distance = pose_distance(&st.x, &st.rotation(), &best.x, &best.rotation, &self.frame, &st.taut);
             if nearest.as_ref().map_or(true, |(d, _)| distance < *d) {
                 nearest = Some((distance, st));
             }
         }
-        let fold_pose = (s.point_to_user(at.x.map(num_complex::Complex64::from).into()).map(|c| c.re), at.q);
+        let fold_pose = (
+            s.point_to_user(at.x.map(num_complex::Complex64::from).into())
+                .map(|c| c.re),
+            at.q,
+        );
         let user = |x: &Vector3<f64>| {
             let p = s.point_to_user([x[0].into(), x[1].into(), x[2].into()]);
             [p[0].re, p[1].re, p[2].re]
@@ -784,16 +940,35 @@ impl Tracker<'_> {
         };
         // landing where the branch ended: the lengths are at the limit of what the taut
         // cables can span, and beyond it no configuration is reachable
-        if landing.taut == at.taut && pose_distance(&landing.x, &landing.rotation(), &at.x, &at.rotation(), &self.frame, &at.taut) < LIMIT_POSE {
+        if landing.taut == at.taut
+            && pose_distance(
+                &landing.x,
+                &landing.rotation(),
+                &at.x,
+                &at.rotation(),
+                &self.frame,
+                &at.taut,
+            ) < LIMIT_POSE
+        {
             self.lost(&at, format!("the branch of taut {} ends and the platform cannot move away from its end (lengths at the limit of what it can reach)", taut_text(&at.taut)));
             return Ok(None);
         }
         let fold = Fold {
             position: fold_pose.0,
             quaternion: [fold_pose.1[0], fold_pose.1[1], fold_pose.1[2], fold_pose.1[3]],
-            direction: [best_dir[0], best_dir[1], best_dir[2], best_dir[3], best_dir[4], best_dir[5]],
+            direction: [
+                best_dir[0],
+                best_dir[1],
+                best_dir[2],
+                best_dir[3],
+                best_dir[4],
+                best_dir[5],
+            ],
             descent_position: user(&best.x),
-            descent_quaternion: { let q = quaternion(&best.rotation); [q[0], q[1], q[2], q[3]] },
+            descent_quaternion: {
+                let q = quaternion(&best.rotation);
+                [q[0], q[1], q[2], q[3]]
+            },
             landing_distance: distance,
         };
         let note = format!(
@@ -818,7 +993,9 @@ impl Tracker<'_> {
             v[2] = self.frame.load.normalize()[2];
         } else {
             let size = values.iter().fold(1.0_f64, |a, &b| a.max(b.abs()));
-            let mut order: Vec<usize> = (0..values.len()).filter(|&k| st.taut.len() > 1 || values[k].abs() > NEUTRAL * size).collect();
+            let mut order: Vec<usize> = (0..values.len())
+                .filter(|&k| st.taut.len() > 1 || values[k].abs() > NEUTRAL * size)
+                .collect();
             order.sort_by(|&a, &b| values[a].total_cmp(&values[b]));
             let k = order.first().copied().unwrap_or(0);
             let w = &basis * vectors.column(k);
@@ -840,12 +1017,35 @@ impl Tracker<'_> {
 
     fn lost(&mut self, at: &State, why: String) {
         let taut = at.taut.clone();
-        self.event(at, EventKind::Lost, None, format!("no feasible equilibrium to follow: {why}"), taut, None);
+        self.event(
+            at,
+            EventKind::Lost,
+            None,
+            format!("no feasible equilibrium to follow: {why}"),
+            taut,
+            None,
+        );
     }
 
     /// Record an event and its row (start: the first sample's row, added by the caller).
-    fn event(&mut self, st: &State, kind: EventKind, cable: Option<usize>, description: String, taut_before: Vec<usize>, fold: Option<Fold>) {
-        self.events.push(Event { t: st.t, kind, cable, description, taut_before, taut_after: st.taut.clone(), fold });
+    fn event(
+        &mut self,
+        st: &State,
+        kind: EventKind,
+        cable: Option<usize>,
+        description: String,
+        taut_before: Vec<usize>,
+        fold: Option<Fold>,
+    ) {
+        self.events.push(Event {
+            t: st.t,
+            kind,
+            cable,
+            description,
+            taut_before,
+            taut_after: st.taut.clone(),
+            fold,
+        });
         if !matches!(kind, EventKind::Start | EventKind::End) {
             let mut row = self.row(st);
             row.event = Some(self.events.len() - 1);
@@ -890,8 +1090,23 @@ impl Tracker<'_> {
             for (g, e) in feasible(solve) {
                 let eq = &solve[g].real[e];
                 let rot = eq.rotation.map(|r| Matrix3::from_fn(|i, j| r[i][j]));
-                let other = self.state_of(st.t, &solve[g].group, eq.position, rot, &eq.tensions, Some(&st.rotation()));
-                if pose_distance(&other.x, &other.rotation(), &st.x, &st.rotation(), &self.frame, &other.taut) > SAME_POSE {
+                let other = self.state_of(
+                    st.t,
+                    &solve[g].group,
+                    eq.position,
+                    rot,
+                    &eq.tensions,
+                    Some(&st.rotation()),
+                );
+                if pose_distance(
+                    &other.x,
+                    &other.rotation(),
+                    &st.x,
+                    &st.rotation(),
+                    &self.frame,
+                    &other.taut,
+                ) > SAME_POSE
+                {
                     others += 1;
                 }
             }
@@ -909,7 +1124,14 @@ pub const SAME_POSE: f64 = 1e-6;
 
 /// Distance between two poses: of G, and of the platform anchors turned (for one taut
 /// cable only G counts, the rotation about the cable being free).
-fn pose_distance(x1: &Vector3<f64>, r1: &Matrix3<f64>, x2: &Vector3<f64>, r2: &Matrix3<f64>, frame: &Frame, taut: &[usize]) -> f64 {
+fn pose_distance(
+    x1: &Vector3<f64>,
+    r1: &Matrix3<f64>,
+    x2: &Vector3<f64>,
+    r2: &Matrix3<f64>,
+    frame: &Frame,
+    taut: &[usize],
+) -> f64 {
     let mut d = (x1 - x2).norm();
     if taut.len() > 1 {
         for b in &frame.b {
@@ -920,6 +1142,10 @@ fn pose_distance(x1: &Vector3<f64>, r1: &Matrix3<f64>, x2: &Vector3<f64>, r2: &M
 }
 
 fn any_perpendicular(v: &Vector3<f64>) -> Vector3<f64> {
-    let trial = if v[0].abs() < 0.9 * v.norm() { Vector3::x() } else { Vector3::y() };
+    let trial = if v[0].abs() < 0.9 * v.norm() {
+        Vector3::x()
+    } else {
+        Vector3::y()
+    };
     v.cross(&trial)
 }

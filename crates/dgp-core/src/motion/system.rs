@@ -29,7 +29,11 @@ impl Frame {
         Frame {
             scaling,
             a: robot.a.iter().map(|&p| v(scaling.to_internal_point(p))).collect(),
-            b: robot.b.iter().map(|&p| v(scaling.to_internal_vector([p[0] - robot.g[0], p[1] - robot.g[1], p[2] - robot.g[2]]))).collect(),
+            b: robot
+                .b
+                .iter()
+                .map(|&p| v(scaling.to_internal_vector([p[0] - robot.g[0], p[1] - robot.g[1], p[2] - robot.g[2]])))
+                .collect(),
             load: v(robot.load) / scaling.force,
         }
     }
@@ -55,7 +59,13 @@ fn complex3(v: &Vector3<f64>) -> Vec3 {
 
 /// Residual F, Jacobian dF/dz and dF/dt of the all-taut system of `taut` at z, with the
 /// (dimensionless) lengths `rho` and their rates `rate`.
-pub fn evaluate(frame: &Frame, taut: &[usize], z: &DVector<f64>, rho: &[f64], rate: &[f64]) -> (DVector<f64>, DMatrix<f64>, DVector<f64>) {
+pub fn evaluate(
+    frame: &Frame,
+    taut: &[usize],
+    z: &DVector<f64>,
+    rho: &[f64],
+    rate: &[f64],
+) -> (DVector<f64>, DMatrix<f64>, DVector<f64>) {
     match taut.len() {
         2 => evaluate_m::<2, 9>(frame, taut, z, rho, rate),
         3 => evaluate_m::<3, 10>(frame, taut, z, rho, rate),

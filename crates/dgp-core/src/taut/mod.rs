@@ -224,7 +224,9 @@ pub fn validate_group(robot: &Robot, group: &[usize]) -> Result<()> {
     sorted.dedup();
     if sorted.len() != group.len() || group.iter().any(|&i| i >= n) {
         let numbers: Vec<usize> = group.iter().map(|i| i + 1).collect();
-        return Err(DgpError::InvalidGroup(format!("cables {numbers:?} are not distinct cables among 1..{n}")));
+        return Err(DgpError::InvalidGroup(format!(
+            "cables {numbers:?} are not distinct cables among 1..{n}"
+        )));
     }
     Ok(())
 }
@@ -235,7 +237,14 @@ impl SolveOptions {
     /// The double-double last resort too, except after a from-scratch solve: its paths end
     /// where the first solve's did, and the last resort costs seconds a path.
     fn harvest(&self, extended_last_resort: bool) -> HarvestOptions {
-        HarvestOptions { tracker: self.tracker, retries: self.retries, real_target: true, progress: self.progress.clone(), extended_last_resort, first_rounds_only: false }
+        HarvestOptions {
+            tracker: self.tracker,
+            retries: self.retries,
+            real_target: true,
+            progress: self.progress.clone(),
+            extended_last_resort,
+            first_rounds_only: false,
+        }
     }
 }
 
@@ -251,7 +260,17 @@ fn harvest_group<const M: usize, const N: usize, const N1: usize>(
     harvest: &mut Harvest<N, QuaternionSign>,
     effort: &mut Effort,
 ) {
-    harvest_from::<TautCables<M>, N, N1>(&TautCables, start, starts, target, Some(expected_total), options, rng, harvest, effort);
+    harvest_from::<TautCables<M>, N, N1>(
+        &TautCables,
+        start,
+        starts,
+        target,
+        Some(expected_total),
+        options,
+        rng,
+        harvest,
+        effort,
+    );
 }
 
 /// The start data of a group of m cables: the family's adapted start when `opts.starts`
@@ -263,7 +282,11 @@ fn start_data<'a>(opts: &'a SolveOptions, group: &[usize], m: usize) -> Result<(
     }
 }
 
-fn solve_m<const M: usize, const N: usize, const N1: usize>(robot: &Robot, group: &[usize], opts: &SolveOptions) -> Result<TautReport> {
+fn solve_m<const M: usize, const N: usize, const N1: usize>(
+    robot: &Robot,
+    group: &[usize],
+    opts: &SolveOptions,
+) -> Result<TautReport> {
     let target = robot.scaled_params::<M>(group);
     let expected_total = EXPECTED_SOLUTIONS[M] + EXPECTED_BOUNDARY_SOLUTIONS[M];
     let mut rng = ChaCha8Rng::seed_from_u64(opts.seed);
@@ -275,20 +298,43 @@ fn solve_m<const M: usize, const N: usize, const N1: usize>(robot: &Robot, group
         let (data, adapted) = start_data(opts, group, M)?;
         let start = data.to_system::<M, N>()?;
         // the first round and the re-tracking of its suspect paths only
-        let first_rounds = HarvestOptions { first_rounds_only: true, ..opts.harvest(false) };
-        harvest_group::<M, N, N1>(&start.params, &start.solutions, &target, expected_total, &first_rounds, &mut rng, &mut harvest, &mut effort);
+        let first_rounds = HarvestOptions {
+            first_rounds_only: true,
+            ..opts.harvest(false)
+        };
+        harvest_group::<M, N, N1>(
+            &start.params,
+            &start.solutions,
+            &target,
+            expected_total,
+            &first_rounds,
+            &mut rng,
+            &mut harvest,
+            &mut effort,
+        );
         if harvest.points.len() != expected_total && !effort.cancelled {
             // Short of the generic count, or over it: a special robot (paths to infinity,
             // to singular solutions, onto sets of solutions), or a generic one with hard
             // paths. The end game tells them apart before the recovery's costly rounds.
             special_tried = true;
             let mut special_rng = ChaCha8Rng::seed_from_u64(opts.seed ^ SPECIAL_SEED);
-            if let Some(report) = special::endgame_report::<M, N, N1>(robot, group, &target, &start, opts, &mut special_rng) {
+            if let Some(report) =
+                special::endgame_report::<M, N, N1>(robot, group, &target, &start, opts, &mut special_rng)
+            {
                 return Ok(report);
             }
         }
         // the double-double last resort (seconds a path) only after the generic start's paths
-        harvest_group::<M, N, N1>(&start.params, &start.solutions, &target, expected_total, &opts.harvest(!adapted), &mut rng, &mut harvest, &mut effort);
+        harvest_group::<M, N, N1>(
+            &start.params,
+            &start.solutions,
+            &target,
+            expected_total,
+            &opts.harvest(!adapted),
+            &mut rng,
+            &mut harvest,
+            &mut effort,
+        );
         if adapted && harvest.points.len() < expected_total && !effort.cancelled {
             // Paths from starts adapted to a family's centre robot can all stall short of a
             // pair of huge solutions (|G| ~ 1e7 times the robot, condition ~1e22) that the
@@ -299,7 +345,16 @@ fn solve_m<const M: usize, const N: usize, const N1: usize>(robot: &Robot, group
             // that solve finds.
             let generic = embedded_data(M)?.to_system::<M, N>()?;
             let mut generic_rng = ChaCha8Rng::seed_from_u64(opts.seed);
-            harvest_group::<M, N, N1>(&generic.params, &generic.solutions, &target, expected_total, &opts.harvest(true), &mut generic_rng, &mut harvest, &mut effort);
+            harvest_group::<M, N, N1>(
+                &generic.params,
+                &generic.solutions,
+                &target,
+                expected_total,
+                &opts.harvest(true),
+                &mut generic_rng,
+                &mut harvest,
+                &mut effort,
+            );
         }
     }
     let used_general = match opts.method {
@@ -317,15 +372,32 @@ fn solve_m<const M: usize, const N: usize, const N1: usize>(robot: &Robot, group
         // 6 of 9 seeds' first seven solves, and in the study's solve from the thirteenth,
         // about one solve in ten. A group short of more than a pair is rather a degenerate
         // robot's, whose missing solutions no start reaches: it gets fewer of these solves.
-        let mono = MonodromyOptions { target: Some(expected_total), progress: opts.progress.clone(), ..Default::default() };
+        let mono = MonodromyOptions {
+            target: Some(expected_total),
+            progress: opts.progress.clone(),
+            ..Default::default()
+        };
         for attempt in 0.. {
             let (base, result) = monodromy::solve_generic::<M, N, N1>(rng.gen(), &mono);
             effort.paths += result.paths_tracked;
             effort.cancelled |= result.cancelled;
             let last_resort = opts.method == Method::General || attempt > 0;
-            harvest_group::<M, N, N1>(&base, &result.solutions, &target, expected_total, &opts.harvest(last_resort), &mut rng, &mut harvest, &mut effort);
+            harvest_group::<M, N, N1>(
+                &base,
+                &result.solutions,
+                &target,
+                expected_total,
+                &opts.harvest(last_resort),
+                &mut rng,
+                &mut harvest,
+                &mut effort,
+            );
             let missing = expected_total.saturating_sub(harvest.points.len());
-            let further = if missing <= 2 { PAIR_RECOVERY_SOLVES } else { RECOVERY_SOLVES };
+            let further = if missing <= 2 {
+                PAIR_RECOVERY_SOLVES
+            } else {
+                RECOVERY_SOLVES
+            };
             if missing == 0 || effort.cancelled || attempt >= further {
                 break;
             }
@@ -343,7 +415,16 @@ fn solve_m<const M: usize, const N: usize, const N1: usize>(robot: &Robot, group
             let mut again = Harvest::default();
             points.iter().for_each(|z| again.add(*z));
             let start = start_data(opts, group, M)?.0.to_system::<M, N>()?;
-            harvest_group::<M, N, N1>(&start.params, &start.solutions, &target, expected_total, &opts.harvest(true), &mut rng, &mut again, &mut effort);
+            harvest_group::<M, N, N1>(
+                &start.params,
+                &start.solutions,
+                &target,
+                expected_total,
+                &opts.harvest(true),
+                &mut rng,
+                &mut again,
+                &mut effort,
+            );
             points = again.points.into_points();
             proven = certify_splitting_pairs::<M, N, N1>(&mut points, &target);
         }
@@ -358,7 +439,8 @@ fn solve_m<const M: usize, const N: usize, const N1: usize>(robot: &Robot, group
     if !settled && !special_tried && !effort.cancelled {
         let start = start_data(opts, group, M)?.0.to_system::<M, N>()?;
         let mut special_rng = ChaCha8Rng::seed_from_u64(opts.seed ^ SPECIAL_SEED);
-        if let Some(report) = special::endgame_report::<M, N, N1>(robot, group, &target, &start, opts, &mut special_rng) {
+        if let Some(report) = special::endgame_report::<M, N, N1>(robot, group, &target, &start, opts, &mut special_rng)
+        {
             return Ok(report);
         }
     }
@@ -367,7 +449,10 @@ fn solve_m<const M: usize, const N: usize, const N1: usize>(robot: &Robot, group
         .enumerate()
         .map(|(i, z)| {
             // a certified point is reported as its box's centre: the box is around it
-            let point = proofs.as_ref().and_then(|p| p.certifications[i].certificate()).map_or(*z, |c| c.centre);
+            let point = proofs
+                .as_ref()
+                .and_then(|p| p.certifications[i].certificate())
+                .map_or(*z, |c| c.centre);
             let mut s = report_solution(robot, group, &target, &point);
             if let Some(proofs) = &proofs {
                 record_certificate(&mut s, robot, group, proofs, i);
@@ -376,7 +461,8 @@ fn solve_m<const M: usize, const N: usize, const N1: usize>(robot: &Robot, group
         })
         .collect();
     sort_solutions(&mut solutions);
-    let (zero_tension, solutions): (Vec<_>, Vec<_>) = solutions.into_iter().partition(|s| s.zero_tension_cable.is_some());
+    let (zero_tension, solutions): (Vec<_>, Vec<_>) =
+        solutions.into_iter().partition(|s| s.zero_tension_cable.is_some());
     let (expected, expected_zero_tension) = (EXPECTED_SOLUTIONS[M], EXPECTED_BOUNDARY_SOLUTIONS[M]);
     let cancelled = effort.cancelled;
     let complete = solutions.len() == expected && zero_tension.len() == expected_zero_tension && !cancelled;
@@ -388,7 +474,14 @@ fn solve_m<const M: usize, const N: usize, const N1: usize>(robot: &Robot, group
     let verdict = if cancelled {
         format!("INCOMPLETE ({found_total}/{expected_total}, cancelled)")
     } else {
-        verdict(complete, opts.certify, certified, expected_total, found_total, solutions.iter().chain(&zero_tension))
+        verdict(
+            complete,
+            opts.certify,
+            certified,
+            expected_total,
+            found_total,
+            solutions.iter().chain(&zero_tension),
+        )
     };
     let finite = found_total;
     Ok(TautReport {
@@ -424,10 +517,16 @@ fn solve_m<const M: usize, const N: usize, const N1: usize>(robot: &Robot, group
 /// paths that settled between two nearly coincident roots (one root met twice, its
 /// neighbour missing): each is replaced by the roots `clusters::roots_near` converges to
 /// near it, when there are some, and the set is certified again.
-fn certify_splitting_pairs<const M: usize, const N: usize, const N1: usize>(points: &mut Vec<SVector<C, N>>, target: &Params<M>) -> SetCertification<N> {
+fn certify_splitting_pairs<const M: usize, const N: usize, const N1: usize>(
+    points: &mut Vec<SVector<C, N>>,
+    target: &Params<M>,
+) -> SetCertification<N> {
     let proofs = certify_set::<TautCables<M>, N, N1>(&TautCables, points, target, true);
     let failed: Vec<usize> = (0..points.len())
-        .filter(|&i| proofs.certifications[i].certificate().is_none() || proofs.overlapping.iter().any(|&(a, b)| a == i || b == i))
+        .filter(|&i| {
+            proofs.certifications[i].certificate().is_none()
+                || proofs.overlapping.iter().any(|&(a, b)| a == i || b == i)
+        })
         .collect();
     if failed.is_empty() {
         return proofs;
@@ -455,17 +554,27 @@ fn certify_splitting_pairs<const M: usize, const N: usize, const N1: usize>(poin
 
 /// Copy point i's certificate into its solution; a box that overlaps another's is no proof
 /// of a distinct solution.
-fn record_certificate<const N: usize>(s: &mut TautSolution, robot: &Robot, group: &[usize], proofs: &SetCertification<N>, i: usize) {
+fn record_certificate<const N: usize>(
+    s: &mut TautSolution,
+    robot: &Robot,
+    group: &[usize],
+    proofs: &SetCertification<N>,
+    i: usize,
+) {
     let overlap = proofs.overlapping.iter().find(|&&(a, b)| a == i || b == i);
     let record_box = |s: &mut TautSolution, radii: &SVector<f64, N>| {
         // from the dimensionless frame: positions scale with the length unit, tensions
         // tau_i = lambda_i rho_i with the force per length unit
         let scaling = robot.scaling();
-        let largest = |range: std::ops::Range<usize>, factor: &dyn Fn(usize) -> f64| range.map(|k| radii[k] * factor(k)).fold(0.0, f64::max);
+        let largest = |range: std::ops::Range<usize>, factor: &dyn Fn(usize) -> f64| {
+            range.map(|k| radii[k] * factor(k)).fold(0.0, f64::max)
+        };
         s.box_radius = Some(radii.max());
         s.position_radius = Some(largest(0..3, &|_| scaling.length));
         s.orientation_radius = Some(largest(3..7, &|_| 1.0));
-        s.tension_radius = Some(largest(7..N, &|k| scaling.lambda_to_user(C::from(1.0)).re * robot.lengths[group[k - 7]]));
+        s.tension_radius = Some(largest(7..N, &|k| {
+            scaling.lambda_to_user(C::from(1.0)).re * robot.lengths[group[k - 7]]
+        }));
     };
     match (&proofs.certifications[i], overlap) {
         (Certification::Certified(c), None) => {
@@ -476,7 +585,8 @@ fn record_certificate<const N: usize>(s: &mut TautSolution, robot: &Robot, group
         (Certification::Certified(c), Some(_)) => {
             // the indices are those of the end points before sorting: not the user's
             record_box(s, &c.radii);
-            s.not_certified = Some("its box overlaps that of another end point (one solution may be counted twice)".into());
+            s.not_certified =
+                Some("its box overlaps that of another end point (one solution may be counted twice)".into());
         }
         (Certification::NotCertified(why), _) => s.not_certified = Some(why.clone()),
     }
@@ -485,7 +595,14 @@ fn record_certificate<const N: usize>(s: &mut TautSolution, robot: &Robot, group
 /// The group's verdict. Proven complete: the certified, pairwise disjoint solutions reach
 /// the generic count, and a member of the family has no more nonsingular isolated solutions
 /// than a generic one (the parameter continuation theorem; see the README).
-fn verdict<'a>(complete: bool, certify: bool, certified: usize, expected: usize, found: usize, mut solutions: impl Iterator<Item = &'a TautSolution>) -> String {
+fn verdict<'a>(
+    complete: bool,
+    certify: bool,
+    certified: usize,
+    expected: usize,
+    found: usize,
+    mut solutions: impl Iterator<Item = &'a TautSolution>,
+) -> String {
     // more end points than solutions first: certificates reaching the count beside an
     // extra end point prove nothing
     if found > expected {
@@ -500,15 +617,27 @@ fn verdict<'a>(complete: bool, certify: bool, certified: usize, expected: usize,
     if !certify {
         return "complete, not proven (certification off)".into();
     }
-    let first = solutions.find_map(|s| s.not_certified.as_ref()).map_or(String::new(), |r| format!(": {r}"));
-    format!("complete, not proven ({} of {expected} not certified{first})", expected - certified)
+    let first = solutions
+        .find_map(|s| s.not_certified.as_ref())
+        .map_or(String::new(), |r| format!(": {r}"));
+    format!(
+        "complete, not proven ({} of {expected} not certified{first})",
+        expected - certified
+    )
 }
 
 /// Real solutions first, then by position and orientation (rounded to 9 significant
 /// digits, so that rounding noise does not decide), then by imaginary parts: an order that
 /// depends neither on the order in which paths finished nor on the seed.
 fn sort_solutions(solutions: &mut Vec<TautSolution>) {
-    let round = |x: f64| if x == 0.0 { 0.0 } else { let e = 10f64.powi(8 - x.abs().log10().floor() as i32); (x * e).round() / e };
+    let round = |x: f64| {
+        if x == 0.0 {
+            0.0
+        } else {
+            let e = 10f64.powi(8 - x.abs().log10().floor() as i32);
+            (x * e).round() / e
+        }
+    };
     let key = |s: &TautSolution| {
         let values = s.position.iter().chain(s.quaternion.iter());
         let mut k = vec![if s.is_real { 0.0 } else { 1.0 }];
@@ -516,7 +645,13 @@ fn sort_solutions(solutions: &mut Vec<TautSolution>) {
         k.extend(values.map(|c| round(c.im)));
         k
     };
-    let order = |ku: &Vec<f64>, kv: &Vec<f64>| ku.iter().zip(kv).map(|(a, b)| a.total_cmp(b)).find(|o| o.is_ne()).unwrap_or(std::cmp::Ordering::Equal);
+    let order = |ku: &Vec<f64>, kv: &Vec<f64>| {
+        ku.iter()
+            .zip(kv)
+            .map(|(a, b)| a.total_cmp(b))
+            .find(|o| o.is_ne())
+            .unwrap_or(std::cmp::Ordering::Equal)
+    };
     // keys computed once, not twice per comparison (their logarithms were 5 % of a solve)
     let mut keyed: Vec<(Vec<f64>, TautSolution)> = solutions.drain(..).map(|s| (key(&s), s)).collect();
     keyed.sort_by(|u, v| order(&u.0, &v.0));
@@ -537,7 +672,12 @@ const RECOVERY_SOLVES: usize = 3;
 /// chance of about 0.9^13 = 25 %, at about 5 s a solve of 4 cables.
 const PAIR_RECOVERY_SOLVES: usize = 12;
 
-fn report_solution<const M: usize, const N: usize>(robot: &Robot, group: &[usize], target: &Params<M>, z: &SVector<C, N>) -> TautSolution {
+fn report_solution<const M: usize, const N: usize>(
+    robot: &Robot,
+    group: &[usize],
+    target: &Params<M>,
+    z: &SVector<C, N>,
+) -> TautSolution {
     let scaling = robot.scaling();
     let u = model::split::<M, N>(z);
     let (_, jac) = model::residual_and_jacobian::<M, N>(z, target);
@@ -548,7 +688,9 @@ fn report_solution<const M: usize, const N: usize>(robot: &Robot, group: &[usize
     let lambda: Vec<C> = u.lambda.iter().map(|&l| scaling.lambda_to_user(l)).collect();
     let user_params = Params::<M> {
         a: std::array::from_fn(|k| robot.a[group[k]].map(C::from).into()),
-        b: std::array::from_fn(|k| std::array::from_fn::<C, 3, _>(|c| C::from(robot.b[group[k]][c] - robot.g[c])).into()),
+        b: std::array::from_fn(|k| {
+            std::array::from_fn::<C, 3, _>(|c| C::from(robot.b[group[k]][c] - robot.g[c])).into()
+        }),
         load: robot.load.map(C::from).into(),
         r: std::array::from_fn(|k| C::from(robot.lengths[group[k]].powi(2))),
     };
@@ -562,7 +704,11 @@ fn report_solution<const M: usize, const N: usize>(robot: &Robot, group: &[usize
     let residual = model::relative_residual::<M, N>(&user_z, &user_params);
 
     let lambda_size = u.lambda.iter().map(|l| l.norm()).fold(0.0, f64::max);
-    let zero_tension_cable = if M == 2 { (0..M).find(|&i| u.lambda[i].norm() <= ZERO_TENSION * lambda_size.max(1.0)) } else { None };
+    let zero_tension_cable = if M == 2 {
+        (0..M).find(|&i| u.lambda[i].norm() <= ZERO_TENSION * lambda_size.max(1.0))
+    } else {
+        None
+    };
     let rot = rotation(&u.q);
     TautSolution {
         position,
@@ -637,7 +783,10 @@ pub fn family_starts(centre: &Robot, groups: &[Vec<usize>], opts: &SolveOptions)
             _ => None,
         };
         if let Some(start) = found {
-            out.push(FamilyStart { group: group.clone(), start });
+            out.push(FamilyStart {
+                group: group.clone(),
+                start,
+            });
         }
     }
     Ok(FamilyStarts { groups: out })
@@ -655,18 +804,33 @@ fn family_start<const M: usize, const N: usize, const N1: usize>(
     for attempt in 0..FAMILY_ATTEMPTS {
         let seed = opts.seed ^ (index << 8 | attempt).wrapping_mul(0x9E37_79B9_7F4A_7C15);
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
-        let moved: Vec<C> = real.iter().map(|&v| v + monodromy::random_complex(&mut rng, FAMILY_PERTURBATION) * (1.0 + v.norm())).collect();
+        let moved: Vec<C> = real
+            .iter()
+            .map(|&v| v + monodromy::random_complex(&mut rng, FAMILY_PERTURBATION) * (1.0 + v.norm()))
+            .collect();
         let target = Params::<M>::from_flat(&moved);
         // The target is complex, so no conjugate is a solution: the harvest's conjugate
         // completion finds nothing to add and only the tracked end points count.
         let mut harvest = Harvest::default();
         let mut effort = Effort::default();
-        harvest_group::<M, N, N1>(&generic.params, &generic.solutions, &target, expected_total, &opts.harvest(true), &mut rng, &mut harvest, &mut effort);
+        harvest_group::<M, N, N1>(
+            &generic.params,
+            &generic.solutions,
+            &target,
+            expected_total,
+            &opts.harvest(true),
+            &mut rng,
+            &mut harvest,
+            &mut effort,
+        );
         if effort.cancelled {
             break; // left out: the group keeps the generic start
         }
         if harvest.points.len() == expected_total {
-            let system = StartSystem { params: target, solutions: harvest.points.into_points() };
+            let system = StartSystem {
+                params: target,
+                solutions: harvest.points.into_points(),
+            };
             return Ok(Some(StartSystemData::from_system(seed, 0, effort.paths, &system)));
         }
     }
@@ -696,8 +860,21 @@ mod tests {
         let total = EXPECTED_SOLUTIONS[M] + EXPECTED_BOUNDARY_SOLUTIONS[M];
         let (mut harvest, mut effort) = (Harvest::default(), Effort::default());
         let mut rng = ChaCha8Rng::seed_from_u64(5);
-        harvest_group::<M, N, 11>(&start.params, &start.solutions, &target, total, &SolveOptions::default().harvest(true), &mut rng, &mut harvest, &mut effort);
-        assert_eq!(harvest.points.len(), total, "the parameter homotopy should find every solution");
+        harvest_group::<M, N, 11>(
+            &start.params,
+            &start.solutions,
+            &target,
+            total,
+            &SolveOptions::default().harvest(true),
+            &mut rng,
+            &mut harvest,
+            &mut effort,
+        );
+        assert_eq!(
+            harvest.points.len(),
+            total,
+            "the parameter homotopy should find every solution"
+        );
         (target, harvest.points.points().to_vec())
     }
 
@@ -722,8 +899,17 @@ mod tests {
         // of them that the boxes did not catch): the count is met, the set is not proven
         let (target, all) = complete_set();
         let group = [0, 1, 2];
-        let robot = Robot { a: vec![[0.0; 3]; 3], b: vec![[0.0; 3]; 3], g: [0.0; 3], load: [0.0, 0.0, 1.0], lengths: vec![1.0; 3] };
-        let mut solutions: Vec<TautSolution> = all.iter().map(|z| report_solution(&robot, &group, &target, z)).collect();
+        let robot = Robot {
+            a: vec![[0.0; 3]; 3],
+            b: vec![[0.0; 3]; 3],
+            g: [0.0; 3],
+            load: [0.0, 0.0, 1.0],
+            lengths: vec![1.0; 3],
+        };
+        let mut solutions: Vec<TautSolution> = all
+            .iter()
+            .map(|z| report_solution(&robot, &group, &target, z))
+            .collect();
         solutions.iter_mut().for_each(|s| s.certified = true);
         let mut duplicate = solutions[0].clone();
         duplicate.certified = false;
@@ -741,7 +927,11 @@ mod tests {
         let mut harvest = Harvest::<N, QuaternionSign>::default();
         kept.iter().for_each(|z| harvest.add(*z));
         harvest.add_conjugates::<TautCables<M>, 11>(&TautCables, &target);
-        assert_eq!(harvest.points.len(), all.len(), "real solutions are not doubled, every conjugate is added");
+        assert_eq!(
+            harvest.points.len(),
+            all.len(),
+            "real solutions are not doubled, every conjugate is added"
+        );
         for w in &dropped {
             let found = harvest.points.find(w).expect("each left-out conjugate is found again");
             let z = harvest.points.points()[found];
@@ -757,7 +947,10 @@ mod tests {
         let z = *all.iter().find(|z| !is_real(z)).unwrap();
         let noisy = z.map(|c| c * C::new(1.0 + 1e-7, 3e-8));
         let residual = model::relative_residual::<M, N>(&noisy, &target);
-        assert!(residual > 10.0 * TRACKED_END_RESIDUAL, "the perturbation should exceed the tracked bound");
+        assert!(
+            residual > 10.0 * TRACKED_END_RESIDUAL,
+            "the perturbation should exceed the tracked bound"
+        );
         let mut harvest = Harvest::<N, QuaternionSign>::default();
         harvest.add(noisy);
         harvest.add_conjugates::<TautCables<M>, 11>(&TautCables, &target);

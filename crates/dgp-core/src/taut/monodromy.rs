@@ -22,7 +22,11 @@ pub fn random_complex(rng: &mut ChaCha8Rng, scale: f64) -> C {
 }
 
 pub fn random_vec3(rng: &mut ChaCha8Rng, scale: f64) -> Vec3 {
-    Vec3::new(random_complex(rng, scale), random_complex(rng, scale), random_complex(rng, scale))
+    Vec3::new(
+        random_complex(rng, scale),
+        random_complex(rng, scale),
+        random_complex(rng, scale),
+    )
 }
 
 /// Random complex parameters of the size of a dimensionless robot.
@@ -37,12 +41,26 @@ pub fn random_params<const M: usize>(rng: &mut ChaCha8Rng) -> Params<M> {
 
 /// A random solution and parameters that fit it. The cables in `slack` get lambda = 0:
 /// with m = 2 this seeds the zero-tension (one-cable) solutions.
-pub fn seed_pair<const M: usize, const N: usize>(rng: &mut ChaCha8Rng, slack: Option<usize>) -> (Params<M>, SVector<C, N>) {
+pub fn seed_pair<const M: usize, const N: usize>(
+    rng: &mut ChaCha8Rng,
+    slack: Option<usize>,
+) -> (Params<M>, SVector<C, N>) {
     assert_eq!(N, M + 7);
     let x = random_vec3(rng, 0.5);
-    let q = Vector4::new(random_complex(rng, 1.0), random_complex(rng, 1.0), random_complex(rng, 1.0), random_complex(rng, 1.0));
+    let q = Vector4::new(
+        random_complex(rng, 1.0),
+        random_complex(rng, 1.0),
+        random_complex(rng, 1.0),
+        random_complex(rng, 1.0),
+    );
     let q = q / q.dot(&q).sqrt();
-    let lambda: [C; M] = std::array::from_fn(|i| if Some(i) == slack { C::from(0.0) } else { C::from(1.0) + random_complex(rng, 0.5) });
+    let lambda: [C; M] = std::array::from_fn(|i| {
+        if Some(i) == slack {
+            C::from(0.0)
+        } else {
+            C::from(1.0) + random_complex(rng, 0.5)
+        }
+    });
     let b: [Vec3; M] = std::array::from_fn(|_| random_vec3(rng, 0.3));
     let mut a: [Vec3; M] = std::array::from_fn(|_| random_vec3(rng, 0.8));
     let rot = rotation(&q);
@@ -82,7 +100,10 @@ pub fn balance_moment(x: &Vec3, arm: &[Vec3], lambda: &[C], a: &mut [Vec3], taut
 
 /// Seed every solution component at a fresh random base point and fill it by monodromy.
 /// For m = 2 the one-cable components (one lambda = 0) are isolated too and seeded apart.
-pub fn solve_generic<const M: usize, const N: usize, const N1: usize>(seed: u64, opts: &MonodromyOptions) -> (Params<M>, MonodromyResult<N>) {
+pub fn solve_generic<const M: usize, const N: usize, const N1: usize>(
+    seed: u64,
+    opts: &MonodromyOptions,
+) -> (Params<M>, MonodromyResult<N>) {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let (base, z0) = seed_pair::<M, N>(&mut rng, None);
     let mut seeds = vec![z0];
@@ -92,7 +113,9 @@ pub fn solve_generic<const M: usize, const N: usize, const N1: usize>(seed: u64,
             if cancelled(opts.progress.as_deref()) {
                 break; // the monodromy below reports the cancel
             }
-            if let Some(z) = track_through::<TautCables<M>, N, N1>(&TautCables, &[&pk, &base], C::from(1.0), zk, &opts.tracker) {
+            if let Some(z) =
+                track_through::<TautCables<M>, N, N1>(&TautCables, &[&pk, &base], C::from(1.0), zk, &opts.tracker)
+            {
                 seeds.push(z);
             }
         }

@@ -56,9 +56,20 @@ pub(super) fn endgame_report<const M: usize, const N: usize, const N1: usize>(
     rng: &mut ChaCha8Rng,
 ) -> Option<TautReport> {
     let harvest = opts.harvest(false);
-    let solve = solve_to_the_end::<TautCables<M>, N, N1>(&TautCables, &start.params, &start.solutions, target, &harvest, &EndgameOptions::default(), rng);
+    let solve = solve_to_the_end::<TautCables<M>, N, N1>(
+        &TautCables,
+        &start.params,
+        &start.solutions,
+        target,
+        &harvest,
+        &EndgameOptions::default(),
+        rng,
+    );
     let clusters = cluster_ends::<TautCables<M>, N, N1>(&TautCables, target, &solve.ends);
-    let mut counts = PathCounts { paths: solve.ends.len(), ..PathCounts::default() };
+    let mut counts = PathCounts {
+        paths: solve.ends.len(),
+        ..PathCounts::default()
+    };
     for end in &solve.ends {
         match end {
             PathEnd::AtInfinity { confirmed, .. } => {
@@ -77,19 +88,30 @@ pub(super) fn endgame_report<const M: usize, const N: usize, const N1: usize>(
         return None;
     }
     // isolated solutions: the nonsingular ones certified, the singular ones with multiplicity
-    let isolated: Vec<_> = clusters.iter().filter(|c| !matches!(c.kind, EndKind::PositiveDimensional { .. })).collect();
+    let isolated: Vec<_> = clusters
+        .iter()
+        .filter(|c| !matches!(c.kind, EndKind::PositiveDimensional { .. }))
+        .collect();
     let points: Vec<SVector<C, N>> = isolated.iter().map(|c| c.point).collect();
-    let proofs = opts.certify.then(|| certify_set::<TautCables<M>, N, N1>(&TautCables, &points, target, true));
+    let proofs = opts
+        .certify
+        .then(|| certify_set::<TautCables<M>, N, N1>(&TautCables, &points, target, true));
     let mut solutions: Vec<TautSolution> = isolated
         .iter()
         .enumerate()
         .map(|(i, cluster)| {
             // a certified point is reported as its box's centre: the box is around it
-            let certificate = proofs.as_ref().filter(|_| cluster.kind != EndKind::Singular).and_then(|p| p.certifications[i].certificate());
+            let certificate = proofs
+                .as_ref()
+                .filter(|_| cluster.kind != EndKind::Singular)
+                .and_then(|p| p.certifications[i].certificate());
             let mut s = report_solution(robot, group, target, &certificate.map_or(cluster.point, |c| c.centre));
             if cluster.kind == EndKind::Singular {
                 s.multiplicity = cluster.paths;
-                s.not_certified = Some(format!("a singular solution of multiplicity {} (Krawczyk's test proves nonsingular ones only)", cluster.paths));
+                s.not_certified = Some(format!(
+                    "a singular solution of multiplicity {} (Krawczyk's test proves nonsingular ones only)",
+                    cluster.paths
+                ));
             } else if let Some(proofs) = &proofs {
                 record_certificate(&mut s, robot, group, proofs, i);
             }
@@ -98,13 +120,30 @@ pub(super) fn endgame_report<const M: usize, const N: usize, const N1: usize>(
         .collect();
     sort_solutions(&mut solutions);
     let continua = continua::<M, N, N1>(robot, group, target, &clusters);
-    Some(special_report(group, solutions, continua, counts, opts, solve.effort.paths, solve.effort.rounds))
+    Some(special_report(
+        group,
+        solutions,
+        continua,
+        counts,
+        opts,
+        solve.effort.paths,
+        solve.effort.rounds,
+    ))
 }
 
 /// The report's counts and verdict from the classified end points.
-fn special_report(group: &[usize], solutions: Vec<TautSolution>, continua: Vec<SolutionContinuum>, counts: PathCounts, opts: &SolveOptions, tracked: usize, rounds: usize) -> TautReport {
+fn special_report(
+    group: &[usize],
+    solutions: Vec<TautSolution>,
+    continua: Vec<SolutionContinuum>,
+    counts: PathCounts,
+    opts: &SolveOptions,
+    tracked: usize,
+    rounds: usize,
+) -> TautReport {
     let m = group.len();
-    let (zero_tension, solutions): (Vec<_>, Vec<_>) = solutions.into_iter().partition(|s| s.zero_tension_cable.is_some());
+    let (zero_tension, solutions): (Vec<_>, Vec<_>) =
+        solutions.into_iter().partition(|s| s.zero_tension_cable.is_some());
     let isolated = solutions.iter().chain(&zero_tension);
     let singular = isolated.clone().filter(|s| s.multiplicity > 1).count();
     let finite: usize = isolated.clone().map(|s| s.multiplicity).sum();
@@ -114,7 +153,12 @@ fn special_report(group: &[usize], solutions: Vec<TautSolution>, continua: Vec<S
     let unconfirmed = counts.at_infinity - counts.at_infinity_confirmed;
     let proven = complete && opts.certify && certified == distinct && unconfirmed == 0 && continua.is_empty();
     let verdict = if !complete {
-        format!("INCOMPLETE ({} of {} paths failed: {})", counts.failed, counts.paths, counts.first_failure.clone().unwrap_or_default())
+        format!(
+            "INCOMPLETE ({} of {} paths failed: {})",
+            counts.failed,
+            counts.paths,
+            counts.first_failure.clone().unwrap_or_default()
+        )
     } else if proven {
         "proven complete".to_string()
     } else {
@@ -122,7 +166,10 @@ fn special_report(group: &[usize], solutions: Vec<TautSolution>, continua: Vec<S
         if !opts.certify {
             why.push("certification off".to_string());
         } else if certified + singular < distinct {
-            why.push(format!("{} nonsingular solution(s) not certified", distinct - certified - singular));
+            why.push(format!(
+                "{} nonsingular solution(s) not certified",
+                distinct - certified - singular
+            ));
         }
         if singular > 0 {
             why.push(format!("{singular} singular solution(s) not certified"));
@@ -132,7 +179,10 @@ fn special_report(group: &[usize], solutions: Vec<TautSolution>, continua: Vec<S
         }
         if !continua.is_empty() {
             let paths: usize = continua.iter().map(|c| c.paths).sum();
-            why.push(format!("{} set(s) of solutions of positive dimension, {paths} path(s) ending there", continua.len()));
+            why.push(format!(
+                "{} set(s) of solutions of positive dimension, {paths} path(s) ending there",
+                continua.len()
+            ));
         }
         format!("complete, not proven ({})", why.join("; "))
     };
@@ -182,18 +232,32 @@ fn continua<const M: usize, const N: usize, const N1: usize>(
     }
     let mut sets: Vec<Set<N>> = Vec::new();
     for cluster in clusters {
-        let EndKind::PositiveDimensional { dimension, tangent } = &cluster.kind else { continue };
+        let EndKind::PositiveDimensional { dimension, tangent } = &cluster.kind else {
+            continue;
+        };
         let point = QuaternionSign::canonical(&cluster.point);
         let scale = 1.0 + point.norm();
-        let fixed: Vec<(usize, C)> = (0..N).filter(|&k| tangent.iter().all(|t| t[k].norm() < 1e-6)).map(|k| (k, point[k])).collect();
+        let fixed: Vec<(usize, C)> = (0..N)
+            .filter(|&k| tangent.iter().all(|t| t[k].norm() < 1e-6))
+            .map(|k| (k, point[k]))
+            .collect();
         let same = |s: &Set<N>| {
             s.dimension == *dimension
                 && s.fixed.len() == fixed.len()
-                && s.fixed.iter().zip(&fixed).all(|((i, a), (j, b))| i == j && (a - b).norm() <= 1e-6 * scale)
+                && s.fixed
+                    .iter()
+                    .zip(&fixed)
+                    .all(|((i, a), (j, b))| i == j && (a - b).norm() <= 1e-6 * scale)
         };
         match sets.iter_mut().find(|s| same(s)) {
             Some(s) => s.paths += cluster.paths,
-            None => sets.push(Set { dimension: *dimension, fixed, paths: cluster.paths, point, tangent: tangent.clone() }),
+            None => sets.push(Set {
+                dimension: *dimension,
+                fixed,
+                paths: cluster.paths,
+                point,
+                tangent: tangent.clone(),
+            }),
         }
     }
     sets.into_iter()
@@ -218,11 +282,17 @@ fn continua<const M: usize, const N: usize, const N1: usize>(
 /// The motion along a tangent direction, in words: the axis the platform turns about (the
 /// angular velocity 2 dq q* of the unit quaternion), how G moves, whether tensions change.
 fn what_moves<const M: usize, const N: usize>(tangent: &[SVector<C, N>], z: &SVector<C, N>) -> String {
-    let Some(t) = tangent.first() else { return "no free direction found".into() };
+    let Some(t) = tangent.first() else {
+        return "no free direction found".into();
+    };
     // a phase that makes the largest entry real: a real set has real tangents at real points
     let k = (0..N).max_by(|&a, &b| t[a].norm().total_cmp(&t[b].norm())).unwrap_or(0);
     let t = t * (t[k].conj() / t[k].norm());
-    let u = Unknowns::<M> { x: z.fixed_rows::<3>(0).into_owned(), q: z.fixed_rows::<4>(3).into_owned(), lambda: std::array::from_fn(|i| z[7 + i]) };
+    let u = Unknowns::<M> {
+        x: z.fixed_rows::<3>(0).into_owned(),
+        q: z.fixed_rows::<4>(3).into_owned(),
+        lambda: std::array::from_fn(|i| z[7 + i]),
+    };
     let (dx, dq) = (t.fixed_rows::<3>(0).into_owned(), t.fixed_rows::<4>(3).into_owned());
     let q = u.q;
     // vector part of 2 dq (q0, -q_v)
@@ -234,7 +304,10 @@ fn what_moves<const M: usize, const N: usize>(tangent: &[SVector<C, N>], z: &SVe
     let size = |v: &[C]| v.iter().map(|c| c.norm_sqr()).sum::<f64>().sqrt();
     let unit = |v: &[C]| {
         let n = size(v);
-        v.iter().map(|c| format!("{:.3}", c.re / n)).collect::<Vec<_>>().join(", ")
+        v.iter()
+            .map(|c| format!("{:.3}", c.re / n))
+            .collect::<Vec<_>>()
+            .join(", ")
     };
     let (turn, shift) = (size(&omega), size(dx.as_slice()));
     let dl = size(&t.as_slice()[7..]);
@@ -247,6 +320,10 @@ fn what_moves<const M: usize, const N: usize>(tangent: &[SVector<C, N>], z: &SVe
     } else {
         words.push("G stays in place".into());
     }
-    words.push(if dl > 1e-6 * (turn + shift) { "the tensions change".into() } else { "the tensions stay the same".into() });
+    words.push(if dl > 1e-6 * (turn + shift) {
+        "the tensions change".into()
+    } else {
+        "the tensions stay the same".into()
+    });
     words.join(", ")
 }

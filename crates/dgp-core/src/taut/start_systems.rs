@@ -30,15 +30,28 @@ pub struct StartSystemData {
 pub type StartSystem<const M: usize, const N: usize> = continuation::start_data::StartSystem<Params<M>, N>;
 
 impl StartSystemData {
-    pub fn from_system<const M: usize, const N: usize>(seed: u64, loops: usize, paths: usize, system: &StartSystem<M, N>) -> Self {
-        StartSystemData { cables: M, data: StartData::from_system(seed, loops, paths, system) }
+    pub fn from_system<const M: usize, const N: usize>(
+        seed: u64,
+        loops: usize,
+        paths: usize,
+        system: &StartSystem<M, N>,
+    ) -> Self {
+        StartSystemData {
+            cables: M,
+            data: StartData::from_system(seed, loops, paths, system),
+        }
     }
 
     pub fn to_system<const M: usize, const N: usize>(&self) -> Result<StartSystem<M, N>> {
         if self.cables != M {
-            return Err(DgpError::StartSystem(format!("data for {} cables does not fit {M} cables", self.cables)));
+            return Err(DgpError::StartSystem(format!(
+                "data for {} cables does not fit {M} cables",
+                self.cables
+            )));
         }
-        self.data.to_system::<Params<M>, N>().map_err(|e| DgpError::StartSystem(format!("start system for {M} cables: {e}")))
+        self.data
+            .to_system::<Params<M>, N>()
+            .map_err(|e| DgpError::StartSystem(format!("start system for {M} cables: {e}")))
     }
 }
 
@@ -52,8 +65,13 @@ const EMBEDDED: [&str; 5] = [
 
 /// The embedded start data for m taut cables, parsed once.
 pub fn embedded_data(m: usize) -> Result<&'static StartSystemData> {
-    static PARSED: [OnceLock<std::result::Result<StartSystemData, String>>; 5] =
-        [OnceLock::new(), OnceLock::new(), OnceLock::new(), OnceLock::new(), OnceLock::new()];
+    static PARSED: [OnceLock<std::result::Result<StartSystemData, String>>; 5] = [
+        OnceLock::new(),
+        OnceLock::new(),
+        OnceLock::new(),
+        OnceLock::new(),
+        OnceLock::new(),
+    ];
     if !(2..=6).contains(&m) {
         return Err(DgpError::StartSystem(format!("no start system for {m} cables")));
     }

@@ -16,7 +16,11 @@ fn vec3(v: &Value) -> [f64; 3] {
 }
 
 pub fn floats(v: &Value) -> Vec<f64> {
-    v.as_array().expect("an array").iter().map(|x| x.as_f64().unwrap()).collect()
+    v.as_array()
+        .expect("an array")
+        .iter()
+        .map(|x| x.as_f64().unwrap())
+        .collect()
 }
 
 /// The robot of a table; its b_i are relative to G, so G is the platform origin.
@@ -32,7 +36,11 @@ pub fn robot(table: &Value) -> Robot {
 
 pub fn rodrigues(s: &TautSolution) -> [f64; 3] {
     let q0 = s.quaternion[0].re;
-    [s.quaternion[1].re / q0, s.quaternion[2].re / q0, s.quaternion[3].re / q0]
+    [
+        s.quaternion[1].re / q0,
+        s.quaternion[2].re / q0,
+        s.quaternion[3].re / q0,
+    ]
 }
 
 /// Whether a real solution matches a printed configuration within the printed rounding
