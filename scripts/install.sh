@@ -7,7 +7,7 @@ command -v cargo >/dev/null || { echo "install.sh: cargo not found; install a Ru
 [ -x .venv/bin/python ] || python3 -m venv .venv
 .venv/bin/python -m pip install --quiet --upgrade pip
 .venv/bin/python -m pip install --quiet "maturin>=1.5,<2" numpy pytest
-.venv/bin/maturin develop --release --quiet --extras test,dask
+.venv/bin/maturin develop --release --quiet --extras test,dask,docs
 # Debian packages of the tests, installed when missing (as root with apt): Chromium renders
 # the HTML views in the browser tests (tests/python/test_pictures.py), PHCpack's blackbox
 # solver is the independent solve of tests/python/test_phcpack.py, Singular's exact
