@@ -9,7 +9,6 @@ __version__: str
 def validate_robot(
     a: npt.ArrayLike, b: npt.ArrayLike, g: npt.ArrayLike, load: npt.ArrayLike, lengths: npt.ArrayLike
 ) -> None: ...
-
 def solve_taut(
     a: npt.ArrayLike,
     b: npt.ArrayLike,
@@ -23,7 +22,6 @@ def solve_taut(
     starts: Optional[FamilyStarts] = None,
     progress: Optional[Progress] = None,
 ) -> dict[str, Any]: ...
-
 def solve_group_equilibria(
     a: npt.ArrayLike,
     b: npt.ArrayLike,
@@ -69,25 +67,32 @@ def family_starts_for(
     seed: int = 1,
     progress: Optional[Progress] = None,
 ) -> FamilyStarts: ...
-
 def cable_groups(n: int, sizes: Optional[Sequence[int]] = None) -> list[list[int]]: ...
-
 def solve_igp_json(
-    a: npt.ArrayLike, b: npt.ArrayLike, g: npt.ArrayLike, load: npt.ArrayLike, assignment: str,
-    seed: int = 1, threads: Optional[int] = None, progress: Optional[Progress] = None,
+    a: npt.ArrayLike,
+    b: npt.ArrayLike,
+    g: npt.ArrayLike,
+    load: npt.ArrayLike,
+    assignment: str,
+    seed: int = 1,
+    threads: Optional[int] = None,
+    progress: Optional[Progress] = None,
 ) -> str: ...
-
 def check_igp_json(
-    a: npt.ArrayLike, b: npt.ArrayLike, g: npt.ArrayLike, load: npt.ArrayLike, solution: str,
-    seed: int = 1, threads: Optional[int] = None, progress: Optional[Progress] = None,
+    a: npt.ArrayLike,
+    b: npt.ArrayLike,
+    g: npt.ArrayLike,
+    load: npt.ArrayLike,
+    solution: str,
+    seed: int = 1,
+    threads: Optional[int] = None,
+    progress: Optional[Progress] = None,
 ) -> str: ...
-
 def realsearch_parameter_count(m: int) -> int: ...
 def realsearch_robot(m: int, p: npt.ArrayLike) -> dict[str, Any]: ...
 def realsearch_sensitivities(m: int, p: npt.ArrayLike, z: npt.ArrayLike) -> Any: ...
 def realsearch_newton(m: int, p: npt.ArrayLike, z: npt.ArrayLike) -> dict[str, Any]: ...
 def realsearch_split(m: int, p: npt.ArrayLike, z: npt.ArrayLike) -> Any: ...
-
 def track_json(
     a: npt.ArrayLike,
     b: npt.ArrayLike,

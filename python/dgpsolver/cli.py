@@ -29,8 +29,17 @@ import numpy as np
 from ._core import __version__
 from .dgp.cli import add_solve_command
 from .engine import abandoned, raise_unless_held
-from .errors import (EXIT_BAD_INPUT, EXIT_BROKEN_PIPE, EXIT_INCOMPLETE, EXIT_INTERNAL,  # noqa: F401
-                     EXIT_INTERRUPTED, EXIT_OK, PROG, Terminated, UsageError)
+from .errors import (
+    EXIT_BAD_INPUT,
+    EXIT_BROKEN_PIPE,
+    EXIT_INCOMPLETE,
+    EXIT_INTERNAL,  # noqa: F401
+    EXIT_INTERRUPTED,
+    EXIT_OK,
+    PROG,
+    Terminated,
+    UsageError,
+)
 from .igp.cli import add_igp_command
 from .map.cli import add_map_command
 from .search.cli import add_search_parser
@@ -47,8 +56,14 @@ class _Parser(argparse.ArgumentParser):
 
 # Each entry adds one subcommand to the parser.
 SUBCOMMANDS: list[Callable[["argparse._SubParsersAction[Any]"], None]] = [
-    add_taut_command, add_solve_command, add_igp_command, add_study, add_search_parser, add_map_command,
-    add_track_command]
+    add_taut_command,
+    add_solve_command,
+    add_igp_command,
+    add_study,
+    add_search_parser,
+    add_map_command,
+    add_track_command,
+]
 
 # The signals that end a run cleanly; SIGINT is Ctrl-C (KeyboardInterrupt), the others Terminated.
 _SIGNALS = [s for s in ("SIGINT", "SIGTERM", "SIGHUP") if hasattr(signal, s)]
@@ -96,8 +111,9 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
 
 
 def _output_lost() -> int:
-    _error_line("error: standard output is closed: the results could not be printed (the files the"
-                " command writes are written)")
+    _error_line(
+        "error: standard output is closed: the results could not be printed (the files the command writes are written)"
+    )
     return EXIT_BAD_INPUT
 
 
@@ -109,7 +125,7 @@ class _Stream:
     def __init__(self, stream: Optional[TextIO], name: str):
         self.stream = stream
         self.name = name
-        self.lost = False    # text was written while the stream is closed
+        self.lost = False  # text was written while the stream is closed
         self.failed = False  # a write or flush raised
 
     @property

@@ -63,9 +63,15 @@ class Handle(Protocol):
     def total(self) -> int: ...
 
 
-def call(fn: Callable[..., T], *args: Any, deadline: Optional[float] = None,
-         heartbeat: Optional[Callable[[], None]] = None, heartbeat_seconds: float = 1.0,
-         handle: Optional[Handle] = None, **kwargs: Any) -> T:
+def call(
+    fn: Callable[..., T],
+    *args: Any,
+    deadline: Optional[float] = None,
+    heartbeat: Optional[Callable[[], None]] = None,
+    heartbeat_seconds: float = 1.0,
+    handle: Optional[Handle] = None,
+    **kwargs: Any,
+) -> T:
     """fn(*args, **kwargs); from the main thread, in a worker thread waited for in a way
     that signals interrupt. deadline: a time.monotonic() value after which the call is
     stopped with DeadlineReached. heartbeat: called every heartbeat_seconds while the call
@@ -128,6 +134,7 @@ def call(fn: Callable[..., T], *args: Any, deadline: Optional[float] = None,
 
 class _Held:
     """Signal handlers' exceptions held back (see `signals_held`)."""
+
     depth = 0
     pending: Optional[BaseException] = None
 
@@ -207,8 +214,13 @@ class PathsProgress:
             self.stream.flush()
 
 
-def _call_here(fn: Callable[..., T], args: tuple[Any, ...], kwargs: dict[str, Any], deadline: Optional[float],
-               handle: Optional[Handle]) -> T:
+def _call_here(
+    fn: Callable[..., T],
+    args: tuple[Any, ...],
+    kwargs: dict[str, Any],
+    deadline: Optional[float],
+    handle: Optional[Handle],
+) -> T:
     """fn in this thread, cancelled through the handle at the deadline."""
     if deadline is None or handle is None:
         return fn(*args, **kwargs)
@@ -286,7 +298,7 @@ def shown(value: Any, limit: int = 40) -> str:
         text = repr(value)
     except Exception:  # an object whose repr fails still gets a message
         text = f"<{type(value).__name__}>"
-    return text if len(text) <= limit else text[: limit // 2] + "..." + text[-(limit // 2):]
+    return text if len(text) <= limit else text[: limit // 2] + "..." + text[-(limit // 2) :]
 
 
 _shown = shown
@@ -315,8 +327,10 @@ def tracker_option(settings: Any) -> Optional[dict[str, float]]:
             if isinstance(value, float) and value.is_integer():
                 value = int(value)  # a count given as 20000.0
             if isinstance(value, bool) or not isinstance(value, numbers.Integral) or not 1 <= int(value) <= 2**53:
-                raise ValueError(f"invalid option: tracker setting {key} must be a positive number"
-                                 f" (a whole one, at most 2**53), got {_shown(value)}")
+                raise ValueError(
+                    f"invalid option: tracker setting {key} must be a positive number"
+                    f" (a whole one, at most 2**53), got {_shown(value)}"
+                )
             out[key] = int(value)
             continue
         if isinstance(value, bool) or not isinstance(value, numbers.Real) or not math.isfinite(value) or value <= 0:
@@ -325,8 +339,10 @@ def tracker_option(settings: Any) -> Optional[dict[str, float]]:
     low = out.get("min_step", TRACKER_NUMBERS["min_step"])
     high = out.get("max_step", TRACKER_NUMBERS["max_step"])
     if low > high:
+
         def shown(name: str, value: float) -> str:
             return f"{name} {value:g}" + ("" if name in out else " (the default)")
+
         raise ValueError(f"invalid option: tracker {shown('min_step', low)} is larger than {shown('max_step', high)}")
     return out
 

@@ -9,15 +9,15 @@ import os
 import signal
 import sys
 
-PROG = "dgpsolver"          # the first word of every message line on stderr
+PROG = "dgpsolver"  # the first word of every message line on stderr
 
 EXIT_OK = 0
-EXIT_INTERNAL = 1           # an internal error of the engine (RuntimeError)
-EXIT_BAD_INPUT = 2          # bad input of any kind: one line `dgpsolver: error: <message>`
-EXIT_INCOMPLETE = 3         # a result short of the expected solutions (or a search not confirmed)
-EXIT_INTERRUPTED = 130      # Ctrl-C (SIGINT): one line `dgpsolver: interrupted`, nothing half-written
-EXIT_BROKEN_PIPE = 141      # the reader of the output went away (`dgpsolver ... | head -1`): quietly
-EXIT_TERMINATED = 143       # SIGTERM (`timeout`, batch schedulers): one line `dgpsolver: terminated`
+EXIT_INTERNAL = 1  # an internal error of the engine (RuntimeError)
+EXIT_BAD_INPUT = 2  # bad input of any kind: one line `dgpsolver: error: <message>`
+EXIT_INCOMPLETE = 3  # a result short of the expected solutions (or a search not confirmed)
+EXIT_INTERRUPTED = 130  # Ctrl-C (SIGINT): one line `dgpsolver: interrupted`, nothing half-written
+EXIT_BROKEN_PIPE = 141  # the reader of the output went away (`dgpsolver ... | head -1`): quietly
+EXIT_TERMINATED = 143  # SIGTERM (`timeout`, batch schedulers): one line `dgpsolver: terminated`
 
 
 class UsageError(Exception):

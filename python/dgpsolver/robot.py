@@ -105,8 +105,10 @@ def to_user_units(values: Any, unit: float, what: str) -> np.ndarray:
         out = np.asarray(np.asarray(values) * unit)
     if not np.all(np.isfinite(out)):
         kind = "force" if what.startswith("tension") else "length"
-        raise ValueError(f"a solution's {what} is beyond the floating-point range (1.8e308) in these units:"
-                         f" give the robot in a larger unit of {kind}")
+        raise ValueError(
+            f"a solution's {what} is beyond the floating-point range (1.8e308) in these units:"
+            f" give the robot in a larger unit of {kind}"
+        )
     return out
 
 
@@ -122,25 +124,37 @@ def _check_magnitudes(robot: "Robot") -> None:
         values = np.abs(getattr(robot, name))
         if values.max() > MAX_MAGNITUDE:
             i = int(np.argmax(values.max(axis=1)))
-            raise ValueError(f"{name}: a coordinate of {label}{i + 1} is {values.max():.3g}, larger than {limit}:"
-                             " give the robot in a larger unit of length")
+            raise ValueError(
+                f"{name}: a coordinate of {label}{i + 1} is {values.max():.3g}, larger than {limit}:"
+                " give the robot in a larger unit of length"
+            )
     if np.abs(robot.g).max() > MAX_MAGNITUDE:
-        raise ValueError(f"g: a coordinate of G is {np.abs(robot.g).max():.3g}, larger than {limit}:"
-                         " give the robot in a larger unit of length")
+        raise ValueError(
+            f"g: a coordinate of G is {np.abs(robot.g).max():.3g}, larger than {limit}:"
+            " give the robot in a larger unit of length"
+        )
     if robot.lengths.max() > MAX_MAGNITUDE:
         i = int(np.argmax(robot.lengths))
-        raise ValueError(f"lengths: the length of cable {i + 1} is {robot.lengths[i]:.3g}, larger than {limit}:"
-                         " give the robot in a larger unit of length")
+        raise ValueError(
+            f"lengths: the length of cable {i + 1} is {robot.lengths[i]:.3g}, larger than {limit}:"
+            " give the robot in a larger unit of length"
+        )
     if np.abs(robot.load).max() > MAX_MAGNITUDE:
-        raise ValueError(f"load: a component of the load is {np.abs(robot.load).max():.3g}, larger than {limit}"
-                         " (tensions are multiples of it): give the load in a larger unit of force")
+        raise ValueError(
+            f"load: a component of the load is {np.abs(robot.load).max():.3g}, larger than {limit}"
+            " (tensions are multiples of it): give the load in a larger unit of force"
+        )
     if robot.force_unit < MIN_MAGNITUDE:
-        raise ValueError(f"load: |load| is {robot.force_unit:.3g}, smaller than {MIN_MAGNITUDE:.0e}:"
-                         " give the load in a smaller unit of force")
+        raise ValueError(
+            f"load: |load| is {robot.force_unit:.3g}, smaller than {MIN_MAGNITUDE:.0e}:"
+            " give the load in a smaller unit of force"
+        )
     unit = robot.length_unit
     if unit < MIN_MAGNITUDE:
-        raise ValueError(f"lengths: the mean cable length is {unit:.3g}, smaller than {MIN_MAGNITUDE:.0e}:"
-                         " give the robot in a smaller unit of length")
+        raise ValueError(
+            f"lengths: the mean cable length is {unit:.3g}, smaller than {MIN_MAGNITUDE:.0e}:"
+            " give the robot in a smaller unit of length"
+        )
     for name, label in (("a", "A"), ("b", "B"), ("g", "G")):
         values = np.abs(getattr(robot, name)).reshape(-1, 3)
         if values.max() > MAX_RELATIVE_SIZE * unit:
@@ -148,8 +162,10 @@ def _check_magnitudes(robot: "Robot") -> None:
             point = label if name == "g" else f"{label}{i + 1}"
             with np.errstate(over="ignore"):
                 ratio = values.max() / unit
-            raise ValueError(f"{name}: {point} is {ratio:.3g} mean cable lengths from the origin,"
-                             f" more than {MAX_RELATIVE_SIZE:.0e}: no equilibrium can be computed so far out")
+            raise ValueError(
+                f"{name}: {point} is {ratio:.3g} mean cable lengths from the origin,"
+                f" more than {MAX_RELATIVE_SIZE:.0e}: no equilibrium can be computed so far out"
+            )
 
 
 def read_json(path: PathLike) -> Any:
@@ -181,8 +197,14 @@ class Robot:
     load: np.ndarray
     lengths: np.ndarray
 
-    def __init__(self, a: "npt.ArrayLike", b: "npt.ArrayLike", g: "npt.ArrayLike", load: "npt.ArrayLike",
-                 lengths: "npt.ArrayLike"):
+    def __init__(
+        self,
+        a: "npt.ArrayLike",
+        b: "npt.ArrayLike",
+        g: "npt.ArrayLike",
+        load: "npt.ArrayLike",
+        lengths: "npt.ArrayLike",
+    ):
         for name, value in (("a", a), ("b", b), ("g", g), ("load", load), ("lengths", lengths)):
             object.__setattr__(self, name, _float_array(value, name))
         a, b = self.a, self.b
@@ -224,15 +246,18 @@ class Robot:
         positions scale back by length_unit, tensions by force_unit; rotations, flags and
         stability are the same."""
         length, force = self.length_unit, self.force_unit
-        return Robot(a=self.a / length, b=self.b / length, g=self.g / length, load=self.load / force,
-                     lengths=self.lengths / length)
+        return Robot(
+            a=self.a / length,
+            b=self.b / length,
+            g=self.g / length,
+            load=self.load / force,
+            lengths=self.lengths / length,
+        )
 
     def __eq__(self, other: object) -> bool:
         if not isinstance(other, Robot):
             return NotImplemented
-        return all(
-            np.array_equal(getattr(self, k), getattr(other, k)) for k in ("a", "b", "g", "load", "lengths")
-        )
+        return all(np.array_equal(getattr(self, k), getattr(other, k)) for k in ("a", "b", "g", "load", "lengths"))
 
     __hash__ = None  # type: ignore[assignment]  # equal robots need not hash alike
 
@@ -270,5 +295,6 @@ class Robot:
 # numpy's (once per process); a signal's KeyboardInterrupt raised in there makes the engine
 # panic with a traceback. So it is done now, while the package is imported: the `dgpsolver`
 # program's start-up handlers end it cleanly during the imports (errors.at_program_start).
-_core.validate_robot(np.array([[0.0, 0.0, 1.0]]), np.zeros((1, 3)), np.zeros(3), np.array([0.0, 0.0, 1.0]),
-                     np.array([1.0]))
+_core.validate_robot(
+    np.array([[0.0, 0.0, 1.0]]), np.zeros((1, 3)), np.zeros(3), np.array([0.0, 0.0, 1.0]), np.array([1.0])
+)

@@ -60,25 +60,49 @@ def equilibrium_errors(robot: Robot, group, sols) -> np.ndarray:
         force = np.sum(tau[:, None] * u, axis=0) + robot.load
         moment = np.sum(np.cross(rb, tau[:, None] * u), axis=0)
         scale = np.linalg.norm(robot.load) + np.sum(np.abs(tau))
-        errors.append(max(closure.max(), np.abs(force).max() / scale,
-                          np.abs(moment).max() / (scale * np.abs(rb).max())))
+        errors.append(
+            max(closure.max(), np.abs(force).max() / scale, np.abs(moment).max() / (scale * np.abs(rb).max()))
+        )
     return np.array(errors)
 
 
 _dgp_cache: dict[tuple, "dgpsolver.DgpResult"] = {}
 
 
-def solve_once(robot: Robot, sizes=None, method="parameter-then-general", threads=None, seed=1,
-               progress=None, nsolmiss=1, tracker=None, time_limit=None):
+def solve_once(
+    robot: Robot,
+    sizes=None,
+    method="parameter-then-general",
+    threads=None,
+    seed=1,
+    progress=None,
+    nsolmiss=1,
+    tracker=None,
+    time_limit=None,
+):
     """dgpsolver.solve, computed once per session for given robot and options.
 
     threads is left out of the key: the engine gives the same result for any number of threads.
     """
-    key = (tuple(getattr(robot, k).tobytes() for k in ("a", "b", "g", "load", "lengths")),
-           None if sizes is None else tuple(sizes), method, seed, nsolmiss, tuple(sorted((tracker or {}).items())))
+    key = (
+        tuple(getattr(robot, k).tobytes() for k in ("a", "b", "g", "load", "lengths")),
+        None if sizes is None else tuple(sizes),
+        method,
+        seed,
+        nsolmiss,
+        tuple(sorted((tracker or {}).items())),
+    )
     if key not in _dgp_cache:
-        _dgp_cache[key] = dgpsolver.solve(robot, sizes=sizes, method=method, threads=threads, seed=seed,
-                                          progress=progress, nsolmiss=nsolmiss, tracker=tracker)
+        _dgp_cache[key] = dgpsolver.solve(
+            robot,
+            sizes=sizes,
+            method=method,
+            threads=threads,
+            seed=seed,
+            progress=progress,
+            nsolmiss=nsolmiss,
+            tracker=tracker,
+        )
     return _dgp_cache[key]
 
 

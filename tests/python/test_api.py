@@ -121,9 +121,21 @@ def test_methods_agree(thesis):
 def test_core_accepts_lists_and_arrays(thesis):
     t = thesis["table_5_2"]
     as_lists = _core.solve_taut(t["a"], t["b"], [0, 0, 0], t["load"], t["rho"])
-    as_arrays = _core.solve_taut(np.array(t["a"]), np.array(t["b"]), np.zeros(3), np.array(t["load"]),
-                                 np.array(t["rho"]), group=np.array([0, 1]))
+    as_arrays = _core.solve_taut(
+        np.array(t["a"]), np.array(t["b"]), np.zeros(3), np.array(t["load"]), np.array(t["rho"]), group=np.array([0, 1])
+    )
     assert as_lists["found"] == as_arrays["found"] == 24
     assert np.array_equal(as_lists["solutions"]["position"], as_arrays["solutions"]["position"])
-    assert set(as_lists) >= {"expected", "found", "expected_zero_tension", "found_zero_tension", "paths_tracked",
-                             "rounds", "used_general", "complete", "group", "solutions", "zero_tension"}
+    assert set(as_lists) >= {
+        "expected",
+        "found",
+        "expected_zero_tension",
+        "found_zero_tension",
+        "paths_tracked",
+        "rounds",
+        "used_general",
+        "complete",
+        "group",
+        "solutions",
+        "zero_tension",
+    }

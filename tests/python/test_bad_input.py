@@ -38,9 +38,13 @@ def raises_one_line(match: str):
 
 def star(n: int) -> dict:
     angles = [2 * math.pi * k / n for k in range(n)]
-    return dict(a=[[10 * math.cos(t), 10 * math.sin(t), 0.0] for t in angles],
-                b=[[math.cos(t), math.sin(t), 0.0] for t in angles],
-                g=[0.0, 0.0, 0.0], load=LOAD, lengths=[10.0] * n)
+    return dict(
+        a=[[10 * math.cos(t), 10 * math.sin(t), 0.0] for t in angles],
+        b=[[math.cos(t), math.sin(t), 0.0] for t in angles],
+        g=[0.0, 0.0, 0.0],
+        load=LOAD,
+        lengths=[10.0] * n,
+    )
 
 
 @pytest.mark.parametrize("n", [0, 7])
@@ -60,16 +64,19 @@ def test_one_to_six_cables_accepted():
         assert Robot(**star(n)).cables == n
 
 
-@pytest.mark.parametrize("field,value,message", [
-    ("a", [[0, 0, 0], [0, 0, 0], [0, 12, 0]], "base anchors A1 and A2 coincide"),
-    ("b", [[1, 0, 0], [0, 1, 0], [1, 0, 0]], "platform anchors B1 and B3 coincide"),
-    ("load", [0, 0, 0], "the load is zero"),
-    ("lengths", [7.5, -1.0, 9.5], "length of cable 2 is -1, it must be positive"),
-    ("lengths", [7.5, 10.0, 0.0], "length of cable 3 is 0, it must be positive"),
-    ("lengths", [float("nan"), 10.0, 9.5], "length of cable 1 is NaN, it must be positive and finite"),
-    ("a", [[0, 0, float("inf")], [10, 0, 0], [0, 12, 0]], "coordinate of A1 is not finite"),
-    ("g", [0, float("nan"), 0], "coordinate of G is not finite"),
-])
+@pytest.mark.parametrize(
+    "field,value,message",
+    [
+        ("a", [[0, 0, 0], [0, 0, 0], [0, 12, 0]], "base anchors A1 and A2 coincide"),
+        ("b", [[1, 0, 0], [0, 1, 0], [1, 0, 0]], "platform anchors B1 and B3 coincide"),
+        ("load", [0, 0, 0], "the load is zero"),
+        ("lengths", [7.5, -1.0, 9.5], "length of cable 2 is -1, it must be positive"),
+        ("lengths", [7.5, 10.0, 0.0], "length of cable 3 is 0, it must be positive"),
+        ("lengths", [float("nan"), 10.0, 9.5], "length of cable 1 is NaN, it must be positive and finite"),
+        ("a", [[0, 0, float("inf")], [10, 0, 0], [0, 12, 0]], "coordinate of A1 is not finite"),
+        ("g", [0, float("nan"), 0], "coordinate of G is not finite"),
+    ],
+)
 def test_invalid_robot(field, value, message):
     with raises_one_line(f"invalid robot: {message}"):
         Robot(**robot_kwargs(**{field: value}))
@@ -77,47 +84,56 @@ def test_invalid_robot(field, value, message):
         _core.solve_taut(**robot_kwargs(**{field: value}))
 
 
-@pytest.mark.parametrize("field,value,message", [
-    ("a", [[0, 0], [10, 0], [0, 12]], r"a must have shape \(n, 3\), got shape \(3, 2\)"),
-    ("a", [0, 0, 0], r"a must have shape \(n, 3\), got shape \(3,\)"),
-    ("b", B[:2], r"b must have shape \(3, 3\) like a, got shape \(2, 3\)"),
-    ("lengths", LENGTHS[:2], r"lengths must have shape \(3,\), one per cable, got shape \(2,\)"),
-    ("lengths", 7.5, r"lengths must have shape \(3,\), one per cable, got shape \(\)"),
-    ("g", [0, 0], r"g must have shape \(3,\), got shape \(2,\)"),
-    ("load", [[0], [0], [10]], r"load must have shape \(3,\), got shape \(3, 1\)"),
-    ("a", [[0, 0, 0], [10, 0], [0, 12, 0]], "a: not a regular array of numbers"),
-    ("lengths", [7.5, "x", 9.5], r"lengths\[1\] is 'x', not a number"),
-    ("load", [0, None, 10], r"load\[1\] is None, not a number"),
-    ("b", [[1, 0, 0], [0, True, 0], [0, 0, 1]], r"b\[1\]\[1\] is True, not a number"),
-])
+@pytest.mark.parametrize(
+    "field,value,message",
+    [
+        ("a", [[0, 0], [10, 0], [0, 12]], r"a must have shape \(n, 3\), got shape \(3, 2\)"),
+        ("a", [0, 0, 0], r"a must have shape \(n, 3\), got shape \(3,\)"),
+        ("b", B[:2], r"b must have shape \(3, 3\) like a, got shape \(2, 3\)"),
+        ("lengths", LENGTHS[:2], r"lengths must have shape \(3,\), one per cable, got shape \(2,\)"),
+        ("lengths", 7.5, r"lengths must have shape \(3,\), one per cable, got shape \(\)"),
+        ("g", [0, 0], r"g must have shape \(3,\), got shape \(2,\)"),
+        ("load", [[0], [0], [10]], r"load must have shape \(3,\), got shape \(3, 1\)"),
+        ("a", [[0, 0, 0], [10, 0], [0, 12, 0]], "a: not a regular array of numbers"),
+        ("lengths", [7.5, "x", 9.5], r"lengths\[1\] is 'x', not a number"),
+        ("load", [0, None, 10], r"load\[1\] is None, not a number"),
+        ("b", [[1, 0, 0], [0, True, 0], [0, 0, 1]], r"b\[1\]\[1\] is True, not a number"),
+    ],
+)
 def test_wrong_shapes_and_types(field, value, message):
     with raises_one_line(message):
         Robot(**robot_kwargs(**{field: value}))
 
 
-@pytest.mark.parametrize("field,value,message", [
-    ("a", [[0, 0], [10, 0], [0, 12]], r"a must have shape \(n, 3\), got shape \(3, 2\)"),
-    ("g", [0, 0], r"g must have shape \(3,\), got shape \(2,\)"),
-    ("load", np.zeros((3, 1)), r"load must have shape \(3,\), got shape \(3, 1\)"),
-    ("lengths", np.zeros((3, 1)), r"lengths must have shape \(n,\), got shape \(3, 1\)"),
-    ("b", B[:2], "invalid robot: 3 base anchors A but 2 platform anchors B"),
-    ("lengths", LENGTHS[:2], "invalid robot: 3 cables but 2 cable lengths"),
-    ("lengths", ["x", 1, 2], "lengths: could not convert"),
-])
+@pytest.mark.parametrize(
+    "field,value,message",
+    [
+        ("a", [[0, 0], [10, 0], [0, 12]], r"a must have shape \(n, 3\), got shape \(3, 2\)"),
+        ("g", [0, 0], r"g must have shape \(3,\), got shape \(2,\)"),
+        ("load", np.zeros((3, 1)), r"load must have shape \(3,\), got shape \(3, 1\)"),
+        ("lengths", np.zeros((3, 1)), r"lengths must have shape \(n,\), got shape \(3, 1\)"),
+        ("b", B[:2], "invalid robot: 3 base anchors A but 2 platform anchors B"),
+        ("lengths", LENGTHS[:2], "invalid robot: 3 cables but 2 cable lengths"),
+        ("lengths", ["x", 1, 2], "lengths: could not convert"),
+    ],
+)
 def test_core_wrong_shapes(field, value, message):
     with raises_one_line(message):
         _core.solve_taut(**robot_kwargs(**{field: value}))
 
 
-@pytest.mark.parametrize("group,message", [
-    ([0, 3], "invalid cable group"),
-    ([0, 0], "invalid cable group"),
-    ([-1, 0], "invalid cable group: cable index -1 is negative"),
-    ([0], "invalid cable group: 1 taut cable:"),
-    ([], "invalid cable group: 0 taut cables:"),
-    (["0", "1"], "group must hold integer cable indices"),
-    ([0.0, 1.0], "group must hold integer cable indices"),
-])
+@pytest.mark.parametrize(
+    "group,message",
+    [
+        ([0, 3], "invalid cable group"),
+        ([0, 0], "invalid cable group"),
+        ([-1, 0], "invalid cable group: cable index -1 is negative"),
+        ([0], "invalid cable group: 1 taut cable:"),
+        ([], "invalid cable group: 0 taut cables:"),
+        (["0", "1"], "group must hold integer cable indices"),
+        ([0.0, 1.0], "group must hold integer cable indices"),
+    ],
+)
 def test_invalid_group(group, message):
     robot = Robot(**robot_kwargs())
     with raises_one_line(message):

@@ -31,7 +31,6 @@ def test_claimed_real_count(path, method):
     assert real <= claimed <= real + undecided, f"{real} real, {undecided} numerically singular, {claimed} claimed"
 
 
-
 def test_the_ill_conditioned_real_solutions_of_the_6_cable_record_are_all_real():
     # Its confirmation with seed 11 counted 39 real solutions of 40: the parameter homotopy
     # left one of the solutions of condition ~1e17 with an imaginary part, until end points
@@ -64,8 +63,11 @@ def test_the_5_cable_record_has_both_roots_of_its_pair_through_infinity():
 
 
 def test_the_listing_of_the_5_cable_record_tells_its_pair_apart():
-    rows = [line.split() for line in (EXAMPLES / "best_5_cables.txt").read_text().splitlines()
-            if re.match(r"#\s+\d+\s+-?\d+\.\d+\s", line)]
+    rows = [
+        line.split()
+        for line in (EXAMPLES / "best_5_cables.txt").read_text().splitlines()
+        if re.match(r"#\s+\d+\s+-?\d+\.\d+\s", line)
+    ]
     assert len(rows) == 82 and len({tuple(r[2:]) for r in rows}) == 82
     tau1 = sorted(float(r[8]) for r in rows if abs(float(r[8])) > 1e5)
     assert len(tau1) == 2 and tau1[0] < 0 < tau1[1]

@@ -35,11 +35,13 @@ def dyadic_record() -> Robot:
 
 def rotation(q):
     q0, q1, q2, q3 = q
-    return mp.matrix([
-        [q0**2 + q1**2 - q2**2 - q3**2, 2 * (q1 * q2 - q0 * q3), 2 * (q1 * q3 + q0 * q2)],
-        [2 * (q1 * q2 + q0 * q3), q0**2 - q1**2 + q2**2 - q3**2, 2 * (q2 * q3 - q0 * q1)],
-        [2 * (q1 * q3 - q0 * q2), 2 * (q2 * q3 + q0 * q1), q0**2 - q1**2 - q2**2 + q3**2],
-    ])
+    return mp.matrix(
+        [
+            [q0**2 + q1**2 - q2**2 - q3**2, 2 * (q1 * q2 - q0 * q3), 2 * (q1 * q3 + q0 * q2)],
+            [2 * (q1 * q2 + q0 * q3), q0**2 - q1**2 + q2**2 - q3**2, 2 * (q2 * q3 - q0 * q1)],
+            [2 * (q1 * q3 - q0 * q2), 2 * (q2 * q3 + q0 * q1), q0**2 - q1**2 - q2**2 + q3**2],
+        ]
+    )
 
 
 def cross(u, v):
@@ -99,7 +101,9 @@ def test_each_reported_solution_of_a_near_singular_robot_lies_in_its_own_box():
             refined[3:7] = [-c for c in refined[3:7]]
         gap = np.array([float(abs(refined[c] - mp.mpf(reported[c]))) for c in range(len(reported))])
         size = np.abs(reported)
-        radii = np.array([real.position_radius[k]] * 3 + [real.orientation_radius[k]] * 4 + [real.tension_radius[k]] * 5)
+        radii = np.array(
+            [real.position_radius[k]] * 3 + [real.orientation_radius[k]] * 4 + [real.tension_radius[k]] * 5
+        )
         inside.append(bool(np.all(gap <= radii + ulp * size)))
         assert inside[-1], (k, real.condition[k], gap, radii)
     assert all(inside) and len(inside) == len(real)

@@ -75,15 +75,18 @@ def robot_doc(**changes) -> dict:
     return {k: v for k, v in doc.items() if v is not None}
 
 
-@pytest.mark.parametrize("doc,expected", [
-    (robot_doc(lengths=None), "missing key 'lengths'"),
-    (robot_doc(a=None), "missing key 'a'"),
-    (robot_doc(load=[0, "ten", 10]), "load[1] is 'ten', not a number"),
-    (robot_doc(lengths=[10.29326, None]), "lengths[1] is None, not a number"),
-    (robot_doc(lengths=[10.29326]), "lengths must have shape (2,)"),
-    (robot_doc(a=[[0, 0, 0], [0, 0, 0]]), "invalid robot: base anchors A1 and A2 coincide"),
-    ([1, 2, 3], "expected an object"),
-])
+@pytest.mark.parametrize(
+    "doc,expected",
+    [
+        (robot_doc(lengths=None), "missing key 'lengths'"),
+        (robot_doc(a=None), "missing key 'a'"),
+        (robot_doc(load=[0, "ten", 10]), "load[1] is 'ten', not a number"),
+        (robot_doc(lengths=[10.29326, None]), "lengths[1] is None, not a number"),
+        (robot_doc(lengths=[10.29326]), "lengths must have shape (2,)"),
+        (robot_doc(a=[[0, 0, 0], [0, 0, 0]]), "invalid robot: base anchors A1 and A2 coincide"),
+        ([1, 2, 3], "expected an object"),
+    ],
+)
 def test_malformed_file_exits_2(tmp_path, capsys, doc, expected):
     path = write(tmp_path, json.dumps(doc))
     assert main(["taut", path]) == 2
@@ -102,20 +105,23 @@ def test_malformed_file_subprocess(tmp_path):
     assert proc.stderr == f"dgpsolver: error: {path}: missing key 'b'\n"
 
 
-@pytest.mark.parametrize("args,expected", [
-    (["taut", "{tmp}/nothing.json"], "{tmp}/nothing.json: cannot read"),
-    (["taut", "{tmp}/bad.json"], "{tmp}/bad.json:1: not valid JSON"),
-    (["taut", TABLE_5_2, "--group", "1,x"], "--group: 'x' is not a cable number"),
-    (["taut", TABLE_5_2, "--group", "1,3"], "--group: cable 3 does not exist, the robot has cables 1 to 2"),
-    (["taut", TABLE_5_2, "--group", "2,2"], "--group: cable 2 is listed twice"),
-    (["taut", TABLE_5_2, "--group", "1"], "invalid cable group: 1 taut cable:"),
-    (["taut", TABLE_5_2, "--method", "newton"], "unknown method 'newton'"),
-    (["taut", TABLE_5_2, "--threads", "0"], "threads is 0"),
-    (["taut", TABLE_5_2, "--threads", "two"], "--threads"),
-    (["taut"], "required"),
-    (["frobnicate"], "invalid choice"),
-    ([], "required"),
-])
+@pytest.mark.parametrize(
+    "args,expected",
+    [
+        (["taut", "{tmp}/nothing.json"], "{tmp}/nothing.json: cannot read"),
+        (["taut", "{tmp}/bad.json"], "{tmp}/bad.json:1: not valid JSON"),
+        (["taut", TABLE_5_2, "--group", "1,x"], "--group: 'x' is not a cable number"),
+        (["taut", TABLE_5_2, "--group", "1,3"], "--group: cable 3 does not exist, the robot has cables 1 to 2"),
+        (["taut", TABLE_5_2, "--group", "2,2"], "--group: cable 2 is listed twice"),
+        (["taut", TABLE_5_2, "--group", "1"], "invalid cable group: 1 taut cable:"),
+        (["taut", TABLE_5_2, "--method", "newton"], "unknown method 'newton'"),
+        (["taut", TABLE_5_2, "--threads", "0"], "threads is 0"),
+        (["taut", TABLE_5_2, "--threads", "two"], "--threads"),
+        (["taut"], "required"),
+        (["frobnicate"], "invalid choice"),
+        ([], "required"),
+    ],
+)
 def test_bad_arguments_exit_2(tmp_path, capsys, args, expected):
     (tmp_path / "bad.json").write_text('{"a": [1, 2,}')
     args = [a.format(tmp=tmp_path) for a in args]

@@ -55,22 +55,37 @@ def test_good_file(tmp_path):
 
 def test_layout_freedom(tmp_path):
     # keys in any case and spacing, "Point"/"Points", values going on over lines, comments
-    text = GOOD.replace("Coordinates Points A:", "coordinates   point a :").replace(
-        "; -6.213115", ";\n   -6.213115").replace("Load:", "% the load\nLOAD:") + "# done\n"
+    text = (
+        GOOD.replace("Coordinates Points A:", "coordinates   point a :")
+        .replace("; -6.213115", ";\n   -6.213115")
+        .replace("Load:", "% the load\nLOAD:")
+        + "# done\n"
+    )
     assert read_config(write(tmp_path, text)).robot == read_config(write(tmp_path, GOOD, "b.txt")).robot
 
 
-@pytest.mark.parametrize("value,method", [
-    ("0", "parameter"), ("1", "parameter-then-general"), ("2", "general"),
-    ("parameter", "parameter"), ("Parameter-Then-General", "parameter-then-general"), ("general", "general"),
-])
+@pytest.mark.parametrize(
+    "value,method",
+    [
+        ("0", "parameter"),
+        ("1", "parameter-then-general"),
+        ("2", "general"),
+        ("parameter", "parameter"),
+        ("Parameter-Then-General", "parameter-then-general"),
+        ("general", "general"),
+    ],
+)
 def test_method_type(tmp_path, value, method):
     assert read_config(write(tmp_path, replace_line("Method Type:", f"Method Type: {value}"))).method == method
 
 
 def test_optional_keys(tmp_path):
-    text = "\n".join(line for line in GOOD.splitlines()
-                     if not line.startswith(("Cable Groups", "NCPUs", "Method", "NSolMiss"))) + "\n"
+    text = (
+        "\n".join(
+            line for line in GOOD.splitlines() if not line.startswith(("Cable Groups", "NCPUs", "Method", "NSolMiss"))
+        )
+        + "\n"
+    )
     cfg = read_config(write(tmp_path, text))
     assert (cfg.sizes, cfg.threads, cfg.method, cfg.nsolmiss) == (None, None, "parameter-then-general", 1)
     empty = read_config(write(tmp_path, replace_line("Cable Groups:", "Cable Groups:"), "e.txt"))
@@ -78,14 +93,22 @@ def test_optional_keys(tmp_path):
 
 
 def test_bertini_settings(tmp_path):
-    text = GOOD.replace("CONFIG\n", "CONFIG\nRandomSeed: 7;\nMaxNumberSteps: 5000;\nTRACKTOLBEFOREEG: 1e-8;\n"
-                                     "MaxStepSize: 0.1;\nMinStepSizeBeforeEG: 1e-12;\nMaxNewtonIts: 4;\n"
-                                     "MPType: 2;\nSharpenDigits: 20;\n")
+    text = GOOD.replace(
+        "CONFIG\n",
+        "CONFIG\nRandomSeed: 7;\nMaxNumberSteps: 5000;\nTRACKTOLBEFOREEG: 1e-8;\n"
+        "MaxStepSize: 0.1;\nMinStepSizeBeforeEG: 1e-12;\nMaxNewtonIts: 4;\n"
+        "MPType: 2;\nSharpenDigits: 20;\n",
+    )
     path = write(tmp_path, text)
     cfg = read_config(path)
     assert cfg.seed == 7
-    assert cfg.tracker == {"max_steps": 5000, "corrector_tolerance": 1e-8, "max_step": 0.1,
-                           "min_step": 1e-12, "max_corrector_iterations": 4}
+    assert cfg.tracker == {
+        "max_steps": 5000,
+        "corrector_tolerance": 1e-8,
+        "max_step": 0.1,
+        "min_step": 1e-12,
+        "max_corrector_iterations": 4,
+    }
     assert len(cfg.warnings) == 2
     assert cfg.warnings[0].startswith(f"{path}:17: warning: Bertini setting MPType is ignored")
     assert cfg.warnings[1].startswith(f"{path}:18: warning: Bertini setting SharpenDigits is ignored")
@@ -98,8 +121,10 @@ def test_cli_prints_the_warnings(tmp_path, capsys, monkeypatch):
     path = write(tmp_path, GOOD.replace("CONFIG\n", "CONFIG\nODEPredictor: 2;\n"))
     assert main(["solve", path, "--quiet"]) == 0
     err = capsys.readouterr().err
-    assert err == f"dgpsolver: {path}:11: warning: Bertini setting ODEPredictor is ignored:" \
-                  " it has no counterpart in dgpsolver's engine\n"
+    assert (
+        err == f"dgpsolver: {path}:11: warning: Bertini setting ODEPredictor is ignored:"
+        " it has no counterpart in dgpsolver's engine\n"
+    )
 
 
 # Each kind of malformed RobotConfig: (text, line of the problem, part of the message).
@@ -107,42 +132,76 @@ MALFORMED = {
     "missing key": (replace_line("Load:", None), 9, "missing key 'Load:' before CONFIG"),
     "missing G": (replace_line("Coordinates Point G:", None), 9, "missing key 'Coordinates Point G:'"),
     "wrong count of coordinates": (
-        GOOD.replace("-2.104132, 2.813451, 1.176657", "-2.104132, 2.813451"), 2,
-        "point 2 of 'Coordinates Points B:' has 2 coordinates, 3 expected"),
-    "wrong count of G coordinates": (replace_line("Coordinates Point G:", "Coordinates Point G: 0, 0"), 3,
-                                     "point 1 of 'Coordinates Point G:' has 2 coordinates"),
-    "two load vectors": (replace_line("Load:", "Load: 0, 0, 10; 0, 0, 5"), 4,
-                         "'Load:' needs one point of 3 load components"),
+        GOOD.replace("-2.104132, 2.813451, 1.176657", "-2.104132, 2.813451"),
+        2,
+        "point 2 of 'Coordinates Points B:' has 2 coordinates, 3 expected",
+    ),
+    "wrong count of G coordinates": (
+        replace_line("Coordinates Point G:", "Coordinates Point G: 0, 0"),
+        3,
+        "point 1 of 'Coordinates Point G:' has 2 coordinates",
+    ),
+    "two load vectors": (
+        replace_line("Load:", "Load: 0, 0, 10; 0, 0, 5"),
+        4,
+        "'Load:' needs one point of 3 load components",
+    ),
     "unequal numbers of A and B points": (
-        GOOD.replace("; -2.104132, 2.813451, 1.176657", ""), 2, "1 points B for 2 points A"),
+        GOOD.replace("; -2.104132, 2.813451, 1.176657", ""),
+        2,
+        "1 points B for 2 points A",
+    ),
     "non-numeric value": (replace_line("Load:", "Load: 0, 0, ten"), 4, "'ten' in 'Load:' is not a number"),
-    "not finite": (replace_line("Cable Lengths:", "Cable Lengths: 10.29326, inf"), 5,
-                   "'inf' in 'Cable Lengths:' is not a finite number"),
+    "not finite": (
+        replace_line("Cable Lengths:", "Cable Lengths: 10.29326, inf"),
+        5,
+        "'inf' in 'Cable Lengths:' is not a finite number",
+    ),
     "more than 6 cables": (
         replace_line("Coordinates Points A:", "Coordinates Points A: " + "; ".join(f"{k}, 0, 0" for k in range(7))),
-        1, "7 points A: at most 6 cables are supported"),
+        1,
+        "7 points A: at most 6 cables are supported",
+    ),
     "CONFIG without END": (GOOD.replace("END\n", ""), 10, "CONFIG without END"),
     "no CONFIG": (GOOD.replace("CONFIG\nEND\n", ""), 9, "missing the line CONFIG"),
     "unknown key": (GOOD.replace("NSolMiss: 1", "NSolMis: 1"), 9, "unknown key 'NSolMis:'"),
-    "key given twice": (GOOD.replace("NSolMiss: 1", "NSolMiss: 1\nLoad: 0, 0, 1"), 10,
-                        "'Load:' is given twice (first at line 4)"),
-    "line without key": (GOOD.replace("Coordinates Points A:", "3, 4\nCoordinates Points A:"), 1,
-                         "expected 'Key: value'"),
+    "key given twice": (
+        GOOD.replace("NSolMiss: 1", "NSolMiss: 1\nLoad: 0, 0, 1"),
+        10,
+        "'Load:' is given twice (first at line 4)",
+    ),
+    "line without key": (
+        GOOD.replace("Coordinates Points A:", "3, 4\nCoordinates Points A:"),
+        1,
+        "expected 'Key: value'",
+    ),
     "count of lengths": (replace_line("Cable Lengths:", "Cable Lengths: 10.29326"), 5, "1 cable lengths for 2 cables"),
-    "invalid robot": (replace_line("Cable Lengths:", "Cable Lengths: 10.29326, -1"), 5,
-                      "invalid robot: length of cable 2 is -1, it must be positive"),
-    "coinciding anchors": (GOOD.replace("-6.213115, 7.171288, 0.506044", "3.823126, 8.816128, 1.541947"), 1,
-                           "invalid robot: base anchors A1 and A2 coincide"),
+    "invalid robot": (
+        replace_line("Cable Lengths:", "Cable Lengths: 10.29326, -1"),
+        5,
+        "invalid robot: length of cable 2 is -1, it must be positive",
+    ),
+    "coinciding anchors": (
+        GOOD.replace("-6.213115, 7.171288, 0.506044", "3.823126, 8.816128, 1.541947"),
+        1,
+        "invalid robot: base anchors A1 and A2 coincide",
+    ),
     "zero load": (replace_line("Load:", "Load: 0, 0, 0"), 4, "invalid robot: the load is zero"),
     "group size": (replace_line("Cable Groups:", "Cable Groups: 2, 3"), 6, "no group of 3 cables, the robot has 2"),
     "NCPUs": (replace_line("NCPUs:", "NCPUs: two"), 7, "NCPUs must be an integer, got 'two'"),
     "NCPUs zero": (replace_line("NCPUs:", "NCPUs: 0"), 7, "NCPUs must be at least 1"),
     "Method Type": (replace_line("Method Type:", "Method Type: 3"), 8, "Method Type '3' is not one of 0"),
     "NSolMiss": (replace_line("NSolMiss:", "NSolMiss: 1.5"), 9, "NSolMiss must be an integer"),
-    "bad setting line": (GOOD.replace("CONFIG\n", "CONFIG\nMaxNumberSteps 100\n"), 11,
-                         "expected a Bertini setting 'NAME: value;'"),
-    "bad setting value": (GOOD.replace("CONFIG\n", "CONFIG\nMaxNumberSteps: lots;\n"), 11,
-                          "MaxNumberSteps must be an integer"),
+    "bad setting line": (
+        GOOD.replace("CONFIG\n", "CONFIG\nMaxNumberSteps 100\n"),
+        11,
+        "expected a Bertini setting 'NAME: value;'",
+    ),
+    "bad setting value": (
+        GOOD.replace("CONFIG\n", "CONFIG\nMaxNumberSteps: lots;\n"),
+        11,
+        "MaxNumberSteps must be an integer",
+    ),
     "text after END": (GOOD + "INPUT\n", 12, "text after END"),
 }
 
@@ -159,8 +218,17 @@ def test_malformed_robot_config(tmp_path, kind):
     assert message in error
 
 
-@pytest.mark.parametrize("kind", ["missing key", "wrong count of coordinates", "unequal numbers of A and B points",
-                                  "non-numeric value", "more than 6 cables", "CONFIG without END"])
+@pytest.mark.parametrize(
+    "kind",
+    [
+        "missing key",
+        "wrong count of coordinates",
+        "unequal numbers of A and B points",
+        "non-numeric value",
+        "more than 6 cables",
+        "CONFIG without END",
+    ],
+)
 def test_malformed_robot_config_cli(tmp_path, capsys, kind):
     text, line, message = MALFORMED[kind]
     path = write(tmp_path, text)
@@ -184,6 +252,7 @@ def test_unreadable_and_undecodable(tmp_path):
 
 # ---- JSON and TOML forms --------------------------------------------------------------
 
+
 def as_dict(table: dict, **options) -> dict:
     return {"a": table["a"], "b": table["b"], "g": [0, 0, 0], "load": table["load"], "lengths": table["rho"], **options}
 
@@ -200,41 +269,60 @@ def toml_text(d: dict) -> str:
     return "\n".join(lines) + "\n"
 
 
-OPTIONS = {"cable_groups": [2], "ncpus": 2, "method": "parameter-then-general", "nsolmiss": 1,
-           "config": {"RandomSeed": 3, "MaxNumberSteps": 30000, "MPType": 2}}
+OPTIONS = {
+    "cable_groups": [2],
+    "ncpus": 2,
+    "method": "parameter-then-general",
+    "nsolmiss": 1,
+    "config": {"RandomSeed": 3, "MaxNumberSteps": 30000, "MPType": 2},
+}
 
 
 @pytest.mark.parametrize("name", ["table_5_2", "table_5_3", "table_5_4"])
 def test_json_and_toml_forms_read_alike(tmp_path, thesis, name):
     table = thesis[name]
     txt = read_config(EXAMPLES / f"{name}.txt")
-    forms = [read_config(write(tmp_path, json.dumps(as_dict(table)), "r.json")),
-             read_config(write(tmp_path, toml_text(as_dict(table)), "r.toml")),
-             read_config(EXAMPLES / f"{name}.json")]
+    forms = [
+        read_config(write(tmp_path, json.dumps(as_dict(table)), "r.json")),
+        read_config(write(tmp_path, toml_text(as_dict(table)), "r.toml")),
+        read_config(EXAMPLES / f"{name}.json"),
+    ]
     for cfg in forms:
         assert cfg.robot == txt.robot
-        assert (cfg.sizes, cfg.threads, cfg.method, cfg.nsolmiss, cfg.seed, cfg.tracker) == \
-               (txt.sizes, txt.threads, txt.method, txt.nsolmiss, txt.seed, txt.tracker)
+        assert (cfg.sizes, cfg.threads, cfg.method, cfg.nsolmiss, cfg.seed, cfg.tracker) == (
+            txt.sizes,
+            txt.threads,
+            txt.method,
+            txt.nsolmiss,
+            txt.seed,
+            txt.tracker,
+        )
 
 
 def test_options_read_alike(tmp_path, thesis):
     table = thesis["table_5_2"]
     settings = "\n".join(f"{k}: {v};" for k, v in OPTIONS["config"].items())
     txt = read_config(write(tmp_path, GOOD.replace("CONFIG\n", f"CONFIG\n{settings}\n")))
-    for cfg in (read_config(write(tmp_path, json.dumps(as_dict(table, **OPTIONS)), "r.json")),
-                read_config(write(tmp_path, toml_text(as_dict(table, **OPTIONS)), "r.toml"))):
+    for cfg in (
+        read_config(write(tmp_path, json.dumps(as_dict(table, **OPTIONS)), "r.json")),
+        read_config(write(tmp_path, toml_text(as_dict(table, **OPTIONS)), "r.toml")),
+    ):
         assert cfg.robot == txt.robot
-        assert (cfg.sizes, cfg.threads, cfg.method, cfg.nsolmiss, cfg.seed, cfg.tracker) == \
-               (txt.sizes, txt.threads, txt.method, txt.nsolmiss, txt.seed, txt.tracker) == \
-               ((2,), 2, "parameter-then-general", 1, 3, {"max_steps": 30000})
+        assert (
+            (cfg.sizes, cfg.threads, cfg.method, cfg.nsolmiss, cfg.seed, cfg.tracker)
+            == (txt.sizes, txt.threads, txt.method, txt.nsolmiss, txt.seed, txt.tracker)
+            == ((2,), 2, "parameter-then-general", 1, 3, {"max_steps": 30000})
+        )
         assert len(cfg.warnings) == 1 and "Bertini setting MPType is ignored" in cfg.warnings[0]
 
 
 @pytest.mark.parametrize("name", ["table_5_2", "table_5_3"])
 def test_json_and_toml_forms_solve_alike(tmp_path, thesis, name):
     reference = solve_once(read_config(EXAMPLES / f"{name}.txt").robot)
-    for path in (write(tmp_path, json.dumps(as_dict(thesis[name])), "r.json"),
-                 write(tmp_path, toml_text(as_dict(thesis[name])), "r.toml")):
+    for path in (
+        write(tmp_path, json.dumps(as_dict(thesis[name])), "r.json"),
+        write(tmp_path, toml_text(as_dict(thesis[name])), "r.toml"),
+    ):
         result = solve(read_config(path).robot, threads=2)  # a solve of its own, not the cached one
         assert [g.name for g in result.groups] == [g.name for g in reference.groups]
         for a, b in zip(result.groups, reference.groups):
@@ -245,21 +333,36 @@ def test_json_and_toml_forms_solve_alike(tmp_path, thesis, name):
                 np.testing.assert_array_equal(ca.tensions, cb.tensions)
 
 
-@pytest.mark.parametrize("text,suffix,message", [
-    ('{"a": [1, 2,}', ".json", r"r\.json:1: not valid JSON"),
-    ("a = [1, 2\n", ".toml", r"r\.toml:\d+: not valid TOML"),
-    ('[1, 2]', ".json", r"r\.json: expected an object"),
-    ('{"a": [[0, 0, 0]], "b": [[0, 0, 0]], "load": [0, 0, 1]}', ".json", r"r\.json: missing key 'lengths'"),
-    ('{"a": [[0, 0, 0]], "b": [[0, 0, 0]], "load": [0, 0, 1], "lengths": [1], "colour": 1}', ".json",
-     r"r\.json: unknown key 'colour'"),
-    ('{"a": [[0, 0, 0]], "b": [], "load": [0, 0, 1], "lengths": [1]}', ".json", r"0 points b for 1 points a"),
-    ('{"a": [[0, 0, 0]], "b": [[0, 0, 0]], "load": [0, 0, "x"], "lengths": [1]}', ".json",
-     r"load\[2\] is 'x', not a number"),
-    ('{"a": [[0, 0, 0]], "b": [[0, 0, 0]], "load": [0, 0, 1], "lengths": [1], "method": 5}', ".json",
-     r"Method Type 5 is not one of"),
-    ('{"a": [[0, 0, 0]], "b": [[0, 0, 0]], "load": [0, 0, 1], "lengths": [1], "config": 3}', ".json",
-     r"config must be a table"),
-])
+@pytest.mark.parametrize(
+    "text,suffix,message",
+    [
+        ('{"a": [1, 2,}', ".json", r"r\.json:1: not valid JSON"),
+        ("a = [1, 2\n", ".toml", r"r\.toml:\d+: not valid TOML"),
+        ("[1, 2]", ".json", r"r\.json: expected an object"),
+        ('{"a": [[0, 0, 0]], "b": [[0, 0, 0]], "load": [0, 0, 1]}', ".json", r"r\.json: missing key 'lengths'"),
+        (
+            '{"a": [[0, 0, 0]], "b": [[0, 0, 0]], "load": [0, 0, 1], "lengths": [1], "colour": 1}',
+            ".json",
+            r"r\.json: unknown key 'colour'",
+        ),
+        ('{"a": [[0, 0, 0]], "b": [], "load": [0, 0, 1], "lengths": [1]}', ".json", r"0 points b for 1 points a"),
+        (
+            '{"a": [[0, 0, 0]], "b": [[0, 0, 0]], "load": [0, 0, "x"], "lengths": [1]}',
+            ".json",
+            r"load\[2\] is 'x', not a number",
+        ),
+        (
+            '{"a": [[0, 0, 0]], "b": [[0, 0, 0]], "load": [0, 0, 1], "lengths": [1], "method": 5}',
+            ".json",
+            r"Method Type 5 is not one of",
+        ),
+        (
+            '{"a": [[0, 0, 0]], "b": [[0, 0, 0]], "load": [0, 0, 1], "lengths": [1], "config": 3}',
+            ".json",
+            r"config must be a table",
+        ),
+    ],
+)
 def test_malformed_json_and_toml(tmp_path, text, suffix, message):
     with pytest.raises(ValueError, match=message) as info:
         read_config(write(tmp_path, text, "r" + suffix))

@@ -22,9 +22,11 @@ def matches(conf: Configuration, ref: dict) -> bool:
         return False
     q_ref = unit_quaternion(ref["rodrigues"])
     q_error = min(np.abs(conf.quaternion - q_ref).max(), np.abs(conf.quaternion + q_ref).max())
-    return (np.abs(conf.position - ref["G"]).max() <= POSITION_TOL
-            and q_error <= QUATERNION_TOL
-            and np.abs(conf.tensions - ref["tension"]).max() <= TENSION_TOL)
+    return (
+        np.abs(conf.position - ref["G"]).max() <= POSITION_TOL
+        and q_error <= QUATERNION_TOL
+        and np.abs(conf.tensions - ref["tension"]).max() <= TENSION_TOL
+    )
 
 
 def pair_up(confs: list[Configuration], table: dict) -> dict[int, Configuration]:
@@ -127,8 +129,12 @@ def test_cable_groups():
 
 def test_sizes_and_progress(thesis):
     calls = []
-    result = solve(thesis_robot(thesis["table_5_3"]), sizes=[2], threads=1,
-                   progress=lambda done, total, current: calls.append((done, total, current)))
+    result = solve(
+        thesis_robot(thesis["table_5_3"]),
+        sizes=[2],
+        threads=1,
+        progress=lambda done, total, current: calls.append((done, total, current)),
+    )
     names = [g.name for g in result.groups]
     assert names == ["2-12", "2-13", "2-14", "2-23", "2-24", "2-34"]
     assert calls == [(k, 6, name) for k, name in enumerate(names)] + [(6, 6, None)]
@@ -146,15 +152,18 @@ def test_same_result_for_other_thread_counts(thesis, dgp_solved):
             np.testing.assert_array_equal(ca.tensions, cb.tensions)
 
 
-@pytest.mark.parametrize("kwargs,message", [
-    ({"method": "newton"}, "unknown method 'newton'"),
-    ({"seed": -1}, "seed must be an integer"),
-    ({"nsolmiss": 0}, "nsolmiss must be a positive integer"),
-    ({"threads": 0}, "threads is 0"),
-    ({"sizes": [3]}, "cable group size 3: the robot has 2 cables"),
-    ({"tracker": {"max_steps": 0}}, "tracker setting max_steps must be a positive number"),
-    ({"tracker": {"steps": 10}}, "unknown tracker setting steps"),
-])
+@pytest.mark.parametrize(
+    "kwargs,message",
+    [
+        ({"method": "newton"}, "unknown method 'newton'"),
+        ({"seed": -1}, "seed must be an integer"),
+        ({"nsolmiss": 0}, "nsolmiss must be a positive integer"),
+        ({"threads": 0}, "threads is 0"),
+        ({"sizes": [3]}, "cable group size 3: the robot has 2 cables"),
+        ({"tracker": {"max_steps": 0}}, "tracker setting max_steps must be a positive number"),
+        ({"tracker": {"steps": 10}}, "unknown tracker setting steps"),
+    ],
+)
 def test_bad_options(thesis, kwargs, message):
     with pytest.raises(ValueError, match=message) as info:
         solve(thesis_robot(thesis["table_5_2"]), **kwargs)
@@ -163,8 +172,9 @@ def test_bad_options(thesis, kwargs, message):
 
 def test_tracker_settings_reach_the_engine(thesis):
     # Paths cannot be tracked in 3 steps: the solve must come back short, and say so.
-    result = solve(thesis_robot(thesis["table_5_2"]), sizes=[2], method="parameter", threads=1,
-                   tracker={"max_steps": 3})
+    result = solve(
+        thesis_robot(thesis["table_5_2"]), sizes=[2], method="parameter", threads=1, tracker={"max_steps": 3}
+    )
     assert not result.complete and result.groups[0].found < 24
 
 
@@ -178,12 +188,15 @@ def test_nsolmiss_waits_for_enough_missing_solutions(thesis):
     assert not patient.complete and patient.found + patient.found_zero_tension == 0
 
 
-@pytest.mark.parametrize("group,message", [
-    ([5], r"cables \[6\] are not distinct cables among 1..2"),
-    ([0, 0], r"cables \[1, 1\] are not distinct cables among 1..2"),
-    ([], "0 taut cables"),
-    ([-1], "cable index -1 is negative"),
-])
+@pytest.mark.parametrize(
+    "group,message",
+    [
+        ([5], r"cables \[6\] are not distinct cables among 1..2"),
+        ([0, 0], r"cables \[1, 1\] are not distinct cables among 1..2"),
+        ([], "0 taut cables"),
+        ([-1], "cable index -1 is negative"),
+    ],
+)
 def test_bad_group_in_the_binding(thesis, group, message):
     from dgpsolver import _core
 

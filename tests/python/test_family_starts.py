@@ -53,5 +53,8 @@ def test_bad_family_centre():
     with pytest.raises(TypeError):
         dgpsolver.family_starts("robot")
     with pytest.raises(ValueError, match="coincide"):
-        dgpsolver.family_starts(dgpsolver.Robot(a=[[0, 0, 0], [0, 0, 0]], b=[[0, 0, 0], [1, 0, 0]], g=[0, 0, 0],
-                                                load=[0, 0, 1], lengths=[1, 1]))
+        dgpsolver.family_starts(
+            dgpsolver.Robot(
+                a=[[0, 0, 0], [0, 0, 0]], b=[[0, 0, 0], [1, 0, 0]], g=[0, 0, 0], load=[0, 0, 1], lengths=[1, 1]
+            )
+        )

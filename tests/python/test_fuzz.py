@@ -40,23 +40,68 @@ from dgpsolver.robot import MAX_MAGNITUDE, MIN_MAGNITUDE
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-SETTINGS = settings(max_examples=250, deadline=None, derandomize=True, database=None,
-                    suppress_health_check=[HealthCheck.too_slow])
+SETTINGS = settings(
+    max_examples=250, deadline=None, derandomize=True, database=None, suppress_health_check=[HealthCheck.too_slow]
+)
 
 SEEDS = {
     "table_5_2.txt": (EXAMPLES / "table_5_2.txt").read_text(),
     "table_5_3.txt": (EXAMPLES / "table_5_3.txt").read_text(),
     "table_5_2.json": (EXAMPLES / "table_5_2.json").read_text(),
-    "table_5_3.toml": "".join(f"{k} = {json.dumps(v)}\n" for k, v in
-                              json.loads((EXAMPLES / "table_5_3.json").read_text()).items())
-                      + 'method = "parameter-then-general"\n[config]\nMaxNumberSteps = 20000\n',
+    "table_5_3.toml": "".join(
+        f"{k} = {json.dumps(v)}\n" for k, v in json.loads((EXAMPLES / "table_5_3.json").read_text()).items()
+    )
+    + 'method = "parameter-then-general"\n[config]\nMaxNumberSteps = 20000\n',
 }
 IGP_SEEDS = {name: (EXAMPLES / name).read_text() for name in ("igp_table_4_1.toml", "igp_2_cables.toml")}
 
-NASTY = ["0", "-0", "1e308", "1.7e308", "-1.7e308", "1e309", "1e-320", "4.9e-324", "1e-200", "1e160", "-1e160",
-         "1e300", "1e-300", "nan", "NaN", "inf", "-inf", "Infinity", "1_0", "\u0661\u0662", "0x1f", "1e", "--1",
-         "9" * 400, "1" * 5000, "-" + "9" * 30, "99999999999999999999", "1.5", "2.7", "-1", "true", "null", '"3"',
-         "[]", "[[[[[[[[[[[[[1]]]]]]]]]]]]]", "{}", "", " ", ";", ",", "1,2", "1e+400", ".5", "5.", "+3"]
+NASTY = [
+    "0",
+    "-0",
+    "1e308",
+    "1.7e308",
+    "-1.7e308",
+    "1e309",
+    "1e-320",
+    "4.9e-324",
+    "1e-200",
+    "1e160",
+    "-1e160",
+    "1e300",
+    "1e-300",
+    "nan",
+    "NaN",
+    "inf",
+    "-inf",
+    "Infinity",
+    "1_0",
+    "\u0661\u0662",
+    "0x1f",
+    "1e",
+    "--1",
+    "9" * 400,
+    "1" * 5000,
+    "-" + "9" * 30,
+    "99999999999999999999",
+    "1.5",
+    "2.7",
+    "-1",
+    "true",
+    "null",
+    '"3"',
+    "[]",
+    "[[[[[[[[[[[[[1]]]]]]]]]]]]]",
+    "{}",
+    "",
+    " ",
+    ";",
+    ",",
+    "1,2",
+    "1e+400",
+    ".5",
+    "5.",
+    "+3",
+]
 NUMBER = re.compile(r"(?<![\w.])[+-]?(\d+\.?\d*|\.\d+)([eE][+-]?\d+)?(?![\w.])")
 
 
@@ -68,15 +113,22 @@ def mutate(text: str, rnd: random.Random, rounds: int = 3) -> str:
         op = rnd.randrange(9)
         if op <= 2 and numbers:
             m = rnd.choice(numbers)
-            value = rnd.choice(NASTY) if op == 0 else repr(rnd.uniform(-20, 20)) if op == 1 else \
-                f"{float(m.group()) * float('1e%d' % rnd.randint(-320, 320)):.6g}" if abs(float(m.group())) < 1e300 else "0"
-            text = text[:m.start()] + value + text[m.end():]
+            value = (
+                rnd.choice(NASTY)
+                if op == 0
+                else repr(rnd.uniform(-20, 20))
+                if op == 1
+                else f"{float(m.group()) * float('1e%d' % rnd.randint(-320, 320)):.6g}"
+                if abs(float(m.group())) < 1e300
+                else "0"
+            )
+            text = text[: m.start()] + value + text[m.end() :]
         elif op == 3 and numbers:  # every number scaled alike: any units
             factor = float(f"1e{rnd.randint(-250, 250)}")
             text = NUMBER.sub(lambda m: f"{float(m.group()) * factor:.17g}", text)
         elif op == 4 and text:
             start = rnd.randrange(len(text))
-            text = text[:start] + text[start + rnd.randint(1, 12):]
+            text = text[:start] + text[start + rnd.randint(1, 12) :]
         elif op == 5:
             lines = text.splitlines(keepends=True)
             if lines:
@@ -85,8 +137,30 @@ def mutate(text: str, rnd: random.Random, rounds: int = 3) -> str:
                 text = "".join(lines)
         elif op == 6:
             start = rnd.randrange(len(text) + 1)
-            junk = rnd.choice(["\x00", "\xff", "é", "#", "%", ":", "=", "[", "]", "{", "}", '"', "\n", "CONFIG\n",
-                               "END\n", "Load: 1, 2, 3\n", "[config]\n", "\ufeff", "\t", "\\"])
+            junk = rnd.choice(
+                [
+                    "\x00",
+                    "\xff",
+                    "é",
+                    "#",
+                    "%",
+                    ":",
+                    "=",
+                    "[",
+                    "]",
+                    "{",
+                    "}",
+                    '"',
+                    "\n",
+                    "CONFIG\n",
+                    "END\n",
+                    "Load: 1, 2, 3\n",
+                    "[config]\n",
+                    "\ufeff",
+                    "\t",
+                    "\\",
+                ]
+            )
             text = text[:start] + junk + text[start:]
         elif op == 7:
             start = rnd.randrange(len(text) + 1)
@@ -94,7 +168,7 @@ def mutate(text: str, rnd: random.Random, rounds: int = 3) -> str:
             text = text[:start] + "[" * depth + "1" + "]" * depth + text[start:]
         elif numbers:  # a key's value made huge or tiny
             m = rnd.choice(numbers)
-            text = text[:m.start()] + rnd.choice(["1e250", "1e-250", "3e299", "2e-299"]) + text[m.end():]
+            text = text[: m.start()] + rnd.choice(["1e250", "1e-250", "3e299", "2e-299"]) + text[m.end() :]
     return text
 
 
@@ -139,15 +213,21 @@ def test_mutated_inverse_problems_are_read_or_refused_in_one_line(seed, rnd):
 
 
 JSON_VALUES = st.recursive(
-    st.none() | st.booleans() | st.integers(min_value=-(10**400), max_value=10**400)
-    | st.floats(allow_nan=True, allow_infinity=True) | st.text(max_size=5),
+    st.none()
+    | st.booleans()
+    | st.integers(min_value=-(10**400), max_value=10**400)
+    | st.floats(allow_nan=True, allow_infinity=True)
+    | st.text(max_size=5),
     lambda inner: st.lists(inner, max_size=7) | st.dictionaries(st.text(max_size=3), inner, max_size=3),
-    max_leaves=25)
+    max_leaves=25,
+)
 
 
 @SETTINGS
-@given(key=st.sampled_from(["a", "b", "g", "load", "lengths", "cable_groups", "ncpus", "method", "nsolmiss",
-                            "config"]), value=JSON_VALUES)
+@given(
+    key=st.sampled_from(["a", "b", "g", "load", "lengths", "cable_groups", "ncpus", "method", "nsolmiss", "config"]),
+    value=JSON_VALUES,
+)
 def test_any_json_value_under_any_key_is_read_or_refused_in_one_line(key, value):
     doc = json.loads(SEEDS["table_5_2.json"])
     doc[key] = value
@@ -157,6 +237,7 @@ def test_any_json_value_under_any_key_is_read_or_refused_in_one_line(key, value)
 
 
 # ---- through the command ----------------------------------------------------------------
+
 
 def independent_check(config_path: Path, out: Path) -> None:
     """Every solution line of the output folder against the robot, recomputed with numpy in
@@ -180,8 +261,8 @@ def independent_check(config_path: Path, out: Path) -> None:
                 continue
             origin, rot, tau = values[:3] / size, values[3:12].reshape(3, 3), values[12:] / force
             assert np.abs(rot.T @ rot - np.eye(3)).max() <= 1e-9 and np.linalg.det(rot) > 0, line
-            pts = origin + b @ rot.T          # B_i in the fixed frame
-            x = origin + rot @ g              # G
+            pts = origin + b @ rot.T  # B_i in the fixed frame
+            x = origin + rot @ g  # G
             cable = a - pts
             dist = np.linalg.norm(cable, axis=1)
             assert np.all(np.abs(dist[group] - rho[group]) <= 1e-7), (line, dist, rho)
@@ -204,9 +285,26 @@ def run_mutation(case: tuple[int, str, str], folder: Path) -> None:
     path = work / name
     path.write_text(text, encoding="utf-8", errors="surrogatepass")
     out = work / "out"
-    proc = subprocess.run([sys.executable, "-m", "dgpsolver", "solve", str(path), "-o", str(out), "--quiet",
-                           "--time-limit", "3", "--threads", "1"],
-                          capture_output=True, text=True, timeout=120, cwd=work)
+    proc = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "dgpsolver",
+            "solve",
+            str(path),
+            "-o",
+            str(out),
+            "--quiet",
+            "--time-limit",
+            "3",
+            "--threads",
+            "1",
+        ],
+        capture_output=True,
+        text=True,
+        timeout=120,
+        cwd=work,
+    )
     where = f"case {index} ({name}): exit {proc.returncode}\n{text[:2000]}\nstderr: {proc.stderr[-2000:]}"
     assert "Traceback" not in proc.stderr, where
     assert proc.returncode in (0, 2, 3), where
@@ -229,8 +327,10 @@ def run_mutation(case: tuple[int, str, str], folder: Path) -> None:
 def cli_cases(count: int, seed: int = 20261218) -> list[tuple[int, str, str]]:
     rnd = random.Random(seed)
     names = sorted(SEEDS)
-    return [(index, names[index % len(names)], mutate(SEEDS[names[index % len(names)]], rnd, rounds=2))
-            for index in range(count)]
+    return [
+        (index, names[index % len(names)], mutate(SEEDS[names[index % len(names)]], rnd, rounds=2))
+        for index in range(count)
+    ]
 
 
 def test_mutated_files_through_the_command(tmp_path):
@@ -247,9 +347,11 @@ def test_a_scaled_robot_through_the_command_passes_the_independent_check(tmp_pat
     def points(values: np.ndarray) -> str:
         return "; ".join(", ".join(repr(float(v)) for v in row) for row in np.atleast_2d(values))
 
-    text = (f"Coordinates Points A: {points(robot.a * length)}\nCoordinates Points B: {points(robot.b * length)}\n"
-            f"Coordinates Point G: {points(robot.g * length)}\nLoad: {points(robot.load * force)}\n"
-            f"Cable Lengths: {', '.join(repr(float(v)) for v in robot.lengths * length)}\nCONFIG\nEND\n")
+    text = (
+        f"Coordinates Points A: {points(robot.a * length)}\nCoordinates Points B: {points(robot.b * length)}\n"
+        f"Coordinates Point G: {points(robot.g * length)}\nLoad: {points(robot.load * force)}\n"
+        f"Cable Lengths: {', '.join(repr(float(v)) for v in robot.lengths * length)}\nCONFIG\nEND\n"
+    )
     run_mutation((0, "scaled.txt", text), tmp_path)
     summary = (tmp_path / "case0" / "out" / "Summary").read_text().splitlines()[-1].split()
     assert summary[3:5] == ["6", "2"]  # Table 5.3: six configurations with nonnegative tensions, two stable
@@ -288,8 +390,13 @@ def run_track(index: int, text: str, folder: Path) -> Optional[str]:
     (work / "bar.txt").write_text(BAR)
     (work / "traj.csv").write_text(text, encoding="utf-8", errors="surrogatepass")
     try:
-        proc = subprocess.run([sys.executable, "-m", "dgpsolver", "track", "bar.txt", "traj.csv", "-o", "out",
-                               "--quiet"], capture_output=True, text=True, timeout=TRACK_SECONDS, cwd=work)
+        proc = subprocess.run(
+            [sys.executable, "-m", "dgpsolver", "track", "bar.txt", "traj.csv", "-o", "out", "--quiet"],
+            capture_output=True,
+            text=True,
+            timeout=TRACK_SECONDS,
+            cwd=work,
+        )
     except subprocess.TimeoutExpired:
         return text
     where = f"track case {index}: exit {proc.returncode}\n{text[:2000]}\nstderr: {proc.stderr[-2000:]}"
@@ -317,11 +424,13 @@ def test_mutated_trajectories_through_the_command(tmp_path):
     if endless:
         # the tracker (dgp-core's motion, not the reading of the file) runs for ever on some
         # lengths far beyond the robot's size, e.g. a sample of 1e20 for a robot of size 1
-        pytest.xfail(f"the tracker did not end within {TRACK_SECONDS} s on {len(endless)} trajectory(ies),"
-                     f" e.g. {endless[0]!r}")
+        pytest.xfail(
+            f"the tracker did not end within {TRACK_SECONDS} s on {len(endless)} trajectory(ies), e.g. {endless[0]!r}"
+        )
 
 
 # ---- signals from the first instant, closed standard streams ------------------------------------
+
 
 def commands(folder: Path) -> dict[str, list[str]]:
     """One run of every subcommand, a few seconds long, writing into `folder`."""
@@ -334,8 +443,17 @@ def commands(folder: Path) -> dict[str, list[str]]:
         "track": ["track", "bar.txt", "traj.csv", "-o", "track_out", "--quiet"],
         "search": ["search", "--cables", "2", "--budget", "20", "--quiet", "-o", "search_out"],
         "study": ["study", "study_out", "--samples", "3", "--sizes", "2", "--quiet", "--no-plots"],
-        "map": ["map", str(EXAMPLES / "table_5_2.txt"), "--vary", "rho1=10:10.6:3", "--vary", "rho2=11:11.4:3", "-o",
-                "map_out", "--quiet"],
+        "map": [
+            "map",
+            str(EXAMPLES / "table_5_2.txt"),
+            "--vary",
+            "rho1=10:10.6:3",
+            "--vary",
+            "rho2=11:11.4:3",
+            "-o",
+            "map_out",
+            "--quiet",
+        ],
     }
 
 
@@ -360,8 +478,14 @@ def test_a_signal_at_a_random_moment_of_any_subcommand(tmp_path):
         work.mkdir()
         name, signum = names[index % len(names)], rnd.choice([signal.SIGINT, signal.SIGTERM])
         delay = rnd.choice([0.0, 0.0, rnd.uniform(0, 0.5), rnd.uniform(0.5, 2.0)])  # 0: during the imports
-        proc = subprocess.Popen([sys.executable, "-m", "dgpsolver", *commands(work)[name]], cwd=work,
-                                stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=ENV)
+        proc = subprocess.Popen(
+            [sys.executable, "-m", "dgpsolver", *commands(work)[name]],
+            cwd=work,
+            stdout=subprocess.PIPE,
+            stderr=subprocess.PIPE,
+            text=True,
+            env=ENV,
+        )
         started = time.monotonic()
         while not handles_sigterm(proc.pid) and proc.poll() is None and time.monotonic() - started < 30:
             pass
@@ -384,14 +508,17 @@ def test_a_signal_at_a_random_moment_of_any_subcommand(tmp_path):
 def test_every_subcommand_with_a_closed_standard_stream(tmp_path, stream):
     for name, args in commands(tmp_path).items():
         command = " ".join(shlex.quote(a) for a in [sys.executable, "-m", "dgpsolver", *args])
-        proc = subprocess.run(["sh", "-c", f"exec {command} {stream}"], capture_output=True, text=True, cwd=tmp_path,
-                              env=ENV, timeout=300)
+        proc = subprocess.run(
+            ["sh", "-c", f"exec {command} {stream}"], capture_output=True, text=True, cwd=tmp_path, env=ENV, timeout=300
+        )
         where = f"{name} {stream}: exit {proc.returncode}\nstdout: {proc.stdout[-1000:]}\nstderr: {proc.stderr[-1000:]}"
         assert "Traceback" not in proc.stdout + proc.stderr and "Exception ignored" not in proc.stderr, where
         if stream == ">&-":
             assert proc.returncode == 2 and proc.stdout == "", where
-            assert proc.stderr == ("dgpsolver: error: standard output is closed: the results could not be printed"
-                                   " (the files the command writes are written)\n"), where
+            assert proc.stderr == (
+                "dgpsolver: error: standard output is closed: the results could not be printed"
+                " (the files the command writes are written)\n"
+            ), where
         else:
             assert proc.returncode in (0, 3) and proc.stdout, where
             assert proc.stderr == "", where

@@ -35,13 +35,21 @@ def write(tmp_path, name: str, text: str) -> str:
 
 # ---- 2. integers beyond any float or C long -----------------------------------------------
 
-@pytest.mark.parametrize("name,text,fragment", [
-    ("huge.json", TABLE_5_2.replace("10.29326", "1" + "0" * 400), "lengths[0] is an integer too large"),
-    ("huge.toml", 'a = [[0, 0, 0], [9, 0, 0]]\nb = [[1, 0, 0], [0, 1, 0]]\nload = [0, 0, %s]\nlengths = [10, 11]\n'
-     % ("9" * 500), "load[2] is an integer too large"),
-    ("digits.json", TABLE_5_2.replace("10.29326", "1" * 5000), "not valid JSON here"),
-    ("ncpus.txt", (EXAMPLES / "table_5_2.txt").read_text().replace("NCPUs:", "NCPUs: 99999999999999999999"), None),
-])
+
+@pytest.mark.parametrize(
+    "name,text,fragment",
+    [
+        ("huge.json", TABLE_5_2.replace("10.29326", "1" + "0" * 400), "lengths[0] is an integer too large"),
+        (
+            "huge.toml",
+            "a = [[0, 0, 0], [9, 0, 0]]\nb = [[1, 0, 0], [0, 1, 0]]\nload = [0, 0, %s]\nlengths = [10, 11]\n"
+            % ("9" * 500),
+            "load[2] is an integer too large",
+        ),
+        ("digits.json", TABLE_5_2.replace("10.29326", "1" * 5000), "not valid JSON here"),
+        ("ncpus.txt", (EXAMPLES / "table_5_2.txt").read_text().replace("NCPUs:", "NCPUs: 99999999999999999999"), None),
+    ],
+)
 def test_huge_integer_literals_are_refused_in_one_line(tmp_path, capsys, name, text, fragment):
     path = write(tmp_path, name, text)
     code = main(["solve", path, "--quiet"])
@@ -53,25 +61,34 @@ def test_huge_integer_literals_are_refused_in_one_line(tmp_path, capsys, name, t
     one_line_error(capsys, path, fragment)
 
 
-@pytest.mark.parametrize("args,fragment", [
-    (["solve", "T52", "--threads", "99999999999999999999"], None),
-    (["solve", "T52", "--groups=-1"], "--groups: '-1' is not a group size"),
-    (["solve", "T52", "--groups", "99999999999999999999"], "cable group size"),
-    (["solve", "T52", "--seed", "-1"], "seed must be an integer between 0 and 2**64 - 1"),
-    (["solve", "T52", "--threads", "1_0"], "--threads: invalid integer value: '1_0'"),
-    (["solve", "T52", "--threads", "\u0661\u0662"], "--threads: invalid integer value"),
-    (["taut", "T52", "--threads", "99999999999999999999"], None),
-    (["taut", "T52", "--group", "99999999999999999999"], "does not exist"),
-    (["igp", "IGP", "--threads", "99999999999999999999"], None),
-    (["igp", "IGP", "--seed", "-1"], "seed must be an integer between 0 and 2**64 - 1"),
-    (["igp", "IGP", "--seed", "99999999999999999999999"], "seed must be an integer between 0 and 2**64 - 1"),
-    (["search", "--cables", "3", "--seed", "-4", "--budget", "0"], "--seed"),
-    (["study", "{tmp}/s", "--samples", "99999999999999999999", "--quiet"], "samples must be a positive integer"),
-    (["study", "{tmp}/s", "--workers", "0", "--quiet"], "workers must be a positive integer"),
-])
+@pytest.mark.parametrize(
+    "args,fragment",
+    [
+        (["solve", "T52", "--threads", "99999999999999999999"], None),
+        (["solve", "T52", "--groups=-1"], "--groups: '-1' is not a group size"),
+        (["solve", "T52", "--groups", "99999999999999999999"], "cable group size"),
+        (["solve", "T52", "--seed", "-1"], "seed must be an integer between 0 and 2**64 - 1"),
+        (["solve", "T52", "--threads", "1_0"], "--threads: invalid integer value: '1_0'"),
+        (["solve", "T52", "--threads", "\u0661\u0662"], "--threads: invalid integer value"),
+        (["taut", "T52", "--threads", "99999999999999999999"], None),
+        (["taut", "T52", "--group", "99999999999999999999"], "does not exist"),
+        (["igp", "IGP", "--threads", "99999999999999999999"], None),
+        (["igp", "IGP", "--seed", "-1"], "seed must be an integer between 0 and 2**64 - 1"),
+        (["igp", "IGP", "--seed", "99999999999999999999999"], "seed must be an integer between 0 and 2**64 - 1"),
+        (["search", "--cables", "3", "--seed", "-4", "--budget", "0"], "--seed"),
+        (["study", "{tmp}/s", "--samples", "99999999999999999999", "--quiet"], "samples must be a positive integer"),
+        (["study", "{tmp}/s", "--workers", "0", "--quiet"], "workers must be a positive integer"),
+    ],
+)
 def test_out_of_range_options_are_one_line_errors(tmp_path, capsys, args, fragment):
-    args = [str(EXAMPLES / "table_5_2.txt") if a == "T52" else str(EXAMPLES / "igp_2_cables.toml") if a == "IGP"
-            else a.format(tmp=tmp_path) for a in args]
+    args = [
+        str(EXAMPLES / "table_5_2.txt")
+        if a == "T52"
+        else str(EXAMPLES / "igp_2_cables.toml")
+        if a == "IGP"
+        else a.format(tmp=tmp_path)
+        for a in args
+    ]
     code = main(args + (["--quiet"] if args[0] == "solve" else []))
     if fragment is None:  # a thread count past the cores: cut to them, with a warning
         out, err = capsys.readouterr()
@@ -84,12 +101,21 @@ def test_out_of_range_options_are_one_line_errors(tmp_path, capsys, args, fragme
 def test_python_api_promises_value_errors():
     robot = read_config(EXAMPLES / "table_5_2.txt").robot
     problem = read_igp(EXAMPLES / "igp_2_cables.toml")
-    calls = [lambda: solve(robot, sizes=[-1]), lambda: solve(robot, sizes=[2.7]), lambda: solve(robot, sizes=[10**30]),
-             lambda: solve(robot, seed=2**64), lambda: solve(robot, nsolmiss=1.5), lambda: solve(robot, threads=0),
-             lambda: solve(robot, tracker={"min_step": 1e300}), lambda: solve(robot, time_limit=0),
-             lambda: solve_taut(robot, group=[0, 10**30]), lambda: solve_taut(robot, threads=2.0),
-             lambda: solve_igp(problem, seed=-1), lambda: solve_igp(problem, threads=-(10**30)),
-             lambda: Robot(a=[[10**400, 0, 0]], b=[[0, 0, 0]], g=[0, 0, 0], load=[0, 0, 1], lengths=[1])]
+    calls = [
+        lambda: solve(robot, sizes=[-1]),
+        lambda: solve(robot, sizes=[2.7]),
+        lambda: solve(robot, sizes=[10**30]),
+        lambda: solve(robot, seed=2**64),
+        lambda: solve(robot, nsolmiss=1.5),
+        lambda: solve(robot, threads=0),
+        lambda: solve(robot, tracker={"min_step": 1e300}),
+        lambda: solve(robot, time_limit=0),
+        lambda: solve_taut(robot, group=[0, 10**30]),
+        lambda: solve_taut(robot, threads=2.0),
+        lambda: solve_igp(problem, seed=-1),
+        lambda: solve_igp(problem, threads=-(10**30)),
+        lambda: Robot(a=[[10**400, 0, 0]], b=[[0, 0, 0]], g=[0, 0, 0], load=[0, 0, 1], lengths=[1]),
+    ]
     for k, call in enumerate(calls):
         with pytest.raises(ValueError) as info:
             call()
@@ -116,10 +142,16 @@ def test_a_step_size_message_has_readable_numbers_and_the_file_names(tmp_path, c
 
 # ---- 3. nesting ---------------------------------------------------------------------------
 
+
 @pytest.mark.parametrize("command", ["solve", "taut", "igp"])
-@pytest.mark.parametrize("suffix,text", [(".json", "[" * 100000 + "]" * 100000),
-                                         (".toml", "a = " + "[" * 100000 + "]" * 100000 + "\n"),
-                                         (".json", '{"a": ' + "[" * 500 + "]" * 500 + "}")])
+@pytest.mark.parametrize(
+    "suffix,text",
+    [
+        (".json", "[" * 100000 + "]" * 100000),
+        (".toml", "a = " + "[" * 100000 + "]" * 100000 + "\n"),
+        (".json", '{"a": ' + "[" * 500 + "]" * 500 + "}"),
+    ],
+)
 def test_deeply_nested_files_are_bad_input(tmp_path, capsys, command, suffix, text):
     path = write(tmp_path, "nested" + suffix, text)
     assert main([command, path] + (["--quiet"] if command == "solve" else [])) == 2
@@ -135,6 +167,7 @@ def test_deep_lists_in_the_api_are_value_errors():
 
 
 # ---- 6. the output folder -----------------------------------------------------------------
+
 
 def test_unwritable_output_folder_is_found_before_solving(tmp_path, capsys, monkeypatch):
     import dgpsolver.dgp.cli as solve_cli
@@ -191,6 +224,7 @@ def test_search_refuses_an_existing_output_folder_before_searching(tmp_path, cap
 
 # ---- 7. igp --check -----------------------------------------------------------------------
 
+
 def test_igp_check_does_not_call_an_unfeasible_pose_feasible(capsys):
     assert main(["igp", str(EXAMPLES / "igp_table_4_1.toml"), "--check"]) == 0
     out = capsys.readouterr().out
@@ -215,14 +249,24 @@ def test_igp_check_agrees_with_the_flags():
 
 # ---- 8. small ones ------------------------------------------------------------------------
 
+
 def test_a_closed_pipe_ends_quietly():
-    proc = subprocess.run(f"{sys.executable} -m dgpsolver solve examples/table_5_3.txt --quiet | head -1",
-                          shell=True, capture_output=True, text=True, cwd=ROOT,
-                          executable="/bin/bash", env={**os.environ, "PYTHONUNBUFFERED": "1"})
+    proc = subprocess.run(
+        f"{sys.executable} -m dgpsolver solve examples/table_5_3.txt --quiet | head -1",
+        shell=True,
+        capture_output=True,
+        text=True,
+        cwd=ROOT,
+        executable="/bin/bash",
+        env={**os.environ, "PYTHONUNBUFFERED": "1"},
+    )
     assert proc.stdout.startswith("admissible configurations") and proc.stderr == ""
-    proc = subprocess.run(["bash", "-o", "pipefail", "-c",
-                           f"{sys.executable} -m dgpsolver solve examples/table_5_3.txt --quiet | true"],
-                          capture_output=True, text=True, cwd=ROOT)
+    proc = subprocess.run(
+        ["bash", "-o", "pipefail", "-c", f"{sys.executable} -m dgpsolver solve examples/table_5_3.txt --quiet | true"],
+        capture_output=True,
+        text=True,
+        cwd=ROOT,
+    )
     assert proc.returncode in (0, 141) and proc.stderr == ""
 
 
@@ -266,8 +310,13 @@ def test_a_fifo_with_a_writer_is_read(tmp_path):
 
 @pytest.mark.parametrize("name", ["table_5_2.txt", "table_5_2.json"])
 def test_standard_input_in_any_form(name):
-    proc = subprocess.run([sys.executable, "-m", "dgpsolver", "solve", "-", "--quiet"], cwd=ROOT, capture_output=True,
-                          text=True, input=(EXAMPLES / name).read_text())
+    proc = subprocess.run(
+        [sys.executable, "-m", "dgpsolver", "solve", "-", "--quiet"],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+        input=(EXAMPLES / name).read_text(),
+    )
     assert proc.returncode == 0, proc.stderr
     assert "admissible configurations with nonnegative tensions: 6" in proc.stdout
 
@@ -275,11 +324,17 @@ def test_standard_input_in_any_form(name):
 def test_standard_input_toml_and_igp():
     robot = json.loads(TABLE_5_2)
     toml = "".join(f"{k} = {json.dumps(v)}\n" for k, v in robot.items())
-    proc = subprocess.run([sys.executable, "-m", "dgpsolver", "taut", "-"], cwd=ROOT, capture_output=True, text=True,
-                          input=toml)
+    proc = subprocess.run(
+        [sys.executable, "-m", "dgpsolver", "taut", "-"], cwd=ROOT, capture_output=True, text=True, input=toml
+    )
     assert proc.returncode == 0 and "solutions with every tension nonzero: 24 found" in proc.stdout, proc.stderr
-    proc = subprocess.run([sys.executable, "-m", "dgpsolver", "igp", "-"], cwd=ROOT, capture_output=True, text=True,
-                          input=(EXAMPLES / "igp_2_cables.toml").read_text())
+    proc = subprocess.run(
+        [sys.executable, "-m", "dgpsolver", "igp", "-"],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+        input=(EXAMPLES / "igp_2_cables.toml").read_text(),
+    )
     assert proc.returncode == 0, proc.stderr
 
 
@@ -300,8 +355,10 @@ def test_many_threads_are_cut_to_the_cores_with_a_warning(capsys):
     assert main(["solve", str(EXAMPLES / "table_5_2.txt"), "--threads", "2000", "--quiet"]) == 0
     err = capsys.readouterr().err
     cores = available_cores()
-    assert err == f"dgpsolver: warning: --threads 2000: this machine has {cores} core{'s' if cores > 1 else ''}," \
-                  f" using {cores}\n"
+    assert (
+        err == f"dgpsolver: warning: --threads 2000: this machine has {cores} core{'s' if cores > 1 else ''},"
+        f" using {cores}\n"
+    )
 
 
 def test_igp_engine_errors_name_the_file(tmp_path, capsys):

@@ -46,6 +46,7 @@ def quick_solve(monkeypatch):
 
 # ---- output names and folders -------------------------------------------------------------
 
+
 def name_max(folder) -> int:
     return os.pathconf(folder, "PC_NAME_MAX")
 
@@ -94,12 +95,15 @@ def run_shell(args: list[str], redirect: str, cwd) -> subprocess.CompletedProces
     """`dgpsolver ARGS REDIRECT` through sh's exec, so that `>&-` starts the program with the
     stream really closed (not open on /dev/null)."""
     command = " ".join(shlex.quote(a) for a in [sys.executable, "-m", "dgpsolver", *args])
-    return subprocess.run(["sh", "-c", f"exec {command} {redirect}"], capture_output=True, text=True, cwd=cwd,
-                          env=ENV, timeout=300)
+    return subprocess.run(
+        ["sh", "-c", f"exec {command} {redirect}"], capture_output=True, text=True, cwd=cwd, env=ENV, timeout=300
+    )
 
 
-CLOSED_STDOUT = ("dgpsolver: error: standard output is closed: the results could not be printed (the files the"
-                 " command writes are written)\n")
+CLOSED_STDOUT = (
+    "dgpsolver: error: standard output is closed: the results could not be printed (the files the"
+    " command writes are written)\n"
+)
 
 
 def test_closed_standard_output_still_writes_the_folder_and_says_so(tmp_path):
@@ -135,8 +139,13 @@ def test_a_closed_stream_keeps_its_file_descriptor_from_the_files_the_program_op
     # the console script's start: fd 1 is /dev/null at once, not the first file opened
     script = tmp_path / "dgpsolver"
     script.write_text("import os, sys\nimport dgpsolver\nsys.stderr.write(os.readlink('/proc/self/fd/1'))\n")
-    proc = subprocess.run(["sh", "-c", f"exec {shlex.quote(sys.executable)} {shlex.quote(str(script))} >&-"],
-                          capture_output=True, text=True, env=ENV, timeout=60)
+    proc = subprocess.run(
+        ["sh", "-c", f"exec {shlex.quote(sys.executable)} {shlex.quote(str(script))} >&-"],
+        capture_output=True,
+        text=True,
+        env=ENV,
+        timeout=60,
+    )
     assert (proc.returncode, proc.stderr) == (0, os.devnull)
 
 
@@ -151,6 +160,7 @@ def test_a_full_standard_output_is_named(tmp_path):
 
 
 # ---- messages that name the file ----------------------------------------------------------
+
 
 def test_a_damaged_study_json_is_named_on_resume(tmp_path, capsys):
     folder = tmp_path / "s"
@@ -189,14 +199,28 @@ def test_an_input_file_whose_name_is_not_utf8_is_solved_and_named_in_text(tmp_pa
     # surrogates once failed the Summary and the printout after the whole solve
     name = os.fsdecode(b"robot\xff.txt")
     (tmp_path / name).write_text((EXAMPLES / "table_5_2.txt").read_text())
-    proc = subprocess.run([sys.executable, "-m", "dgpsolver", "solve", name, "-o", "out", "--quiet"], cwd=tmp_path,
-                          capture_output=True, text=True, env={**ENV, "PYTHONIOENCODING": "utf-8"}, timeout=120)
+    proc = subprocess.run(
+        [sys.executable, "-m", "dgpsolver", "solve", name, "-o", "out", "--quiet"],
+        cwd=tmp_path,
+        capture_output=True,
+        text=True,
+        env={**ENV, "PYTHONIOENCODING": "utf-8"},
+        timeout=120,
+    )
     assert (proc.returncode, proc.stderr) == (0, "")
     assert "DGP-Solver results for robot\\xff.txt" in (tmp_path / "out" / "Summary").read_text()
-    proc = subprocess.run([sys.executable, "-m", "dgpsolver", "solve", os.fsdecode(b"missing\xff.txt")], cwd=tmp_path,
-                          capture_output=True, text=True, env={**ENV, "PYTHONIOENCODING": "utf-8"}, timeout=120)
-    assert (proc.returncode, proc.stderr) == (2, "dgpsolver: error: missing\\xff.txt: cannot read: No such file or"
-                                                 " directory\n")
+    proc = subprocess.run(
+        [sys.executable, "-m", "dgpsolver", "solve", os.fsdecode(b"missing\xff.txt")],
+        cwd=tmp_path,
+        capture_output=True,
+        text=True,
+        env={**ENV, "PYTHONIOENCODING": "utf-8"},
+        timeout=120,
+    )
+    assert (proc.returncode, proc.stderr) == (
+        2,
+        "dgpsolver: error: missing\\xff.txt: cannot read: No such file or directory\n",
+    )
 
 
 def test_a_study_folder_whose_name_is_not_utf8_is_refused_before_solving(tmp_path, capsys, monkeypatch):
@@ -283,8 +307,9 @@ def test_a_length_beyond_1e300_given_as_arrays_is_refused():
     import dgpsolver
     from dgpsolver import Robot
 
-    robot = Robot(a=[[-1, 0, 0], [1, 0, 0]], b=[[-0.2, 0, -0.3], [0.2, 0, -0.3]], g=[0, 0, 0], load=[0, 0, 10],
-                  lengths=[1.2, 1.2])
+    robot = Robot(
+        a=[[-1, 0, 0], [1, 0, 0]], b=[[-0.2, 0, -0.3], [0.2, 0, -0.3]], g=[0, 0, 0], load=[0, 0, 10], lengths=[1.2, 1.2]
+    )
     with pytest.raises(ValueError, match=r"^<trajectory>: sample 2: rho_2 \(column 3\) is 1e\+308, larger than"):
         dgpsolver.track(robot, ([0, 1], [[1.2, 1.2], [1.2, 1e308]]))
 
@@ -305,23 +330,44 @@ load = [0, 0, 10]
 """
 
 
-@pytest.mark.parametrize("assign,line,message", [
-    ("rodrigues = [1e308, 1e308, 0]\nplanes = [{ normal = [1, 0, 0], offset = 1 }]\n", 5,
-     "[assign] rodrigues [1e+308, 1e+308, 0.0]: too large to give a rotation"),
-    ("position = [3.0, 4.0, 7.0]\nplanes = [{ normal = [1e-320, 0, 0], offset = 1 }]\n", 6,
-     "[assign] planes[0].normal [1e-320, 0.0, 0.0] is too short"),
-    ("position = [1e300, 4.0, 7.0]\nplanes = [{ normal = [1, 0, 0], offset = 1 }]\n", 5,
-     "[assign] position: 1e+300 is"),
-    ("# planes = [{ normal = [1, 1, 1] }]\nplanes = [\n  { normal = [1, 0, 0], offset = 1 },  # point = [1, 2, 3]\n"
-     "  { offset = 1e200, normal = [1e-100, 0, 0] },\n  { normal = [0, 1, 0], offset = 2 },\n"
-     "  { normal = [0, 0, 1], offset = 3 },\n]\n", 8,
-     "[assign] planes[1] (offset / largest component of the normal: how far the plane is from the origin): 1e+300 is"),
-    ("planes = [{ normal = [1, 0, 0], offset = 1 }, { normal = [0, 1, 0], offset = 1 }, { normal = [0, 0, 1],"
-     " offset = 1 },\n  { normal = [1, 1, 0], offset = 1, point = [1e300, 0, 0] }]\n", 6,
-     "[assign] planes[3].point: 1e+300 is"),
-    ("position = [3.0, 4.0, 7.0]\nplanes = [{ normal = [1, 0, 0], offset = 1, point = [0, \"x\", 0] }]\n", 6,
-     "[assign] planes[0].point[1] is 'x', not a number"),
-])
+@pytest.mark.parametrize(
+    "assign,line,message",
+    [
+        (
+            "rodrigues = [1e308, 1e308, 0]\nplanes = [{ normal = [1, 0, 0], offset = 1 }]\n",
+            5,
+            "[assign] rodrigues [1e+308, 1e+308, 0.0]: too large to give a rotation",
+        ),
+        (
+            "position = [3.0, 4.0, 7.0]\nplanes = [{ normal = [1e-320, 0, 0], offset = 1 }]\n",
+            6,
+            "[assign] planes[0].normal [1e-320, 0.0, 0.0] is too short",
+        ),
+        (
+            "position = [1e300, 4.0, 7.0]\nplanes = [{ normal = [1, 0, 0], offset = 1 }]\n",
+            5,
+            "[assign] position: 1e+300 is",
+        ),
+        (
+            "# planes = [{ normal = [1, 1, 1] }]\nplanes = [\n  { normal = [1, 0, 0], offset = 1 },  # point = [1, 2, 3]\n"
+            "  { offset = 1e200, normal = [1e-100, 0, 0] },\n  { normal = [0, 1, 0], offset = 2 },\n"
+            "  { normal = [0, 0, 1], offset = 3 },\n]\n",
+            8,
+            "[assign] planes[1] (offset / largest component of the normal: how far the plane is from the origin): 1e+300 is",
+        ),
+        (
+            "planes = [{ normal = [1, 0, 0], offset = 1 }, { normal = [0, 1, 0], offset = 1 }, { normal = [0, 0, 1],"
+            " offset = 1 },\n  { normal = [1, 1, 0], offset = 1, point = [1e300, 0, 0] }]\n",
+            6,
+            "[assign] planes[3].point: 1e+300 is",
+        ),
+        (
+            'position = [3.0, 4.0, 7.0]\nplanes = [{ normal = [1, 0, 0], offset = 1, point = [0, "x", 0] }]\n',
+            6,
+            "[assign] planes[0].point[1] is 'x', not a number",
+        ),
+    ],
+)
 def test_igp_messages_name_the_field_and_its_line(tmp_path, capsys, assign, line, message):
     path = tmp_path / "p.toml"
     path.write_text(IGP_ROBOT + assign)
@@ -332,8 +378,12 @@ def test_igp_messages_name_the_field_and_its_line(tmp_path, capsys, assign, line
 def test_igp_json_messages_have_the_line_too(tmp_path, capsys):
     import json
 
-    doc = {"a": [[0, 0, 0], [10, 0, 0], [0, 12, 0]], "b": [[1, 0, 0], [0, 1, 0], [0, 0, 1]], "load": [0, 0, 10],
-           "assign": {"position": [3, 4, 7], "rodrigues": [1e308, 1e308, 0]}}
+    doc = {
+        "a": [[0, 0, 0], [10, 0, 0], [0, 12, 0]],
+        "b": [[1, 0, 0], [0, 1, 0], [0, 0, 1]],
+        "load": [0, 0, 10],
+        "assign": {"position": [3, 4, 7], "rodrigues": [1e308, 1e308, 0]},
+    }
     path = tmp_path / "p.json"
     path.write_text(json.dumps(doc, indent=1))
     line = next(i for i, text in enumerate(path.read_text().splitlines(), start=1) if '"rodrigues"' in text)

@@ -57,8 +57,11 @@ def test_three_cables_with_position_assigned():
 
 def test_two_cable_cases_are_equilibria():
     t = TABLES["table_5_2"]
-    for assign, count in [({"theta_deg": 5, "mode": "I", "z": 9.0}, 2), ({"theta_deg": -3, "mode": "II", "x": 2.0}, 1),
-                          ({"plane_position": [5.0, 9.0]}, 8)]:
+    for assign, count in [
+        ({"theta_deg": 5, "mode": "I", "z": 9.0}, 2),
+        ({"theta_deg": -3, "mode": "II", "x": 2.0}, 1),
+        ({"plane_position": [5.0, 9.0]}, 8),
+    ]:
         problem = igp_problem(t["a"], t["b"], t["load"], assign)
         result = solve_igp(problem)
         assert result.found == count, assign
@@ -101,8 +104,9 @@ def test_rodrigues_and_quaternion_give_the_same_rotation():
 def test_cli_json_and_check(tmp_path, capsys):
     t = TABLES["table_4_4"]
     path = tmp_path / "p.json"
-    path.write_text(json.dumps({"a": t["a"], "b": t["b"], "load": t["load"],
-                                "assign": {"rodrigues": [0.05, -0.1, 0.02]}}))
+    path.write_text(
+        json.dumps({"a": t["a"], "b": t["b"], "load": t["load"], "assign": {"rodrigues": [0.05, -0.1, 0.02]}})
+    )
     assert main(["igp", str(path), "--json", "--check"]) == 0
     doc = json.loads(capsys.readouterr().out)
     assert doc["found"] == 1 and doc["expected"] == 1
@@ -110,15 +114,21 @@ def test_cli_json_and_check(tmp_path, capsys):
     assert check["assigned_found"] is True and check["complete"] is True
 
 
-@pytest.mark.parametrize("assign, message", [
-    ({"rotation": [[1, 0.1, 0], [0, 1, 0], [0, 0, 1]]}, "not a rotation matrix"),
-    ({"rodrigues": [0, 0, 0], "planes": [{"normal": [0, 0, 0], "offset": 1}]}, "normal has zero length"),
-    ({"rodrigues": [0, 0, 0], "planes": [{"normal": [0, 0, 1]}]}, "missing 'offset'"),
-    ({"rodrigues": [0, 0, "x"]}, "not a number"),
-    ({"position": [1, 2, 3], "line": {"point": [0, 0, 0], "direction": [0, 0, 1]}}, "needs 3 assigned pose variables"),
-    ({"theta": 0.1, "mode": "III", "x": 1}, "mode must be"),
-    ({"orientation": 1}, "unknown key 'orientation'"),
-])
+@pytest.mark.parametrize(
+    "assign, message",
+    [
+        ({"rotation": [[1, 0.1, 0], [0, 1, 0], [0, 0, 1]]}, "not a rotation matrix"),
+        ({"rodrigues": [0, 0, 0], "planes": [{"normal": [0, 0, 0], "offset": 1}]}, "normal has zero length"),
+        ({"rodrigues": [0, 0, 0], "planes": [{"normal": [0, 0, 1]}]}, "missing 'offset'"),
+        ({"rodrigues": [0, 0, "x"]}, "not a number"),
+        (
+            {"position": [1, 2, 3], "line": {"point": [0, 0, 0], "direction": [0, 0, 1]}},
+            "needs 3 assigned pose variables",
+        ),
+        ({"theta": 0.1, "mode": "III", "x": 1}, "mode must be"),
+        ({"orientation": 1}, "unknown key 'orientation'"),
+    ],
+)
 def test_bad_input_names_file_and_problem(tmp_path, capsys, assign, message):
     t = TABLES["table_4_4"]
     path = tmp_path / "bad.json"

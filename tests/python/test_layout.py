@@ -27,8 +27,18 @@ LAYERS = [
     ("base", ["dgpsolver._core", "dgpsolver.robot", "dgpsolver.errors", "dgpsolver.protocols", "dgpsolver.engine"]),
     ("plotting", ["dgpsolver.plotting"]),
     ("io", ["dgpsolver.io"]),
-    ("features", ["dgpsolver.taut", "dgpsolver.dgp", "dgpsolver.igp", "dgpsolver.search", "dgpsolver.study", "dgpsolver.map",
-                  "dgpsolver.motion"]),
+    (
+        "features",
+        [
+            "dgpsolver.taut",
+            "dgpsolver.dgp",
+            "dgpsolver.igp",
+            "dgpsolver.search",
+            "dgpsolver.study",
+            "dgpsolver.map",
+            "dgpsolver.motion",
+        ],
+    ),
     ("cli", ["dgpsolver.cli", "dgpsolver.__main__", "dgpsolver.*.cli"]),
     ("exports", ["dgpsolver", "dgpsolver.realsearch"]),
 ]
@@ -150,7 +160,7 @@ def cycles(graph: dict[str, dict[str, int]]) -> list[list[str]]:
     found = []
     for group in tied_groups(graph):
         members, start = set(group), group[0]
-        came_from: dict[str, str] = {}      # breadth first, inside the group, back to the start
+        came_from: dict[str, str] = {}  # breadth first, inside the group, back to the start
         frontier = [start]
         while start not in came_from:
             following = []
@@ -181,7 +191,9 @@ def layer(module: str) -> tuple[int, str]:
         for prefix in prefixes:
             if "*" in prefix:
                 head, tail = prefix.split("*")
-                matches = module.startswith(head) and module.endswith(tail) and "." not in module[len(head):-len(tail)]
+                matches = (
+                    module.startswith(head) and module.endswith(tail) and "." not in module[len(head) : -len(tail)]
+                )
             else:  # the package's own name stands for its __init__ only
                 matches = module == prefix or ("." in prefix and module.startswith(prefix + "."))
             if matches and len(prefix) > best[1]:
@@ -219,7 +231,9 @@ def test_no_name_of_a_package_hides_one_of_its_submodules():
         package_name, _, attribute = name.rpartition(".")
         package = importlib.import_module(package_name)
         if name in sys.modules:
-            assert getattr(package, attribute, None) is sys.modules[name], f"{package_name}.{attribute} is not the submodule {name}"
+            assert getattr(package, attribute, None) is sys.modules[name], (
+                f"{package_name}.{attribute} is not the submodule {name}"
+            )
         else:
             assert not hasattr(package, attribute), f"importing {name} would replace {package_name}.{attribute}"
         importlib.import_module(name)
@@ -244,7 +258,8 @@ def test_a_cycle_through_a_lazy_or_type_checking_import_is_found_and_named(tmp_p
     (pkg / "a.py").write_text("def f():\n    from .sub.b import g\n    return g\n")
     (pkg / "sub" / "__init__.py").write_text("")
     (pkg / "sub" / "b.py").write_text(
-        "from typing import TYPE_CHECKING\nif TYPE_CHECKING:\n    from pkg import a\n\ndef g():\n    pass\n")
+        "from typing import TYPE_CHECKING\nif TYPE_CHECKING:\n    from pkg import a\n\ndef g():\n    pass\n"
+    )
     (pkg / "c.py").write_text("import pkg.sub.b\nfrom . import a\n")
     graph = import_graph(pkg)
     assert graph["pkg.a"] == {"pkg.sub.b": 2, "pkg.sub": 2}
@@ -252,6 +267,8 @@ def test_a_cycle_through_a_lazy_or_type_checking_import_is_found_and_named(tmp_p
     assert graph["pkg.c"] == {"pkg.sub.b": 1, "pkg.sub": 1, "pkg.a": 2}
     assert graph["pkg"] == {"pkg.a": 1}
     assert cycles(graph) == [["pkg.a", "pkg.sub.b", "pkg.a"]]
-    assert describe(cycles(graph)[0], graph, pkg).startswith("pkg.a -> pkg.sub.b -> pkg.a\n    pkg.a -> pkg.sub.b (pkg/a.py:2)")
+    assert describe(cycles(graph)[0], graph, pkg).startswith(
+        "pkg.a -> pkg.sub.b -> pkg.a\n    pkg.a -> pkg.sub.b (pkg/a.py:2)"
+    )
     (pkg / "sub" / "b.py").write_text("def g():\n    pass\n")
     assert cycles(import_graph(pkg)) == []

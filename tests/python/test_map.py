@@ -99,9 +99,12 @@ def test_a_dask_cluster_gives_the_same_rows(robot, two_threads):
     distributed = pytest.importorskip("distributed")
     axes = [parse_vary(v) for v in SMALL]
     local = map_robot(robot, axes, workers=1)
-    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, host="127.0.0.1", processes=True,
-                                  dashboard_address=None, silence_logs=50) as cluster, \
-            distributed.Client(cluster) as client:
+    with (
+        distributed.LocalCluster(
+            n_workers=2, threads_per_worker=1, host="127.0.0.1", processes=True, dashboard_address=None, silence_logs=50
+        ) as cluster,
+        distributed.Client(cluster) as client,
+    ):
         remote = map_robot(robot, axes, scheduler=client)
     assert remote.rows == local.rows
     # the corners of the 4 x 3 map are these points
@@ -109,20 +112,23 @@ def test_a_dask_cluster_gives_the_same_rows(robot, two_threads):
     assert [r["stable"] for r in corners] == [r["stable"] for r in local.rows]
 
 
-@pytest.mark.parametrize("vary, message", [
-    (["rho1=9.5:10.5"], "expected NAME=START:STOP:N"),
-    (["rho9=1:2:3", "rho1=1:2:3"], "the robot has 4 cables, there is no cable 9"),
-    (["w=1:2:3", "rho1=1:2:3"], "w is not a parameter; use rho1, rho2, ... (a cable's length) or x, y, z"),
-    (["rho1=a:2:3", "rho2=1:2:3"], "START 'a' is not a number"),
-    (["rho1=1:2:1", "rho2=1:2:3"], "N is 1, it must be between 2 and 2000"),
-    (["rho1=1:2:2.5", "rho2=1:2:3"], "N '2.5' is not a whole number"),
-    (["rho1=1:1:3", "rho2=1:2:3"], "START and STOP are equal"),
-    (["rho1=-1:2:3", "rho2=1:2:3"], "START -1 is not a positive cable length"),
-    (["rho1=1:2:3"], "a map has two axes, 1 given"),
-    (["rho1=1:2:3", "rho1=1:3:3"], "both axes vary rho1"),
-    (["rho1=1:2:3", "rho2=1:2:3", "rho3=1:2:3"], "a map has two axes, 3 given"),
-    (["rho1=1:2:2000", "rho2=1:2:2000"], "more than 1,000,000"),
-])
+@pytest.mark.parametrize(
+    "vary, message",
+    [
+        (["rho1=9.5:10.5"], "expected NAME=START:STOP:N"),
+        (["rho9=1:2:3", "rho1=1:2:3"], "the robot has 4 cables, there is no cable 9"),
+        (["w=1:2:3", "rho1=1:2:3"], "w is not a parameter; use rho1, rho2, ... (a cable's length) or x, y, z"),
+        (["rho1=a:2:3", "rho2=1:2:3"], "START 'a' is not a number"),
+        (["rho1=1:2:1", "rho2=1:2:3"], "N is 1, it must be between 2 and 2000"),
+        (["rho1=1:2:2.5", "rho2=1:2:3"], "N '2.5' is not a whole number"),
+        (["rho1=1:1:3", "rho2=1:2:3"], "START and STOP are equal"),
+        (["rho1=-1:2:3", "rho2=1:2:3"], "START -1 is not a positive cable length"),
+        (["rho1=1:2:3"], "a map has two axes, 1 given"),
+        (["rho1=1:2:3", "rho1=1:3:3"], "both axes vary rho1"),
+        (["rho1=1:2:3", "rho2=1:2:3", "rho3=1:2:3"], "a map has two axes, 3 given"),
+        (["rho1=1:2:2000", "rho2=1:2:2000"], "more than 1,000,000"),
+    ],
+)
 def test_bad_vary_is_one_line_exit_2(tmp_path, capsys, vary, message):
     args = ["map", str(CONFIG), "-o", str(tmp_path / "out"), "--quiet"]
     for v in vary:
@@ -155,8 +161,10 @@ def test_incomplete_groups_are_reported_and_exit_3(tmp_path, capsys, monkeypatch
 
     monkeypatch.setattr(grid, "solve_group", short)
     out = tmp_path / "map"
-    assert main(["map", str(CONFIG), "--vary", SMALL[0], "--vary", SMALL[1], "-o", str(out), "--quiet",
-                 "--threads", "1"]) == 3
+    assert (
+        main(["map", str(CONFIG), "--vary", SMALL[0], "--vary", SMALL[1], "-o", str(out), "--quiet", "--threads", "1"])
+        == 3
+    )
     printed, err = capsys.readouterr()
     assert "INCOMPLETE: 1 group(s) at 1 point(s)" in printed
     assert err.strip() == "dgpsolver: INCOMPLETE at 1 point(s) (i,j): 1,0 (4-1234)"
@@ -167,14 +175,31 @@ def test_incomplete_groups_are_reported_and_exit_3(tmp_path, capsys, monkeypatch
 
 # ---- over the position of G: a 3-cable robot, the inverse problem at each point ----------
 
+
 def test_position_map_against_the_direct_problem(tmp_path, capsys):
     # Table 4.4's robot, G over a 3 x 3 grid at z = 7: with the load straight down, three
     # taut cables with positive tensions hold G only above the triangle of the anchors
     # (0, 0), (10, 0), (0, 12): x / 10 + y / 12 < 1, which (3.5, 8) and (6, 8) are not
     robot = dgpsolver.Robot.from_json(EXAMPLES / "table_4_4.json")
     out = tmp_path / "map"
-    assert main(["map", str(EXAMPLES / "table_4_4.json"), "--vary", "x=1:6:3", "--vary", "y=1:8:3", "--at", "z=7",
-                 "-o", str(out), "--quiet"]) == 0
+    assert (
+        main(
+            [
+                "map",
+                str(EXAMPLES / "table_4_4.json"),
+                "--vary",
+                "x=1:6:3",
+                "--vary",
+                "y=1:8:3",
+                "--at",
+                "z=7",
+                "-o",
+                str(out),
+                "--quiet",
+            ]
+        )
+        == 0
+    )
     printed = capsys.readouterr().out
     assert printed.startswith("3 x 3 map of x 1..6 by y 1..8 at z = 7: G held stably at 7 of 9 points;")
     rows = pq.read_table(out / "map.parquet").to_pylist()
@@ -201,13 +226,16 @@ def test_position_map_against_the_direct_problem(tmp_path, capsys):
         assert row["assigned_lowest"] == (lowest is here[0])
 
 
-@pytest.mark.parametrize("args, message", [
-    (["--vary", "x=1:6:3", "--vary", "y=1:8:3"], "needs the third coordinate: --at z=VALUE"),
-    (["--vary", "x=1:6:3", "--vary", "y=1:8:3", "--at", "x=7"], "give z=VALUE"),
-    (["--vary", "x=1:6:3", "--vary", "y=1:8:3", "--at", "z=seven"], "'seven' is not a number"),
-    (["--vary", "x=1:6:3", "--vary", "rho1=1:8:3"], "vary two cable lengths or two coordinates of G"),
-    (["--vary", "rho2=1:6:3", "--vary", "rho1=1:8:3", "--at", "z=7"], "--at: only a map over the position of G"),
-])
+@pytest.mark.parametrize(
+    "args, message",
+    [
+        (["--vary", "x=1:6:3", "--vary", "y=1:8:3"], "needs the third coordinate: --at z=VALUE"),
+        (["--vary", "x=1:6:3", "--vary", "y=1:8:3", "--at", "x=7"], "give z=VALUE"),
+        (["--vary", "x=1:6:3", "--vary", "y=1:8:3", "--at", "z=seven"], "'seven' is not a number"),
+        (["--vary", "x=1:6:3", "--vary", "rho1=1:8:3"], "vary two cable lengths or two coordinates of G"),
+        (["--vary", "rho2=1:6:3", "--vary", "rho1=1:8:3", "--at", "z=7"], "--at: only a map over the position of G"),
+    ],
+)
 def test_bad_position_maps_exit_2(tmp_path, capsys, args, message):
     assert main(["map", str(EXAMPLES / "table_4_4.json"), "-o", str(tmp_path / "out"), "--quiet", *args]) == 2
     err = capsys.readouterr().err
@@ -216,8 +244,10 @@ def test_bad_position_maps_exit_2(tmp_path, capsys, args, message):
 
 
 def test_position_map_needs_three_cables(tmp_path, capsys):
-    assert main(["map", str(CONFIG), "--vary", "x=1:6:3", "--vary", "y=1:8:3", "--at", "z=7",
-                 "-o", str(tmp_path / "out")]) == 2
+    assert (
+        main(["map", str(CONFIG), "--vary", "x=1:6:3", "--vary", "y=1:8:3", "--at", "z=7", "-o", str(tmp_path / "out")])
+        == 2
+    )
     assert "needs a 3-cable robot, this one has 4" in capsys.readouterr().err
 
 

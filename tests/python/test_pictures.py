@@ -92,10 +92,16 @@ def make_track(table_5_3):
                 events.append(Event(float(t[k]), kind, i, f"cable {i + 1} goes {kind}"))
     events.append(Event(1.0, "end", None, "end"))
     return FakeTrack(
-        t=t, positions=np.array([c.position for c, _ in rows]), quaternions=np.array([c.quaternion for c, _ in rows]),
-        tensions=np.array([c.tensions for c, _ in rows]), taut=taut,
-        margin=np.array([min(c.hessian_eigenvalues) for c, _ in rows]), events=events, robot=robot,
-        other_stable=np.array([n for _, n in rows]))
+        t=t,
+        positions=np.array([c.position for c, _ in rows]),
+        quaternions=np.array([c.quaternion for c, _ in rows]),
+        tensions=np.array([c.tensions for c, _ in rows]),
+        taut=taut,
+        margin=np.array([min(c.hessian_eigenvalues) for c, _ in rows]),
+        events=events,
+        robot=robot,
+        other_stable=np.array([n for _, n in rows]),
+    )
 
 
 def test_the_trajectory_has_an_event(track):
@@ -117,7 +123,14 @@ def test_orientation_angles_rebuild_the_rotation():
     r = rotations(q)
     roll, pitch, yaw = np.radians(orientation_angles(q)).T
     for k in range(len(q)):
-        cx, sx, cy, sy, cz, sz = np.cos(roll[k]), np.sin(roll[k]), np.cos(pitch[k]), np.sin(pitch[k]), np.cos(yaw[k]), np.sin(yaw[k])
+        cx, sx, cy, sy, cz, sz = (
+            np.cos(roll[k]),
+            np.sin(roll[k]),
+            np.cos(pitch[k]),
+            np.sin(pitch[k]),
+            np.cos(yaw[k]),
+            np.sin(yaw[k]),
+        )
         rx = np.array([[1, 0, 0], [0, cx, -sx], [0, sx, cx]])
         ry = np.array([[cy, 0, sy], [0, 1, 0], [-sy, 0, cy]])
         rz = np.array([[cz, -sz, 0], [sz, cz, 0], [0, 0, 1]])
@@ -183,6 +196,7 @@ def test_animation_formats(track, tmp_path, monkeypatch):
 
 # ---- the HTML views, in a browser ---------------------------------------------------------
 
+
 class _Dom(HTMLParser):
     """Counts of elements by tag and class, the visible text, attributes of the plot's div."""
 
@@ -223,9 +237,18 @@ def chromium() -> str:
 
 def rendered(path: Path) -> _Dom:
     """The DOM after plotly has drawn the page in a headless Chromium (software WebGL)."""
-    command = [chromium(), "--headless", "--no-sandbox", "--disable-gpu", "--use-angle=swiftshader",
-               "--enable-unsafe-swiftshader", "--virtual-time-budget=8000", "--window-size=1000,800",
-               "--dump-dom", path.resolve().as_uri()]
+    command = [
+        chromium(),
+        "--headless",
+        "--no-sandbox",
+        "--disable-gpu",
+        "--use-angle=swiftshader",
+        "--enable-unsafe-swiftshader",
+        "--virtual-time-budget=8000",
+        "--window-size=1000,800",
+        "--dump-dom",
+        path.resolve().as_uri(),
+    ]
     done = subprocess.run(command, capture_output=True, text=True, timeout=90)
     assert done.returncode == 0, done.stderr[-2000:]
     dom = _Dom()

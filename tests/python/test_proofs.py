@@ -41,13 +41,17 @@ def table_5_3():
 
 def not_proven(result: DgpResult, name: str) -> DgpResult:
     """The result with group `name` complete but not proven (as when a solution's box fails)."""
-    groups = tuple(dataclasses.replace(g, proven_complete=False,
-                                       verdict="complete, not proven (1 of 24 not certified: a test)")
-                   if g.name == name else g for g in result.groups)
+    groups = tuple(
+        dataclasses.replace(g, proven_complete=False, verdict="complete, not proven (1 of 24 not certified: a test)")
+        if g.name == name
+        else g
+        for g in result.groups
+    )
     return dataclasses.replace(result, groups=groups)
 
 
 # ---- the Python objects ---------------------------------------------------------------
+
 
 def test_table_5_3_every_group_proven_complete_and_every_real_configuration_certified():
     result = table_5_3()
@@ -69,8 +73,9 @@ def test_a_solve_without_certificates_finds_the_same_equilibria_and_proves_nothi
         assert a.proven_complete and b.complete and not b.proven_complete, b.name
         assert b.verdict == "complete, not proven (certification off)" and b.status == "complete, not proven"
         assert (b.found, b.complex, b.real) == (a.found, a.complex, a.real), b.name
-        np.testing.assert_allclose([c.position for c in b.configurations], [c.position for c in a.configurations],
-                                   atol=1e-9)
+        np.testing.assert_allclose(
+            [c.position for c in b.configurations], [c.position for c in a.configurations], atol=1e-9
+        )
         assert all(c.certified for c in a.configurations) and not any(c.certified for c in b.configurations)
     assert not plain.proven_complete
     with pytest.raises(ValueError, match="certify must be True or False, got 1"):
@@ -114,8 +119,9 @@ def test_result_json_round_trip_keeps_the_certificates():
     assert back.proven_complete
     for a, b in zip(back.groups, result.groups):
         assert (a.proven_complete, a.verdict) == (b.proven_complete, b.verdict)
-        assert [(c.certified, c.real_certified, c.box_radius) for c in a.configurations] == \
-            [(c.certified, c.real_certified, c.box_radius) for c in b.configurations]
+        assert [(c.certified, c.real_certified, c.box_radius) for c in a.configurations] == [
+            (c.certified, c.real_certified, c.box_radius) for c in b.configurations
+        ]
 
 
 def strip_certificates(doc: dict) -> dict:
@@ -136,14 +142,16 @@ def test_old_result_json_without_certificates_still_reads(tmp_path):
     back = DgpResult.from_json(json.dumps(old))
     assert back.complete and not back.proven_complete and len(back.not_proven) == 15
     assert all(g.verdict == "" and g.status == "complete, not proven" for g in back.groups)
-    assert all(not c.certified and not c.real_certified and c.box_radius is None
-               for c in back.configurations(min_flag=-2))
+    assert all(
+        not c.certified and not c.real_certified and c.box_radius is None for c in back.configurations(min_flag=-2)
+    )
     back.write(str(tmp_path / "again"))
     assert "verdict: complete, not proven (no certificates)" in (tmp_path / "again" / "2-12" / "Summary").read_text()
     assert "proven complete: 0 of 15 groups" in (tmp_path / "again" / "Summary").read_text()
 
 
 # ---- dgpsolver solve ------------------------------------------------------------------
+
 
 def test_solve_require_proof_on_table_5_3(tmp_path):
     folder = tmp_path / "out"
@@ -179,8 +187,9 @@ def short_config(tmp_path: Path) -> Path:
 
 def test_solve_require_proof_exits_3_when_a_group_cannot_be_proven(tmp_path):
     config = short_config(tmp_path)
-    code, out, err = run_cli("solve", str(config), "--method", "parameter", "-o", str(tmp_path / "out"), "--quiet",
-                             "--require-proof")
+    code, out, err = run_cli(
+        "solve", str(config), "--method", "parameter", "-o", str(tmp_path / "out"), "--quiet", "--require-proof"
+    )
     assert code == 3
     lines = err.splitlines()
     assert lines[0] == "dgpsolver: --require-proof: 1 of 3 group(s) not proven complete"
@@ -189,8 +198,7 @@ def test_solve_require_proof_exits_3_when_a_group_cannot_be_proven(tmp_path):
     # the files are written all the same
     doc = json.loads((tmp_path / "out" / "result.json").read_text())
     assert doc["proven_complete"] is False
-    assert [(g["name"], g["proven_complete"]) for g in doc["groups"]] == [("1-1", True), ("1-2", True),
-                                                                           ("2-12", False)]
+    assert [(g["name"], g["proven_complete"]) for g in doc["groups"]] == [("1-1", True), ("1-2", True), ("2-12", False)]
     assert "verdict: INCOMPLETE" in (tmp_path / "out" / "2-12" / "Summary").read_text()
     assert "not proven: 2-12" in (tmp_path / "out" / "Summary").read_text()
 
@@ -208,7 +216,8 @@ def test_solve_require_proof_fails_a_complete_group_not_proven_and_changes_nothi
     assert "  2-24  complete, not proven (1 of 24 not certified: a test)" in out0
     assert err1.splitlines() == [
         "dgpsolver: --require-proof: 1 of 15 group(s) not proven complete",
-        "dgpsolver: --require-proof: 2-24: complete, not proven (1 of 24 not certified: a test)"]
+        "dgpsolver: --require-proof: 2-24: complete, not proven (1 of 24 not certified: a test)",
+    ]
     for name in ("Summary", "result.json", "2-24/Summary", "2-24/RealSols"):
         assert (tmp_path / "out0" / name).read_text() == (tmp_path / "out1" / name).read_text()
     # --json: the document on stdout, the lines on stderr
@@ -218,6 +227,7 @@ def test_solve_require_proof_fails_a_complete_group_not_proven_and_changes_nothi
 
 
 # ---- dgpsolver taut -------------------------------------------------------------------
+
 
 def test_taut_require_proof(tmp_path):
     code, out, err = run_cli("taut", str(EXAMPLES / "table_5_3.json"), "--group", "1,3,4", "--require-proof")
@@ -230,20 +240,22 @@ def test_taut_require_proof(tmp_path):
     code, out, err = run_cli("taut", str(EXAMPLES / "table_5_3.json"), "--group", "1,3,4", "--json")
     group = json.loads(out)["groups"][0]
     assert (group["certified"], group["proven_complete"], group["verdict"]) == (156, True, "proven complete")
-    assert all(s["certified"] and s["not_certified"] is None and 0 < s["box_radius"] < 1e-6
-               for s in group["solutions"])
+    assert all(s["certified"] and s["not_certified"] is None and 0 < s["box_radius"] < 1e-6 for s in group["solutions"])
 
 
 def test_taut_require_proof_exits_3_when_not_proven():
     real = solve_taut(read_config(EXAMPLES / "table_5_2.txt").robot)
-    unproven = dataclasses.replace(real, proven_complete=False,
-                                   verdict="complete, not proven (1 of 40 not certified: a test)")
+    unproven = dataclasses.replace(
+        real, proven_complete=False, verdict="complete, not proven (1 of 40 not certified: a test)"
+    )
     with mock.patch("dgpsolver.taut.cli.solve_taut", lambda *a, **k: unproven):
         assert run_cli("taut", str(EXAMPLES / "table_5_2.json"))[0] == 0
         code, out, err = run_cli("taut", str(EXAMPLES / "table_5_2.json"), "--require-proof")
     assert code == 3 and "verdict: complete, not proven (1 of 40 not certified: a test)" in out
-    assert err == ("dgpsolver: --require-proof: group 1,2 is not proven complete:"
-                   " complete, not proven (1 of 40 not certified: a test)\n")
+    assert err == (
+        "dgpsolver: --require-proof: group 1,2 is not proven complete:"
+        " complete, not proven (1 of 40 not certified: a test)\n"
+    )
 
 
 # ---- dgpsolver study ------------------------------------------------------------------
@@ -262,11 +274,21 @@ def test_study_rows_count_the_groups_by_verdict(reference):
     for r in rows:  # a 2-cable robot has one group of two taut cables
         assert (r["groups_proven"], r["groups_unproven"], r["groups_incomplete"]) == (1, 0, 0)
     assert reference.not_proven == 0 and reference.not_proven_samples() == []
-    assert reference.proof_table() == {2: {"robots": 45, "proven complete": 45, "complete, not proven": 0,
-                                           "incomplete": 0, "unknown": 0, "robots proven": 45}}
+    assert reference.proof_table() == {
+        2: {
+            "robots": 45,
+            "proven complete": 45,
+            "complete, not proven": 0,
+            "incomplete": 0,
+            "unknown": 0,
+            "robots proven": 45,
+        }
+    }
     text = reference.text()
-    assert text.splitlines()[-1] == ("  2-2 CDPRs: 45 robots, 45 with every group proven complete; groups: 45 proven"
-                                     " complete, 0 complete but not proven, 0 incomplete")
+    assert text.splitlines()[-1] == (
+        "  2-2 CDPRs: 45 robots, 45 with every group proven complete; groups: 45 proven"
+        " complete, 0 complete but not proven, 0 incomplete"
+    )
 
 
 def test_study_rows_of_a_not_proven_group():
@@ -288,15 +310,29 @@ def not_proven_sample(robot, name):
 
 
 def test_cli_study_require_proof(tmp_path):
-    code, out, err = run_cli("study", str(tmp_path / "s"), "--samples", "3", "--seed", "5", "--sizes", "2",
-                             "--quiet", "--no-plots", "--require-proof")
+    code, out, err = run_cli(
+        "study",
+        str(tmp_path / "s"),
+        "--samples",
+        "3",
+        "--seed",
+        "5",
+        "--sizes",
+        "2",
+        "--quiet",
+        "--no-plots",
+        "--require-proof",
+    )
     assert (code, err) == (0, "")
     assert "Proof of completeness" in out and "45 with every group proven complete" in out
     with open(tmp_path / "s" / "tables.csv", encoding="utf-8") as f:
         proof = [r for r in csv.DictReader(f) if r["table"] == "proof"]
     assert [(r["row"], r["count"], r["total"]) for r in proof] == [
-        ("groups proven complete", "45", "45"), ("groups complete, not proven", "0", "45"),
-        ("groups incomplete", "0", "45"), ("groups unknown", "0", "45")]
+        ("groups proven complete", "45", "45"),
+        ("groups complete, not proven", "0", "45"),
+        ("groups incomplete", "0", "45"),
+        ("groups unknown", "0", "45"),
+    ]
 
 
 def test_study_folder_written_before_certificates_resumes(tmp_path, reference):
@@ -311,16 +347,41 @@ def test_study_folder_written_before_certificates_resumes(tmp_path, reference):
     assert old.proof_table()[2]["unknown"] == 30 and old.proof_table()[2]["proven complete"] == 0
     assert "30 unknown (rows written before certificates)" in old.text()
     # resumed: the new sample gets the columns, the old rows stay unknown
-    code, out, err = run_cli("study", str(folder), "--samples", "3", "--seed", "5", "--sizes", "2", "--quiet",
-                             "--no-plots", "--require-proof")
+    code, out, err = run_cli(
+        "study",
+        str(folder),
+        "--samples",
+        "3",
+        "--seed",
+        "5",
+        "--sizes",
+        "2",
+        "--quiet",
+        "--no-plots",
+        "--require-proof",
+    )
     assert code == 3
-    assert err == ("dgpsolver: --require-proof: 2 of 3 sample(s) have a group not proven complete"
-                   " (30 derived robot(s)): samples 0, 1\n")
+    assert err == (
+        "dgpsolver: --require-proof: 2 of 3 sample(s) have a group not proven complete"
+        " (30 derived robot(s)): samples 0, 1\n"
+    )
     resumed = load_study(str(folder))
     assert resumed.not_proven_samples() == [0, 1]
     assert resumed.table.drop(PROOF_COLUMNS).equals(reference.table.drop(PROOF_COLUMNS))
     # --resolve-unproven solves the old samples again: then every group is proven
-    code, out, err = run_cli("study", str(folder), "--samples", "3", "--seed", "5", "--sizes", "2", "--quiet",
-                             "--no-plots", "--require-proof", "--resolve-unproven")
+    code, out, err = run_cli(
+        "study",
+        str(folder),
+        "--samples",
+        "3",
+        "--seed",
+        "5",
+        "--sizes",
+        "2",
+        "--quiet",
+        "--no-plots",
+        "--require-proof",
+        "--resolve-unproven",
+    )
     assert (code, err) == (0, "")
     assert load_study(str(folder)).table.equals(reference.table)

@@ -67,7 +67,7 @@ def test_lp_step_decreases_the_imaginary_distance_to_first_order():
     for dp_max in (1e-5, 1e-6):
         dp = rs.lp_step(objective, np.zeros((0, len(p))), rs.parameter_bounds(3, p, dp_max))
         assert dp is not None and np.abs(dp).max() <= dp_max * (1 + 1e-12)
-        predicted = float(objective @ dp)                       # (2.34)
+        predicted = float(objective @ dp)  # (2.34)
         assert predicted < 0
         out = rs.newton(3, p + dp, z + j @ dp)
         assert out["converged"].all() and rs.all_distinct(out["z"])
@@ -94,7 +94,7 @@ def test_split_turns_a_merged_pair_into_two_distinct_real_solutions():
     assert len(two) == 2 and rs.pose_distance(two[0], two[1]) > 1e-3
     assert np.all(rs.real_mask(two.astype(complex)))
     others = rs.newton(3, p_new, (z + j @ dp)[[i for i in range(len(z)) if i not in (h, k)]])["z"]
-    poses = np.vstack([others[rs.real_mask(others)], two])[:, :rs.POSE].real
+    poses = np.vstack([others[rs.real_mask(others)], two])[:, : rs.POSE].real
     independent = _real_poses(rs.reduced_robot(3, p_new), seed=2)
     assert len(independent) == real.sum() + 2
     assert _same_sets(poses, independent)
@@ -115,7 +115,7 @@ def test_search_turns_a_pair_real():
     z = state.z
     real = rs.real_mask(z)
     assert real.sum() == before + 2
-    poses = z[real][:, :rs.POSE].real
+    poses = z[real][:, : rs.POSE].real
     assert rs.all_distinct(z[real])
     robot = rs.reduced_robot(2, state.p)
     assert _same_sets(poses, _real_poses(robot, method="general", seed=9))
@@ -134,7 +134,7 @@ def test_no_real_solution_is_lost_across_accepted_steps():
         assert search.real >= real_before
         # the search's real solutions are those of an independent solve of the new robot
         z = state.z
-        poses = z[rs.real_mask(z)][:, :rs.POSE].real
+        poses = z[rs.real_mask(z)][:, : rs.POSE].real
         assert _same_sets(poses, _real_poses(rs.reduced_robot(3, state.p), seed=accepted))
     assert accepted >= 8
 
@@ -168,9 +168,9 @@ def test_newton_does_not_take_a_flat_residual_for_a_solution():
 def test_the_distance_matrix_is_the_pairwise_pose_distance():
     rng = np.random.default_rng(3)
     x = rng.normal(size=(40, rs.POSE)) + 1j * rng.normal(size=(40, rs.POSE))
-    x[5] = x[4] * np.r_[1, 1, 1, -1, -1, -1, -1]      # the same pose with -q
-    x[6] = x[4] + 1e-7                                 # a pose next to it
-    x[7:10] *= 1e4                                     # huge solutions
+    x[5] = x[4] * np.r_[1, 1, 1, -1, -1, -1, -1]  # the same pose with -q
+    x[6] = x[4] + 1e-7  # a pose next to it
+    x[7:10] *= 1e4  # huge solutions
     i, j = np.triu_indices(len(x), 1)
     pairwise = rs.pose_distance(x[i], x[j])
     matrix = rs.pose_distance_matrix(x, x)[i, j]
@@ -178,8 +178,12 @@ def test_the_distance_matrix_is_the_pairwise_pose_distance():
     assert np.allclose(matrix, pairwise, rtol=1e-6, atol=2e-9)
     assert rs.pose_distance_matrix(x, x)[4, 5] < 1e-12 < rs.pose_distance_matrix(x, x)[4, 6] < 1e-6
     absolute = rs.pose_distance_matrix(x, x, relative=False)[i, j]
-    assert np.allclose(absolute, pairwise * (1 + np.maximum(np.linalg.norm(x[i], axis=1), np.linalg.norm(x[j], axis=1))),
-                       rtol=1e-6, atol=1e-4)
+    assert np.allclose(
+        absolute,
+        pairwise * (1 + np.maximum(np.linalg.norm(x[i], axis=1), np.linalg.norm(x[j], axis=1))),
+        rtol=1e-6,
+        atol=1e-4,
+    )
     assert rs.all_distinct(np.delete(x, [5, 6], axis=0)) and not rs.all_distinct(x)
 
 
@@ -188,15 +192,23 @@ def test_a_pool_of_pairs_draws_among_the_shortest_and_keeps_its_pair():
     m, count = 3, 8
     z = np.zeros((2 * count, rs.POSE + m), dtype=complex)
     for j in range(count):
-        z[2 * j, 0] = j + 1j * (j + 1)             # centres far apart, S_h = j + 1
+        z[2 * j, 0] = j + 1j * (j + 1)  # centres far apart, S_h = j + 1
         z[2 * j + 1] = np.conj(z[2 * j])
     pairs = [(2 * j, 2 * j + 1) for j in range(count)]
     rng = np.random.default_rng(0)
-    pairs = [pairs[i] for i in rng.permutation(count)]   # the order of the list must not matter
+    pairs = [pairs[i] for i in rng.permutation(count)]  # the order of the list must not matter
 
     def choose(pool: int, seed: int = 1, iteration: int = 0, key=None, skipped=()) -> int:
-        state = rs.SearchState(m=m, seed=seed, p=[], z_re=[], z_im=[], iteration=iteration, pair_key=key,
-                               skipped=[z[2 * j, :rs.POSE].real.tolist() for j in skipped])
+        state = rs.SearchState(
+            m=m,
+            seed=seed,
+            p=[],
+            z_re=[],
+            z_im=[],
+            iteration=iteration,
+            pair_key=key,
+            skipped=[z[2 * j, : rs.POSE].real.tolist() for j in skipped],
+        )
         h, k = rs.Search(state, rs.SearchOptions(pair_pool=pool))._choose_pair(z, pairs)
         assert k == h + 1
         return h // 2
@@ -222,7 +234,7 @@ def test_the_best_robot_is_the_best_separated_of_those_with_the_most_real_soluti
         z[:, 3] = 1.0
         z[:4, 0] = [0.0, 1.0, 2.0, 2.0 + gap]
         z[4, 0], z[5, 0] = 5 + 1j, 5 - 1j
-        z[4 - (4 - real):4, 1] += 0.5j     # real < 4: the last ones made complex
+        z[4 - (4 - real) : 4, 1] += 0.5j  # real < 4: the last ones made complex
         return z
 
     state = rs.SearchState(m=m, seed=1, p=[0.0], z_re=[], z_im=[], history=[0])
@@ -230,11 +242,11 @@ def test_the_best_robot_is_the_best_separated_of_those_with_the_most_real_soluti
     state.iteration = 3
     run._record(np.array([1.0]), layout(0.01))
     assert (state.best_real, state.best_p, state.best_iteration) == (4, [1.0], 3)
-    assert np.isclose(state.best_separation, 0.01 ** 2)
+    assert np.isclose(state.best_separation, 0.01**2)
     state.iteration = 9
-    run._record(np.array([2.0]), layout(0.2))        # as many, farther apart: kept
+    run._record(np.array([2.0]), layout(0.2))  # as many, farther apart: kept
     assert (state.best_p, state.best_iteration) == ([2.0], 3)
-    run._record(np.array([3.0]), layout(0.1))        # closer: not kept
+    run._record(np.array([3.0]), layout(0.1))  # closer: not kept
     run._record(np.array([4.0]), layout(0.5, real=2))  # fewer real solutions
     assert (state.best_real, state.best_p) == (4, [2.0])
     assert state.p == [4.0]
@@ -244,7 +256,7 @@ def test_a_pool_of_pairs_takes_another_route_to_24_for_two_cables():
     shortest = rs.search(2, 300, seed=1, polish=0)
     pooled = rs.search(2, 300, seed=1, options=rs.SearchOptions(pair_pool=3), polish=0)
     assert shortest.best_real == pooled.best_real == 24
-    assert pooled.history != shortest.history       # the same start, the pairs in another order
+    assert pooled.history != shortest.history  # the same start, the pairs in another order
     assert rs.confirm(2, pooled.best_p).confirmed
 
 
@@ -256,7 +268,7 @@ def test_a_sacrifice_merges_the_closest_real_pair_and_keeps_the_best_robot():
     real = rs.real_mask(state.z)
     assert run._start_sacrifice(state.z, real)
     u, v = state.sacrificing
-    merged = 0.5 * (state.z[u, :rs.POSE].real + _aligned(state.z[u], state.z[v], state.z[v, :rs.POSE].real))
+    merged = 0.5 * (state.z[u, : rs.POSE].real + _aligned(state.z[u], state.z[v], state.z[v, : rs.POSE].real))
     for _ in range(50):
         run.step()
         if state.sacrifices:
@@ -292,7 +304,7 @@ def test_a_start_stops_when_its_best_count_stops_growing():
     assert len(history) - 1 == reached + patience == run.iterations
     # without the rule the same start goes on and its history begins the same way
     longer = rs.search(3, run.iterations + 5, seed=2, options=rs.SearchOptions(patience=0), polish=0)
-    assert longer.history[:len(history)] == history and longer.iterations == run.iterations + 5
+    assert longer.history[: len(history)] == history and longer.iterations == run.iterations + 5
 
 
 def test_a_chain_starts_each_run_from_the_best_robot_before_it(tmp_path):
@@ -347,13 +359,30 @@ def test_cli_passes_the_sacrifice_options_on(monkeypatch):
         pass
 
     monkeypatch.setenv("DGPSOLVER_TRACEBACK", "1")  # main lets the unexpected exception through
+
     def capture(m, budget, seeds, options=None, **kwargs):
         raise Captured(options)
 
     monkeypatch.setattr(search_cli, "search_many", capture)
     with pytest.raises(Captured) as got:
-        main(["search", "--cables", "4", "--sacrifices", "7", "--plateau", "1000", "--pair-pool", "3",
-              "--near-parallel", "50", "--parallel-height", "0.01", "0.2"])
+        main(
+            [
+                "search",
+                "--cables",
+                "4",
+                "--sacrifices",
+                "7",
+                "--plateau",
+                "1000",
+                "--pair-pool",
+                "3",
+                "--near-parallel",
+                "50",
+                "--parallel-height",
+                "0.01",
+                "0.2",
+            ]
+        )
     options = got.value.args[0]
     assert (options.sacrifices, options.plateau, options.pair_pool, options.parallel_samples) == (7, 1000, 3, 50)
     assert options.parallel_height == (0.01, 0.2)
@@ -405,7 +434,7 @@ def test_fragility_counts_the_perturbed_robots():
 def test_near_parallel_start_is_the_best_of_its_draws_and_near_a_parallel_robot():
     opts = rs.SearchOptions(parallel_samples=6)
     state = rs.new_state(4, 11, options=opts)
-    assert state.p == rs.new_state(4, 11, options=opts).p            # reproducible from the seed
+    assert state.p == rs.new_state(4, 11, options=opts).p  # reproducible from the seed
     p = np.array(state.p)
     robot = rs.thesis_frame(4, p)
     # close to a robot whose base anchors are its platform anchors moved rigidly, with equal
@@ -436,13 +465,15 @@ def test_trusted_step_is_shortened_and_none_is_trusted_where_solutions_coincide(
     step = rs.Search._trusted(holder, z, j, dp)
     # same direction, and no solution predicted to move by more than a quarter of its distance
     # to the nearest other one, nor by more than `trust` of its size
-    assert np.allclose(step / np.linalg.norm(step), dp / np.linalg.norm(dp)) and np.linalg.norm(step) < np.linalg.norm(dp)
-    x = z[:, :rs.POSE]
-    move = np.linalg.norm(j[:, :rs.POSE] @ step, axis=1)
+    assert np.allclose(step / np.linalg.norm(step), dp / np.linalg.norm(dp)) and np.linalg.norm(step) < np.linalg.norm(
+        dp
+    )
+    x = z[:, : rs.POSE]
+    move = np.linalg.norm(j[:, : rs.POSE] @ step, axis=1)
     near = rs.pose_distance_matrix(x, x, relative=False) + np.diag([np.inf] * 4)
     assert (move <= 1.000001 * np.minimum(0.3 * (1 + np.linalg.norm(x, axis=1)), 0.25 * near.min(1))).all()
-    z[1] = z[0]                         # a double solution: no step is safe
-    j[:2] = 0.0                         # ... even one predicted not to move it
+    z[1] = z[0]  # a double solution: no step is safe
+    j[:2] = 0.0  # ... even one predicted not to move it
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         assert not rs.Search._trusted(holder, z, j, dp).any()
@@ -480,10 +511,10 @@ def test_the_best_robot_of_a_run_that_left_it_is_solved_again_and_polished():
     p = rs.reduce_robot(read_config(EXAMPLES / "best_3_cables.txt").robot)
     state = rs.new_state(3, 4, p=p)
     state.best_real, state.best_p = 66, list(p)
-    state.p = list(p + 1e-3)                           # the run has moved on
+    state.p = list(p + 1e-3)  # the run has moved on
     found = _best_robot_search(3, 4, state, rs.SearchOptions())
     assert found is not None and found.real == 66 and np.allclose(found.state.p, p)
-    state.best_real = 68                                # a count no solve of it gives
+    state.best_real = 68  # a count no solve of it gives
     assert _best_robot_search(3, 4, state, rs.SearchOptions()) is None
 
 
@@ -495,7 +526,7 @@ def test_fragility_does_not_count_a_solve_with_an_unpaired_complex_solution(monk
     def every_other_misclassified(m, q, method="parameter", seed=1, threads=None):
         z, complete = true_vectors(m, q, method=method, seed=seed, threads=threads)
         calls.append(1)
-        if len(calls) % 2 == 0:         # a complex solution's conjugate made real: 155 + 1 "real"
+        if len(calls) % 2 == 0:  # a complex solution's conjugate made real: 155 + 1 "real"
             k = int(np.flatnonzero(~rs.real_mask(z))[0])
             z = z.copy()
             z[k] = z[k].real

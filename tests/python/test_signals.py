@@ -21,8 +21,11 @@ SIGNALS = [(signal.SIGINT, "interrupted"), (signal.SIGTERM, "terminated")]
 def slow_robot(folder: Path) -> Path:
     """The Table 5.2 robot with G far out: its 2-cable group takes minutes."""
     path = folder / "far_g.txt"
-    path.write_text((EXAMPLES / "table_5_2.txt").read_text()
-                    .replace("Coordinates Point G: 0, 0, 0", "Coordinates Point G: 0, 0, 1e8"))
+    path.write_text(
+        (EXAMPLES / "table_5_2.txt")
+        .read_text()
+        .replace("Coordinates Point G: 0, 0, 0", "Coordinates Point G: 0, 0, 1e8")
+    )
     return path
 
 
@@ -37,14 +40,20 @@ def handles_sigterm(pid: int) -> bool:
     return bool(caught >> (signal.SIGTERM - 1) & 1)
 
 
-def signalled(args: list[str], signum: int, cwd: Path, after: float = 1.0,
-              ready: Callable[[], bool] | None = None) -> tuple[int, str, float]:
+def signalled(
+    args: list[str], signum: int, cwd: Path, after: float = 1.0, ready: Callable[[], bool] | None = None
+) -> tuple[int, str, float]:
     """Run `dgpsolver ARGS`, send `signum` `after` seconds after the command has started (or,
     with `ready`, as soon as ready() holds); (exit code, stderr, seconds from the signal to
     the end)."""
-    proc = subprocess.Popen([sys.executable, "-m", "dgpsolver", *args], cwd=cwd, stdout=subprocess.PIPE,
-                            stderr=subprocess.PIPE, text=True, env={"PYTHONPATH": str(ROOT / "python"),
-                                                                    "PATH": "/usr/bin:/bin"})
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "dgpsolver", *args],
+        cwd=cwd,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        env={"PYTHONPATH": str(ROOT / "python"), "PATH": "/usr/bin:/bin"},
+    )
     started = time.monotonic()
     while not handles_sigterm(proc.pid) and proc.poll() is None and time.monotonic() - started < 30:
         time.sleep(0.02)
@@ -61,8 +70,11 @@ def signalled(args: list[str], signum: int, cwd: Path, after: float = 1.0,
 
 
 def leftovers(folder: Path) -> list[str]:
-    return sorted(str(p.relative_to(folder)) for p in folder.rglob("*")
-                  if ".partial" in p.name or p.name.endswith(".tmp") or ".old" in p.name)
+    return sorted(
+        str(p.relative_to(folder))
+        for p in folder.rglob("*")
+        if ".partial" in p.name or p.name.endswith(".tmp") or ".old" in p.name
+    )
 
 
 @pytest.mark.parametrize("signum,word", SIGNALS)
@@ -80,8 +92,13 @@ def test_solve_interrupted_while_writing_leaves_no_partial_folder(tmp_path, sign
     # folder: the signal comes as soon as that folder exists, however fast the solve was
     def writing() -> bool:
         return any(".partial" in p.name for p in tmp_path.iterdir())
-    code, err, _ = signalled(["solve", str(EXAMPLES / "table_5_4.txt"), "-o", str(tmp_path / "out"), "--plot",
-                              "--quiet"], signum, tmp_path, ready=writing)
+
+    code, err, _ = signalled(
+        ["solve", str(EXAMPLES / "table_5_4.txt"), "-o", str(tmp_path / "out"), "--plot", "--quiet"],
+        signum,
+        tmp_path,
+        ready=writing,
+    )
     assert (code, err) == (128 + signum, f"dgpsolver: {word}\n")
     assert list(tmp_path.iterdir()) == []
 
@@ -94,8 +111,20 @@ def test_igp(tmp_path, signum, word):
 
 @pytest.mark.parametrize("signum,word", SIGNALS)
 def test_search(tmp_path, signum, word):
-    args = ["search", "--cables", "3", "--budget", "100000", "--patience", "0", "--quiet",
-            "--checkpoint", str(tmp_path / "ck"), "-o", str(tmp_path / "out")]
+    args = [
+        "search",
+        "--cables",
+        "3",
+        "--budget",
+        "100000",
+        "--patience",
+        "0",
+        "--quiet",
+        "--checkpoint",
+        str(tmp_path / "ck"),
+        "-o",
+        str(tmp_path / "out"),
+    ]
     code, err, seconds = signalled(args, signum, tmp_path)
     assert (code, err) == (128 + signum, f"dgpsolver: {word}\n") and seconds < 5
     assert not (tmp_path / "out").exists() and leftovers(tmp_path) == []
@@ -103,8 +132,22 @@ def test_search(tmp_path, signum, word):
 
 @pytest.mark.parametrize("signum,word", SIGNALS)
 def test_search_on_several_processes(tmp_path, signum, word):
-    args = ["search", "--cables", "3", "--budget", "100000", "--patience", "0", "--quiet", "--starts", "2",
-            "--workers", "2", "--checkpoint", str(tmp_path / "ck")]
+    args = [
+        "search",
+        "--cables",
+        "3",
+        "--budget",
+        "100000",
+        "--patience",
+        "0",
+        "--quiet",
+        "--starts",
+        "2",
+        "--workers",
+        "2",
+        "--checkpoint",
+        str(tmp_path / "ck"),
+    ]
     code, err, seconds = signalled(args, signum, tmp_path, after=1.5)
     assert (code, err) == (128 + signum, f"dgpsolver: {word}\n") and seconds < 5
     assert leftovers(tmp_path) == []
@@ -113,11 +156,16 @@ def test_search_on_several_processes(tmp_path, signum, word):
 @pytest.mark.parametrize("signum,word", SIGNALS)
 def test_study_keeps_its_samples_and_says_how_to_resume(tmp_path, signum, word):
     folder = tmp_path / "s"
-    code, err, seconds = signalled(["study", str(folder), "--samples", "5000", "--quiet", "--sizes", "2,3"], signum,
-                                   tmp_path, ready=lambda: (folder / "study.json").exists())
+    code, err, seconds = signalled(
+        ["study", str(folder), "--samples", "5000", "--quiet", "--sizes", "2,3"],
+        signum,
+        tmp_path,
+        ready=lambda: (folder / "study.json").exists(),
+    )
     assert code == 128 + signum and seconds < 5, err
-    assert err == (f"dgpsolver: {word}: the completed samples are kept in {folder}, run the same command again"
-                   " to resume\n")
+    assert err == (
+        f"dgpsolver: {word}: the completed samples are kept in {folder}, run the same command again to resume\n"
+    )
     assert (folder / "study.json").exists() and leftovers(tmp_path) == []
 
 
@@ -152,9 +200,14 @@ def test_a_signal_during_the_imports_gives_the_usual_line(tmp_path, signum, word
     script.write_text(CONSOLE_SCRIPT)
     command = ["-m", "dgpsolver"] if how == "-m" else [str(script)]
     out_dir = tmp_path / "out"
-    proc = subprocess.Popen([sys.executable, *command, "solve", str(EXAMPLES / "table_5_2.txt"), "-o", str(out_dir)],
-                            cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-                            env={"PYTHONPATH": str(ROOT / "python"), "PATH": "/usr/bin:/bin"})
+    proc = subprocess.Popen(
+        [sys.executable, *command, "solve", str(EXAMPLES / "table_5_2.txt"), "-o", str(out_dir)],
+        cwd=tmp_path,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        env={"PYTHONPATH": str(ROOT / "python"), "PATH": "/usr/bin:/bin"},
+    )
     started = time.monotonic()
     while not handles_sigterm(proc.pid) and proc.poll() is None and time.monotonic() - started < 30:
         pass
@@ -171,10 +224,17 @@ def test_a_signal_during_the_imports_gives_the_usual_line(tmp_path, signum, word
 
 def test_the_handlers_of_the_start_are_the_programs_only():
     # a program that imports the package keeps Python's own handlers
-    code = ("import signal, dgpsolver; print(signal.getsignal(signal.SIGINT) is signal.default_int_handler,"
-            " signal.getsignal(signal.SIGTERM) is signal.SIG_DFL)")
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True,
-                         env={"PYTHONPATH": str(ROOT / "python"), "PATH": "/usr/bin:/bin"}).stdout
+    code = (
+        "import signal, dgpsolver; print(signal.getsignal(signal.SIGINT) is signal.default_int_handler,"
+        " signal.getsignal(signal.SIGTERM) is signal.SIG_DFL)"
+    )
+    out = subprocess.run(
+        [sys.executable, "-c", code],
+        capture_output=True,
+        text=True,
+        check=True,
+        env={"PYTHONPATH": str(ROOT / "python"), "PATH": "/usr/bin:/bin"},
+    ).stdout
     assert out == "True True\n"
 
 
@@ -212,6 +272,7 @@ def test_a_signal_while_the_engine_thread_starts_is_raised_after_the_start(monke
 
 def test_raise_unless_held_raises_at_once_outside_a_held_block():
     from dgpsolver import engine
+
     with pytest.raises(KeyboardInterrupt):
         engine.raise_unless_held(KeyboardInterrupt())
     with pytest.raises(KeyboardInterrupt):
@@ -244,15 +305,22 @@ def test_the_engine_has_looked_at_numpy_once_the_package_is_imported():
     # the engine's first numpy array runs numpy's Python code (its version, its array API):
     # a signal's KeyboardInterrupt in there made the engine panic with a traceback. Done by
     # the import, where the program's start-up handlers end it cleanly.
-    code = ("import sys, numpy as np, dgpsolver\n"
-            "from dgpsolver import _core\n"
-            "calls = []\n"
-            "sys.setprofile(lambda frame, event, arg:"
-            " calls.append(frame.f_code.co_filename) if event == 'call' else None)\n"
-            "_core.validate_robot(np.array([[0.0, 0, 1]]), np.zeros((1, 3)), np.zeros(3), np.array([0.0, 0, 1]),"
-            " np.array([1.0]))\n"
-            "sys.setprofile(None)\n"
-            "print(calls)\n")
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True,
-                         env={"PYTHONPATH": str(ROOT / "python"), "PATH": "/usr/bin:/bin"}).stdout
+    code = (
+        "import sys, numpy as np, dgpsolver\n"
+        "from dgpsolver import _core\n"
+        "calls = []\n"
+        "sys.setprofile(lambda frame, event, arg:"
+        " calls.append(frame.f_code.co_filename) if event == 'call' else None)\n"
+        "_core.validate_robot(np.array([[0.0, 0, 1]]), np.zeros((1, 3)), np.zeros(3), np.array([0.0, 0, 1]),"
+        " np.array([1.0]))\n"
+        "sys.setprofile(None)\n"
+        "print(calls)\n"
+    )
+    out = subprocess.run(
+        [sys.executable, "-c", code],
+        capture_output=True,
+        text=True,
+        check=True,
+        env={"PYTHONPATH": str(ROOT / "python"), "PATH": "/usr/bin:/bin"},
+    ).stdout
     assert out == "[]\n"

@@ -110,8 +110,12 @@ def test_result_json_parses_back(cli_run, dgp_solved, name):
                 np.testing.assert_array_equal(ca.rotation, cb.rotation)
                 np.testing.assert_array_equal(ca.quaternion, cb.quaternion)
     grp = doc["groups"][-1]
-    assert grp["counts"] == {"real": result.groups[-1].real, "admissible": result.groups[-1].admissible,
-                             "nonnegative": result.groups[-1].nonnegative, "feasible": result.groups[-1].feasible}
+    assert grp["counts"] == {
+        "real": result.groups[-1].real,
+        "admissible": result.groups[-1].admissible,
+        "nonnegative": result.groups[-1].nonnegative,
+        "feasible": result.groups[-1].feasible,
+    }
 
 
 def test_summary_files(cli_run):
@@ -129,8 +133,7 @@ def test_summary_files(cli_run):
 
 def test_incomplete_solve_says_so(tmp_path):
     # Three steps per path cannot reach the robot: every file and the exit code must say so.
-    text = (EXAMPLES / "table_5_2.txt").read_text() \
-        .replace("CONFIG\n", "CONFIG\nMaxNumberSteps: 3;\n")
+    text = (EXAMPLES / "table_5_2.txt").read_text().replace("CONFIG\n", "CONFIG\nMaxNumberSteps: 3;\n")
     config = tmp_path / "short.txt"
     config.write_text(text)
     out = io.StringIO()
@@ -147,14 +150,19 @@ def test_incomplete_solve_says_so(tmp_path):
 def test_table_on_stdout(cli_run, thesis, name):
     _, out, _ = cli_run(name)
     confs = thesis[name]["solutions"]
-    assert out.startswith(f"admissible configurations with nonnegative tensions: {len(confs)}"
-                          f" ({sum(c['stable'] for c in confs)} stable, Hr >)\n")
+    assert out.startswith(
+        f"admissible configurations with nonnegative tensions: {len(confs)}"
+        f" ({sum(c['stable'] for c in confs)} stable, Hr >)\n"
+    )
     rows = out.split("\n\n")[0].splitlines()[2:]
     assert len(rows) == len(confs)
     for ref in confs:
         # the row with this G, within printed rounding, has the thesis' stability verdict
-        row = next(r.split() for r in rows if abs(float(r.split()[2]) - ref["G"][0]) < 6e-4
-                   and abs(float(r.split()[4]) - ref["G"][2]) < 6e-4)
+        row = next(
+            r.split()
+            for r in rows
+            if abs(float(r.split()[2]) - ref["G"][0]) < 6e-4 and abs(float(r.split()[4]) - ref["G"][2]) < 6e-4
+        )
         assert row[-1] == (">" if ref["stable"] else "<>")
         assert row[5] == "1"  # e0
     assert "counts per number of taut cables" in out
@@ -191,15 +199,18 @@ def test_group_sizes_option(tmp_path, capsys, monkeypatch):
     assert "admissible configurations with nonnegative tensions: 3 (1 stable, Hr >)" in capsys.readouterr().out
 
 
-@pytest.mark.parametrize("args,message", [
-    (["--groups", "2,x"], "--groups: 'x' is not a group size"),
-    (["--groups", "5"], "cable group size 5: the robot has 2 cables"),
-    (["--method", "newton"], "invalid choice: 'newton'"),
-    (["--threads", "0"], "threads is 0"),
-    (["--plot"], "--plot needs an output folder"),
-    (["-o", "{tmp}/missing/Results"], "the parent folder"),
-    (["-o", "{tmp}/exists"], "the output folder exists"),
-])
+@pytest.mark.parametrize(
+    "args,message",
+    [
+        (["--groups", "2,x"], "--groups: 'x' is not a group size"),
+        (["--groups", "5"], "cable group size 5: the robot has 2 cables"),
+        (["--method", "newton"], "invalid choice: 'newton'"),
+        (["--threads", "0"], "threads is 0"),
+        (["--plot"], "--plot needs an output folder"),
+        (["-o", "{tmp}/missing/Results"], "the parent folder"),
+        (["-o", "{tmp}/exists"], "the output folder exists"),
+    ],
+)
 def test_bad_arguments_exit_2(tmp_path, capsys, args, message):
     (tmp_path / "exists").mkdir()
     (tmp_path / "exists" / "keep").write_text("mine")
@@ -266,7 +277,9 @@ def test_progress_lines_only_for_long_runs(monkeypatch):
     bar(1, 3, "2-12")
     bar(3, 3, None)
     assert stream.getvalue().splitlines() == [
-        "dgpsolver: 1/3 groups done, solving 2-12, 60 s", "dgpsolver: 3/3 groups done, 60 s"]
+        "dgpsolver: 1/3 groups done, solving 2-12, 60 s",
+        "dgpsolver: 3/3 groups done, 60 s",
+    ]
 
 
 def test_paths_progress_of_one_long_call(monkeypatch):

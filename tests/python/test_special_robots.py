@@ -21,7 +21,9 @@ import singular_peer  # noqa: E402
 
 SPECIAL = EXAMPLES / "special"
 
-needs_singular = pytest.mark.skipif(shutil.which("Singular") is None, reason="Singular (scripts/install.sh installs it)")
+needs_singular = pytest.mark.skipif(
+    shutil.which("Singular") is None, reason="Singular (scripts/install.sh installs it)"
+)
 
 
 def group_of(result, name):
@@ -30,18 +32,25 @@ def group_of(result, name):
 
 def rotation(q: np.ndarray) -> np.ndarray:
     q0, q1, q2, q3 = q / np.linalg.norm(q)
-    return np.array([[q0 * q0 + q1 * q1 - q2 * q2 - q3 * q3, 2 * (q1 * q2 - q0 * q3), 2 * (q1 * q3 + q0 * q2)],
-                     [2 * (q1 * q2 + q0 * q3), q0 * q0 - q1 * q1 + q2 * q2 - q3 * q3, 2 * (q2 * q3 - q0 * q1)],
-                     [2 * (q1 * q3 - q0 * q2), 2 * (q2 * q3 + q0 * q1), q0 * q0 - q1 * q1 - q2 * q2 + q3 * q3]])
+    return np.array(
+        [
+            [q0 * q0 + q1 * q1 - q2 * q2 - q3 * q3, 2 * (q1 * q2 - q0 * q3), 2 * (q1 * q3 + q0 * q2)],
+            [2 * (q1 * q2 + q0 * q3), q0 * q0 - q1 * q1 + q2 * q2 - q3 * q3, 2 * (q2 * q3 - q0 * q1)],
+            [2 * (q1 * q3 - q0 * q2), 2 * (q2 * q3 + q0 * q1), q0 * q0 - q1 * q1 - q2 * q2 + q3 * q3],
+        ]
+    )
 
 
 @needs_singular
-@pytest.mark.parametrize("example, name, proven", [
-    ("square_frame.txt", "3-123", True),
-    ("square_frame.txt", "4-1234", False),
-    ("square_equal_lengths.txt", "3-123", True),
-    ("mirror_triangle.txt", "3-123", False),
-])
+@pytest.mark.parametrize(
+    "example, name, proven",
+    [
+        ("square_frame.txt", "3-123", True),
+        ("square_frame.txt", "4-1234", False),
+        ("square_equal_lengths.txt", "3-123", True),
+        ("mirror_triangle.txt", "3-123", False),
+    ],
+)
 def test_isolated_solutions_with_multiplicity_are_singulars_count(example, name, proven):
     robot = read_config(SPECIAL / example).robot
     cables = [int(c) - 1 for c in name.split("-")[1]]

@@ -21,8 +21,15 @@ from conftest import solve_once, thesis_robot
 from dgpsolver import Robot
 from dgpsolver.cli import main
 from dgpsolver.study import (
-    HexagonSampler, StudyFolder, in_hexagon_support, load_study, run_study, sample_rng, share_interval,
-    solve_sample, sub_robot,
+    HexagonSampler,
+    StudyFolder,
+    in_hexagon_support,
+    load_study,
+    run_study,
+    sample_rng,
+    share_interval,
+    solve_sample,
+    sub_robot,
 )
 from dgpsolver.study.derived import derived_robots
 
@@ -35,10 +42,12 @@ def stop_after(count: int):
     def progress(done, total, rate, left):
         if done >= count:
             raise Stop()
+
     return progress
 
 
 # ---- sampler ----------------------------------------------------------------------------
+
 
 def test_sampler_draws_inside_the_cubes_of_section_5_2():
     sampler = HexagonSampler()
@@ -80,14 +89,19 @@ def test_the_thesis_robots_lie_in_the_sampler_support(thesis, name):
 
 # ---- the derived robots against direct solves --------------------------------------------
 
+
 def direct_counts(robot: Robot) -> dict:
     """The counts of a derived robot, by solving it as a robot of its own."""
     result = solve_once(robot)
     confs = [c for g in result.groups for c in g.configurations]
     feasible = [c for c in confs if c.flag == 1]
-    out = {"real": len(confs), "admissible": sum(c.flag >= -1 for c in confs),
-           "nonnegative": sum(c.flag >= 0 for c in confs), "feasible": len(feasible),
-           "complete": result.complete}
+    out = {
+        "real": len(confs),
+        "admissible": sum(c.flag >= -1 for c in confs),
+        "nonnegative": sum(c.flag >= 0 for c in confs),
+        "feasible": len(feasible),
+        "complete": result.complete,
+    }
     for m in range(1, 7):
         out[f"feasible_{m}"] = sum(len(c.group) == m for c in feasible)
     return out
@@ -189,8 +203,13 @@ def test_resolving_incomplete_samples_solves_exactly_them_again(tmp_path, refere
     pq.write_table(pa.Table.from_pylist(rows, schema=SCHEMA), part)
     assert not run_study(folder, workers=1, **SMALL).table.equals(reference.table)  # kept as stored
     solved = []
-    result = run_study(folder, workers=1, resolve_incomplete=True,
-                       progress=lambda done, total, rate, left: solved.append(done), **SMALL)
+    result = run_study(
+        folder,
+        workers=1,
+        resolve_incomplete=True,
+        progress=lambda done, total, rate, left: solved.append(done),
+        **SMALL,
+    )
     assert solved == [6]  # one sample solved, and all six done
     assert result.table.equals(reference.table)
     assert store.forget_incomplete() == []
@@ -214,9 +233,12 @@ def test_a_study_extends_and_its_first_samples_stay_the_same(tmp_path, reference
 
 def test_dask_cluster_losing_a_worker_gives_the_same_table(tmp_path, reference):
     distributed = pytest.importorskip("distributed")
-    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, host="127.0.0.1", processes=True,
-                                  dashboard_address=None, silence_logs=50) as cluster, \
-            distributed.Client(cluster) as client:
+    with (
+        distributed.LocalCluster(
+            n_workers=2, threads_per_worker=1, host="127.0.0.1", processes=True, dashboard_address=None, silence_logs=50
+        ) as cluster,
+        distributed.Client(cluster) as client,
+    ):
         pids = client.run(os.getpid)
         killed = []
 
@@ -233,6 +255,7 @@ def test_dask_cluster_losing_a_worker_gives_the_same_table(tmp_path, reference):
 
 
 # ---- tables -------------------------------------------------------------------------------
+
 
 def test_share_interval_is_wilsons_for_independent_draws_and_wider_for_clusters():
     # 300 successes in 1000 independent draws: Wilson's interval is [0.2724, 0.3292]
@@ -253,13 +276,13 @@ def test_thesis_z_score_counts_both_studies_sampling_errors():
     # the thesis' share at the edge of our 95 % interval, both from 500 samples: the
     # difference is 1.96 of our standard errors and sqrt(2) of ours of the difference
     edge = Share(150, 500, 30.0, 26.0, 34.0, thesis_count=170, thesis_total=500, samples=500)
-    assert edge.thesis_in_interval and abs(edge.thesis_z + 1.959964 / 2 ** 0.5) < 1e-6
+    assert edge.thesis_in_interval and abs(edge.thesis_z + 1.959964 / 2**0.5) < 1e-6
     # the same share from 20 times more samples: a 4.47 times narrower interval excludes it,
     # but the thesis' own error keeps the z-score within sqrt(21 / 2) of it
     narrow = Share(3000, 10000, 30.0, 29.105, 30.895, thesis_count=170, thesis_total=500, samples=10000)
     assert not narrow.thesis_in_interval
     se = (30.895 - 29.105) / (2 * 1.959964)
-    assert abs(narrow.thesis_z - (30.0 - 34.0) / (se * 21 ** 0.5)) < 1e-6
+    assert abs(narrow.thesis_z - (30.0 - 34.0) / (se * 21**0.5)) < 1e-6
     assert -1.96 < narrow.thesis_z < 0
 
 
@@ -290,6 +313,7 @@ def test_thesis_table_5_6_five_cable_denominator():
 
 # ---- command line -----------------------------------------------------------------------
 
+
 def run_cli(*args):
     out, err = io.StringIO(), io.StringIO()
     with redirect_stdout(out), redirect_stderr(err):
@@ -298,8 +322,9 @@ def run_cli(*args):
 
 
 def test_cli_study_writes_rows_and_tables(tmp_path, reference):
-    code, out, err = run_cli("study", str(tmp_path / "s"), "--samples", "2", "--seed", "5", "--sizes", "2",
-                             "--quiet", "--no-plots")
+    code, out, err = run_cli(
+        "study", str(tmp_path / "s"), "--samples", "2", "--seed", "5", "--sizes", "2", "--quiet", "--no-plots"
+    )
     assert code == 0, err
     assert "2-2 CDPRs: 30 robots" in out and err == ""
     assert pq.read_table(tmp_path / "s" / "results.parquet").equals(load_study(reference.folder, 2).table)
@@ -309,11 +334,14 @@ def test_cli_study_writes_rows_and_tables(tmp_path, reference):
     assert code == 2 and "study.json" in err and err.count("\n") == 1
 
 
-@pytest.mark.parametrize("args, message", [
-    (["--sizes", "2,x"], "--sizes"),
-    (["--sizes", "7"], "between 1 and 6"),
-    (["--samples", "0"], "samples must be a positive integer"),
-])
+@pytest.mark.parametrize(
+    "args, message",
+    [
+        (["--sizes", "2,x"], "--sizes"),
+        (["--sizes", "7"], "between 1 and 6"),
+        (["--samples", "0"], "samples must be a positive integer"),
+    ],
+)
 def test_cli_study_bad_options(tmp_path, args, message):
     code, out, err = run_cli("study", str(tmp_path / "s"), "--quiet", *args)
     assert code == 2 and message in err and err.count("\n") == 1
@@ -335,8 +363,10 @@ def test_progress_bar_shows_the_rate_and_the_time_left():
     bar(10, 500, 0.25, 1960.0)
     bar(500, 500, 0.25, 0.0)
     lines = stream.getvalue().splitlines()
-    assert lines == ["dgpsolver study: 10/500 samples, 0.25 samples/s, 32 min 40 s left",
-                     "dgpsolver study: 500/500 samples, 0.25 samples/s, 0 s left"]
+    assert lines == [
+        "dgpsolver study: 10/500 samples, 0.25 samples/s, 32 min 40 s left",
+        "dgpsolver study: 500/500 samples, 0.25 samples/s, 0 s left",
+    ]
 
 
 def test_cli_study_ctrl_c_keeps_the_samples_and_says_how_to_resume(tmp_path, monkeypatch):

@@ -17,9 +17,11 @@ def matches(sols, conf: dict) -> list[int]:
     e_tol = np.maximum(POSE_TOL, POSE_TOL * np.abs(e_ref))  # relative for large values
     found = []
     for k in range(len(real)):
-        if (np.all(np.abs(real.position[k] - conf["G"]) <= POSE_TOL)
-                and np.all(np.abs(real.rodrigues[k] - e_ref) <= e_tol)
-                and np.all(np.abs(real.tensions[k] - conf["tension"]) <= TENSION_TOL)):
+        if (
+            np.all(np.abs(real.position[k] - conf["G"]) <= POSE_TOL)
+            and np.all(np.abs(real.rodrigues[k] - e_ref) <= e_tol)
+            and np.all(np.abs(real.tensions[k] - conf["tension"]) <= TENSION_TOL)
+        ):
             found.append(k)
     return found
 

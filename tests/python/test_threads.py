@@ -12,8 +12,17 @@ from dgpsolver.taut.solver import _FIELDS
 
 
 def assert_identical(r1, r2):
-    for name in ("group", "expected", "found", "expected_zero_tension", "found_zero_tension",
-                 "complete", "paths_tracked", "rounds", "used_general"):
+    for name in (
+        "group",
+        "expected",
+        "found",
+        "expected_zero_tension",
+        "found_zero_tension",
+        "complete",
+        "paths_tracked",
+        "rounds",
+        "used_general",
+    ):
         assert getattr(r1, name) == getattr(r2, name), name
     for part in ("solutions", "zero_tension"):
         for field in _FIELDS:

@@ -23,16 +23,24 @@ def far_g(folder):
     """Table 5.2's robot with G 1e8 times the robot's size away: its group of two cables takes
     minutes."""
     path = folder / "far_g.txt"
-    path.write_text((EXAMPLES / "table_5_2.txt").read_text()
-                    .replace("Coordinates Point G: 0, 0, 0", "Coordinates Point G: 0, 0, 1e8"))
+    path.write_text(
+        (EXAMPLES / "table_5_2.txt")
+        .read_text()
+        .replace("Coordinates Point G: 0, 0, 0", "Coordinates Point G: 0, 0, 1e8")
+    )
     return path
 
 
 def test_a_long_group_is_stopped_at_the_time_limit(tmp_path):
     robot = far_g(tmp_path)
     started = time.monotonic()
-    proc = subprocess.run([sys.executable, "-m", "dgpsolver", "solve", str(robot), "-o", str(tmp_path / "out"),
-                           "--time-limit", "2"], capture_output=True, text=True, cwd=ROOT, timeout=60)
+    proc = subprocess.run(
+        [sys.executable, "-m", "dgpsolver", "solve", str(robot), "-o", str(tmp_path / "out"), "--time-limit", "2"],
+        capture_output=True,
+        text=True,
+        cwd=ROOT,
+        timeout=60,
+    )
     assert proc.returncode == 3 and time.monotonic() - started < 10, proc.stderr
     assert "INCOMPLETE: 1 group(s) short of the expected solutions: 2-12 (0 of 24)" in proc.stdout
     assert "time limit reached: 1 group(s) not solved: 2-12 (--time-limit 2 s)" in proc.stdout

@@ -22,8 +22,9 @@ from conftest import EXAMPLES
 
 def bar(b: float = 0.2, c: float = 0.3, rho: float = 1.2) -> Robot:
     """A bar on two cables in the plane y = 0, z along the load, G below the anchors' line."""
-    return Robot(a=[[-1, 0, 0], [1, 0, 0]], b=[[-b, 0, -c], [b, 0, -c]], g=[0, 0, 0], load=[0, 0, 10],
-                 lengths=[rho, rho])
+    return Robot(
+        a=[[-1, 0, 0], [1, 0, 0]], b=[[-b, 0, -c], [b, 0, -c]], g=[0, 0, 0], load=[0, 0, 10], lengths=[rho, rho]
+    )
 
 
 def slack_length(b: float, c: float, rho2: float) -> float:
@@ -92,16 +93,20 @@ def test_same_result_with_one_and_two_threads():
 
 # ---- trajectory files ------------------------------------------------------------------
 
-@pytest.mark.parametrize("text, line, words", [
-    ("t,rho_1,rho_2\n0,1,1\n0,1.1,1\n", 3, "does not increase"),
-    ("t,rho_1,rho_2\n0,1,1\n1,1.1\n", 3, "2 columns"),
-    ("t,rho_1,rho_2\n0,1,1\n1,nan,1\n", 3, "rho_1 is nan"),
-    ("t,rho_1,rho_2\n0,1,1\n1,1,-2\n", 3, "rho_2 is -2"),
-    ("t,rho_1,rho_2\n# a comment\n0,1,1\n1,1,0\n", 4, "rho_2 is 0"),
-    ("t,rho_1,rho_2\n0,1,1\ninf,1,1\n", 3, "not a finite number"),
-    ("t,rho_1,rho_2\n0,1,x\n", 2, "not a number"),
-    ("time,l1,l2\n0,1,1\n", 1, "header"),
-])
+
+@pytest.mark.parametrize(
+    "text, line, words",
+    [
+        ("t,rho_1,rho_2\n0,1,1\n0,1.1,1\n", 3, "does not increase"),
+        ("t,rho_1,rho_2\n0,1,1\n1,1.1\n", 3, "2 columns"),
+        ("t,rho_1,rho_2\n0,1,1\n1,nan,1\n", 3, "rho_1 is nan"),
+        ("t,rho_1,rho_2\n0,1,1\n1,1,-2\n", 3, "rho_2 is -2"),
+        ("t,rho_1,rho_2\n# a comment\n0,1,1\n1,1,0\n", 4, "rho_2 is 0"),
+        ("t,rho_1,rho_2\n0,1,1\ninf,1,1\n", 3, "not a finite number"),
+        ("t,rho_1,rho_2\n0,1,x\n", 2, "not a number"),
+        ("time,l1,l2\n0,1,1\n", 1, "header"),
+    ],
+)
 def test_bad_trajectory_lines(text, line, words):
     with pytest.raises(ValueError) as err:
         parse_trajectory(text, "traj.csv", cables=2)
@@ -146,9 +151,9 @@ def test_cli_writes_the_folder(config, tmp_path, capsys):
     assert sorted(os.listdir(out)) == ["events.csv", "timeline.csv", "track.json"]
     timeline = (out / "timeline.csv").read_text().splitlines()
     assert timeline[0] == "t,x,y,z,q0,q1,q2,q3,tau_1,tau_2,taut,margin,event,other_stable,before_jump"
-    assert len(timeline) == 1 + 5 + 1                 # samples and the slack event
+    assert len(timeline) == 1 + 5 + 1  # samples and the slack event
     assert timeline[1].split(",")[-3:] == ["start", "0", ""]
-    assert timeline[-1].split(",")[-3:] == ["end", "0", ""] and ',2,' in timeline[-1]  # taut: cable 2 alone
+    assert timeline[-1].split(",")[-3:] == ["end", "0", ""] and ",2," in timeline[-1]  # taut: cable 2 alone
     doc = json.loads((out / "track.json").read_text())
     assert doc["format"] == "dgpsolver-track" and [e["kind"] for e in doc["events"]] == ["start", "slack", "end"]
     assert doc["events"][1]["cable"] == 1
@@ -163,13 +168,16 @@ def test_cli_short_form_and_json(config, capsys):
     assert doc["rows"][-1]["taut"] == [2]
 
 
-@pytest.mark.parametrize("text, where", [
-    ("t,rho_1,rho_2\n0,1.2,1.2\n0,1.3,1.2\n", ":3: "),
-    ("t,rho_1,rho_2\n0,1.2,1.2\n1,1.3\n", ":3: "),
-    ("t,rho_1,rho_2\n0,1.2,1.2\n1,1.3,inf\n", ":3: "),
-    ("t,rho_1,rho_2\n0,1.2,1.2\n1,0,1.2\n", ":3: "),
-    ("", ": empty"),
-])
+@pytest.mark.parametrize(
+    "text, where",
+    [
+        ("t,rho_1,rho_2\n0,1.2,1.2\n0,1.3,1.2\n", ":3: "),
+        ("t,rho_1,rho_2\n0,1.2,1.2\n1,1.3\n", ":3: "),
+        ("t,rho_1,rho_2\n0,1.2,1.2\n1,1.3,inf\n", ":3: "),
+        ("t,rho_1,rho_2\n0,1.2,1.2\n1,0,1.2\n", ":3: "),
+        ("", ": empty"),
+    ],
+)
 def test_cli_bad_trajectory(config, tmp_path, capsys, text, where):
     traj = tmp_path / "traj.csv"
     traj.write_text(text)
@@ -216,7 +224,7 @@ def test_jump_lands_where_an_independent_constrained_minimisation_goes():
     # the fold is a fold: the margin of the branch falls to zero just before it
     before = landing - 1
     assert result.t[before] < jump.t and 0 < result.margin[before] < 0.5 * result.margin[0]
-    assert np.all(np.diff(result.margin[before - 3:before + 1]) < 0)
+    assert np.all(np.diff(result.margin[before - 3 : before + 1]) < 0)
     r0 = Rotation.from_quat(np.roll(fold.quaternion, -1))  # scipy: scalar last
     b = robot.b - robot.g
 
@@ -235,13 +243,20 @@ def test_jump_lands_where_an_independent_constrained_minimisation_goes():
     # slope at the degenerate fold point is below its stopping test and it stays there
     for eps in (1e-2, 3e-2):
         y0 = np.concatenate([fold.position + eps * scale * fold.direction[:3], eps * fold.direction[3:]])
-        found = minimize(energy, y0, method="SLSQP", constraints=[{"type": "ineq", "fun": slack}],
-                         options={"ftol": 1e-15, "maxiter": 2000})
+        found = minimize(
+            energy,
+            y0,
+            method="SLSQP",
+            constraints=[{"type": "ineq", "fun": slack}],
+            options={"ftol": 1e-15, "maxiter": 2000},
+        )
         assert found.success, found.message
         x, r = pose(found.x)
         assert np.max(np.abs(x - result.positions[landing])) < 1e-5 * scale
         q = np.roll(r.as_quat(), 1)
-        assert min(np.max(np.abs(q - result.quaternions[landing])), np.max(np.abs(q + result.quaternions[landing]))) < 1e-4
+        assert (
+            min(np.max(np.abs(q - result.quaternions[landing])), np.max(np.abs(q + result.quaternions[landing]))) < 1e-4
+        )
     # a real jump: far from where it left
     assert np.linalg.norm(result.positions[landing] - fold.position) > 0.1 * scale
     # the cables left taut at the minimum are the landing's taut set
@@ -275,7 +290,14 @@ def test_jump_lands_where_an_independent_constrained_minimisation_goes():
 def test_cli_plots(config, tmp_path):
     out = tmp_path / "out"
     assert main(["track", str(config), "--to", "3,1.2", "--steps", "6", "-o", str(out), "--plot"]) == 0
-    assert sorted(os.listdir(out)) == ["events.csv", "timeline.csv", "timeline.png", "track.gif", "track.html", "track.json"]
+    assert sorted(os.listdir(out)) == [
+        "events.csv",
+        "timeline.csv",
+        "timeline.png",
+        "track.gif",
+        "track.html",
+        "track.json",
+    ]
     assert main(["track", str(config), "--to", "3,1.2", "--plot"]) == 2
 
 
@@ -292,6 +314,19 @@ def test_start_from_a_chosen_configuration(tmp_path, capsys):
         assert np.max(np.abs(result.positions[0] - confs[i].position)) < 1e-9
     with pytest.raises(ValueError, match="not stable and feasible"):
         dgpsolver.track(robot, path, start=unstable[0])
-    assert main(["track", str(EXAMPLES / "table_5_3.txt"), "--to", "15,15.5,11.3,13", "--steps", "1",
-                 "--start", str(unstable[0] + 1)]) == 2
+    assert (
+        main(
+            [
+                "track",
+                str(EXAMPLES / "table_5_3.txt"),
+                "--to",
+                "15,15.5,11.3,13",
+                "--steps",
+                "1",
+                "--start",
+                str(unstable[0] + 1),
+            ]
+        )
+        == 2
+    )
     assert "not stable and feasible" in capsys.readouterr().err

@@ -40,8 +40,11 @@ def test_the_margin_is_the_smallest_eigenvalue_of_a_full_solve():
     for k in (0, 4):
         row = int(result.samples[k])
         at = Robot(a=robot.a, b=robot.b, g=robot.g, load=robot.load, lengths=path.lengths[k])
-        same = [c for c in dgpsolver.solve(at).configurations(min_flag=1)
-                if c.group == (0, 1, 2) and np.max(np.abs(c.position - result.positions[row])) < 1e-8 * 15]
+        same = [
+            c
+            for c in dgpsolver.solve(at).configurations(min_flag=1)
+            if c.group == (0, 1, 2) and np.max(np.abs(c.position - result.positions[row])) < 1e-8 * 15
+        ]
         assert len(same) == 1
         assert abs(min(same[0].hessian_eigenvalues) - result.margin[row]) <= 1e-7 * abs(result.margin[row])
 

@@ -17,8 +17,13 @@ SCALES = [1e-150, 1e-75, 1e-20, 1e20, 1e75, 1e150]
 
 
 def scaled(robot: Robot, length: float = 1.0, force: float = 1.0) -> Robot:
-    return Robot(a=robot.a * length, b=robot.b * length, g=robot.g * length, load=robot.load * force,
-                 lengths=robot.lengths * length)
+    return Robot(
+        a=robot.a * length,
+        b=robot.b * length,
+        g=robot.g * length,
+        load=robot.load * force,
+        lengths=robot.lengths * length,
+    )
 
 
 def assert_same_result(reference, result, length: float, force: float) -> None:
@@ -32,7 +37,9 @@ def assert_same_result(reference, result, length: float, force: float) -> None:
         for c, d in zip(ref.configurations, got.configurations):
             assert np.all(np.isfinite(d.position)) and np.all(np.isfinite(d.tensions))
             np.testing.assert_allclose(d.position / length, c.position, rtol=0, atol=1e-9 * size)
-            np.testing.assert_allclose(d.tensions / force, c.tensions, rtol=0, atol=1e-9 * load * (1 + np.abs(c.tensions).max() / load))
+            np.testing.assert_allclose(
+                d.tensions / force, c.tensions, rtol=0, atol=1e-9 * load * (1 + np.abs(c.tensions).max() / load)
+            )
             if c.rotation is not None:
                 np.testing.assert_allclose(d.rotation, c.rotation, rtol=0, atol=1e-9)
                 np.testing.assert_allclose(d.hessian_eigenvalues, c.hessian_eigenvalues, rtol=1e-6, atol=1e-9)
@@ -105,17 +112,25 @@ def test_table_5_2_with_a_tiny_load_has_finite_one_cable_files(tmp_path, capsys)
         np.testing.assert_allclose([float(v) for v in fields[1:4]], expected.position, rtol=1e-10)
 
 
-@pytest.mark.parametrize("field,value,message", [
-    ("a", [[0, 0, 0], [10, 0, 0], [0, 1e301, 0]], "a: a coordinate of A3 is 1e+301, larger than 1e+300"),
-    ("lengths", [5e300, 1e305, 5e300], "lengths: the length of cable 2 is 1e+305"),
-    ("load", [0, 0, 2e300], "load: a component of the load is 2e+300"),
-    ("load", [0, 0, 1e-305], "load: |load| is 1e-305, smaller than 1e-300"),
-    ("lengths", [1e-305, 2e-305, 1e-305], "lengths: the mean cable length is 1.33e-305"),
-    ("b", [[1, 0, 0], [0, 1, 0], [0, 0, 1e160]], "b: B3 is 1.11e+159 mean cable lengths from the origin"),
-])
+@pytest.mark.parametrize(
+    "field,value,message",
+    [
+        ("a", [[0, 0, 0], [10, 0, 0], [0, 1e301, 0]], "a: a coordinate of A3 is 1e+301, larger than 1e+300"),
+        ("lengths", [5e300, 1e305, 5e300], "lengths: the length of cable 2 is 1e+305"),
+        ("load", [0, 0, 2e300], "load: a component of the load is 2e+300"),
+        ("load", [0, 0, 1e-305], "load: |load| is 1e-305, smaller than 1e-300"),
+        ("lengths", [1e-305, 2e-305, 1e-305], "lengths: the mean cable length is 1.33e-305"),
+        ("b", [[1, 0, 0], [0, 1, 0], [0, 0, 1e160]], "b: B3 is 1.11e+159 mean cable lengths from the origin"),
+    ],
+)
 def test_magnitudes_that_cannot_be_represented_are_refused(field, value, message):
-    kw = dict(a=[[0, 0, 0], [10, 0, 0], [0, 12, 0]], b=[[1, 0, 0], [0, 1, 0], [0, 0, 1]], g=[0, 0, 0],
-              load=[0, 0, 10], lengths=[7.5, 10.0, 9.5])
+    kw = dict(
+        a=[[0, 0, 0], [10, 0, 0], [0, 12, 0]],
+        b=[[1, 0, 0], [0, 1, 0], [0, 0, 1]],
+        g=[0, 0, 0],
+        load=[0, 0, 10],
+        lengths=[7.5, 10.0, 9.5],
+    )
     kw[field] = value
     if field == "lengths" and value[1] > 1:
         kw["a"] = [[0, 0, 0], [1e300, 0, 0], [0, 1e300, 0]]

@@ -18,6 +18,15 @@ from .result import FLAG_NAMES, Configuration, DgpResult, GroupResult, group_nam
 from .solver import FamilyStarts, Progress, cable_groups, family_starts, solve
 
 __all__ = [
-    "FLAG_NAMES", "Configuration", "DgpResult", "FamilyStarts", "GroupResult", "Progress", "cable_groups",
-    "family_starts", "group_name", "result_from_document", "solve",
+    "FLAG_NAMES",
+    "Configuration",
+    "DgpResult",
+    "FamilyStarts",
+    "GroupResult",
+    "Progress",
+    "cable_groups",
+    "family_starts",
+    "group_name",
+    "result_from_document",
+    "solve",
 ]

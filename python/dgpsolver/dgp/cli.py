@@ -10,7 +10,15 @@ from typing import Any, Optional, TextIO
 from ..engine import integer, number, threads_note
 from ..errors import EXIT_INCOMPLETE, EXIT_OK, PROG, UsageError
 from ..io.config import read_config
-from ..io.output import check_output_folder, dumps, incomplete_text, result_document, unsolved_text, verdict_text, write_results
+from ..io.output import (
+    check_output_folder,
+    dumps,
+    incomplete_text,
+    result_document,
+    unsolved_text,
+    verdict_text,
+    write_results,
+)
 from ..taut import METHODS
 from .result import DgpResult
 from .solver import solve
@@ -19,32 +27,58 @@ from .tables import configuration_table, size_table, verdict_lines
 
 def add_solve_command(sub: "argparse._SubParsersAction[Any]") -> None:
     p = sub.add_parser(
-        "solve", help="every equilibrium, over all groups of taut cables (DGP-Solver)",
+        "solve",
+        help="every equilibrium, over all groups of taut cables (DGP-Solver)",
         description="Every equilibrium of the robot over all groups of taut cables (thesis section 5.1):"
-                    " a table of the admissible configurations with nonnegative tensions, counts per"
-                    " group size and, with -o, DGP-Solver's output folder.")
-    p.add_argument("config", metavar="CONFIG",
-                   help="RobotConfig.txt (DGP-Solver's format), or the same data as .json or .toml;"
-                        " - reads standard input (any of the three forms)")
-    p.add_argument("-o", "--output", metavar="DIR",
-                   help="write the output folder DIR (must not exist): Summary, result.json, one folder per group")
-    p.add_argument("--groups", help="sizes of the groups of taut cables, comma separated, e.g. 2,3"
-                                    " (default: the file's Cable Groups, else all)")
+        " a table of the admissible configurations with nonnegative tensions, counts per"
+        " group size and, with -o, DGP-Solver's output folder.",
+    )
+    p.add_argument(
+        "config",
+        metavar="CONFIG",
+        help="RobotConfig.txt (DGP-Solver's format), or the same data as .json or .toml;"
+        " - reads standard input (any of the three forms)",
+    )
+    p.add_argument(
+        "-o",
+        "--output",
+        metavar="DIR",
+        help="write the output folder DIR (must not exist): Summary, result.json, one folder per group",
+    )
+    p.add_argument(
+        "--groups",
+        help="sizes of the groups of taut cables, comma separated, e.g. 2,3"
+        " (default: the file's Cable Groups, else all)",
+    )
     p.add_argument("--method", choices=METHODS, help="default: the file's Method Type, else parameter-then-general")
-    p.add_argument("--threads", type=integer,
-                   help="worker threads (default: the file's NCPUs, else all cores; at most the cores)")
+    p.add_argument(
+        "--threads", type=integer, help="worker threads (default: the file's NCPUs, else all cores; at most the cores)"
+    )
     p.add_argument("--seed", type=integer, help="seed of the random choices (default: the file's RandomSeed, else 1)")
-    p.add_argument("--time-limit", type=number, metavar="SECONDS",
-                   help="stop after SECONDS: the groups not solved by then are reported INCOMPLETE (exit 3)")
+    p.add_argument(
+        "--time-limit",
+        type=number,
+        metavar="SECONDS",
+        help="stop after SECONDS: the groups not solved by then are reported INCOMPLETE (exit 3)",
+    )
     p.add_argument("--json", action="store_true", help="print the result.json document instead of the tables")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
-    p.add_argument("--plot", action="store_true",
-                   help="draw the configurations with nonnegative tensions as PNG files in DIR/plots (needs -o)")
-    p.add_argument("--html", action="store_true",
-                   help="an interactive 3-D view of those configurations, one self-contained file DIR/view.html (needs -o)")
-    p.add_argument("--require-proof", action="store_true",
-                   help="exit 3 unless every group is proven complete (every solution certified, as many as the"
-                        " generic count); the groups that are not are named on stderr")
+    p.add_argument(
+        "--plot",
+        action="store_true",
+        help="draw the configurations with nonnegative tensions as PNG files in DIR/plots (needs -o)",
+    )
+    p.add_argument(
+        "--html",
+        action="store_true",
+        help="an interactive 3-D view of those configurations, one self-contained file DIR/view.html (needs -o)",
+    )
+    p.add_argument(
+        "--require-proof",
+        action="store_true",
+        help="exit 3 unless every group is proven complete (every solution certified, as many as the"
+        " generic count); the groups that are not are named on stderr",
+    )
     p.set_defaults(handler=_run_solve)
 
 
@@ -117,8 +151,14 @@ def _run_solve(args: argparse.Namespace) -> int:
         _warn(note)
     try:
         result = solve(
-            cfg.robot, sizes=sizes, method=args.method or cfg.method, threads=threads, seed=seed,
-            progress=None if args.quiet else _ProgressBar(sys.stderr), nsolmiss=cfg.nsolmiss, tracker=cfg.tracker,
+            cfg.robot,
+            sizes=sizes,
+            method=args.method or cfg.method,
+            threads=threads,
+            seed=seed,
+            progress=None if args.quiet else _ProgressBar(sys.stderr),
+            nsolmiss=cfg.nsolmiss,
+            tracker=cfg.tracker,
             time_limit=args.time_limit,
         )
     except ValueError as exc:

@@ -96,8 +96,9 @@ class Configuration:
         return np.asarray(self.position - self.rotation @ np.asarray(g, dtype=np.float64))
 
     @classmethod
-    def from_dict(cls, group: Sequence[int], d: Mapping[str, Any], length: float = 1.0,
-                  force: float = 1.0) -> "Configuration":
+    def from_dict(
+        cls, group: Sequence[int], d: Mapping[str, Any], length: float = 1.0, force: float = 1.0
+    ) -> "Configuration":
         """From the engine's dict (or a to_dict() of this class); position and tensions are
         multiplied by the units `length` and `force` (those of a dimensionless robot)."""
         return cls(
@@ -184,7 +185,7 @@ class GroupResult:
 
     @property
     def status(self) -> str:
-        """"proven complete", "complete, not proven" or "incomplete"."""
+        """ "proven complete", "complete, not proven" or "incomplete"."""
         return "proven complete" if self.proven_complete else "complete, not proven" if self.complete else "incomplete"
 
     def count(self, min_flag: int) -> int:
@@ -222,8 +223,14 @@ class GroupResult:
             paths_tracked=int(taut.get("paths_tracked", 0)),
             configurations=tuple(Configuration.from_dict(group, e, length, force) for e in d["real"]),
             proven_complete=bool(d.get("proven_complete", False)),
-            verdict=str(d.get("verdict") or ("complete, not proven (no certificates)" if d["complete"]
-                                             else f"INCOMPLETE ({taut.get('found')}/{taut.get('expected')})")),
+            verdict=str(
+                d.get("verdict")
+                or (
+                    "complete, not proven (no certificates)"
+                    if d["complete"]
+                    else f"INCOMPLETE ({taut.get('found')}/{taut.get('expected')})"
+                )
+            ),
             **_path_counts(taut, length, force),
         )
 
@@ -231,28 +238,46 @@ class GroupResult:
 def _path_counts(d: Mapping[str, Any], length: float = 1.0, force: float = 1.0) -> dict[str, Any]:
     """What the paths of a group's solve ended at, from the engine's report (its real points
     of sets of solutions multiplied by the units of a dimensionless robot) or result.json."""
-    counts = {k: int(d.get(k) or 0) for k in ("paths", "finite", "isolated", "singular", "at_infinity",
-                                             "at_infinity_confirmed", "failed")}
+    counts = {
+        k: int(d.get(k) or 0)
+        for k in ("paths", "finite", "isolated", "singular", "at_infinity", "at_infinity_confirmed", "failed")
+    }
 
     def in_units(c: Mapping[str, Any]) -> dict[str, Any]:
         point = c.get("real_point")
         if point is not None:
-            point = {"position": [float(v) * length for v in point["position"]],
-                     "quaternion": [float(v) for v in point["quaternion"]],
-                     "tensions": [float(v) * force for v in point["tensions"]]}
+            point = {
+                "position": [float(v) * length for v in point["position"]],
+                "quaternion": [float(v) for v in point["quaternion"]],
+                "tensions": [float(v) * force for v in point["tensions"]],
+            }
         return {**c, "real_point": point}
 
-    return {**counts, "special": bool(d.get("special", False)),
-            "positive_dimensional": tuple(in_units(c) for c in d.get("positive_dimensional") or ())}
+    return {
+        **counts,
+        "special": bool(d.get("special", False)),
+        "positive_dimensional": tuple(in_units(c) for c in d.get("positive_dimensional") or ()),
+    }
 
 
 def unsolved_group(group: Sequence[int]) -> GroupResult:
     """The report of a group of two or more cables that was not solved (a time limit)."""
     expected, zero_tension = GENERIC_COUNTS[len(group)]
-    return GroupResult(group=tuple(int(i) for i in group), expected=expected, found=0,
-                       expected_zero_tension=zero_tension, found_zero_tension=0, complete=False, complex=0,
-                       used_general=False, paths_tracked=0, configurations=(), solved=False, proven_complete=False,
-                       verdict=f"INCOMPLETE (0/{expected}, not solved: time limit)")
+    return GroupResult(
+        group=tuple(int(i) for i in group),
+        expected=expected,
+        found=0,
+        expected_zero_tension=zero_tension,
+        found_zero_tension=0,
+        complete=False,
+        complex=0,
+        used_general=False,
+        paths_tracked=0,
+        configurations=(),
+        solved=False,
+        proven_complete=False,
+        verdict=f"INCOMPLETE (0/{expected}, not solved: time limit)",
+    )
 
 
 @dataclass(frozen=True, eq=False)
@@ -307,8 +332,15 @@ class DgpResult:
         """The inverse of to_json (and the reader of result.json)."""
         return result_from_document(json.loads(text))
 
-    def write(self, folder: str, *, source: Optional[str] = None, plots: bool = False,
-              overwrite: bool = False, html: bool = False) -> None:
+    def write(
+        self,
+        folder: str,
+        *,
+        source: Optional[str] = None,
+        plots: bool = False,
+        overwrite: bool = False,
+        html: bool = False,
+    ) -> None:
         """Write the output folder (see io.output.write_results); overwrite=True replaces a
         folder that holds an earlier output folder (with its result.json), nothing else;
         html=True adds view.html, the interactive 3-D view."""
@@ -323,17 +355,28 @@ def result_from_document(doc: dict[str, Any]) -> "DgpResult":
     groups = []
     for gd in doc["groups"]:
         group = tuple(i - 1 for i in gd["group"])
-        groups.append(GroupResult(
-            group=group,
-            expected=gd["expected"], found=gd["found"],
-            expected_zero_tension=gd["expected_zero_tension"], found_zero_tension=gd["found_zero_tension"],
-            complete=gd["complete"], complex=gd["complex"], used_general=gd["used_general"],
-            paths_tracked=gd["paths_tracked"],
-            configurations=tuple(Configuration.from_dict(group, c) for c in gd["configurations"]),
-            solved=gd.get("solved", True),
-            proven_complete=bool(gd.get("proven_complete", False)),
-            verdict=str(gd.get("verdict", "")),
-            **_path_counts(gd.get("ends") or {}),
-        ))
-    return DgpResult(robot=Robot.from_dict(doc["robot"]), groups=tuple(groups), method=doc["method"], seed=doc["seed"],
-                     unsolved=tuple(doc.get("unsolved", ())))
+        groups.append(
+            GroupResult(
+                group=group,
+                expected=gd["expected"],
+                found=gd["found"],
+                expected_zero_tension=gd["expected_zero_tension"],
+                found_zero_tension=gd["found_zero_tension"],
+                complete=gd["complete"],
+                complex=gd["complex"],
+                used_general=gd["used_general"],
+                paths_tracked=gd["paths_tracked"],
+                configurations=tuple(Configuration.from_dict(group, c) for c in gd["configurations"]),
+                solved=gd.get("solved", True),
+                proven_complete=bool(gd.get("proven_complete", False)),
+                verdict=str(gd.get("verdict", "")),
+                **_path_counts(gd.get("ends") or {}),
+            )
+        )
+    return DgpResult(
+        robot=Robot.from_dict(doc["robot"]),
+        groups=tuple(groups),
+        method=doc["method"],
+        seed=doc["seed"],
+        unsolved=tuple(doc.get("unsolved", ())),
+    )

@@ -10,8 +10,16 @@ import time
 from typing import Any, Callable, Mapping, Optional, Sequence
 
 from .. import _core
-from ..engine import (DeadlineReached, call, integer_option, paths_heartbeat, seed_option, shown, threads_option,
-                      tracker_option)
+from ..engine import (
+    DeadlineReached,
+    call,
+    integer_option,
+    paths_heartbeat,
+    seed_option,
+    shown,
+    threads_option,
+    tracker_option,
+)
 from ..robot import MAX_CABLES, Robot
 from ..taut import METHODS
 from .result import DgpResult, GroupResult, group_name, unsolved_group
@@ -40,9 +48,13 @@ def cable_groups(n: int, sizes: Optional[Sequence[int]] = None) -> list[list[int
 FamilyStarts = _core.FamilyStarts
 
 
-def family_starts(centre: Robot, sizes: Optional[Sequence[int]] = None, seed: int = 1,
-                  threads: Optional[int] = None,
-                  progress: Optional[Callable[[int, int], None]] = None) -> "_core.FamilyStarts":
+def family_starts(
+    centre: Robot,
+    sizes: Optional[Sequence[int]] = None,
+    seed: int = 1,
+    threads: Optional[int] = None,
+    progress: Optional[Callable[[int, int], None]] = None,
+) -> "_core.FamilyStarts":
     """Start systems adapted to the family of robots around `centre`, for `solve(starts=...)`.
 
     For each group of taut cables (sizes 2..6 of `sizes`, default all), every solution at a
@@ -58,9 +70,19 @@ def family_starts(centre: Robot, sizes: Optional[Sequence[int]] = None, seed: in
     groups = [g for g in cable_groups(centre.cables, sizes) if len(g) >= 2]
     unit = centre.dimensionless()
     handle = _core.Progress()
-    return call(_core.family_starts_for, unit.a, unit.b, unit.g, unit.load, unit.lengths, groups,
-                threads=threads_option(threads), seed=seed_option(seed), handle=handle,
-                heartbeat=paths_heartbeat(progress, handle))
+    return call(
+        _core.family_starts_for,
+        unit.a,
+        unit.b,
+        unit.g,
+        unit.load,
+        unit.lengths,
+        groups,
+        threads=threads_option(threads),
+        seed=seed_option(seed),
+        handle=handle,
+        heartbeat=paths_heartbeat(progress, handle),
+    )
 
 
 def solve(
@@ -113,11 +135,27 @@ def solve(
     unit = robot.dimensionless()
     length, force = robot.length_unit, robot.force_unit
 
-    def solve_group(group: list[int], group_method: str, handle: "_core.Progress",
-                    heartbeat: Optional[Callable[[], None]]) -> GroupResult:
-        d = call(_core.solve_group_equilibria, unit.a, unit.b, unit.g, unit.load, unit.lengths, group,
-                 method=group_method, threads=threads, seed=seed, tracker=tracker_dict, starts=starts,
-                 certify=certify, deadline=deadline if len(group) > 1 else None, heartbeat=heartbeat, handle=handle)
+    def solve_group(
+        group: list[int], group_method: str, handle: "_core.Progress", heartbeat: Optional[Callable[[], None]]
+    ) -> GroupResult:
+        d = call(
+            _core.solve_group_equilibria,
+            unit.a,
+            unit.b,
+            unit.g,
+            unit.load,
+            unit.lengths,
+            group,
+            method=group_method,
+            threads=threads,
+            seed=seed,
+            tracker=tracker_dict,
+            starts=starts,
+            certify=certify,
+            deadline=deadline if len(group) > 1 else None,
+            heartbeat=heartbeat,
+            handle=handle,
+        )
         return GroupResult._from_core(d, length, force)
 
     results: list[GroupResult] = []
@@ -150,6 +188,7 @@ def _heartbeat(progress: Progress, done: int, total: int, name: str, handle: "_c
     def beat() -> None:
         paths = f", {handle.done}/{handle.total} paths" if handle.total else ""
         progress(done, total, name + paths)
+
     return beat
 
 

@@ -29,10 +29,13 @@ def configuration_table(result: DgpResult) -> list[str]:
         e = c.rodrigues
         orientation = ["1"] + [f"{v:.4f}" for v in e] if e is not None else ["-"] * 4
         tensions = [force(t) if i in c.group else "0" for i, t in enumerate(c.tensions)]
-        rows.append([str(k), c.name] + [length(v) for v in c.position] + orientation + tensions
-                    + [">" if c.stable else "<>"])
-    title = (f"admissible configurations with nonnegative tensions: {len(confs)}"
-             f" ({sum(c.stable for c in confs)} stable, Hr >)")
+        rows.append(
+            [str(k), c.name] + [length(v) for v in c.position] + orientation + tensions + [">" if c.stable else "<>"]
+        )
+    title = (
+        f"admissible configurations with nonnegative tensions: {len(confs)}"
+        f" ({sum(c.stable for c in confs)} stable, Hr >)"
+    )
     return [title] + (_aligned(header, rows, left=2) if rows else [])
 
 
@@ -64,7 +67,12 @@ def verdict_lines(result: DgpResult) -> list[str]:
     if special:
         special = ["special robot: the paths' ends and the sets of solutions of positive dimension"] + special + [""]
     if not missing:
-        return special + [f"verdict: every group proven complete ({proven} of {len(groups)}): no equilibrium is missing"]
+        return special + [
+            f"verdict: every group proven complete ({proven} of {len(groups)}): no equilibrium is missing"
+        ]
     width = max(len(g.name) for g in missing)
-    return (special + [f"verdict: {proven} of {len(groups)} groups proven complete; not proven:"]
-            + [f"  {g.name:<{width}}  {verdict_text(g)}" for g in missing])
+    return (
+        special
+        + [f"verdict: {proven} of {len(groups)} groups proven complete; not proven:"]
+        + [f"  {g.name:<{width}}  {verdict_text(g)}" for g in missing]
+    )

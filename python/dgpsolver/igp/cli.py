@@ -19,8 +19,12 @@ from .solver import IgpResult, solve_igp
 def solution_table(result: IgpResult) -> list[str]:
     """The real solutions: pose, lengths, tensions, flag and stability."""
     n = result.problem.cables
-    header = ["sol", "x", "y", "z", "q0", "q1", "q2", "q3"] + [f"rho{i + 1}" for i in range(n)] \
-        + [f"tau{i + 1}" for i in range(n)] + ["flag", "Hr"]
+    header = (
+        ["sol", "x", "y", "z", "q0", "q1", "q2", "q3"]
+        + [f"rho{i + 1}" for i in range(n)]
+        + [f"tau{i + 1}" for i in range(n)]
+        + ["flag", "Hr"]
+    )
     if any(s.mode for s in result.solutions):
         header += ["mode", "theta_deg"]
     if any(s.distance is not None for s in result.solutions):
@@ -29,9 +33,14 @@ def solution_table(result: IgpResult) -> list[str]:
     length = column_format(result.problem.length_unit, 4)
     force = column_format(result.problem.force_unit, 2)
     for k, s in enumerate(result.real, start=1):
-        row = [str(k)] + [length(v.real) for v in s.position] + [f"{v.real:.4f}" for v in s.quaternion] \
-            + [length(v.real) for v in s.lengths] + [force(v.real) for v in s.tensions] \
+        row = (
+            [str(k)]
+            + [length(v.real) for v in s.position]
+            + [f"{v.real:.4f}" for v in s.quaternion]
+            + [length(v.real) for v in s.lengths]
+            + [force(v.real) for v in s.tensions]
             + [str(s.flag), ">" if s.stable else "<>"]
+        )
         if "mode" in header:
             row += [s.mode or "-", f"{math.degrees(s.theta.real):.3f}" if s.theta is not None else "-"]
         if "distance" in header:
@@ -47,13 +56,19 @@ def solution_table(result: IgpResult) -> list[str]:
 
 
 def add_igp_command(sub: Any) -> None:
-    p = sub.add_parser("igp", help="inverse problem: equilibria for assigned pose variables",
-                       description="Every equilibrium compatible with n assigned pose variables of an n-cable"
-                                   " robot (thesis sections 3.1 and 4.1), with cable lengths, tensions,"
-                                   " flag and stability. File format: python/dgpsolver/igp/problem.py or docs/igp.md.")
+    p = sub.add_parser(
+        "igp",
+        help="inverse problem: equilibria for assigned pose variables",
+        description="Every equilibrium compatible with n assigned pose variables of an n-cable"
+        " robot (thesis sections 3.1 and 4.1), with cable lengths, tensions,"
+        " flag and stability. File format: python/dgpsolver/igp/problem.py or docs/igp.md.",
+    )
     p.add_argument("problem", metavar="PROBLEM", help="IGP file (.toml or .json), see examples/igp_*.toml")
-    p.add_argument("--check", action="store_true",
-                   help="solve the DGP at each real solution's lengths: is the assigned pose the only feasible one?")
+    p.add_argument(
+        "--check",
+        action="store_true",
+        help="solve the DGP at each real solution's lengths: is the assigned pose the only feasible one?",
+    )
     p.add_argument("--threads", type=integer, help="worker threads (default: all cores; at most the cores)")
     p.add_argument("--seed", type=integer, default=1, help="seed of the random choices (default 1)")
     p.add_argument("--json", action="store_true", help="print one JSON document instead of the table")
@@ -83,12 +98,28 @@ def _run_igp(args: Any) -> int:
             paths.close()
     if args.json:
         doc = {
-            "problem": args.problem, "case": result.case, "expected": result.expected, "found": result.found,
-            "generic": result.generic, "complete": result.complete, "trivial": result.trivial,
-            "solutions": [dict(s.raw, check=None if k not in checks else {
-                "assigned_found": checks[k].assigned_found, "assigned_feasible": checks[k].assigned_feasible,
-                "unique": checks[k].unique, "feasible": len(checks[k].feasible), "complete": checks[k].complete})
-                for k, s in enumerate(result.solutions)],
+            "problem": args.problem,
+            "case": result.case,
+            "expected": result.expected,
+            "found": result.found,
+            "generic": result.generic,
+            "complete": result.complete,
+            "trivial": result.trivial,
+            "solutions": [
+                dict(
+                    s.raw,
+                    check=None
+                    if k not in checks
+                    else {
+                        "assigned_found": checks[k].assigned_found,
+                        "assigned_feasible": checks[k].assigned_feasible,
+                        "unique": checks[k].unique,
+                        "feasible": len(checks[k].feasible),
+                        "complete": checks[k].complete,
+                    },
+                )
+                for k, s in enumerate(result.solutions)
+            ],
         }
         print(json.dumps(doc, indent=1, allow_nan=False))
     else:
@@ -96,7 +127,9 @@ def _run_igp(args: Any) -> int:
         if checks:
             lines += ["", "DGP at each real solution's lengths:"]
             for rank, (k, c) in enumerate(checks.items(), start=1):
-                lines.append(f"  sol {rank}: {len(c.feasible)} feasible configuration(s); assigned pose {c.verdict}"
-                             + ("" if c.complete else " (DGP INCOMPLETE)"))
+                lines.append(
+                    f"  sol {rank}: {len(c.feasible)} feasible configuration(s); assigned pose {c.verdict}"
+                    + ("" if c.complete else " (DGP INCOMPLETE)")
+                )
         print("\n".join(lines))
     return EXIT_OK if result.complete else EXIT_INCOMPLETE

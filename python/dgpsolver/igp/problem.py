@@ -47,6 +47,7 @@ from ..robot import MAX_MAGNITUDE, MAX_RELATIVE_SIZE, MIN_MAGNITUDE, PathLike, _
 
 # ---- orientations ---------------------------------------------------------------------
 
+
 def rotation_from_rodrigues(e: "npt.ArrayLike") -> np.ndarray:
     """R = (I - S)^-1 (I + S), S = skew(e): the thesis' Rodrigues parameters (e0 = 1)."""
     v = np.asarray(e, dtype=float)
@@ -56,14 +57,17 @@ def rotation_from_rodrigues(e: "npt.ArrayLike") -> np.ndarray:
 
 def rotation_from_quaternion(q: "npt.ArrayLike") -> np.ndarray:
     q0, q1, q2, q3 = np.asarray(q, dtype=float) / np.linalg.norm(q)
-    return np.array([
-        [q0 * q0 + q1 * q1 - q2 * q2 - q3 * q3, 2 * (q1 * q2 - q0 * q3), 2 * (q1 * q3 + q0 * q2)],
-        [2 * (q1 * q2 + q0 * q3), q0 * q0 - q1 * q1 + q2 * q2 - q3 * q3, 2 * (q2 * q3 - q0 * q1)],
-        [2 * (q1 * q3 - q0 * q2), 2 * (q2 * q3 + q0 * q1), q0 * q0 - q1 * q1 - q2 * q2 + q3 * q3],
-    ])
+    return np.array(
+        [
+            [q0 * q0 + q1 * q1 - q2 * q2 - q3 * q3, 2 * (q1 * q2 - q0 * q3), 2 * (q1 * q3 + q0 * q2)],
+            [2 * (q1 * q2 + q0 * q3), q0 * q0 - q1 * q1 + q2 * q2 - q3 * q3, 2 * (q2 * q3 - q0 * q1)],
+            [2 * (q1 * q3 - q0 * q2), 2 * (q2 * q3 + q0 * q1), q0 * q0 - q1 * q1 - q2 * q2 + q3 * q3],
+        ]
+    )
 
 
 # ---- the problem ----------------------------------------------------------------------
+
 
 @dataclass(frozen=True, eq=False)
 class IgpProblem:
@@ -98,22 +102,34 @@ class IgpProblem:
     def dimensionless(self) -> "IgpProblem":
         """The same problem with lengths divided by length_unit and forces by force_unit."""
         length, force = self.length_unit, self.force_unit
-        return IgpProblem(a=self.a / length, b=self.b / length, g=self.g / length, load=self.load / force,
-                          assignment=scale_assignment(self.assignment, 1.0 / length), source=self.source)
+        return IgpProblem(
+            a=self.a / length,
+            b=self.b / length,
+            g=self.g / length,
+            load=self.load / force,
+            assignment=scale_assignment(self.assignment, 1.0 / length),
+            source=self.source,
+        )
 
 
 # The lengths in each form of the engine's assignment (the other entries are angles,
 # directions or rotations).
-_ASSIGNMENT_LENGTHS = {"AngleAndX": ("x",), "AngleAndZ": ("z",), "AngleAndNearest": ("x", "z"),
-                       "PlanarPosition": ("x", "z")}
+_ASSIGNMENT_LENGTHS = {
+    "AngleAndX": ("x",),
+    "AngleAndZ": ("z",),
+    "AngleAndNearest": ("x", "z"),
+    "PlanarPosition": ("x", "z"),
+}
 
 
 def scale_assignment(assignment: Mapping[str, Any], factor: float) -> dict[str, Any]:
     """The engine's assignment with every length multiplied by `factor`."""
     ((kind, spec),) = assignment.items()
     if kind == "Spatial":
-        planes = [{"point": [factor * v for v in p["point"]], "normal": list(p["normal"]),
-                   "offset": factor * p["offset"]} for p in spec["planes"]]
+        planes = [
+            {"point": [factor * v for v in p["point"]], "normal": list(p["normal"]), "offset": factor * p["offset"]}
+            for p in spec["planes"]
+        ]
         return {kind: {"rotation": spec["rotation"], "planes": planes}}
     return {kind: {k: factor * v if k in _ASSIGNMENT_LENGTHS[kind] else v for k, v in spec.items()}}
 
@@ -142,24 +158,34 @@ def _check_magnitudes(problem: IgpProblem, lengths: Lengths) -> None:
         values = np.abs(getattr(problem, name))
         if values.size and values.max() > MAX_MAGNITUDE:
             what = "force" if name == "load" else "length"
-            raise FieldError(name, f"{name}: a value is {values.max():.3g}, larger than {limit}:"
-                             f" give it in a larger unit of {what}")
+            raise FieldError(
+                name, f"{name}: a value is {values.max():.3g}, larger than {limit}: give it in a larger unit of {what}"
+            )
     if problem.cables >= 2:
         unit = problem.length_unit
         if 0 < unit < MIN_MAGNITUDE:
-            raise FieldError("a", f"a: the base anchors' spread is {unit:.3g}, smaller than {MIN_MAGNITUDE:.0e}:"
-                             " give the robot in a smaller unit of length")
+            raise FieldError(
+                "a",
+                f"a: the base anchors' spread is {unit:.3g}, smaller than {MIN_MAGNITUDE:.0e}:"
+                " give the robot in a smaller unit of length",
+            )
         force = norm(problem.load)
         if 0 < force < MIN_MAGNITUDE:
-            raise FieldError("load", f"load: |load| is {force:.3g}, smaller than {MIN_MAGNITUDE:.0e}:"
-                             " give the load in a smaller unit of force")
+            raise FieldError(
+                "load",
+                f"load: |load| is {force:.3g}, smaller than {MIN_MAGNITUDE:.0e}:"
+                " give the load in a smaller unit of force",
+            )
         values = [(name, "", float(np.abs(getattr(problem, name)).max())) for name in ("a", "b", "g")]
         for name, what, value in values + lengths:
             if value > MAX_RELATIVE_SIZE * unit:
                 with np.errstate(over="ignore"):
                     ratio = value / unit
-                raise FieldError(name, f"{name}{what}: {value:.3g} is {ratio:.3g} times the base anchors' spread,"
-                                 f" more than {MAX_RELATIVE_SIZE:.0e}: no equilibrium can be computed so far out")
+                raise FieldError(
+                    name,
+                    f"{name}{what}: {value:.3g} is {ratio:.3g} times the base anchors' spread,"
+                    f" more than {MAX_RELATIVE_SIZE:.0e}: no equilibrium can be computed so far out",
+                )
 
 
 def _field_array(value: Any, where: str) -> np.ndarray:
@@ -187,14 +213,30 @@ def _number(value: Any, where: str) -> float:
 
 def _plane_through(point: "npt.ArrayLike", normal: "npt.ArrayLike", on: Sequence[float]) -> dict[str, Any]:
     """The platform point `on` constrained to the plane through `point` with `normal`."""
-    return {"point": list(on), "normal": [float(v) for v in np.asarray(normal, dtype=float)],
-            "offset": float(np.dot(normal, point))}
+    return {
+        "point": list(on),
+        "normal": [float(v) for v in np.asarray(normal, dtype=float)],
+        "offset": float(np.dot(normal, point)),
+    }
 
 
 def _assignment(spec: Mapping[str, Any], g: list[float], cables: int) -> tuple[dict[str, Any], Lengths]:
     """The engine's assignment, and its lengths named by the fields that give them."""
-    known = {"rotation", "rodrigues", "quaternion", "position", "line", "planes",
-             "theta", "theta_deg", "mode", "x", "z", "nearest", "plane_position"}
+    known = {
+        "rotation",
+        "rodrigues",
+        "quaternion",
+        "position",
+        "line",
+        "planes",
+        "theta",
+        "theta_deg",
+        "mode",
+        "x",
+        "z",
+        "nearest",
+        "plane_position",
+    }
     unknown = sorted(set(spec) - known)
     if unknown:
         raise ValueError(f"[assign]: unknown key {shown(unknown[0])} (known: {', '.join(sorted(known))})")
@@ -220,16 +262,21 @@ def _assignment(spec: Mapping[str, Any], g: list[float], cables: int) -> tuple[d
                 error = float(np.abs(r.T @ r - np.eye(3)).max()) if np.all(np.isfinite(r)) else math.inf
                 det = float(np.linalg.det(r)) if np.all(np.isfinite(r)) else math.nan
             if not error <= 1e-6 or not det > 0:
-                raise FieldError("[assign] rotation", f"[assign] rotation is not a rotation matrix"
-                                 f" (|R^T R - I| = {error:.1e}, det R = {det:.6g})")
+                raise FieldError(
+                    "[assign] rotation",
+                    f"[assign] rotation is not a rotation matrix (|R^T R - I| = {error:.1e}, det R = {det:.6g})",
+                )
             rotation = r
         elif key == "rodrigues":
             e = _vector(spec[key], "[assign] rodrigues")
             with np.errstate(all="ignore"):
                 rotation = rotation_from_rodrigues(e)
             if not np.all(np.isfinite(rotation)):  # R = (I - S)^-1 (I + S) overflows
-                raise FieldError("[assign] rodrigues", f"[assign] rodrigues {_listed(e)}: too large to give a"
-                                 " rotation (a turn by nearly 180 degrees): give it as a quaternion or a rotation")
+                raise FieldError(
+                    "[assign] rodrigues",
+                    f"[assign] rodrigues {_listed(e)}: too large to give a"
+                    " rotation (a turn by nearly 180 degrees): give it as a quaternion or a rotation",
+                )
         else:
             q = _vector(spec[key], "[assign] quaternion", 4)
             with np.errstate(over="ignore"):
@@ -275,20 +322,30 @@ def _assignment(spec: Mapping[str, Any], g: list[float], cables: int) -> tuple[d
         if not any(normal):
             raise FieldError(f"{where}.normal", f"{where}.normal has zero length")
         if float(np.dot(normal, normal)) == 0.0:  # the engine would find no length in it
-            raise FieldError(f"{where}.normal", f"{where}.normal {_listed(normal)} is too short (its squares"
-                             " vanish in floating point): scale the normal and the offset alike")
+            raise FieldError(
+                f"{where}.normal",
+                f"{where}.normal {_listed(normal)} is too short (its squares"
+                " vanish in floating point): scale the normal and the offset alike",
+            )
         scale = max(abs(v) for v in normal)
         point = _vector(plane["point"], f"{where}.point") if "point" in plane else list(g)
         if "point" in plane:
             lengths.append((f"{where}.point", "", max(abs(v) for v in point)))
         offset = _number(plane["offset"], f"{where}.offset")
-        lengths.append((where, " (offset / largest component of the normal: how far the plane is from the origin)",
-                        abs(offset) / scale))
+        lengths.append(
+            (
+                where,
+                " (offset / largest component of the normal: how far the plane is from the origin)",
+                abs(offset) / scale,
+            )
+        )
         planes.append({"point": point, "normal": normal, "offset": offset})
     assigned = 3 * (rotation is not None) + len(planes)
     if assigned != cables:
-        raise ValueError(f"[assign]: a {cables}-cable robot needs {cables} assigned pose variables, got {assigned}"
-                         " (orientation 3, position 3, line 2, each plane 1)")
+        raise ValueError(
+            f"[assign]: a {cables}-cable robot needs {cables} assigned pose variables, got {assigned}"
+            " (orientation 3, position 3, line 2, each plane 1)"
+        )
     return {"Spatial": {"rotation": None if rotation is None else rotation.tolist(), "planes": planes}}, lengths
 
 
@@ -305,10 +362,14 @@ def _planar_assignment(spec: Mapping[str, Any]) -> dict[str, Any]:
         return {"PlanarPosition": {"x": x, "z": z}}
     if ("theta" in spec) == ("theta_deg" in spec):
         raise ValueError("[assign]: give the angle as theta (radians) or theta_deg")
-    theta = _number(spec["theta"], "[assign] theta") if "theta" in spec else math.radians(_number(spec["theta_deg"], "[assign] theta_deg"))
+    theta = (
+        _number(spec["theta"], "[assign] theta")
+        if "theta" in spec
+        else math.radians(_number(spec["theta_deg"], "[assign] theta_deg"))
+    )
     mode = spec.get("mode")
     if mode not in ("I", "II"):
-        raise ValueError(f"[assign] mode must be \"I\" or \"II\" (operation mode), got {shown(mode)}")
+        raise ValueError(f'[assign] mode must be "I" or "II" (operation mode), got {shown(mode)}')
     given = [k for k in ("x", "z", "nearest") if k in spec]
     if len(given) != 1:
         raise ValueError("[assign]: with theta give exactly one of x, z or nearest = [x, z]")
@@ -320,8 +381,9 @@ def _planar_assignment(spec: Mapping[str, Any]) -> dict[str, Any]:
     return {"AngleAndNearest": {"theta": theta, "mode": mode, "x": x, "z": z}}
 
 
-def igp_problem(a: Any, b: Any, load: Any, assign: Mapping[str, Any], g: Any = (0.0, 0.0, 0.0),
-                source: str = "<memory>") -> IgpProblem:
+def igp_problem(
+    a: Any, b: Any, load: Any, assign: Mapping[str, Any], g: Any = (0.0, 0.0, 0.0), source: str = "<memory>"
+) -> IgpProblem:
     """A problem from arrays and an assignment written as in the file's [assign] table."""
     arrays = {name: _float_array(value, name) for name, value in (("a", a), ("b", b), ("g", g), ("load", load))}
     if arrays["a"].ndim != 2 or arrays["a"].shape[1] != 3:
@@ -356,7 +418,9 @@ def read_igp(path: PathLike) -> IgpProblem:
         for key in ("a", "b", "load", "assign"):
             if key not in data:
                 raise ValueError(f"missing '{key}'")
-        return igp_problem(data["a"], data["b"], data["load"], data["assign"], data.get("g", [0.0, 0.0, 0.0]), source=name)
+        return igp_problem(
+            data["a"], data["b"], data["load"], data["assign"], data.get("g", [0.0, 0.0, 0.0]), source=name
+        )
     except FieldError as exc:
         line = field_line(raw.decode("utf-8-sig", errors="replace"), exc.where)
         raise ValueError(f"{name}{'' if line is None else f':{line}'}: {exc}") from None
@@ -374,8 +438,10 @@ def field_line(text: str, where: str) -> Optional[int]:
     "a", "[assign] rodrigues", "[assign] planes[1].normal" (the second plane's normal). The
     parsers give no positions, so the keys are looked for in the text, each after the one
     before it, and a list index within that list's elements; None when not found."""
-    path: list[Union[str, int]] = [int(k) if k else key for k, key in
-                                   re.findall(r"\[(\d+)\]|([A-Za-z_]\w*)", where.replace("[assign]", "assign", 1))]
+    path: list[Union[str, int]] = [
+        int(k) if k else key
+        for k, key in re.findall(r"\[(\d+)\]|([A-Za-z_]\w*)", where.replace("[assign]", "assign", 1))
+    ]
     start, end, at = 0, len(text), None
     for part in path:
         if isinstance(part, int):
@@ -413,7 +479,7 @@ def _key(text: str, key: str, start: int, end: int) -> Optional["re.Match[str]"]
     pattern = re.compile(_KEY.format(re.escape(key)))
     for found in pattern.finditer(text, start, end):
         line_start = text.rfind("\n", 0, found.start()) + 1
-        if "#" not in text[line_start:found.start()]:
+        if "#" not in text[line_start : found.start()]:
             return found
     return None
 

@@ -61,12 +61,21 @@ class IgpSolution:
         flags = {"NotAdmissible": -2, "Admissible": -1, "NonnegativeTensions": 0, "Feasible": 1}
         theta = d.get("theta")
         return cls(
-            position=_complex(d["position"]), rotation=_complex(d["rotation"]), quaternion=_complex(d["quaternion"]),
-            lengths=_complex(d["lengths"]), tensions=_complex(d["tensions"]), is_real=bool(d["is_real"]),
-            residual=float(d["residual"]), condition=d.get("condition"), mode=d.get("mode"),
-            theta=None if theta is None else complex(theta[0], theta[1]), distance=d.get("distance"),
-            flag=None if eq is None else flags[eq["flag"]], stable=None if eq is None else bool(eq["stable"]),
-            hessian_eigenvalues=None if eq is None else np.asarray(eq["hessian_eigenvalues"]), raw=d,
+            position=_complex(d["position"]),
+            rotation=_complex(d["rotation"]),
+            quaternion=_complex(d["quaternion"]),
+            lengths=_complex(d["lengths"]),
+            tensions=_complex(d["tensions"]),
+            is_real=bool(d["is_real"]),
+            residual=float(d["residual"]),
+            condition=d.get("condition"),
+            mode=d.get("mode"),
+            theta=None if theta is None else complex(theta[0], theta[1]),
+            distance=d.get("distance"),
+            flag=None if eq is None else flags[eq["flag"]],
+            stable=None if eq is None else bool(eq["stable"]),
+            hessian_eigenvalues=None if eq is None else np.asarray(eq["hessian_eigenvalues"]),
+            raw=d,
             engine=engine,
         )
 
@@ -78,8 +87,11 @@ def _in_user_units(d: dict[str, Any], length: float, force: float) -> dict[str, 
     def scaled(value: Any, unit: float, what: str) -> Any:
         return to_user_units(np.asarray(value, dtype=float), unit, what).tolist()
 
-    for key, unit, what in (("position", length, "position"), ("lengths", length, "cable length"),
-                            ("tensions", force, "tension")):
+    for key, unit, what in (
+        ("position", length, "position"),
+        ("lengths", length, "cable length"),
+        ("tensions", force, "tension"),
+    ):
         out[key] = scaled(d[key], unit, what)
     if d.get("distance") is not None:
         out["distance"] = float(to_user_units(d["distance"], length, "distance"))
@@ -140,16 +152,18 @@ class IgpResult:
 
     def summary(self) -> str:
         expected = "?" if self.expected is None else str(self.expected)
-        text = (f"{self.case}: {self.found} of {expected} solutions in the complex field, {len(self.real)} real"
-                + (f", {self.trivial} trivial (B_i = A_i) discarded" if self.trivial else ""))
+        text = f"{self.case}: {self.found} of {expected} solutions in the complex field, {len(self.real)} real" + (
+            f", {self.trivial} trivial (B_i = A_i) discarded" if self.trivial else ""
+        )
         if self.expected is None and self.generic is not None:
             text += f" (no established count; {self.generic} at a random complex point of this family)"
         if not self.complete:
             text += "; INCOMPLETE: solutions are missing"
         return text
 
-    def check(self, index: int, threads: Optional[int] = None,
-              progress: Optional[Callable[[int, int], None]] = None) -> IgpCheck:
+    def check(
+        self, index: int, threads: Optional[int] = None, progress: Optional[Callable[[int, int], None]] = None
+    ) -> IgpCheck:
         """Solve the DGP at the lengths of real solution `index` (of `solutions`): every
         feasible equilibrium there, whether the assigned pose is among them and unique.
         progress: as for solve_igp."""
@@ -162,13 +176,35 @@ class IgpResult:
         # the engine's document with the dimensionless problem (raw alone: with the problem as given)
         unit, engine, length = (p.dimensionless(), s.engine, p.length_unit) if s.engine else (p, s.raw, 1.0)
         handle = _core.Progress()
-        doc = json.loads(call(_core.check_igp_json, unit.a, unit.b, unit.g, unit.load, json.dumps(engine),
-                              seed=self.seed, threads=threads_option(threads), handle=handle,
-                              heartbeat=paths_heartbeat(progress, handle)))
-        feasible = [(tuple(group), to_user_units(np.asarray(e["position"]), length, "position"),
-                     None if e["rotation"] is None else np.asarray(e["rotation"])) for group, e in doc["feasible"]]
-        return IgpCheck(feasible=feasible, assigned_found=doc["assigned_found"], unique=doc["unique"],
-                        complete=doc["complete"], assigned_feasible=_assigned_feasible(engine, doc, p.cables))
+        doc = json.loads(
+            call(
+                _core.check_igp_json,
+                unit.a,
+                unit.b,
+                unit.g,
+                unit.load,
+                json.dumps(engine),
+                seed=self.seed,
+                threads=threads_option(threads),
+                handle=handle,
+                heartbeat=paths_heartbeat(progress, handle),
+            )
+        )
+        feasible = [
+            (
+                tuple(group),
+                to_user_units(np.asarray(e["position"]), length, "position"),
+                None if e["rotation"] is None else np.asarray(e["rotation"]),
+            )
+            for group, e in doc["feasible"]
+        ]
+        return IgpCheck(
+            feasible=feasible,
+            assigned_found=doc["assigned_found"],
+            unique=doc["unique"],
+            complete=doc["complete"],
+            assigned_feasible=_assigned_feasible(engine, doc, p.cables),
+        )
 
 
 def _assigned_feasible(solution: dict[str, Any], check: dict[str, Any], cables: int) -> bool:
@@ -187,8 +223,12 @@ def _assigned_feasible(solution: dict[str, Any], check: dict[str, Any], cables: 
     return False
 
 
-def solve_igp(problem: IgpProblem, seed: int = 1, threads: Optional[int] = None,
-              progress: Optional[Callable[[int, int], None]] = None) -> IgpResult:
+def solve_igp(
+    problem: IgpProblem,
+    seed: int = 1,
+    threads: Optional[int] = None,
+    progress: Optional[Callable[[int, int], None]] = None,
+) -> IgpResult:
     """Every solution of the inverse problem, real ones first. threads: as for
     dgpsolver.solve (counts above the cores are cut to them); progress(done, total): called
     every second or so while the engine runs, with the paths tracked and planned so far. A
@@ -197,12 +237,29 @@ def solve_igp(problem: IgpProblem, seed: int = 1, threads: Optional[int] = None,
     seed = seed_option(seed)
     unit = problem.dimensionless()
     handle = _core.Progress()
-    doc = json.loads(call(_core.solve_igp_json, unit.a, unit.b, unit.g, unit.load, json.dumps(unit.assignment),
-                          seed=seed, threads=threads_option(threads), handle=handle,
-                          heartbeat=paths_heartbeat(progress, handle)))
+    doc = json.loads(
+        call(
+            _core.solve_igp_json,
+            unit.a,
+            unit.b,
+            unit.g,
+            unit.load,
+            json.dumps(unit.assignment),
+            seed=seed,
+            threads=threads_option(threads),
+            handle=handle,
+            heartbeat=paths_heartbeat(progress, handle),
+        )
+    )
     length, force = problem.length_unit, problem.force_unit
     return IgpResult(
-        problem=problem, case=doc["case"], expected=doc["expected"], generic=doc["generic"],
-        solutions=[IgpSolution.from_engine(s, length, force) for s in doc["solutions"]], trivial=doc["trivial"],
-        paths_tracked=doc["paths_tracked"], complete=doc["complete"], seed=seed,
+        problem=problem,
+        case=doc["case"],
+        expected=doc["expected"],
+        generic=doc["generic"],
+        solutions=[IgpSolution.from_engine(s, length, force) for s in doc["solutions"]],
+        trivial=doc["trivial"],
+        paths_tracked=doc["paths_tracked"],
+        complete=doc["complete"],
+        seed=seed,
     )

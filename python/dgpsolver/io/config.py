@@ -85,9 +85,15 @@ else:  # pragma: no cover
 
 # Method Type as DGP-Solver numbers it, and by name.
 METHOD_TYPES = {
-    "0": "parameter", "1": "parameter-then-general", "2": "general",
-    "parameter": "parameter", "parameter-then-general": "parameter-then-general", "general": "general",
-    "phc": "parameter", "phc+ghc": "parameter-then-general", "ghc": "general",
+    "0": "parameter",
+    "1": "parameter-then-general",
+    "2": "general",
+    "parameter": "parameter",
+    "parameter-then-general": "parameter-then-general",
+    "general": "general",
+    "phc": "parameter",
+    "phc+ghc": "parameter-then-general",
+    "ghc": "general",
 }
 
 # Bertini settings with a counterpart in the engine: name -> (target, kind).
@@ -123,9 +129,15 @@ _KEYS = {
     "nsolmiss": "nsolmiss",
 }
 _KEY_TEXT = {
-    "a": "Coordinates Points A:", "b": "Coordinates Points B:", "g": "Coordinates Point G:",
-    "load": "Load:", "lengths": "Cable Lengths:", "cable_groups": "Cable Groups:", "ncpus": "NCPUs:",
-    "method": "Method Type:", "nsolmiss": "NSolMiss:",
+    "a": "Coordinates Points A:",
+    "b": "Coordinates Points B:",
+    "g": "Coordinates Point G:",
+    "load": "Load:",
+    "lengths": "Cable Lengths:",
+    "cable_groups": "Cable Groups:",
+    "ncpus": "NCPUs:",
+    "method": "Method Type:",
+    "nsolmiss": "NSolMiss:",
 }
 _REQUIRED = ("a", "b", "g", "load", "lengths")
 
@@ -295,6 +307,7 @@ def _first_line(exc: BaseException) -> str:
 
 # ---- RobotConfig.txt ------------------------------------------------------------------
 
+
 @dataclass
 class _Entry:
     key: str
@@ -376,8 +389,9 @@ def _number(line: int, token: str, entry: _Entry) -> float:
         raise _Problem(line, f"{shown(token)} in '{_KEY_TEXT[entry.key]}' is not a number")
     value = float(token)
     if not math.isfinite(value):
-        raise _Problem(line, f"{shown(token)} in '{_KEY_TEXT[entry.key]}' is not a finite number"
-                       " (beyond the floating-point range)")
+        raise _Problem(
+            line, f"{shown(token)} in '{_KEY_TEXT[entry.key]}' is not a finite number (beyond the floating-point range)"
+        )
     return value
 
 
@@ -392,7 +406,8 @@ def _points(entry: _Entry) -> list[list[float]]:
         if current:
             if len(current) != 3:
                 raise _Problem(
-                    start, f"point {len(points) + 1} of '{_KEY_TEXT[entry.key]}' has {len(current)}"
+                    start,
+                    f"point {len(points) + 1} of '{_KEY_TEXT[entry.key]}' has {len(current)}"
                     f" coordinate{'s' if len(current) != 1 else ''}, 3 expected (x, y, z separated by commas)",
                 )
             points.append(current)
@@ -445,7 +460,9 @@ def _config_part(lines: list[str], config_line: int) -> dict[str, tuple[Optional
             break
         found = re.fullmatch(r"([A-Za-z_][A-Za-z0-9_]*)\s*:\s*(.*?)\s*;?", line)
         if not found or not found.group(2):
-            raise _Problem(number, f"expected a Bertini setting 'NAME: value;' between CONFIG and END, got {shown(line)}")
+            raise _Problem(
+                number, f"expected a Bertini setting 'NAME: value;' between CONFIG and END, got {shown(line)}"
+            )
         key = found.group(1).lower()
         if key in settings:
             raise _Problem(number, f"setting {found.group(1)} is given twice (first at line {settings[key][0]})")
@@ -459,6 +476,7 @@ def _config_part(lines: list[str], config_line: int) -> dict[str, tuple[Optional
 
 
 # ---- JSON and TOML --------------------------------------------------------------------
+
 
 def _from_mapping(name: str, data: Any) -> RunConfig:
     if not isinstance(data, Mapping):
@@ -480,8 +498,9 @@ def _from_mapping(name: str, data: Any) -> RunConfig:
     if not isinstance(config, Mapping):
         raise _Problem(None, f"config must be a table of solver settings, got {type(config).__name__}")
     settings = {str(k).lower(): (None, str(k), v) for k, v in config.items()}
-    return _build(name, {k: (None, v) if k in _OPTION_KEYS else v for k, v in values.items()},
-                  settings, lambda key: None)
+    return _build(
+        name, {k: (None, v) if k in _OPTION_KEYS else v for k, v in values.items()}, settings, lambda key: None
+    )
 
 
 # ---- both forms -----------------------------------------------------------------------
@@ -513,8 +532,11 @@ def _build(
         line, raw = values["method"]
         key = str(raw).strip().lower().replace("_", "-").replace(" ", "")
         if isinstance(raw, bool) or key not in METHOD_TYPES:
-            raise _Problem(line, f"Method Type {shown(raw)} is not one of 0 (parameter homotopy only, or 'parameter'),"
-                           " 1 (corrected by a general solve, 'parameter-then-general'), 2 (general only, 'general')")
+            raise _Problem(
+                line,
+                f"Method Type {shown(raw)} is not one of 0 (parameter homotopy only, or 'parameter'),"
+                " 1 (corrected by a general solve, 'parameter-then-general'), 2 (general only, 'general')",
+            )
         options["method"] = METHOD_TYPES[key]
     if "nsolmiss" in values:
         line, raw = values["nsolmiss"]
@@ -532,8 +554,13 @@ def _build(
             continue
         target, kind = BERTINI_SETTINGS[key]
         if kind is int:
-            value: Union[int, float] = _integer(line, raw, original, minimum=0 if target == "seed" else 1,
-                                                maximum=SEED_LIMIT - 1 if target == "seed" else 2**53)
+            value: Union[int, float] = _integer(
+                line,
+                raw,
+                original,
+                minimum=0 if target == "seed" else 1,
+                maximum=SEED_LIMIT - 1 if target == "seed" else 2**53,
+            )
         else:
             value = _positive(line, raw, original)
         if target == "seed":
@@ -541,19 +568,31 @@ def _build(
         else:
             tracker[target] = value
     low, high = tracker.get("min_step"), tracker.get("max_step")
-    if (low if low is not None else TRACKER_NUMBERS["min_step"]) > (high if high is not None else TRACKER_NUMBERS["max_step"]):
+    if (low if low is not None else TRACKER_NUMBERS["min_step"]) > (
+        high if high is not None else TRACKER_NUMBERS["max_step"]
+    ):
+
         def setting(value: Optional[float], key: str, name: str) -> str:
             return f"{name} ({value:g})" if value is not None else f"{name} ({TRACKER_NUMBERS[key]:g} by default)"
+
         line = settings["minstepsizebeforeeg" if low is not None else "maxstepsize"][0]
-        raise _Problem(line, f"{setting(low, 'min_step', 'MinStepSizeBeforeEG')} is larger than"
-                       f" {setting(high, 'max_step', 'MaxStepSize')}")
+        raise _Problem(
+            line,
+            f"{setting(low, 'min_step', 'MinStepSizeBeforeEG')} is larger than"
+            f" {setting(high, 'max_step', 'MaxStepSize')}",
+        )
     return RunConfig(source=name, robot=robot, seed=seed, tracker=tracker, warnings=tuple(warnings), **options)
 
 
 def _key_of_robot_problem(message: str) -> str:
     """Which input key an engine message about the robot concerns."""
-    for pattern, key in ((r"\bA\d|^a\b", "a"), (r"\bB\d|^b\b", "b"), (r"\bG\b|^g\b", "g"),
-                         (r"load", "load"), (r"length", "lengths")):
+    for pattern, key in (
+        (r"\bA\d|^a\b", "a"),
+        (r"\bB\d|^b\b", "b"),
+        (r"\bG\b|^g\b", "g"),
+        (r"load", "load"),
+        (r"length", "lengths"),
+    ):
         if re.search(pattern, message):
             return key
     return "a"

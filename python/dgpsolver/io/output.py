@@ -80,8 +80,12 @@ def parse_solution_line(line: str, taut: int) -> dict[str, Any]:
     values = [float(v) for v in fields[1:]]
     if taut == 1:
         return {"flag": int(fields[0]), "position": values, "rotation": None, "tensions": None}
-    return {"flag": int(fields[0]), "position": values[:3],
-            "rotation": [values[3:6], values[6:9], values[9:12]], "tensions": values[12:]}
+    return {
+        "flag": int(fields[0]),
+        "position": values[:3],
+        "rotation": [values[3:6], values[6:9], values[9:12]],
+        "tensions": values[12:],
+    }
 
 
 def _count_line(name: str, cells: Iterable[Any]) -> str:
@@ -134,8 +138,12 @@ def summary_text(result: "ResultLike", source: Optional[str] = None) -> str:
 def incomplete_text(result: "ResultLike") -> str:
     """The line that names the incomplete groups: short of the generic count, or (special
     robots) with paths that could not be finished."""
-    names = ", ".join(f"{g.name} ({g.failed} of {g.paths} paths not finished)" if g.special else f"{g.name} ({g.found} of {g.expected})"
-                      for g in result.incomplete)
+    names = ", ".join(
+        f"{g.name} ({g.failed} of {g.paths} paths not finished)"
+        if g.special
+        else f"{g.name} ({g.found} of {g.expected})"
+        for g in result.incomplete
+    )
     return f"INCOMPLETE: {len(result.incomplete)} group(s) short of the expected solutions: {names}"
 
 
@@ -188,8 +196,10 @@ def group_summary_text(g: "GroupLike") -> str:
         lines.append(f"complex solutions: {g.complex}")
         lines.append(f"solutions in the complex field: {g.found} found, {g.expected} expected")
         if g.expected_zero_tension:
-            lines.append(f"isolated solutions with a zero tension: {g.found_zero_tension} found,"
-                         f" {g.expected_zero_tension} expected (they belong to the one-cable groups)")
+            lines.append(
+                f"isolated solutions with a zero tension: {g.found_zero_tension} found,"
+                f" {g.expected_zero_tension} expected (they belong to the one-cable groups)"
+            )
         lines += ends_lines(g)
         if not g.complete and g.special:
             lines.append(f"INCOMPLETE: {g.failed} path(s) of {g.paths} could not be finished")
@@ -203,6 +213,7 @@ def group_summary_text(g: "GroupLike") -> str:
 
 
 # ---- result.json ----------------------------------------------------------------------
+
 
 def _finite(x: float) -> Optional[float]:
     # JSON has no inf or nan.
@@ -230,8 +241,10 @@ def configuration_document(conf: "ConfigurationLike", g: "npt.ArrayLike") -> dic
         "certified": conf.certified,
         "real_certified": conf.real_certified,
         "box_radius": None if conf.box_radius is None else _finite(conf.box_radius),
-        **{key: None if getattr(conf, key) is None else _finite(getattr(conf, key))
-           for key in ("position_radius", "orientation_radius", "tension_radius")},
+        **{
+            key: None if getattr(conf, key) is None else _finite(getattr(conf, key))
+            for key in ("position_radius", "orientation_radius", "tension_radius")
+        },
     }
 
 
@@ -246,13 +259,18 @@ def ends_lines(g: "GroupLike") -> list[str]:
     solutions of positive dimension (listed apart from the isolated equilibria)."""
     if not g.special:
         return []
-    lines = [f"paths of the start system: {g.paths}; isolated finite solutions: {g.isolated}"
-             f" ({g.finite} with multiplicity, {g.singular} singular); at infinity: {g.at_infinity}"
-             f" ({g.at_infinity_confirmed} confirmed by the end game); failed: {g.failed}"]
+    lines = [
+        f"paths of the start system: {g.paths}; isolated finite solutions: {g.isolated}"
+        f" ({g.finite} with multiplicity, {g.singular} singular); at infinity: {g.at_infinity}"
+        f" ({g.at_infinity_confirmed} confirmed by the end game); failed: {g.failed}"
+    ]
     for c in g.positive_dimensional:
         point = c.get("real_point")
-        where = ("no real point found" if point is None else
-                 "real point G = (" + ", ".join(f"{v:.6g}" for v in point["position"]) + ")")
+        where = (
+            "no real point found"
+            if point is None
+            else "real point G = (" + ", ".join(f"{v:.6g}" for v in point["position"]) + ")"
+        )
         lines.append(f"set of solutions of dimension {c['dimension']} ({c['paths']} path(s)): {c['moves']}; {where}")
     return lines
 
@@ -284,8 +302,12 @@ def result_document(result: "ResultLike", source: Optional[str] = None) -> dict[
                 "complex": gr.complex,
                 "used_general": gr.used_general,
                 "paths_tracked": gr.paths_tracked,
-                "counts": {"real": gr.real, "admissible": gr.admissible,
-                           "nonnegative": gr.nonnegative, "feasible": gr.feasible},
+                "counts": {
+                    "real": gr.real,
+                    "admissible": gr.admissible,
+                    "nonnegative": gr.nonnegative,
+                    "feasible": gr.feasible,
+                },
                 **({"ends": _ends_document(gr)} if gr.expected is not None else {}),
                 "configurations": [configuration_document(c, g) for c in gr.configurations],
                 **({} if gr.solved else {"solved": False}),
@@ -315,6 +337,7 @@ def dumps(doc: Any, indent: int = 0) -> str:
 
 
 # ---- the folder -----------------------------------------------------------------------
+
 
 @contextlib.contextmanager
 def writing(path: str) -> Iterator[None]:
@@ -349,8 +372,10 @@ def check_output_folder(folder: str, overwrite: bool = False) -> None:
     check_text_name(folder)
     if os.path.lexists(folder) and not (overwrite and os.path.isdir(folder) and is_output_folder(folder)):
         if overwrite:
-            raise ValueError(f"{folder}: exists and is not an output folder of dgpsolver (no result.json of its"
-                             " own); it is not replaced")
+            raise ValueError(
+                f"{folder}: exists and is not an output folder of dgpsolver (no result.json of its"
+                " own); it is not replaced"
+            )
         raise ValueError(f"{folder}: the output folder exists; remove it or choose another with -o")
     parent, name = os.path.split(os.path.abspath(folder))
     if not os.path.isdir(parent):
@@ -430,8 +455,15 @@ def _move_into_place(staging: str, folder: str, overwrite: bool) -> None:
         shutil.rmtree(old, ignore_errors=True)
 
 
-def write_results(result: "ResultLike", folder: str, *, source: Optional[str] = None, plots: bool = False,
-                  overwrite: bool = False, html: bool = False) -> None:
+def write_results(
+    result: "ResultLike",
+    folder: str,
+    *,
+    source: Optional[str] = None,
+    plots: bool = False,
+    overwrite: bool = False,
+    html: bool = False,
+) -> None:
     """Write the output folder `folder`, which must not exist yet (or, with overwrite, be an
     earlier output folder); all or nothing. plots: DIR/plots; html: DIR/view.html."""
     with staged_folder(folder, overwrite) as staging:
@@ -441,8 +473,10 @@ def write_results(result: "ResultLike", folder: str, *, source: Optional[str] = 
             os.mkdir(sub)
             confs = listed(gr)
             for file_name, min_flag in SOLUTION_FILES.items():
-                _write_text(os.path.join(sub, file_name),
-                            "".join(solution_line(c, g) + "\n" for c in confs if c.flag >= min_flag))
+                _write_text(
+                    os.path.join(sub, file_name),
+                    "".join(solution_line(c, g) + "\n" for c in confs if c.flag >= min_flag),
+                )
             _write_text(os.path.join(sub, "Summary"), group_summary_text(gr))
         _write_text(os.path.join(staging, "Summary"), summary_text(result, source))
         _write_text(os.path.join(staging, "result.json"), dumps(result_document(result, source)) + "\n")

@@ -16,26 +16,40 @@ from .grid import Axis, check_axes, parse_vary
 
 def add_map_command(sub: "argparse._SubParsersAction[Any]") -> None:
     p = sub.add_parser(
-        "map", help="where the robot is ambiguous: stable equilibria over a grid of two cable lengths",
+        "map",
+        help="where the robot is ambiguous: stable equilibria over a grid of two cable lengths",
         description="Solve the robot at every point of a grid of two cable lengths (the others as in CONFIG) and"
-                    " map the number of stable feasible equilibria, the taut cables of the lowest-potential one"
-                    " and its tension margin: heat maps, a Parquet table and a summary line in DIR. For a 3-cable"
-                    " robot the grid may be over the position of G instead (--vary x=... --vary y=... --at z=...):"
-                    " the inverse problem gives the lengths that hold G there, the map what the robot does at them.")
+        " map the number of stable feasible equilibria, the taut cables of the lowest-potential one"
+        " and its tension margin: heat maps, a Parquet table and a summary line in DIR. For a 3-cable"
+        " robot the grid may be over the position of G instead (--vary x=... --vary y=... --at z=...):"
+        " the inverse problem gives the lengths that hold G there, the map what the robot does at them.",
+    )
     p.add_argument("config", metavar="CONFIG", help="the robot: RobotConfig.txt, .json or .toml, as for solve")
-    p.add_argument("--vary", action="append", default=[], metavar="rhoK=START:STOP:N", required=True,
-                   help="a varied cable length (rhoK: cable K) or coordinate of G (x, y, z), N evenly spaced values"
-                        " from START to STOP; give two, e.g. --vary rho1=9.5:10.5:100 --vary rho3=11:12:100")
-    p.add_argument("--at", metavar="z=VALUE",
-                   help="over the position of G (--vary x=... --vary y=..., a 3-cable robot): the third coordinate")
+    p.add_argument(
+        "--vary",
+        action="append",
+        default=[],
+        metavar="rhoK=START:STOP:N",
+        required=True,
+        help="a varied cable length (rhoK: cable K) or coordinate of G (x, y, z), N evenly spaced values"
+        " from START to STOP; give two, e.g. --vary rho1=9.5:10.5:100 --vary rho3=11:12:100",
+    )
+    p.add_argument(
+        "--at",
+        metavar="z=VALUE",
+        help="over the position of G (--vary x=... --vary y=..., a 3-cable robot): the third coordinate",
+    )
     p.add_argument("-o", "--output", metavar="DIR", required=True, help="the output folder (must not exist)")
     p.add_argument("--threads", type=integer, help="local worker threads, one grid point each (default: all cores)")
     p.add_argument("--scheduler", metavar="ADDRESS", help="run on a dask.distributed cluster, e.g. tcp://host:8786")
     p.add_argument("--seed", type=integer, default=1, help="seed of the engine's random choices (default 1)")
     p.add_argument("--method", choices=METHODS, default="parameter-then-general", help="how each group is solved")
-    p.add_argument("--generic-starts", action="store_true",
-                   help="start every solve from the stored generic point, not from start systems adapted to the"
-                        " grid's centre robot (slower, same solutions)")
+    p.add_argument(
+        "--generic-starts",
+        action="store_true",
+        help="start every solve from the stored generic point, not from start systems adapted to the"
+        " grid's centre robot (slower, same solutions)",
+    )
     p.add_argument("--quiet", action="store_true", help="no progress")
     p.set_defaults(handler=run)
 
@@ -50,9 +64,17 @@ def run(args: argparse.Namespace) -> int:
     at = _at(args.at, axes) if args.at is not None else None
     check_output_folder(args.output)
     try:
-        result = map_robot(cfg.robot, axes, seed=args.seed, method=args.method, workers=args.threads,
-                           scheduler=args.scheduler, family_starts=not args.generic_starts,
-                           progress=None if args.quiet else ProgressLine(sys.stderr), at=at)
+        result = map_robot(
+            cfg.robot,
+            axes,
+            seed=args.seed,
+            method=args.method,
+            workers=args.threads,
+            scheduler=args.scheduler,
+            family_starts=not args.generic_starts,
+            progress=None if args.quiet else ProgressLine(sys.stderr),
+            at=at,
+        )
     except ValueError as exc:
         raise ValueError(f"{cfg.source}: {exc}") from None
     files = result.write(args.output)
@@ -60,8 +82,11 @@ def run(args: argparse.Namespace) -> int:
     print(f"written to {args.output}: {', '.join(files)}")
     if not result.complete:
         bad = [f"{r['i']},{r['j']} ({r['incomplete_groups']})" for r in result.rows if r["incomplete"]]
-        print(f"dgpsolver: INCOMPLETE at {len(bad)} point(s) (i,j): {'; '.join(bad[:10])}"
-              + (" ..." if len(bad) > 10 else ""), file=sys.stderr)
+        print(
+            f"dgpsolver: INCOMPLETE at {len(bad)} point(s) (i,j): {'; '.join(bad[:10])}"
+            + (" ..." if len(bad) > 10 else ""),
+            file=sys.stderr,
+        )
         return EXIT_INCOMPLETE
     return EXIT_OK
 

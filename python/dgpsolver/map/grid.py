@@ -124,8 +124,10 @@ def parse_vary(text: str, cables: Optional[int] = None) -> Axis:
     name, start_text, stop_text, count_text = match.groups()
     length = _LENGTH.fullmatch(name)
     if not length and name not in POSITION_NAMES:
-        raise ValueError(f"--vary {quoted}: {name[:20]} is not a parameter; use rho1, rho2, ... (a cable's length)"
-                         " or x, y, z (the position of G)")
+        raise ValueError(
+            f"--vary {quoted}: {name[:20]} is not a parameter; use rho1, rho2, ... (a cable's length)"
+            " or x, y, z (the position of G)"
+        )
     if length and cables is not None and not 1 <= int(length.group(1)) <= cables:
         raise ValueError(f"--vary {quoted}: the robot has {cables} cables, there is no cable {int(length.group(1))}")
     values = []
@@ -152,18 +154,26 @@ def check_axes(axes: Sequence[Axis], robot: Robot) -> tuple[Axis, Axis]:
     """Two axes, both cable lengths (two different cables of the robot) or both coordinates
     of G (two different ones, a 3-cable robot), at most MAX_POINTS points in all."""
     if len(axes) != 2:
-        raise ValueError(f"--vary: a map has two axes, {len(axes)} given (e.g. --vary rho1=9.5:10.5:100 --vary rho3=11:12:100)")
+        raise ValueError(
+            f"--vary: a map has two axes, {len(axes)} given (e.g. --vary rho1=9.5:10.5:100 --vary rho3=11:12:100)"
+        )
     first, second = axes
     if first.is_length != second.is_length:
         raise ValueError(f"--vary: {first.name} and {second.name}: vary two cable lengths or two coordinates of G")
     for axis in axes:
         if axis.is_length and not 0 <= axis.cable < robot.cables:
-            raise ValueError(f"--vary {axis.name}: the robot has {robot.cables} cables, there is no cable {axis.cable + 1}")
+            raise ValueError(
+                f"--vary {axis.name}: the robot has {robot.cables} cables, there is no cable {axis.cable + 1}"
+            )
     if first.name == second.name:
-        raise ValueError(f"--vary: both axes vary {first.name}; vary two different {'cables' if first.is_length else 'coordinates'}")
+        raise ValueError(
+            f"--vary: both axes vary {first.name}; vary two different {'cables' if first.is_length else 'coordinates'}"
+        )
     if not first.is_length and robot.cables != 3:
-        raise ValueError(f"--vary {first.name}, {second.name}: a map over the position of G (the inverse problem with"
-                         f" G assigned) needs a 3-cable robot, this one has {robot.cables}")
+        raise ValueError(
+            f"--vary {first.name}, {second.name}: a map over the position of G (the inverse problem with"
+            f" G assigned) needs a 3-cable robot, this one has {robot.cables}"
+        )
     if first.count * second.count > MAX_POINTS:
         raise ValueError(f"--vary: {first.count} x {second.count} points, more than {MAX_POINTS:,}")
     return first, second
@@ -188,12 +198,24 @@ def dependence(group: Sequence[int], axes: Sequence[Axis]) -> tuple[int, ...]:
     return tuple(k for k, axis in enumerate(axes) if axis.cable in group)
 
 
-def solve_group(robot: Robot, group: Sequence[int], method: str, seed: int,
-                starts: Optional[FamilyStarts]) -> GroupResult:
+def solve_group(
+    robot: Robot, group: Sequence[int], method: str, seed: int, starts: Optional[FamilyStarts]
+) -> GroupResult:
     """One group of taut cables of `robot`, on one engine thread, as dgpsolver.solve does it."""
     unit = robot.dimensionless()
-    d = call(_core.solve_group_equilibria, unit.a, unit.b, unit.g, unit.load, unit.lengths, list(group),
-             method=method, threads=1, seed=seed, starts=starts)
+    d = call(
+        _core.solve_group_equilibria,
+        unit.a,
+        unit.b,
+        unit.g,
+        unit.load,
+        unit.lengths,
+        list(group),
+        method=method,
+        threads=1,
+        seed=seed,
+        starts=starts,
+    )
     return GroupResult._from_core(d, robot.length_unit, robot.force_unit)
 
 
@@ -216,8 +238,10 @@ class Classifiable:
             assert conf.rotation is not None  # two or more taut cables: the orientation is known
             b = conf.position + (robot.b - robot.g) @ conf.rotation.T
             distances[row] = np.linalg.norm(robot.a - b, axis=1)
-        nonnegative = np.array([bool(np.all(c.tensions[taut] >= -CLASSIFY_TOLERANCE * robot.force_unit))
-                                for c in group.configurations], dtype=bool)
+        nonnegative = np.array(
+            [bool(np.all(c.tensions[taut] >= -CLASSIFY_TOLERANCE * robot.force_unit)) for c in group.configurations],
+            dtype=bool,
+        )
         stable = np.array([c.stable for c in group.configurations], dtype=bool)
         return cls(result=group, distances=distances, nonnegative=nonnegative, stable=stable)
 
@@ -258,9 +282,16 @@ def point_row(robot: Robot, groups: Sequence["GroupResult | Classifiable"]) -> d
         nonnegative += sum(1 for flag in flags if flag >= 0)
     incomplete = [g.name for g in results if not g.complete]
     row: dict[str, Any] = {
-        "stable": len(feasible), "nonnegative": nonnegative,
-        "lowest_group": None, "lowest_potential": None, "lowest_x": None, "lowest_y": None, "lowest_z": None,
-        "tension_margin": None, "incomplete": len(incomplete), "incomplete_groups": ",".join(incomplete),
+        "stable": len(feasible),
+        "nonnegative": nonnegative,
+        "lowest_group": None,
+        "lowest_potential": None,
+        "lowest_x": None,
+        "lowest_y": None,
+        "lowest_z": None,
+        "tension_margin": None,
+        "incomplete": len(incomplete),
+        "incomplete_groups": ",".join(incomplete),
         "proven": all(g.proven_complete for g in results),
     }
     if feasible:
@@ -269,9 +300,14 @@ def point_row(robot: Robot, groups: Sequence["GroupResult | Classifiable"]) -> d
         best = int(np.argmin(potentials))
         conf = feasible[best]
         taut = np.asarray(conf.tensions)[list(conf.group)]
-        row.update(lowest_group=conf.name, lowest_potential=potentials[best],
-                   lowest_x=float(conf.position[0]), lowest_y=float(conf.position[1]), lowest_z=float(conf.position[2]),
-                   tension_margin=float(taut.min()) / robot.force_unit)
+        row.update(
+            lowest_group=conf.name,
+            lowest_potential=potentials[best],
+            lowest_x=float(conf.position[0]),
+            lowest_y=float(conf.position[1]),
+            lowest_z=float(conf.position[2]),
+            tension_margin=float(taut.min()) / robot.force_unit,
+        )
     return row
 
 
@@ -298,15 +334,30 @@ def key_robot(robot: Robot, axes: Sequence[Axis], index: Sequence[int]) -> Robot
     return robot_at(robot, axes, [axis.values[k] if k >= 0 else axis.centre for axis, k in zip(axes, index)])
 
 
-def solve_shared(robot: Robot, axes: Sequence[Axis], keys: Sequence[SharedKey], method: str, seed: int,
-                 starts: Optional[FamilyStarts]) -> list[Classifiable]:
+def solve_shared(
+    robot: Robot,
+    axes: Sequence[Axis],
+    keys: Sequence[SharedKey],
+    method: str,
+    seed: int,
+    starts: Optional[FamilyStarts],
+) -> list[Classifiable]:
     """One task of a map's first phase: some shared groups."""
-    return [Classifiable.of(robot, solve_group(key_robot(robot, axes, index), group, method, seed, starts))
-            for group, index in keys]
+    return [
+        Classifiable.of(robot, solve_group(key_robot(robot, axes, index), group, method, seed, starts))
+        for group, index in keys
+    ]
 
 
-def solve_points(robot: Robot, axes: Sequence[Axis], points: Sequence[tuple[int, int]], method: str, seed: int,
-                 starts: Optional[FamilyStarts], shared: Mapping[SharedKey, Classifiable]) -> list[dict[str, Any]]:
+def solve_points(
+    robot: Robot,
+    axes: Sequence[Axis],
+    points: Sequence[tuple[int, int]],
+    method: str,
+    seed: int,
+    starts: Optional[FamilyStarts],
+    shared: Mapping[SharedKey, Classifiable],
+) -> list[dict[str, Any]]:
     """One task of a map's second phase: the rows of some grid points (i along the first
     axis, j along the second), each point's own groups solved there, the shared ones
     taken from `shared` (which holds at least those these points need)."""
@@ -364,8 +415,9 @@ def candidate(robot: Robot, position: Sequence[float], seed: int) -> tuple[int, 
     return len(feasible), best, igp.complete
 
 
-def position_row(robot: Robot, position: Sequence[float], method: str, seed: int,
-                 starts: Optional[FamilyStarts]) -> dict[str, Any]:
+def position_row(
+    robot: Robot, position: Sequence[float], method: str, seed: int, starts: Optional[FamilyStarts]
+) -> dict[str, Any]:
     """What a map over the position of G shows at one G (see the package's README section):
 
         candidates        feasible solutions of the inverse problem with G there (length sets
@@ -381,11 +433,23 @@ def position_row(robot: Robot, position: Sequence[float], method: str, seed: int
 
     Where no candidate holds G, the direct problem is not solved and its columns are null."""
     count, best, igp_complete = candidate(robot, position, seed)
-    row: dict[str, Any] = {"candidates": count, **{f"rho{k + 1}": None for k in range(robot.cables)},
-                           "candidate_margin": None, "stable": None, "nonnegative": None, "lowest_group": None,
-                           "lowest_potential": None, "lowest_x": None, "lowest_y": None, "lowest_z": None,
-                           "tension_margin": None, "assigned_lowest": None, "incomplete": 0, "incomplete_groups": "",
-                           "proven": None}
+    row: dict[str, Any] = {
+        "candidates": count,
+        **{f"rho{k + 1}": None for k in range(robot.cables)},
+        "candidate_margin": None,
+        "stable": None,
+        "nonnegative": None,
+        "lowest_group": None,
+        "lowest_potential": None,
+        "lowest_x": None,
+        "lowest_y": None,
+        "lowest_z": None,
+        "tension_margin": None,
+        "assigned_lowest": None,
+        "incomplete": 0,
+        "incomplete_groups": "",
+        "proven": None,
+    }
     if best is not None:
         lengths = best.lengths.real
         here = Robot(a=robot.a, b=robot.b, g=robot.g, load=robot.load, lengths=lengths)
@@ -395,16 +459,25 @@ def position_row(robot: Robot, position: Sequence[float], method: str, seed: int
         row.update(point_row(here, result.groups))
         if row["lowest_group"] is not None:
             lowest = np.array([row["lowest_x"], row["lowest_y"], row["lowest_z"]])
-            row["assigned_lowest"] = bool(row["lowest_group"] == group_name(range(robot.cables)) and np.linalg.norm(
-                lowest - np.asarray(position)) <= SAME_POSE * here.length_unit)
+            row["assigned_lowest"] = bool(
+                row["lowest_group"] == group_name(range(robot.cables))
+                and np.linalg.norm(lowest - np.asarray(position)) <= SAME_POSE * here.length_unit
+            )
     if not igp_complete:
         row["incomplete"] += 1
         row["incomplete_groups"] = ",".join(filter(None, ["igp", row["incomplete_groups"]]))
     return row
 
 
-def solve_positions(robot: Robot, axes: Sequence[Axis], at: float, points: Sequence[tuple[int, int]], method: str,
-                    seed: int, starts: Optional[FamilyStarts]) -> list[dict[str, Any]]:
+def solve_positions(
+    robot: Robot,
+    axes: Sequence[Axis],
+    at: float,
+    points: Sequence[tuple[int, int]],
+    method: str,
+    seed: int,
+    starts: Optional[FamilyStarts],
+) -> list[dict[str, Any]]:
     """One task of a map over the position of G: the rows of some grid points."""
     values = [axis.values for axis in axes]
     rows = []

@@ -28,8 +28,19 @@ from .grid import Axis
 
 MAP_FORMAT = "dgpsolver-map-1"
 TEXT_COLUMNS = ("lowest_group", "incomplete_groups")
-VALUE_COLUMNS = ["stable", "nonnegative", "lowest_group", "lowest_potential", "lowest_x", "lowest_y", "lowest_z",
-                 "tension_margin", "incomplete", "incomplete_groups", "proven"]
+VALUE_COLUMNS = [
+    "stable",
+    "nonnegative",
+    "lowest_group",
+    "lowest_potential",
+    "lowest_x",
+    "lowest_y",
+    "lowest_z",
+    "tension_margin",
+    "incomplete",
+    "incomplete_groups",
+    "proven",
+]
 
 
 @dataclass(frozen=True, eq=False)
@@ -77,9 +88,18 @@ class MapResult:
         """The rows as a pyarrow Table."""
         import pyarrow as pa
 
-        types = {"i": pa.int32(), "j": pa.int32(), "stable": pa.int32(), "nonnegative": pa.int32(),
-                 "candidates": pa.int32(), "incomplete": pa.int32(), "lowest_group": pa.string(),
-                 "incomplete_groups": pa.string(), "proven": pa.bool_(), "assigned_lowest": pa.bool_()}
+        types = {
+            "i": pa.int32(),
+            "j": pa.int32(),
+            "stable": pa.int32(),
+            "nonnegative": pa.int32(),
+            "candidates": pa.int32(),
+            "incomplete": pa.int32(),
+            "lowest_group": pa.string(),
+            "incomplete_groups": pa.string(),
+            "proven": pa.bool_(),
+            "assigned_lowest": pa.bool_(),
+        }
         arrays = [pa.array([row[c] for row in self.rows], type=types.get(c, pa.float64())) for c in self.columns]
         return pa.Table.from_arrays(arrays, names=self.columns)
 
@@ -105,13 +125,17 @@ class MapResult:
             third = ({"x", "y", "z"} - {a.name, b.name}).pop()
             held = len(rows)
             alone = sum(1 for row in rows if row["assigned_lowest"])
-            text = (f"{grid} at {third} = {self.at:g}: G held stably at {held} of {points} points; at the most robust"
-                    f" candidate's lengths {_range(counts)} stable feasible equilibria, ambiguous (2 or more) at"
-                    f" {several}, G where wanted in the lowest-potential one at {alone};")
+            text = (
+                f"{grid} at {third} = {self.at:g}: G held stably at {held} of {points} points; at the most robust"
+                f" candidate's lengths {_range(counts)} stable feasible equilibria, ambiguous (2 or more) at"
+                f" {several}, G where wanted in the lowest-potential one at {alone};"
+            )
         else:
             none = int((counts == 0).sum())
-            text = (f"{grid}: {_range(counts)} stable feasible equilibria; ambiguous (2 or more) at {several} of"
-                    f" {points} points ({100 * several / max(points, 1):.1f} %), none at {none};")
+            text = (
+                f"{grid}: {_range(counts)} stable feasible equilibria; ambiguous (2 or more) at {several} of"
+                f" {points} points ({100 * several / max(points, 1):.1f} %), none at {none};"
+            )
         text += f" lowest-potential taut cables {', '.join(sets) or 'none'};"
         incomplete = self.incomplete_points
         if incomplete:
@@ -137,10 +161,18 @@ class MapResult:
         return ["map.parquet", *pictures, "summary.txt", "map.json"]
 
     def definition(self) -> dict[str, Any]:
-        return {"format": MAP_FORMAT, "robot": self.robot.to_dict(), "vary": [axis.spec() for axis in self.axes],
-                "at": self.at,
-                "seed": self.seed, "method": self.method, "family_starts": self.family_starts,
-                "seconds": round(self.seconds, 3), "points": len(self.rows), "incomplete_points": self.incomplete_points}
+        return {
+            "format": MAP_FORMAT,
+            "robot": self.robot.to_dict(),
+            "vary": [axis.spec() for axis in self.axes],
+            "at": self.at,
+            "seed": self.seed,
+            "method": self.method,
+            "family_starts": self.family_starts,
+            "seconds": round(self.seconds, 3),
+            "points": len(self.rows),
+            "incomplete_points": self.incomplete_points,
+        }
 
 
 def _range(counts: np.ndarray) -> str:
@@ -186,15 +218,25 @@ def write_heat_maps(result: MapResult, folder: str) -> list[str]:
         values = result.grid(column)
         top = int(np.nanmax(values)) if np.isfinite(values).any() else 0
         fig, ax = plt.subplots(figsize=(7, 5.5))
-        mesh = ax.pcolormesh(xe, ye, values.T, cmap=plt.get_cmap("viridis", top + 1),
-                             norm=BoundaryNorm(np.arange(-0.5, top + 1.5), top + 1))
+        mesh = ax.pcolormesh(
+            xe,
+            ye,
+            values.T,
+            cmap=plt.get_cmap("viridis", top + 1),
+            norm=BoundaryNorm(np.arange(-0.5, top + 1.5), top + 1),
+        )
         fig.colorbar(mesh, ax=ax, ticks=range(top + 1), label=label)
         finish(fig, ax, name, title)
 
     if result.by_position:
         counts("candidates", "candidates.png", "length sets", "length sets holding G there, stable, all cables taut")
-    counts("stable", "stable.png", "stable feasible equilibria", "number of stable feasible equilibria (2 or more:"
-           " ambiguous)" + ("\nat the most robust candidate's lengths (white: none)" if result.by_position else ""))
+    counts(
+        "stable",
+        "stable.png",
+        "stable feasible equilibria",
+        "number of stable feasible equilibria (2 or more:"
+        " ambiguous)" + ("\nat the most robust candidate's lengths (white: none)" if result.by_position else ""),
+    )
 
     groups = result.grid("lowest_group")
     names = sorted({g for g in groups.ravel() if g}, key=lambda s: (len(s), s))
@@ -204,7 +246,9 @@ def write_heat_maps(result: MapResult, folder: str) -> list[str]:
     fig, ax = plt.subplots(figsize=(7, 5.5))
     if names:
         palette = ListedColormap([plt.get_cmap("tab20")(k % 20) for k in range(len(names))])
-        mesh = ax.pcolormesh(xe, ye, codes.T, cmap=palette, norm=BoundaryNorm(np.arange(-0.5, len(names) + 0.5), len(names)))
+        mesh = ax.pcolormesh(
+            xe, ye, codes.T, cmap=palette, norm=BoundaryNorm(np.arange(-0.5, len(names) + 0.5), len(names))
+        )
         bar = fig.colorbar(mesh, ax=ax, ticks=range(len(names)), label="taut cables")
         bar.ax.set_yticklabels(names)
     finish(fig, ax, "lowest.png", "taut cables of the lowest-potential feasible equilibrium (white: none)")

@@ -14,8 +14,18 @@ from ..dgp import FamilyStarts, family_starts as adapted_starts
 from ..engine import available_cores, seed_option, shown
 from ..robot import Robot
 from ..taut import METHODS
-from .grid import (Axis, candidate, check_axes, needed_keys, position_of, robot_at, shared_keys, solve_points,
-                   solve_positions, solve_shared)
+from .grid import (
+    Axis,
+    candidate,
+    check_axes,
+    needed_keys,
+    position_of,
+    robot_at,
+    shared_keys,
+    solve_points,
+    solve_positions,
+    solve_shared,
+)
 from .report import MapResult
 
 # progress(done, total, seconds_left): points done, after each chunk; seconds_left None
@@ -50,10 +60,17 @@ def _run_tasks(pool: Any, tasks: Sequence[tuple[Any, ...]], finished: Callable[[
     return [results[k] for k in range(len(tasks))]
 
 
-def map_robot(robot: Robot, axes: Sequence[Axis], seed: int = 1, method: str = "parameter-then-general",
-              workers: Optional[int] = None, scheduler: Optional[Any] = None,
-              family_starts: "bool | FamilyStarts" = True, progress: Optional[MapProgress] = None,
-              at: Optional[float] = None) -> MapResult:
+def map_robot(
+    robot: Robot,
+    axes: Sequence[Axis],
+    seed: int = 1,
+    method: str = "parameter-then-general",
+    workers: Optional[int] = None,
+    scheduler: Optional[Any] = None,
+    family_starts: "bool | FamilyStarts" = True,
+    progress: Optional[MapProgress] = None,
+    at: Optional[float] = None,
+) -> MapResult:
     """The map of `robot` over the grid of two varied cable lengths (`axes`, see
     dgpsolver.map.grid, e.g. [parse_vary("rho1=9.5:10.5:100"), parse_vary("rho3=...")]),
     or of two coordinates of G for a 3-cable robot, the third one `at` (grid.position_row
@@ -86,8 +103,11 @@ def map_robot(robot: Robot, axes: Sequence[Axis], seed: int = 1, method: str = "
     from ..study.run import _DaskPool, _LocalPool  # the study's pools: pyarrow only when a map runs
 
     start = time.monotonic()
-    pool: "_LocalPool | _DaskPool" = (_DaskPool(scheduler) if scheduler is not None
-                                      else _LocalPool(min(workers or available_cores(), available_cores())))
+    pool: "_LocalPool | _DaskPool" = (
+        _DaskPool(scheduler)
+        if scheduler is not None
+        else _LocalPool(min(workers or available_cores(), available_cores()))
+    )
     try:
         starts: Optional[FamilyStarts] = family_starts if isinstance(family_starts, FamilyStarts) else None
         if family_starts is True and robot.cables >= 2:
@@ -98,7 +118,7 @@ def map_robot(robot: Robot, axes: Sequence[Axis], seed: int = 1, method: str = "
         if by_position:
             assert at is not None
             points = [(i, j) for i in range(axes[0].count) for j in range(axes[1].count)]
-            chunks = [points[k:k + CHUNK] for k in range(0, len(points), CHUNK)]
+            chunks = [points[k : k + CHUNK] for k in range(0, len(points), CHUNK)]
             done_points = 0
 
             def finished(k: int) -> None:
@@ -108,11 +128,20 @@ def map_robot(robot: Robot, axes: Sequence[Axis], seed: int = 1, method: str = "
                     rate = done_points / max(time.monotonic() - start, 1e-9)
                     progress(done_points, len(points), (len(points) - done_points) / rate)
 
-            by_g: list[tuple[Any, ...]] = [(solve_positions, robot, axes, at, chunk, method, seed, starts_ref)
-                                           for chunk in chunks]
+            by_g: list[tuple[Any, ...]] = [
+                (solve_positions, robot, axes, at, chunk, method, seed, starts_ref) for chunk in chunks
+            ]
             rows = [row for chunk in _run_tasks(pool, by_g, finished) for row in chunk]
-            return MapResult.from_rows(rows, robot=robot, axes=axes, seed=seed, method=method,
-                                       family_starts=starts is not None, seconds=time.monotonic() - start, at=at)
+            return MapResult.from_rows(
+                rows,
+                robot=robot,
+                axes=axes,
+                seed=seed,
+                method=method,
+                family_starts=starts is not None,
+                seconds=time.monotonic() - start,
+                at=at,
+            )
         keys = shared_keys(robot, axes)
         points = [(i, j) for i in range(axes[0].count) for j in range(axes[1].count)]
         total = len(keys) // SHARED_PER_POINT + len(points)  # progress in points' worth of work
@@ -127,18 +156,39 @@ def map_robot(robot: Robot, axes: Sequence[Axis], seed: int = 1, method: str = "
 
         # first the groups shared by many points, then the points, each sent the shared
         # groups it needs
-        key_chunks = [keys[k:k + CHUNK * SHARED_PER_POINT] for k in range(0, len(keys), CHUNK * SHARED_PER_POINT)]
-        solved = _run_tasks(pool, [(solve_shared, robot, axes, chunk, method, seed, starts_ref) for chunk in key_chunks],
-                            lambda k: advance(len(key_chunks[k]) // SHARED_PER_POINT))
+        key_chunks = [keys[k : k + CHUNK * SHARED_PER_POINT] for k in range(0, len(keys), CHUNK * SHARED_PER_POINT)]
+        solved = _run_tasks(
+            pool,
+            [(solve_shared, robot, axes, chunk, method, seed, starts_ref) for chunk in key_chunks],
+            lambda k: advance(len(key_chunks[k]) // SHARED_PER_POINT),
+        )
         shared = {key: group for chunk, results in zip(key_chunks, solved) for key, group in zip(chunk, results)}
-        point_chunks = [points[k:k + CHUNK] for k in range(0, len(points), CHUNK)]
-        tasks = [(solve_points, robot, axes, chunk, method, seed, starts_ref,
-                  {key: shared[key] for key in needed_keys(robot, axes, chunk)}) for chunk in point_chunks]
+        point_chunks = [points[k : k + CHUNK] for k in range(0, len(points), CHUNK)]
+        tasks = [
+            (
+                solve_points,
+                robot,
+                axes,
+                chunk,
+                method,
+                seed,
+                starts_ref,
+                {key: shared[key] for key in needed_keys(robot, axes, chunk)},
+            )
+            for chunk in point_chunks
+        ]
         rows = [row for chunk in _run_tasks(pool, tasks, lambda k: advance(len(point_chunks[k]))) for row in chunk]
     finally:
         pool.close()
-    return MapResult.from_rows(rows, robot=robot, axes=axes, seed=seed, method=method,
-                               family_starts=starts is not None, seconds=time.monotonic() - start)
+    return MapResult.from_rows(
+        rows,
+        robot=robot,
+        axes=axes,
+        seed=seed,
+        method=method,
+        family_starts=starts is not None,
+        seconds=time.monotonic() - start,
+    )
 
 
 def _centre_robot(robot: Robot, axes: Sequence[Axis], at: Optional[float], seed: int) -> Optional[Robot]:

@@ -11,5 +11,15 @@ from .result import EVENT_KINDS, Event, Fold, TrackResult
 from .solver import track
 from .trajectory import Trajectory, make_trajectory, parse_trajectory, read_trajectory, straight
 
-__all__ = ["EVENT_KINDS", "Event", "Fold", "TrackResult", "Trajectory", "parse_trajectory", "read_trajectory",
-           "straight", "track", "make_trajectory"]
+__all__ = [
+    "EVENT_KINDS",
+    "Event",
+    "Fold",
+    "TrackResult",
+    "Trajectory",
+    "parse_trajectory",
+    "read_trajectory",
+    "straight",
+    "track",
+    "make_trajectory",
+]

@@ -18,27 +18,47 @@ from .trajectory import read_trajectory, straight
 
 
 def add_track_command(sub: Any) -> None:
-    p = sub.add_parser("track", help="follow the equilibrium along a cable-length trajectory",
-                       description="Quasi-static motion: the platform follows a stable feasible equilibrium while"
-                                   " the cable lengths change, with the events where a cable goes slack or taut and"
-                                   " where the platform jumps (a fold).")
-    p.add_argument("config", metavar="CONFIG", help="the robot, as for `dgpsolver solve` (RobotConfig.txt, .json, .toml)")
-    p.add_argument("trajectory", metavar="TRAJECTORY", nargs="?",
-                   help="CSV file with header t,rho_1,...,rho_n (# comments allowed)")
+    p = sub.add_parser(
+        "track",
+        help="follow the equilibrium along a cable-length trajectory",
+        description="Quasi-static motion: the platform follows a stable feasible equilibrium while"
+        " the cable lengths change, with the events where a cable goes slack or taut and"
+        " where the platform jumps (a fold).",
+    )
+    p.add_argument(
+        "config", metavar="CONFIG", help="the robot, as for `dgpsolver solve` (RobotConfig.txt, .json, .toml)"
+    )
+    p.add_argument(
+        "trajectory",
+        metavar="TRAJECTORY",
+        nargs="?",
+        help="CSV file with header t,rho_1,...,rho_n (# comments allowed)",
+    )
     p.add_argument("--to", metavar="L1,L2,...", help="instead of TRAJECTORY: from CONFIG's lengths to these")
     p.add_argument("--steps", type=integer, help="with --to: the number of steps (default 100)")
     p.add_argument("-o", "--output", metavar="DIR", help="write timeline.csv, events.csv and track.json into DIR")
-    p.add_argument("--stride", type=integer, default=0,
-                   help="every K samples, count the other stable feasible equilibria by a full solve (default: never)")
-    p.add_argument("--start", type=integer, metavar="I",
-                   help="start from conf I of the table `dgpsolver solve` prints at the first lengths (it must be"
-                        " stable; default: the stable feasible configuration of lowest potential energy)")
+    p.add_argument(
+        "--stride",
+        type=integer,
+        default=0,
+        help="every K samples, count the other stable feasible equilibria by a full solve (default: never)",
+    )
+    p.add_argument(
+        "--start",
+        type=integer,
+        metavar="I",
+        help="start from conf I of the table `dgpsolver solve` prints at the first lengths (it must be"
+        " stable; default: the stable feasible configuration of lowest potential energy)",
+    )
     p.add_argument("--threads", type=integer, help="worker threads of the full solves (default: all cores)")
     p.add_argument("--seed", type=integer, help="seed of the full solves (default: the file's RandomSeed, else 1)")
     p.add_argument("--json", action="store_true", help="print track.json instead of the table")
     p.add_argument("--quiet", action="store_true", help="print only the summary line")
-    p.add_argument("--plot", action="store_true",
-                   help="draw DIR/timeline.png, the animation DIR/track.gif and the 3-D view DIR/track.html (needs -o)")
+    p.add_argument(
+        "--plot",
+        action="store_true",
+        help="draw DIR/timeline.png, the animation DIR/track.gif and the 3-D view DIR/track.html (needs -o)",
+    )
     p.set_defaults(handler=_run_track)
 
 
@@ -79,7 +99,15 @@ def _run_track(args: argparse.Namespace) -> int:
         print(f"{PROG}: {note}", file=sys.stderr)
     seed = args.seed if args.seed is not None else (cfg.seed if cfg.seed is not None else 1)
     try:
-        result = track(robot, path, start=None if args.start is None else args.start - 1, stride=args.stride, seed=seed, threads=threads, source=cfg.source)
+        result = track(
+            robot,
+            path,
+            start=None if args.start is None else args.start - 1,
+            stride=args.stride,
+            seed=seed,
+            threads=threads,
+            source=cfg.source,
+        )
     except ValueError as exc:
         raise ValueError(f"{cfg.source}: {exc}") from None
     if args.output is not None:

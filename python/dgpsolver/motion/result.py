@@ -95,16 +95,18 @@ class TrackResult:
     options: dict[str, Any] = field(default_factory=dict)
 
     @classmethod
-    def _from_core(cls, doc: dict[str, Any], robot: Robot, source: Optional[str] = None,
-                   options: Optional[dict[str, Any]] = None) -> "TrackResult":
+    def _from_core(
+        cls, doc: dict[str, Any], robot: Robot, source: Optional[str] = None, options: Optional[dict[str, Any]] = None
+    ) -> "TrackResult":
         columns = _Columns(robot.cables)
         for r in doc["rows"]:
             columns.add(r)
         return columns.result(doc, robot, source, options)
 
     @classmethod
-    def _from_core_text(cls, text: str, robot: Robot, source: Optional[str] = None,
-                        options: Optional[dict[str, Any]] = None) -> "TrackResult":
+    def _from_core_text(
+        cls, text: str, robot: Robot, source: Optional[str] = None, options: Optional[dict[str, Any]] = None
+    ) -> "TrackResult":
         """From the engine's JSON text, its rows decoded one at a time into the arrays (as a
         list of dicts, a million rows would take gigabytes)."""
         head = '{"rows":['
@@ -118,7 +120,7 @@ class TrackResult:
             columns.add(row)
             if text[pos] == ",":
                 pos += 1
-        rest = text[pos + 1:]  # ',"events":[...],...}' or '}'
+        rest = text[pos + 1 :]  # ',"events":[...],...}' or '}'
         doc = json.loads("{" + rest[1:]) if rest.startswith(",") else {}
         return columns.result(doc, robot, source, options)
 
@@ -135,24 +137,55 @@ class TrackResult:
         kinds = [e.kind for e in self.events if e.kind not in ("start", "end")]
         counts = ", ".join(f"{kinds.count(k)} {k}" for k in ("slack", "taut", "jump") if kinds.count(k))
         tail = "" if self.complete else f"; stopped at t = {self.events[-1].t:.10g}: no feasible equilibrium to follow"
-        return (f"{len(self.samples)} samples, {len(kinds)} event(s){' (' + counts + ')' if counts else ''},"
-                f" final taut set {_taut_text(np.flatnonzero(self.taut[-1]))}{tail}")
+        return (
+            f"{len(self.samples)} samples, {len(kinds)} event(s){' (' + counts + ')' if counts else ''},"
+            f" final taut set {_taut_text(np.flatnonzero(self.taut[-1]))}{tail}"
+        )
 
     # ---- documents ---------------------------------------------------------------
 
-    def _rows(self) -> Iterator[tuple[float, Optional[int], list[float], list[float], list[float], list[int],
-                                      Optional[float], Optional[int], Optional[int]]]:
+    def _rows(
+        self,
+    ) -> Iterator[
+        tuple[
+            float,
+            Optional[int],
+            list[float],
+            list[float],
+            list[float],
+            list[int],
+            Optional[float],
+            Optional[int],
+            Optional[int],
+        ]
+    ]:
         """Each row's values as Python numbers, as track.json gives them: t, sample, position,
         quaternion, tensions, taut (1-based), margin, event, other_stable (None for none)."""
         for a in range(0, len(self.t), BLOCK):
             b = a + BLOCK
-            columns = zip(self.t[a:b].tolist(), self.sample[a:b].tolist(), self.positions[a:b].tolist(),
-                          self.quaternions[a:b].tolist(), self.tensions[a:b].tolist(), self.taut[a:b].tolist(),
-                          self.margin[a:b].tolist(), self.event[a:b].tolist(), self.other_stable[a:b].tolist())
+            columns = zip(
+                self.t[a:b].tolist(),
+                self.sample[a:b].tolist(),
+                self.positions[a:b].tolist(),
+                self.quaternions[a:b].tolist(),
+                self.tensions[a:b].tolist(),
+                self.taut[a:b].tolist(),
+                self.margin[a:b].tolist(),
+                self.event[a:b].tolist(),
+                self.other_stable[a:b].tolist(),
+            )
             for t, sample, position, quaternion, tensions, taut, margin, event, others in columns:
-                yield (t, sample if sample >= 0 else None, position, quaternion, tensions,
-                       [i + 1 for i, on in enumerate(taut) if on], margin if math.isfinite(margin) else None,
-                       event if event >= 0 else None, others if others >= 0 else None)
+                yield (
+                    t,
+                    sample if sample >= 0 else None,
+                    position,
+                    quaternion,
+                    tensions,
+                    [i + 1 for i, on in enumerate(taut) if on],
+                    margin if math.isfinite(margin) else None,
+                    event if event >= 0 else None,
+                    others if others >= 0 else None,
+                )
 
     def _header(self) -> dict[str, Any]:
         return {
@@ -168,8 +201,11 @@ class TrackResult:
     def to_dict(self) -> dict[str, Any]:
         """The JSON document of track.json (io/schema.md)."""
         keys = ("t", "sample", "position", "quaternion", "tensions", "taut", "margin", "event", "other_stable")
-        return {**self._header(), "rows": [dict(zip(keys, row)) for row in self._rows()],
-                "events": [_event_document(e) for e in self.events]}
+        return {
+            **self._header(),
+            "rows": [dict(zip(keys, row)) for row in self._rows()],
+            "events": [_event_document(e) for e in self.events],
+        }
 
     def to_json(self) -> str:
         out = io.StringIO()
@@ -179,8 +215,9 @@ class TrackResult:
     def write_json(self, out: TextIO) -> None:
         """to_json's text, dumps(to_dict()), written a row at a time."""
         marker = "\x00rows"  # no other string of the document holds a NUL
-        before, _, after = dumps({**self._header(), "rows": marker,
-                                  "events": [_event_document(e) for e in self.events]}).partition(json.dumps(marker))
+        before, _, after = dumps(
+            {**self._header(), "rows": marker, "events": [_event_document(e) for e in self.events]}
+        ).partition(json.dumps(marker))
         for name in ("t", "positions", "quaternions", "tensions"):
             if not np.all(np.isfinite(getattr(self, name))):  # as json.dumps(allow_nan=False) says
                 raise ValueError(f"Out of range float values are not JSON compliant (track {name})")
@@ -194,11 +231,13 @@ class TrackResult:
         out.write(before)
         first = True
         for t, sample, position, quaternion, tensions, taut, margin, event, others in self._rows():
-            out.write(f'{"[" if first else ","}\n  {{\n   "t": {t!r},\n   "sample": {optional(sample)},\n'
-                      f'   "position": {listed(position)},\n   "quaternion": {listed(quaternion)},\n'
-                      f'   "tensions": {listed(tensions)},\n   "taut": {listed(taut)},\n'
-                      f'   "margin": {optional(margin)},\n   "event": {optional(event)},\n'
-                      f'   "other_stable": {optional(others)}\n  }}')
+            out.write(
+                f'{"[" if first else ","}\n  {{\n   "t": {t!r},\n   "sample": {optional(sample)},\n'
+                f'   "position": {listed(position)},\n   "quaternion": {listed(quaternion)},\n'
+                f'   "tensions": {listed(tensions)},\n   "taut": {listed(taut)},\n'
+                f'   "margin": {optional(margin)},\n   "event": {optional(event)},\n'
+                f'   "other_stable": {optional(others)}\n  }}'
+            )
             first = False
         out.write("[]" if first else "\n ]")
         out.write(after)
@@ -213,8 +252,11 @@ class TrackResult:
         pose where the branch ended (column before_jump 1; io/schema.md)."""
         n = self.robot.cables
         w = csv.writer(out, lineterminator="\n")
-        w.writerow(TIMELINE_HEADER + [f"tau_{i + 1}" for i in range(n)] + ["taut", "margin", "event", "other_stable",
-                                                                            "before_jump"])
+        w.writerow(
+            TIMELINE_HEADER
+            + [f"tau_{i + 1}" for i in range(n)]
+            + ["taut", "margin", "event", "other_stable", "before_jump"]
+        )
 
         def numbers(values: list[float]) -> list[str]:
             return [f"{v:.15g}" for v in values]
@@ -222,10 +264,19 @@ class TrackResult:
         for t, _, position, quaternion, tensions, taut, margin, event, others in self._rows():
             if event is not None and self.events[event].fold is not None:
                 w.writerow(self._before_jump(self.events[event]))
-            w.writerow([repr(t)] + numbers(position) + numbers(quaternion) + numbers(tensions)
-                       + [",".join(map(str, taut)), "" if margin is None else f"{margin:.15g}",
-                          "" if event is None else self.events[event].label(), "" if others is None else str(others),
-                          ""])
+            w.writerow(
+                [repr(t)]
+                + numbers(position)
+                + numbers(quaternion)
+                + numbers(tensions)
+                + [
+                    ",".join(map(str, taut)),
+                    "" if margin is None else f"{margin:.15g}",
+                    "" if event is None else self.events[event].label(),
+                    "" if others is None else str(others),
+                    "",
+                ]
+            )
 
     def _before_jump(self, jump: Event) -> list[str]:
         """The timeline row of the pose where a jump's branch ended (its fold): the tensions
@@ -235,23 +286,38 @@ class TrackResult:
         position, quaternion = jump.fold.position, jump.fold.quaternion
         tensions = fold_tensions(self.robot, position, quaternion, jump.taut_before)
         cells = [""] * self.robot.cables if tensions is None else [f"{v:.15g}" for v in tensions.tolist()]
-        return ([repr(float(jump.t))] + [f"{v:.15g}" for v in position.tolist()]
-                + [f"{v:.15g}" for v in quaternion.tolist()] + cells + [_taut_text(jump.taut_before), "", "", "", "1"])
+        return (
+            [repr(float(jump.t))]
+            + [f"{v:.15g}" for v in position.tolist()]
+            + [f"{v:.15g}" for v in quaternion.tolist()]
+            + cells
+            + [_taut_text(jump.taut_before), "", "", "", "1"]
+        )
 
     def events_csv(self) -> str:
         out = io.StringIO()
         w = csv.writer(out, lineterminator="\n")
         w.writerow(["t", "kind", "cable", "taut_before", "taut_after", "description"])
         for e in self.events:
-            w.writerow([repr(float(e.t)), e.kind, "" if e.cable is None else e.cable + 1,
-                        _taut_text(e.taut_before), _taut_text(e.taut_after), e.description])
+            w.writerow(
+                [
+                    repr(float(e.t)),
+                    e.kind,
+                    "" if e.cable is None else e.cable + 1,
+                    _taut_text(e.taut_before),
+                    _taut_text(e.taut_after),
+                    e.description,
+                ]
+            )
         return out.getvalue()
 
     def event_table(self) -> list[str]:
         """The printed table of events."""
         header = ["t", "event", "taut before", "taut after", "description"]
-        rows = [[f"{e.t:.10g}", e.label(), _taut_text(e.taut_before), _taut_text(e.taut_after), e.description]
-                for e in self.events]
+        rows = [
+            [f"{e.t:.10g}", e.label(), _taut_text(e.taut_before), _taut_text(e.taut_after), e.description]
+            for e in self.events
+        ]
         widths = [max([len(h)] + [len(r[c]) for r in rows]) for c, h in enumerate(header)]
 
         def line(cells: list[str]) -> str:
@@ -302,24 +368,36 @@ class _Columns:
         self.sample.append(-1 if r["sample"] is None else r["sample"])
         self.event.append(-1 if r["event"] is None else r["event"])
 
-    def result(self, doc: dict[str, Any], robot: Robot, source: Optional[str],
-               options: Optional[dict[str, Any]]) -> TrackResult:
+    def result(
+        self, doc: dict[str, Any], robot: Robot, source: Optional[str], options: Optional[dict[str, Any]]
+    ) -> TrackResult:
         """doc: the engine's document but for its rows (events, stable_at_start, complete)."""
+
         def floats(a: "array[float]", width: int) -> np.ndarray:
             return np.array(a, dtype=np.float64).reshape(-1, width)
 
         return TrackResult(
-            t=np.array(self.t, dtype=np.float64), positions=floats(self.positions, 3),
-            quaternions=floats(self.quaternions, 4), tensions=floats(self.tensions, self.n),
-            taut=np.array(self.taut, dtype=bool).reshape(-1, self.n), margin=np.array(self.margin, dtype=np.float64),
-            other_stable=np.array(self.other_stable, dtype=np.int64), sample=np.array(self.sample, dtype=np.int64),
-            event=np.array(self.event, dtype=np.int64), events=[_event(e) for e in doc["events"]], robot=robot,
-            stable_at_start=int(doc["stable_at_start"]), complete=bool(doc["complete"]), source=source,
-            options=dict(options or {}))
+            t=np.array(self.t, dtype=np.float64),
+            positions=floats(self.positions, 3),
+            quaternions=floats(self.quaternions, 4),
+            tensions=floats(self.tensions, self.n),
+            taut=np.array(self.taut, dtype=bool).reshape(-1, self.n),
+            margin=np.array(self.margin, dtype=np.float64),
+            other_stable=np.array(self.other_stable, dtype=np.int64),
+            sample=np.array(self.sample, dtype=np.int64),
+            event=np.array(self.event, dtype=np.int64),
+            events=[_event(e) for e in doc["events"]],
+            robot=robot,
+            stable_at_start=int(doc["stable_at_start"]),
+            complete=bool(doc["complete"]),
+            source=source,
+            options=dict(options or {}),
+        )
 
 
-def fold_tensions(robot: Robot, position: np.ndarray, quaternion: np.ndarray,
-                  taut: tuple[int, ...]) -> Optional[np.ndarray]:
+def fold_tensions(
+    robot: Robot, position: np.ndarray, quaternion: np.ndarray, taut: tuple[int, ...]
+) -> Optional[np.ndarray]:
     """(n,) the tensions that hold the platform at a pose with the cables `taut` (0-based)
     taut and the others slack (0), by least squares on the force and moment balance about G;
     None where they do not balance the load (a pose that is not an equilibrium of them)."""
@@ -327,8 +405,8 @@ def fold_tensions(robot: Robot, position: np.ndarray, quaternion: np.ndarray,
     if not cables:
         return None
     rotation = rotation_from_quaternion(quaternion)
-    arms = (robot.b[cables] - robot.g) @ rotation.T           # B_i - G in the fixed frame
-    along = robot.a[cables] - (np.asarray(position) + arms)   # towards A_i
+    arms = (robot.b[cables] - robot.g) @ rotation.T  # B_i - G in the fixed frame
+    along = robot.a[cables] - (np.asarray(position) + arms)  # towards A_i
     units = along / np.linalg.norm(along, axis=1)[:, None]
     wrench = np.vstack([units.T, np.cross(arms, units).T])
     load = -np.concatenate([robot.load, np.zeros(3)])
@@ -345,25 +423,39 @@ def _event(e: dict[str, Any]) -> Event:
     fold = None
     if e.get("fold"):
         f = e["fold"]
-        fold = Fold(np.array(f["position"]), np.array(f["quaternion"]), np.array(f["direction"]),
-                    np.array(f["descent_position"]), np.array(f["descent_quaternion"]), float(f["landing_distance"]))
+        fold = Fold(
+            np.array(f["position"]),
+            np.array(f["quaternion"]),
+            np.array(f["direction"]),
+            np.array(f["descent_position"]),
+            np.array(f["descent_quaternion"]),
+            float(f["landing_distance"]),
+        )
     kind = str(e["kind"])
-    return Event(float(e["t"]), kind, e["cable"], str(e["description"]), tuple(e["taut_before"]),
-                 tuple(e["taut_after"]), fold)
+    return Event(
+        float(e["t"]), kind, e["cable"], str(e["description"]), tuple(e["taut_before"]), tuple(e["taut_after"]), fold
+    )
 
 
 def _event_document(e: Event) -> dict[str, Any]:
     doc: dict[str, Any] = {
-        "t": e.t, "kind": e.kind, "cable": None if e.cable is None else e.cable + 1,
-        "taut_before": [i + 1 for i in e.taut_before], "taut_after": [i + 1 for i in e.taut_after],
+        "t": e.t,
+        "kind": e.kind,
+        "cable": None if e.cable is None else e.cable + 1,
+        "taut_before": [i + 1 for i in e.taut_before],
+        "taut_after": [i + 1 for i in e.taut_after],
         "description": e.description,
     }
     if e.fold is not None:
         f = e.fold
-        doc["fold"] = {"position": f.position.tolist(), "quaternion": f.quaternion.tolist(),
-                       "direction": f.direction.tolist(), "descent_position": f.descent_position.tolist(),
-                       "descent_quaternion": f.descent_quaternion.tolist(),
-                       "landing_distance": f.landing_distance}
+        doc["fold"] = {
+            "position": f.position.tolist(),
+            "quaternion": f.quaternion.tolist(),
+            "direction": f.direction.tolist(),
+            "descent_position": f.descent_position.tolist(),
+            "descent_quaternion": f.descent_quaternion.tolist(),
+            "landing_distance": f.landing_distance,
+        }
     return doc
 
 

@@ -33,11 +33,20 @@ def _start_document(start: StartSpec, cables: int) -> Any:
             raise ValueError("invalid option: start pose needs a finite position (3,) and quaternion (4,)")
         cab = [integer_option(i, "start taut cable", minimum=0, maximum=cables - 1) for i in taut]
         return {"Pose": {"position": p.tolist(), "quaternion": q.tolist(), "taut": cab}}
-    raise ValueError(f"invalid option: start must be None, a configuration index or (position, quaternion, taut), got {start!r}")
+    raise ValueError(
+        f"invalid option: start must be None, a configuration index or (position, quaternion, taut), got {start!r}"
+    )
 
 
-def track(robot: Robot, path: Union[Trajectory, tuple[Any, Any]], start: StartSpec = None, stride: int = 0,
-          seed: int = 1, threads: Optional[int] = None, source: Optional[str] = None) -> TrackResult:
+def track(
+    robot: Robot,
+    path: Union[Trajectory, tuple[Any, Any]],
+    start: StartSpec = None,
+    stride: int = 0,
+    seed: int = 1,
+    threads: Optional[int] = None,
+    source: Optional[str] = None,
+) -> TrackResult:
     """The quasi-static motion of `robot` along `path` (a Trajectory, or (t, lengths)).
 
     start: None for the stable feasible equilibrium of lowest potential energy at t0; an
@@ -56,7 +65,18 @@ def track(robot: Robot, path: Union[Trajectory, tuple[Any, Any]], start: StartSp
     stride = integer_option(stride, "stride", minimum=0)
     seed = seed_option(seed)
     start_doc = _start_document(start, robot.cables)
-    text = call(_core.track_json, robot.a, robot.b, robot.g, robot.load, traj.lengths[0], traj.to_json(),
-                start=json.dumps(start_doc), stride=stride, seed=seed, threads=threads_option(threads))
+    text = call(
+        _core.track_json,
+        robot.a,
+        robot.b,
+        robot.g,
+        robot.load,
+        traj.lengths[0],
+        traj.to_json(),
+        start=json.dumps(start_doc),
+        stride=stride,
+        seed=seed,
+        threads=threads_option(threads),
+    )
     options = {"start": start_doc, "stride": stride, "seed": seed, "trajectory": traj.source}
     return TrackResult._from_core_text(text, robot, source=source, options=options)

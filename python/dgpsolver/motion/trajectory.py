@@ -62,7 +62,7 @@ class Trajectory:
         """json.dumps(to_document()), the document the engine reads, built a block of samples
         at a time (a million samples need no million Python lists at once)."""
         block = 10_000
-        rows = ", ".join(json.dumps(self.lengths[k:k + block].tolist())[1:-1] for k in range(0, self.samples, block))
+        rows = ", ".join(json.dumps(self.lengths[k : k + block].tolist())[1:-1] for k in range(0, self.samples, block))
         return f'{{"t": {json.dumps(self.t.tolist())}, "lengths": [{rows}]}}'
 
 
@@ -103,8 +103,10 @@ def _check_length(r: float, i: int, where: str) -> None:
     if not (math.isfinite(r) and r > 0):
         raise ValueError(f"{where}: rho_{i + 1} is {cell_text(r)}, it must be positive and finite")
     if r > MAX_MAGNITUDE:  # as a robot's lengths (dgpsolver.robot)
-        raise ValueError(f"{where}: rho_{i + 1} (column {i + 2}) is {cell_text(r)}, larger than"
-                         f" {MAX_MAGNITUDE:.0e}: give the robot and its trajectory in a larger unit of length")
+        raise ValueError(
+            f"{where}: rho_{i + 1} (column {i + 2}) is {cell_text(r)}, larger than"
+            f" {MAX_MAGNITUDE:.0e}: give the robot and its trajectory in a larger unit of length"
+        )
 
 
 def read_trajectory(path: PathLike, cables: Optional[int] = None) -> Trajectory:
@@ -137,7 +139,7 @@ def parse_trajectory(text: Union[str, Iterable[str]], source: str, cables: Optio
     lines = text.splitlines() if isinstance(text, str) else text
     header: Optional[Sequence[str]] = None
     times = array("d")
-    rows = array("d")   # the lengths, sample after sample
+    rows = array("d")  # the lengths, sample after sample
     last_t = -math.inf
     for number, raw in enumerate(lines, start=1):
         if number == 1 and raw.startswith(BOM):

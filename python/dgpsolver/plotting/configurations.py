@@ -131,8 +131,10 @@ def write_plots(result: "ResultLike", folder: str) -> list[str]:
         draw(ax, result.robot, conf, caption(k, conf, result.robot.force_unit), labels=False)
     if not confs:
         fig.text(0.5, 0.5, "no admissible configuration with nonnegative tensions", ha="center")
-    fig.suptitle(f"{result.robot.cables}-cable robot: equilibria with nonnegative tensions"
-                 " (taut cables solid, slack dashed)", fontsize=10)
+    fig.suptitle(
+        f"{result.robot.cables}-cable robot: equilibria with nonnegative tensions (taut cables solid, slack dashed)",
+        fontsize=10,
+    )
     path = os.path.join(folder, "overview.png")
     fig.savefig(path, dpi=90, bbox_inches="tight")
     plt.close(fig)

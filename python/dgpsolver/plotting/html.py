@@ -59,8 +59,18 @@ def _segments(pairs: Sequence[tuple[np.ndarray, np.ndarray]]) -> tuple[list[Opti
     return xs, ys, zs
 
 
-def _pose_traces(go: Any, robot: "Robot", position: np.ndarray, b: np.ndarray, taut: Sequence[bool],
-                 tensions: np.ndarray, cables: Sequence[int], name: str, group: str, visible: Any) -> list[Any]:
+def _pose_traces(
+    go: Any,
+    robot: "Robot",
+    position: np.ndarray,
+    b: np.ndarray,
+    taut: Sequence[bool],
+    tensions: np.ndarray,
+    cables: Sequence[int],
+    name: str,
+    group: str,
+    visible: Any,
+) -> list[Any]:
     """Taut cables, slack cables, the platform and G with the load, for one pose; the first
     trace carries the legend entry of the whole group."""
     a = robot.a
@@ -73,9 +83,20 @@ def _pose_traces(go: Any, robot: "Robot", position: np.ndarray, b: np.ndarray, t
         for _, i in chosen:
             text = f"cable {i + 1}: {'taut' if want_taut else 'slack'}, tension {tensions[i]:.6g}"
             hover += [text, text, None]
-        traces.append(go.Scatter3d(
-            x=xs, y=ys, z=zs, mode="lines", line=style, name=name if want_taut else f"{name} (slack)",
-            showlegend=want_taut, hovertext=hover, hoverinfo="text", **common))
+        traces.append(
+            go.Scatter3d(
+                x=xs,
+                y=ys,
+                z=zs,
+                mode="lines",
+                line=style,
+                name=name if want_taut else f"{name} (slack)",
+                showlegend=want_taut,
+                hovertext=hover,
+                hoverinfo="text",
+                **common,
+            )
+        )
     if len(b) >= 3:
         ring = polygon_order(b)
         loop = np.concatenate([ring, ring[:1]])
@@ -83,23 +104,53 @@ def _pose_traces(go: Any, robot: "Robot", position: np.ndarray, b: np.ndarray, t
     else:
         pairs = [(position, p) for p in b]
     xs, ys, zs = _segments(pairs)
-    traces.append(go.Scatter3d(x=xs, y=ys, z=zs, mode="lines", line=dict(color=PLATFORM, width=4),
-                               showlegend=False, hoverinfo="skip", name=f"{name} platform", **common))
+    traces.append(
+        go.Scatter3d(
+            x=xs,
+            y=ys,
+            z=zs,
+            mode="lines",
+            line=dict(color=PLATFORM, width=4),
+            showlegend=False,
+            hoverinfo="skip",
+            name=f"{name} platform",
+            **common,
+        )
+    )
     arrow = robot.load / robot.force_unit * 0.25 * robot.length_unit
     tip = position + arrow
-    traces.append(go.Scatter3d(
-        x=[position[0], tip[0]], y=[position[1], tip[1]], z=[position[2], tip[2]], mode="lines+markers",
-        line=dict(color=LOAD, width=4), marker=dict(size=[5, 0], color=LOAD), showlegend=False,
-        hovertext=[f"G ({position[0]:.6g}, {position[1]:.6g}, {position[2]:.6g})", "load"], hoverinfo="text",
-        name=f"{name} G", **common))
+    traces.append(
+        go.Scatter3d(
+            x=[position[0], tip[0]],
+            y=[position[1], tip[1]],
+            z=[position[2], tip[2]],
+            mode="lines+markers",
+            line=dict(color=LOAD, width=4),
+            marker=dict(size=[5, 0], color=LOAD),
+            showlegend=False,
+            hovertext=[f"G ({position[0]:.6g}, {position[1]:.6g}, {position[2]:.6g})", "load"],
+            hoverinfo="text",
+            name=f"{name} G",
+            **common,
+        )
+    )
     return traces
 
 
 def _anchor_trace(go: Any, robot: "Robot") -> Any:
     a = robot.a
-    return go.Scatter3d(x=a[:, 0], y=a[:, 1], z=a[:, 2], mode="markers+text", marker=dict(size=4, color="black",
-                        symbol="square"), text=[f"A{i + 1}" for i in range(robot.cables)], textposition="middle right",
-                        name="base anchors", showlegend=False, hoverinfo="text")
+    return go.Scatter3d(
+        x=a[:, 0],
+        y=a[:, 1],
+        z=a[:, 2],
+        mode="markers+text",
+        marker=dict(size=4, color="black", symbol="square"),
+        text=[f"A{i + 1}" for i in range(robot.cables)],
+        textposition="middle right",
+        name="base anchors",
+        showlegend=False,
+        hoverinfo="text",
+    )
 
 
 def _scene(points: np.ndarray, load: np.ndarray) -> dict[str, Any]:
@@ -135,8 +186,18 @@ def solve_figure(result: "ResultLike", title: Optional[str] = None) -> tuple[Any
         b = platform_anchors(robot, conf)  # one taut cable: only B_h, the platform turns freely about it
         cables: Sequence[int] = conf.group if conf.rotation is None else range(robot.cables)
         taut = [i in conf.group for i in cables]
-        traces = _pose_traces(go, robot, np.asarray(conf.position), b, taut, np.asarray(conf.tensions), cables,
-                              configuration_label(k, conf), f"conf{k}", True if k == 1 else "legendonly")
+        traces = _pose_traces(
+            go,
+            robot,
+            np.asarray(conf.position),
+            b,
+            taut,
+            np.asarray(conf.tensions),
+            cables,
+            configuration_label(k, conf),
+            f"conf{k}",
+            True if k == 1 else "legendonly",
+        )
         fig.add_traces(traces)
         counts.append(len(traces))
         points += [b, np.asarray(conf.position)[None, :]]
@@ -146,15 +207,31 @@ def solve_figure(result: "ResultLike", title: Optional[str] = None) -> tuple[Any
         for j, count in enumerate(counts):
             visible += [True if j == k else "legendonly"] * count
         buttons.append(dict(label=configuration_label(k + 1, conf), method="restyle", args=[{"visible": visible}]))
-    heading = title or (f"{robot.cables}-cable robot: {len(confs)} equilibri{'um' if len(confs) == 1 else 'a'}"
-                        " with nonnegative tensions (taut cables solid, slack dashed)")
+    heading = title or (
+        f"{robot.cables}-cable robot: {len(confs)} equilibri{'um' if len(confs) == 1 else 'a'}"
+        " with nonnegative tensions (taut cables solid, slack dashed)"
+    )
     if not confs:
         heading += "<br>none: no admissible configuration with nonnegative tensions"
     fig.update_layout(
-        title=dict(text=heading, font=dict(size=14)), scene=_scene(np.vstack(points), robot.load),
-        legend=dict(title=dict(text="configurations (click to show or hide)")), margin=dict(l=0, r=0, t=60, b=0),
-        updatemenus=[dict(buttons=buttons, direction="down", x=0.0, xanchor="left", y=1.0, yanchor="top",
-                          showactive=True, active=1 if confs else 0)] if confs else [],
+        title=dict(text=heading, font=dict(size=14)),
+        scene=_scene(np.vstack(points), robot.load),
+        legend=dict(title=dict(text="configurations (click to show or hide)")),
+        margin=dict(l=0, r=0, t=60, b=0),
+        updatemenus=[
+            dict(
+                buttons=buttons,
+                direction="down",
+                x=0.0,
+                xanchor="left",
+                y=1.0,
+                yanchor="top",
+                showactive=True,
+                active=1 if confs else 0,
+            )
+        ]
+        if confs
+        else [],
     )
     return fig, len(confs)
 
@@ -180,34 +257,78 @@ def track_figure(track: "TrackLike", title: Optional[str] = None, max_frames: in
 
     def heading(k: int) -> str:
         names = ",".join(str(i + 1) for i in np.flatnonzero(taut[k])) or "none"
-        return (f"{frame_title(track, events, float(t[k]))}<br>taut cables: {names}, stability margin {margin[k]:.4g}"
-                f"{others_text(others, k)}")
+        return (
+            f"{frame_title(track, events, float(t[k]))}<br>taut cables: {names}, stability margin {margin[k]:.4g}"
+            f"{others_text(others, k)}"
+        )
 
-    path = go.Scatter3d(x=positions[:, 0], y=positions[:, 1], z=positions[:, 2], mode="lines",
-                        line=dict(color=LOAD, width=2), opacity=0.35, name="path of G", showlegend=True,
-                        hoverinfo="skip")
+    path = go.Scatter3d(
+        x=positions[:, 0],
+        y=positions[:, 1],
+        z=positions[:, 2],
+        mode="lines",
+        line=dict(color=LOAD, width=2),
+        opacity=0.35,
+        name="path of G",
+        showlegend=True,
+        hoverinfo="skip",
+    )
     first = int(chosen[0])
     fig = go.Figure(data=[_anchor_trace(go, robot), path, *pose(first)])
     moving = list(range(2, len(fig.data)))
-    fig.frames = [go.Frame(name=str(j), data=pose(int(k)), traces=moving, layout=dict(title=dict(text=heading(int(k)))))
-                  for j, k in enumerate(chosen)]
-    steps = [dict(method="animate", label=f"{t[k]:.3g}",
-                  args=[[str(j)], dict(mode="immediate", frame=dict(duration=0, redraw=True), transition=dict(duration=0))])
-             for j, k in enumerate(chosen)]
+    fig.frames = [
+        go.Frame(name=str(j), data=pose(int(k)), traces=moving, layout=dict(title=dict(text=heading(int(k)))))
+        for j, k in enumerate(chosen)
+    ]
+    steps = [
+        dict(
+            method="animate",
+            label=f"{t[k]:.3g}",
+            args=[[str(j)], dict(mode="immediate", frame=dict(duration=0, redraw=True), transition=dict(duration=0))],
+        )
+        for j, k in enumerate(chosen)
+    ]
     # the layout of plotly's own slider examples: buttons left of the slider, both under the plot
-    play = dict(type="buttons", showactive=False, x=0.1, y=0, xanchor="right", yanchor="top", direction="left",
-                pad=dict(r=10, t=60),
-                buttons=[dict(label="play", method="animate",
-                              args=[None, dict(frame=dict(duration=80, redraw=True), fromcurrent=True,
-                                               transition=dict(duration=0))]),
-                         dict(label="pause", method="animate",
-                              args=[[None], dict(mode="immediate", frame=dict(duration=0, redraw=False))])])
+    play = dict(
+        type="buttons",
+        showactive=False,
+        x=0.1,
+        y=0,
+        xanchor="right",
+        yanchor="top",
+        direction="left",
+        pad=dict(r=10, t=60),
+        buttons=[
+            dict(
+                label="play",
+                method="animate",
+                args=[None, dict(frame=dict(duration=80, redraw=True), fromcurrent=True, transition=dict(duration=0))],
+            ),
+            dict(
+                label="pause",
+                method="animate",
+                args=[[None], dict(mode="immediate", frame=dict(duration=0, redraw=False))],
+            ),
+        ],
+    )
     fig.update_layout(
         title=dict(text=(title + "<br>" if title else "") + heading(first), font=dict(size=13)),
         scene=_scene(np.vstack([robot.a, b_all.reshape(-1, 3), positions]), robot.load),
-        margin=dict(l=0, r=0, t=70, b=110), updatemenus=[play],
-        sliders=[dict(active=0, steps=steps, x=0.1, len=0.9, y=0, xanchor="left", yanchor="top", pad=dict(b=10, t=30),
-                      currentvalue=dict(prefix="t = "))],
+        margin=dict(l=0, r=0, t=70, b=110),
+        updatemenus=[play],
+        sliders=[
+            dict(
+                active=0,
+                steps=steps,
+                x=0.1,
+                len=0.9,
+                y=0,
+                xanchor="left",
+                yanchor="top",
+                pad=dict(b=10, t=30),
+                currentvalue=dict(prefix="t = "),
+            )
+        ],
     )
     return fig, len(chosen)
 
@@ -222,6 +343,14 @@ def html_view(result: "Union[ResultLike, TrackLike]", path: str, title: Optional
     else:
         fig, configurations = solve_figure(result, title)
     post = _POST_SCRIPT + f"gd.setAttribute('data-dgpsolver-configurations', '{configurations}');\n"
-    fig.write_html(path, include_plotlyjs=True, full_html=True, include_mathjax=False, auto_open=False,
-                   auto_play=False, post_script=post, config=dict(displaylogo=False, responsive=True))
+    fig.write_html(
+        path,
+        include_plotlyjs=True,
+        full_html=True,
+        include_mathjax=False,
+        auto_open=False,
+        auto_play=False,
+        post_script=post,
+        config=dict(displaylogo=False, responsive=True),
+    )
     return path

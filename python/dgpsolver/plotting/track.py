@@ -33,12 +33,20 @@ def _arrays(track: "TrackLike") -> tuple[np.ndarray, np.ndarray, np.ndarray, np.
     for name, shape in shapes.items():
         value = np.asarray(getattr(track, name))
         if value.shape != shape:
-            raise ValueError(f"track.{name} has shape {value.shape}, expected {shape} (K = {k} instants, n = {n} cables)")
+            raise ValueError(
+                f"track.{name} has shape {value.shape}, expected {shape} (K = {k} instants, n = {n} cables)"
+            )
         arrays[name] = value
     if k == 0:
         raise ValueError("the track has no instant to draw")
-    return (t, arrays["positions"].astype(np.float64), arrays["quaternions"].astype(np.float64),
-            arrays["tensions"].astype(np.float64), arrays["taut"].astype(bool), arrays["margin"].astype(np.float64))
+    return (
+        t,
+        arrays["positions"].astype(np.float64),
+        arrays["quaternions"].astype(np.float64),
+        arrays["tensions"].astype(np.float64),
+        arrays["taut"].astype(bool),
+        arrays["margin"].astype(np.float64),
+    )
 
 
 def other_stable(track: "TrackLike") -> np.ndarray:
@@ -51,7 +59,7 @@ def other_stable(track: "TrackLike") -> np.ndarray:
 
 
 def others_text(counts: np.ndarray, k: int) -> str:
-    """", 2 other stable equilibria" at instant k, or nothing where not computed."""
+    """ ", 2 other stable equilibria" at instant k, or nothing where not computed."""
     n = int(counts[k])
     return "" if n < 0 else f", {n} other stable equilibri{'um' if n == 1 else 'a'}"
 
@@ -77,7 +85,7 @@ def plot_timeline(track: "TrackLike", path: str, title: Optional[str] = None) ->
     fig, axes = plt.subplots(4, 1, figsize=(10, 10), sharex=True)
     ax_tau, ax_margin, ax_pos, ax_rot = axes
     for i in range(tensions.shape[1]):
-        line, = ax_tau.plot(t, tensions[:, i], lw=1.4, label=f"cable {i + 1}")
+        (line,) = ax_tau.plot(t, tensions[:, i], lw=1.4, label=f"cable {i + 1}")
         # slack stretches drawn dashed at zero, in the cable's colour
         slack = np.where(~taut[:, i], 0.0, np.nan)
         ax_tau.plot(t, slack, lw=1.0, ls="--", color=line.get_color())
@@ -108,13 +116,26 @@ def plot_timeline(track: "TrackLike", path: str, title: Optional[str] = None) ->
         color = EVENT_COLORS.get(event.kind, "black")
         for ax in axes:
             ax.axvline(event.t, color=color, lw=0.9, ls=":")
-        ax_tau.annotate(event_label(event), xy=(event.t, 1.0), xycoords=("data", "axes fraction"),
-                        xytext=(2, 2), textcoords="offset points", rotation=90, fontsize=7, color=color,
-                        va="bottom", ha="left")
+        ax_tau.annotate(
+            event_label(event),
+            xy=(event.t, 1.0),
+            xycoords=("data", "axes fraction"),
+            xytext=(2, 2),
+            textcoords="offset points",
+            rotation=90,
+            fontsize=7,
+            color=color,
+            va="bottom",
+            ha="left",
+        )
     for ax in axes:
         ax.grid(alpha=0.3)
-    fig.suptitle(title or f"{track.robot.cables}-cable robot along its trajectory"
-                 f" ({len(events)} event{'s' if len(events) != 1 else ''})", fontsize=11)
+    fig.suptitle(
+        title
+        or f"{track.robot.cables}-cable robot along its trajectory"
+        f" ({len(events)} event{'s' if len(events) != 1 else ''})",
+        fontsize=11,
+    )
     fig.tight_layout(rect=(0, 0, 1, 0.97))
     fig.savefig(path, dpi=100)
     plt.close(fig)
@@ -147,7 +168,7 @@ def latest_event(events: Sequence["TrackEventLike"], time: float) -> Optional["T
 
 
 def frame_title(track: "TrackLike", events: Sequence["TrackEventLike"], time: float) -> str:
-    """"t = ..." and the last marked event (slack, taut, jump, lost) so far, if any."""
+    """ "t = ..." and the last marked event (slack, taut, jump, lost) so far, if any."""
     event = latest_event([e for e in events if e.kind in MARKED_EVENTS], time)
     shown = f"   last event: {event.description or event_label(event)} (t = {event.t:.4g})" if event else ""
     return f"t = {time:.4g}{shown}"
@@ -204,11 +225,11 @@ def animate(track: "TrackLike", path: str, frames: int = 80, fps: int = 10) -> s
     posed = np.flatnonzero(np.all(np.isfinite(b.reshape(len(t), -1)), axis=1))
     ring = polygon_order(b[posed[0]] if len(posed) else b[0])
     loop = np.concatenate([ring, ring[:1]])
-    platform, = ax.plot([], [], [], color=PLATFORM_COLOR, lw=1.5)
+    (platform,) = ax.plot([], [], [], color=PLATFORM_COLOR, lw=1.5)
     spokes = [ax.plot([], [], [], color=PLATFORM_COLOR, lw=0.6, alpha=0.6)[0] for _ in ring]
-    trail, = ax.plot([], [], [], color=LOAD_COLOR, lw=1.2)
-    point, = ax.plot([], [], [], color=LOAD_COLOR, marker="o", ms=5, ls="")
-    load_line, = ax.plot([], [], [], color=LOAD_COLOR, lw=1.5)
+    (trail,) = ax.plot([], [], [], color=LOAD_COLOR, lw=1.2)
+    (point,) = ax.plot([], [], [], color=LOAD_COLOR, marker="o", ms=5, ls="")
+    (load_line,) = ax.plot([], [], [], color=LOAD_COLOR, lw=1.5)
     title = ax.set_title("", fontsize=9)
 
     def update(k: int) -> None:
@@ -225,8 +246,10 @@ def animate(track: "TrackLike", path: str, frames: int = 80, fps: int = 10) -> s
         point.set_data_3d(*positions[k : k + 1].T)
         load_line.set_data_3d(*np.stack([positions[k], positions[k] + arrow]).T)
         taut_names = ",".join(str(i + 1) for i in np.flatnonzero(taut[k])) or "none"
-        title.set_text(f"{frame_title(track, events, float(t[k]))}\ntaut cables: {taut_names},"
-                       f" margin {margin[k]:.3g}{others_text(others, k)}")
+        title.set_text(
+            f"{frame_title(track, events, float(t[k]))}\ntaut cables: {taut_names},"
+            f" margin {margin[k]:.3g}{others_text(others, k)}"
+        )
 
     movie = animation.FuncAnimation(fig, update, frames=[int(k) for k in shown], blit=False)
     movie.save(path, writer=writer, dpi=80)

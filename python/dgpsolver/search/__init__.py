@@ -32,26 +32,85 @@ The modules, each importing only those above it:
 """
 
 from .confirmation import Confirmation, Fragility, confirm, fragility
-from .distances import (distance_gradient, imaginary_distance, imaginary_gradient, real_distance, real_pairs,
-                        real_separation, smooth_distance)
+from .distances import (
+    distance_gradient,
+    imaginary_distance,
+    imaginary_gradient,
+    real_distance,
+    real_pairs,
+    real_separation,
+    smooth_distance,
+)
 from .lp import COORDINATE_BOUND, LENGTH_BOUNDS, lp_step, parameter_bounds
 from .reduced import parameter_count, reduce_robot, reduced_robot, thesis_frame
 from .report import config_text, plot_history, real_table
 from .run import SearchRun, search, search_chain, search_many
 from .sensitivity import newton, sensitivities, split_pair
-from .solutions import (EXPECTED, POSE, SAME, all_distinct, complete_solution_set, conjugate_pairs, pose_distance,
-                        pose_distance_matrix, real_mask, solution_vectors)
+from .solutions import (
+    EXPECTED,
+    POSE,
+    SAME,
+    all_distinct,
+    complete_solution_set,
+    conjugate_pairs,
+    pose_distance,
+    pose_distance_matrix,
+    real_mask,
+    solution_vectors,
+)
 from .starts import PARALLEL_HEIGHT, PARALLEL_PERTURBATION, near_parallel_robot, near_parallel_start, random_start
 from .state import SearchOptions, SearchState, load_state, new_state, save_state
 from .step import Search
 
 __all__ = [
-    "COORDINATE_BOUND", "EXPECTED", "LENGTH_BOUNDS", "PARALLEL_HEIGHT", "PARALLEL_PERTURBATION", "POSE", "SAME",
-    "Confirmation", "Fragility", "Search", "SearchOptions", "SearchRun", "SearchState",
-    "all_distinct", "complete_solution_set", "config_text", "confirm", "conjugate_pairs", "distance_gradient",
-    "fragility", "imaginary_distance", "imaginary_gradient", "load_state", "lp_step", "near_parallel_robot",
-    "near_parallel_start", "new_state", "newton", "parameter_bounds", "parameter_count", "plot_history",
-    "pose_distance", "pose_distance_matrix", "random_start", "real_distance", "real_mask", "real_pairs",
-    "real_separation", "real_table", "reduce_robot", "reduced_robot", "save_state", "search", "search_chain",
-    "search_many", "sensitivities", "smooth_distance", "solution_vectors", "split_pair", "thesis_frame",
+    "COORDINATE_BOUND",
+    "EXPECTED",
+    "LENGTH_BOUNDS",
+    "PARALLEL_HEIGHT",
+    "PARALLEL_PERTURBATION",
+    "POSE",
+    "SAME",
+    "Confirmation",
+    "Fragility",
+    "Search",
+    "SearchOptions",
+    "SearchRun",
+    "SearchState",
+    "all_distinct",
+    "complete_solution_set",
+    "config_text",
+    "confirm",
+    "conjugate_pairs",
+    "distance_gradient",
+    "fragility",
+    "imaginary_distance",
+    "imaginary_gradient",
+    "load_state",
+    "lp_step",
+    "near_parallel_robot",
+    "near_parallel_start",
+    "new_state",
+    "newton",
+    "parameter_bounds",
+    "parameter_count",
+    "plot_history",
+    "pose_distance",
+    "pose_distance_matrix",
+    "random_start",
+    "real_distance",
+    "real_mask",
+    "real_pairs",
+    "real_separation",
+    "real_table",
+    "reduce_robot",
+    "reduced_robot",
+    "save_state",
+    "search",
+    "search_chain",
+    "search_many",
+    "sensitivities",
+    "smooth_distance",
+    "solution_vectors",
+    "split_pair",
+    "thesis_frame",
 ]

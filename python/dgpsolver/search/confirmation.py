@@ -51,10 +51,16 @@ def confirm(m: int, p: "npt.ArrayLike", seed: int = 7, threads: Optional[int] = 
         return conjugate_pairs(poses(s), np.asarray(s.is_real, dtype=bool)) is not None
 
     agree = len(rp) == len(rg) and all(
-        np.min(pose_distance(np.tile(x, (len(rg), 1)), poses(rg))) < 1e-6 for x in poses(rp))
-    return Confirmation(real=len(rp), real_parameter=len(rp), real_general=len(rg),
-                        complete=par.complete and gen.complete, agree=bool(agree),
-                        paired=paired(par.solutions) and paired(gen.solutions))
+        np.min(pose_distance(np.tile(x, (len(rg), 1)), poses(rg))) < 1e-6 for x in poses(rp)
+    )
+    return Confirmation(
+        real=len(rp),
+        real_parameter=len(rp),
+        real_general=len(rg),
+        complete=par.complete and gen.complete,
+        agree=bool(agree),
+        paired=paired(par.solutions) and paired(gen.solutions),
+    )
 
 
 @dataclass
@@ -63,10 +69,10 @@ class Fragility:
     parameter of the reduced vector (4.54) (coordinates and lengths, in units of rho_1)
     moved by a uniform random amount in [-tolerance, tolerance]."""
 
-    real: int                   # the robot's own count
+    real: int  # the robot's own count
     tolerance: float
-    counts: list[int]           # per perturbed robot whose solve was complete, its complex solutions paired
-    incomplete: int             # perturbed robots whose solve fell short or left one unpaired (not counted)
+    counts: list[int]  # per perturbed robot whose solve was complete, its complex solutions paired
+    incomplete: int  # perturbed robots whose solve fell short or left one unpaired (not counted)
 
     @property
     def kept(self) -> float:
@@ -74,8 +80,9 @@ class Fragility:
         return float(np.mean(np.array(self.counts) >= self.real)) if self.counts else math.nan
 
 
-def fragility(m: int, p: "npt.ArrayLike", tolerance: float, samples: int = 100, seed: int = 1,
-              threads: Optional[int] = None) -> Fragility:
+def fragility(
+    m: int, p: "npt.ArrayLike", tolerance: float, samples: int = 100, seed: int = 1, threads: Optional[int] = None
+) -> Fragility:
     """How many real solutions the robot of p keeps when built to within `tolerance` (units
     of rho_1): each of `samples` perturbed robots is solved in full (parameter homotopy).
     Robots with many real solutions lie where many pairs are about to merge, so a record's

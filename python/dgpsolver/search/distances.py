@@ -49,8 +49,9 @@ def smooth_distance(z: np.ndarray) -> float:
     return float(np.sum(z[:POSE].imag ** 2) / 2)
 
 
-def real_pairs(z: np.ndarray, real: np.ndarray, exclude: tuple[int, ...] = ()
-               ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+def real_pairs(
+    z: np.ndarray, real: np.ndarray, exclude: tuple[int, ...] = ()
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """For every pair of real solutions (r, s): X_r - X_s (q of s's sign nearest to r's),
     D_rs, and the sign pattern applied to s, vectorised over the pairs."""
     idx = np.array([h for h in np.flatnonzero(real) if h not in exclude], dtype=int)

@@ -8,7 +8,7 @@ from typing import Optional
 
 import numpy as np
 
-COORDINATE_BOUND = 5.0      # keeps the robot of a reasonable size (units of rho_1)
+COORDINATE_BOUND = 5.0  # keeps the robot of a reasonable size (units of rho_1)
 LENGTH_BOUNDS = (0.2, 5.0)
 
 

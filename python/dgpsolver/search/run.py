@@ -36,10 +36,17 @@ class SearchRun:
     note: str
 
 
-def search(m: int, budget: int, seed: int = 1, start: Optional["npt.ArrayLike"] = None,
-           checkpoint: Optional[str] = None, options: Optional[SearchOptions] = None,
-           progress: Optional[Callable[[str], None]] = None, time_limit: Optional[float] = None,
-           polish: int = 150) -> SearchRun:
+def search(
+    m: int,
+    budget: int,
+    seed: int = 1,
+    start: Optional["npt.ArrayLike"] = None,
+    checkpoint: Optional[str] = None,
+    options: Optional[SearchOptions] = None,
+    progress: Optional[Callable[[str], None]] = None,
+    time_limit: Optional[float] = None,
+    polish: int = 150,
+) -> SearchRun:
     """Run Dietmaier's algorithm for `budget` iterations (or `time_limit` seconds) from a random
     robot drawn with `seed` (or the reduced parameters `start`), then `polish` steps pushing the
     closest real pairs apart when the run ends on its best count. With `checkpoint`, the state
@@ -71,14 +78,25 @@ def search(m: int, budget: int, seed: int = 1, start: Optional["npt.ArrayLike"] 
     best_p = state.best_p
     if polish:
         # on a copy: a resumed run goes on from the unpolished state, as an uninterrupted one
-        copy = Search(SearchState(**json.loads(json.dumps(asdict(state)))), opts) if run.real == state.best_real \
+        copy = (
+            Search(SearchState(**json.loads(json.dumps(asdict(state)))), opts)
+            if run.real == state.best_real
             else _best_robot_search(m, seed, state, opts)
+        )
         if copy is not None:
             copy.polish(polish)
             if copy.real >= state.best_real:
                 best_p = copy.state.p
-    return SearchRun(m=m, seed=seed, best_real=state.best_real, best_p=best_p, history=state.history,
-                     iterations=state.iteration, fallbacks=state.fallbacks, note=state.note)
+    return SearchRun(
+        m=m,
+        seed=seed,
+        best_real=state.best_real,
+        best_p=best_p,
+        history=state.history,
+        iterations=state.iteration,
+        fallbacks=state.fallbacks,
+        note=state.note,
+    )
 
 
 def _best_robot_search(m: int, seed: int, state: SearchState, opts: SearchOptions) -> Optional[Search]:
@@ -102,14 +120,31 @@ def _search_job(args: tuple[Any, ...]) -> SearchRun:
     return search(m, budget, seed=seed, checkpoint=checkpoint, options=options, progress=report, time_limit=time_limit)
 
 
-def search_many(m: int, budget: int, seeds: Sequence[int], workers: int = 1, checkpoint_dir: Optional[str] = None,
-                options: Optional[SearchOptions] = None, time_limit: Optional[float] = None,
-                verbose: bool = False) -> list[SearchRun]:
+def search_many(
+    m: int,
+    budget: int,
+    seeds: Sequence[int],
+    workers: int = 1,
+    checkpoint_dir: Optional[str] = None,
+    options: Optional[SearchOptions] = None,
+    time_limit: Optional[float] = None,
+    verbose: bool = False,
+) -> list[SearchRun]:
     """Independent runs, one per seed, on `workers` processes (each run is sequential)."""
     if checkpoint_dir:
         os.makedirs(checkpoint_dir, exist_ok=True)
-    jobs = [(m, budget, seed, os.path.join(checkpoint_dir, f"m{m}_seed{seed}.json") if checkpoint_dir else None,
-             options, time_limit, verbose) for seed in seeds]
+    jobs = [
+        (
+            m,
+            budget,
+            seed,
+            os.path.join(checkpoint_dir, f"m{m}_seed{seed}.json") if checkpoint_dir else None,
+            options,
+            time_limit,
+            verbose,
+        )
+        for seed in seeds
+    ]
     if workers <= 1:
         return [_search_job(j) for j in jobs]
     pool = ProcessPoolExecutor(max_workers=workers, initializer=_worker_ignores_ctrl_c)
@@ -134,9 +169,16 @@ def _worker_ignores_ctrl_c() -> None:
     signal.signal(signal.SIGINT, signal.SIG_IGN)
 
 
-def search_chain(m: int, budget: int, seeds: Sequence[int], start: Optional["npt.ArrayLike"] = None,
-                 checkpoint_dir: Optional[str] = None, options: Optional[SearchOptions] = None,
-                 time_limit: Optional[float] = None, verbose: bool = False) -> list[SearchRun]:
+def search_chain(
+    m: int,
+    budget: int,
+    seeds: Sequence[int],
+    start: Optional["npt.ArrayLike"] = None,
+    checkpoint_dir: Optional[str] = None,
+    options: Optional[SearchOptions] = None,
+    time_limit: Optional[float] = None,
+    verbose: bool = False,
+) -> list[SearchRun]:
     """Runs one after another, one per seed, each from the best robot of the runs before it
     (the first from `start`, or its seed's random robot). A robot with many real solutions
     is a better start than a random one: a new seed takes other pairs in another order, and
@@ -149,8 +191,9 @@ def search_chain(m: int, budget: int, seeds: Sequence[int], start: Optional["npt
     best_p: Optional[list[float]] = None if start is None else [float(v) for v in np.asarray(start, dtype=float)]
     for seed in seeds:
         ck = os.path.join(checkpoint_dir, f"m{m}_chain_seed{seed}.json") if checkpoint_dir else None
-        run = search(m, budget, seed=seed, start=best_p, checkpoint=ck, options=options, progress=report,
-                     time_limit=time_limit)
+        run = search(
+            m, budget, seed=seed, start=best_p, checkpoint=ck, options=options, progress=report, time_limit=time_limit
+        )
         runs.append(run)
         if run.best_real >= best_real:
             # ties go to the newer robot: its real pairs have been pushed apart again

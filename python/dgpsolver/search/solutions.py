@@ -13,13 +13,14 @@ import numpy.typing as npt
 from ..taut import solve_taut
 from .reduced import reduced_robot
 
-POSE = 7                    # x (3) and q (4) at the front of a solution vector
+POSE = 7  # x (3) and q (4) at the front of a solution vector
 EXPECTED = {2: 24, 3: 156, 4: 216, 5: 140, 6: 40}
-SAME = 1e-6                 # relative pose distance below which two solutions coincide
+SAME = 1e-6  # relative pose distance below which two solutions coincide
 
 
-def solution_vectors(m: int, p: "npt.ArrayLike", method: str = "parameter-then-general", seed: int = 1,
-                     threads: Optional[int] = None) -> tuple[np.ndarray, bool]:
+def solution_vectors(
+    m: int, p: "npt.ArrayLike", method: str = "parameter-then-general", seed: int = 1, threads: Optional[int] = None
+) -> tuple[np.ndarray, bool]:
     """Every solution with nonzero tensions at p by a full solve, as rows z = (x, q, lambda)
     in the reduced frame, and whether the set is complete."""
     robot = reduced_robot(m, p)
@@ -29,8 +30,9 @@ def solution_vectors(m: int, p: "npt.ArrayLike", method: str = "parameter-then-g
     return z, bool(result.complete)
 
 
-def complete_solution_set(m: int, p: "npt.ArrayLike", method: str, seed: int,
-                          threads: Optional[int] = None) -> Optional[np.ndarray]:
+def complete_solution_set(
+    m: int, p: "npt.ArrayLike", method: str, seed: int, threads: Optional[int] = None
+) -> Optional[np.ndarray]:
     """The solutions at p (rows as solution_vectors gives them) when the full solve is complete
     with the known number of distinct poses; None otherwise."""
     z, complete = solution_vectors(m, p, method=method, seed=seed, threads=threads)
@@ -53,9 +55,10 @@ def pose_distance_matrix(u: np.ndarray, v: np.ndarray, relative: bool = True) ->
     error of ~1e-16 |u|^2, far below the thresholds they are compared with (1e-6, 1e-4).
     With `relative` False, the distances themselves (q ~ -q still)."""
     nu, nv = np.sum(np.abs(u) ** 2, axis=1), np.sum(np.abs(v) ** 2, axis=1)
+
     # einsum rather than BLAS: OpenBLAS threads on matrices this small cost more than the
     # products, up to ten times more on a busy machine
-    def gram(a: np.ndarray, b: np.ndarray) -> np.ndarray:       # Re(a b^H), in real arithmetic
+    def gram(a: np.ndarray, b: np.ndarray) -> np.ndarray:  # Re(a b^H), in real arithmetic
         return np.asarray(np.einsum("ik,jk->ij", np.hstack([a.real, a.imag]), np.hstack([b.real, b.imag])))
 
     position, quaternion = gram(u[:, :3], v[:, :3]), gram(u[:, 3:7], v[:, 3:7])
@@ -92,7 +95,7 @@ def conjugate_pairs(z: np.ndarray, real: np.ndarray) -> Optional[list[tuple[int,
             continue
         row = np.where(used, np.inf, d[a])
         b = int(np.argmin(row))
-        if not np.isfinite(row[b]) or row[b] > 1e-4:   # loose: huge solutions (|z| ~ 1e4) pair up only to ~1e-6
+        if not np.isfinite(row[b]) or row[b] > 1e-4:  # loose: huge solutions (|z| ~ 1e4) pair up only to ~1e-6
             return None
         pairs.append((int(complex_[a]), int(complex_[b])))
         used[[a, b]] = True

@@ -13,13 +13,14 @@ from ..robot import Robot
 from .reduced import reduce_robot
 from .solutions import complete_solution_set, real_mask
 
-PARALLEL_PERTURBATION = (3e-3, 5e-2)       # range of the perturbation of a near-parallel robot (units of rho_1)
-PARALLEL_HEIGHT = (0.1, 0.1)               # range of the platform anchors' spread out of their plane
+PARALLEL_PERTURBATION = (3e-3, 5e-2)  # range of the perturbation of a near-parallel robot (units of rho_1)
+PARALLEL_HEIGHT = (0.1, 0.1)  # range of the platform anchors' spread out of their plane
 
 
 def random_start(m: int, rng: np.random.Generator) -> np.ndarray:
     """A random robot drawn as in thesis section 5.2 (the first m anchors of the hexagons),
     in reduced parameters."""
+
     def vertex(radius: float, i: int, z: float) -> np.ndarray:
         angle = i * math.pi / 3
         return np.array([radius * math.cos(angle), radius * math.sin(angle), z])
@@ -30,8 +31,7 @@ def random_start(m: int, rng: np.random.Generator) -> np.ndarray:
     return reduce_robot(Robot(a=a, b=b, g=[0.0, 0.0, 0.0], load=[0.0, 0.0, 10.0], lengths=lengths))
 
 
-def near_parallel_robot(m: int, rng: np.random.Generator,
-                        height: tuple[float, float] = PARALLEL_HEIGHT) -> np.ndarray:
+def near_parallel_robot(m: int, rng: np.random.Generator, height: tuple[float, float] = PARALLEL_HEIGHT) -> np.ndarray:
     """A robot close to a degenerate one whose base anchors are its platform anchors (A_i = B_i
     with the platform frame on the base frame) and whose lengths are equal, in reduced
     parameters. At the degenerate robot every cable stays parallel to the others while the
@@ -52,15 +52,16 @@ def near_parallel_robot(m: int, rng: np.random.Generator,
         angle = np.arange(m) * 2 * math.pi / m + 0.3 * rng.standard_normal(m)
     radius = 0.5 * (1.0 + 0.3 * rng.standard_normal(m))
     b = np.stack([radius * np.cos(angle), radius * np.sin(angle), spread * rng.standard_normal(m)], axis=1)
-    b[:, :2] += 0.1 * rng.standard_normal(2)          # G away from the anchors' centroid
+    b[:, :2] += 0.1 * rng.standard_normal(2)  # G away from the anchors' centroid
     size = math.exp(rng.uniform(*np.log(PARALLEL_PERTURBATION)))
     a = b + size * rng.standard_normal((m, 3))
     lengths = 1.0 + size * rng.standard_normal(m)
     return reduce_robot(Robot(a=a, b=b, g=[0.0, 0.0, 0.0], load=[0.0, 0.0, 1.0], lengths=lengths))
 
 
-def near_parallel_start(m: int, rng: np.random.Generator, samples: int,
-                        height: tuple[float, float] = PARALLEL_HEIGHT) -> tuple[np.ndarray, np.ndarray]:
+def near_parallel_start(
+    m: int, rng: np.random.Generator, samples: int, height: tuple[float, float] = PARALLEL_HEIGHT
+) -> tuple[np.ndarray, np.ndarray]:
     """Of `samples` robots drawn by near_parallel_robot, the one with the most real solutions
     (a complete solve), with its solutions: the draws' real counts vary widely, and the search
     climbs fastest from the best of them."""

@@ -78,13 +78,13 @@ class SearchState:
     history: list[int] = field(default_factory=list)
     best_real: int = 0
     best_p: list[float] = field(default_factory=list)
-    best_iteration: int = 0         # when best_real was reached
-    best_separation: float = 0.0    # D of the closest real pair at best_p
+    best_iteration: int = 0  # when best_real was reached
+    best_separation: float = 0.0  # D of the closest real pair at best_p
     dp_max: float = 0.01
     trust: float = 0.05
     d_min: float = 0.0
     pair_failures: int = 0
-    skipped: list[list[float]] = field(default_factory=list)   # centres Re(X_h) of given-up pairs
+    skipped: list[list[float]] = field(default_factory=list)  # centres Re(X_h) of given-up pairs
     separating: Optional[list[int]] = None
     separate_left: int = 0
     separate_target: float = 0.0
@@ -93,19 +93,19 @@ class SearchState:
     fallbacks: int = 0
     newton_steps: int = 0
     rejected: int = 0
-    reasons: dict[str, int] = field(default_factory=dict)   # rejected steps by cause
+    reasons: dict[str, int] = field(default_factory=dict)  # rejected steps by cause
     smooth: bool = False
-    pair_centre: Optional[list[float]] = None      # Re X_h of the pair, to know it after a full solve
-    relaxed: int = 0                # D_min relaxations on the current pair
-    pair_since: int = 0             # iteration and S_h when progress on the pair was last checked
+    pair_centre: Optional[list[float]] = None  # Re X_h of the pair, to know it after a full solve
+    relaxed: int = 0  # D_min relaxations on the current pair
+    pair_since: int = 0  # iteration and S_h when progress on the pair was last checked
     pair_s_since: float = 0.0
-    pair_key: Optional[list[int]] = None          # the pair being worked on (indices), and its S_h
+    pair_key: Optional[list[int]] = None  # the pair being worked on (indices), and its S_h
     pair_s: Optional[float] = None
-    sacrificing: Optional[list[int]] = None       # the real pair being merged, and the tally
+    sacrificing: Optional[list[int]] = None  # the real pair being merged, and the tally
     sacrifices: int = 0
     sacrifice_failures: int = 0
     unmergeable: list[list[int]] = field(default_factory=list)
-    level_since: int = 0            # iteration when the real count last changed
+    level_since: int = 0  # iteration when the real count last changed
     done: bool = False
     note: str = ""
 
@@ -117,7 +117,9 @@ class SearchState:
         self.z_re, self.z_im = z.real.tolist(), z.imag.tolist()
 
 
-def new_state(m: int, seed: int, p: Optional["npt.ArrayLike"] = None, options: Optional[SearchOptions] = None) -> SearchState:
+def new_state(
+    m: int, seed: int, p: Optional["npt.ArrayLike"] = None, options: Optional[SearchOptions] = None
+) -> SearchState:
     """A search from reduced parameters p (default: a random robot drawn with `seed`)."""
     opts = options or SearchOptions()
     if m not in EXPECTED:
@@ -142,8 +144,17 @@ def new_state(m: int, seed: int, p: Optional["npt.ArrayLike"] = None, options: O
 def _state_at(m: int, seed: int, start: np.ndarray, z: np.ndarray, opts: SearchOptions) -> SearchState:
     mask = real_mask(z)
     real = int(mask.sum())
-    state = SearchState(m=m, seed=seed, p=start.tolist(), z_re=[], z_im=[], history=[real], best_real=real,
-                        best_p=start.tolist(), dp_max=opts.dp_max)
+    state = SearchState(
+        m=m,
+        seed=seed,
+        p=start.tolist(),
+        z_re=[],
+        z_im=[],
+        history=[real],
+        best_real=real,
+        best_p=start.tolist(),
+        dp_max=opts.dp_max,
+    )
     state.set_z(z)
     state.best_separation = real_separation(z, mask)
     return state

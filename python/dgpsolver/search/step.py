@@ -12,13 +12,29 @@ from typing import Optional
 
 import numpy as np
 
-from .distances import (_aligned, distance_gradient, imaginary_distance, imaginary_gradient, real_distance,
-                        real_pairs, real_separation, smooth_distance)
+from .distances import (
+    _aligned,
+    distance_gradient,
+    imaginary_distance,
+    imaginary_gradient,
+    real_distance,
+    real_pairs,
+    real_separation,
+    smooth_distance,
+)
 from .lp import lp_step, parameter_bounds
 from .reduced import reduced_robot
 from .sensitivity import newton, sensitivities, split_pair
-from .solutions import (EXPECTED, POSE, all_distinct, complete_solution_set, conjugate_pairs, pose_distance,
-                        pose_distance_matrix, real_mask)
+from .solutions import (
+    EXPECTED,
+    POSE,
+    all_distinct,
+    complete_solution_set,
+    conjugate_pairs,
+    pose_distance,
+    pose_distance_matrix,
+    real_mask,
+)
 from .state import SearchOptions, SearchState
 
 
@@ -53,7 +69,7 @@ class Search:
         if real != s.history[-1]:
             s.level_since, s.unmergeable = s.iteration, []
         if real > s.history[-1]:
-            s.skipped = []          # a new real pair changes the landscape: retry every pair
+            s.skipped = []  # a new real pair changes the landscape: retry every pair
             s.unseparable = []
 
     def _valid(self, p: np.ndarray) -> bool:
@@ -84,15 +100,16 @@ class Search:
     def _full_solve(self, p_new: np.ndarray) -> Optional[np.ndarray]:
         s = self.state
         s.fallbacks += 1
-        s.unseparable = []          # a full solve renumbers the solutions
+        s.unseparable = []  # a full solve renumbers the solutions
         s.pair_key = None
         seed = (s.seed * 1_000_003 + s.iteration) % 2**63
         return complete_solution_set(self.m, p_new, method=self.opts.fallback_method, seed=seed, threads=1)
 
-    _real_pairs = staticmethod(real_pairs)     # distances.real_pairs
+    _real_pairs = staticmethod(real_pairs)  # distances.real_pairs
 
-    def _keep_apart(self, z: np.ndarray, j: np.ndarray, real: np.ndarray, skip: tuple[int, ...] = (),
-                    d_min: Optional[float] = None) -> np.ndarray:
+    def _keep_apart(
+        self, z: np.ndarray, j: np.ndarray, real: np.ndarray, skip: tuple[int, ...] = (), d_min: Optional[float] = None
+    ) -> np.ndarray:
         """Rows of (2.37) for the real pairs closer than D_min (or `d_min`), except the pair `skip`."""
         r, t, d, dist, sign = self._real_pairs(z, real)
         close = dist < (self.state.d_min if d_min is None else d_min)
@@ -140,7 +157,7 @@ class Search:
         p, z = np.array(s.p), s.z
         real = real_mask(z)
         pairs = conjugate_pairs(z, real)
-        if pairs is None:           # cannot happen after an accepted step; recover by a full solve
+        if pairs is None:  # cannot happen after an accepted step; recover by a full solve
             fresh = self._full_solve(p)
             if fresh is not None:
                 self._record(p, fresh)
@@ -159,8 +176,11 @@ class Search:
             # a near-double real pair stalls every step (huge sensitivities): push it apart first
             crowded = self._closest_real_pair(z, real)
             threshold = max(opts.crowded, 0.1 * s.d_min)
-            if (crowded is not None and list(crowded) not in s.unseparable
-                    and real_distance(z[crowded[0]], z[crowded[1]]) < threshold):
+            if (
+                crowded is not None
+                and list(crowded) not in s.unseparable
+                and real_distance(z[crowded[0]], z[crowded[1]]) < threshold
+            ):
                 s.separating, s.separate_left = list(crowded), opts.separate_steps
                 s.separate_target = 2 * threshold
         if s.separating is not None and s.separate_left > 0:
@@ -170,8 +190,9 @@ class Search:
             self._approach(p, z, j, real, pairs)
         s.history.append(self.real)
 
-    def _approach(self, p: np.ndarray, z: np.ndarray, j: np.ndarray, real: np.ndarray,
-                  pairs: list[tuple[int, int]]) -> None:
+    def _approach(
+        self, p: np.ndarray, z: np.ndarray, j: np.ndarray, real: np.ndarray, pairs: list[tuple[int, int]]
+    ) -> None:
         """(2.38): bring the chosen complex pair closer, or make it real."""
         s, opts = self.state, self.opts
         pair = self._choose_pair(z, pairs)
@@ -190,8 +211,9 @@ class Search:
         key = sorted(pair)
         s_h = imaginary_distance(z[h])
         centre = z[h, :POSE].real
-        same = s.pair_key == key or (s.pair_centre is not None and np.linalg.norm(centre - s.pair_centre)
-                                      < 0.05 * (1.0 + np.linalg.norm(centre)))
+        same = s.pair_key == key or (
+            s.pair_centre is not None and np.linalg.norm(centre - s.pair_centre) < 0.05 * (1.0 + np.linalg.norm(centre))
+        )
         s.pair_centre = centre.tolist()
         if not same:
             # a new pair: reset the auxiliary parameters (section 4.3.2.1)
@@ -217,7 +239,7 @@ class Search:
         keep = self._keep_apart(z, j, real)
         dp = lp_step(objective, keep, parameter_bounds(self.m, p, s.dp_max))
         if dp is None and len(keep):
-            s.d_min *= 0.5              # relax the constraints
+            s.d_min *= 0.5  # relax the constraints
             dp = lp_step(objective, self._keep_apart(z, j, real), parameter_bounds(self.m, p, s.dp_max))
         if dp is None:
             self._failed(z, h, "no LP step")
@@ -226,7 +248,7 @@ class Search:
         # the other solutions limit the step, or the pair would approach the fold forever
         dp = self._trusted(z, j, dp, exclude=pair if s_h < opts.eps else ())
         if s_h >= opts.eps and -(objective @ dp) > 0.5 * s_h and not s.smooth:
-            dp *= 0.5 * s_h / -(objective @ dp)     # far from the fold, halve S_h at most per step
+            dp *= 0.5 * s_h / -(objective @ dp)  # far from the fold, halve S_h at most per step
         p_new = p + dp
         if not self._valid(p_new):
             self._failed(z, h, "invalid robot")
@@ -266,7 +288,7 @@ class Search:
         pairs of a crowded set would only spin); False when none is left."""
         s = self.state
         r, t, _, dist, _ = self._real_pairs(z, real)
-        for n in np.argsort(dist)[:self.opts.skip_after]:
+        for n in np.argsort(dist)[: self.opts.skip_after]:
             pair = sorted((int(r[n]), int(t[n])))
             if pair not in s.unmergeable:
                 s.sacrificing, s.sacrifice_failures, s.dp_max = pair, 0, self.opts.dp_max
@@ -352,12 +374,13 @@ class Search:
         if not len(move):
             return dp
         if (limit <= 0.0).any():
-            return np.zeros_like(dp)     # two solutions coincide: no step can be trusted
+            return np.zeros_like(dp)  # two solutions coincide: no step can be trusted
         ratio = float(np.max(move / limit))
         return dp / ratio if ratio > 1.0 else dp
 
-    def _merge(self, p_new: np.ndarray, predicted: np.ndarray, z: np.ndarray, real: np.ndarray,
-               pair: tuple[int, int]) -> Optional[np.ndarray]:
+    def _merge(
+        self, p_new: np.ndarray, predicted: np.ndarray, z: np.ndarray, real: np.ndarray, pair: tuple[int, int]
+    ) -> Optional[np.ndarray]:
         """When Newton fails: the chosen pair may have merged and split into two real solutions
         (Newton in real arithmetic near Re(X_h)); otherwise a full solve."""
         h, k = pair
@@ -374,7 +397,7 @@ class Search:
                 if self._acceptable(z_new, real):
                     return z_new
         if self.state.pair_failures < 2:
-            return None             # a shorter step first; the full solve only when it keeps failing
+            return None  # a shorter step first; the full solve only when it keeps failing
         fresh = self._full_solve(p_new)
         if fresh is not None and real_mask(fresh).sum() >= real.sum():
             return fresh
@@ -382,8 +405,7 @@ class Search:
 
     def _acceptable(self, z_new: np.ndarray, old_real: np.ndarray) -> bool:
         new_real = real_mask(z_new)
-        return (all_distinct(z_new) and not np.any(old_real & ~new_real)
-                and conjugate_pairs(z_new, new_real) is not None)
+        return all_distinct(z_new) and not np.any(old_real & ~new_real) and conjugate_pairs(z_new, new_real) is not None
 
     def _separate(self, p: np.ndarray, z: np.ndarray, j: np.ndarray, real: np.ndarray) -> None:
         """(2.39): push the new real pair (u, v) apart until D_uv >= 2 D_min."""
@@ -398,10 +420,10 @@ class Search:
         dp = lp_step(-gain, self._keep_apart(z, j, real, skip=(u, v)), parameter_bounds(self.m, p, s.dp_max))
         if dp is None or s.separate_left == 0:
             s.separating = None
-            s.unseparable.append([u, v])     # not again until the solution set changes
+            s.unseparable.append([u, v])  # not again until the solution set changes
         if dp is None:
             return
-        dp = self._trusted(z, j, dp, exclude=(u, v))   # the new pair is near-double: it moves fast
+        dp = self._trusted(z, j, dp, exclude=(u, v))  # the new pair is near-double: it moves fast
         p_new = p + dp
         z_new = self._resolve(p_new, z + j @ dp, real) if self._valid(p_new) else None
         if z_new is None or real_distance(z_new[u], z_new[v]) <= real_distance(z[u], z[v]):
@@ -464,12 +486,14 @@ class Search:
         d = pose_distance(z[idx, :POSE], np.tile(centre[:POSE].real, (len(idx), 1)))
         near = idx[np.argsort(d)[:4]]
         # the closest two of the four real solutions nearest to the merged pair
-        pairs = [(a_, b_) for n_, a_ in enumerate(near) for b_ in near[n_ + 1:]]
+        pairs = [(a_, b_) for n_, a_ in enumerate(near) for b_ in near[n_ + 1 :]]
         a_, b_ = min(pairs, key=lambda ab: real_distance(z[ab[0]], z[ab[1]]))
         return int(a_), int(b_)
 
     def progress_line(self) -> str:
         s = self.state
         pair = f"S={s.pair_s:.2e}" if s.pair_s is not None else "-"
-        return (f"start {s.seed}: iteration {s.iteration}, real {self.real}/{EXPECTED[self.m]}"
-                f" (best {s.best_real}), pair {pair}, dPmax {s.dp_max:.1e}, fallbacks {s.fallbacks}")
+        return (
+            f"start {s.seed}: iteration {s.iteration}, real {self.real}/{EXPECTED[self.m]}"
+            f" (best {s.best_real}), pair {pair}, dPmax {s.dp_max:.1e}, fallbacks {s.fallbacks}"
+        )

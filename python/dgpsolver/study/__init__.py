@@ -19,11 +19,24 @@ if TYPE_CHECKING:
 
 # Loaded on first use, so that `dgpsolver solve` does not pay for pyarrow.
 _EXPORTS = {
-    "COLUMNS": "derived", "DEFAULT_SIZES": "derived", "derived_robots": "derived", "solve_sample": "derived",
-    "sub_robot": "derived", "THESIS_TABLE_5_5": "report", "THESIS_TABLE_5_6": "report", "Share": "report",
-    "StudyResult": "report", "share_interval": "report", "ProgressBar": "run", "run_study": "run",
-    "HexagonSampler": "sampling", "RobotSource": "sampling", "in_hexagon_support": "sampling",
-    "robots_from_json": "sampling", "sample_rng": "sampling", "StudyFolder": "store",
+    "COLUMNS": "derived",
+    "DEFAULT_SIZES": "derived",
+    "derived_robots": "derived",
+    "solve_sample": "derived",
+    "sub_robot": "derived",
+    "THESIS_TABLE_5_5": "report",
+    "THESIS_TABLE_5_6": "report",
+    "Share": "report",
+    "StudyResult": "report",
+    "share_interval": "report",
+    "ProgressBar": "run",
+    "run_study": "run",
+    "HexagonSampler": "sampling",
+    "RobotSource": "sampling",
+    "in_hexagon_support": "sampling",
+    "robots_from_json": "sampling",
+    "sample_rng": "sampling",
+    "StudyFolder": "store",
 }
 
 
@@ -34,9 +47,25 @@ def __getattr__(name: str) -> Any:
 
 
 __all__ = [
-    "COLUMNS", "DEFAULT_SIZES", "HexagonSampler", "ProgressBar", "RobotSource", "Share", "StudyFolder",
-    "StudyResult", "THESIS_TABLE_5_5", "THESIS_TABLE_5_6", "derived_robots", "in_hexagon_support",
-    "load_study", "robots_from_json", "run_study", "sample_rng", "share_interval", "solve_sample", "sub_robot",
+    "COLUMNS",
+    "DEFAULT_SIZES",
+    "HexagonSampler",
+    "ProgressBar",
+    "RobotSource",
+    "Share",
+    "StudyFolder",
+    "StudyResult",
+    "THESIS_TABLE_5_5",
+    "THESIS_TABLE_5_6",
+    "derived_robots",
+    "in_hexagon_support",
+    "load_study",
+    "robots_from_json",
+    "run_study",
+    "sample_rng",
+    "share_interval",
+    "solve_sample",
+    "sub_robot",
 ]
 
 

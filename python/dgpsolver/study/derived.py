@@ -36,8 +36,11 @@ DEFAULT_SIZES = (2, 3, 4, 5, 6)  # the derived robots of Tables 5.5 and 5.6
 # more taut cables proven complete, complete but not proven, incomplete (null in rows
 # written before certificates: unknown, taken as not proven).
 PROOF_COLUMNS = ["groups_proven", "groups_unproven", "groups_incomplete"]
-COLUMNS = ["sample", "cables", "n", "complete", *PROOF_COLUMNS, "real", "admissible", "nonnegative", "feasible"] + [
-    f"feasible_{m}" for m in range(1, MAX_CABLES + 1)] + ["feasible_groups", "robot"]
+COLUMNS = (
+    ["sample", "cables", "n", "complete", *PROOF_COLUMNS, "real", "admissible", "nonnegative", "feasible"]
+    + [f"feasible_{m}" for m in range(1, MAX_CABLES + 1)]
+    + ["feasible_groups", "robot"]
+)
 
 
 def sub_robot(robot: Robot, cables: Sequence[int]) -> Robot:
@@ -77,9 +80,16 @@ def derived_robots(n: int, sizes: Sequence[int]) -> list[tuple[int, ...]]:
     return [k for m in sorted(set(sizes)) if m <= n for k in itertools.combinations(range(n), m)]
 
 
-def solve_sample(robot: Robot, sample: int, sizes: Sequence[int], method: str = "parameter-then-general",
-                 seed: int = 1, threads: Optional[int] = 1, starts: Any = None,
-                 certify: bool = True) -> dict[str, list[Any]]:
+def solve_sample(
+    robot: Robot,
+    sample: int,
+    sizes: Sequence[int],
+    method: str = "parameter-then-general",
+    seed: int = 1,
+    threads: Optional[int] = 1,
+    starts: Any = None,
+    certify: bool = True,
+) -> dict[str, list[Any]]:
     """The study's rows of one sample: one per derived robot with a number of cables in `sizes`.
 
     Returns the columns (COLUMNS) as lists. Every group of at least two taut cables with at
@@ -93,8 +103,11 @@ def solve_sample(robot: Robot, sample: int, sizes: Sequence[int], method: str = 
     largest = max(len(k) for k in sets)
     multi = list(range(2, largest + 1))
     original, robot = robot, robot.dimensionless()
-    solved = solve(robot, sizes=multi, method=method, threads=threads, seed=seed, starts=starts,
-                   certify=certify) if multi else None
+    solved = (
+        solve(robot, sizes=multi, method=method, threads=threads, seed=seed, starts=starts, certify=certify)
+        if multi
+        else None
+    )
     groups = {g.group: _Group(robot, g) for g in (solved.groups if solved else ())}
 
     columns: dict[str, list[Any]] = {c: [] for c in COLUMNS}

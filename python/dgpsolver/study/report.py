@@ -51,8 +51,11 @@ THESIS_TABLE_5_5: dict[int, dict[str, Any]] = {
     6: {"samples": 500, "feasible": 1114, "active": {1: 0, 2: 0, 3: 380, 4: 420, 5: 312, 6: 2}},
 }
 THESIS_TABLE_5_5_PRINTED_PERCENT = {
-    2: {1: 10.46, 2: 89.53}, 3: {1: 0.58, 2: 20.11, 3: 79.29}, 4: {1: 0.0, 2: 0.90, 3: 58.19, 4: 40.89},
-    5: {1: 0.0, 2: 0.05, 3: 39.95, 4: 44.41, 5: 15.57}, 6: {1: 0.0, 2: 0.0, 3: 34.11, 4: 37.70, 5: 28.00, 6: 0.17},
+    2: {1: 10.46, 2: 89.53},
+    3: {1: 0.58, 2: 20.11, 3: 79.29},
+    4: {1: 0.0, 2: 0.90, 3: 58.19, 4: 40.89},
+    5: {1: 0.0, 2: 0.05, 3: 39.95, 4: 44.41, 5: 15.57},
+    6: {1: 0.0, 2: 0.0, 3: 34.11, 4: 37.70, 5: 28.00, 6: 0.17},
 }
 THESIS_TABLE_5_6: dict[int, dict[str, Any]] = {
     2: {"samples": 7500, "printed_samples": 7500, "cases": {"1": 7500, "2": 0, ">2": 0}},
@@ -62,8 +65,10 @@ THESIS_TABLE_5_6: dict[int, dict[str, Any]] = {
     6: {"samples": 500, "printed_samples": 500, "cases": {"1": 113, "2": 213, ">2": 174}},
 }
 THESIS_TABLE_5_6_PRINTED_PERCENT = {
-    2: {"1": 100.0, "2": 0.0, ">2": 0.0}, 3: {"1": 83.20, "2": 12.99, ">2": 3.81},
-    4: {"1": 52.54, "2": 36.72, ">2": 10.73}, 5: {"1": 24.70, "2": 31.90, ">2": 18.40},
+    2: {"1": 100.0, "2": 0.0, ">2": 0.0},
+    3: {"1": 83.20, "2": 12.99, ">2": 3.81},
+    4: {"1": 52.54, "2": 36.72, ">2": 10.73},
+    5: {"1": 24.70, "2": 31.90, ">2": 18.40},
     6: {"1": 22.60, "2": 42.60, ">2": 34.80},
 }
 CASES = ("0", "1", "2", ">2")
@@ -208,11 +213,24 @@ class StudyResult:
             for m in range(1, n + 1):
                 x = self._per_sample(self.column(f"feasible_{m}").astype(float), mask)
                 p, lo, hi = share_interval(x, y)
-                active[m] = Share(int(x.sum()), int(y.sum()), 100 * p, 100 * lo, 100 * hi,
-                                  thesis["active"].get(m) if thesis else None, thesis["feasible"] if thesis else None,
-                                  THESIS_TABLE_5_5_PRINTED_PERCENT[n].get(m) if thesis else None, self.samples)
-            out[n] = {"robots": int(mask.sum()), "feasible": int(y.sum()), "active": active,
-                      "thesis": thesis, "incomplete": int(np.sum(mask & ~self.column("complete")))}
+                active[m] = Share(
+                    int(x.sum()),
+                    int(y.sum()),
+                    100 * p,
+                    100 * lo,
+                    100 * hi,
+                    thesis["active"].get(m) if thesis else None,
+                    thesis["feasible"] if thesis else None,
+                    THESIS_TABLE_5_5_PRINTED_PERCENT[n].get(m) if thesis else None,
+                    self.samples,
+                )
+            out[n] = {
+                "robots": int(mask.sum()),
+                "feasible": int(y.sum()),
+                "active": active,
+                "thesis": thesis,
+                "incomplete": int(np.sum(mask & ~self.column("complete"))),
+            }
         return out
 
     def table_5_6(self) -> dict[int, dict[str, Any]]:
@@ -231,29 +249,42 @@ class StudyResult:
                 x = self._per_sample(hit.astype(float), mask)
                 p, lo, hi = share_interval(x, y)
                 in_thesis = thesis is not None and case in thesis["cases"]
-                cases[case] = Share(int(x.sum()), int(y.sum()), 100 * p, 100 * lo, 100 * hi,
-                                    thesis["cases"][case] if thesis is not None and in_thesis else None,
-                                    thesis["samples"] if thesis is not None and in_thesis else None,
-                                    THESIS_TABLE_5_6_PRINTED_PERCENT[n][case] if in_thesis else None, self.samples)
+                cases[case] = Share(
+                    int(x.sum()),
+                    int(y.sum()),
+                    100 * p,
+                    100 * lo,
+                    100 * hi,
+                    thesis["cases"][case] if thesis is not None and in_thesis else None,
+                    thesis["samples"] if thesis is not None and in_thesis else None,
+                    THESIS_TABLE_5_6_PRINTED_PERCENT[n][case] if in_thesis else None,
+                    self.samples,
+                )
             out[n] = {"robots": int(mask.sum()), "cases": cases, "thesis": thesis}
         return out
 
     # ---- text, CSV, plots ------------------------------------------------------------
 
     def text(self) -> str:
-        lines = [f"Design study: {self.samples} samples, derived robots with {', '.join(map(str, self.sizes))}"
-                 f" cables; shares with 95 % confidence intervals; 'in CI': the thesis' share lies in ours;"
-                 " z: the difference over both studies' sampling errors (|z| <= 1.96: they agree)."]
+        lines = [
+            f"Design study: {self.samples} samples, derived robots with {', '.join(map(str, self.sizes))}"
+            f" cables; shares with 95 % confidence intervals; 'in CI': the thesis' share lies in ours;"
+            " z: the difference over both studies' sampling errors (|z| <= 1.96: they agree)."
+        ]
         if self.incomplete:
-            lines.append(f"{self.incomplete} derived robot(s) have a group whose solution set was not found whole"
-                         " (column complete); they are counted with the solutions found.")
+            lines.append(
+                f"{self.incomplete} derived robot(s) have a group whose solution set was not found whole"
+                " (column complete); they are counted with the solutions found."
+            )
         if self.not_proven:
             lines.append(f"{self.not_proven} derived robot(s) have a group not proven complete (columns groups_*).")
         lines += ["", "Table 5.5: feasible equilibria by number of taut cables"]
         for n, t in self.table_5_5().items():
             thesis = t["thesis"]
-            lines.append(f"  {n}-{n} CDPRs: {t['robots']} robots, {t['feasible']} feasible equilibria"
-                         + (f"  (thesis: {thesis['samples']} robots, {thesis['feasible']})" if thesis else ""))
+            lines.append(
+                f"  {n}-{n} CDPRs: {t['robots']} robots, {t['feasible']} feasible equilibria"
+                + (f"  (thesis: {thesis['samples']} robots, {thesis['feasible']})" if thesis else "")
+            )
             for m, s in t["active"].items():
                 lines.append(_share_line(f"{m} taut cable{'s' if m > 1 else ''}", s))
         lines += ["", "Table 5.6: robots by number of feasible equilibria"]
@@ -261,21 +292,33 @@ class StudyResult:
             thesis = t["thesis"]
             note = ""
             if thesis and thesis["printed_samples"] != thesis["samples"]:
-                note = (f"; the thesis prints {thesis['printed_samples']} samples and divides by it, but"
-                        f" {thesis['samples']} robots are derived and its counts add up to {thesis['samples']}")
-            lines.append(f"  {n}-{n} CDPRs: {t['robots']} robots"
-                         + (f"  (thesis: {thesis['samples']}{note})" if thesis else ""))
+                note = (
+                    f"; the thesis prints {thesis['printed_samples']} samples and divides by it, but"
+                    f" {thesis['samples']} robots are derived and its counts add up to {thesis['samples']}"
+                )
+            lines.append(
+                f"  {n}-{n} CDPRs: {t['robots']} robots" + (f"  (thesis: {thesis['samples']}{note})" if thesis else "")
+            )
             for case, s in t["cases"].items():
-                label = {"0": "no feasible equilibrium", "1": "1 feasible", "2": "2 feasible",
-                         ">2": "more than 2 feasible"}[case]
+                label = {
+                    "0": "no feasible equilibrium",
+                    "1": "1 feasible",
+                    "2": "2 feasible",
+                    ">2": "more than 2 feasible",
+                }[case]
                 lines.append(_share_line(label, s))
-        lines += ["", "Proof of completeness: the groups of 2 or more taut cables of each robot (proven complete:"
-                      " every solution certified, as many as the generic count; one taut cable is closed form)"]
+        lines += [
+            "",
+            "Proof of completeness: the groups of 2 or more taut cables of each robot (proven complete:"
+            " every solution certified, as many as the generic count; one taut cable is closed form)",
+        ]
         for n, t in self.proof_table().items():
             unknown = f", {t['unknown']} unknown (rows written before certificates)" if t["unknown"] else ""
-            lines.append(f"  {n}-{n} CDPRs: {t['robots']} robots, {t['robots proven']} with every group proven"
-                         f" complete; groups: {t['proven complete']} proven complete, {t['complete, not proven']}"
-                         f" complete but not proven, {t['incomplete']} incomplete{unknown}")
+            lines.append(
+                f"  {n}-{n} CDPRs: {t['robots']} robots, {t['robots proven']} with every group proven"
+                f" complete; groups: {t['proven complete']} proven complete, {t['complete, not proven']}"
+                f" complete but not proven, {t['incomplete']} incomplete{unknown}"
+            )
         return "\n".join(lines)
 
     def rows(self) -> list[dict[str, Any]]:
@@ -284,22 +327,51 @@ class StudyResult:
         for table, data, key in (("5.5", self.table_5_5(), "active"), ("5.6", self.table_5_6(), "cases")):
             for n, t in data.items():
                 for row, s in t[key].items():
-                    out.append({
-                        "table": table, "n": n, "row": f"{row} taut" if table == "5.5" else f"{row} feasible",
-                        "count": s.count, "total": s.total, "percent": round(s.percent, 4),
-                        "ci_low": round(s.low, 4), "ci_high": round(s.high, 4),
-                        "thesis_count": s.thesis_count, "thesis_total": s.thesis_total,
-                        "thesis_percent": None if s.thesis_percent is None else round(s.thesis_percent, 4),
-                        "thesis_printed_percent": s.thesis_printed, "thesis_in_ci": s.thesis_in_interval,
-                        "thesis_z": None if s.thesis_z is None else round(s.thesis_z, 3),
-                    })
-        blank = {k: None for k in ("ci_low", "ci_high", "thesis_count", "thesis_total", "thesis_percent",
-                                   "thesis_printed_percent", "thesis_in_ci", "thesis_z")}
+                    out.append(
+                        {
+                            "table": table,
+                            "n": n,
+                            "row": f"{row} taut" if table == "5.5" else f"{row} feasible",
+                            "count": s.count,
+                            "total": s.total,
+                            "percent": round(s.percent, 4),
+                            "ci_low": round(s.low, 4),
+                            "ci_high": round(s.high, 4),
+                            "thesis_count": s.thesis_count,
+                            "thesis_total": s.thesis_total,
+                            "thesis_percent": None if s.thesis_percent is None else round(s.thesis_percent, 4),
+                            "thesis_printed_percent": s.thesis_printed,
+                            "thesis_in_ci": s.thesis_in_interval,
+                            "thesis_z": None if s.thesis_z is None else round(s.thesis_z, 3),
+                        }
+                    )
+        blank = {
+            k: None
+            for k in (
+                "ci_low",
+                "ci_high",
+                "thesis_count",
+                "thesis_total",
+                "thesis_percent",
+                "thesis_printed_percent",
+                "thesis_in_ci",
+                "thesis_z",
+            )
+        }
         for n, t in self.proof_table().items():
             total = sum(t[k] for k in ("proven complete", "complete, not proven", "incomplete", "unknown"))
             for row in ("proven complete", "complete, not proven", "incomplete", "unknown"):
-                out.append({"table": "proof", "n": n, "row": f"groups {row}", "count": t[row], "total": total,
-                            "percent": round(100.0 * t[row] / total, 4) if total else None, **blank})
+                out.append(
+                    {
+                        "table": "proof",
+                        "n": n,
+                        "row": f"groups {row}",
+                        "count": t[row],
+                        "total": total,
+                        "percent": round(100.0 * t[row] / total, 4) if total else None,
+                        **blank,
+                    }
+                )
         return out
 
     def write_report(self, folder: Optional[str] = None, plots: bool = True) -> list[str]:
@@ -362,10 +434,14 @@ def _share_line(label: str, s: Share) -> str:
     ours = f"{s.count:>7} ({s.percent:6.2f} %) [{s.low:6.2f}, {s.high:6.2f}]"
     if s.thesis_count is None:
         return f"    {label:<24}{ours}"
-    printed = "" if s.thesis_printed is None or s.thesis_percent is None \
-        or abs(s.thesis_printed - s.thesis_percent) < 0.015 \
+    printed = (
+        ""
+        if s.thesis_printed is None or s.thesis_percent is None or abs(s.thesis_printed - s.thesis_percent) < 0.015
         else f", printed {s.thesis_printed:.2f} %"
+    )
     verdict = "in CI" if s.thesis_in_interval else "outside CI"
     z = s.thesis_z
-    return (f"    {label:<24}{ours}   thesis {s.thesis_count:>6} ({s.thesis_percent:6.2f} %{printed})"
-            f"  {verdict:<10}  z {z:+5.1f}")
+    return (
+        f"    {label:<24}{ours}   thesis {s.thesis_count:>6} ({s.thesis_percent:6.2f} %{printed})"
+        f"  {verdict:<10}  z {z:+5.1f}"
+    )

@@ -97,8 +97,21 @@ def run_study(
                 starts = adapted_starts(centre, sizes=range(2, max(sizes) + 1), seed=seed, progress=starts_progress)
             if starts is not None:
                 starts = pool.share(starts)
-            _run(store, source, todo, remaining, samples, sizes, method, seed, pool, progress, flush_samples,
-                 flush_seconds, starts)
+            _run(
+                store,
+                source,
+                todo,
+                remaining,
+                samples,
+                sizes,
+                method,
+                seed,
+                pool,
+                progress,
+                flush_samples,
+                flush_seconds,
+                starts,
+            )
         finally:
             pool.close()
     table = store.table(samples)
@@ -109,14 +122,27 @@ def run_study(
 def _check_sizes(sizes: Sequence[int]) -> tuple[int, ...]:
     out = sorted({int(s) for s in sizes})
     if not out or any(not 1 <= s <= MAX_CABLES for s in out):
-        raise ValueError(f"invalid option: robot sizes must be numbers of cables between 1 and {MAX_CABLES},"
-                         f" got {list(sizes)}")
+        raise ValueError(
+            f"invalid option: robot sizes must be numbers of cables between 1 and {MAX_CABLES}, got {list(sizes)}"
+        )
     return tuple(out)
 
 
-def _run(store: StudyFolder, source: RobotSource, todo: Iterator[int], remaining: int, total: int,
-         sizes: tuple[int, ...], method: str, seed: int, pool: "_LocalPool | _DaskPool",
-         progress: Optional[StudyProgress], flush_samples: int, flush_seconds: float, starts: Any) -> None:
+def _run(
+    store: StudyFolder,
+    source: RobotSource,
+    todo: Iterator[int],
+    remaining: int,
+    total: int,
+    sizes: tuple[int, ...],
+    method: str,
+    seed: int,
+    pool: "_LocalPool | _DaskPool",
+    progress: Optional[StudyProgress],
+    flush_samples: int,
+    flush_seconds: float,
+    starts: Any,
+) -> None:
     start = time.monotonic()
     pending: dict[Any, int] = {}
     queue = iter(todo)
@@ -188,8 +214,9 @@ class _DaskPool:
         try:
             import distributed
         except ImportError:
-            raise ValueError("invalid option: a scheduler needs dask.distributed"
-                             " (pip install 'dgpsolver[dask]')") from None
+            raise ValueError(
+                "invalid option: a scheduler needs dask.distributed (pip install 'dgpsolver[dask]')"
+            ) from None
         self.distributed = distributed
         if isinstance(scheduler, distributed.Client):
             self.client, self.own = scheduler, False
@@ -231,8 +258,10 @@ class ProgressBar:
 
     def __call__(self, done: int, total: int, rate: float, left: Optional[float]) -> None:
         now = time.monotonic()
-        text = (f"{done}/{total} samples, {rate:.3g} samples/s, "
-                f"{_duration(left) + ' left' if left is not None else 'time left unknown'}")
+        text = (
+            f"{done}/{total} samples, {rate:.3g} samples/s, "
+            f"{_duration(left) + ' left' if left is not None else 'time left unknown'}"
+        )
         if self.tty:
             filled = self.WIDTH * done // max(total, 1)
             self.stream.write(f"\r[{'#' * filled}{'.' * (self.WIDTH - filled)}] {text}\033[K")

@@ -46,8 +46,10 @@ class HexagonSampler:
         if not 1 <= self.cables <= 6:
             raise ValueError(f"invalid sampler: cables is {self.cables}, it must be between 1 and 6")
         if not 0 < self.min_length <= self.max_length:
-            raise ValueError(f"invalid sampler: lengths must satisfy 0 < min_length <= max_length,"
-                             f" got [{self.min_length}, {self.max_length}]")
+            raise ValueError(
+                f"invalid sampler: lengths must satisfy 0 < min_length <= max_length,"
+                f" got [{self.min_length}, {self.max_length}]"
+            )
 
     def vertices(self, radius: float, z: float) -> np.ndarray:
         """(cables, 3) vertices of the horizontal hexagon, vertex 0 on the x axis."""
@@ -65,9 +67,13 @@ class HexagonSampler:
     def centre(self) -> Robot:
         """The centre of the distribution: anchors at the cube centres, lengths at mid-range."""
         n = self.cables
-        return Robot(a=self.vertices(self.base_radius, 0.0), b=self.vertices(self.platform_radius, self.platform_offset),
-                     g=[0.0, 0.0, 0.0], load=[0.0, 0.0, self.load],
-                     lengths=np.full(n, 0.5 * (self.min_length + self.max_length)))
+        return Robot(
+            a=self.vertices(self.base_radius, 0.0),
+            b=self.vertices(self.platform_radius, self.platform_offset),
+            g=[0.0, 0.0, 0.0],
+            load=[0.0, 0.0, self.load],
+            lengths=np.full(n, 0.5 * (self.min_length + self.max_length)),
+        )
 
     def describe(self) -> dict[str, Any]:
         return {"name": "HexagonSampler", **asdict(self)}
@@ -132,8 +138,9 @@ class RobotSource:
         return {"sampler": {"name": f"{getattr(self.sampler, '__module__', '?')}.{name}"}}
 
 
-def in_hexagon_support(robot: Robot, sampler: HexagonSampler = HexagonSampler(),
-                       vertices: Optional[Sequence[int]] = None) -> bool:
+def in_hexagon_support(
+    robot: Robot, sampler: HexagonSampler = HexagonSampler(), vertices: Optional[Sequence[int]] = None
+) -> bool:
     """Whether the robot could have been drawn by the sampler, its cable i sitting at hexagon
     vertex vertices[i] (default 0, 1, 2, ...): each anchor in its cube, lengths in range."""
     idx = list(range(robot.cables)) if vertices is None else list(vertices)
@@ -154,7 +161,7 @@ def robots_from_json(path: str) -> list[Robot]:
     if isinstance(data, Mapping) and "robots" in data:
         data = data["robots"]
     if not isinstance(data, list) or not data:
-        raise ValueError(f"{path}: expected a non-empty list of robots (or {{\"robots\": [...]}})")
+        raise ValueError(f'{path}: expected a non-empty list of robots (or {{"robots": [...]}})')
     robots = []
     for i, d in enumerate(data):
         try:

@@ -52,8 +52,10 @@ class StudyFolder:
                 raise ValueError(f"{meta}: not a dgpsolver study (format {stored.get('format')!r})")
             for key, value in definition.items():
                 if stored.get(key) != _plain(value):
-                    raise ValueError(f"{meta}: the folder holds a study with {key} = {json.dumps(stored.get(key))},"
-                                     f" not {json.dumps(_plain(value))}; use another folder")
+                    raise ValueError(
+                        f"{meta}: the folder holds a study with {key} = {json.dumps(stored.get(key))},"
+                        f" not {json.dumps(_plain(value))}; use another folder"
+                    )
         else:
             if os.path.exists(self.path) and os.listdir(self.path):
                 raise ValueError(f"{self.path}: the folder exists and is not a study folder")

@@ -32,21 +32,29 @@ def _parse_group(text: str, cables: int) -> list[int]:
 
 
 def add_taut_command(sub: "argparse._SubParsersAction[Any]") -> None:
-    p = sub.add_parser("taut", help="equilibria with a given group of taut cables",
-                       description="Every equilibrium with exactly the given cables taut.")
-    p.add_argument("robot", metavar="ROBOT",
-                   help="robot file: JSON (a, b, g (optional), load, lengths), or any input file of"
-                        " `dgpsolver solve` (RobotConfig.txt, .toml; its solver options are not used); - reads"
-                        " standard input")
+    p = sub.add_parser(
+        "taut",
+        help="equilibria with a given group of taut cables",
+        description="Every equilibrium with exactly the given cables taut.",
+    )
+    p.add_argument(
+        "robot",
+        metavar="ROBOT",
+        help="robot file: JSON (a, b, g (optional), load, lengths), or any input file of"
+        " `dgpsolver solve` (RobotConfig.txt, .toml; its solver options are not used); - reads"
+        " standard input",
+    )
     p.add_argument("--group", help="taut cables, 1-based, comma separated (default: all)")
     p.add_argument("--method", default="parameter-then-general", help=f"one of {', '.join(METHODS)}")
     p.add_argument("--threads", type=integer, help="number of worker threads (default: all cores; at most the cores)")
     p.add_argument("--seed", type=integer, default=1, help="seed of the random choices (default 1)")
     p.add_argument("--json", action="store_true", help="print one JSON document instead of text")
     p.add_argument("--quiet", action="store_true", help="no progress line")
-    p.add_argument("--require-proof", action="store_true",
-                   help="exit 3 unless the group is proven complete (every solution certified, as many as the"
-                        " generic count)")
+    p.add_argument(
+        "--require-proof",
+        action="store_true",
+        help="exit 3 unless the group is proven complete (every solution certified, as many as the generic count)",
+    )
     p.set_defaults(handler=_run_taut)
 
 
@@ -60,8 +68,9 @@ def _run_taut(args: argparse.Namespace) -> int:
     cables = ",".join(str(i + 1) for i in (group if group is not None else range(robot.cables)))
     paths = None if args.quiet else PathsProgress(sys.stderr, f"group {cables}")
     try:
-        result = solve_taut(robot, group=group, method=args.method, threads=args.threads, seed=args.seed,
-                            progress=paths)
+        result = solve_taut(
+            robot, group=group, method=args.method, threads=args.threads, seed=args.seed, progress=paths
+        )
     except ValueError as exc:
         raise ValueError(f"{cfg.source}: {exc}") from None
     finally:

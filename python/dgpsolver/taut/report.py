@@ -31,26 +31,28 @@ def _solutions_json(sols: SolutionSet, group: Sequence[int]) -> list[dict[str, A
     out = []
     for k in range(len(sols)):
         slack = int(sols.zero_tension_cable[k])
-        out.append({
-            "conf": k + 1,
-            "is_real": bool(sols.is_real[k]),
-            "position": _complex_json(sols.position[k]),
-            "quaternion": _complex_json(sols.quaternion[k]),
-            "rodrigues": _complex_json(rodrigues[k]),
-            "rotation": _complex_json(sols.rotation[k]),
-            "tensions": _complex_json(sols.tensions[k]),
-            "residual": _finite_or_none(sols.residual[k]),
-            "condition": _finite_or_none(sols.condition[k]),
-            # 1-based cable number, as everywhere in the CLI
-            "zero_tension_cable": group[slack] + 1 if slack >= 0 else None,
-            "certified": bool(sols.certified[k]),
-            "real_certified": bool(sols.real_certified[k]),
-            "box_radius": _finite_or_none(sols.box_radius[k]),
-            "position_radius": _finite_or_none(sols.position_radius[k]),
-            "orientation_radius": _finite_or_none(sols.orientation_radius[k]),
-            "tension_radius": _finite_or_none(sols.tension_radius[k]),
-            "not_certified": sols.not_certified[k],
-        })
+        out.append(
+            {
+                "conf": k + 1,
+                "is_real": bool(sols.is_real[k]),
+                "position": _complex_json(sols.position[k]),
+                "quaternion": _complex_json(sols.quaternion[k]),
+                "rodrigues": _complex_json(rodrigues[k]),
+                "rotation": _complex_json(sols.rotation[k]),
+                "tensions": _complex_json(sols.tensions[k]),
+                "residual": _finite_or_none(sols.residual[k]),
+                "condition": _finite_or_none(sols.condition[k]),
+                # 1-based cable number, as everywhere in the CLI
+                "zero_tension_cable": group[slack] + 1 if slack >= 0 else None,
+                "certified": bool(sols.certified[k]),
+                "real_certified": bool(sols.real_certified[k]),
+                "box_radius": _finite_or_none(sols.box_radius[k]),
+                "position_radius": _finite_or_none(sols.position_radius[k]),
+                "orientation_radius": _finite_or_none(sols.orientation_radius[k]),
+                "tension_radius": _finite_or_none(sols.tension_radius[k]),
+                "not_certified": sols.not_certified[k],
+            }
+        )
     return out
 
 
@@ -79,8 +81,9 @@ def certificate(certified: bool, real_certified: bool) -> str:
     return "real" if real_certified else "box" if certified else "none"
 
 
-def table(title: str, sols: SolutionSet, group: Sequence[int], length_unit: float = 1.0,
-          force_unit: float = 1.0) -> list[str]:
+def table(
+    title: str, sols: SolutionSet, group: Sequence[int], length_unit: float = 1.0, force_unit: float = 1.0
+) -> list[str]:
     real = sols.real()
     length, force = column_format(length_unit, 4), column_format(force_unit, 2)
     header = ["conf", "x", "y", "z", "e1", "e2", "e3"] + [f"tau{i + 1}" for i in group] + ["residual", "certificate"]

@@ -14,9 +14,23 @@ from ..robot import Robot, to_user_units
 
 METHODS = ("parameter", "parameter-then-general", "general")
 
-_FIELDS = ("position", "quaternion", "rotation", "tensions", "is_real", "residual", "condition", "zero_tension_cable",
-           "certified", "real_certified", "box_radius", "not_certified", "position_radius", "orientation_radius",
-           "tension_radius")
+_FIELDS = (
+    "position",
+    "quaternion",
+    "rotation",
+    "tensions",
+    "is_real",
+    "residual",
+    "condition",
+    "zero_tension_cable",
+    "certified",
+    "real_certified",
+    "box_radius",
+    "not_certified",
+    "position_radius",
+    "orientation_radius",
+    "tension_radius",
+)
 
 
 @dataclass(frozen=True, eq=False)
@@ -137,7 +151,8 @@ class TautResult:
     @classmethod
     def _from_core(cls, d: Mapping[str, Any], length: float = 1.0, force: float = 1.0) -> "TautResult":
         verdict = d.get("verdict") or (
-            "complete, not proven (no certificates)" if d["complete"] else f"INCOMPLETE ({d['found']}/{d['expected']})")
+            "complete, not proven (no certificates)" if d["complete"] else f"INCOMPLETE ({d['found']}/{d['expected']})"
+        )
         return cls(
             group=tuple(int(i) for i in d["group"]),
             expected=int(d["expected"]),
@@ -210,9 +225,21 @@ def solve_taut(
     unit = robot.dimensionless()
     handle = _core.Progress()
     heartbeat = paths_heartbeat(progress, handle)
-    d = call(_core.solve_taut, unit.a, unit.b, unit.g, unit.load, unit.lengths,
-             group=group_list, method=method, threads=threads, seed=seed, starts=starts,
-             handle=handle, heartbeat=heartbeat)
+    d = call(
+        _core.solve_taut,
+        unit.a,
+        unit.b,
+        unit.g,
+        unit.load,
+        unit.lengths,
+        group=group_list,
+        method=method,
+        threads=threads,
+        seed=seed,
+        starts=starts,
+        handle=handle,
+        heartbeat=heartbeat,
+    )
     return TautResult._from_core(d, robot.length_unit, robot.force_unit)
 
 
