@@ -449,10 +449,13 @@ impl<const N: usize> SetCertification<N> {
     pub fn real_certified(&self) -> usize {
         self.certifications
             .iter()
-            .filter(|c| c.certificate().map_or(false, |c| c.real))
+            .filter(|c| c.certificate().is_some_and(|c| c.real))
             .count()
     }
 }
+
+/// A box's centre, the centre's image under the symmetry, and the box's radii.
+type CentreImageRadii<const N: usize> = (SVector<C, N>, SVector<C, N>, SVector<f64, N>);
 
 /// Certify every point (in parallel) and check that their boxes are pairwise disjoint,
 /// modulo the system's symmetry.
@@ -506,7 +509,7 @@ pub fn certify_set<S: System<N, N1>, const N: usize, const N1: usize>(
         };
     }
     // the symmetry changes signs of coordinates: the image of a box has the same radii
-    let boxes: Vec<Option<(SVector<C, N>, SVector<C, N>, SVector<f64, N>)>> = certifications
+    let boxes: Vec<Option<CentreImageRadii<N>>> = certifications
         .iter()
         .map(|c| {
             c.certificate()

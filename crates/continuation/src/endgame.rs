@@ -152,7 +152,7 @@ impl<'a, S: System<N, N1>, const N: usize, const N1: usize> ApproachLine<'a, S, 
     ) -> Option<(SVector<C, N1>, usize)> {
         let k = opts.vertices;
         let vertex = |j: usize| {
-            if j % k == 0 {
+            if j.is_multiple_of(k) {
                 rho
             } else {
                 rho * C::from_polar(1.0, std::f64::consts::TAU * j as f64 / k as f64)

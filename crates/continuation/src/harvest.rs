@@ -140,7 +140,7 @@ pub fn harvest_from<S: System<N, N1>, const N: usize, const N1: usize>(
     harvest: &mut Harvest<N, S::Symmetry>,
     effort: &mut Effort,
 ) {
-    let missing = |harvest: &Harvest<N, S::Symmetry>| expected.map_or(true, |e| harvest.points.len() < e);
+    let missing = |harvest: &Harvest<N, S::Symmetry>| expected.is_none_or(|e| harvest.points.len() < e);
     let complete = |harvest: &mut Harvest<N, S::Symmetry>| {
         if opts.real_target {
             harvest.add_conjugates(system, target);

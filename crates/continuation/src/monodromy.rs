@@ -58,7 +58,7 @@ pub fn monodromy<S: System<N, N1>, const N: usize, const N1: usize>(
     let mut known = SolutionSet::<N, S::Symmetry>::default();
     known.extend(seeds.into_iter().map(|z| S::Symmetry::canonical(&z)));
     let (mut loops, mut stall, mut paths, mut cancelled) = (0usize, 0usize, 0usize, false);
-    while loops < opts.max_loops && stall < opts.stall_loops && opts.target.map_or(true, |t| known.len() < t) {
+    while loops < opts.max_loops && stall < opts.stall_loops && opts.target.is_none_or(|t| known.len() < t) {
         let p1 = system.random_point(rng);
         let p2 = system.random_point(rng);
         let chain = [base, &p1, &p2, base];

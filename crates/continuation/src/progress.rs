@@ -65,7 +65,7 @@ pub fn track_each<T: Sync, R: Send>(
     track: impl Fn(&T) -> Option<R> + Sync,
 ) -> (Vec<Option<R>>, usize) {
     let Some(progress) = progress else {
-        return (items.par_iter().map(|item| track(item)).collect(), 0);
+        return (items.par_iter().map(&track).collect(), 0);
     };
     progress.plan(items.len());
     let ends: Vec<Result<Option<R>, ()>> = items

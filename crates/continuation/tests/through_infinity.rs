@@ -59,7 +59,7 @@ impl System<2, 3> for Reciprocal {
     }
 
     fn linear_unknowns(&self) -> Option<LinearUnknowns<2>> {
-        self.declared.then(|| LinearUnknowns {
+        self.declared.then_some(LinearUnknowns {
             unknowns: 1..2,
             in_equation: [true, false],
         })

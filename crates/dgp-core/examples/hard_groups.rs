@@ -44,7 +44,7 @@ fn main() {
     let cases: Vec<Case> = serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
     let centre = HexagonSampler::default().centre();
     for case in &cases {
-        let starts = family_starts(&centre, &[case.group.clone()], &SolveOptions::default()).unwrap();
+        let starts = family_starts(&centre, std::slice::from_ref(&case.group), &SolveOptions::default()).unwrap();
         let family = SolveOptions {
             starts: Some(Arc::new(starts)),
             ..SolveOptions::default()

@@ -21,7 +21,7 @@ fn statistics<const M: usize, const N: usize, const N1: usize>(robots: u64) {
     let group: Vec<usize> = (0..M).collect();
     let data = if std::env::var("FAMILY").is_ok() {
         let centre = HexagonSampler::default().centre();
-        let starts = family_starts(&centre, &[group.clone()], &SolveOptions::default()).unwrap();
+        let starts = family_starts(&centre, std::slice::from_ref(&group), &SolveOptions::default()).unwrap();
         starts.groups[0].start.clone()
     } else {
         embedded_data(M).unwrap().clone()

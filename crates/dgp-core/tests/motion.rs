@@ -113,7 +113,7 @@ fn tracked_poses_are_feasible_equilibria_of_full_solves() {
     let traj = linear(9, &robot.lengths, &to);
     let out = track(&robot, &traj, &TrackOptions::default()).unwrap();
     assert!(out.complete);
-    for row in out.rows.iter().filter(|r| r.sample.map_or(false, |s| s % 4 == 0)) {
+    for row in out.rows.iter().filter(|r| r.sample.is_some_and(|s| s % 4 == 0)) {
         let k = row.sample.unwrap();
         let at = Robot {
             lengths: traj.lengths[k].clone(),

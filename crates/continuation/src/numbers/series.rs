@@ -116,7 +116,7 @@ mod tests {
         let a = Series([C::from(1.0), C::from(2.0), C::from(3.0), C::from(0.0)]);
         let b = Series([C::from(4.0), C::from(-1.0), C::from(1.0), C::from(5.0)]);
         let p = a * b;
-        let expected = [4.0, 7.0, 11.0, 1.0 * 5.0 + 2.0 * 1.0 + 3.0 * -1.0];
+        let expected = [4.0, 7.0, 11.0, 1.0 * 5.0 + 2.0 * 1.0 + -3.0];
         for k in 0..4 {
             assert_eq!(p.0[k], C::from(expected[k]));
         }

@@ -81,12 +81,12 @@ impl GroupResult {
     }
 
     pub fn complete(&self) -> bool {
-        self.taut.as_ref().map_or(true, |t| t.complete)
+        self.taut.as_ref().is_none_or(|t| t.complete)
     }
 
     /// No solution of the group is missing, by certificates (one taut cable: closed form).
     pub fn proven_complete(&self) -> bool {
-        self.taut.as_ref().map_or(true, |t| t.proven_complete)
+        self.taut.as_ref().is_none_or(|t| t.proven_complete)
     }
 
     /// The taut report's verdict ("proven complete" in closed form for one taut cable).
@@ -115,7 +115,7 @@ pub fn groups(n: usize, sizes: Option<&[usize]>) -> Result<Vec<Vec<usize>>> {
     }
     let mut out = Vec::new();
     for size in 1..=n {
-        if sizes.map_or(false, |s| !s.contains(&size)) {
+        if sizes.is_some_and(|s| !s.contains(&size)) {
             continue;
         }
         let mut all: Vec<Vec<usize>> = (0u32..1 << n)

@@ -233,10 +233,8 @@ impl<const M: usize, const N: usize, const N1: usize> System<N, N1> for FreeOrie
                 moment[r] = moment[r] + torque[r] * lambda;
             }
         }
-        for r in 0..3 {
-            f[1 + r] = force[r];
-            f[4 + r] = moment[r];
-        }
+        f[1..4].copy_from_slice(&force);
+        f[4..7].copy_from_slice(&moment);
         for k in 0..M {
             let rp = rotate(&rot, &p.p[k]);
             let point: [T; 3] = std::array::from_fn(|r| xs[r] + rp[r]);
@@ -467,10 +465,8 @@ impl<const M: usize, const N: usize, const N1: usize> System<N, N1> for FixedOri
                 moment[r] = moment[r] + torque[r] * lambda;
             }
         }
-        for r in 0..3 {
-            f[r] = force[r];
-            f[3 + r] = moment[r];
-        }
+        f[..3].copy_from_slice(&force);
+        f[3..6].copy_from_slice(&moment);
         for k in 0..Self::PLANES {
             f[6 + k] = dot_with(&x, &p.n[k]) - s * p.d[k];
         }

@@ -303,13 +303,16 @@ fn generic_cache() -> &'static Mutex<HashMap<String, Cached>> {
 /// Monodromy loops in a row that find nothing new before the generic set is complete.
 const STALL_LOOPS: usize = 10;
 
+/// A family's generic parameters with all their solutions.
+type GenericSet<P, const N: usize> = Arc<(P, Vec<SVector<C, N>>)>;
+
 /// The family's generic solution set, and whether a cancel cut its monodromy short (such a
 /// set is not cached).
 fn generic_set<F, const N: usize, const N1: usize>(
     family: &F,
     key: String,
     opts: &SolveOptions,
-) -> (Arc<(F::Params, Vec<SVector<C, N>>)>, bool)
+) -> (GenericSet<F::Params, N>, bool)
 where
     F: Seeded<N, N1>,
     F::Params: 'static,

@@ -325,8 +325,8 @@ pub fn homogeneous_residual_and_jacobian<const M: usize, const N1: usize>(
 pub fn solver_layout<const M: usize, const N1: usize>() -> Layout<N1> {
     debug_assert_eq!(N1, M + 8);
     Layout {
-        row: std::array::from_fn(|r| solver_row::<M>(r)),
-        col: std::array::from_fn(|c| solver_col::<M>(c)),
+        row: std::array::from_fn(solver_row::<M>),
+        col: std::array::from_fn(solver_col::<M>),
     }
 }
 

@@ -81,7 +81,7 @@ impl<const M: usize, const N: usize, const N1: usize> System<N, N1> for TautCabl
         crate::taut::monodromy::random_params::<M>(rng)
     }
 
-    fn expansion<'a>(&'a self, patch: &SVector<C, N1>, moving: RingParams<Affine, M>) -> ResidualExpansion<M, N1> {
+    fn expansion(&self, patch: &SVector<C, N1>, moving: RingParams<Affine, M>) -> ResidualExpansion<M, N1> {
         ResidualExpansion::new(patch, moving)
     }
 

@@ -143,7 +143,7 @@ fn inner(
                 let (x1, r1) = moved(&x, &rot, &step);
                 let value = terms(frame, rho, &x1, &r1, nu, mu).value;
                 if value < t.value {
-                    if best.as_ref().map_or(true, |b| value < b.0) {
+                    if best.as_ref().is_none_or(|b| value < b.0) {
                         best = Some((value, x1, r1));
                     }
                     break;

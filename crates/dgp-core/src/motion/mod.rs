@@ -486,7 +486,7 @@ impl Tracker<'_> {
                     return Err(DgpError::InvalidOption("start pose: invalid taut cables".into()));
                 }
                 let qn = Vector4::from(*q);
-                if !(qn.norm() > 0.0) {
+                if qn.norm().is_nan() || qn.norm() <= 0.0 {
                     return Err(DgpError::InvalidOption("start pose: the quaternion is zero".into()));
                 }
                 let rot = rotation(&(qn / qn.norm()));
@@ -717,7 +717,7 @@ impl Tracker<'_> {
                         let mut first: Option<(State, Which)> = None;
                         for which in crossing {
                             let at = self.locate(&state, t_try, seg, which);
-                            if first.as_ref().map_or(true, |(s, _)| at.t < s.t) {
+                            if first.as_ref().is_none_or(|(s, _)| at.t < s.t) {
                                 first = Some((at, which));
                             }
                         }
@@ -921,7 +921,7 @@ impl Tracker<'_> {
                 Some(&best.rotation),
             );
             let distance = pose_distance(&st.x, &st.rotation(), &best.x, &best.rotation, &self.frame, &st.taut);
-            if nearest.as_ref().map_or(true, |(d, _)| distance < *d) {
+            if nearest.as_ref().is_none_or(|(d, _)| distance < *d) {
                 nearest = Some((distance, st));
             }
         }
