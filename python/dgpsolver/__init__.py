@@ -33,43 +33,41 @@ from .errors import at_program_start
 
 at_program_start()
 
+from . import realsearch, search, study  # noqa: F401  (dgpsolver.search and the former name, once imported)
 from ._core import __version__
 from .dgp import Configuration, DgpResult, FamilyStarts, GroupResult, cable_groups, family_starts, group_name, solve
 from .igp import IgpProblem, IgpResult, igp_problem, read_igp, solve_igp
 from .io.config import RunConfig, read_config
 from .map import MapResult, map_robot
-from . import study
-from . import search
-from . import realsearch  # noqa: F401
+from .motion import TrackResult, track
 from .robot import Robot
 from .taut import METHODS, SolutionSet, TautResult, solve_taut
-from .motion import TrackResult, track
 
 __all__ = [
-    "__version__",
     "METHODS",
     "Configuration",
     "DgpResult",
+    "FamilyStarts",
     "GroupResult",
+    "IgpProblem",
+    "IgpResult",
+    "MapResult",
     "Robot",
     "RunConfig",
     "SolutionSet",
     "TautResult",
-    "FamilyStarts",
+    "TrackResult",
+    "__version__",
     "cable_groups",
     "family_starts",
     "group_name",
+    "igp_problem",
+    "map_robot",
     "read_config",
+    "read_igp",
     "solve",
+    "solve_igp",
     "solve_taut",
     "study",
-    "IgpProblem",
-    "IgpResult",
-    "igp_problem",
-    "read_igp",
-    "solve_igp",
-    "MapResult",
-    "map_robot",
-    "TrackResult",
     "track",
 ]

@@ -1,6 +1,7 @@
 """Type stubs of the compiled engine binding."""
 
-from typing import Any, Optional, Sequence
+from collections.abc import Sequence
+from typing import Any
 
 import numpy.typing as npt
 
@@ -15,12 +16,12 @@ def solve_taut(
     g: npt.ArrayLike,
     load: npt.ArrayLike,
     lengths: npt.ArrayLike,
-    group: Optional[Sequence[int]] = None,
+    group: Sequence[int] | None = None,
     method: str = "parameter-then-general",
-    threads: Optional[int] = None,
+    threads: int | None = None,
     seed: int = 1,
-    starts: Optional[FamilyStarts] = None,
-    progress: Optional[Progress] = None,
+    starts: FamilyStarts | None = None,
+    progress: Progress | None = None,
 ) -> dict[str, Any]: ...
 def solve_group_equilibria(
     a: npt.ArrayLike,
@@ -30,11 +31,11 @@ def solve_group_equilibria(
     lengths: npt.ArrayLike,
     group: Sequence[int],
     method: str = "parameter-then-general",
-    threads: Optional[int] = None,
+    threads: int | None = None,
     seed: int = 1,
-    tracker: Optional[dict[str, float]] = None,
-    starts: Optional[FamilyStarts] = None,
-    progress: Optional[Progress] = None,
+    tracker: dict[str, float] | None = None,
+    starts: FamilyStarts | None = None,
+    progress: Progress | None = None,
     certify: bool = True,
 ) -> dict[str, Any]: ...
 
@@ -63,11 +64,11 @@ def family_starts_for(
     load: npt.ArrayLike,
     lengths: npt.ArrayLike,
     groups: Sequence[Sequence[int]],
-    threads: Optional[int] = None,
+    threads: int | None = None,
     seed: int = 1,
-    progress: Optional[Progress] = None,
+    progress: Progress | None = None,
 ) -> FamilyStarts: ...
-def cable_groups(n: int, sizes: Optional[Sequence[int]] = None) -> list[list[int]]: ...
+def cable_groups(n: int, sizes: Sequence[int] | None = None) -> list[list[int]]: ...
 def solve_igp_json(
     a: npt.ArrayLike,
     b: npt.ArrayLike,
@@ -75,8 +76,8 @@ def solve_igp_json(
     load: npt.ArrayLike,
     assignment: str,
     seed: int = 1,
-    threads: Optional[int] = None,
-    progress: Optional[Progress] = None,
+    threads: int | None = None,
+    progress: Progress | None = None,
 ) -> str: ...
 def check_igp_json(
     a: npt.ArrayLike,
@@ -85,8 +86,8 @@ def check_igp_json(
     load: npt.ArrayLike,
     solution: str,
     seed: int = 1,
-    threads: Optional[int] = None,
-    progress: Optional[Progress] = None,
+    threads: int | None = None,
+    progress: Progress | None = None,
 ) -> str: ...
 def realsearch_parameter_count(m: int) -> int: ...
 def realsearch_robot(m: int, p: npt.ArrayLike) -> dict[str, Any]: ...
@@ -103,5 +104,5 @@ def track_json(
     start: str = '"LowestEnergy"',
     stride: int = 0,
     seed: int = 1,
-    threads: Optional[int] = None,
+    threads: int | None = None,
 ) -> str: ...

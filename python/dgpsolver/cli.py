@@ -21,8 +21,9 @@ import signal
 import sys
 import threading
 import warnings
+from collections.abc import Iterator, Sequence
 from types import FrameType
-from typing import Any, Callable, Iterator, Optional, Sequence, TextIO, cast
+from typing import Any, Callable, TextIO, cast
 
 import numpy as np
 
@@ -33,8 +34,7 @@ from .errors import (
     EXIT_BAD_INPUT,
     EXIT_BROKEN_PIPE,
     EXIT_INCOMPLETE,
-    EXIT_INTERNAL,  # noqa: F401
-    EXIT_INTERRUPTED,
+    EXIT_INTERNAL,
     EXIT_OK,
     PROG,
     Terminated,
@@ -42,10 +42,10 @@ from .errors import (
 )
 from .igp.cli import add_igp_command
 from .map.cli import add_map_command
+from .motion.cli import add_track_command
 from .search.cli import add_search_parser
 from .study.cli import add_study
 from .taut.cli import add_taut_command
-from .motion.cli import add_track_command
 
 
 class _Parser(argparse.ArgumentParser):
@@ -55,7 +55,7 @@ class _Parser(argparse.ArgumentParser):
 
 
 # Each entry adds one subcommand to the parser.
-SUBCOMMANDS: list[Callable[["argparse._SubParsersAction[Any]"], None]] = [
+SUBCOMMANDS: list[Callable[[argparse._SubParsersAction[Any]], None]] = [
     add_taut_command,
     add_solve_command,
     add_igp_command,
@@ -79,7 +79,7 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
-def main(argv: Optional[Sequence[str]] = None) -> int:
+def main(argv: Sequence[str] | None = None) -> int:
     """Run the CLI; returns the exit code (0 ok, 1 internal error, 2 bad input, 3 incomplete
     result, 130 / 143 interrupted / terminated, 141 output pipe closed). As the program
     (argv None), it ends the process itself when an abandoned engine call still runs."""
@@ -122,7 +122,7 @@ class _Stream:
     (None: `>&-`) takes the writes and drops them, noting that output was lost; a write error
     other than a closed pipe (a full disk, `> /dev/full`) is an OSError naming the stream."""
 
-    def __init__(self, stream: Optional[TextIO], name: str):
+    def __init__(self, stream: TextIO | None, name: str):
         self.stream = stream
         self.name = name
         self.lost = False  # text was written while the stream is closed
@@ -166,7 +166,7 @@ class _Stream:
         return getattr(self.stream, name)
 
 
-def _main(argv: Optional[Sequence[str]]) -> int:
+def _main(argv: Sequence[str] | None) -> int:
     # Numerical warnings are no message for the user: what matters is reported by the
     # results (INCOMPLETE) or as an error line.
     with _signals_handled(), warnings.catch_warnings(), np.errstate(all="ignore"):
@@ -217,7 +217,7 @@ def _signals_handled() -> Iterator[None]:
     numbers = [getattr(signal, name) for name in _SIGNALS]
     previous = {s: signal.getsignal(s) for s in numbers}
 
-    def handler(signum: int, frame: Optional[FrameType]) -> None:
+    def handler(signum: int, frame: FrameType | None) -> None:
         for s in numbers:
             signal.signal(s, signal.SIG_IGN)
         raise_unless_held(KeyboardInterrupt() if signum == signal.SIGINT else Terminated(signum))

@@ -25,7 +25,8 @@ import os
 import re
 import threading
 import time
-from typing import Any, Callable, Iterator, Optional, Protocol, TextIO, TypeVar
+from collections.abc import Iterator
+from typing import Any, Callable, Protocol, TextIO, TypeVar
 
 from .errors import PROG
 
@@ -66,10 +67,10 @@ class Handle(Protocol):
 def call(
     fn: Callable[..., T],
     *args: Any,
-    deadline: Optional[float] = None,
-    heartbeat: Optional[Callable[[], None]] = None,
+    deadline: float | None = None,
+    heartbeat: Callable[[], None] | None = None,
     heartbeat_seconds: float = 1.0,
-    handle: Optional[Handle] = None,
+    handle: Handle | None = None,
     **kwargs: Any,
 ) -> T:
     """fn(*args, **kwargs); from the main thread, in a worker thread waited for in a way
@@ -136,7 +137,7 @@ class _Held:
     """Signal handlers' exceptions held back (see `signals_held`)."""
 
     depth = 0
-    pending: Optional[BaseException] = None
+    pending: BaseException | None = None
 
 
 @contextlib.contextmanager
@@ -174,7 +175,7 @@ def _finishes(outcome: dict[str, Any], seconds: float) -> bool:
     return True
 
 
-def paths_heartbeat(progress: Optional[Callable[[int, int], None]], handle: Handle) -> Optional[Callable[[], None]]:
+def paths_heartbeat(progress: Callable[[int, int], None] | None, handle: Handle) -> Callable[[], None] | None:
     """A heartbeat for `call` that reports the handle's paths done and planned to progress."""
     if progress is None:
         return None
@@ -218,8 +219,8 @@ def _call_here(
     fn: Callable[..., T],
     args: tuple[Any, ...],
     kwargs: dict[str, Any],
-    deadline: Optional[float],
-    handle: Optional[Handle],
+    deadline: float | None,
+    handle: Handle | None,
 ) -> T:
     """fn in this thread, cancelled through the handle at the deadline."""
     if deadline is None or handle is None:
@@ -262,7 +263,7 @@ def available_cores() -> int:
         return max(1, os.cpu_count() or 1)
 
 
-def integer_option(value: Any, name: str, minimum: int = 0, maximum: Optional[int] = None) -> int:
+def integer_option(value: Any, name: str, minimum: int = 0, maximum: int | None = None) -> int:
     """An integer option in [minimum, maximum]; anything else is a one-line ValueError
     (booleans, floats such as 2.7, which would be truncated, and integers out of range)."""
     if isinstance(value, bool) or not isinstance(value, numbers.Integral):
@@ -275,7 +276,7 @@ def integer_option(value: Any, name: str, minimum: int = 0, maximum: Optional[in
     return number
 
 
-def threads_option(threads: Any, name: str = "threads") -> Optional[int]:
+def threads_option(threads: Any, name: str = "threads") -> int | None:
     """None (every core) or a count of at least 1, cut to the available cores."""
     if threads is None:
         return None
@@ -310,7 +311,7 @@ def shown_name(name: str) -> str:
     return os.fsencode(name).decode("utf-8", errors="backslashreplace")
 
 
-def tracker_option(settings: Any) -> Optional[dict[str, float]]:
+def tracker_option(settings: Any) -> dict[str, float] | None:
     """Path-tracking settings checked as the engine would, with readable numbers in the
     messages: known names, positive finite values, whole counts, min_step <= max_step
     (each against the other's default when only one is given)."""
@@ -347,12 +348,13 @@ def tracker_option(settings: Any) -> Optional[dict[str, float]]:
     return out
 
 
-def threads_note(threads: Any, where: str) -> Optional[str]:
+def threads_note(threads: Any, where: str) -> str | None:
     """The warning to show when a thread count is cut to the cores (None when it is not)."""
     if isinstance(threads, bool) or not isinstance(threads, numbers.Integral) or threads <= available_cores():
         return None
     cores = available_cores()
-    return f"warning: {where} {_shown(int(threads))}: this machine has {cores} core{'s' if cores != 1 else ''}, using {cores}"
+    plural = "s" if cores != 1 else ""
+    return f"warning: {where} {_shown(int(threads))}: this machine has {cores} core{plural}, using {cores}"
 
 
 _INTEGER = re.compile(r"[+-]?[0-9]+")

@@ -6,5 +6,5 @@ Only the names are shared: to replace a function for a test (monkeypatch), patch
 module of dgpsolver.search that calls it.
 """
 
-from .search import *  # noqa: F401,F403
+from .search import *  # noqa: F403
 from .search import __all__  # noqa: F401

@@ -13,8 +13,9 @@ from __future__ import annotations
 import json
 import numbers
 import os
+from collections.abc import Mapping
 from dataclasses import dataclass
-from typing import Any, Callable, Mapping, Optional, Union
+from typing import Any, Callable, Union
 
 import numpy as np
 import numpy.typing as npt
@@ -37,7 +38,7 @@ MAX_DEPTH = 8
 PathLike = Union[str, "os.PathLike[str]"]
 
 
-def _first_non_number(value: Any, where: str, depth: int = 0) -> Optional[str]:
+def _first_non_number(value: Any, where: str, depth: int = 0) -> str | None:
     """Where the first entry that is not a real number sits, e.g. "a[1][2] is 'x'"."""
     if isinstance(value, bool) or value is None or isinstance(value, (str, bytes, dict)):
         return f"{where} is {shown(value)}, not a number"
@@ -74,7 +75,7 @@ def _float_array(value: Any, name: str) -> np.ndarray:
     return array
 
 
-def norm(v: "np.ndarray") -> float:
+def norm(v: np.ndarray) -> float:
     """Euclidean norm without overflow or underflow of the squares (for 1e200 or 1e-200)."""
     v = np.asarray(v, dtype=np.float64)
     big = float(np.max(np.abs(v))) if v.size else 0.0
@@ -83,7 +84,7 @@ def norm(v: "np.ndarray") -> float:
     return big * float(np.sqrt(np.sum(np.square(v / big))))
 
 
-def mean_length(lengths: "np.ndarray") -> float:
+def mean_length(lengths: np.ndarray) -> float:
     """The mean of positive numbers, without overflow (mean of 1.5e308 and 1.7e308)."""
     big = float(np.max(lengths))
     return big * float(np.mean(lengths / big))
@@ -112,7 +113,7 @@ def to_user_units(values: Any, unit: float, what: str) -> np.ndarray:
     return out
 
 
-def _check_magnitudes(robot: "Robot") -> None:
+def _check_magnitudes(robot: Robot) -> None:
     """Refuse the magnitudes whose results could not be represented (see the module's
     docstring); what the engine refuses anyway (values that are not finite, lengths that are
     not positive, a zero load) is left to its messages."""
@@ -199,11 +200,11 @@ class Robot:
 
     def __init__(
         self,
-        a: "npt.ArrayLike",
-        b: "npt.ArrayLike",
-        g: "npt.ArrayLike",
-        load: "npt.ArrayLike",
-        lengths: "npt.ArrayLike",
+        a: npt.ArrayLike,
+        b: npt.ArrayLike,
+        g: npt.ArrayLike,
+        load: npt.ArrayLike,
+        lengths: npt.ArrayLike,
     ):
         for name, value in (("a", a), ("b", b), ("g", g), ("load", load), ("lengths", lengths)):
             object.__setattr__(self, name, _float_array(value, name))
@@ -241,7 +242,7 @@ class Robot:
         """The unit of forces of the dimensionless form: |load|."""
         return norm(self.load)
 
-    def dimensionless(self) -> "Robot":
+    def dimensionless(self) -> Robot:
         """The same robot with lengths divided by length_unit and forces by force_unit:
         positions scale back by length_unit, tensions by force_unit; rotations, flags and
         stability are the same."""
@@ -262,7 +263,7 @@ class Robot:
     __hash__ = None  # type: ignore[assignment]  # equal robots need not hash alike
 
     @classmethod
-    def from_dict(cls, d: Mapping[str, Any]) -> "Robot":
+    def from_dict(cls, d: Mapping[str, Any]) -> Robot:
         """A robot from {"a", "b", "g" (optional, default origin), "load", "lengths"}."""
         if not isinstance(d, Mapping):
             raise ValueError(f"expected an object with keys a, b, g, load, lengths, got {type(d).__name__}")
@@ -276,7 +277,7 @@ class Robot:
         return {k: getattr(self, k).tolist() for k in ("a", "b", "g", "load", "lengths")}
 
     @classmethod
-    def from_json(cls, path: PathLike) -> "Robot":
+    def from_json(cls, path: PathLike) -> Robot:
         """Read a robot file; every problem is a ValueError "<path>: <problem>"."""
         data = read_json(path)
         try:

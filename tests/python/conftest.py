@@ -66,7 +66,7 @@ def equilibrium_errors(robot: Robot, group, sols) -> np.ndarray:
     return np.array(errors)
 
 
-_dgp_cache: dict[tuple, "dgpsolver.DgpResult"] = {}
+_dgp_cache: dict[tuple, dgpsolver.DgpResult] = {}
 
 
 def solve_once(

@@ -7,7 +7,6 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-
 from dgpsolver import read_config, solve_taut
 
 SINGULAR = 1e14  # condition number (dimensionless frame) beyond which realness is undecidable

@@ -13,7 +13,6 @@ from __future__ import annotations
 import mpmath as mp
 import numpy as np
 import pytest
-
 from conftest import EXAMPLES
 from dgpsolver import Robot, read_config, solve_taut
 

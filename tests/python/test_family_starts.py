@@ -5,10 +5,9 @@ from __future__ import annotations
 
 import pickle
 
+import dgpsolver
 import numpy as np
 import pytest
-
-import dgpsolver
 from dgpsolver.study.sampling import HexagonSampler
 
 

@@ -30,7 +30,6 @@ import tempfile
 import time
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
-from typing import Optional
 
 import numpy as np
 import pytest
@@ -118,14 +117,14 @@ def mutate(text: str, rnd: random.Random, rounds: int = 3) -> str:
                 if op == 0
                 else repr(rnd.uniform(-20, 20))
                 if op == 1
-                else f"{float(m.group()) * float('1e%d' % rnd.randint(-320, 320)):.6g}"
+                else f"{float(m.group()) * float(f'1e{rnd.randint(-320, 320)}'):.6g}"
                 if abs(float(m.group())) < 1e300
                 else "0"
             )
             text = text[: m.start()] + value + text[m.end() :]
         elif op == 3 and numbers:  # every number scaled alike: any units
             factor = float(f"1e{rnd.randint(-250, 250)}")
-            text = NUMBER.sub(lambda m: f"{float(m.group()) * factor:.17g}", text)
+            text = NUMBER.sub(lambda m, factor=factor: f"{float(m.group()) * factor:.17g}", text)
         elif op == 4 and text:
             start = rnd.randrange(len(text))
             text = text[:start] + text[start + rnd.randint(1, 12) :]
@@ -382,7 +381,7 @@ def test_mutated_trajectories_are_read_or_refused_in_one_line(rnd):
         assert np.all(traj.lengths > 0) and np.all(traj.lengths <= MAX_MAGNITUDE) and traj.lengths.shape[1] == 2
 
 
-def run_track(index: int, text: str, folder: Path) -> Optional[str]:
+def run_track(index: int, text: str, folder: Path) -> str | None:
     """One mutated trajectory through `dgpsolver track ... -o DIR`; the case's text when the
     tracker did not end within the time allowed, else None (every other outcome is checked)."""
     work = folder / f"track{index}"
@@ -493,7 +492,7 @@ def test_a_signal_at_a_random_moment_of_any_subcommand(tmp_path):
         sent = proc.poll() is None
         if sent:
             proc.send_signal(signum)
-        out, err = proc.communicate(timeout=120)
+        _out, err = proc.communicate(timeout=120)
         where = f"case {index}: {name}, signal {signum} after {delay:.2f} s: exit {proc.returncode}\n{err[-2000:]}"
         assert "Traceback" not in err and "Exception ignored" not in err, where
         word = "interrupted" if signum == signal.SIGINT else "terminated"

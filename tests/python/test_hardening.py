@@ -54,7 +54,7 @@ def test_huge_integer_literals_are_refused_in_one_line(tmp_path, capsys, name, t
     path = write(tmp_path, name, text)
     code = main(["solve", path, "--quiet"])
     if fragment is None:  # NCPUs too large for a thread count: cut to the cores, with a warning
-        out, err = capsys.readouterr()
+        _out, err = capsys.readouterr()
         assert code == 0 and "warning" in err and "NCPUs" in err and f"using {available_cores()}" in err
         return
     assert code == 2
@@ -126,7 +126,7 @@ def test_python_api_promises_value_errors():
 
 def test_sizes_are_not_truncated():
     robot = read_config(EXAMPLES / "table_5_2.txt").robot
-    with pytest.raises(ValueError, match="each group size must be an integer, got 2.7"):
+    with pytest.raises(ValueError, match=r"each group size must be an integer, got 2.7"):
         solve(robot, sizes=[2.7])
 
 

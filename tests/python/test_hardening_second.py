@@ -349,11 +349,13 @@ load = [0, 0, 10]
             "[assign] position: 1e+300 is",
         ),
         (
-            "# planes = [{ normal = [1, 1, 1] }]\nplanes = [\n  { normal = [1, 0, 0], offset = 1 },  # point = [1, 2, 3]\n"
+            "# planes = [{ normal = [1, 1, 1] }]\nplanes = [\n"
+            "  { normal = [1, 0, 0], offset = 1 },  # point = [1, 2, 3]\n"
             "  { offset = 1e200, normal = [1e-100, 0, 0] },\n  { normal = [0, 1, 0], offset = 2 },\n"
             "  { normal = [0, 0, 1], offset = 3 },\n]\n",
             8,
-            "[assign] planes[1] (offset / largest component of the normal: how far the plane is from the origin): 1e+300 is",
+            "[assign] planes[1] (offset / largest component of the normal: how far the plane is from the origin): "
+            "1e+300 is",
         ),
         (
             "planes = [{ normal = [1, 0, 0], offset = 1 }, { normal = [0, 1, 0], offset = 1 }, { normal = [0, 0, 1],"

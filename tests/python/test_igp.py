@@ -7,7 +7,6 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-
 from dgpsolver import igp_problem, read_igp, solve_igp
 from dgpsolver.cli import main
 from dgpsolver.igp import rotation_from_quaternion, rotation_from_rodrigues

@@ -15,7 +15,6 @@ import ast
 import importlib
 import sys
 from pathlib import Path
-from typing import Optional
 
 from conftest import ROOT
 
@@ -58,7 +57,7 @@ def module_names(root: Path) -> dict[str, Path]:
     return names
 
 
-def _known(name: str, modules: dict[str, Path]) -> Optional[str]:
+def _known(name: str, modules: dict[str, Path]) -> str | None:
     """The longest prefix of the dotted `name` that is a module of the package."""
     parts = name.split(".")
     for end in range(len(parts), 0, -1):

@@ -5,15 +5,13 @@ from __future__ import annotations
 
 import json
 
+import dgpsolver
 import numpy as np
 import pyarrow.parquet as pq
 import pytest
-
-import dgpsolver
+from conftest import EXAMPLES
 from dgpsolver.cli import main
 from dgpsolver.map import grid, map_robot, parse_vary, robot_at
-
-from conftest import EXAMPLES
 
 CONFIG = EXAMPLES / "table_5_3.txt"
 # cable 4 from 12 to 14.2: the all-taut equilibrium is the only feasible one at the short

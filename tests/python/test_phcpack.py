@@ -18,7 +18,7 @@ from conftest import EXAMPLES, ROOT
 from dgpsolver import read_config, solve_taut
 
 sys.path.insert(0, str(ROOT / "bench"))
-import phc_peer  # noqa: E402
+import phc_peer
 
 GROUP = [0, 1]
 REAL = 1e-8  # |imaginary part| (relative) below which a PHCpack solution is real

@@ -17,19 +17,16 @@ import subprocess
 from dataclasses import dataclass, field
 from html.parser import HTMLParser
 from pathlib import Path
-from typing import Optional
-
-import numpy as np
-import pytest
 
 import dgpsolver
+import numpy as np
+import pytest
+from conftest import EXAMPLES
 from dgpsolver.cli import main
 from dgpsolver.plotting import animate, html_view, plot_timeline
 from dgpsolver.plotting.geometry import orientation_angles, rotations
 from dgpsolver.plotting.html import solve_figure, track_figure
 from dgpsolver.plotting.track import frame_indices
-
-from conftest import EXAMPLES
 
 LENGTHS_4 = np.linspace(13.0, 14.2, 7)  # cable 4 of Table 5.3, paid out
 
@@ -38,7 +35,7 @@ LENGTHS_4 = np.linspace(13.0, 14.2, 7)  # cable 4 of Table 5.3, paid out
 class Event:
     t: float
     kind: str
-    cable: Optional[int]
+    cable: int | None
     description: str
 
 
@@ -187,7 +184,7 @@ def test_animation_gif(track, tmp_path):
 def test_animation_formats(track, tmp_path, monkeypatch):
     from matplotlib import animation
 
-    with pytest.raises(ValueError, match="not .png"):
+    with pytest.raises(ValueError, match=r"not .png"):
         animate(track, str(tmp_path / "track.png"))
     monkeypatch.setattr(animation.writers, "is_available", lambda name: False)
     with pytest.raises(ValueError, match="needs ffmpeg"):

@@ -12,10 +12,10 @@ from contextlib import redirect_stderr, redirect_stdout
 from pathlib import Path
 from unittest import mock
 
+import dgpsolver
 import numpy as np
 import pyarrow.parquet as pq
 import pytest
-import dgpsolver
 from conftest import EXAMPLES, solve_once
 from dgpsolver import DgpResult, read_config, solve_taut
 from dgpsolver.cli import main
@@ -347,7 +347,7 @@ def test_study_folder_written_before_certificates_resumes(tmp_path, reference):
     assert old.proof_table()[2]["unknown"] == 30 and old.proof_table()[2]["proven complete"] == 0
     assert "30 unknown (rows written before certificates)" in old.text()
     # resumed: the new sample gets the columns, the old rows stay unknown
-    code, out, err = run_cli(
+    code, _out, err = run_cli(
         "study",
         str(folder),
         "--samples",
@@ -369,7 +369,7 @@ def test_study_folder_written_before_certificates_resumes(tmp_path, reference):
     assert resumed.not_proven_samples() == [0, 1]
     assert resumed.table.drop(PROOF_COLUMNS).equals(reference.table.drop(PROOF_COLUMNS))
     # --resolve-unproven solves the old samples again: then every group is proven
-    code, out, err = run_cli(
+    code, _out, err = run_cli(
         "study",
         str(folder),
         "--samples",

@@ -275,12 +275,11 @@ def test_raise_unless_held_raises_at_once_outside_a_held_block():
 
     with pytest.raises(KeyboardInterrupt):
         engine.raise_unless_held(KeyboardInterrupt())
-    with pytest.raises(KeyboardInterrupt):
+    with pytest.raises(KeyboardInterrupt), engine.signals_held():
         with engine.signals_held():
-            with engine.signals_held():
-                engine.raise_unless_held(KeyboardInterrupt())
-                reached = True  # nested blocks: the exception waits for the outermost end
-            assert reached
+            engine.raise_unless_held(KeyboardInterrupt())
+            reached = True  # nested blocks: the exception waits for the outermost end
+        assert reached
 
 
 def test_a_signal_just_before_the_engine_thread_starts_leaves_no_thread_to_join(monkeypatch):

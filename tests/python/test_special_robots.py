@@ -17,7 +17,7 @@ from conftest import EXAMPLES, ROOT
 from dgpsolver import read_config, solve
 
 sys.path.insert(0, str(ROOT / "bench"))
-import singular_peer  # noqa: E402
+import singular_peer
 
 SPECIAL = EXAMPLES / "special"
 

@@ -217,7 +217,7 @@ def test_resolving_incomplete_samples_solves_exactly_them_again(tmp_path, refere
 
 def test_resume_refuses_another_study(tmp_path):
     run_study(tmp_path / "s", samples=1, seed=5, sizes=[2], workers=1)
-    with pytest.raises(ValueError, match="study.json.*seed = 5, not 6"):
+    with pytest.raises(ValueError, match=r"study.json.*seed = 5, not 6"):
         run_study(tmp_path / "s", samples=1, seed=6, sizes=[2], workers=1)
 
 
@@ -343,7 +343,7 @@ def test_cli_study_writes_rows_and_tables(tmp_path, reference):
     ],
 )
 def test_cli_study_bad_options(tmp_path, args, message):
-    code, out, err = run_cli("study", str(tmp_path / "s"), "--quiet", *args)
+    code, _out, err = run_cli("study", str(tmp_path / "s"), "--quiet", *args)
     assert code == 2 and message in err and err.count("\n") == 1
 
 
@@ -351,7 +351,7 @@ def test_cli_study_robots_file(tmp_path, thesis):
     robots = tmp_path / "robots.json"
     good = thesis_robot(thesis["table_5_2"]).to_dict()
     robots.write_text(json.dumps([good, {**good, "lengths": [1.0]}]))
-    code, out, err = run_cli("study", str(tmp_path / "s"), "--robots", str(robots), "--samples", "1")
+    code, _out, err = run_cli("study", str(tmp_path / "s"), "--robots", str(robots), "--samples", "1")
     assert code == 2 and "robots.json: robot 1: lengths" in err
 
 
@@ -376,5 +376,5 @@ def test_cli_study_ctrl_c_keeps_the_samples_and_says_how_to_resume(tmp_path, mon
         raise KeyboardInterrupt
 
     monkeypatch.setattr(run_module, "run_study", interrupted)
-    code, out, err = run_cli("study", str(tmp_path / "s"), "--quiet")
+    code, _out, err = run_cli("study", str(tmp_path / "s"), "--quiet")
     assert code == 130 and "interrupted" in err and "run the same command again to resume" in err

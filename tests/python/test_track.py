@@ -6,18 +6,15 @@ from __future__ import annotations
 import csv
 import io
 import json
-import math
 import os
 
+import dgpsolver
 import numpy as np
 import pytest
-
-import dgpsolver
+from conftest import EXAMPLES
 from dgpsolver import Robot
 from dgpsolver.cli import main
-from dgpsolver.motion import parse_trajectory, read_trajectory, straight
-
-from conftest import EXAMPLES
+from dgpsolver.motion import parse_trajectory, straight
 
 
 def bar(b: float = 0.2, c: float = 0.3, rho: float = 1.2) -> Robot:
@@ -114,9 +111,9 @@ def test_bad_trajectory_lines(text, line, words):
 
 
 def test_empty_and_wrong_cable_count():
-    with pytest.raises(ValueError, match="^traj.csv: empty trajectory"):
+    with pytest.raises(ValueError, match=r"^traj.csv: empty trajectory"):
         parse_trajectory("# nothing\n\n", "traj.csv")
-    with pytest.raises(ValueError, match="^traj.csv:1: the header names 3"):
+    with pytest.raises(ValueError, match=r"^traj.csv:1: the header names 3"):
         parse_trajectory("t,rho_1,rho_2,rho_3\n0,1,1,1\n", "traj.csv", cables=2)
     traj = parse_trajectory("# c\nt, rho_1, rho_2  # header\n0, 1, 2\n1.5, 1, 3 # end\n", "x")
     assert traj.t.tolist() == [0, 1.5] and traj.lengths.tolist() == [[1, 2], [1, 3]]

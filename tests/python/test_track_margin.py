@@ -4,13 +4,11 @@ solve at the same lengths gives the same pose."""
 
 from __future__ import annotations
 
-import numpy as np
-
 import dgpsolver
+import numpy as np
+from conftest import EXAMPLES
 from dgpsolver import Robot
 from dgpsolver.motion import straight
-
-from conftest import EXAMPLES
 
 
 def three_taut(slack_length: float) -> tuple[Robot, object]:

@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 import sys
 import time
-from typing import Any, Optional, TextIO
+from typing import Any, TextIO
 
 from ..engine import integer, number, threads_note
 from ..errors import EXIT_INCOMPLETE, EXIT_OK, PROG, UsageError
@@ -25,7 +25,7 @@ from .solver import solve
 from .tables import configuration_table, size_table, verdict_lines
 
 
-def add_solve_command(sub: "argparse._SubParsersAction[Any]") -> None:
+def add_solve_command(sub: argparse._SubParsersAction[Any]) -> None:
     p = sub.add_parser(
         "solve",
         help="every equilibrium, over all groups of taut cables (DGP-Solver)",
@@ -109,7 +109,7 @@ class _ProgressBar:
         self.last_line = 0.0
         self.shown = False
 
-    def __call__(self, done: int, total: int, current: Optional[str]) -> None:
+    def __call__(self, done: int, total: int, current: str | None) -> None:
         elapsed = time.monotonic() - self.start
         if self.tty:
             filled = self.WIDTH * done // max(total, 1)

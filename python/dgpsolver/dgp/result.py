@@ -12,8 +12,9 @@ flag S of thesis section 5.1.1.2:
 from __future__ import annotations
 
 import json
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
-from typing import Any, Mapping, Optional, Sequence
+from typing import Any
 
 import numpy as np
 import numpy.typing as npt
@@ -34,7 +35,7 @@ def _array(value: Any, shape: tuple[int, ...]) -> np.ndarray:
     return array
 
 
-def _optional_array(value: Any, shape: tuple[int, ...]) -> Optional[np.ndarray]:
+def _optional_array(value: Any, shape: tuple[int, ...]) -> np.ndarray | None:
     return None if value is None else _array(value, shape)
 
 
@@ -62,19 +63,19 @@ class Configuration:
     group: tuple[int, ...]
     flag: int
     position: np.ndarray
-    rotation: Optional[np.ndarray]
-    quaternion: Optional[np.ndarray]
+    rotation: np.ndarray | None
+    quaternion: np.ndarray | None
     tensions: np.ndarray
     stable: bool
     hessian_eigenvalues: np.ndarray
     residual: float
-    admissible_fraction: Optional[float]
+    admissible_fraction: float | None
     certified: bool = False
     real_certified: bool = False
-    box_radius: Optional[float] = None
-    position_radius: Optional[float] = None
-    orientation_radius: Optional[float] = None
-    tension_radius: Optional[float] = None
+    box_radius: float | None = None
+    position_radius: float | None = None
+    orientation_radius: float | None = None
+    tension_radius: float | None = None
 
     @property
     def name(self) -> str:
@@ -82,14 +83,14 @@ class Configuration:
         return group_name(self.group)
 
     @property
-    def rodrigues(self) -> Optional[np.ndarray]:
+    def rodrigues(self) -> np.ndarray | None:
         """(e1, e2, e3) = (q1, q2, q3) / q0, the Rodrigues parameters with e0 = 1 (inf if q0 == 0)."""
         if self.quaternion is None:
             return None
         q = self.quaternion
         return q[1:] / q[0] if q[0] != 0 else np.full(3, np.inf)
 
-    def origin(self, g: "npt.ArrayLike") -> np.ndarray:
+    def origin(self, g: npt.ArrayLike) -> np.ndarray:
         """Position of the platform-frame origin, given G's platform coordinates g."""
         if self.rotation is None:
             raise ValueError("one taut cable: the platform orientation, hence its origin, is free")
@@ -98,7 +99,7 @@ class Configuration:
     @classmethod
     def from_dict(
         cls, group: Sequence[int], d: Mapping[str, Any], length: float = 1.0, force: float = 1.0
-    ) -> "Configuration":
+    ) -> Configuration:
         """From the engine's dict (or a to_dict() of this class); position and tensions are
         multiplied by the units `length` and `force` (those of a dimensionless robot)."""
         return cls(
@@ -121,7 +122,7 @@ class Configuration:
         )
 
 
-def _optional_radius(value: Any, unit: float = 1.0) -> Optional[float]:
+def _optional_radius(value: Any, unit: float = 1.0) -> float | None:
     """A half-width in the unit given (None when absent or not finite)."""
     if value is None:
         return None
@@ -157,10 +158,10 @@ class GroupResult:
     """
 
     group: tuple[int, ...]
-    expected: Optional[int]
-    found: Optional[int]
-    expected_zero_tension: Optional[int]
-    found_zero_tension: Optional[int]
+    expected: int | None
+    found: int | None
+    expected_zero_tension: int | None
+    found_zero_tension: int | None
     complete: bool
     complex: int
     used_general: bool
@@ -208,7 +209,7 @@ class GroupResult:
         return self.count(1)
 
     @classmethod
-    def _from_core(cls, d: Mapping[str, Any], length: float = 1.0, force: float = 1.0) -> "GroupResult":
+    def _from_core(cls, d: Mapping[str, Any], length: float = 1.0, force: float = 1.0) -> GroupResult:
         group = tuple(int(i) for i in d["group"])
         taut = d["taut"] or {}
         return cls(
@@ -328,7 +329,7 @@ class DgpResult:
         return dumps(self.to_dict())
 
     @classmethod
-    def from_json(cls, text: str) -> "DgpResult":
+    def from_json(cls, text: str) -> DgpResult:
         """The inverse of to_json (and the reader of result.json)."""
         return result_from_document(json.loads(text))
 
@@ -336,7 +337,7 @@ class DgpResult:
         self,
         folder: str,
         *,
-        source: Optional[str] = None,
+        source: str | None = None,
         plots: bool = False,
         overwrite: bool = False,
         html: bool = False,
@@ -347,7 +348,7 @@ class DgpResult:
         write_results(self, folder, source=source, plots=plots, overwrite=overwrite, html=html)
 
 
-def result_from_document(doc: dict[str, Any]) -> "DgpResult":
+def result_from_document(doc: dict[str, Any]) -> DgpResult:
     """A DgpResult from a result.json document (infinite Rodrigues parameters come back as
     computed from the quaternion)."""
     if doc.get("format") != RESULT_FORMAT:

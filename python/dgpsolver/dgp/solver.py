@@ -7,7 +7,8 @@ from __future__ import annotations
 import math
 import numbers
 import time
-from typing import Any, Callable, Mapping, Optional, Sequence
+from collections.abc import Mapping, Sequence
+from typing import Any, Callable, Optional
 
 from .. import _core
 from ..engine import (
@@ -31,7 +32,7 @@ from .result import DgpResult, GroupResult, group_name, unsolved_group
 Progress = Callable[[int, int, Optional[str]], None]
 
 
-def cable_groups(n: int, sizes: Optional[Sequence[int]] = None) -> list[list[int]]:
+def cable_groups(n: int, sizes: Sequence[int] | None = None) -> list[list[int]]:
     """Every group of taut cables (0-based) of an n-cable robot with the given sizes (default all)."""
     n = integer_option(n, "n (the number of cables)", minimum=1, maximum=MAX_CABLES)
     if sizes is None:
@@ -50,11 +51,11 @@ FamilyStarts = _core.FamilyStarts
 
 def family_starts(
     centre: Robot,
-    sizes: Optional[Sequence[int]] = None,
+    sizes: Sequence[int] | None = None,
     seed: int = 1,
-    threads: Optional[int] = None,
-    progress: Optional[Callable[[int, int], None]] = None,
-) -> "_core.FamilyStarts":
+    threads: int | None = None,
+    progress: Callable[[int, int], None] | None = None,
+) -> _core.FamilyStarts:
     """Start systems adapted to the family of robots around `centre`, for `solve(starts=...)`.
 
     For each group of taut cables (sizes 2..6 of `sizes`, default all), every solution at a
@@ -87,15 +88,15 @@ def family_starts(
 
 def solve(
     robot: Robot,
-    sizes: Optional[Sequence[int]] = None,
+    sizes: Sequence[int] | None = None,
     method: str = "parameter-then-general",
-    threads: Optional[int] = None,
+    threads: int | None = None,
     seed: int = 1,
-    progress: Optional[Progress] = None,
+    progress: Progress | None = None,
     nsolmiss: int = 1,
-    tracker: Optional[Mapping[str, float]] = None,
-    starts: Optional["_core.FamilyStarts"] = None,
-    time_limit: Optional[float] = None,
+    tracker: Mapping[str, float] | None = None,
+    starts: _core.FamilyStarts | None = None,
+    time_limit: float | None = None,
     certify: bool = True,
 ) -> DgpResult:
     """Every equilibrium of `robot`: each group of taut cables with a size in `sizes` (default all).
@@ -136,7 +137,7 @@ def solve(
     length, force = robot.length_unit, robot.force_unit
 
     def solve_group(
-        group: list[int], group_method: str, handle: "_core.Progress", heartbeat: Optional[Callable[[], None]]
+        group: list[int], group_method: str, handle: _core.Progress, heartbeat: Callable[[], None] | None
     ) -> GroupResult:
         d = call(
             _core.solve_group_equilibria,
@@ -184,7 +185,7 @@ def solve(
     return DgpResult(robot=robot, groups=tuple(results), method=method, seed=seed, unsolved=tuple(unsolved))
 
 
-def _heartbeat(progress: Progress, done: int, total: int, name: str, handle: "_core.Progress") -> Callable[[], None]:
+def _heartbeat(progress: Progress, done: int, total: int, name: str, handle: _core.Progress) -> Callable[[], None]:
     def beat() -> None:
         paths = f", {handle.done}/{handle.total} paths" if handle.total else ""
         progress(done, total, name + paths)

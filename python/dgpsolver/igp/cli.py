@@ -5,9 +5,8 @@ from __future__ import annotations
 
 import json
 import math
-from typing import Any
-
 import sys
+from typing import Any
 
 from ..engine import PathsProgress, integer, threads_note
 from ..errors import EXIT_INCOMPLETE, EXIT_OK, PROG
@@ -126,7 +125,7 @@ def _run_igp(args: Any) -> int:
         lines = [result.summary(), ""] + solution_table(result)
         if checks:
             lines += ["", "DGP at each real solution's lengths:"]
-            for rank, (k, c) in enumerate(checks.items(), start=1):
+            for rank, c in enumerate(checks.values(), start=1):
                 lines.append(
                     f"  sol {rank}: {len(c.feasible)} feasible configuration(s); assigned pose {c.verdict}"
                     + ("" if c.complete else " (DGP INCOMPLETE)")

@@ -35,8 +35,9 @@ from __future__ import annotations
 import math
 import os
 import re
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
-from typing import Any, Mapping, Optional, Sequence, Union
+from typing import Any
 
 import numpy as np
 import numpy.typing as npt
@@ -48,14 +49,14 @@ from ..robot import MAX_MAGNITUDE, MAX_RELATIVE_SIZE, MIN_MAGNITUDE, PathLike, _
 # ---- orientations ---------------------------------------------------------------------
 
 
-def rotation_from_rodrigues(e: "npt.ArrayLike") -> np.ndarray:
+def rotation_from_rodrigues(e: npt.ArrayLike) -> np.ndarray:
     """R = (I - S)^-1 (I + S), S = skew(e): the thesis' Rodrigues parameters (e0 = 1)."""
     v = np.asarray(e, dtype=float)
     s = np.array([[0, -v[2], v[1]], [v[2], 0, -v[0]], [-v[1], v[0], 0]])
     return np.asarray(np.linalg.solve(np.eye(3) - s, np.eye(3) + s))
 
 
-def rotation_from_quaternion(q: "npt.ArrayLike") -> np.ndarray:
+def rotation_from_quaternion(q: npt.ArrayLike) -> np.ndarray:
     q0, q1, q2, q3 = np.asarray(q, dtype=float) / np.linalg.norm(q)
     return np.array(
         [
@@ -99,7 +100,7 @@ class IgpProblem:
         unit = norm(self.load)
         return unit if unit > 0 else 1.0
 
-    def dimensionless(self) -> "IgpProblem":
+    def dimensionless(self) -> IgpProblem:
         """The same problem with lengths divided by length_unit and forces by force_unit."""
         length, force = self.length_unit, self.force_unit
         return IgpProblem(
@@ -211,7 +212,7 @@ def _number(value: Any, where: str) -> float:
     return float(array)
 
 
-def _plane_through(point: "npt.ArrayLike", normal: "npt.ArrayLike", on: Sequence[float]) -> dict[str, Any]:
+def _plane_through(point: npt.ArrayLike, normal: npt.ArrayLike, on: Sequence[float]) -> dict[str, Any]:
     """The platform point `on` constrained to the plane through `point` with `normal`."""
     return {
         "point": list(on),
@@ -433,12 +434,12 @@ def read_igp(path: PathLike) -> IgpProblem:
 _KEY = r"""(?<![\w"'.-])["']?{}["']?\s*[=:\].]"""
 
 
-def field_line(text: str, where: str) -> Optional[int]:
+def field_line(text: str, where: str) -> int | None:
     """The line of `text` (a TOML or JSON file) where the field `where` names is written:
     "a", "[assign] rodrigues", "[assign] planes[1].normal" (the second plane's normal). The
     parsers give no positions, so the keys are looked for in the text, each after the one
     before it, and a list index within that list's elements; None when not found."""
-    path: list[Union[str, int]] = [
+    path: list[str | int] = [
         int(k) if k else key
         for k, key in re.findall(r"\[(\d+)\]|([A-Za-z_]\w*)", where.replace("[assign]", "assign", 1))
     ]
@@ -474,7 +475,7 @@ def _skip_blank(text: str, pos: int, end: int) -> int:
     return pos
 
 
-def _key(text: str, key: str, start: int, end: int) -> Optional["re.Match[str]"]:
+def _key(text: str, key: str, start: int, end: int) -> re.Match[str] | None:
     """The first `key = ` (or `"key":`, `[key]`, `key.`) between start and end, outside comments."""
     pattern = re.compile(_KEY.format(re.escape(key)))
     for found in pattern.finditer(text, start, end):
@@ -484,7 +485,7 @@ def _key(text: str, key: str, start: int, end: int) -> Optional["re.Match[str]"]
     return None
 
 
-def _element(text: str, start: int, end: int, index: int) -> Optional[tuple[int, int]]:
+def _element(text: str, start: int, end: int, index: int) -> tuple[int, int] | None:
     """(start, end) of element `index` of the array that follows a key at `start` (TOML or
     JSON: `[{...}, {...}]`), found by its brackets, strings and comments; None if there is none."""
     pos = start

@@ -11,7 +11,7 @@ from __future__ import annotations
 import copy
 import json
 from dataclasses import dataclass, field
-from typing import Any, Callable, Optional
+from typing import Any, Callable
 
 import numpy as np
 
@@ -43,18 +43,18 @@ class IgpSolution:
     tensions: np.ndarray
     is_real: bool
     residual: float
-    condition: Optional[float]
-    mode: Optional[str]
-    theta: Optional[complex]
-    distance: Optional[float]
-    flag: Optional[int]
-    stable: Optional[bool]
-    hessian_eigenvalues: Optional[np.ndarray]
+    condition: float | None
+    mode: str | None
+    theta: complex | None
+    distance: float | None
+    flag: int | None
+    stable: bool | None
+    hessian_eigenvalues: np.ndarray | None
     raw: dict[str, Any] = field(repr=False)
     engine: dict[str, Any] = field(default_factory=dict, repr=False)  # the engine's document (dimensionless)
 
     @classmethod
-    def from_engine(cls, engine: dict[str, Any], length: float = 1.0, force: float = 1.0) -> "IgpSolution":
+    def from_engine(cls, engine: dict[str, Any], length: float = 1.0, force: float = 1.0) -> IgpSolution:
         """From the engine's document of a dimensionless problem, scaled back by its units."""
         d = _in_user_units(engine, length, force)
         eq = d.get("equilibrium")
@@ -112,7 +112,7 @@ class IgpCheck:
     complete: every group of the DGP was solved completely.
     """
 
-    feasible: list[tuple[tuple[int, ...], np.ndarray, Optional[np.ndarray]]]
+    feasible: list[tuple[tuple[int, ...], np.ndarray, np.ndarray | None]]
     assigned_found: bool
     unique: bool
     complete: bool
@@ -134,8 +134,8 @@ class IgpCheck:
 class IgpResult:
     problem: IgpProblem
     case: str
-    expected: Optional[int]
-    generic: Optional[int]
+    expected: int | None
+    generic: int | None
     solutions: list[IgpSolution]
     trivial: int
     paths_tracked: int
@@ -162,7 +162,7 @@ class IgpResult:
         return text
 
     def check(
-        self, index: int, threads: Optional[int] = None, progress: Optional[Callable[[int, int], None]] = None
+        self, index: int, threads: int | None = None, progress: Callable[[int, int], None] | None = None
     ) -> IgpCheck:
         """Solve the DGP at the lengths of real solution `index` (of `solutions`): every
         feasible equilibrium there, whether the assigned pose is among them and unique.
@@ -226,8 +226,8 @@ def _assigned_feasible(solution: dict[str, Any], check: dict[str, Any], cables: 
 def solve_igp(
     problem: IgpProblem,
     seed: int = 1,
-    threads: Optional[int] = None,
-    progress: Optional[Callable[[int, int], None]] = None,
+    threads: int | None = None,
+    progress: Callable[[int, int], None] | None = None,
 ) -> IgpResult:
     """Every solution of the inverse problem, real ones first. threads: as for
     dgpsolver.solve (counts above the cores are cut to them); progress(done, total): called

@@ -72,8 +72,9 @@ import re
 import select
 import stat
 import sys
+from collections.abc import Iterator, Mapping
 from dataclasses import dataclass, field
-from typing import Any, BinaryIO, Callable, Iterator, Mapping, Optional, Union
+from typing import Any, BinaryIO, Callable
 
 from ..engine import SEED_LIMIT, TRACKER_NUMBERS, shown, shown_name
 from ..robot import MAX_CABLES, PathLike, Robot
@@ -162,11 +163,11 @@ class RunConfig:
 
     source: str
     robot: Robot
-    sizes: Optional[tuple[int, ...]] = None
-    threads: Optional[int] = None
+    sizes: tuple[int, ...] | None = None
+    threads: int | None = None
     method: str = "parameter-then-general"
     nsolmiss: int = 1
-    seed: Optional[int] = None
+    seed: int | None = None
     tracker: dict[str, float] = field(default_factory=dict)
     warnings: tuple[str, ...] = ()
 
@@ -174,7 +175,7 @@ class RunConfig:
 class _Problem(ValueError):
     """A problem at a known line; the reader adds the file name."""
 
-    def __init__(self, line: Optional[int], message: str):
+    def __init__(self, line: int | None, message: str):
         super().__init__(message)
         self.line = line
         self.message = message
@@ -223,7 +224,7 @@ def opened_input(path: PathLike) -> Iterator[tuple[str, BinaryIO]]:
         raise ValueError("the input file's name is empty")
     label = shown_name(name)
     try:
-        f = _open_fifo(name, label) if stat.S_ISFIFO(os.stat(name).st_mode) else open(name, "rb")
+        f = _open_fifo(name, label) if stat.S_ISFIFO(os.stat(name).st_mode) else open(name, "rb")  # noqa: SIM115 (entered below)
         with f:
             yield label, f
     except OSError as exc:
@@ -327,7 +328,7 @@ def _normal_key(text: str) -> str:
 def _from_text(name: str, text: str) -> RunConfig:
     lines = text.splitlines()
     entries: dict[str, _Entry] = {}
-    last: Optional[_Entry] = None
+    last: _Entry | None = None
     config_line = None
     for number, raw in enumerate(lines, start=1):
         line = _strip_comment(raw)
@@ -399,7 +400,7 @@ def _points(entry: _Entry) -> list[list[float]]:
     """Points "x, y, z; x, y, z; ..." of an entry, each with exactly 3 coordinates."""
     points: list[list[float]] = []
     current: list[float] = []
-    start: Optional[int] = None
+    start: int | None = None
 
     def finish() -> None:
         nonlocal current, start
@@ -447,9 +448,9 @@ def _joined(entry: _Entry) -> tuple[int, str]:
     return entry.line, " ".join(text.strip() for _, text in entry.pieces).strip()
 
 
-def _config_part(lines: list[str], config_line: int) -> dict[str, tuple[Optional[int], str, Any]]:
+def _config_part(lines: list[str], config_line: int) -> dict[str, tuple[int | None, str, Any]]:
     """The Bertini settings between CONFIG and END: {lower-case name: (line, name, value)}."""
-    settings: dict[str, tuple[Optional[int], str, Any]] = {}
+    settings: dict[str, tuple[int | None, str, Any]] = {}
     end_line = None
     for number in range(config_line + 1, len(lines) + 1):
         line = _strip_comment(lines[number - 1])
@@ -511,8 +512,8 @@ _OPTION_KEYS = ("cable_groups", "ncpus", "method", "nsolmiss")
 def _build(
     name: str,
     values: dict[str, Any],
-    settings: Mapping[str, tuple[Optional[int], str, Any]],
-    line_of: Callable[[str], Optional[int]],
+    settings: Mapping[str, tuple[int | None, str, Any]],
+    line_of: Callable[[str], int | None],
 ) -> RunConfig:
     """The robot and options from parsed values; options are (line, raw value) pairs."""
     try:
@@ -554,7 +555,7 @@ def _build(
             continue
         target, kind = BERTINI_SETTINGS[key]
         if kind is int:
-            value: Union[int, float] = _integer(
+            value: int | float = _integer(
                 line,
                 raw,
                 original,
@@ -572,7 +573,7 @@ def _build(
         high if high is not None else TRACKER_NUMBERS["max_step"]
     ):
 
-        def setting(value: Optional[float], key: str, name: str) -> str:
+        def setting(value: float | None, key: str, name: str) -> str:
             return f"{name} ({value:g})" if value is not None else f"{name} ({TRACKER_NUMBERS[key]:g} by default)"
 
         line = settings["minstepsizebeforeeg" if low is not None else "maxstepsize"][0]
@@ -598,7 +599,7 @@ def _key_of_robot_problem(message: str) -> str:
     return "a"
 
 
-def _integer(line: Optional[int], raw: Any, what: str, minimum: int, maximum: Optional[int] = None) -> int:
+def _integer(line: int | None, raw: Any, what: str, minimum: int, maximum: int | None = None) -> int:
     if isinstance(raw, int) and not isinstance(raw, bool):
         value = raw
     elif isinstance(raw, str) and re.fullmatch(r"[+-]?[0-9]+", raw.strip()) and len(raw.strip()) <= 4000:
@@ -612,7 +613,7 @@ def _integer(line: Optional[int], raw: Any, what: str, minimum: int, maximum: Op
     return value
 
 
-def _positive(line: Optional[int], raw: Any, what: str) -> float:
+def _positive(line: int | None, raw: Any, what: str) -> float:
     value = math.nan
     if isinstance(raw, float) or (isinstance(raw, int) and not isinstance(raw, bool)):
         try:
@@ -626,7 +627,7 @@ def _positive(line: Optional[int], raw: Any, what: str) -> float:
     return value
 
 
-def _sizes(line: Optional[int], raw: Any, n: int) -> Optional[tuple[int, ...]]:
+def _sizes(line: int | None, raw: Any, n: int) -> tuple[int, ...] | None:
     """Cable Groups: sizes of the groups of taut cables, 1..n; empty means every size."""
     if raw is None or (isinstance(raw, str) and not raw.strip()):
         return None

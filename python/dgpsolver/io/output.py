@@ -34,7 +34,8 @@ import math
 import os
 import secrets
 import shutil
-from typing import TYPE_CHECKING, Any, Iterable, Iterator, Optional
+from collections.abc import Iterable, Iterator
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import numpy.typing as npt
@@ -54,14 +55,14 @@ SOLUTION_FILES = {"RealSols": -2, "AdmissibleSols": -1, "PositiveTensionSols": 0
 NUMBER = "{:>19.12g}"
 
 
-def listed(group: "GroupLike") -> list["ConfigurationLike"]:
+def listed(group: GroupLike) -> list[ConfigurationLike]:
     """The configurations a group's files list (for one cable, the A-B-G order only)."""
     if len(group.group) == 1:
         return [c for c in group.configurations if c.stable]
     return list(group.configurations)
 
 
-def solution_line(conf: "ConfigurationLike", g: "npt.ArrayLike") -> str:
+def solution_line(conf: ConfigurationLike, g: npt.ArrayLike) -> str:
     """Line (5.15), or (5.16) for one taut cable."""
     if conf.rotation is None:
         numbers = list(conf.position)
@@ -92,7 +93,7 @@ def _count_line(name: str, cells: Iterable[Any]) -> str:
     return f"{name:<9}" + "".join(f"{c!s:>12}" for c in cells)
 
 
-def _found_text(g: "GroupLike") -> str:
+def _found_text(g: GroupLike) -> str:
     if g.expected is None:
         return "closed form"
     if g.special:
@@ -107,12 +108,12 @@ def _found_text(g: "GroupLike") -> str:
     return text if g.complete else text + "  INCOMPLETE"
 
 
-def _file_counts(g: "GroupLike") -> list[int]:
+def _file_counts(g: GroupLike) -> list[int]:
     confs = listed(g)
     return [sum(c.flag >= flag for c in confs) for flag in SOLUTION_FILES.values()]
 
 
-def summary_text(result: "ResultLike", source: Optional[str] = None) -> str:
+def summary_text(result: ResultLike, source: str | None = None) -> str:
     """The top-level Summary: one line of counts per group, then the totals."""
     lines = [
         f"DGP-Solver results{' for ' + source if source else ''}",
@@ -135,7 +136,7 @@ def summary_text(result: "ResultLike", source: Optional[str] = None) -> str:
     return "\n".join(lines) + "\n"
 
 
-def incomplete_text(result: "ResultLike") -> str:
+def incomplete_text(result: ResultLike) -> str:
     """The line that names the incomplete groups: short of the generic count, or (special
     robots) with paths that could not be finished."""
     names = ", ".join(
@@ -147,7 +148,7 @@ def incomplete_text(result: "ResultLike") -> str:
     return f"INCOMPLETE: {len(result.incomplete)} group(s) short of the expected solutions: {names}"
 
 
-def proof_line(result: "ResultLike") -> str:
+def proof_line(result: ResultLike) -> str:
     """The top-level Summary's line of proofs: how many groups are proven complete, and
     which are not (each group's verdict is in its Summary)."""
     missing = result.not_proven
@@ -158,7 +159,7 @@ def proof_line(result: "ResultLike") -> str:
     return text + " (each group's verdict in its Summary)"
 
 
-def verdict_text(g: "GroupLike") -> str:
+def verdict_text(g: GroupLike) -> str:
     """A group's verdict as the engine words it, or, for results read from files written
     before certificates, what the counts say."""
     if g.verdict:
@@ -166,7 +167,7 @@ def verdict_text(g: "GroupLike") -> str:
     return "complete, not proven (no certificates)" if g.complete else "INCOMPLETE"
 
 
-def certified_text(g: "GroupLike") -> str:
+def certified_text(g: GroupLike) -> str:
     """How many of the real solutions listed in the group's files are certified and proven real."""
     confs = listed(g)
     certified = sum(c.certified for c in confs)
@@ -174,12 +175,12 @@ def certified_text(g: "GroupLike") -> str:
     return f"certified real solutions: {certified} of {len(confs)} ({real} proven real)"
 
 
-def unsolved_text(result: "ResultLike") -> str:
+def unsolved_text(result: ResultLike) -> str:
     """The line that names the groups a time limit left unsolved."""
     return f"time limit reached: {len(result.unsolved)} group(s) not solved: {', '.join(result.unsolved)}"
 
 
-def group_summary_text(g: "GroupLike") -> str:
+def group_summary_text(g: GroupLike) -> str:
     """A group's Summary: the counts of its four files and of the complex field."""
     real, admissible, nonnegative, feasible = _file_counts(g)
     cables = ", ".join(str(i + 1) for i in g.group)
@@ -215,16 +216,16 @@ def group_summary_text(g: "GroupLike") -> str:
 # ---- result.json ----------------------------------------------------------------------
 
 
-def _finite(x: float) -> Optional[float]:
+def _finite(x: float) -> float | None:
     # JSON has no inf or nan.
     return float(x) if math.isfinite(x) else None
 
 
-def _list(a: Optional[np.ndarray]) -> Optional[list[Any]]:
+def _list(a: np.ndarray | None) -> list[Any] | None:
     return None if a is None else np.vectorize(_finite, otypes=[object])(a).tolist()
 
 
-def configuration_document(conf: "ConfigurationLike", g: "npt.ArrayLike") -> dict[str, Any]:
+def configuration_document(conf: ConfigurationLike, g: npt.ArrayLike) -> dict[str, Any]:
     return {
         "group": [i + 1 for i in conf.group],
         "flag": conf.flag,
@@ -248,13 +249,13 @@ def configuration_document(conf: "ConfigurationLike", g: "npt.ArrayLike") -> dic
     }
 
 
-def _ends_document(g: "GroupLike") -> dict[str, Any]:
+def _ends_document(g: GroupLike) -> dict[str, Any]:
     """What the paths of a group's solve ended at (see schema.md)."""
     keys = ("paths", "finite", "isolated", "singular", "at_infinity", "at_infinity_confirmed", "failed", "special")
     return {**{k: getattr(g, k) for k in keys}, "positive_dimensional": [dict(c) for c in g.positive_dimensional]}
 
 
-def ends_lines(g: "GroupLike") -> list[str]:
+def ends_lines(g: GroupLike) -> list[str]:
     """A special group's end points in words, one line each: the paths, then each set of
     solutions of positive dimension (listed apart from the isolated equilibria)."""
     if not g.special:
@@ -275,7 +276,7 @@ def ends_lines(g: "GroupLike") -> list[str]:
     return lines
 
 
-def result_document(result: "ResultLike", source: Optional[str] = None) -> dict[str, Any]:
+def result_document(result: ResultLike, source: str | None = None) -> dict[str, Any]:
     """The JSON document of result.json ("unsolved" and the groups' "solved" only after a
     time limit, so that other documents read as before)."""
     g = result.robot.g
@@ -424,7 +425,7 @@ def staged_folder(folder: str, overwrite: bool = False) -> Iterator[str]:
     folder = os.fspath(folder)
     check_output_folder(folder, overwrite)
     parent, name = os.path.split(os.path.abspath(folder))
-    staging: Optional[str] = None
+    staging: str | None = None
     try:
         staging = _new_folder_beside(parent, name, STAGING_SUFFIX)
         yield staging
@@ -456,10 +457,10 @@ def _move_into_place(staging: str, folder: str, overwrite: bool) -> None:
 
 
 def write_results(
-    result: "ResultLike",
+    result: ResultLike,
     folder: str,
     *,
-    source: Optional[str] = None,
+    source: str | None = None,
     plots: bool = False,
     overwrite: bool = False,
     html: bool = False,

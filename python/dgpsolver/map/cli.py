@@ -4,7 +4,8 @@ from __future__ import annotations
 
 import argparse
 import sys
-from typing import Any, Sequence
+from collections.abc import Sequence
+from typing import Any
 
 from ..engine import integer, number
 from ..errors import EXIT_INCOMPLETE, EXIT_OK, UsageError
@@ -14,7 +15,7 @@ from ..taut import METHODS
 from .grid import Axis, check_axes, parse_vary
 
 
-def add_map_command(sub: "argparse._SubParsersAction[Any]") -> None:
+def add_map_command(sub: argparse._SubParsersAction[Any]) -> None:
     p = sub.add_parser(
         "map",
         help="where the robot is ambiguous: stable equilibria over a grid of two cable lengths",

@@ -39,8 +39,9 @@ from __future__ import annotations
 import itertools
 import math
 import re
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
-from typing import Any, Mapping, Optional, Sequence
+from typing import Any
 
 import numpy as np
 
@@ -113,7 +114,7 @@ def _exact(x: float) -> str:
     return text[:-2] if text.endswith(".0") else text
 
 
-def parse_vary(text: str, cables: Optional[int] = None) -> Axis:
+def parse_vary(text: str, cables: int | None = None) -> Axis:
     """An Axis from `rho<k>=START:STOP:N` (or `x=...`, `y=...`, `z=...`); a bad one is a
     one-line ValueError that quotes it and says what is wrong. With `cables`, k must name
     one of the robot's cables."""
@@ -198,9 +199,7 @@ def dependence(group: Sequence[int], axes: Sequence[Axis]) -> tuple[int, ...]:
     return tuple(k for k, axis in enumerate(axes) if axis.cable in group)
 
 
-def solve_group(
-    robot: Robot, group: Sequence[int], method: str, seed: int, starts: Optional[FamilyStarts]
-) -> GroupResult:
+def solve_group(robot: Robot, group: Sequence[int], method: str, seed: int, starts: FamilyStarts | None) -> GroupResult:
     """One group of taut cables of `robot`, on one engine thread, as dgpsolver.solve does it."""
     unit = robot.dimensionless()
     d = call(
@@ -231,7 +230,7 @@ class Classifiable:
     stable: np.ndarray
 
     @classmethod
-    def of(cls, robot: Robot, group: GroupResult) -> "Classifiable":
+    def of(cls, robot: Robot, group: GroupResult) -> Classifiable:
         taut = list(group.group)
         distances = np.zeros((len(group.configurations), robot.cables))
         for row, conf in enumerate(group.configurations):
@@ -264,7 +263,7 @@ def flags_at(robot: Robot, group: GroupResult) -> list[int]:
     return Classifiable.of(robot, group).flags(robot)
 
 
-def point_row(robot: Robot, groups: Sequence["GroupResult | Classifiable"]) -> dict[str, Any]:
+def point_row(robot: Robot, groups: Sequence[GroupResult | Classifiable]) -> dict[str, Any]:
     """What a map shows at one robot (see the module's docstring), from every group's real
     solutions: a GroupResult solved at this robot keeps the engine's flags, a Classifiable
     (solved at other lengths outside its group) is classified again at this robot's."""
@@ -340,7 +339,7 @@ def solve_shared(
     keys: Sequence[SharedKey],
     method: str,
     seed: int,
-    starts: Optional[FamilyStarts],
+    starts: FamilyStarts | None,
 ) -> list[Classifiable]:
     """One task of a map's first phase: some shared groups."""
     return [
@@ -355,7 +354,7 @@ def solve_points(
     points: Sequence[tuple[int, int]],
     method: str,
     seed: int,
-    starts: Optional[FamilyStarts],
+    starts: FamilyStarts | None,
     shared: Mapping[SharedKey, Classifiable],
 ) -> list[dict[str, Any]]:
     """One task of a map's second phase: the rows of some grid points (i along the first
@@ -367,7 +366,7 @@ def solve_points(
     rows = []
     for i, j in points:
         here = robot_at(robot, axes, (values[0][i], values[1][j]))
-        results: list["GroupResult | Classifiable"] = []
+        results: list[GroupResult | Classifiable] = []
         for group, dep in zip(groups, deps):
             if len(dep) == len(axes):
                 results.append(solve_group(here, group, method, seed, starts))
@@ -404,7 +403,7 @@ def position_of(axes: Sequence[Axis], at: float, values: Sequence[float]) -> lis
     return position
 
 
-def candidate(robot: Robot, position: Sequence[float], seed: int) -> tuple[int, Optional[Any], bool]:
+def candidate(robot: Robot, position: Sequence[float], seed: int) -> tuple[int, Any | None, bool]:
     """The inverse problem with G at `position`: the number of its feasible solutions
     (nonnegative tensions, stable: length sets that hold G there), the one with the largest
     tension margin (None if none), and whether the inverse problem was solved completely."""
@@ -416,7 +415,7 @@ def candidate(robot: Robot, position: Sequence[float], seed: int) -> tuple[int, 
 
 
 def position_row(
-    robot: Robot, position: Sequence[float], method: str, seed: int, starts: Optional[FamilyStarts]
+    robot: Robot, position: Sequence[float], method: str, seed: int, starts: FamilyStarts | None
 ) -> dict[str, Any]:
     """What a map over the position of G shows at one G (see the package's README section):
 
@@ -476,7 +475,7 @@ def solve_positions(
     points: Sequence[tuple[int, int]],
     method: str,
     seed: int,
-    starts: Optional[FamilyStarts],
+    starts: FamilyStarts | None,
 ) -> list[dict[str, Any]]:
     """One task of a map over the position of G: the rows of some grid points."""
     values = [axis.values for axis in axes]

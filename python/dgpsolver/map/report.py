@@ -17,8 +17,9 @@ from __future__ import annotations
 
 import json
 import os
+from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Any, Optional, Sequence
+from typing import Any
 
 import numpy as np
 
@@ -54,10 +55,10 @@ class MapResult:
     method: str
     family_starts: bool
     seconds: float
-    at: Optional[float] = None  # over the position of G: the third coordinate
+    at: float | None = None  # over the position of G: the third coordinate
 
     @classmethod
-    def from_rows(cls, rows: Sequence[dict[str, Any]], **kwargs: Any) -> "MapResult":
+    def from_rows(cls, rows: Sequence[dict[str, Any]], **kwargs: Any) -> MapResult:
         return cls(rows=tuple(rows), **kwargs)
 
     @property

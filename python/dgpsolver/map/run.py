@@ -8,9 +8,11 @@ from __future__ import annotations
 import math
 import sys
 import time
-from typing import Any, Callable, Optional, Sequence, TextIO
+from collections.abc import Sequence
+from typing import Any, Callable, Optional, TextIO
 
-from ..dgp import FamilyStarts, family_starts as adapted_starts
+from ..dgp import FamilyStarts
+from ..dgp import family_starts as adapted_starts
 from ..engine import available_cores, seed_option, shown
 from ..robot import Robot
 from ..taut import METHODS
@@ -65,11 +67,11 @@ def map_robot(
     axes: Sequence[Axis],
     seed: int = 1,
     method: str = "parameter-then-general",
-    workers: Optional[int] = None,
-    scheduler: Optional[Any] = None,
-    family_starts: "bool | FamilyStarts" = True,
-    progress: Optional[MapProgress] = None,
-    at: Optional[float] = None,
+    workers: int | None = None,
+    scheduler: Any | None = None,
+    family_starts: bool | FamilyStarts = True,
+    progress: MapProgress | None = None,
+    at: float | None = None,
 ) -> MapResult:
     """The map of `robot` over the grid of two varied cable lengths (`axes`, see
     dgpsolver.map.grid, e.g. [parse_vary("rho1=9.5:10.5:100"), parse_vary("rho3=...")]),
@@ -103,13 +105,13 @@ def map_robot(
     from ..study.run import _DaskPool, _LocalPool  # the study's pools: pyarrow only when a map runs
 
     start = time.monotonic()
-    pool: "_LocalPool | _DaskPool" = (
+    pool: _LocalPool | _DaskPool = (
         _DaskPool(scheduler)
         if scheduler is not None
         else _LocalPool(min(workers or available_cores(), available_cores()))
     )
     try:
-        starts: Optional[FamilyStarts] = family_starts if isinstance(family_starts, FamilyStarts) else None
+        starts: FamilyStarts | None = family_starts if isinstance(family_starts, FamilyStarts) else None
         if family_starts is True and robot.cables >= 2:
             centre = _centre_robot(robot, axes, at, seed)
             if centre is not None:
@@ -191,7 +193,7 @@ def map_robot(
     )
 
 
-def _centre_robot(robot: Robot, axes: Sequence[Axis], at: Optional[float], seed: int) -> Optional[Robot]:
+def _centre_robot(robot: Robot, axes: Sequence[Axis], at: float | None, seed: int) -> Robot | None:
     """The robot the start systems are adapted to: both varied lengths at the middle of
     their ranges, or, over the position of G, the lengths of the centre's candidate (None
     when no candidate holds G at the centre)."""
@@ -214,7 +216,7 @@ class ProgressLine:
         self.every = every
         self.last = time.monotonic()
 
-    def __call__(self, done: int, total: int, left: Optional[float]) -> None:
+    def __call__(self, done: int, total: int, left: float | None) -> None:
         text = f"{done}/{total} points" + (f", about {left:.0f} s left" if left is not None else "")
         if self.tty:
             self.stream.write(f"\r{text}\033[K" + ("\r\033[K" if done == total else ""))

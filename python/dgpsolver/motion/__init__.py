@@ -17,9 +17,9 @@ __all__ = [
     "Fold",
     "TrackResult",
     "Trajectory",
+    "make_trajectory",
     "parse_trajectory",
     "read_trajectory",
     "straight",
     "track",
-    "make_trajectory",
 ]

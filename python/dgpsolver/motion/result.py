@@ -9,8 +9,9 @@ import json
 import math
 import os
 from array import array
+from collections.abc import Iterator
 from dataclasses import dataclass, field
-from typing import Any, Iterator, Optional, TextIO
+from typing import Any, TextIO
 
 import numpy as np
 
@@ -47,11 +48,11 @@ class Event:
 
     t: float
     kind: str
-    cable: Optional[int]
+    cable: int | None
     description: str
     taut_before: tuple[int, ...] = ()
     taut_after: tuple[int, ...] = ()
-    fold: Optional[Fold] = None
+    fold: Fold | None = None
 
     def label(self) -> str:
         """The event column of timeline.csv: the kind, and the cable (1-based) if any."""
@@ -91,13 +92,13 @@ class TrackResult:
     robot: Robot
     stable_at_start: int
     complete: bool
-    source: Optional[str] = None
+    source: str | None = None
     options: dict[str, Any] = field(default_factory=dict)
 
     @classmethod
     def _from_core(
-        cls, doc: dict[str, Any], robot: Robot, source: Optional[str] = None, options: Optional[dict[str, Any]] = None
-    ) -> "TrackResult":
+        cls, doc: dict[str, Any], robot: Robot, source: str | None = None, options: dict[str, Any] | None = None
+    ) -> TrackResult:
         columns = _Columns(robot.cables)
         for r in doc["rows"]:
             columns.add(r)
@@ -105,8 +106,8 @@ class TrackResult:
 
     @classmethod
     def _from_core_text(
-        cls, text: str, robot: Robot, source: Optional[str] = None, options: Optional[dict[str, Any]] = None
-    ) -> "TrackResult":
+        cls, text: str, robot: Robot, source: str | None = None, options: dict[str, Any] | None = None
+    ) -> TrackResult:
         """From the engine's JSON text, its rows decoded one at a time into the arrays (as a
         list of dicts, a million rows would take gigabytes)."""
         head = '{"rows":['
@@ -149,14 +150,14 @@ class TrackResult:
     ) -> Iterator[
         tuple[
             float,
-            Optional[int],
+            int | None,
             list[float],
             list[float],
             list[float],
             list[int],
-            Optional[float],
-            Optional[int],
-            Optional[int],
+            float | None,
+            int | None,
+            int | None,
         ]
     ]:
         """Each row's values as Python numbers, as track.json gives them: t, sample, position,
@@ -369,11 +370,11 @@ class _Columns:
         self.event.append(-1 if r["event"] is None else r["event"])
 
     def result(
-        self, doc: dict[str, Any], robot: Robot, source: Optional[str], options: Optional[dict[str, Any]]
+        self, doc: dict[str, Any], robot: Robot, source: str | None, options: dict[str, Any] | None
     ) -> TrackResult:
         """doc: the engine's document but for its rows (events, stable_at_start, complete)."""
 
-        def floats(a: "array[float]", width: int) -> np.ndarray:
+        def floats(a: array[float], width: int) -> np.ndarray:
             return np.array(a, dtype=np.float64).reshape(-1, width)
 
         return TrackResult(
@@ -397,7 +398,7 @@ class _Columns:
 
 def fold_tensions(
     robot: Robot, position: np.ndarray, quaternion: np.ndarray, taut: tuple[int, ...]
-) -> Optional[np.ndarray]:
+) -> np.ndarray | None:
     """(n,) the tensions that hold the platform at a pose with the cables `taut` (0-based)
     taut and the others slack (0), by least squares on the force and moment balance about G;
     None where they do not balance the load (a pose that is not an equilibrium of them)."""

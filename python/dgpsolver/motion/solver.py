@@ -5,7 +5,8 @@ from __future__ import annotations
 
 import json
 import numbers
-from typing import Any, Optional, Sequence, Union
+from collections.abc import Sequence
+from typing import Any, Union
 
 import numpy as np
 
@@ -40,12 +41,12 @@ def _start_document(start: StartSpec, cables: int) -> Any:
 
 def track(
     robot: Robot,
-    path: Union[Trajectory, tuple[Any, Any]],
+    path: Trajectory | tuple[Any, Any],
     start: StartSpec = None,
     stride: int = 0,
     seed: int = 1,
-    threads: Optional[int] = None,
-    source: Optional[str] = None,
+    threads: int | None = None,
+    source: str | None = None,
 ) -> TrackResult:
     """The quasi-static motion of `robot` along `path` (a Trajectory, or (t, lengths)).
 

@@ -20,8 +20,9 @@ import math
 import os
 import stat
 from array import array
+from collections.abc import Iterable, Iterator, Sequence
 from dataclasses import dataclass
-from typing import Any, BinaryIO, Iterable, Iterator, Optional, Sequence, Union
+from typing import Any, BinaryIO, Union
 
 import numpy as np
 import numpy.typing as npt
@@ -109,7 +110,7 @@ def _check_length(r: float, i: int, where: str) -> None:
         )
 
 
-def read_trajectory(path: PathLike, cables: Optional[int] = None) -> Trajectory:
+def read_trajectory(path: PathLike, cables: int | None = None) -> Trajectory:
     """Read a trajectory CSV file ("-": standard input), line by line; `cables`, when given,
     is the robot's number of cables. A named pipe is given as long as a robot file to start."""
     with opened_input(path) as (name, f):
@@ -134,10 +135,10 @@ def _lines(f: BinaryIO, name: str) -> Iterator[str]:
             raise ValueError(f"{name}:{number}: not a text file (invalid UTF-8)") from None
 
 
-def parse_trajectory(text: Union[str, Iterable[str]], source: str, cables: Optional[int] = None) -> Trajectory:
+def parse_trajectory(text: str | Iterable[str], source: str, cables: int | None = None) -> Trajectory:
     """A trajectory from its text, or from its lines (read_trajectory streams them)."""
     lines = text.splitlines() if isinstance(text, str) else text
-    header: Optional[Sequence[str]] = None
+    header: Sequence[str] | None = None
     times = array("d")
     rows = array("d")  # the lengths, sample after sample
     last_t = -math.inf
@@ -189,7 +190,7 @@ def cell_text(v: float) -> str:
     return f"{v:g}"
 
 
-def straight(start: "npt.ArrayLike", end: "npt.ArrayLike", steps: int, source: str = "--to") -> Trajectory:
+def straight(start: npt.ArrayLike, end: npt.ArrayLike, steps: int, source: str = "--to") -> Trajectory:
     """From the lengths `start` to `end` in `steps` equal steps, t = 0..1 (steps + 1 samples)."""
     if isinstance(steps, bool) or not isinstance(steps, int) or steps < 1:
         raise ValueError(f"{source}: the number of steps must be a positive integer, got {steps!r}")

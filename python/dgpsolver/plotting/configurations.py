@@ -33,7 +33,7 @@ def _pyplot() -> Any:
     return plt
 
 
-def platform_anchors(robot: "Robot", conf: "ConfigurationLike") -> np.ndarray:
+def platform_anchors(robot: Robot, conf: ConfigurationLike) -> np.ndarray:
     """B_i in the fixed frame; for one taut cable, only B_h is known (the rest turn freely)."""
     if conf.rotation is None:
         (h,) = conf.group
@@ -42,7 +42,7 @@ def platform_anchors(robot: "Robot", conf: "ConfigurationLike") -> np.ndarray:
     return np.asarray(conf.position + (robot.b - robot.g) @ conf.rotation.T)
 
 
-def draw(ax: Any, robot: "Robot", conf: "ConfigurationLike", title: str, labels: bool = True) -> None:
+def draw(ax: Any, robot: Robot, conf: ConfigurationLike, title: str, labels: bool = True) -> None:
     """Draw one configuration on a 3-D axes."""
     a = robot.a
     b = platform_anchors(robot, conf)
@@ -100,7 +100,7 @@ def _frame(ax: Any, points: np.ndarray, load: np.ndarray) -> None:
     ax.tick_params(labelsize=6)
 
 
-def caption(number: int, conf: "ConfigurationLike", force_unit: float = 1.0) -> str:
+def caption(number: int, conf: ConfigurationLike, force_unit: float = 1.0) -> str:
     verdict = "stable" if conf.stable else "unstable"
     if conf.rotation is None:
         verdict += ", platform free to turn about the cable"
@@ -109,7 +109,7 @@ def caption(number: int, conf: "ConfigurationLike", force_unit: float = 1.0) -> 
     return f"conf {number}: group {conf.name}, {verdict}\ntensions ({tensions})"
 
 
-def write_plots(result: "ResultLike", folder: str) -> list[str]:
+def write_plots(result: ResultLike, folder: str) -> list[str]:
     """PNG files in `folder`: conf<k>_<group>.png for each admissible nonnegative-tension
     configuration (feasible ones included), numbered as in the CLI table, and overview.png."""
     plt = _pyplot()

@@ -11,7 +11,7 @@ if TYPE_CHECKING:
     from ..robot import Robot
 
 
-def rotations(quaternions: "np.ndarray") -> np.ndarray:
+def rotations(quaternions: np.ndarray) -> np.ndarray:
     """(K, 3, 3) rotation matrices of (K, 4) quaternions (q0 scalar first; normalised here,
     so that a quaternion rounded in a file still gives a rotation)."""
     q = np.asarray(quaternions, dtype=np.float64).reshape(-1, 4)
@@ -27,7 +27,7 @@ def rotations(quaternions: "np.ndarray") -> np.ndarray:
     )
 
 
-def orientation_angles(quaternions: "np.ndarray") -> np.ndarray:
+def orientation_angles(quaternions: np.ndarray) -> np.ndarray:
     """(K, 3) angles in degrees (roll about x, pitch about y, yaw about z) with
     R = Rz(yaw) Ry(pitch) Rx(roll), each unwrapped along the sequence so that a turn through
     +-180 degrees draws as a continuous curve."""
@@ -41,7 +41,7 @@ def orientation_angles(quaternions: "np.ndarray") -> np.ndarray:
     return np.asarray(np.degrees(angles))
 
 
-def anchors_at(robot: "Robot", position: "np.ndarray", rotation: "np.ndarray") -> np.ndarray:
+def anchors_at(robot: Robot, position: np.ndarray, rotation: np.ndarray) -> np.ndarray:
     """(n, 3) platform anchors B_i in the fixed frame for G at `position`."""
     return np.asarray(position + (robot.b - robot.g) @ np.asarray(rotation).T)
 
@@ -68,7 +68,7 @@ def cube(points: np.ndarray, margin: float = 1.05) -> tuple[np.ndarray, float]:
     return centre, half if half > 0 else 1.0
 
 
-def load_points_down(load: "np.ndarray") -> bool:
+def load_points_down(load: np.ndarray) -> bool:
     """Whether the load points mainly along +z (the thesis' frame): its pictures then turn
     the z axis over, so that the load points down the page."""
     load = np.asarray(load, dtype=np.float64)

@@ -13,7 +13,8 @@ plotly holds), data-dgpsolver-frames (the slider's frames) and data-dgpsolver-co
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, Any, Optional, Sequence, Union, cast
+from collections.abc import Sequence
+from typing import TYPE_CHECKING, Any, cast
 
 import numpy as np
 
@@ -47,11 +48,11 @@ def _go() -> Any:
     return go
 
 
-def _segments(pairs: Sequence[tuple[np.ndarray, np.ndarray]]) -> tuple[list[Optional[float]], ...]:
+def _segments(pairs: Sequence[tuple[np.ndarray, np.ndarray]]) -> tuple[list[float | None], ...]:
     """x, y, z lists drawing each (start, end) pair as one segment (None breaks the line)."""
-    xs: list[Optional[float]] = []
-    ys: list[Optional[float]] = []
-    zs: list[Optional[float]] = []
+    xs: list[float | None] = []
+    ys: list[float | None] = []
+    zs: list[float | None] = []
     for p, q in pairs:
         xs += [float(p[0]), float(q[0]), None]
         ys += [float(p[1]), float(q[1]), None]
@@ -61,7 +62,7 @@ def _segments(pairs: Sequence[tuple[np.ndarray, np.ndarray]]) -> tuple[list[Opti
 
 def _pose_traces(
     go: Any,
-    robot: "Robot",
+    robot: Robot,
     position: np.ndarray,
     b: np.ndarray,
     taut: Sequence[bool],
@@ -137,7 +138,7 @@ def _pose_traces(
     return traces
 
 
-def _anchor_trace(go: Any, robot: "Robot") -> Any:
+def _anchor_trace(go: Any, robot: Robot) -> Any:
     a = robot.a
     return go.Scatter3d(
         x=a[:, 0],
@@ -166,12 +167,12 @@ def _scene(points: np.ndarray, load: np.ndarray) -> dict[str, Any]:
     return dict(aspectmode="cube", camera=dict(up=dict(x=0, y=0, z=-1 if load_points_down(load) else 1)), **axes)
 
 
-def configuration_label(number: int, conf: "ConfigurationLike") -> str:
+def configuration_label(number: int, conf: ConfigurationLike) -> str:
     verdict = "stable" if conf.stable else "unstable"
     return f"conf {number}: {conf.name}, {verdict}"
 
 
-def solve_figure(result: "ResultLike", title: Optional[str] = None) -> tuple[Any, int]:
+def solve_figure(result: ResultLike, title: str | None = None) -> tuple[Any, int]:
     """The figure of a solve's result and the number of configurations in it: each admissible
     configuration with nonnegative tensions, the first shown, the others a click (legend)
     or a menu choice away."""
@@ -236,7 +237,7 @@ def solve_figure(result: "ResultLike", title: Optional[str] = None) -> tuple[Any
     return fig, len(confs)
 
 
-def track_figure(track: "TrackLike", title: Optional[str] = None, max_frames: int = MAX_FRAMES) -> tuple[Any, int]:
+def track_figure(track: TrackLike, title: str | None = None, max_frames: int = MAX_FRAMES) -> tuple[Any, int]:
     """The figure of a tracked trajectory and its number of frames: the robot at about
     `max_frames` instants evenly spread (and at every event's), a slider and a play button;
     G's whole path is drawn faint."""
@@ -333,7 +334,7 @@ def track_figure(track: "TrackLike", title: Optional[str] = None, max_frames: in
     return fig, len(chosen)
 
 
-def html_view(result: "Union[ResultLike, TrackLike]", path: str, title: Optional[str] = None) -> str:
+def html_view(result: ResultLike | TrackLike, path: str, title: str | None = None) -> str:
     """Write the interactive view of a solve's result (dgpsolver.DgpResult) or of a tracked
     trajectory (dgpsolver.track's TrackResult) to `path`, one HTML file with everything
     inlined. Returns the path."""

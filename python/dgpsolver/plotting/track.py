@@ -6,7 +6,8 @@ or MP4 where ffmpeg is installed).
 from __future__ import annotations
 
 import os
-from typing import TYPE_CHECKING, Any, Optional, Sequence
+from collections.abc import Sequence
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -23,7 +24,7 @@ _LEGEND: dict[str, Any] = dict(fontsize=7, loc="center left", bbox_to_anchor=(1.
 EVENT_COLORS = {"slack": "tab:orange", "taut": "tab:green", "jump": "tab:red", "lost": "black"}
 
 
-def _arrays(track: "TrackLike") -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+def _arrays(track: TrackLike) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """t, positions, quaternions, tensions, taut and margin as arrays, their shapes checked
     against one another, so that a malformed result fails with a message, not deep in matplotlib."""
     t = np.asarray(track.t, dtype=np.float64).reshape(-1)
@@ -49,7 +50,7 @@ def _arrays(track: "TrackLike") -> tuple[np.ndarray, np.ndarray, np.ndarray, np.
     )
 
 
-def other_stable(track: "TrackLike") -> np.ndarray:
+def other_stable(track: TrackLike) -> np.ndarray:
     """(K,) the number of other stable equilibria at each instant, -1 where not computed (or
     where the track does not say)."""
     k = len(np.asarray(track.t).reshape(-1))
@@ -64,19 +65,19 @@ def others_text(counts: np.ndarray, k: int) -> str:
     return "" if n < 0 else f", {n} other stable equilibri{'um' if n == 1 else 'a'}"
 
 
-def marked_events(track: "TrackLike") -> list["TrackEventLike"]:
+def marked_events(track: TrackLike) -> list[TrackEventLike]:
     """The events drawn on the timeline, in time order."""
     return sorted((e for e in track.events if e.kind in MARKED_EVENTS), key=lambda e: e.t)
 
 
-def event_label(event: "TrackEventLike") -> str:
+def event_label(event: TrackEventLike) -> str:
     """A short label: "cable 3 slack", "jump", ... (cables 1-based, as everywhere the user reads)."""
     if event.cable is not None:
         return f"cable {event.cable + 1} {event.kind}"
     return event.kind
 
 
-def plot_timeline(track: "TrackLike", path: str, title: Optional[str] = None) -> str:
+def plot_timeline(track: TrackLike, path: str, title: str | None = None) -> str:
     """A PNG of the trajectory against t: the tensions, the stability margin, the position
     of G and the orientation angles (roll, pitch, yaw), each event a vertical line labelled
     on the top panel. Returns the path."""
@@ -148,7 +149,7 @@ def _integer_ticks() -> Any:
     return MaxNLocator(integer=True)
 
 
-def frame_indices(t: np.ndarray, events: Sequence["TrackEventLike"], frames: int) -> np.ndarray:
+def frame_indices(t: np.ndarray, events: Sequence[TrackEventLike], frames: int) -> np.ndarray:
     """About `frames` instants evenly spread over the track, always with the first and last
     ones and the instant nearest each event, in time order."""
     k = len(t)
@@ -158,7 +159,7 @@ def frame_indices(t: np.ndarray, events: Sequence["TrackEventLike"], frames: int
     return np.array(sorted(chosen), dtype=int)
 
 
-def latest_event(events: Sequence["TrackEventLike"], time: float) -> Optional["TrackEventLike"]:
+def latest_event(events: Sequence[TrackEventLike], time: float) -> TrackEventLike | None:
     """The last event at or before `time` (events in time order)."""
     found = None
     for event in events:
@@ -167,19 +168,19 @@ def latest_event(events: Sequence["TrackEventLike"], time: float) -> Optional["T
     return found
 
 
-def frame_title(track: "TrackLike", events: Sequence["TrackEventLike"], time: float) -> str:
+def frame_title(track: TrackLike, events: Sequence[TrackEventLike], time: float) -> str:
     """ "t = ..." and the last marked event (slack, taut, jump, lost) so far, if any."""
     event = latest_event([e for e in events if e.kind in MARKED_EVENTS], time)
     shown = f"   last event: {event.description or event_label(event)} (t = {event.t:.4g})" if event else ""
     return f"t = {time:.4g}{shown}"
 
 
-def animate(track: "TrackLike", path: str, frames: int = 80, fps: int = 10) -> str:
+def animate(track: TrackLike, path: str, frames: int = 80, fps: int = 10) -> str:
     """An animation of the robot along the track: taut cables solid, slack ones dashed, the
     platform, G and its path so far; the title gives t and the last event. A .gif path is
     written with Pillow, a .mp4 one with ffmpeg (ValueError when ffmpeg is not installed).
     About `frames` frames (every event's instant among them). Returns the path."""
-    t, positions, quaternions, tensions, taut, margin = _arrays(track)
+    t, positions, quaternions, _tensions, taut, margin = _arrays(track)
     plt = _pyplot()
     from matplotlib import animation
 

@@ -5,10 +5,9 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import sys
 from dataclasses import asdict
 from typing import Any
-
-import sys
 
 from ..engine import available_cores, integer, number, threads_note
 from ..errors import EXIT_INCOMPLETE, EXIT_OK, PROG

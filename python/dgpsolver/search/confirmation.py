@@ -7,7 +7,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Any, Optional, Sequence
+from typing import Any
 
 import numpy as np
 import numpy.typing as npt
@@ -36,7 +36,7 @@ class Confirmation:
         return self.complete and self.agree and self.paired
 
 
-def confirm(m: int, p: "npt.ArrayLike", seed: int = 7, threads: Optional[int] = None) -> Confirmation:
+def confirm(m: int, p: npt.ArrayLike, seed: int = 7, threads: int | None = None) -> Confirmation:
     """Solve the robot of p from scratch twice (parameter homotopy and the general solve, in
     the frame of section 3.1) and compare their real solutions."""
     robot = thesis_frame(m, p)
@@ -81,7 +81,7 @@ class Fragility:
 
 
 def fragility(
-    m: int, p: "npt.ArrayLike", tolerance: float, samples: int = 100, seed: int = 1, threads: Optional[int] = None
+    m: int, p: npt.ArrayLike, tolerance: float, samples: int = 100, seed: int = 1, threads: int | None = None
 ) -> Fragility:
     """How many real solutions the robot of p keeps when built to within `tolerance` (units
     of rho_1): each of `samples` perturbed robots is solved in full (parameter homotopy).

@@ -4,8 +4,6 @@ within the box (2.35) and bounds that keep the robot of a reasonable size.
 
 from __future__ import annotations
 
-from typing import Optional
-
 import numpy as np
 
 COORDINATE_BOUND = 5.0  # keeps the robot of a reasonable size (units of rho_1)
@@ -20,7 +18,7 @@ def parameter_bounds(m: int, p: np.ndarray, dp_max: float) -> list[tuple[float, 
     return [(max(-dp_max, lo[k] - p[k]), min(dp_max, hi[k] - p[k])) for k in range(len(p))]
 
 
-def lp_step(objective: np.ndarray, keep_apart: np.ndarray, bounds: list[tuple[float, float]]) -> Optional[np.ndarray]:
+def lp_step(objective: np.ndarray, keep_apart: np.ndarray, bounds: list[tuple[float, float]]) -> np.ndarray | None:
     """argmin objective . dP subject to keep_apart @ dP >= 0 and the bounds (HiGHS); None
     when infeasible or when no decrease is possible."""
     from scipy.optimize import linprog

@@ -7,7 +7,6 @@ rho_1 (see `dgp_core::realsearch`).
 from __future__ import annotations
 
 import math
-from typing import Sequence
 
 import numpy as np
 import numpy.typing as npt
@@ -21,7 +20,7 @@ def parameter_count(m: int) -> int:
     return int(_core.realsearch_parameter_count(m))
 
 
-def reduced_robot(m: int, p: "npt.ArrayLike") -> Robot:
+def reduced_robot(m: int, p: npt.ArrayLike) -> Robot:
     """The robot of reduced parameters p (reduced frame: rho_1 = 1, unit load along z)."""
     return Robot.from_dict(_core.realsearch_robot(m, np.asarray(p, dtype=float)))
 
@@ -57,7 +56,7 @@ def reduce_robot(robot: Robot) -> np.ndarray:
     return np.array(p, dtype=float)
 
 
-def thesis_frame(m: int, p: "npt.ArrayLike") -> Robot:
+def thesis_frame(m: int, p: npt.ArrayLike) -> Robot:
     """The robot of p in the frame of thesis section 3.1: platform frame at G (G = 0),
     base frame with z along the load; lengths in units of rho_1, load magnitude 1."""
     r = reduced_robot(m, p)

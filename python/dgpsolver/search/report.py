@@ -4,7 +4,7 @@ RobotConfig.txt, its real solutions, and the real count of every run against the
 
 from __future__ import annotations
 
-from typing import Sequence
+from collections.abc import Sequence
 
 import numpy as np
 import numpy.typing as npt
@@ -15,7 +15,7 @@ from .run import SearchRun
 from .solutions import EXPECTED
 
 
-def config_text(m: int, p: "npt.ArrayLike", comment: str = "") -> str:
+def config_text(m: int, p: npt.ArrayLike, comment: str = "") -> str:
     """The robot of p as DGP-Solver's RobotConfig.txt, in the frame of section 3.1."""
     r = thesis_frame(m, p)
 
@@ -40,7 +40,7 @@ def config_text(m: int, p: "npt.ArrayLike", comment: str = "") -> str:
     return "\n".join(lines) + "\n"
 
 
-def real_table(m: int, p: "npt.ArrayLike", seed: int = 7) -> str:
+def real_table(m: int, p: npt.ArrayLike, seed: int = 7) -> str:
     """The real solutions of the robot of p (frame of section 3.1): G, Rodrigues parameters,
     tensions, with as many decimals (6 at least) as it takes for no two rows to read alike."""
     result = solve_taut(thesis_frame(m, p), seed=seed)

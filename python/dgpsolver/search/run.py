@@ -10,9 +10,10 @@ import os
 import signal
 import sys
 import time
+from collections.abc import Sequence
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import asdict, dataclass
-from typing import Any, Callable, Optional, Sequence
+from typing import Any, Callable
 
 import numpy as np
 import numpy.typing as npt
@@ -40,11 +41,11 @@ def search(
     m: int,
     budget: int,
     seed: int = 1,
-    start: Optional["npt.ArrayLike"] = None,
-    checkpoint: Optional[str] = None,
-    options: Optional[SearchOptions] = None,
-    progress: Optional[Callable[[str], None]] = None,
-    time_limit: Optional[float] = None,
+    start: npt.ArrayLike | None = None,
+    checkpoint: str | None = None,
+    options: SearchOptions | None = None,
+    progress: Callable[[str], None] | None = None,
+    time_limit: float | None = None,
     polish: int = 150,
 ) -> SearchRun:
     """Run Dietmaier's algorithm for `budget` iterations (or `time_limit` seconds) from a random
@@ -99,7 +100,7 @@ def search(
     )
 
 
-def _best_robot_search(m: int, seed: int, state: SearchState, opts: SearchOptions) -> Optional[Search]:
+def _best_robot_search(m: int, seed: int, state: SearchState, opts: SearchOptions) -> Search | None:
     """A search at the best robot of a run that has left it, from a full solve that counts
     the run's best (its solutions were not kept): its newest real pairs are nearly double, and
     pushed apart they are what an independent solve counts. None when no solve counts it."""
@@ -125,9 +126,9 @@ def search_many(
     budget: int,
     seeds: Sequence[int],
     workers: int = 1,
-    checkpoint_dir: Optional[str] = None,
-    options: Optional[SearchOptions] = None,
-    time_limit: Optional[float] = None,
+    checkpoint_dir: str | None = None,
+    options: SearchOptions | None = None,
+    time_limit: float | None = None,
     verbose: bool = False,
 ) -> list[SearchRun]:
     """Independent runs, one per seed, on `workers` processes (each run is sequential)."""
@@ -173,10 +174,10 @@ def search_chain(
     m: int,
     budget: int,
     seeds: Sequence[int],
-    start: Optional["npt.ArrayLike"] = None,
-    checkpoint_dir: Optional[str] = None,
-    options: Optional[SearchOptions] = None,
-    time_limit: Optional[float] = None,
+    start: npt.ArrayLike | None = None,
+    checkpoint_dir: str | None = None,
+    options: SearchOptions | None = None,
+    time_limit: float | None = None,
     verbose: bool = False,
 ) -> list[SearchRun]:
     """Runs one after another, one per seed, each from the best robot of the runs before it
@@ -188,7 +189,7 @@ def search_chain(
     report = _print_progress if verbose else None
     runs: list[SearchRun] = []
     best_real = -1
-    best_p: Optional[list[float]] = None if start is None else [float(v) for v in np.asarray(start, dtype=float)]
+    best_p: list[float] | None = None if start is None else [float(v) for v in np.asarray(start, dtype=float)]
     for seed in seeds:
         ck = os.path.join(checkpoint_dir, f"m{m}_chain_seed{seed}.json") if checkpoint_dir else None
         run = search(

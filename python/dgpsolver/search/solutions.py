@@ -5,8 +5,6 @@ lengths), and which rows are real, distinct, or pair up as complex conjugates.
 
 from __future__ import annotations
 
-from typing import Optional, Sequence
-
 import numpy as np
 import numpy.typing as npt
 
@@ -19,7 +17,7 @@ SAME = 1e-6  # relative pose distance below which two solutions coincide
 
 
 def solution_vectors(
-    m: int, p: "npt.ArrayLike", method: str = "parameter-then-general", seed: int = 1, threads: Optional[int] = None
+    m: int, p: npt.ArrayLike, method: str = "parameter-then-general", seed: int = 1, threads: int | None = None
 ) -> tuple[np.ndarray, bool]:
     """Every solution with nonzero tensions at p by a full solve, as rows z = (x, q, lambda)
     in the reduced frame, and whether the set is complete."""
@@ -31,8 +29,8 @@ def solution_vectors(
 
 
 def complete_solution_set(
-    m: int, p: "npt.ArrayLike", method: str, seed: int, threads: Optional[int] = None
-) -> Optional[np.ndarray]:
+    m: int, p: npt.ArrayLike, method: str, seed: int, threads: int | None = None
+) -> np.ndarray | None:
     """The solutions at p (rows as solution_vectors gives them) when the full solve is complete
     with the known number of distinct poses; None otherwise."""
     z, complete = solution_vectors(m, p, method=method, seed=seed, threads=threads)
@@ -84,7 +82,7 @@ def real_mask(z: np.ndarray) -> np.ndarray:
     return np.asarray(np.all(np.abs(z.imag) <= 1e-8 * size[:, None], axis=1))
 
 
-def conjugate_pairs(z: np.ndarray, real: np.ndarray) -> Optional[list[tuple[int, int]]]:
+def conjugate_pairs(z: np.ndarray, real: np.ndarray) -> list[tuple[int, int]] | None:
     """Pairs (h, k) of complex-conjugate solutions, None when the complex ones do not pair up."""
     complex_ = np.flatnonzero(~real)
     d = pose_distance_matrix(np.conj(z[complex_, :POSE]), z[complex_, :POSE])

@@ -5,7 +5,6 @@ robots near the degenerate parallel-cable robot.
 from __future__ import annotations
 
 import math
-from typing import Optional
 
 import numpy as np
 
@@ -65,7 +64,7 @@ def near_parallel_start(
     """Of `samples` robots drawn by near_parallel_robot, the one with the most real solutions
     (a complete solve), with its solutions: the draws' real counts vary widely, and the search
     climbs fastest from the best of them."""
-    best: tuple[int, Optional[np.ndarray], Optional[np.ndarray]] = (-1, None, None)
+    best: tuple[int, np.ndarray | None, np.ndarray | None] = (-1, None, None)
     for _ in range(samples):
         p = near_parallel_robot(m, rng, height)
         z = complete_solution_set(m, p, method="parameter", seed=int(rng.integers(1 << 31)))

@@ -8,7 +8,6 @@ import json
 import math
 import os
 from dataclasses import asdict, dataclass, field
-from typing import Optional, Sequence
 
 import numpy as np
 import numpy.typing as npt
@@ -85,7 +84,7 @@ class SearchState:
     d_min: float = 0.0
     pair_failures: int = 0
     skipped: list[list[float]] = field(default_factory=list)  # centres Re(X_h) of given-up pairs
-    separating: Optional[list[int]] = None
+    separating: list[int] | None = None
     separate_left: int = 0
     separate_target: float = 0.0
     unseparable: list[list[int]] = field(default_factory=list)
@@ -95,13 +94,13 @@ class SearchState:
     rejected: int = 0
     reasons: dict[str, int] = field(default_factory=dict)  # rejected steps by cause
     smooth: bool = False
-    pair_centre: Optional[list[float]] = None  # Re X_h of the pair, to know it after a full solve
+    pair_centre: list[float] | None = None  # Re X_h of the pair, to know it after a full solve
     relaxed: int = 0  # D_min relaxations on the current pair
     pair_since: int = 0  # iteration and S_h when progress on the pair was last checked
     pair_s_since: float = 0.0
-    pair_key: Optional[list[int]] = None  # the pair being worked on (indices), and its S_h
-    pair_s: Optional[float] = None
-    sacrificing: Optional[list[int]] = None  # the real pair being merged, and the tally
+    pair_key: list[int] | None = None  # the pair being worked on (indices), and its S_h
+    pair_s: float | None = None
+    sacrificing: list[int] | None = None  # the real pair being merged, and the tally
     sacrifices: int = 0
     sacrifice_failures: int = 0
     unmergeable: list[list[int]] = field(default_factory=list)
@@ -117,9 +116,7 @@ class SearchState:
         self.z_re, self.z_im = z.real.tolist(), z.imag.tolist()
 
 
-def new_state(
-    m: int, seed: int, p: Optional["npt.ArrayLike"] = None, options: Optional[SearchOptions] = None
-) -> SearchState:
+def new_state(m: int, seed: int, p: npt.ArrayLike | None = None, options: SearchOptions | None = None) -> SearchState:
     """A search from reduced parameters p (default: a random robot drawn with `seed`)."""
     opts = options or SearchOptions()
     if m not in EXPECTED:

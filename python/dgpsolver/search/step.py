@@ -8,7 +8,6 @@ pushing apart of new real pairs and, past a plateau, the merging of a real pair.
 from __future__ import annotations
 
 import math
-from typing import Optional
 
 import numpy as np
 
@@ -41,7 +40,7 @@ from .state import SearchOptions, SearchState
 class Search:
     """One run of Dietmaier's algorithm; `step()` does one iteration of Algorithm 1."""
 
-    def __init__(self, state: SearchState, options: Optional[SearchOptions] = None):
+    def __init__(self, state: SearchState, options: SearchOptions | None = None):
         self.state = state
         self.opts = options or SearchOptions()
         self.m = state.m
@@ -79,7 +78,7 @@ class Search:
         except ValueError:
             return False
 
-    def _resolve(self, p_new: np.ndarray, predicted: np.ndarray, old_real: np.ndarray) -> Optional[np.ndarray]:
+    def _resolve(self, p_new: np.ndarray, predicted: np.ndarray, old_real: np.ndarray) -> np.ndarray | None:
         """Every solution at p_new by Newton from the predicted points; None unless they all
         converge, stay distinct, pair up and every real one stays real."""
         out = newton(self.m, p_new, predicted)
@@ -97,7 +96,7 @@ class Search:
             return None
         return z
 
-    def _full_solve(self, p_new: np.ndarray) -> Optional[np.ndarray]:
+    def _full_solve(self, p_new: np.ndarray) -> np.ndarray | None:
         s = self.state
         s.fallbacks += 1
         s.unseparable = []  # a full solve renumbers the solutions
@@ -108,7 +107,7 @@ class Search:
     _real_pairs = staticmethod(real_pairs)  # distances.real_pairs
 
     def _keep_apart(
-        self, z: np.ndarray, j: np.ndarray, real: np.ndarray, skip: tuple[int, ...] = (), d_min: Optional[float] = None
+        self, z: np.ndarray, j: np.ndarray, real: np.ndarray, skip: tuple[int, ...] = (), d_min: float | None = None
     ) -> np.ndarray:
         """Rows of (2.37) for the real pairs closer than D_min (or `d_min`), except the pair `skip`."""
         r, t, d, dist, sign = self._real_pairs(z, real)
@@ -123,7 +122,7 @@ class Search:
         dist = self._real_pairs(z, real)[3]
         self.state.d_min = self.opts.d_min_fraction * float(np.mean(dist)) if len(dist) else 0.0
 
-    def _choose_pair(self, z: np.ndarray, pairs: list[tuple[int, int]]) -> Optional[tuple[int, int]]:
+    def _choose_pair(self, z: np.ndarray, pairs: list[tuple[int, int]]) -> tuple[int, int] | None:
         """The pair of shortest S_h that has not been given up; with a pool of several, the
         current pair while it lasts, else one drawn among the pool's shortest."""
         skipped = np.array(self.state.skipped).reshape(-1, POSE)
@@ -380,7 +379,7 @@ class Search:
 
     def _merge(
         self, p_new: np.ndarray, predicted: np.ndarray, z: np.ndarray, real: np.ndarray, pair: tuple[int, int]
-    ) -> Optional[np.ndarray]:
+    ) -> np.ndarray | None:
         """When Newton fails: the chosen pair may have merged and split into two real solutions
         (Newton in real arithmetic near Re(X_h)); otherwise a full solve."""
         h, k = pair
@@ -464,14 +463,14 @@ class Search:
             s.pair_key = None
 
     @staticmethod
-    def _find(z: np.ndarray, target: np.ndarray) -> Optional[int]:
+    def _find(z: np.ndarray, target: np.ndarray) -> int | None:
         """The complex solution of z nearest to target, if close."""
         d = pose_distance(z[:, :POSE], target[None, :POSE])
         d[real_mask(z)] = np.inf
         k = int(np.argmin(d))
         return k if d[k] < 0.05 else None
 
-    def _closest_real_pair(self, z: np.ndarray, real: np.ndarray) -> Optional[tuple[int, int]]:
+    def _closest_real_pair(self, z: np.ndarray, real: np.ndarray) -> tuple[int, int] | None:
         r, t, _, dist, _ = self._real_pairs(z, real)
         if len(dist) == 0:
             return None
@@ -479,7 +478,7 @@ class Search:
         return int(r[n]), int(t[n])
 
     @staticmethod
-    def _nearest_real_pair(z: np.ndarray, real: np.ndarray, centre: np.ndarray) -> Optional[tuple[int, int]]:
+    def _nearest_real_pair(z: np.ndarray, real: np.ndarray, centre: np.ndarray) -> tuple[int, int] | None:
         idx = np.flatnonzero(real)
         if len(idx) < 2:
             return None

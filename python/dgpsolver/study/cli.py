@@ -12,7 +12,7 @@ from ..taut import METHODS
 from .derived import DEFAULT_SIZES
 
 
-def add_study(sub: "argparse._SubParsersAction[Any]") -> None:
+def add_study(sub: argparse._SubParsersAction[Any]) -> None:
     p = sub.add_parser(
         "study",
         help="Monte-Carlo design study (thesis section 5.2): Tables 5.5 and 5.6",
@@ -74,11 +74,10 @@ def _sizes(text: str) -> list[int]:
 
 
 def run(args: argparse.Namespace) -> int:
-    from .run import ProgressBar, run_study  # pyarrow and friends only when a study runs
-    from .sampling import robots_from_json
-
     from ..engine import PathsProgress
     from ..io.output import check_text_name
+    from .run import ProgressBar, run_study  # pyarrow and friends only when a study runs
+    from .sampling import robots_from_json
 
     check_text_name(args.folder)
     robots = robots_from_json(args.robots) if args.robots else None

@@ -19,7 +19,8 @@ from __future__ import annotations
 
 import itertools
 import json
-from typing import Any, Optional, Sequence
+from collections.abc import Sequence
+from typing import Any
 
 import numpy as np
 
@@ -86,7 +87,7 @@ def solve_sample(
     sizes: Sequence[int],
     method: str = "parameter-then-general",
     seed: int = 1,
-    threads: Optional[int] = 1,
+    threads: int | None = 1,
     starts: Any = None,
     certify: bool = True,
 ) -> dict[str, list[Any]]:

@@ -28,8 +28,9 @@ from __future__ import annotations
 import csv
 import math
 import os
+from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Any, Optional, Sequence
+from typing import Any
 
 import numpy as np
 import pyarrow as pa
@@ -98,24 +99,24 @@ class Share:
     percent: float
     low: float
     high: float
-    thesis_count: Optional[int] = None
-    thesis_total: Optional[int] = None
-    thesis_printed: Optional[float] = None
+    thesis_count: int | None = None
+    thesis_total: int | None = None
+    thesis_printed: float | None = None
     samples: int = THESIS_SAMPLES
 
     @property
-    def thesis_percent(self) -> Optional[float]:
+    def thesis_percent(self) -> float | None:
         if self.thesis_count is None or not self.thesis_total:
             return None
         return 100.0 * self.thesis_count / self.thesis_total
 
     @property
-    def thesis_in_interval(self) -> Optional[bool]:
+    def thesis_in_interval(self) -> bool | None:
         t = self.thesis_percent
         return None if t is None else bool(self.low - 5e-3 <= t <= self.high + 5e-3)
 
     @property
-    def thesis_z(self) -> Optional[float]:
+    def thesis_z(self) -> float | None:
         """z-score of our share against the thesis' (both with their sampling errors)."""
         t = self.thesis_percent
         if t is None or math.isnan(self.percent):
@@ -135,7 +136,7 @@ class StudyResult:
     table: pa.Table
     samples: int
     sizes: tuple[int, ...]
-    folder: Optional[str] = None
+    folder: str | None = None
 
     def column(self, name: str) -> np.ndarray:
         return np.asarray(self.table.column(name).to_numpy())
@@ -374,7 +375,7 @@ class StudyResult:
                 )
         return out
 
-    def write_report(self, folder: Optional[str] = None, plots: bool = True) -> list[str]:
+    def write_report(self, folder: str | None = None, plots: bool = True) -> list[str]:
         """tables.txt, tables.csv and (plots) table_5_5.png, table_5_6.png in `folder`
         (default the study folder); returns the paths written."""
         folder = folder or self.folder

@@ -13,9 +13,11 @@ import concurrent.futures
 import os
 import sys
 import time
-from typing import Any, Callable, Iterator, Optional, Sequence, TextIO
+from collections.abc import Iterator, Sequence
+from typing import Any, Callable, Optional, TextIO
 
-from ..dgp import FamilyStarts, family_starts as adapted_starts
+from ..dgp import FamilyStarts
+from ..dgp import family_starts as adapted_starts
 from ..engine import available_cores, shown
 from ..taut import METHODS
 from .derived import DEFAULT_SIZES, MAX_CABLES, solve_sample
@@ -35,18 +37,18 @@ def run_study(
     samples: int = 500,
     seed: int = 1,
     sizes: Sequence[int] = DEFAULT_SIZES,
-    sampler: Optional[Sampler] = None,
-    robots: Optional[Sequence[Any]] = None,
+    sampler: Sampler | None = None,
+    robots: Sequence[Any] | None = None,
     method: str = "parameter-then-general",
-    workers: Optional[int] = None,
-    scheduler: Optional[Any] = None,
-    progress: Optional[StudyProgress] = None,
+    workers: int | None = None,
+    scheduler: Any | None = None,
+    progress: StudyProgress | None = None,
     flush_samples: int = 16,
     flush_seconds: float = 60.0,
-    family_starts: "bool | FamilyStarts" = True,
+    family_starts: bool | FamilyStarts = True,
     resolve_incomplete: bool = False,
     resolve_unproven: bool = False,
-    starts_progress: Optional[Callable[[int, int], None]] = None,
+    starts_progress: Callable[[int, int], None] | None = None,
 ) -> StudyResult:
     """Solve samples 0..samples-1 not yet in `folder` and return the study's result.
 
@@ -137,8 +139,8 @@ def _run(
     sizes: tuple[int, ...],
     method: str,
     seed: int,
-    pool: "_LocalPool | _DaskPool",
-    progress: Optional[StudyProgress],
+    pool: _LocalPool | _DaskPool,
+    progress: StudyProgress | None,
     flush_samples: int,
     flush_seconds: float,
     starts: Any,
@@ -189,7 +191,7 @@ def _run(
 
 
 class _LocalPool:
-    def __init__(self, workers: Optional[int]):
+    def __init__(self, workers: int | None):
         self.workers = workers or os.cpu_count() or 1
         self.executor = concurrent.futures.ThreadPoolExecutor(self.workers, thread_name_prefix="dgpsolver-study")
         self.window = 2 * self.workers
@@ -256,7 +258,7 @@ class ProgressBar:
         self.every = every
         self.last = -float("inf")
 
-    def __call__(self, done: int, total: int, rate: float, left: Optional[float]) -> None:
+    def __call__(self, done: int, total: int, rate: float, left: float | None) -> None:
         now = time.monotonic()
         text = (
             f"{done}/{total} samples, {rate:.3g} samples/s, "
@@ -274,7 +276,7 @@ class ProgressBar:
 
 
 def _duration(seconds: float) -> str:
-    seconds = int(round(seconds))
+    seconds = round(seconds)
     if seconds < 60:
         return f"{seconds} s"
     if seconds < 3600:

@@ -20,8 +20,9 @@ from __future__ import annotations
 
 import hashlib
 import json
+from collections.abc import Mapping, Sequence
 from dataclasses import asdict, dataclass
-from typing import Any, Callable, Mapping, Optional, Sequence, Union
+from typing import Any, Callable, Union
 
 import numpy as np
 
@@ -91,7 +92,7 @@ def sample_rng(seed: int, index: int) -> np.random.Generator:
 class RobotSource:
     """Sample i of a study: drawn by a sampler, or the i-th robot of a list."""
 
-    def __init__(self, sampler: Optional[Sampler] = None, robots: Optional[Sequence[Robot]] = None, seed: int = 1):
+    def __init__(self, sampler: Sampler | None = None, robots: Sequence[Robot] | None = None, seed: int = 1):
         if sampler is not None and robots is not None:
             raise ValueError("invalid option: give a sampler or a list of robots, not both")
         self.robots = None if robots is None else list(robots)
@@ -103,7 +104,7 @@ class RobotSource:
         self.seed = int(seed)
 
     @property
-    def available(self) -> Optional[int]:
+    def available(self) -> int | None:
         """Number of robots a list offers (None: a sampler draws as many as wanted)."""
         return None if self.robots is None else len(self.robots)
 
@@ -117,7 +118,7 @@ class RobotSource:
             raise ValueError(f"the sampler returned a {type(robot).__name__} for sample {index}, not a dgpsolver.Robot")
         return robot
 
-    def centre(self) -> Optional[Robot]:
+    def centre(self) -> Robot | None:
         """The robot the study's start systems are adapted to: the sampler's centre() when it
         has one, else the first robot of a list; None for a sampler without a centre."""
         if self.robots is not None:
@@ -139,7 +140,7 @@ class RobotSource:
 
 
 def in_hexagon_support(
-    robot: Robot, sampler: HexagonSampler = HexagonSampler(), vertices: Optional[Sequence[int]] = None
+    robot: Robot, sampler: HexagonSampler = HexagonSampler(), vertices: Sequence[int] | None = None
 ) -> bool:
     """Whether the robot could have been drawn by the sampler, its cable i sitting at hexagon
     vertex vertices[i] (default 0, 1, 2, ...): each anchor in its cube, lengths in range."""

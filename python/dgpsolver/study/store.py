@@ -15,7 +15,8 @@ from __future__ import annotations
 import json
 import os
 import uuid
-from typing import Any, Mapping, Optional
+from collections.abc import Mapping
+from typing import Any
 
 import numpy as np
 import pyarrow as pa
@@ -75,7 +76,7 @@ class StudyFolder:
             done.update(pq.read_table(f, columns=["sample"]).column("sample").to_pylist())
         return done
 
-    def forget_incomplete(self, samples: Optional[int] = None, unproven: bool = False) -> list[int]:
+    def forget_incomplete(self, samples: int | None = None, unproven: bool = False) -> list[int]:
         """Remove the rows of every sample (below `samples`) that has a derived robot with an
         incomplete group (with unproven=True: a group not proven complete, or rows written
         before certificates), so that the next run solves those samples again (for instance
@@ -107,7 +108,7 @@ class StudyFolder:
         name = os.path.join(self.parts, f"part-{first:09d}-{uuid.uuid4().hex[:8]}.parquet")
         _write_table_atomic(table, name)
 
-    def table(self, samples: Optional[int] = None) -> pa.Table:
+    def table(self, samples: int | None = None) -> pa.Table:
         """Every stored row (of samples 0..samples-1), sorted by sample then derived robot."""
         files = self.part_files()
         table = pa.concat_tables([pq.read_table(f, schema=SCHEMA) for f in files]) if files else SCHEMA.empty_table()

@@ -31,7 +31,7 @@ def _parse_group(text: str, cables: int) -> list[int]:
     return group
 
 
-def add_taut_command(sub: "argparse._SubParsersAction[Any]") -> None:
+def add_taut_command(sub: argparse._SubParsersAction[Any]) -> None:
     p = sub.add_parser(
         "taut",
         help="equilibria with a given group of taut cables",

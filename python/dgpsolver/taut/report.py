@@ -5,7 +5,8 @@
 from __future__ import annotations
 
 import math
-from typing import Any, Optional, Sequence
+from collections.abc import Sequence
+from typing import Any
 
 import numpy as np
 
@@ -13,7 +14,7 @@ from ..robot import column_format
 from .solver import SolutionSet, TautResult
 
 
-def _finite_or_none(x: float) -> Optional[float]:
+def _finite_or_none(x: float) -> float | None:
     # JSON has no inf or nan.
     return float(x) if math.isfinite(x) else None
 

@@ -3,8 +3,9 @@ solve_taut, and its result as parallel arrays (SolutionSet, TautResult)."""
 
 from __future__ import annotations
 
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
-from typing import Any, Callable, Mapping, Optional, Sequence
+from typing import Any, Callable
 
 import numpy as np
 
@@ -73,7 +74,7 @@ class SolutionSet:
     tension_radius: np.ndarray
 
     @classmethod
-    def _from_core(cls, d: Mapping[str, Any], length: float = 1.0, force: float = 1.0) -> "SolutionSet":
+    def _from_core(cls, d: Mapping[str, Any], length: float = 1.0, force: float = 1.0) -> SolutionSet:
         """From the engine's arrays of a dimensionless robot, scaled back by its units (an
         engine without certificates: nothing certified)."""
         k = len(d["position"])
@@ -96,11 +97,11 @@ class SolutionSet:
     def _rows(self, mask: np.ndarray) -> dict[str, np.ndarray]:
         return {k: getattr(self, k)[mask] for k in _FIELDS}
 
-    def select(self, mask: "np.ndarray | Sequence[bool]") -> "SolutionSet":
+    def select(self, mask: np.ndarray | Sequence[bool]) -> SolutionSet:
         """The solutions where `mask` (a (k,) bool array, or indices) holds, every array kept."""
         return SolutionSet(**self._rows(np.asarray(mask)))
 
-    def real(self) -> "SolutionSet":
+    def real(self) -> SolutionSet:
         """The real solutions, with float64 position, quaternion, rotation and tensions."""
         rows = self._rows(np.asarray(self.is_real, dtype=bool))
         for k in ("position", "quaternion", "rotation", "tensions"):
@@ -149,7 +150,7 @@ class TautResult:
     verdict: str = ""
 
     @classmethod
-    def _from_core(cls, d: Mapping[str, Any], length: float = 1.0, force: float = 1.0) -> "TautResult":
+    def _from_core(cls, d: Mapping[str, Any], length: float = 1.0, force: float = 1.0) -> TautResult:
         verdict = d.get("verdict") or (
             "complete, not proven (no certificates)" if d["complete"] else f"INCOMPLETE ({d['found']}/{d['expected']})"
         )
@@ -198,12 +199,12 @@ class TautResult:
 
 def solve_taut(
     robot: Robot,
-    group: Optional[Sequence[int]] = None,
+    group: Sequence[int] | None = None,
     method: str = "parameter-then-general",
-    threads: Optional[int] = None,
+    threads: int | None = None,
     seed: int = 1,
     starts: Any = None,
-    progress: Optional[Callable[[int, int], None]] = None,
+    progress: Callable[[int, int], None] | None = None,
 ) -> TautResult:
     """Every equilibrium of `robot` with exactly the cables of `group` (0-based, default all) taut.
 
