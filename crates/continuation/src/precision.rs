@@ -20,6 +20,7 @@
 //! paths that failed twice.
 
 use crate::numbers::double_double::{solve_dd, ComplexDD};
+use crate::progress::interrupted;
 use nalgebra::SVector;
 use num_complex::Complex64 as C;
 
@@ -203,7 +204,7 @@ pub fn track_extended<H: ExtendedSystem<N>, const N: usize>(
     while here.t < 1.0 {
         loop {
             steps += 1;
-            if steps > max_steps {
+            if steps > max_steps || interrupted() {
                 return None;
             }
             let t_next = if step >= 1.0 - here.t { 1.0 } else { here.t + step };

@@ -9,6 +9,7 @@
 //! works on fixed-size nalgebra vectors, so the small dense systems (N <= 14) stay on the stack.
 
 use crate::linalg::{self, Layout, Lu};
+use crate::progress::interrupted;
 use nalgebra::{SMatrix, SVector};
 use num_complex::Complex64 as C;
 
@@ -119,6 +120,8 @@ pub enum PathStatus {
     StepSizeTooSmall,
     TooManySteps,
     Diverged,
+    /// Stopped by a cancel of its solve (`progress::interrupted`).
+    Interrupted,
     SingularJacobian,
 }
 
@@ -279,6 +282,17 @@ fn track_with<H: Homotopy<N>, S, const N: usize>(
     let mut step = first_step(&prepared);
 
     while t < 1.0 {
+        if interrupted() {
+            return finish(
+                z,
+                t,
+                PathStatus::Interrupted,
+                accepted,
+                rejected,
+                ever_extended,
+                healthy,
+            );
+        }
         if accepted + rejected >= opts.max_steps {
             return finish(
                 z,
