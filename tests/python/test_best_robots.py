@@ -3,14 +3,13 @@ claimed count of real solutions is confirmed by a full solve, by parameter homot
 the general (from scratch) solve."""
 
 import re
-from pathlib import Path
 
 import numpy as np
 import pytest
+from conftest import EXAMPLES
 from dgpsolver import read_config, solve_taut
 
 SINGULAR = 1e14  # condition number (dimensionless frame) beyond which realness is undecidable
-EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
 
 
 @pytest.mark.parametrize("path", sorted(EXAMPLES.glob("best_*_cables.txt")), ids=lambda p: p.stem)

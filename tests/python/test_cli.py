@@ -3,19 +3,13 @@
 from __future__ import annotations
 
 import json
-import subprocess
-import sys
 from importlib import metadata
 
 import pytest
-from conftest import EXAMPLES, ROOT
+from conftest import EXAMPLES, run_program
 from dgpsolver.cli import main
 
 TABLE_5_2 = str(EXAMPLES / "table_5_2.json")
-
-
-def run(*args: str) -> subprocess.CompletedProcess:
-    return subprocess.run([sys.executable, "-m", "dgpsolver", *args], capture_output=True, text=True, cwd=ROOT)
 
 
 def test_console_script_declared():
@@ -25,7 +19,7 @@ def test_console_script_declared():
 
 
 def test_taut_json_output():
-    proc = run("taut", "examples/table_5_2.json", "--json")
+    proc = run_program("taut", "examples/table_5_2.json", "--json")
     assert proc.returncode == 0, proc.stderr
     doc = json.loads(proc.stdout)
     (group,) = doc["groups"]
@@ -99,7 +93,7 @@ def test_malformed_file_exits_2(tmp_path, capsys, doc, expected):
 
 def test_malformed_file_subprocess(tmp_path):
     path = write(tmp_path, json.dumps(robot_doc(b=None)))
-    proc = run("taut", path)
+    proc = run_program("taut", path)
     assert proc.returncode == 2
     assert proc.stdout == ""
     assert proc.stderr == f"dgpsolver: error: {path}: missing key 'b'\n"

@@ -22,7 +22,6 @@ import json
 import os
 import random
 import re
-import shlex
 import signal
 import subprocess
 import sys
@@ -33,7 +32,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from conftest import EXAMPLES, ROOT
+from conftest import BAR, BAR_HEADER, EXAMPLES, bar_samples, program, run_shell, started
 from dgpsolver import read_config, read_igp
 from dgpsolver.robot import MAX_MAGNITUDE, MIN_MAGNITUDE
 from hypothesis import HealthCheck, given, settings
@@ -358,16 +357,8 @@ def test_a_scaled_robot_through_the_command_passes_the_independent_check(tmp_pat
 
 # ---- trajectory files -------------------------------------------------------------------------
 
-BAR = """Coordinates Points A: -1, 0, 0; 1, 0, 0
-Coordinates Points B: -0.2, 0, -0.3; 0.2, 0, -0.3
-Coordinates Point G: 0, 0, 0
-Load: 0, 0, 10
-Cable Lengths: 1.2, 1.2
-CONFIG
-END
-"""
 # cable 1 lengthens until it goes slack: a slack event, then the bar hangs from cable 2
-TRAJECTORY = "# t, lengths\nt,rho_1,rho_2\n" + "".join(f"{k / 4},{1.2 + 0.225 * k},1.2\n" for k in range(9))
+TRAJECTORY = "# t, lengths\n" + BAR_HEADER + bar_samples([k / 4 for k in range(9)])
 
 
 @SETTINGS
@@ -390,7 +381,7 @@ def run_track(index: int, text: str, folder: Path) -> str | None:
     (work / "traj.csv").write_text(text, encoding="utf-8", errors="surrogatepass")
     try:
         proc = subprocess.run(
-            [sys.executable, "-m", "dgpsolver", "track", "bar.txt", "traj.csv", "-o", "out", "--quiet"],
+            program("track", "bar.txt", "traj.csv", "-o", "out", "--quiet"),
             capture_output=True,
             text=True,
             timeout=TRACK_SECONDS,
@@ -456,18 +447,6 @@ def commands(folder: Path) -> dict[str, list[str]]:
     }
 
 
-ENV = {"PYTHONPATH": str(ROOT / "python"), "PATH": "/usr/bin:/bin"}
-
-
-def handles_sigterm(pid: int) -> bool:
-    try:
-        status = Path(f"/proc/{pid}/status").read_text()
-    except OSError:
-        return False
-    caught = next((int(line.split()[1], 16) for line in status.splitlines() if line.startswith("SigCgt:")), 0)
-    return bool(caught >> (signal.SIGTERM - 1) & 1)
-
-
 @pytest.mark.skipif(not Path("/proc/self/status").exists(), reason="reads /proc")
 def test_a_signal_at_a_random_moment_of_any_subcommand(tmp_path):
     rnd = random.Random(20261220)
@@ -477,17 +456,7 @@ def test_a_signal_at_a_random_moment_of_any_subcommand(tmp_path):
         work.mkdir()
         name, signum = names[index % len(names)], rnd.choice([signal.SIGINT, signal.SIGTERM])
         delay = rnd.choice([0.0, 0.0, rnd.uniform(0, 0.5), rnd.uniform(0.5, 2.0)])  # 0: during the imports
-        proc = subprocess.Popen(
-            [sys.executable, "-m", "dgpsolver", *commands(work)[name]],
-            cwd=work,
-            stdout=subprocess.PIPE,
-            stderr=subprocess.PIPE,
-            text=True,
-            env=ENV,
-        )
-        started = time.monotonic()
-        while not handles_sigterm(proc.pid) and proc.poll() is None and time.monotonic() - started < 30:
-            pass
+        proc = started(program(*commands(work)[name]), work)
         time.sleep(delay)
         sent = proc.poll() is None
         if sent:
@@ -506,10 +475,7 @@ def test_a_signal_at_a_random_moment_of_any_subcommand(tmp_path):
 @pytest.mark.parametrize("stream", ["<&-", ">&-", "2>&-"])
 def test_every_subcommand_with_a_closed_standard_stream(tmp_path, stream):
     for name, args in commands(tmp_path).items():
-        command = " ".join(shlex.quote(a) for a in [sys.executable, "-m", "dgpsolver", *args])
-        proc = subprocess.run(
-            ["sh", "-c", f"exec {command} {stream}"], capture_output=True, text=True, cwd=tmp_path, env=ENV, timeout=300
-        )
+        proc = run_shell(args, stream, tmp_path)
         where = f"{name} {stream}: exit {proc.returncode}\nstdout: {proc.stdout[-1000:]}\nstderr: {proc.stderr[-1000:]}"
         assert "Traceback" not in proc.stdout + proc.stderr and "Exception ignored" not in proc.stderr, where
         if stream == ">&-":

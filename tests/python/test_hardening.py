@@ -11,20 +11,12 @@ import threading
 
 import numpy as np
 import pytest
-from conftest import EXAMPLES, ROOT, solve_once
+from conftest import EXAMPLES, ROOT, one_line_error, program, solve_once
 from dgpsolver import IgpProblem, Robot, read_config, read_igp, solve, solve_igp, solve_taut
 from dgpsolver.cli import main
 from dgpsolver.engine import available_cores
 
 TABLE_5_2 = (EXAMPLES / "table_5_2.json").read_text()
-
-
-def one_line_error(capsys, *fragments: str) -> str:
-    out, err = capsys.readouterr()
-    assert out == "" and err.count("\n") == 1 and err.startswith("dgpsolver: error: "), err
-    for fragment in fragments:
-        assert fragment in err, err
-    return err
 
 
 def write(tmp_path, name: str, text: str) -> str:
@@ -311,7 +303,7 @@ def test_a_fifo_with_a_writer_is_read(tmp_path):
 @pytest.mark.parametrize("name", ["table_5_2.txt", "table_5_2.json"])
 def test_standard_input_in_any_form(name):
     proc = subprocess.run(
-        [sys.executable, "-m", "dgpsolver", "solve", "-", "--quiet"],
+        program("solve", "-", "--quiet"),
         cwd=ROOT,
         capture_output=True,
         text=True,
@@ -324,12 +316,10 @@ def test_standard_input_in_any_form(name):
 def test_standard_input_toml_and_igp():
     robot = json.loads(TABLE_5_2)
     toml = "".join(f"{k} = {json.dumps(v)}\n" for k, v in robot.items())
-    proc = subprocess.run(
-        [sys.executable, "-m", "dgpsolver", "taut", "-"], cwd=ROOT, capture_output=True, text=True, input=toml
-    )
+    proc = subprocess.run(program("taut", "-"), cwd=ROOT, capture_output=True, text=True, input=toml)
     assert proc.returncode == 0 and "solutions with every tension nonzero: 24 found" in proc.stdout, proc.stderr
     proc = subprocess.run(
-        [sys.executable, "-m", "dgpsolver", "igp", "-"],
+        program("igp", "-"),
         cwd=ROOT,
         capture_output=True,
         text=True,

@@ -12,18 +12,21 @@ import subprocess
 import sys
 
 import pytest
-from conftest import EXAMPLES, ROOT, solve_once
+from conftest import (
+    BAR_HEADER,
+    ENV,
+    EXAMPLES,
+    bar_robot,
+    bar_samples,
+    one_line_error,
+    program,
+    run_shell,
+    solve_once,
+    write_bar,
+)
 from dgpsolver.cli import main
 
 TABLE_5_2 = str(EXAMPLES / "table_5_2.txt")
-
-
-def one_line_error(capsys, *fragments: str) -> str:
-    out, err = capsys.readouterr()
-    assert out == "" and err.count("\n") == 1 and err.startswith("dgpsolver: error: "), err
-    for fragment in fragments:
-        assert fragment in err, err
-    return err
 
 
 @pytest.fixture
@@ -87,18 +90,6 @@ def test_a_name_that_is_not_utf8_is_refused_before_solving(tmp_path, capsys, no_
 
 
 # ---- closed and full standard streams ---------------------------------------------------
-
-ENV = {"PYTHONPATH": str(ROOT / "python"), "PATH": "/usr/bin:/bin"}
-
-
-def run_shell(args: list[str], redirect: str, cwd) -> subprocess.CompletedProcess:
-    """`dgpsolver ARGS REDIRECT` through sh's exec, so that `>&-` starts the program with the
-    stream really closed (not open on /dev/null)."""
-    command = " ".join(shlex.quote(a) for a in [sys.executable, "-m", "dgpsolver", *args])
-    return subprocess.run(
-        ["sh", "-c", f"exec {command} {redirect}"], capture_output=True, text=True, cwd=cwd, env=ENV, timeout=300
-    )
-
 
 CLOSED_STDOUT = (
     "dgpsolver: error: standard output is closed: the results could not be printed (the files the"
@@ -200,7 +191,7 @@ def test_an_input_file_whose_name_is_not_utf8_is_solved_and_named_in_text(tmp_pa
     name = os.fsdecode(b"robot\xff.txt")
     (tmp_path / name).write_text((EXAMPLES / "table_5_2.txt").read_text())
     proc = subprocess.run(
-        [sys.executable, "-m", "dgpsolver", "solve", name, "-o", "out", "--quiet"],
+        program("solve", name, "-o", "out", "--quiet"),
         cwd=tmp_path,
         capture_output=True,
         text=True,
@@ -210,7 +201,7 @@ def test_an_input_file_whose_name_is_not_utf8_is_solved_and_named_in_text(tmp_pa
     assert (proc.returncode, proc.stderr) == (0, "")
     assert "DGP-Solver results for robot\\xff.txt" in (tmp_path / "out" / "Summary").read_text()
     proc = subprocess.run(
-        [sys.executable, "-m", "dgpsolver", "solve", os.fsdecode(b"missing\xff.txt")],
+        program("solve", os.fsdecode(b"missing\xff.txt")),
         cwd=tmp_path,
         capture_output=True,
         text=True,
@@ -232,29 +223,19 @@ def test_a_study_folder_whose_name_is_not_utf8_is_refused_before_solving(tmp_pat
 
 # ---- trajectory files ---------------------------------------------------------------------
 
-BAR = """Coordinates Points A: -1, 0, 0; 1, 0, 0
-Coordinates Points B: -0.2, 0, -0.3; 0.2, 0, -0.3
-Coordinates Point G: 0, 0, 0
-Load: 0, 0, 10
-Cable Lengths: 1.2, 1.2
-CONFIG
-END
-"""
-SAMPLES = "".join(f"{t},{1.2 + 0.1 * t},1.2\n" for t in range(5))
+SAMPLES = bar_samples(range(5), rate=0.1)
 
 
 @pytest.fixture
 def bar(tmp_path) -> str:
-    path = tmp_path / "bar.txt"
-    path.write_text(BAR)
-    return str(path)
+    return str(write_bar(tmp_path))
 
 
 def test_a_byte_order_mark_before_the_header_is_read(tmp_path, bar, capsys):
     from dgpsolver.motion import read_trajectory
 
     plain, marked = tmp_path / "plain.csv", tmp_path / "marked.csv"
-    plain.write_text("t,rho_1,rho_2\n" + SAMPLES)
+    plain.write_text(BAR_HEADER + SAMPLES)
     marked.write_bytes(b"\xef\xbb\xbf" + plain.read_bytes())  # what a spreadsheet writes
     a, b = read_trajectory(plain, 2), read_trajectory(marked, 2)
     assert a.t.tolist() == b.t.tolist() and a.lengths.tolist() == b.lengths.tolist()
@@ -285,7 +266,7 @@ def test_a_fifo_trajectory_with_no_writer_does_not_hang(tmp_path, bar, capsys, m
 def test_a_fifo_trajectory_with_a_writer_is_read(tmp_path, bar, capsys):
     fifo = tmp_path / "traj.csv"
     os.mkfifo(fifo)
-    text = "t,rho_1,rho_2\n" + SAMPLES
+    text = BAR_HEADER + SAMPLES
     writer = subprocess.Popen([sys.executable, "-c", f"open({str(fifo)!r}, 'w').write({text!r})"])
     try:
         assert main(["track", bar, str(fifo), "--quiet"]) == 0
@@ -305,13 +286,9 @@ def test_a_length_beyond_1e300_in_a_trajectory_is_refused(tmp_path, bar, capsys,
 
 def test_a_length_beyond_1e300_given_as_arrays_is_refused():
     import dgpsolver
-    from dgpsolver import Robot
 
-    robot = Robot(
-        a=[[-1, 0, 0], [1, 0, 0]], b=[[-0.2, 0, -0.3], [0.2, 0, -0.3]], g=[0, 0, 0], load=[0, 0, 10], lengths=[1.2, 1.2]
-    )
     with pytest.raises(ValueError, match=r"^<trajectory>: sample 2: rho_2 \(column 3\) is 1e\+308, larger than"):
-        dgpsolver.track(robot, ([0, 1], [[1.2, 1.2], [1.2, 1e308]]))
+        dgpsolver.track(bar_robot(), ([0, 1], [[1.2, 1.2], [1.2, 1e308]]))
 
 
 def test_a_trajectory_without_line_ends_is_refused_not_read_whole(tmp_path, bar, capsys):

@@ -3,17 +3,15 @@ returned equilibria (lengths and force/moment balance recomputed with numpy), fi
 
 import json
 import math
-from pathlib import Path
 
 import numpy as np
 import pytest
+from conftest import EXAMPLES, THESIS_TABLES
 from dgpsolver import igp_problem, read_igp, solve_igp
 from dgpsolver.cli import main
 from dgpsolver.igp import rotation_from_quaternion, rotation_from_rodrigues
 
-ROOT = Path(__file__).resolve().parents[2]
-EXAMPLES = ROOT / "examples"
-TABLES = json.loads((ROOT / "tests" / "data" / "thesis-tables.json").read_text())
+TABLES = json.loads(THESIS_TABLES.read_text())
 
 
 def check_equilibrium(problem, s):

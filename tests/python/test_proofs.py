@@ -6,9 +6,7 @@ from __future__ import annotations
 
 import csv
 import dataclasses
-import io
 import json
-from contextlib import redirect_stderr, redirect_stdout
 from pathlib import Path
 from unittest import mock
 
@@ -16,9 +14,8 @@ import dgpsolver
 import numpy as np
 import pyarrow.parquet as pq
 import pytest
-from conftest import EXAMPLES, solve_once
+from conftest import EXAMPLES, run_cli, solve_once
 from dgpsolver import DgpResult, read_config, solve_taut
-from dgpsolver.cli import main
 from dgpsolver.io.output import parse_solution_line
 from dgpsolver.study import StudyFolder, load_study, run_study
 from dgpsolver.study.derived import PROOF_COLUMNS
@@ -26,13 +23,6 @@ from dgpsolver.study.derived import PROOF_COLUMNS
 TABLE_5_3 = EXAMPLES / "table_5_3.txt"
 NEW_GROUP_KEYS = ("proven_complete", "verdict")
 NEW_CONFIGURATION_KEYS = ("certified", "real_certified", "box_radius")
-
-
-def run_cli(*args: str) -> tuple[int, str, str]:
-    out, err = io.StringIO(), io.StringIO()
-    with redirect_stdout(out), redirect_stderr(err):
-        code = main(list(args))
-    return code, out.getvalue(), err.getvalue()
 
 
 def table_5_3():
@@ -309,20 +299,12 @@ def not_proven_sample(robot, name):
     return not_proven(dgpsolver.solve(robot.dimensionless(), sizes=[2, 3]), name)
 
 
+# `dgpsolver study FOLDER` options: SMALL's study (three samples), proofs required
+SMALL_STUDY = ("--samples", "3", "--seed", "5", "--sizes", "2", "--quiet", "--no-plots", "--require-proof")
+
+
 def test_cli_study_require_proof(tmp_path):
-    code, out, err = run_cli(
-        "study",
-        str(tmp_path / "s"),
-        "--samples",
-        "3",
-        "--seed",
-        "5",
-        "--sizes",
-        "2",
-        "--quiet",
-        "--no-plots",
-        "--require-proof",
-    )
+    code, out, err = run_cli("study", str(tmp_path / "s"), *SMALL_STUDY)
     assert (code, err) == (0, "")
     assert "Proof of completeness" in out and "45 with every group proven complete" in out
     with open(tmp_path / "s" / "tables.csv", encoding="utf-8") as f:
@@ -347,19 +329,7 @@ def test_study_folder_written_before_certificates_resumes(tmp_path, reference):
     assert old.proof_table()[2]["unknown"] == 30 and old.proof_table()[2]["proven complete"] == 0
     assert "30 unknown (rows written before certificates)" in old.text()
     # resumed: the new sample gets the columns, the old rows stay unknown
-    code, _out, err = run_cli(
-        "study",
-        str(folder),
-        "--samples",
-        "3",
-        "--seed",
-        "5",
-        "--sizes",
-        "2",
-        "--quiet",
-        "--no-plots",
-        "--require-proof",
-    )
+    code, _out, err = run_cli("study", str(folder), *SMALL_STUDY)
     assert code == 3
     assert err == (
         "dgpsolver: --require-proof: 2 of 3 sample(s) have a group not proven complete"
@@ -369,19 +339,6 @@ def test_study_folder_written_before_certificates_resumes(tmp_path, reference):
     assert resumed.not_proven_samples() == [0, 1]
     assert resumed.table.drop(PROOF_COLUMNS).equals(reference.table.drop(PROOF_COLUMNS))
     # --resolve-unproven solves the old samples again: then every group is proven
-    code, _out, err = run_cli(
-        "study",
-        str(folder),
-        "--samples",
-        "3",
-        "--seed",
-        "5",
-        "--sizes",
-        "2",
-        "--quiet",
-        "--no-plots",
-        "--require-proof",
-        "--resolve-unproven",
-    )
+    code, _out, err = run_cli("study", str(folder), *SMALL_STUDY, "--resolve-unproven")
     assert (code, err) == (0, "")
     assert load_study(str(folder)).table.equals(reference.table)

@@ -13,31 +13,9 @@ from pathlib import Path
 from typing import Callable
 
 import pytest
-from conftest import EXAMPLES, ROOT
+from conftest import ENV, EXAMPLES, far_g_robot, program, started
 
 SIGNALS = [(signal.SIGINT, "interrupted"), (signal.SIGTERM, "terminated")]
-
-
-def slow_robot(folder: Path) -> Path:
-    """The Table 5.2 robot with G far out: its 2-cable group takes minutes."""
-    path = folder / "far_g.txt"
-    path.write_text(
-        (EXAMPLES / "table_5_2.txt")
-        .read_text()
-        .replace("Coordinates Point G: 0, 0, 0", "Coordinates Point G: 0, 0, 1e8")
-    )
-    return path
-
-
-def handles_sigterm(pid: int) -> bool:
-    """Whether the process has installed its SIGTERM handler (the program's first step, before
-    its imports)."""
-    try:
-        status = Path(f"/proc/{pid}/status").read_text()
-    except OSError:
-        return False
-    caught = next((int(line.split()[1], 16) for line in status.splitlines() if line.startswith("SigCgt:")), 0)
-    return bool(caught >> (signal.SIGTERM - 1) & 1)
 
 
 def signalled(
@@ -46,21 +24,12 @@ def signalled(
     """Run `dgpsolver ARGS`, send `signum` `after` seconds after the command has started (or,
     with `ready`, as soon as ready() holds); (exit code, stderr, seconds from the signal to
     the end)."""
-    proc = subprocess.Popen(
-        [sys.executable, "-m", "dgpsolver", *args],
-        cwd=cwd,
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
-        text=True,
-        env={"PYTHONPATH": str(ROOT / "python"), "PATH": "/usr/bin:/bin"},
-    )
-    started = time.monotonic()
-    while not handles_sigterm(proc.pid) and proc.poll() is None and time.monotonic() - started < 30:
-        time.sleep(0.02)
+    proc = started(program(*args), cwd, pause=0.02)
+    begun = time.monotonic()
     if ready is None:
         time.sleep(after)
     else:
-        while not ready() and proc.poll() is None and time.monotonic() - started < 60:
+        while not ready() and proc.poll() is None and time.monotonic() - begun < 60:
             time.sleep(0.01)
     assert proc.poll() is None, f"ended before the signal: {proc.communicate()}"
     sent = time.monotonic()
@@ -79,7 +48,7 @@ def leftovers(folder: Path) -> list[str]:
 
 @pytest.mark.parametrize("signum,word", SIGNALS)
 def test_solve_stops_at_once_inside_a_long_group(tmp_path, signum, word):
-    robot = slow_robot(tmp_path)
+    robot = far_g_robot(tmp_path)
     code, err, seconds = signalled(["solve", str(robot), "-o", str(tmp_path / "out"), "--quiet"], signum, tmp_path)
     assert (code, err) == (128 + signum, f"dgpsolver: {word}\n")
     assert seconds < 5
@@ -109,17 +78,14 @@ def test_igp(tmp_path, signum, word):
     assert (code, err) == (128 + signum, f"dgpsolver: {word}\n") and seconds < 5
 
 
+# a search that runs for minutes
+LONG_SEARCH = ["search", "--cables", "3", "--budget", "100000", "--patience", "0", "--quiet"]
+
+
 @pytest.mark.parametrize("signum,word", SIGNALS)
 def test_search(tmp_path, signum, word):
     args = [
-        "search",
-        "--cables",
-        "3",
-        "--budget",
-        "100000",
-        "--patience",
-        "0",
-        "--quiet",
+        *LONG_SEARCH,
         "--checkpoint",
         str(tmp_path / "ck"),
         "-o",
@@ -133,14 +99,7 @@ def test_search(tmp_path, signum, word):
 @pytest.mark.parametrize("signum,word", SIGNALS)
 def test_search_on_several_processes(tmp_path, signum, word):
     args = [
-        "search",
-        "--cables",
-        "3",
-        "--budget",
-        "100000",
-        "--patience",
-        "0",
-        "--quiet",
+        *LONG_SEARCH,
         "--starts",
         "2",
         "--workers",
@@ -200,17 +159,7 @@ def test_a_signal_during_the_imports_gives_the_usual_line(tmp_path, signum, word
     script.write_text(CONSOLE_SCRIPT)
     command = ["-m", "dgpsolver"] if how == "-m" else [str(script)]
     out_dir = tmp_path / "out"
-    proc = subprocess.Popen(
-        [sys.executable, *command, "solve", str(EXAMPLES / "table_5_2.txt"), "-o", str(out_dir)],
-        cwd=tmp_path,
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
-        text=True,
-        env={"PYTHONPATH": str(ROOT / "python"), "PATH": "/usr/bin:/bin"},
-    )
-    started = time.monotonic()
-    while not handles_sigterm(proc.pid) and proc.poll() is None and time.monotonic() - started < 30:
-        pass
+    proc = started([sys.executable, *command, "solve", str(EXAMPLES / "table_5_2.txt"), "-o", str(out_dir)], tmp_path)
     importing = LAST_IMPORT not in mapped(proc.pid)
     for _ in range(3):
         if proc.poll() is None:
@@ -233,7 +182,7 @@ def test_the_handlers_of_the_start_are_the_programs_only():
         capture_output=True,
         text=True,
         check=True,
-        env={"PYTHONPATH": str(ROOT / "python"), "PATH": "/usr/bin:/bin"},
+        env=ENV,
     ).stdout
     assert out == "True True\n"
 
@@ -320,6 +269,6 @@ def test_the_engine_has_looked_at_numpy_once_the_package_is_imported():
         capture_output=True,
         text=True,
         check=True,
-        env={"PYTHONPATH": str(ROOT / "python"), "PATH": "/usr/bin:/bin"},
+        env=ENV,
     ).stdout
     assert out == "[]\n"

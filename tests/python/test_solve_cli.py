@@ -6,14 +6,12 @@ from __future__ import annotations
 import io
 import json
 import os
-import subprocess
-import sys
 from pathlib import Path
 from unittest import mock
 
 import numpy as np
 import pytest
-from conftest import EXAMPLES, ROOT, solve_once
+from conftest import EXAMPLES, run_program, solve_once
 from dgpsolver import DgpResult, read_config
 from dgpsolver.cli import main
 from dgpsolver.dgp.cli import _ProgressBar
@@ -169,14 +167,10 @@ def test_table_on_stdout(cli_run, thesis, name):
     assert "INCOMPLETE" not in out
 
 
-def run(*args: str) -> subprocess.CompletedProcess:
-    return subprocess.run([sys.executable, "-m", "dgpsolver", *args], capture_output=True, text=True, cwd=ROOT)
-
-
 def test_end_to_end_with_plots(tmp_path):
     # A real run in a fresh process, nothing shared: table 5.2, with plots and JSON output.
     folder = tmp_path / "out"
-    proc = run("solve", "examples/table_5_2.txt", "-o", str(folder), "--plot", "--json", "--threads", "2")
+    proc = run_program("solve", "examples/table_5_2.txt", "-o", str(folder), "--plot", "--json", "--threads", "2")
     assert proc.returncode == 0, proc.stderr
     assert proc.stderr == ""  # no tty and a short run: no progress lines
     doc = json.loads(proc.stdout)

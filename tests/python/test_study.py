@@ -10,16 +10,14 @@ import itertools
 import json
 import os
 import signal
-from contextlib import redirect_stderr, redirect_stdout
 from pathlib import Path
 
 import numpy as np
 import pyarrow as pa
 import pyarrow.parquet as pq
 import pytest
-from conftest import solve_once, thesis_robot
+from conftest import run_cli, solve_once, thesis_robot
 from dgpsolver import Robot
-from dgpsolver.cli import main
 from dgpsolver.study import (
     HexagonSampler,
     StudyFolder,
@@ -312,13 +310,6 @@ def test_thesis_table_5_6_five_cable_denominator():
 
 
 # ---- command line -----------------------------------------------------------------------
-
-
-def run_cli(*args):
-    out, err = io.StringIO(), io.StringIO()
-    with redirect_stdout(out), redirect_stderr(err):
-        code = main(list(args))
-    return code, out.getvalue(), err.getvalue()
 
 
 def test_cli_study_writes_rows_and_tables(tmp_path, reference):

@@ -8,34 +8,21 @@ from __future__ import annotations
 import json
 import re
 import subprocess
-import sys
 import threading
 import time
 
 import pytest
-from conftest import EXAMPLES, ROOT
+from conftest import EXAMPLES, ROOT, far_g_robot, program
 from dgpsolver import DgpResult, _core, read_config, solve
 from dgpsolver.cli import main
 from dgpsolver.engine import DeadlineReached, abandoned, call
 
 
-def far_g(folder):
-    """Table 5.2's robot with G 1e8 times the robot's size away: its group of two cables takes
-    minutes."""
-    path = folder / "far_g.txt"
-    path.write_text(
-        (EXAMPLES / "table_5_2.txt")
-        .read_text()
-        .replace("Coordinates Point G: 0, 0, 0", "Coordinates Point G: 0, 0, 1e8")
-    )
-    return path
-
-
 def test_a_long_group_is_stopped_at_the_time_limit(tmp_path):
-    robot = far_g(tmp_path)
+    robot = far_g_robot(tmp_path)
     started = time.monotonic()
     proc = subprocess.run(
-        [sys.executable, "-m", "dgpsolver", "solve", str(robot), "-o", str(tmp_path / "out"), "--time-limit", "2"],
+        program("solve", str(robot), "-o", str(tmp_path / "out"), "--time-limit", "2"),
         capture_output=True,
         text=True,
         cwd=ROOT,
@@ -55,7 +42,7 @@ def test_a_long_group_is_stopped_at_the_time_limit(tmp_path):
 
 
 def test_the_group_running_at_the_limit_is_cancelled_and_shows_its_paths(tmp_path):
-    robot = read_config(far_g(tmp_path)).robot
+    robot = read_config(far_g_robot(tmp_path)).robot
     seen = []
     started = time.monotonic()
     result = solve(robot, time_limit=2.5, threads=1, progress=lambda done, total, current: seen.append(current))
@@ -75,7 +62,7 @@ def test_the_group_running_at_the_limit_is_cancelled_and_shows_its_paths(tmp_pat
 
 def test_a_limit_in_another_thread_cancels_the_group(tmp_path):
     # outside the main thread the deadline cancels the engine through its handle
-    robot = read_config(far_g(tmp_path)).robot
+    robot = read_config(far_g_robot(tmp_path)).robot
     out = {}
     worker = threading.Thread(target=lambda: out.setdefault("result", solve(robot, time_limit=1.5, threads=1)))
     started = time.monotonic()

@@ -11,17 +11,10 @@ import os
 import dgpsolver
 import numpy as np
 import pytest
-from conftest import EXAMPLES
+from conftest import BAR_HEADER, EXAMPLES, bar_robot, bar_samples, write_bar
 from dgpsolver import Robot
 from dgpsolver.cli import main
 from dgpsolver.motion import parse_trajectory, straight
-
-
-def bar(b: float = 0.2, c: float = 0.3, rho: float = 1.2) -> Robot:
-    """A bar on two cables in the plane y = 0, z along the load, G below the anchors' line."""
-    return Robot(
-        a=[[-1, 0, 0], [1, 0, 0]], b=[[-b, 0, -c], [b, 0, -c]], g=[0, 0, 0], load=[0, 0, 10], lengths=[rho, rho]
-    )
 
 
 def slack_length(b: float, c: float, rho2: float) -> float:
@@ -39,7 +32,7 @@ def test_slack_event_at_its_closed_form_time():
     b, c, rho2 = 0.2, 0.3, 1.2
     t = np.linspace(0, 2, 9)
     lengths = np.stack([1.2 + 0.9 * t, np.full_like(t, rho2)], axis=1)
-    result = dgpsolver.track(bar(b, c, rho2), (t, lengths))
+    result = dgpsolver.track(bar_robot(b, c, rho2), (t, lengths))
     expected = (slack_length(b, c, rho2) - 1.2) / 0.9
     slack = [e for e in result.events if e.kind == "slack"]
     assert len(slack) == 1 and slack[0].cable == 0
@@ -83,8 +76,8 @@ def test_tracked_configurations_are_stable_feasible_equilibria_of_full_solves():
 
 def test_same_result_with_one_and_two_threads():
     path = (np.linspace(0, 1, 6), np.stack([np.linspace(1.2, 3.0, 6), np.linspace(1.2, 1.1, 6)], axis=1))
-    one = dgpsolver.track(bar(), path, stride=2, threads=1).to_json()
-    two = dgpsolver.track(bar(), path, stride=2, threads=2).to_json()
+    one = dgpsolver.track(bar_robot(), path, stride=2, threads=1).to_json()
+    two = dgpsolver.track(bar_robot(), path, stride=2, threads=2).to_json()
     assert one == two
 
 
@@ -121,26 +114,15 @@ def test_empty_and_wrong_cable_count():
 
 # ---- the command -------------------------------------------------------------------------
 
-CONFIG = """Coordinates Points A: -1, 0, 0; 1, 0, 0
-Coordinates Points B: -0.2, 0, -0.3; 0.2, 0, -0.3
-Coordinates Point G: 0, 0, 0
-Load: 0, 0, 10
-Cable Lengths: 1.2, 1.2
-CONFIG
-END
-"""
-
 
 @pytest.fixture
 def config(tmp_path):
-    path = tmp_path / "robot.txt"
-    path.write_text(CONFIG)
-    return path
+    return write_bar(tmp_path, "robot.txt")
 
 
 def test_cli_writes_the_folder(config, tmp_path, capsys):
     traj = tmp_path / "traj.csv"
-    traj.write_text("t,rho_1,rho_2\n" + "".join(f"{t},{1.2 + 0.9 * t},1.2\n" for t in np.linspace(0, 2, 5)))
+    traj.write_text(BAR_HEADER + bar_samples(np.linspace(0, 2, 5)))
     out = tmp_path / "out"
     assert main(["track", str(config), str(traj), "-o", str(out), "--stride", "2"]) == 0
     printed = capsys.readouterr().out
