@@ -23,7 +23,17 @@ PACKAGE = ROOT / "python" / "dgpsolver"
 # (layer, module prefixes), lowest first: a module may import its own layer and those below.
 # The package's __init__ and the realsearch alias only re-export, above everything.
 LAYERS = [
-    ("base", ["dgpsolver._core", "dgpsolver.robot", "dgpsolver.errors", "dgpsolver.protocols", "dgpsolver.engine"]),
+    (
+        "base",
+        [
+            "dgpsolver._core",
+            "dgpsolver.robot",
+            "dgpsolver.errors",
+            "dgpsolver.protocols",
+            "dgpsolver.engine",
+            "dgpsolver.arguments",
+        ],
+    ),
     ("plotting", ["dgpsolver.plotting"]),
     ("io", ["dgpsolver.io"]),
     (

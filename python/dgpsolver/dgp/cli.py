@@ -7,7 +7,8 @@ import sys
 import time
 from typing import Any, TextIO
 
-from ..engine import integer, number, threads_note
+from ..arguments import add_shared
+from ..engine import integer, threads_note
 from ..errors import EXIT_INCOMPLETE, EXIT_OK, PROG, UsageError
 from ..io.config import read_config
 from ..io.output import (
@@ -39,11 +40,8 @@ def add_solve_command(sub: argparse._SubParsersAction[Any]) -> None:
         help="RobotConfig.txt (DGP-Solver's format), or the same data as .json or .toml;"
         " - reads standard input (any of the three forms)",
     )
-    p.add_argument(
-        "-o",
-        "--output",
-        metavar="DIR",
-        help="write the output folder DIR (must not exist): Summary, result.json, one folder per group",
+    add_shared(
+        p, "--output", "write the output folder DIR (must not exist): Summary, result.json, one folder per group"
     )
     p.add_argument(
         "--groups",
@@ -51,32 +49,26 @@ def add_solve_command(sub: argparse._SubParsersAction[Any]) -> None:
         " (default: the file's Cable Groups, else all)",
     )
     p.add_argument("--method", choices=METHODS, help="default: the file's Method Type, else parameter-then-general")
-    p.add_argument(
-        "--threads", type=integer, help="worker threads (default: the file's NCPUs, else all cores; at most the cores)"
-    )
-    p.add_argument("--seed", type=integer, help="seed of the random choices (default: the file's RandomSeed, else 1)")
-    p.add_argument(
+    add_shared(p, "--threads", "worker threads (default: the file's NCPUs, else all cores; at most the cores)")
+    add_shared(p, "--seed", "seed of the random choices (default: the file's RandomSeed, else 1)", default=None)
+    add_shared(
+        p,
         "--time-limit",
-        type=number,
+        "stop after SECONDS: the groups not solved by then are reported INCOMPLETE (exit 3)",
         metavar="SECONDS",
-        help="stop after SECONDS: the groups not solved by then are reported INCOMPLETE (exit 3)",
     )
-    p.add_argument("--json", action="store_true", help="print the result.json document instead of the tables")
-    p.add_argument("--quiet", action="store_true", help="no progress bar")
-    p.add_argument(
-        "--plot",
-        action="store_true",
-        help="draw the configurations with nonnegative tensions as PNG files in DIR/plots (needs -o)",
-    )
+    add_shared(p, "--json", "print the result.json document instead of the tables")
+    add_shared(p, "--quiet", "no progress bar")
+    add_shared(p, "--plot", "draw the configurations with nonnegative tensions as PNG files in DIR/plots (needs -o)")
     p.add_argument(
         "--html",
         action="store_true",
         help="an interactive 3-D view of those configurations, one self-contained file DIR/view.html (needs -o)",
     )
-    p.add_argument(
+    add_shared(
+        p,
         "--require-proof",
-        action="store_true",
-        help="exit 3 unless every group is proven complete (every solution certified, as many as the"
+        "exit 3 unless every group is proven complete (every solution certified, as many as the"
         " generic count); the groups that are not are named on stderr",
     )
     p.set_defaults(handler=_run_solve)

@@ -8,7 +8,8 @@ import math
 import sys
 from typing import Any
 
-from ..engine import PathsProgress, integer, threads_note
+from ..arguments import add_shared
+from ..engine import PathsProgress, threads_note
 from ..errors import EXIT_INCOMPLETE, EXIT_OK, PROG
 from ..robot import column_format
 from .problem import read_igp
@@ -68,10 +69,10 @@ def add_igp_command(sub: Any) -> None:
         action="store_true",
         help="solve the DGP at each real solution's lengths: is the assigned pose the only feasible one?",
     )
-    p.add_argument("--threads", type=integer, help="worker threads (default: all cores; at most the cores)")
-    p.add_argument("--seed", type=integer, default=1, help="seed of the random choices (default 1)")
-    p.add_argument("--json", action="store_true", help="print one JSON document instead of the table")
-    p.add_argument("--quiet", action="store_true", help="no progress line")
+    add_shared(p, "--threads", "worker threads (default: all cores; at most the cores)")
+    add_shared(p, "--seed", "seed of the random choices (default 1)")
+    add_shared(p, "--json", "print one JSON document instead of the table")
+    add_shared(p, "--quiet", "no progress line")
     p.set_defaults(handler=_run_igp)
 
 

@@ -7,7 +7,8 @@ import sys
 from collections.abc import Sequence
 from typing import Any
 
-from ..engine import integer, number
+from ..arguments import add_shared
+from ..engine import number
 from ..errors import EXIT_INCOMPLETE, EXIT_OK, UsageError
 from ..io.config import read_config
 from ..io.output import check_output_folder
@@ -40,18 +41,18 @@ def add_map_command(sub: argparse._SubParsersAction[Any]) -> None:
         metavar="z=VALUE",
         help="over the position of G (--vary x=... --vary y=..., a 3-cable robot): the third coordinate",
     )
-    p.add_argument("-o", "--output", metavar="DIR", required=True, help="the output folder (must not exist)")
-    p.add_argument("--threads", type=integer, help="local worker threads, one grid point each (default: all cores)")
-    p.add_argument("--scheduler", metavar="ADDRESS", help="run on a dask.distributed cluster, e.g. tcp://host:8786")
-    p.add_argument("--seed", type=integer, default=1, help="seed of the engine's random choices (default 1)")
+    add_shared(p, "--output", "the output folder (must not exist)", required=True)
+    add_shared(p, "--threads", "local worker threads, one grid point each (default: all cores)")
+    add_shared(p, "--scheduler", "run on a dask.distributed cluster, e.g. tcp://host:8786")
+    add_shared(p, "--seed", "seed of the engine's random choices (default 1)")
     p.add_argument("--method", choices=METHODS, default="parameter-then-general", help="how each group is solved")
-    p.add_argument(
+    add_shared(
+        p,
         "--generic-starts",
-        action="store_true",
-        help="start every solve from the stored generic point, not from start systems adapted to the"
+        "start every solve from the stored generic point, not from start systems adapted to the"
         " grid's centre robot (slower, same solutions)",
     )
-    p.add_argument("--quiet", action="store_true", help="no progress")
+    add_shared(p, "--quiet", "no progress")
     p.set_defaults(handler=run)
 
 

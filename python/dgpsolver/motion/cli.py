@@ -9,6 +9,7 @@ import argparse
 import sys
 from typing import Any
 
+from ..arguments import add_shared
 from ..engine import integer, threads_note
 from ..errors import EXIT_INCOMPLETE, EXIT_OK, PROG, UsageError
 from ..io.config import read_config
@@ -36,7 +37,7 @@ def add_track_command(sub: Any) -> None:
     )
     p.add_argument("--to", metavar="L1,L2,...", help="instead of TRAJECTORY: from CONFIG's lengths to these")
     p.add_argument("--steps", type=integer, help="with --to: the number of steps (default 100)")
-    p.add_argument("-o", "--output", metavar="DIR", help="write timeline.csv, events.csv and track.json into DIR")
+    add_shared(p, "--output", "write timeline.csv, events.csv and track.json into DIR")
     p.add_argument(
         "--stride",
         type=integer,
@@ -50,14 +51,12 @@ def add_track_command(sub: Any) -> None:
         help="start from conf I of the table `dgpsolver solve` prints at the first lengths (it must be"
         " stable; default: the stable feasible configuration of lowest potential energy)",
     )
-    p.add_argument("--threads", type=integer, help="worker threads of the full solves (default: all cores)")
-    p.add_argument("--seed", type=integer, help="seed of the full solves (default: the file's RandomSeed, else 1)")
-    p.add_argument("--json", action="store_true", help="print track.json instead of the table")
-    p.add_argument("--quiet", action="store_true", help="print only the summary line")
-    p.add_argument(
-        "--plot",
-        action="store_true",
-        help="draw DIR/timeline.png, the animation DIR/track.gif and the 3-D view DIR/track.html (needs -o)",
+    add_shared(p, "--threads", "worker threads of the full solves (default: all cores)")
+    add_shared(p, "--seed", "seed of the full solves (default: the file's RandomSeed, else 1)", default=None)
+    add_shared(p, "--json", "print track.json instead of the table")
+    add_shared(p, "--quiet", "print only the summary line")
+    add_shared(
+        p, "--plot", "draw DIR/timeline.png, the animation DIR/track.gif and the 3-D view DIR/track.html (needs -o)"
     )
     p.set_defaults(handler=_run_track)
 

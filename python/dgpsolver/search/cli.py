@@ -9,6 +9,7 @@ import sys
 from dataclasses import asdict
 from typing import Any
 
+from ..arguments import add_shared
 from ..engine import available_cores, integer, number, threads_note
 from ..errors import EXIT_INCOMPLETE, EXIT_OK, PROG
 from ..io.output import check_output_folder, staged_folder
@@ -32,16 +33,15 @@ def add_search_parser(sub: Any) -> None:
     p.add_argument("--cables", type=integer, required=True, help="number of taut cables m, 2 to 6")
     p.add_argument("--budget", type=integer, default=200, help="iterations per start (default 200)")
     p.add_argument("--starts", type=integer, default=1, help="independent random starts (default 1)")
-    p.add_argument("--seed", type=integer, default=1, help="seed of the first start; start i uses seed + i")
+    add_shared(p, "--seed", "seed of the first start; start i uses seed + i")
     p.add_argument("--start", metavar="CONFIG", help="start from this robot (all its cables taut) instead")
-    p.add_argument("--workers", type=integer, default=1, help="starts run in parallel on this many processes")
-    p.add_argument("--time-limit", type=number, help="seconds per start (stops earlier than the budget)")
+    add_shared(p, "--workers", "starts run in parallel on this many processes", default=1)
+    add_shared(p, "--time-limit", "seconds per start (stops earlier than the budget)")
     p.add_argument("--checkpoint", metavar="DIR", help="checkpoint folder: a stopped run resumes from it")
-    p.add_argument(
-        "-o",
+    add_shared(
+        p,
         "--output",
-        metavar="DIR",
-        help="write best_robot.txt, real_solutions.txt, history.png and summary.json to DIR"
+        "write best_robot.txt, real_solutions.txt, history.png and summary.json to DIR"
         " (must not exist; written whole or not at all)",
     )
     p.add_argument(
@@ -99,7 +99,7 @@ def add_search_parser(sub: Any) -> None:
         help="run the starts one after another, each from the best robot of the ones before"
         " (the first from --start or its random robot)",
     )
-    p.add_argument("--quiet", action="store_true", help="no progress lines")
+    add_shared(p, "--quiet", "no progress lines")
     p.set_defaults(handler=run_search_cli)
 
 

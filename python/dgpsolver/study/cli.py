@@ -6,6 +6,7 @@ import argparse
 import sys
 from typing import Any
 
+from ..arguments import add_shared
 from ..engine import integer
 from ..errors import EXIT_INCOMPLETE, EXIT_OK, PROG
 from ..taut import METHODS
@@ -22,7 +23,7 @@ def add_study(sub: argparse._SubParsersAction[Any]) -> None:
     )
     p.add_argument("folder", metavar="DIR", help="study folder (created, or resumed when it holds the same study)")
     p.add_argument("--samples", type=integer, default=500, help="number of samples (default 500)")
-    p.add_argument("--seed", type=integer, default=1, help="seed of the sampler and the engine (default 1)")
+    add_shared(p, "--seed", "seed of the sampler and the engine (default 1)")
     p.add_argument(
         "--sizes",
         default=",".join(map(str, DEFAULT_SIZES)),
@@ -36,16 +37,12 @@ def add_study(sub: argparse._SubParsersAction[Any]) -> None:
         help="how each group is solved: parameter homotopy only, corrected by a general solve when"
         " solutions are missing (the default), or general solve only",
     )
-    p.add_argument("--workers", type=integer, help="local worker threads (default: all cores)")
-    p.add_argument(
-        "--scheduler",
-        metavar="ADDRESS",
-        help="run on a dask.distributed cluster, e.g. tcp://host:8786 (see docs/study.md)",
-    )
-    p.add_argument(
+    add_shared(p, "--workers", "local worker threads (default: all cores)")
+    add_shared(p, "--scheduler", "run on a dask.distributed cluster, e.g. tcp://host:8786 (see docs/study.md)")
+    add_shared(
+        p,
         "--generic-starts",
-        action="store_true",
-        help="start every solve from the stored generic point instead of start systems adapted to"
+        "start every solve from the stored generic point instead of start systems adapted to"
         " the family's centre robot (slower, same solutions)",
     )
     p.add_argument(
@@ -58,11 +55,9 @@ def add_study(sub: argparse._SubParsersAction[Any]) -> None:
         action="store_true",
         help="solve again the stored samples with a group not proven complete (or stored before certificates)",
     )
-    p.add_argument(
-        "--require-proof", action="store_true", help="exit 3 unless every group of every sample is proven complete"
-    )
+    add_shared(p, "--require-proof", "exit 3 unless every group of every sample is proven complete")
     p.add_argument("--no-plots", action="store_true", help="skip the bar plots")
-    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    add_shared(p, "--quiet", "no progress bar")
     p.set_defaults(handler=run)
 
 

@@ -7,6 +7,7 @@ import json
 import sys
 from typing import Any
 
+from ..arguments import add_shared
 from ..engine import PathsProgress, integer, threads_note
 from ..errors import EXIT_INCOMPLETE, EXIT_OK, PROG, UsageError
 from ..io.config import read_config
@@ -46,14 +47,14 @@ def add_taut_command(sub: argparse._SubParsersAction[Any]) -> None:
     )
     p.add_argument("--group", help="taut cables, 1-based, comma separated (default: all)")
     p.add_argument("--method", default="parameter-then-general", help=f"one of {', '.join(METHODS)}")
-    p.add_argument("--threads", type=integer, help="number of worker threads (default: all cores; at most the cores)")
-    p.add_argument("--seed", type=integer, default=1, help="seed of the random choices (default 1)")
-    p.add_argument("--json", action="store_true", help="print one JSON document instead of text")
-    p.add_argument("--quiet", action="store_true", help="no progress line")
-    p.add_argument(
+    add_shared(p, "--threads", "number of worker threads (default: all cores; at most the cores)")
+    add_shared(p, "--seed", "seed of the random choices (default 1)")
+    add_shared(p, "--json", "print one JSON document instead of text")
+    add_shared(p, "--quiet", "no progress line")
+    add_shared(
+        p,
         "--require-proof",
-        action="store_true",
-        help="exit 3 unless the group is proven complete (every solution certified, as many as the generic count)",
+        "exit 3 unless the group is proven complete (every solution certified, as many as the generic count)",
     )
     p.set_defaults(handler=_run_taut)
 
