@@ -32,6 +32,7 @@ LAYERS = [
             "dgpsolver.protocols",
             "dgpsolver.engine",
             "dgpsolver.arguments",
+            "dgpsolver.pools",
         ],
     ),
     ("plotting", ["dgpsolver.plotting"]),

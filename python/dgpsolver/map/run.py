@@ -14,6 +14,7 @@ from typing import Any, Callable, Optional, TextIO
 from ..dgp import FamilyStarts
 from ..dgp import family_starts as adapted_starts
 from ..engine import available_cores, seed_option, shown
+from ..pools import pool_for
 from ..robot import Robot
 from ..taut import METHODS
 from .grid import (
@@ -102,14 +103,8 @@ def map_robot(
         at = float(at)
     elif at is not None:
         raise ValueError("--at: only a map over the position of G has a fixed coordinate")
-    from ..study.run import _DaskPool, _LocalPool  # the study's pools: pyarrow only when a map runs
-
     start = time.monotonic()
-    pool: _LocalPool | _DaskPool = (
-        _DaskPool(scheduler)
-        if scheduler is not None
-        else _LocalPool(min(workers or available_cores(), available_cores()))
-    )
+    pool = pool_for(scheduler, min(workers or available_cores(), available_cores()))
     try:
         starts: FamilyStarts | None = family_starts if isinstance(family_starts, FamilyStarts) else None
         if family_starts is True and robot.cables >= 2:

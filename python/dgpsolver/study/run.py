@@ -9,8 +9,6 @@ folder, so workers need no shared file system.
 
 from __future__ import annotations
 
-import concurrent.futures
-import os
 import sys
 import time
 from collections.abc import Iterator, Sequence
@@ -19,6 +17,7 @@ from typing import Any, Callable, Optional, TextIO
 from ..dgp import FamilyStarts
 from ..dgp import family_starts as adapted_starts
 from ..engine import available_cores, shown
+from ..pools import Pool, pool_for
 from ..taut import METHODS
 from .derived import DEFAULT_SIZES, MAX_CABLES, solve_sample
 from .report import StudyResult
@@ -91,7 +90,7 @@ def run_study(
     remaining = samples - sum(1 for i in done if i < samples)
     todo = (i for i in range(samples) if i not in done)  # lazily: a study may ask for millions
     if remaining:
-        pool = _DaskPool(scheduler) if scheduler is not None else _LocalPool(workers)
+        pool = pool_for(scheduler, workers)
         try:
             starts = family_starts if isinstance(family_starts, FamilyStarts) else None
             centre = source.centre() if family_starts is True else None
@@ -139,7 +138,7 @@ def _run(
     sizes: tuple[int, ...],
     method: str,
     seed: int,
-    pool: _LocalPool | _DaskPool,
+    pool: Pool,
     progress: StudyProgress | None,
     flush_samples: int,
     flush_seconds: float,
@@ -188,62 +187,6 @@ def _run(
             submit_more()
     finally:
         flush()  # whatever is complete is kept, however the run ends
-
-
-class _LocalPool:
-    def __init__(self, workers: int | None):
-        self.workers = workers or os.cpu_count() or 1
-        self.executor = concurrent.futures.ThreadPoolExecutor(self.workers, thread_name_prefix="dgpsolver-study")
-        self.window = 2 * self.workers
-
-    def submit(self, fn: Callable[..., Any], *args: Any) -> Any:
-        return self.executor.submit(fn, *args)
-
-    def share(self, value: Any) -> Any:
-        return value  # the threads share the process
-
-    def wait_first(self, futures: list[Any]) -> set[Any]:
-        done, _ = concurrent.futures.wait(futures, return_when=concurrent.futures.FIRST_COMPLETED)
-        return done
-
-    def close(self) -> None:
-        # Running solves cannot be interrupted; queued ones are dropped.
-        self.executor.shutdown(wait=True, cancel_futures=True)
-
-
-class _DaskPool:
-    def __init__(self, scheduler: Any):
-        try:
-            import distributed
-        except ImportError:
-            raise ValueError(
-                "invalid option: a scheduler needs dask.distributed (pip install 'dgpsolver[dask]')"
-            ) from None
-        self.distributed = distributed
-        if isinstance(scheduler, distributed.Client):
-            self.client, self.own = scheduler, False
-        else:
-            try:
-                self.client, self.own = distributed.Client(str(scheduler), timeout="30s"), True
-            except (OSError, TimeoutError) as exc:
-                raise ValueError(f"cannot reach the dask scheduler {scheduler}: {exc}") from None
-        threads = sum(self.client.nthreads().values()) or 1
-        # Enough tasks queued for workers that join later, few enough to stay light.
-        self.window = max(64, 4 * threads)
-
-    def submit(self, fn: Callable[..., Any], *args: Any) -> Any:
-        return self.client.submit(fn, *args, pure=False)
-
-    def share(self, value: Any) -> Any:
-        # Sent to every worker once, not with each task (the family starts weigh a few MB).
-        return self.client.scatter(value, broadcast=True)
-
-    def wait_first(self, futures: list[Any]) -> set[Any]:
-        return set(self.distributed.wait(futures, return_when="FIRST_COMPLETED").done)
-
-    def close(self) -> None:
-        if self.own:
-            self.client.close()
 
 
 class ProgressBar:
