@@ -33,6 +33,7 @@ LAYERS = [
             "dgpsolver.engine",
             "dgpsolver.arguments",
             "dgpsolver.pools",
+            "dgpsolver.counts",
         ],
     ),
     ("plotting", ["dgpsolver.plotting"]),

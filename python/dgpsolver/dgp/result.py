@@ -19,14 +19,11 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
+from ..counts import GENERIC_COUNTS
 from ..io.output import RESULT_FORMAT, dumps, result_document, write_results
 from ..robot import Robot, to_user_units
 
 FLAG_NAMES = {-3: "complex", -2: "not admissible", -1: "admissible", 0: "nonnegative tensions", 1: "feasible"}
-
-# Generic numbers of solutions of a group of m taut cables: every tension nonzero, and the
-# isolated ones with a zero tension (the engine's counts; those of a group not solved).
-GENERIC_COUNTS = {2: (24, 16), 3: (156, 0), 4: (216, 0), 5: (140, 0), 6: (40, 0)}
 
 
 def _array(value: Any, shape: tuple[int, ...]) -> np.ndarray:

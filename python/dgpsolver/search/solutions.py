@@ -8,11 +8,12 @@ from __future__ import annotations
 import numpy as np
 import numpy.typing as npt
 
+from ..counts import NONZERO_TENSION_COUNTS
 from ..taut import solve_taut
 from .reduced import reduced_robot
 
 POSE = 7  # x (3) and q (4) at the front of a solution vector
-EXPECTED = {2: 24, 3: 156, 4: 216, 5: 140, 6: 40}
+EXPECTED = NONZERO_TENSION_COUNTS  # m -> the generic number of solutions the search counts real ones of
 SAME = 1e-6  # relative pose distance below which two solutions coincide
 
 
