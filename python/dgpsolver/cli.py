@@ -40,6 +40,7 @@ from .errors import (
     Terminated,
     UsageError,
 )
+from .examples.cli import add_examples_command
 from .igp.cli import add_igp_command
 from .map.cli import add_map_command
 from .motion.cli import add_track_command
@@ -63,6 +64,7 @@ SUBCOMMANDS: list[Callable[[argparse._SubParsersAction[Any]], None]] = [
     add_search_parser,
     add_map_command,
     add_track_command,
+    add_examples_command,
 ]
 
 # The signals that end a run cleanly; SIGINT is Ctrl-C (KeyboardInterrupt), the others Terminated.

@@ -48,6 +48,7 @@ LAYERS = [
             "dgpsolver.study",
             "dgpsolver.map",
             "dgpsolver.motion",
+            "dgpsolver.examples",
         ],
     ),
     ("cli", ["dgpsolver.cli", "dgpsolver.__main__", "dgpsolver.*.cli"]),
