@@ -16,12 +16,14 @@ Where a robot is ambiguous, over a grid of two cable lengths: `dgpsolver.map_rob
 The layers, each importing only from those above it (tests/python/test_layout.py checks it):
 
     base      robot (Robot and its file), _core (the compiled engine, Rust dgp-core),
-              errors (exit codes), protocols (what the writers read of a result)
+              errors (exit codes), protocols (what the writers read of a result),
+              counts (the generic numbers of solutions), pools (where a study's or a map's
+              solves run), arguments (the options several subcommands share)
     plotting  pictures: matplotlib drawings of configurations and tracks, interactive HTML views
     io        io.config (input files of `solve`), io.output (its output folder, result.json)
     features  taut, dgp (`dgpsolver solve`: every group; named after the problem because
               `dgpsolver.solve` is the function), igp, search, study, map, motion (`dgpsolver track`;
-              named apart from the function `dgpsolver.track`)
+              named apart from the function `dgpsolver.track`), examples (the bundled examples)
     cli       cli (the `dgpsolver` command), built from each feature's own cli.py
 
 `dgpsolver.realsearch` is the former name of `dgpsolver.search`.
