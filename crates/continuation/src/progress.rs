@@ -217,7 +217,9 @@ mod tests {
             evaluations: AtomicUsize::new(0),
         };
         let start = [SVector::from([C::new(1.0, 0.0)])];
-        let (ends, skipped) = track_each(Some(&progress), &start, |z| Some(track(&path, *z, &long_path_options())));
+        let (ends, skipped) = track_each(Some(&progress), &start, |z| {
+            Some(track(&path, *z, &long_path_options()))
+        });
         // the path stops within a step of the cancel (a step costs a few evaluations), is
         // counted as skipped, and gives no end point
         let evaluations = path.evaluations.load(Ordering::Relaxed);
@@ -245,4 +247,3 @@ mod tests {
         assert!(!outer.is_cancelled());
     }
 }
-

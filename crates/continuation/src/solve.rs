@@ -339,21 +339,59 @@ pub fn cluster_ends<S: System<N, N1>, const N: usize, const N1: usize>(
     clusters
 }
 
-/// Right singular vectors of the Jacobian at z, smallest singular value first.
+/// Right singular vectors of the Jacobian at z, smallest singular value first, and the
+/// numerical corank: how many singular values are below `NULL_SINGULAR_VALUE` times the
+/// largest (end points from the end game are accurate to about 1e-7).
 fn null_directions<S: System<N, N1>, const N: usize, const N1: usize>(
     system: &S,
     z: &SVector<C, N>,
     p: &S::Params,
-) -> Vec<SVector<C, N>> {
+) -> (Vec<SVector<C, N>>, usize) {
     let (_, jacobian) = system.residual_and_jacobian(z, p);
     let svd = DMatrix::from_fn(N, N, |r, c| jacobian[(r, c)]).svd(false, true);
     let vt = svd.v_t.expect("requested");
     let mut order: Vec<usize> = (0..N).collect();
     order.sort_by(|&a, &b| svd.singular_values[a].total_cmp(&svd.singular_values[b]));
-    order
+    let largest = svd.singular_values.max();
+    let corank = order
+        .iter()
+        .filter(|&&k| svd.singular_values[k] <= NULL_SINGULAR_VALUE * largest)
+        .count();
+    let directions = order
         .into_iter()
         .map(|k| SVector::from_fn(|i, _| vt[(k, i)].conj()))
-        .collect()
+        .collect();
+    (directions, corank)
+}
+
+/// Relative singular value below which a direction counts as in the Jacobian's null space.
+const NULL_SINGULAR_VALUE: f64 = 1e-5;
+
+/// d slice directions in the span of the `corank` most singular ones (orthonormal, with
+/// fixed generic coefficients so that the test is reproducible). Where the null space is
+/// larger than the set's tangent space (a point where a set of solutions meets another, or
+/// a singular point of it), its most singular direction need not be along the set, but a
+/// generic direction of the null space has a component along it.
+fn slice_directions<const N: usize>(directions: &[SVector<C, N>], corank: usize, d: usize) -> Vec<SVector<C, N>> {
+    if corank <= d {
+        return directions[..d].to_vec();
+    }
+    let mut slice: Vec<SVector<C, N>> = Vec::new();
+    for j in 0..d {
+        let mut v = SVector::<C, N>::zeros();
+        for (k, direction) in directions[..corank].iter().enumerate() {
+            v += direction
+                * C::from_polar(
+                    1.0 + 0.37 * ((j * corank + k) % 5) as f64,
+                    0.9 + 2.1 * (j + 3 * k) as f64,
+                );
+        }
+        for earlier in &slice {
+            v -= earlier * earlier.dotc(&v);
+        }
+        slice.push(v / C::from(v.norm()));
+    }
+    slice
 }
 
 /// Gauss-Newton on F(y) = 0 together with v_k^H (y - z) = offsets_k: a solution when the
@@ -404,6 +442,55 @@ fn on_slice<S: System<N, N1>, const N: usize, const N1: usize>(
 /// happens to lie on one slice does not pass for a set of solutions.
 const SLICE_OFFSETS: [f64; 2] = [1e-4, 3e-4];
 
+/// A set of solutions of positive dimension met by end points: its dimension, the paths
+/// ending on it, one of its points (canonical representative) and its tangent directions
+/// there.
+#[derive(Clone, Debug)]
+pub struct EndContinuum<const N: usize> {
+    pub dimension: usize,
+    pub paths: usize,
+    pub point: SVector<C, N>,
+    pub tangent: Vec<SVector<C, N>>,
+}
+
+/// The end points on sets of positive dimension grouped into sets: two end points are on
+/// one set when they have its dimension and the same values in the coordinates that are
+/// constant along it (those its tangent leaves unchanged).
+pub fn group_continua<Sym: Symmetry<N>, const N: usize>(clusters: &[EndCluster<N>]) -> Vec<EndContinuum<N>> {
+    let mut sets: Vec<(Vec<(usize, C)>, EndContinuum<N>)> = Vec::new();
+    for cluster in clusters {
+        let EndKind::PositiveDimensional { dimension, tangent } = &cluster.kind else {
+            continue;
+        };
+        let point = Sym::canonical(&cluster.point);
+        let scale = 1.0 + point.norm();
+        let fixed: Vec<(usize, C)> = (0..N)
+            .filter(|&k| tangent.iter().all(|t| t[k].norm() < 1e-6))
+            .map(|k| (k, point[k]))
+            .collect();
+        let same = |(f, set): &(Vec<(usize, C)>, EndContinuum<N>)| {
+            set.dimension == *dimension
+                && f.len() == fixed.len()
+                && f.iter()
+                    .zip(&fixed)
+                    .all(|((i, a), (j, b))| i == j && (a - b).norm() <= 1e-6 * scale)
+        };
+        match sets.iter_mut().find(|s| same(s)) {
+            Some((_, set)) => set.paths += cluster.paths,
+            None => sets.push((
+                fixed,
+                EndContinuum {
+                    dimension: *dimension,
+                    paths: cluster.paths,
+                    point,
+                    tangent: tangent.clone(),
+                },
+            )),
+        }
+    }
+    sets.into_iter().map(|(_, set)| set).collect()
+}
+
 /// The local dimension test: the tangent directions of the set of solutions through z
 /// (empty for an isolated root). Dimension d when slices along the d most singular
 /// directions at two distances meet solutions, as they do at a point of a d-dimensional
@@ -413,11 +500,11 @@ pub fn local_tangent<S: System<N, N1>, const N: usize, const N1: usize>(
     z: &SVector<C, N>,
     p: &S::Params,
 ) -> Vec<SVector<C, N>> {
-    let directions = null_directions(system, z, p);
+    let (directions, corank) = null_directions(system, z, p);
     let scale = 1.0 + z.norm();
     let mut tangent = Vec::new();
     for d in 1..N {
-        let slice = &directions[..d];
+        let slice = &slice_directions(&directions, corank, d)[..];
         // generic complex coefficients, fixed so that the test is reproducible
         let coefficients: Vec<C> = (0..d).map(|k| C::from_polar(1.0, 0.7 + 1.3 * k as f64)).collect();
         let mut found = Vec::new();
@@ -431,7 +518,9 @@ pub fn local_tangent<S: System<N, N1>, const N: usize, const N1: usize>(
         if found.len() < SLICE_OFFSETS.len() {
             break;
         }
-        let secant = found[0] - z;
+        // the secants at offsets h and 3h are h a + h^2 b and 3h a + 9h^2 b: 9 s(h) - s(3h)
+        // is along the tangent a to second order
+        let secant = (found[0] - z) * C::from(9.0) - (found[1] - z);
         let mut t = secant / C::from(secant.norm());
         for earlier in &tangent {
             let e: &SVector<C, N> = earlier;

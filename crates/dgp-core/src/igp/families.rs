@@ -308,9 +308,19 @@ impl<const M: usize, const N: usize, const N1: usize> System<N, N1> for FreeOrie
 /// A family whose monodromy starts from a random parameter point with one known solution.
 pub trait Seeded<const N: usize, const N1: usize>: System<N, N1> {
     fn seed(&self, rng: &mut ChaCha8Rng) -> (Self::Params, SVector<C, N>);
+    /// Where the unit quaternion starts among the unknowns (after x), when it is one.
+    fn quaternion_at(&self) -> Option<usize>;
+    /// The unknowns that are the lambdas (tension over length) of the cables.
+    fn tensions_at(&self) -> std::ops::Range<usize>;
 }
 
 impl<const M: usize, const N: usize, const N1: usize> Seeded<N, N1> for FreeOrientation<M> {
+    fn quaternion_at(&self) -> Option<usize> {
+        Some(3)
+    }
+    fn tensions_at(&self) -> std::ops::Range<usize> {
+        7..7 + M
+    }
     fn seed(&self, rng: &mut ChaCha8Rng) -> (FreeParams<M>, SVector<C, N>) {
         // A random equilibrium (as for the DGP), then planes through its points.
         let (dgp, z) = seed_pair::<M, N>(rng, None);
@@ -546,6 +556,12 @@ impl<const M: usize, const N: usize, const N1: usize> System<N, N1> for FixedOri
 }
 
 impl<const M: usize, const N: usize, const N1: usize> Seeded<N, N1> for FixedOrientation<M> {
+    fn quaternion_at(&self) -> Option<usize> {
+        None
+    }
+    fn tensions_at(&self) -> std::ops::Range<usize> {
+        3..3 + M
+    }
     fn seed(&self, rng: &mut ChaCha8Rng) -> (FixedParams<M>, SVector<C, N>) {
         let x = random_vec3(rng, 0.5);
         let lambda: [C; M] = std::array::from_fn(|_| C::from(1.0) + random_complex(rng, 0.5));

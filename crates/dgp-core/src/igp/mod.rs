@@ -27,11 +27,16 @@ pub mod planar;
 
 use crate::equilibria::{classify_pose, solve_equilibria, Equilibrium, Flag};
 use crate::error::{DgpError, Result};
+use crate::model::pose::motion_in_words;
 use crate::model::{rotation, Vec3};
 use crate::robot::Robot;
 use crate::taut::SolveOptions;
+use continuation::endgame::EndgameOptions;
 use continuation::harvest::{harvest_from, Effort, Harvest, HarvestOptions};
 use continuation::monodromy::{monodromy, MonodromyOptions};
+use continuation::solve::{
+    cluster_ends, group_continua, local_tangent, real_point_near, solve_to_the_end, EndKind, PathEnd,
+};
 use continuation::tracker::condition_number;
 use families::{FixedOrientation, FixedParams, FreeOrientation, FreeParams, Seeded};
 use nalgebra::{Matrix3, SVector, Vector3, Vector4};
@@ -117,6 +122,53 @@ pub struct IgpSolution {
     /// For real solutions with positive lengths: flag (-1 negative tension, 0 nonnegative,
     /// 1 also stable), reduced-Hessian eigenvalues and stability.
     pub equilibrium: Option<Equilibrium>,
+    /// Paths of the generic set that end here at a special target: more than one for a
+    /// singular solution.
+    #[serde(default = "one")]
+    pub multiplicity: usize,
+}
+
+fn one() -> usize {
+    1
+}
+
+/// How the paths of the generic set ended at a special target (a position on a base
+/// anchor, the identity rotation, aligned anchors...): there some paths end at infinity,
+/// several at one singular solution, or on a set of solutions of positive dimension, and
+/// the generic count is only an upper bound. Every path is then tracked to the end
+/// (`continuation::solve`) and the report says what its ends are.
+#[derive(Clone, Debug, Default, Serialize, Deserialize)]
+pub struct IgpEnds {
+    /// Paths tracked from the generic set.
+    pub paths: usize,
+    /// Isolated finite solutions counted with multiplicity (trivial ones included).
+    pub finite: usize,
+    /// Distinct isolated solutions (trivial ones included).
+    pub isolated: usize,
+    /// Distinct singular isolated solutions.
+    pub singular: usize,
+    pub at_infinity: usize,
+    /// Paths at infinity confirmed by the end game's estimates (the rest judged by growth).
+    pub at_infinity_confirmed: usize,
+    pub failed: usize,
+    /// Why the first failed path failed.
+    pub first_failure: Option<String>,
+    pub positive_dimensional: Vec<IgpContinuum>,
+}
+
+/// A set of solutions of positive dimension of an IGP: a continuum of poses that all meet
+/// the assignment.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct IgpContinuum {
+    pub dimension: usize,
+    /// Paths of the generic set that end on it.
+    pub paths: usize,
+    /// A point of it reached by a path (None when some cable has zero length there).
+    pub point: Option<IgpSolution>,
+    /// A real point of it, where one was found.
+    pub real_point: Option<IgpSolution>,
+    /// What moves along it, in words.
+    pub moves: String,
 }
 
 #[derive(Clone, Debug, Serialize, Deserialize)]
@@ -137,6 +189,9 @@ pub struct IgpReport {
     /// The solve was cancelled (`SolveOptions::progress`) before it tracked every path.
     #[serde(default)]
     pub cancelled: bool,
+    /// At a special target: how every path of the generic set ended (see `IgpEnds`).
+    #[serde(default)]
+    pub ends: Option<IgpEnds>,
 }
 
 fn v3(p: [f64; 3]) -> Vector3<f64> {
@@ -386,18 +441,43 @@ fn spatial(
         (None, 6) => free::<6, 13, 14>(&scaled_a, &scaled_b, load, &scaled_planes, opts),
         _ => unreachable!("checked by the caller"),
     };
+    let to_user = |end: &EndPoint| {
+        let x = end.x * C::from(length) + c3(centre);
+        let lambda: Vec<C> = end.lambda.iter().map(|&l| l * (force / length)).collect();
+        user_solution(geometry, x, end.q, &lambda, Some(end.condition), planes).map(|mut s| {
+            s.multiplicity = end.multiplicity;
+            s
+        })
+    };
     let mut trivial = 0;
     let mut solutions = Vec::new();
     for end in &ends.points {
-        let x = end.x * C::from(length) + c3(centre);
-        let lambda: Vec<C> = end.lambda.iter().map(|&l| l * (force / length)).collect();
-        match user_solution(geometry, x, end.q, &lambda, Some(end.condition), planes) {
+        match to_user(end) {
             Some(s) => solutions.push(s),
             None => trivial += 1,
         }
     }
     sort_solutions(&mut solutions, length);
     let found = solutions.len();
+    let special = ends.special.map(|special| IgpEnds {
+        positive_dimensional: special
+            .continua
+            .iter()
+            .map(|c| IgpContinuum {
+                dimension: c.dimension,
+                paths: c.paths,
+                point: to_user(&c.point),
+                real_point: c.real_point.as_ref().and_then(to_user),
+                moves: c.moves.clone(),
+            })
+            .collect(),
+        ..special.counts
+    });
+    // at a special target every path was finished, or the report says how many failed
+    let complete = match &special {
+        Some(ends) => ends.failed == 0,
+        None => expected.map_or(found == ends.generic, |e| found == e),
+    };
     Ok(IgpReport {
         case,
         expected,
@@ -406,8 +486,9 @@ fn spatial(
         solutions,
         trivial,
         paths_tracked: ends.paths,
-        complete: expected.map_or(found == ends.generic, |e| found == e) && !ends.cancelled,
+        complete: complete && !ends.cancelled,
         cancelled: ends.cancelled,
+        ends: special,
     })
 }
 
@@ -417,6 +498,8 @@ struct Ends {
     generic: usize,
     paths: usize,
     cancelled: bool,
+    /// Where the target is special: what every path's end is.
+    special: Option<SpecialEnds>,
 }
 
 struct EndPoint {
@@ -424,6 +507,21 @@ struct EndPoint {
     q: Vector4<C>,
     lambda: Vec<C>,
     condition: f64,
+    multiplicity: usize,
+}
+
+struct SpecialEnds {
+    /// The counts (the sets of positive dimension apart, in `continua`).
+    counts: IgpEnds,
+    continua: Vec<ContinuumEnds>,
+}
+
+struct ContinuumEnds {
+    dimension: usize,
+    paths: usize,
+    point: EndPoint,
+    real_point: Option<EndPoint>,
+    moves: String,
 }
 
 fn fixed<const M: usize, const N: usize, const N1: usize>(
@@ -491,25 +589,99 @@ where
         &mut harvest,
         &mut effort,
     );
-    let points = harvest
-        .points
-        .points()
-        .iter()
-        .map(|z| {
-            let (x, q, lambda) = split(z);
-            EndPoint {
-                x,
-                q,
-                lambda,
-                condition: condition_number(&family.residual_and_jacobian(z, target).1),
+    let end_point = |z: &SVector<C, N>, multiplicity: usize| {
+        let (x, q, lambda) = split(z);
+        EndPoint {
+            x,
+            q,
+            lambda,
+            condition: condition_number(&family.residual_and_jacobian(z, target).1),
+            multiplicity,
+        }
+    };
+    if harvest.points.points().len() != generic.1.len() && !effort.cancelled {
+        // a special target: the generic count is an upper bound, so say what the ends are
+        let solve = solve_to_the_end::<F, N, N1>(
+            family,
+            &generic.0,
+            &generic.1,
+            target,
+            &harvest_opts,
+            &EndgameOptions::default(),
+            &mut rng,
+        );
+        if !solve.effort.cancelled {
+            let clusters = cluster_ends::<F, N, N1>(family, target, &solve.ends);
+            let isolated: Vec<_> = clusters
+                .iter()
+                .filter(|c| !matches!(c.kind, EndKind::PositiveDimensional { .. }))
+                .collect();
+            let mut counts = IgpEnds {
+                paths: solve.ends.len(),
+                finite: isolated.iter().map(|c| c.paths).sum(),
+                isolated: isolated.len(),
+                singular: isolated.iter().filter(|c| c.kind == EndKind::Singular).count(),
+                ..IgpEnds::default()
+            };
+            for end in &solve.ends {
+                match end {
+                    PathEnd::AtInfinity { confirmed, .. } => {
+                        counts.at_infinity += 1;
+                        counts.at_infinity_confirmed += *confirmed as usize;
+                    }
+                    PathEnd::Failed(why) => {
+                        counts.failed += 1;
+                        counts.first_failure.get_or_insert_with(|| why.clone());
+                    }
+                    PathEnd::Finite { .. } => {}
+                }
             }
-        })
-        .collect();
+            let continua = group_continua::<F::Symmetry, N>(&clusters)
+                .into_iter()
+                .map(|set| {
+                    let real = real_point_near::<F, N, N1>(family, &set.point, target);
+                    let tangent = real
+                        .as_ref()
+                        .map(|r| local_tangent::<F, N, N1>(family, r, target))
+                        .filter(|t| !t.is_empty())
+                        .unwrap_or(set.tangent);
+                    let at = real.as_ref().unwrap_or(&set.point);
+                    ContinuumEnds {
+                        dimension: set.dimension,
+                        paths: set.paths,
+                        point: end_point(&set.point, 1),
+                        real_point: real.as_ref().map(|r| end_point(r, 1)),
+                        moves: tangent.first().map_or("no free direction found".into(), |t| {
+                            motion_in_words(
+                                t,
+                                at,
+                                family.quaternion_at(),
+                                family.tensions_at(),
+                                "the tensions per unit length",
+                            )
+                        }),
+                    }
+                })
+                .collect();
+            return Ends {
+                points: isolated
+                    .iter()
+                    .map(|c| end_point(&c.point, if c.kind == EndKind::Singular { c.paths } else { 1 }))
+                    .collect(),
+                generic: generic.1.len(),
+                paths: effort.paths + solve.effort.paths,
+                cancelled: false,
+                special: Some(SpecialEnds { counts, continua }),
+            };
+        }
+        effort.cancelled = true;
+    }
     Ends {
-        points,
+        points: harvest.points.points().iter().map(|z| end_point(z, 1)).collect(),
         generic: generic.1.len(),
         paths: effort.paths,
         cancelled: effort.cancelled,
+        special: None,
     }
 }
 
@@ -609,6 +781,7 @@ fn user_solution(
         theta: None,
         distance: None,
         equilibrium,
+        multiplicity: 1,
     })
 }
 
@@ -627,12 +800,15 @@ fn user_residual(geometry: &Geometry, x: &Vec3, rot: &Matrix3<C>, lambda: &[C], 
         force_scale += lambda[i].norm() * (a.norm() + x.norm() + arm.norm());
         moment_scale += lambda[i].norm() * (x.norm() + arm.norm()) * a.norm();
     }
-    let mut worst = (force.norm() / force_scale).max(moment.norm() / moment_scale.max(f64::MIN_POSITIVE));
+    // a moment is measured against force times the robot's size too: with G on a base
+    // anchor and only that cable loaded, every moment term vanishes
+    let (_, length, _) = geometry.scaling();
+    let mut worst = (force.norm() / force_scale).max(moment.norm() / (moment_scale + force_scale * length));
     for p in planes {
         let n = c3(v3(p.normal));
         let point = x + rot * (c3(v3(p.point)) - g);
         let value = n.dot(&point) - p.offset;
-        let scale = n.norm() * point.norm() + p.offset.abs();
+        let scale = n.norm() * (point.norm() + length) + p.offset.abs();
         worst = worst.max(value.norm() / scale.max(f64::MIN_POSITIVE));
     }
     worst
@@ -824,6 +1000,7 @@ fn planar_case(geometry: &Geometry, assignment: &Assignment) -> Result<IgpReport
         paths_tracked: 0,
         complete: found == expected,
         cancelled: false,
+        ends: None,
     })
 }
 

@@ -67,3 +67,54 @@ pub fn is_real<const N: usize>(z: &SVector<C, N>) -> bool {
 pub fn first_occurrence<const N: usize>(points: &[SVector<C, N>]) -> Vec<usize> {
     endpoints::first_occurrence::<QuaternionSign, N>(points)
 }
+
+/// The motion along a tangent `t` of a set of solutions at its point `z`, in words: the axis
+/// the platform turns about (the angular velocity 2 dq q* of the unit quaternion in unknowns
+/// `quaternion..quaternion + 4`, when the orientation is unknown), how G (unknowns 0..3)
+/// moves, and whether the tensions (unknowns `tensions`, called `tension_words`) change:
+/// a relative change below 1e-3 is within the accuracy of a tangent from secants.
+pub fn motion_in_words<const N: usize>(
+    t: &SVector<C, N>,
+    z: &SVector<C, N>,
+    quaternion: Option<usize>,
+    tensions: std::ops::Range<usize>,
+    tension_words: &str,
+) -> String {
+    // a phase that makes the largest entry real: a real set has real tangents at real points
+    let k = (0..N).max_by(|&a, &b| t[a].norm().total_cmp(&t[b].norm())).unwrap_or(0);
+    let t = t * (t[k].conj() / t[k].norm());
+    let size = |v: &[C]| v.iter().map(|c| c.norm_sqr()).sum::<f64>().sqrt();
+    let unit = |v: &[C]| {
+        let n = size(v);
+        v.iter()
+            .map(|c| format!("{:.3}", c.re / n))
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    let omega = quaternion.map_or([C::from(0.0); 3], |j| {
+        let (q, dq) = (&z.as_slice()[j..j + 4], &t.as_slice()[j..j + 4]);
+        // vector part of 2 dq (q0, -q_v)
+        [
+            (dq[1] * q[0] - dq[0] * q[1] - (dq[2] * q[3] - dq[3] * q[2])) * 2.0,
+            (dq[2] * q[0] - dq[0] * q[2] - (dq[3] * q[1] - dq[1] * q[3])) * 2.0,
+            (dq[3] * q[0] - dq[0] * q[3] - (dq[1] * q[2] - dq[2] * q[1])) * 2.0,
+        ]
+    });
+    let dx = &t.as_slice()[0..3];
+    let (turn, shift, dl) = (size(&omega), size(dx), size(&t.as_slice()[tensions]));
+    let mut words = Vec::new();
+    if turn > 1e-6 {
+        words.push(format!("the platform turns about the axis ({})", unit(&omega)));
+    }
+    if shift > 1e-6 {
+        words.push(format!("G moves along ({})", unit(dx)));
+    } else {
+        words.push("G stays in place".into());
+    }
+    words.push(if dl > 1e-3 * (turn + shift) {
+        format!("{tension_words} change")
+    } else {
+        format!("{tension_words} stay the same")
+    });
+    words.join(", ")
+}

@@ -594,7 +594,7 @@ fn record_certificate<const N: usize>(
 
 /// The group's verdict. Proven complete: the certified, pairwise disjoint solutions reach
 /// the generic count, and a member of the family has no more nonsingular isolated solutions
-/// than a generic one (the parameter continuation theorem; see the README).
+/// than a generic one (the parameter continuation theorem; see docs/theory/completeness.md).
 fn verdict<'a>(
     complete: bool,
     certify: bool,

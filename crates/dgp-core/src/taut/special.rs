@@ -3,15 +3,14 @@
 //! and the group reported by what its end points are rather than against the generic count.
 
 use super::{record_certificate, report_solution, sort_solutions, SolveOptions, TautReport, TautSolution};
-use crate::model::pose::QuaternionSign;
+use crate::model::pose::{motion_in_words, QuaternionSign};
 use crate::model::system::TautCables;
-use crate::model::{Params, Unknowns};
+use crate::model::Params;
 use crate::robot::Robot;
 use crate::taut::start_systems::{StartSystem, EXPECTED_BOUNDARY_SOLUTIONS, EXPECTED_SOLUTIONS};
 use continuation::certify::certify_set;
 use continuation::endgame::EndgameOptions;
-use continuation::endpoints::Symmetry;
-use continuation::solve::{cluster_ends, real_point_near, solve_to_the_end, EndKind, PathEnd};
+use continuation::solve::{cluster_ends, group_continua, real_point_near, solve_to_the_end, EndKind, PathEnd};
 use nalgebra::SVector;
 use num_complex::Complex64 as C;
 use rand_chacha::ChaCha8Rng;
@@ -214,53 +213,16 @@ fn special_report(
     }
 }
 
-/// The end points on sets of positive dimension, grouped into sets: two end points are on
-/// one set when they have its dimension and the same values in the coordinates that are
-/// constant along it (those its tangent leaves unchanged).
+/// The sets of positive dimension the end points are on, each with a real point where one
+/// is found and what moves along it.
 fn continua<const M: usize, const N: usize, const N1: usize>(
     robot: &Robot,
     group: &[usize],
     target: &Params<M>,
     clusters: &[continuation::solve::EndCluster<N>],
 ) -> Vec<SolutionContinuum> {
-    struct Set<const N: usize> {
-        dimension: usize,
-        fixed: Vec<(usize, C)>,
-        paths: usize,
-        point: SVector<C, N>,
-        tangent: Vec<SVector<C, N>>,
-    }
-    let mut sets: Vec<Set<N>> = Vec::new();
-    for cluster in clusters {
-        let EndKind::PositiveDimensional { dimension, tangent } = &cluster.kind else {
-            continue;
-        };
-        let point = QuaternionSign::canonical(&cluster.point);
-        let scale = 1.0 + point.norm();
-        let fixed: Vec<(usize, C)> = (0..N)
-            .filter(|&k| tangent.iter().all(|t| t[k].norm() < 1e-6))
-            .map(|k| (k, point[k]))
-            .collect();
-        let same = |s: &Set<N>| {
-            s.dimension == *dimension
-                && s.fixed.len() == fixed.len()
-                && s.fixed
-                    .iter()
-                    .zip(&fixed)
-                    .all(|((i, a), (j, b))| i == j && (a - b).norm() <= 1e-6 * scale)
-        };
-        match sets.iter_mut().find(|s| same(s)) {
-            Some(s) => s.paths += cluster.paths,
-            None => sets.push(Set {
-                dimension: *dimension,
-                fixed,
-                paths: cluster.paths,
-                point,
-                tangent: tangent.clone(),
-            }),
-        }
-    }
-    sets.into_iter()
+    group_continua::<QuaternionSign, N>(clusters)
+        .into_iter()
         .map(|s| {
             let real = real_point_near::<TautCables<M>, N, N1>(&TautCables, &s.point, target);
             let tangent = match &real {
@@ -273,57 +235,10 @@ fn continua<const M: usize, const N: usize, const N1: usize>(
                 paths: s.paths,
                 point: report_solution(robot, group, target, &s.point),
                 real_point: real.map(|r| report_solution(robot, group, target, &r)),
-                moves: what_moves::<M, N>(&tangent, real.as_ref().unwrap_or(&s.point)),
+                moves: tangent.first().map_or("no free direction found".into(), |t| {
+                    motion_in_words(t, real.as_ref().unwrap_or(&s.point), Some(3), 7..N, "the tensions")
+                }),
             }
         })
         .collect()
-}
-
-/// The motion along a tangent direction, in words: the axis the platform turns about (the
-/// angular velocity 2 dq q* of the unit quaternion), how G moves, whether tensions change.
-fn what_moves<const M: usize, const N: usize>(tangent: &[SVector<C, N>], z: &SVector<C, N>) -> String {
-    let Some(t) = tangent.first() else {
-        return "no free direction found".into();
-    };
-    // a phase that makes the largest entry real: a real set has real tangents at real points
-    let k = (0..N).max_by(|&a, &b| t[a].norm().total_cmp(&t[b].norm())).unwrap_or(0);
-    let t = t * (t[k].conj() / t[k].norm());
-    let u = Unknowns::<M> {
-        x: z.fixed_rows::<3>(0).into_owned(),
-        q: z.fixed_rows::<4>(3).into_owned(),
-        lambda: std::array::from_fn(|i| z[7 + i]),
-    };
-    let (dx, dq) = (t.fixed_rows::<3>(0).into_owned(), t.fixed_rows::<4>(3).into_owned());
-    let q = u.q;
-    // vector part of 2 dq (q0, -q_v)
-    let omega = [
-        (dq[1] * q[0] - dq[0] * q[1] - (dq[2] * q[3] - dq[3] * q[2])) * 2.0,
-        (dq[2] * q[0] - dq[0] * q[2] - (dq[3] * q[1] - dq[1] * q[3])) * 2.0,
-        (dq[3] * q[0] - dq[0] * q[3] - (dq[1] * q[2] - dq[2] * q[1])) * 2.0,
-    ];
-    let size = |v: &[C]| v.iter().map(|c| c.norm_sqr()).sum::<f64>().sqrt();
-    let unit = |v: &[C]| {
-        let n = size(v);
-        v.iter()
-            .map(|c| format!("{:.3}", c.re / n))
-            .collect::<Vec<_>>()
-            .join(", ")
-    };
-    let (turn, shift) = (size(&omega), size(dx.as_slice()));
-    let dl = size(&t.as_slice()[7..]);
-    let mut words = Vec::new();
-    if turn > 1e-6 {
-        words.push(format!("the platform turns about the axis ({})", unit(&omega)));
-    }
-    if shift > 1e-6 {
-        words.push(format!("G moves along ({})", unit(dx.as_slice())));
-    } else {
-        words.push("G stays in place".into());
-    }
-    words.push(if dl > 1e-6 * (turn + shift) {
-        "the tensions change".into()
-    } else {
-        "the tensions stay the same".into()
-    });
-    words.join(", ")
 }
