@@ -145,3 +145,52 @@ def test_missing_section_and_bad_toml(tmp_path, capsys):
     assert main(["igp", str(path)]) == 2
     err = capsys.readouterr().err
     assert "not valid TOML" in err and "bad.toml:2:" in err
+
+
+def special_problem(tmp_path, assign):
+    """Table 4.4's robot with an assignment that makes the target special."""
+    path = tmp_path / "special.toml"
+    path.write_text(
+        "a = [[0, 0, 0], [10, 0, 0], [0, 12, 0]]\nb = [[1, 0, 0], [0, 1, 0], [0, 0, 1]]\n"
+        f"load = [0, 0, 10]\n\n[assign]\n{assign}\n"
+    )
+    return path
+
+
+def test_g_on_a_base_anchor_is_two_circles_of_poses_not_missing_solutions(tmp_path, capsys):
+    # cable 1 then passes through G and carries the load alone (R b1 vertical, tension
+    # +-10, cables 2 and 3 at zero tension), for every rotation about the vertical: two
+    # circles, on which all 24 paths of the generic set end (the derivation is in
+    # crates/dgp-core/tests/igp_special.rs)
+    path = special_problem(tmp_path, "position = [0.0, 0.0, 0.0]")
+    problem = read_igp(path)
+    result = solve_igp(problem)
+    assert result.complete and result.found == 0 and result.ends is not None
+    ends = result.ends
+    assert (ends.paths, ends.isolated, ends.failed) == (24, 0, 0)
+    assert [c.dimension for c in ends.positive_dimensional] == [1, 1]
+    assert sum(c.paths for c in ends.positive_dimensional) == 24
+    tensions = sorted(c.real_point.tensions.real[0] for c in ends.positive_dimensional)
+    assert np.allclose(tensions, [-10.0, 10.0], atol=1e-9)
+    for c in ends.positive_dimensional:
+        check_equilibrium(problem, c.real_point)
+        assert abs(abs(c.real_point.rotation.real[2, 0]) - 1) < 1e-12  # R b1 vertical
+    assert main(["igp", str(path)]) == 0
+    out = capsys.readouterr().out
+    assert "of 24" not in out and "INCOMPLETE" not in out
+    assert "a special target" in out and "2 set(s) of positive dimension (24 paths)" in out
+    assert out.count("set of dimension 1") == 2 and "turns about the axis" in out
+    assert main(["igp", str(path), "--json"]) == 0
+    doc = json.loads(capsys.readouterr().out)
+    assert doc["ends"]["paths"] == 24 and len(doc["ends"]["positive_dimensional"]) == 2
+
+
+def test_the_identity_rotation_is_a_vertical_line_of_positions(tmp_path, capsys):
+    # R = I: G under A3 with cable 3 vertical carries the load at any height
+    path = special_problem(tmp_path, "rodrigues = [0.0, 0.0, 0.0]")
+    result = solve_igp(read_igp(path))
+    assert result.complete and result.found == 0
+    [c] = result.ends.positive_dimensional
+    assert c.dimension == 1 and "G moves along (0.000, 0.000" in c.moves
+    assert np.allclose(c.real_point.position.real[:2], [0.0, 12.0], atol=1e-9)
+    check_equilibrium(read_igp(path), c.real_point)

@@ -105,6 +105,26 @@ def _run_igp(args: Any) -> int:
             "generic": result.generic,
             "complete": result.complete,
             "trivial": result.trivial,
+            "ends": None
+            if result.ends is None
+            else {
+                "paths": result.ends.paths,
+                "finite": result.ends.finite,
+                "isolated": result.ends.isolated,
+                "singular": result.ends.singular,
+                "at_infinity": result.ends.at_infinity,
+                "at_infinity_confirmed": result.ends.at_infinity_confirmed,
+                "failed": result.ends.failed,
+                "positive_dimensional": [
+                    {
+                        "dimension": c.dimension,
+                        "paths": c.paths,
+                        "moves": c.moves,
+                        "real_point": None if c.real_point is None else c.real_point.raw,
+                    }
+                    for c in result.ends.positive_dimensional
+                ],
+            },
             "solutions": [
                 dict(
                     s.raw,
@@ -123,7 +143,11 @@ def _run_igp(args: Any) -> int:
         }
         print(json.dumps(doc, indent=1, allow_nan=False))
     else:
-        lines = [result.summary(), ""] + solution_table(result)
+        lines = [result.summary()]
+        if result.ends is not None and result.ends.positive_dimensional:
+            lines += ["", "sets of solutions of positive dimension (listed apart from the isolated solutions):"]
+            lines += result.ends.continua_lines()
+        lines += [""] + solution_table(result)
         if checks:
             lines += ["", "DGP at each real solution's lengths:"]
             for rank, c in enumerate(checks.values(), start=1):

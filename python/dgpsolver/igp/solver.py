@@ -52,6 +52,7 @@ class IgpSolution:
     hessian_eigenvalues: np.ndarray | None
     raw: dict[str, Any] = field(repr=False)
     engine: dict[str, Any] = field(default_factory=dict, repr=False)  # the engine's document (dimensionless)
+    multiplicity: int = 1  # paths ending here at a special target (> 1: a singular solution)
 
     @classmethod
     def from_engine(cls, engine: dict[str, Any], length: float = 1.0, force: float = 1.0) -> IgpSolution:
@@ -77,7 +78,92 @@ class IgpSolution:
             hessian_eigenvalues=None if eq is None else np.asarray(eq["hessian_eigenvalues"]),
             raw=d,
             engine=engine,
+            multiplicity=int(d.get("multiplicity", 1)),
         )
+
+
+@dataclass
+class IgpContinuum:
+    """A set of solutions of positive dimension: a continuum of poses that all meet the
+    assignment (`moves` says what moves along it), with a point reached by a path and a
+    real point where one was found (None where some cable has zero length)."""
+
+    dimension: int
+    paths: int
+    moves: str
+    point: IgpSolution | None
+    real_point: IgpSolution | None
+
+
+@dataclass
+class IgpEnds:
+    """How every path of the generic set ended at a special target, where the generic count
+    is only an upper bound: isolated solutions (`finite` with multiplicity, `isolated`
+    distinct, `singular` of them singular), paths at infinity (`at_infinity_confirmed` by
+    the end game's estimates), failed paths, and the sets of positive dimension."""
+
+    paths: int
+    finite: int
+    isolated: int
+    singular: int
+    at_infinity: int
+    at_infinity_confirmed: int
+    failed: int
+    first_failure: str | None
+    positive_dimensional: list[IgpContinuum]
+
+    @classmethod
+    def from_engine(cls, d: dict[str, Any], length: float, force: float) -> IgpEnds:
+        def solution(s: dict[str, Any] | None) -> IgpSolution | None:
+            return None if s is None else IgpSolution.from_engine(s, length, force)
+
+        return cls(
+            paths=int(d["paths"]),
+            finite=int(d["finite"]),
+            isolated=int(d["isolated"]),
+            singular=int(d["singular"]),
+            at_infinity=int(d["at_infinity"]),
+            at_infinity_confirmed=int(d["at_infinity_confirmed"]),
+            failed=int(d["failed"]),
+            first_failure=d.get("first_failure"),
+            positive_dimensional=[
+                IgpContinuum(
+                    dimension=int(c["dimension"]),
+                    paths=int(c["paths"]),
+                    moves=str(c["moves"]),
+                    point=solution(c.get("point")),
+                    real_point=solution(c.get("real_point")),
+                )
+                for c in d["positive_dimensional"]
+            ],
+        )
+
+    def summary(self) -> str:
+        """The ends in words, one line."""
+        text = (
+            f"a special target, every path of the generic set tracked to the end: {self.paths} paths, "
+            f"{self.isolated} isolated solution(s) ({self.finite} with multiplicity, {self.singular} singular), "
+            f"{self.at_infinity} at infinity ({self.at_infinity_confirmed} confirmed by the end game)"
+        )
+        if self.positive_dimensional:
+            paths = sum(c.paths for c in self.positive_dimensional)
+            text += f", {len(self.positive_dimensional)} set(s) of positive dimension ({paths} paths)"
+        if self.failed:
+            text += f", {self.failed} failed ({self.first_failure})"
+        return text
+
+    def continua_lines(self) -> list[str]:
+        """One line per set of positive dimension: its dimension, paths, what moves, a real point."""
+        lines = []
+        for c in self.positive_dimensional:
+            line = f"  set of dimension {c.dimension} ({c.paths} path(s)): {c.moves}"
+            if c.real_point is not None:
+                p = c.real_point
+                position = ", ".join(f"{x.real:.6g}" for x in p.position)
+                tensions = ", ".join(f"{t.real:.6g}" for t in p.tensions)
+                line += f"; real point G = ({position}), tensions ({tensions})"
+            lines.append(line)
+        return lines
 
 
 def _in_user_units(d: dict[str, Any], length: float, force: float) -> dict[str, Any]:
@@ -141,6 +227,7 @@ class IgpResult:
     paths_tracked: int
     complete: bool
     seed: int = 1
+    ends: IgpEnds | None = None  # at a special target: what every path's end is
 
     @property
     def found(self) -> int:
@@ -155,6 +242,15 @@ class IgpResult:
         text = f"{self.case}: {self.found} of {expected} solutions in the complex field, {len(self.real)} real" + (
             f", {self.trivial} trivial (B_i = A_i) discarded" if self.trivial else ""
         )
+        if self.ends is not None:
+            # the generic count is an upper bound here: say what the ends are, not "N of M"
+            text = f"{self.case}: {self.found} solution(s) in the complex field, {len(self.real)} real" + (
+                f", {self.trivial} trivial (B_i = A_i) discarded" if self.trivial else ""
+            )
+            text += f"; {self.ends.summary()}"
+            if not self.complete:
+                text += f"; INCOMPLETE: {self.ends.failed} path(s) not finished"
+            return text
         if self.expected is None and self.generic is not None:
             text += f" (no established count; {self.generic} at a random complex point of this family)"
         if not self.complete:
@@ -262,4 +358,5 @@ def solve_igp(
         paths_tracked=doc["paths_tracked"],
         complete=doc["complete"],
         seed=seed,
+        ends=None if doc.get("ends") is None else IgpEnds.from_engine(doc["ends"], length, force),
     )
