@@ -7,8 +7,7 @@
 //! keep them instead (an expansion of its own that the generic one is the reference for).
 
 use crate::numbers::series::{Affine, Series};
-use crate::system::{residual_on, System, SystemExpansion};
-use crate::tracker::PathExpansion;
+use crate::system::{residual_on, PathExpansion, System, SystemExpansion};
 use nalgebra::SVector;
 use num_complex::Complex64 as C;
 

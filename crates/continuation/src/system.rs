@@ -21,7 +21,6 @@ use crate::numbers::ball::Jet;
 use crate::numbers::double_double::{ComplexDD, DualDD};
 use crate::numbers::series::{Affine, Series};
 use crate::numbers::Ring;
-use crate::tracker::PathExpansion;
 use nalgebra::{SMatrix, SVector};
 use num_complex::Complex64 as C;
 use rand_chacha::ChaCha8Rng;
@@ -33,6 +32,15 @@ pub trait Parameters: Clone + Send + Sync {
     fn shifted(&self, dp: &Self, s: C) -> Self;
     /// `to - self`, as a direction.
     fn delta(&self, to: &Self) -> Self;
+}
+
+/// H along a path x(u) = x_0 + x_1 u + ..., built one coefficient at a time.
+pub trait PathExpansion<const N: usize> {
+    /// The coefficient of u^k of H(x_0 + .. + x_{k-1} u^{k-1}), k the number of coefficients
+    /// pushed so far (x_0 included).
+    fn next_residual(&mut self) -> SVector<C, N>;
+    /// Append x_k.
+    fn push(&mut self, x: &SVector<C, N>);
 }
 
 /// The path expansion of a system, started again at each accepted point of a path.

@@ -10,6 +10,8 @@
 
 use crate::linalg::{self, Layout, Lu};
 use crate::progress::interrupted;
+// The path expansion is part of a problem's definition (`system`); the tracker only drives it.
+pub use crate::system::PathExpansion;
 use nalgebra::{SMatrix, SVector};
 use num_complex::Complex64 as C;
 
@@ -50,15 +52,6 @@ pub trait TaylorHomotopy<const N: usize>: Homotopy<N> {
     fn expand_at(&self, expansion: &mut Self::Expansion, z: &SVector<C, N>, t: f64);
     /// u(t + dt) - u(t).
     fn local_step(&self, t: f64, dt: f64) -> C;
-}
-
-/// H along a path x(u) = x_0 + x_1 u + ..., built one coefficient at a time.
-pub trait PathExpansion<const N: usize> {
-    /// The coefficient of u^k of H(x_0 + .. + x_{k-1} u^{k-1}), k the number of coefficients
-    /// pushed so far (x_0 included).
-    fn next_residual(&mut self) -> SVector<C, N>;
-    /// Append x_k.
-    fn push(&mut self, x: &SVector<C, N>);
 }
 
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -10,8 +10,8 @@ use continuation::system::{
     generic_parameter_derivative, generic_residual_and_jacobian, jet_affine_jacobian, Parameters, System,
 };
 use dgp_core::igp::families::{FixedOrientation, FreeOrientation, Seeded};
+use dgp_core::model::random::random_params;
 use dgp_core::model::system::TautCables;
-use dgp_core::taut::monodromy::random_params;
 use nalgebra::{SMatrix, SVector};
 use num_complex::Complex64 as C;
 use rand::{Rng, SeedableRng};

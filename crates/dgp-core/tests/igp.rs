@@ -288,7 +288,7 @@ fn three_cables_position_assigned_keeps_half_turns() {
         .collect();
     let lambda: Vec<C> = (0..3).map(|_| C::from(rng.gen_range(0.5..1.5))).collect();
     let mut a: Vec<Vec3> = geometry.a.iter().map(|p| c(Vector3::new(p[0], p[1], p[2]))).collect();
-    dgp_core::taut::monodromy::balance_moment(&c(x), &arms, &lambda, &mut a, &[0, 1, 2]);
+    dgp_core::model::random::balance_moment(&c(x), &arms, &lambda, &mut a, &[0, 1, 2]);
     let load: Vec3 = -(0..3).map(|i| (a[i] - c(x) - arms[i]) * lambda[i]).sum::<Vec3>();
     geometry.a = a.iter().map(|p| [p.x.re, p.y.re, p.z.re]).collect();
     geometry.load = [load.x.re, load.y.re, load.z.re];

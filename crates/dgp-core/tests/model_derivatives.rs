@@ -1,8 +1,8 @@
 //! The analytic Jacobians of the model against central finite differences, and the seed
 //! construction against the residual.
 
+use dgp_core::model::random::{random_params, seed_pair};
 use dgp_core::model::{parameter_derivative, parameter_jacobian, residual, residual_and_jacobian, Params};
-use dgp_core::taut::monodromy::{random_params, seed_pair};
 use nalgebra::{SMatrix, SVector};
 use num_complex::Complex64 as C;
 use rand::SeedableRng;

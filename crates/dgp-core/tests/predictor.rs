@@ -8,12 +8,12 @@ use continuation::numbers::series::{Affine, Series};
 use continuation::parameter_homotopy::ParameterHomotopy;
 use continuation::tracker::{pade_prediction, refine, taylor_coefficients, Homotopy, PathExpansion, TaylorHomotopy};
 use dgp_core::model::expansion::ResidualExpansion;
+use dgp_core::model::random::random_params;
 use dgp_core::model::system::TautCables;
 use dgp_core::model::{
     homogeneous_parameter_derivative, homogeneous_residual_and_jacobian, homogeneous_residual_on, RingParams,
 };
 use dgp_core::sampling::HexagonSampler;
-use dgp_core::taut::monodromy::random_params;
 use dgp_core::taut::start_systems::embedded_data;
 use nalgebra::SVector;
 use num_complex::Complex64 as C;

@@ -4,9 +4,10 @@
 use continuation::parameter_homotopy::track_through;
 use continuation::tracker::TrackerOptions;
 use dgp_core::model::pose::same_solution;
+use dgp_core::model::random::random_params;
 use dgp_core::model::system::TautCables;
 use dgp_core::model::{residual, Params};
-use dgp_core::taut::monodromy::{random_params, solve_generic, MonodromyOptions};
+use dgp_core::taut::monodromy::{solve_generic, MonodromyOptions};
 use dgp_core::taut::start_systems::{embedded_data, EXPECTED_BOUNDARY_SOLUTIONS, EXPECTED_SOLUTIONS};
 use num_complex::Complex64 as C;
 use rand::SeedableRng;

@@ -18,9 +18,10 @@
 //!   positive-dimensional components, which the homotopy, tracking isolated solutions only,
 //!   never reaches.
 
+use crate::model::geometry::{cross_with, rotation, rotation_derivatives, rotation_on, skew};
 use crate::model::pose::QuaternionSign;
-use crate::model::{cross_with, rotation, rotation_derivatives, rotation_on, skew, Vec3};
-use crate::taut::monodromy::{balance_moment, random_complex, random_vec3, seed_pair};
+use crate::model::random::{balance_moment, random_complex, random_vec3, seed_pair};
+use crate::model::Vec3;
 use continuation::endpoints::NoSymmetry;
 use continuation::expansion::SeriesExpansion;
 use continuation::numbers::series::Affine;

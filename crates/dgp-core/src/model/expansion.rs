@@ -14,8 +14,7 @@
 
 use crate::model::RingParams;
 use continuation::numbers::series::Affine;
-use continuation::system::SystemExpansion;
-use continuation::tracker::PathExpansion;
+use continuation::system::{PathExpansion, SystemExpansion};
 use nalgebra::SVector;
 use num_complex::Complex64 as C;
 

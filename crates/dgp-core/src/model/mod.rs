@@ -21,13 +21,19 @@
 //! complex start system and the real target robot.
 
 pub mod expansion;
+pub mod geometry;
 pub mod pose;
+pub mod random;
 pub mod system;
+
+// The rotation and the skew matrix keep their paths in the model, where the formulas use them.
+use geometry::{cross_with, rotation_derivatives, rotation_derivatives_on, rotation_on};
+pub use geometry::{rotation, skew};
 
 use continuation::linalg::Layout;
 use continuation::numbers::Ring;
 use continuation::system::patch_equation;
-use nalgebra::{Matrix3, SMatrix, SVector, Vector3, Vector4};
+use nalgebra::{SMatrix, SVector, Vector3, Vector4};
 use num_complex::Complex64 as C;
 use std::ops::Mul;
 
@@ -102,48 +108,6 @@ pub fn split<const M: usize, const N: usize>(z: &SVector<C, N>) -> Unknowns<M> {
         q: Vector4::new(z[3], z[4], z[5], z[6]),
         lambda: std::array::from_fn(|i| z[7 + i]),
     }
-}
-
-/// Rotation matrix of a quaternion, homogeneous quadratic (equals the rotation when q.q = 1).
-pub fn rotation(q: &Vector4<C>) -> Matrix3<C> {
-    let (q0, q1, q2, q3) = (q[0], q[1], q[2], q[3]);
-    let two = C::new(2.0, 0.0);
-    Matrix3::new(
-        q0 * q0 + q1 * q1 - q2 * q2 - q3 * q3,
-        two * (q1 * q2 - q0 * q3),
-        two * (q1 * q3 + q0 * q2),
-        two * (q1 * q2 + q0 * q3),
-        q0 * q0 - q1 * q1 + q2 * q2 - q3 * q3,
-        two * (q2 * q3 - q0 * q1),
-        two * (q1 * q3 - q0 * q2),
-        two * (q2 * q3 + q0 * q1),
-        q0 * q0 - q1 * q1 - q2 * q2 + q3 * q3,
-    )
-}
-
-/// Skew matrix of the cross product: `skew(u) * v = u x v`.
-pub fn skew(u: &Vec3) -> Matrix3<C> {
-    let z = C::new(0.0, 0.0);
-    Matrix3::new(z, -u[2], u[1], u[2], z, -u[0], -u[1], u[0], z)
-}
-
-/// The four matrices dR/dq_k (R is homogeneous quadratic, so R(q) = sum_k q_k dR/dq_k / 2).
-#[inline(always)]
-pub(crate) fn rotation_derivatives(q: &Vector4<C>) -> [[[C; 3]; 3]; 4] {
-    rotation_derivatives_on([q[0], q[1], q[2], q[3]])
-}
-
-/// `rotation_derivatives` on a ring.
-#[inline(always)]
-pub(crate) fn rotation_derivatives_on<T: Ring>(q: [T; 4]) -> [[[T; 3]; 3]; 4] {
-    let two = C::new(2.0, 0.0);
-    let (a, b, c, d) = (q[0].scale(two), q[1].scale(two), q[2].scale(two), q[3].scale(two));
-    [
-        [[a, -d, c], [d, a, -b], [-c, b, a]],
-        [[b, c, d], [c, -b, -a], [d, a, -b]],
-        [[-c, b, a], [b, c, d], [-a, d, -c]],
-        [[-d, -a, b], [a, -d, c], [b, c, d]],
-    ]
 }
 
 #[inline(always)]
@@ -513,31 +477,6 @@ impl<P, const M: usize> RingParams<P, M> {
             r: std::array::from_fn(|i| make(p.r[i], dp.r[i])),
         }
     }
-}
-
-/// The homogeneous quadratic rotation matrix of q (as `rotation`) and q.q, on a ring.
-#[inline(always)]
-pub(crate) fn rotation_on<T: Ring>(q: [T; 4]) -> ([[T; 3]; 3], T) {
-    let (q0, q1, q2, q3) = (q[0], q[1], q[2], q[3]);
-    let two = C::new(2.0, 0.0);
-    let (q00, q11, q22, q33) = (q0 * q0, q1 * q1, q2 * q2, q3 * q3);
-    let (q01, q02, q03, q12, q13, q23) = (q0 * q1, q0 * q2, q0 * q3, q1 * q2, q1 * q3, q2 * q3);
-    let rot = [
-        [q00 + q11 - q22 - q33, (q12 - q03).scale(two), (q13 + q02).scale(two)],
-        [(q12 + q03).scale(two), q00 - q11 + q22 - q33, (q23 - q01).scale(two)],
-        [(q13 - q02).scale(two), (q23 + q01).scale(two), q00 - q11 - q22 + q33],
-    ];
-    (rot, q00 + q11 + q22 + q33)
-}
-
-/// u x v for u on the ring of the unknowns and v on that of the parameters.
-#[inline(always)]
-pub(crate) fn cross_with<T: Ring + Mul<P, Output = T>, P: Copy>(u: &[T; 3], v: &[P; 3]) -> [T; 3] {
-    [
-        u[1] * v[2] - u[2] * v[1],
-        u[2] * v[0] - u[0] * v[2],
-        u[0] * v[1] - u[1] * v[0],
-    ]
 }
 
 /// The homogenised residual of `homogeneous_residual_and_jacobian` (patch row included),

@@ -78,7 +78,7 @@ impl<const M: usize, const N: usize, const N1: usize> System<N, N1> for TautCabl
     }
 
     fn random_point(&self, rng: &mut ChaCha8Rng) -> Params<M> {
-        crate::taut::monodromy::random_params::<M>(rng)
+        super::random::random_params::<M>(rng)
     }
 
     fn expansion(&self, patch: &SVector<C, N1>, moving: RingParams<Affine, M>) -> ResidualExpansion<M, N1> {

@@ -9,6 +9,7 @@
 //! All in the dimensionless frame (unit load, lengths of order 1).
 
 use super::system::Frame;
+use crate::model::geometry::skew;
 use nalgebra::{Matrix3, Matrix6, Rotation3, SymmetricEigen, Vector3, Vector6};
 
 /// The end of a descent.
@@ -22,10 +23,6 @@ pub struct Descent {
     pub violation: f64,
     /// Norm of the gradient of the Lagrangian at the end.
     pub stationarity: f64,
-}
-
-fn skew(u: &Vector3<f64>) -> Matrix3<f64> {
-    Matrix3::new(0.0, -u[2], u[1], u[2], 0.0, -u[0], -u[1], u[0], 0.0)
 }
 
 struct Terms {

@@ -6,7 +6,7 @@
 
 use crate::model::{self, Params, Vec3};
 use crate::robot::{Robot, Scaling};
-use nalgebra::{DMatrix, DVector, SVector, Vector3, Vector4};
+use nalgebra::{DMatrix, DVector, SVector, Vector3};
 use num_complex::Complex64 as C;
 
 /// The robot's fixed data in the dimensionless frame of the start (the frame does not move
@@ -104,21 +104,4 @@ fn evaluate_m<const M: usize, const N: usize>(
         DMatrix::from_fn(N, N, |r, c| jac[(r, c)].re),
         DVector::from_fn(N, |i, _| ft[i].re),
     )
-}
-
-/// Rotation matrix of a unit quaternion.
-pub fn rotation(q: &Vector4<f64>) -> nalgebra::Matrix3<f64> {
-    let qc = Vector4::new(C::from(q[0]), C::from(q[1]), C::from(q[2]), C::from(q[3]));
-    model::rotation(&qc).map(|c| c.re)
-}
-
-/// Unit quaternion of a rotation matrix, sign chosen with q0 >= 0.
-pub fn quaternion(rot: &nalgebra::Matrix3<f64>) -> Vector4<f64> {
-    let uq = nalgebra::UnitQuaternion::from_matrix(rot);
-    let q = Vector4::new(uq.w, uq.i, uq.j, uq.k);
-    if q[0] < 0.0 {
-        -q
-    } else {
-        q
-    }
 }

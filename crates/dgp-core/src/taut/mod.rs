@@ -806,7 +806,7 @@ fn family_start<const M: usize, const N: usize, const N1: usize>(
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
         let moved: Vec<C> = real
             .iter()
-            .map(|&v| v + monodromy::random_complex(&mut rng, FAMILY_PERTURBATION) * (1.0 + v.norm()))
+            .map(|&v| v + model::random::random_complex(&mut rng, FAMILY_PERTURBATION) * (1.0 + v.norm()))
             .collect();
         let target = Params::<M>::from_flat(&moved);
         // The target is complex, so no conjugate is a solution: the harvest's conjugate

@@ -1,0 +1,104 @@
+//! Rotations, quaternions and cross products: the geometry every part of the model shares
+//! (the all-taut system, the inverse problems, the motion tracker, the random seeds).
+//!
+//! Quaternions are (q0, q1, q2, q3) with q0 the scalar part. The complex rotation is the
+//! homogeneous quadratic R(q) of the model (it equals the rotation when q.q = 1); the real
+//! one is that same formula on real entries, so both give the same numbers.
+
+use continuation::numbers::Ring;
+use nalgebra::{ComplexField, Matrix3, Vector3, Vector4};
+use num_complex::Complex64 as C;
+use std::ops::Mul;
+
+/// Rotation matrix of a quaternion, homogeneous quadratic (equals the rotation when q.q = 1).
+pub fn rotation(q: &Vector4<C>) -> Matrix3<C> {
+    let (q0, q1, q2, q3) = (q[0], q[1], q[2], q[3]);
+    let two = C::new(2.0, 0.0);
+    Matrix3::new(
+        q0 * q0 + q1 * q1 - q2 * q2 - q3 * q3,
+        two * (q1 * q2 - q0 * q3),
+        two * (q1 * q3 + q0 * q2),
+        two * (q1 * q2 + q0 * q3),
+        q0 * q0 - q1 * q1 + q2 * q2 - q3 * q3,
+        two * (q2 * q3 - q0 * q1),
+        two * (q1 * q3 - q0 * q2),
+        two * (q2 * q3 + q0 * q1),
+        q0 * q0 - q1 * q1 - q2 * q2 + q3 * q3,
+    )
+}
+
+/// Rotation matrix of a real unit quaternion (the complex formula on real entries).
+pub fn real_rotation(q: &Vector4<f64>) -> Matrix3<f64> {
+    rotation(&q.map(C::from)).map(|c| c.re)
+}
+
+/// Unit quaternion of a real rotation matrix, sign chosen with q0 >= 0.
+pub fn real_quaternion(rot: &Matrix3<f64>) -> Vector4<f64> {
+    let uq = nalgebra::UnitQuaternion::from_matrix(rot);
+    let q = Vector4::new(uq.w, uq.i, uq.j, uq.k);
+    if q[0] < 0.0 {
+        -q
+    } else {
+        q
+    }
+}
+
+/// Skew matrix of the cross product: `skew(u) * v = u x v` (real or complex).
+pub fn skew<T: ComplexField + Copy>(u: &Vector3<T>) -> Matrix3<T> {
+    let z = T::zero();
+    Matrix3::new(z, -u[2], u[1], u[2], z, -u[0], -u[1], u[0], z)
+}
+
+/// A vector perpendicular to `v` (not normalised), from the coordinate axis least aligned with it.
+pub fn any_perpendicular(v: &Vector3<f64>) -> Vector3<f64> {
+    let trial = if v[0].abs() < 0.9 * v.norm() {
+        Vector3::x()
+    } else {
+        Vector3::y()
+    };
+    v.cross(&trial)
+}
+
+/// The four matrices dR/dq_k (R is homogeneous quadratic, so R(q) = sum_k q_k dR/dq_k / 2).
+#[inline(always)]
+pub(crate) fn rotation_derivatives(q: &Vector4<C>) -> [[[C; 3]; 3]; 4] {
+    rotation_derivatives_on([q[0], q[1], q[2], q[3]])
+}
+
+/// `rotation_derivatives` on a ring.
+#[inline(always)]
+pub(crate) fn rotation_derivatives_on<T: Ring>(q: [T; 4]) -> [[[T; 3]; 3]; 4] {
+    let two = C::new(2.0, 0.0);
+    let (a, b, c, d) = (q[0].scale(two), q[1].scale(two), q[2].scale(two), q[3].scale(two));
+    [
+        [[a, -d, c], [d, a, -b], [-c, b, a]],
+        [[b, c, d], [c, -b, -a], [d, a, -b]],
+        [[-c, b, a], [b, c, d], [-a, d, -c]],
+        [[-d, -a, b], [a, -d, c], [b, c, d]],
+    ]
+}
+
+/// The homogeneous quadratic rotation matrix of q (as `rotation`) and q.q, on a ring.
+#[inline(always)]
+pub(crate) fn rotation_on<T: Ring>(q: [T; 4]) -> ([[T; 3]; 3], T) {
+    let (q0, q1, q2, q3) = (q[0], q[1], q[2], q[3]);
+    let two = C::new(2.0, 0.0);
+    let (q00, q11, q22, q33) = (q0 * q0, q1 * q1, q2 * q2, q3 * q3);
+    let (q01, q02, q03, q12, q13, q23) = (q0 * q1, q0 * q2, q0 * q3, q1 * q2, q1 * q3, q2 * q3);
+    let rot = [
+        [q00 + q11 - q22 - q33, (q12 - q03).scale(two), (q13 + q02).scale(two)],
+        [(q12 + q03).scale(two), q00 - q11 + q22 - q33, (q23 - q01).scale(two)],
+        [(q13 - q02).scale(two), (q23 + q01).scale(two), q00 - q11 - q22 + q33],
+    ];
+    (rot, q00 + q11 + q22 + q33)
+}
+
+/// u x v for u on the ring of the unknowns and v on that of the parameters.
+#[inline(always)]
+pub(crate) fn cross_with<T: Ring + Mul<P, Output = T>, P: Copy>(u: &[T; 3], v: &[P; 3]) -> [T; 3] {
+    [
+        u[1] * v[2] - u[2] * v[1],
+        u[2] * v[0] - u[0] * v[2],
+        u[0] * v[1] - u[1] * v[0],
+    ]
+}
