@@ -18,6 +18,7 @@
 //!   positive-dimensional components, which the homotopy, tracking isolated solutions only,
 //!   never reaches.
 
+use crate::model::entries::entrywise_parameters;
 use crate::model::geometry::{cross_with, rotation, rotation_derivatives, rotation_on, skew};
 use crate::model::pose::QuaternionSign;
 use crate::model::random::{balance_moment, random_complex, random_vec3, seed_pair};
@@ -26,7 +27,7 @@ use continuation::endpoints::NoSymmetry;
 use continuation::expansion::SeriesExpansion;
 use continuation::numbers::series::Affine;
 use continuation::numbers::Ring;
-use continuation::system::{affine_residual, homogenised, Parameters, System};
+use continuation::system::{affine_residual, homogenised, System};
 use nalgebra::{Matrix3, SMatrix, SVector, Vector4};
 use num_complex::Complex64 as C;
 use rand_chacha::ChaCha8Rng;
@@ -154,13 +155,7 @@ pub struct FreeCoefficients<Q, const M: usize> {
     d: [Q; M],
 }
 
-fn entries<Q>(v: &Vec3, dv: &Vec3, make: &impl Fn(C, C) -> Q) -> [Q; 3] {
-    std::array::from_fn(|r| make(v[r], dv[r]))
-}
-
-fn shifted3<const M: usize>(v: &[Vec3; M], dv: &[Vec3; M], s: C) -> [Vec3; M] {
-    std::array::from_fn(|i| v[i] + dv[i] * s)
-}
+entrywise_parameters!(FreeParams => FreeCoefficients { a, b, load, n, p, d });
 
 /// u . v for u on the ring of the unknowns and v on that of the parameters.
 fn dot_with<T: Ring + Mul<Q, Output = T>, Q: Copy>(u: &[T; 3], v: &[Q; 3]) -> T {
@@ -170,24 +165,6 @@ fn dot_with<T: Ring + Mul<Q, Output = T>, Q: Copy>(u: &[T; 3], v: &[Q; 3]) -> T 
 /// R v for the rotation on the unknowns' ring and v a parameter vector.
 fn rotate<T: Ring + Mul<Q, Output = T>, Q: Copy>(rot: &[[T; 3]; 3], v: &[Q; 3]) -> [T; 3] {
     std::array::from_fn(|r| rot[r][0] * v[0] + rot[r][1] * v[1] + rot[r][2] * v[2])
-}
-
-impl<const M: usize> Parameters for FreeParams<M> {
-    fn shifted(&self, dp: &Self, s: C) -> Self {
-        FreeParams {
-            a: shifted3(&self.a, &dp.a, s),
-            b: shifted3(&self.b, &dp.b, s),
-            load: self.load + dp.load * s,
-            n: shifted3(&self.n, &dp.n, s),
-            p: shifted3(&self.p, &dp.p, s),
-            d: std::array::from_fn(|i| self.d[i] + dp.d[i] * s),
-        }
-    }
-
-    /// `to + (-1) self` (exact: the product by -1 only flips signs).
-    fn delta(&self, to: &Self) -> Self {
-        to.shifted(self, C::from(-1.0))
-    }
 }
 
 impl<const M: usize, const N: usize, const N1: usize> System<N, N1> for FreeOrientation<M> {
@@ -202,14 +179,7 @@ impl<const M: usize, const N: usize, const N1: usize> System<N, N1> for FreeOrie
         dp: &FreeParams<M>,
         make: impl Fn(C, C) -> Q,
     ) -> FreeCoefficients<Q, M> {
-        FreeCoefficients {
-            a: std::array::from_fn(|i| entries(&p.a[i], &dp.a[i], &make)),
-            b: std::array::from_fn(|i| entries(&p.b[i], &dp.b[i], &make)),
-            load: entries(&p.load, &dp.load, &make),
-            n: std::array::from_fn(|i| entries(&p.n[i], &dp.n[i], &make)),
-            p: std::array::from_fn(|i| entries(&p.p[i], &dp.p[i], &make)),
-            d: std::array::from_fn(|i| make(p.d[i], dp.d[i])),
-        }
+        p.coefficients(dp, make)
     }
 
     fn equations<T: Ring + Mul<Q, Output = T>, Q: Copy>(&self, w: &[T; N1], p: &FreeCoefficients<Q, M>) -> [T; N1] {
@@ -421,22 +391,7 @@ pub struct FixedCoefficients<Q, const M: usize> {
     d: [Q; M],
 }
 
-impl<const M: usize> Parameters for FixedParams<M> {
-    fn shifted(&self, dp: &Self, s: C) -> Self {
-        FixedParams {
-            a: shifted3(&self.a, &dp.a, s),
-            arm: shifted3(&self.arm, &dp.arm, s),
-            load: self.load + dp.load * s,
-            n: shifted3(&self.n, &dp.n, s),
-            d: std::array::from_fn(|i| self.d[i] + dp.d[i] * s),
-        }
-    }
-
-    /// `to + (-1) self` (exact: the product by -1 only flips signs).
-    fn delta(&self, to: &Self) -> Self {
-        to.shifted(self, C::from(-1.0))
-    }
-}
+entrywise_parameters!(FixedParams => FixedCoefficients { a, arm, load, n, d });
 
 impl<const M: usize, const N: usize, const N1: usize> System<N, N1> for FixedOrientation<M> {
     type Params = FixedParams<M>;
@@ -450,13 +405,7 @@ impl<const M: usize, const N: usize, const N1: usize> System<N, N1> for FixedOri
         dp: &FixedParams<M>,
         make: impl Fn(C, C) -> Q,
     ) -> FixedCoefficients<Q, M> {
-        FixedCoefficients {
-            a: std::array::from_fn(|i| entries(&p.a[i], &dp.a[i], &make)),
-            arm: std::array::from_fn(|i| entries(&p.arm[i], &dp.arm[i], &make)),
-            load: entries(&p.load, &dp.load, &make),
-            n: std::array::from_fn(|i| entries(&p.n[i], &dp.n[i], &make)),
-            d: std::array::from_fn(|i| make(p.d[i], dp.d[i])),
-        }
+        p.coefficients(dp, make)
     }
 
     fn equations<T: Ring + Mul<Q, Output = T>, Q: Copy>(&self, w: &[T; N1], p: &FixedCoefficients<Q, M>) -> [T; N1] {

@@ -20,6 +20,7 @@
 //! Parameters (a_i, b_i, F, r_i) are complex so that the same code evaluates the generic
 //! complex start system and the real target robot.
 
+pub mod entries;
 pub mod expansion;
 pub mod geometry;
 pub mod pose;
@@ -75,24 +76,11 @@ impl<const M: usize> Params<M> {
 
     /// `self + s * (other - self)`.
     pub fn lerp(&self, other: &Self, s: C) -> Self {
-        Params {
-            a: std::array::from_fn(|i| self.a[i] + (other.a[i] - self.a[i]) * s),
-            b: std::array::from_fn(|i| self.b[i] + (other.b[i] - self.b[i]) * s),
-            load: self.load + (other.load - self.load) * s,
-            r: std::array::from_fn(|i| self.r[i] + (other.r[i] - self.r[i]) * s),
-        }
-    }
-
-    /// `other - self`, as a parameter direction.
-    pub fn delta(&self, other: &Self) -> Self {
-        Params {
-            a: std::array::from_fn(|i| other.a[i] - self.a[i]),
-            b: std::array::from_fn(|i| other.b[i] - self.b[i]),
-            load: other.load - self.load,
-            r: std::array::from_fn(|i| other.r[i] - self.r[i]),
-        }
+        self.entrywise(other, |v, o| v + (o - v) * s)
     }
 }
+
+entries::entrywise_parameters!(Params => RingParams { a, b, load, r });
 
 /// The unknown vector split into its parts.
 pub struct Unknowns<const M: usize> {
@@ -469,13 +457,7 @@ pub struct RingParams<P, const M: usize> {
 impl<P, const M: usize> RingParams<P, M> {
     /// Each entry `make(p, dp)` from the entries of p and of a direction dp.
     pub fn from_params(p: &Params<M>, dp: &Params<M>, make: impl Fn(C, C) -> P) -> Self {
-        let vec3 = |v: &Vec3, dv: &Vec3| std::array::from_fn(|r| make(v[r], dv[r]));
-        RingParams {
-            a: std::array::from_fn(|i| vec3(&p.a[i], &dp.a[i])),
-            b: std::array::from_fn(|i| vec3(&p.b[i], &dp.b[i])),
-            load: vec3(&p.load, &dp.load),
-            r: std::array::from_fn(|i| make(p.r[i], dp.r[i])),
-        }
+        p.coefficients(dp, make)
     }
 }
 

@@ -10,7 +10,7 @@ use continuation::linalg::{Layout, Lu};
 use continuation::numbers::series::Affine;
 use continuation::numbers::Ring;
 use continuation::start_data::FlatParameters;
-use continuation::system::{LinearUnknowns, Parameters, System};
+use continuation::system::{LinearUnknowns, System};
 use nalgebra::{SMatrix, SVector};
 use num_complex::Complex64 as C;
 use rand_chacha::ChaCha8Rng;
@@ -20,21 +20,6 @@ use std::ops::Mul;
 /// (x, q, lambda), N1 = N + 1 homogeneous coordinates.
 #[derive(Clone, Copy, Debug, Default)]
 pub struct TautCables<const M: usize>;
-
-impl<const M: usize> Parameters for Params<M> {
-    fn shifted(&self, dp: &Self, s: C) -> Self {
-        Params {
-            a: std::array::from_fn(|i| self.a[i] + dp.a[i] * s),
-            b: std::array::from_fn(|i| self.b[i] + dp.b[i] * s),
-            load: self.load + dp.load * s,
-            r: std::array::from_fn(|i| self.r[i] + dp.r[i] * s),
-        }
-    }
-
-    fn delta(&self, to: &Self) -> Self {
-        Params::delta(self, to)
-    }
-}
 
 impl<const M: usize> FlatParameters for Params<M> {
     fn to_flat(&self) -> Vec<C> {
@@ -53,7 +38,7 @@ impl<const M: usize, const N: usize, const N1: usize> System<N, N1> for TautCabl
     type Expansion<'a> = ResidualExpansion<M, N1>;
 
     fn coefficients<Q: Copy>(&self, p: &Params<M>, dp: &Params<M>, make: impl Fn(C, C) -> Q) -> RingParams<Q, M> {
-        RingParams::from_params(p, dp, make)
+        p.coefficients(dp, make)
     }
 
     fn equations<T: Ring + Mul<Q, Output = T>, Q: Copy>(&self, w: &[T; N1], p: &RingParams<Q, M>) -> [T; N1] {
