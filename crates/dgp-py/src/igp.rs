@@ -1,10 +1,9 @@
 //! Bindings of the inverse problems. The assignment and the results cross as JSON documents
 //! (the engine's serde types), so the Python layer builds and reads plain dictionaries.
 
-use crate::progress::{handle, PyProgress};
-use crate::{points, run_engine, thread_count, value_error, vector3};
+use crate::progress::PyProgress;
+use crate::{points, value_error, vector3, Settings};
 use dgp_core::igp::{check_feasibility, solve_igp, Assignment, Geometry, IgpSolution};
-use dgp_core::taut::SolveOptions;
 use pyo3::prelude::*;
 
 fn geometry<'py>(
@@ -20,14 +19,6 @@ fn geometry<'py>(
         g: vector3(py, g, "g")?,
         load: vector3(py, load, "load")?,
     })
-}
-
-fn options(seed: u64, progress: Option<&Bound<'_, PyProgress>>) -> SolveOptions {
-    SolveOptions {
-        seed,
-        progress: handle(progress),
-        ..Default::default()
-    }
 }
 
 /// Every solution of an inverse problem; `assignment` is the JSON of the engine's
@@ -49,9 +40,8 @@ fn solve_igp_json<'py>(
     let geometry = geometry(py, a, b, g, load)?;
     let assignment: Assignment =
         serde_json::from_str(assignment).map_err(|e| value_error(format!("assignment: {e}")))?;
-    let threads = thread_count(threads)?;
-    let opts = options(seed, progress);
-    let report = py.allow_threads(|| run_engine(threads, || solve_igp(&geometry, &assignment, &opts)))?;
+    let call = Settings::new(seed, threads).progress(progress).call()?;
+    let report = call.run(py, |opts| solve_igp(&geometry, &assignment, opts))?;
     serde_json::to_string(&report).map_err(|e| value_error(e.to_string()))
 }
 
@@ -72,9 +62,8 @@ fn check_igp_json<'py>(
 ) -> PyResult<String> {
     let geometry = geometry(py, a, b, g, load)?;
     let solution: IgpSolution = serde_json::from_str(solution).map_err(|e| value_error(format!("solution: {e}")))?;
-    let threads = thread_count(threads)?;
-    let opts = options(seed, progress);
-    let check = py.allow_threads(|| run_engine(threads, || check_feasibility(&geometry, &solution, &opts)))?;
+    let call = Settings::new(seed, threads).progress(progress).call()?;
+    let check = call.run(py, |opts| check_feasibility(&geometry, &solution, opts))?;
     serde_json::to_string(&check).map_err(|e| value_error(e.to_string()))
 }
 

@@ -9,7 +9,7 @@
 use continuation::tracker::TrackerOptions;
 use dgp_core::equilibria::{self, group_name, solve_one_group, Equilibrium, GroupResult};
 use dgp_core::taut::special::SolutionContinuum;
-use dgp_core::taut::{solve_group, Method, SolveOptions, TautReport, TautSolution};
+use dgp_core::taut::{solve_group, SolveOptions, TautReport, TautSolution};
 use dgp_core::{DgpError, Robot};
 use numpy::ndarray::{Array1, Array2, Array3};
 use numpy::{Complex64, IntoPyArray, PyArrayDyn, PyArrayMethods};
@@ -153,6 +153,95 @@ pub(crate) fn thread_count(threads: Option<i64>) -> PyResult<Option<usize>> {
         Some(n) => Err(value_error(format!(
             "invalid option: threads is {n}, it must be at least 1"
         ))),
+    }
+}
+
+/// The keywords a pyfunction passes on to the engine's `SolveOptions`, checked in one place
+/// (method, then threads, then tracker settings); what a function does not take keeps the
+/// engine's default: `Settings::new(seed, threads).method(method).progress(progress).call()?`.
+pub(crate) struct Settings<'a, 'py> {
+    seed: u64,
+    threads: Option<i64>,
+    method: Option<&'a str>,
+    starts: Option<&'a Bound<'py, starts::PyFamilyStarts>>,
+    tracker: Option<&'a Bound<'py, PyDict>>,
+    progress: Option<&'a Bound<'py, progress::PyProgress>>,
+    certify: Option<bool>,
+}
+
+/// The options of one engine call and the pool it runs on.
+pub(crate) struct EngineCall {
+    opts: SolveOptions,
+    threads: Option<usize>,
+}
+
+impl<'a, 'py> Settings<'a, 'py> {
+    pub(crate) fn new(seed: u64, threads: Option<i64>) -> Self {
+        Settings {
+            seed,
+            threads,
+            method: None,
+            starts: None,
+            tracker: None,
+            progress: None,
+            certify: None,
+        }
+    }
+
+    pub(crate) fn method(self, method: &'a str) -> Self {
+        Settings {
+            method: Some(method),
+            ..self
+        }
+    }
+
+    pub(crate) fn starts(self, starts: Option<&'a Bound<'py, starts::PyFamilyStarts>>) -> Self {
+        Settings { starts, ..self }
+    }
+
+    pub(crate) fn tracker(self, tracker: Option<&'a Bound<'py, PyDict>>) -> Self {
+        Settings { tracker, ..self }
+    }
+
+    pub(crate) fn progress(self, progress: Option<&'a Bound<'py, progress::PyProgress>>) -> Self {
+        Settings { progress, ..self }
+    }
+
+    pub(crate) fn certify(self, certify: bool) -> Self {
+        Settings {
+            certify: Some(certify),
+            ..self
+        }
+    }
+
+    pub(crate) fn call(&self) -> PyResult<EngineCall> {
+        let defaults = SolveOptions::default();
+        let method = match self.method {
+            Some(m) => m.parse().map_err(|e: DgpError| value_error(e.to_string()))?,
+            None => defaults.method,
+        };
+        let threads = thread_count(self.threads)?;
+        let opts = SolveOptions {
+            method,
+            seed: self.seed,
+            starts: self.starts.map(|s| s.get().0.clone()),
+            tracker: tracker_options(self.tracker)?,
+            progress: progress::handle(self.progress),
+            certify: self.certify.unwrap_or(defaults.certify),
+            ..defaults
+        };
+        Ok(EngineCall { opts, threads })
+    }
+}
+
+impl EngineCall {
+    /// Run `solve` with these options, the interpreter released, on the call's pool.
+    pub(crate) fn run<T: Send>(
+        &self,
+        py: Python<'_>,
+        solve: impl FnOnce(&SolveOptions) -> dgp_core::Result<T> + Send,
+    ) -> PyResult<T> {
+        Ok(py.allow_threads(|| run_engine(self.threads, || solve(&self.opts)))?)
     }
 }
 
@@ -314,18 +403,12 @@ fn solve_taut<'py>(
         Some(obj) => cable_group(obj)?,
         None => (0..robot.a.len()).collect(),
     };
-    let method: Method = method.parse().map_err(|e: DgpError| value_error(e.to_string()))?;
-    let threads = thread_count(threads)?;
-    let starts = starts.map(|s| s.get().0.clone());
-    let opts = SolveOptions {
-        method,
-        seed,
-        starts,
-        progress: progress::handle(progress),
-        ..SolveOptions::default()
-    };
-
-    let report = py.allow_threads(|| run_engine(threads, || solve_group(&robot, &group, &opts)))?;
+    let call = Settings::new(seed, threads)
+        .method(method)
+        .starts(starts)
+        .progress(progress)
+        .call()?;
+    let report = call.run(py, |opts| solve_group(&robot, &group, opts))?;
 
     let d = report_counts(py, &report)?;
     d.set_item("group", report.group.clone())?;
@@ -512,20 +595,14 @@ fn solve_group_equilibria<'py>(
 ) -> PyResult<Bound<'py, PyDict>> {
     let robot = robot_from_arrays(py, a, b, g, load, lengths)?;
     let group = cable_group(group)?;
-    let method: Method = method.parse().map_err(|e: DgpError| value_error(e.to_string()))?;
-    let threads = thread_count(threads)?;
-    let starts = starts.map(|s| s.get().0.clone());
-    let opts = SolveOptions {
-        method,
-        seed,
-        starts,
-        tracker: tracker_options(tracker)?,
-        progress: progress::handle(progress),
-        certify,
-        ..SolveOptions::default()
-    };
-    let solve = || solve_one_group(&robot, &group, &opts);
-    let result = py.allow_threads(|| run_engine(threads, solve))?;
+    let call = Settings::new(seed, threads)
+        .method(method)
+        .starts(starts)
+        .tracker(tracker)
+        .progress(progress)
+        .certify(certify)
+        .call()?;
+    let result = call.run(py, |opts| solve_one_group(&robot, &group, opts))?;
     group_result_dict(py, &result)
 }
 

@@ -1,9 +1,8 @@
 //! Binding of the motion tracker (`dgp_core::motion`). The trajectory, the start and the
 //! result cross as JSON documents of the engine's serde types.
 
-use crate::{robot_from_arrays, run_engine, thread_count, value_error};
+use crate::{robot_from_arrays, value_error, Settings};
 use dgp_core::motion::{track, Start, TrackOptions, Trajectory};
-use dgp_core::taut::SolveOptions;
 use pyo3::prelude::*;
 
 /// Follow the robot's equilibrium along a trajectory: `trajectory` is the JSON of
@@ -29,19 +28,16 @@ fn track_json<'py>(
     let trajectory: Trajectory =
         serde_json::from_str(trajectory).map_err(|e| value_error(format!("trajectory: {e}")))?;
     let start: Start = serde_json::from_str(start).map_err(|e| value_error(format!("start: {e}")))?;
-    let threads = thread_count(threads)?;
-    let solve = SolveOptions {
-        seed,
-        certify: false,
-        ..SolveOptions::default()
-    };
-    let opts = TrackOptions {
-        start,
-        stride,
-        solve,
-        ..TrackOptions::default()
-    };
-    let result = py.allow_threads(|| run_engine(threads, || track(&robot, &trajectory, &opts)))?;
+    let call = Settings::new(seed, threads).certify(false).call()?;
+    let result = call.run(py, |solve| {
+        let opts = TrackOptions {
+            start,
+            stride,
+            solve: solve.clone(),
+            ..TrackOptions::default()
+        };
+        track(&robot, &trajectory, &opts)
+    })?;
     serde_json::to_string(&result).map_err(|e| value_error(e.to_string()))
 }
 

@@ -1,8 +1,8 @@
 //! Bindings of the start systems adapted to a family of robots (dgp_core::taut::family_starts).
 
-use crate::progress::{handle, PyProgress};
-use crate::{cable_group, robot_from_arrays, run_engine, thread_count, value_error};
-use dgp_core::taut::{family_starts, FamilyStarts, SolveOptions};
+use crate::progress::PyProgress;
+use crate::{cable_group, robot_from_arrays, value_error, Settings};
+use dgp_core::taut::{family_starts, FamilyStarts};
 use pyo3::prelude::*;
 use std::sync::Arc;
 
@@ -58,13 +58,8 @@ fn family_starts_for<'py>(
 ) -> PyResult<PyFamilyStarts> {
     let robot = robot_from_arrays(py, a, b, g, load, lengths)?;
     let groups: Vec<Vec<usize>> = groups.iter().map(cable_group).collect::<PyResult<_>>()?;
-    let threads = thread_count(threads)?;
-    let opts = SolveOptions {
-        seed,
-        progress: handle(progress),
-        ..SolveOptions::default()
-    };
-    let starts = py.allow_threads(|| run_engine(threads, || family_starts(&robot, &groups, &opts)))?;
+    let call = Settings::new(seed, threads).progress(progress).call()?;
+    let starts = call.run(py, |opts| family_starts(&robot, &groups, opts))?;
     Ok(PyFamilyStarts(Arc::new(starts)))
 }
 
