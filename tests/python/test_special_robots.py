@@ -14,7 +14,7 @@ import sys
 import numpy as np
 import pytest
 from conftest import EXAMPLES, ROOT
-from dgpsolver import read_config, solve
+from dgpsolver import Robot, read_config, solve
 
 sys.path.insert(0, str(ROOT / "bench"))
 import singular_peer
@@ -97,3 +97,21 @@ def test_similar_hexagons_have_no_equilibrium_with_six_taut_cables():
     g = group_of(solve(robot, sizes=[6]), "6-123456")
     assert g.special and g.isolated == 0 and not g.positive_dimensional
     assert g.at_infinity == g.paths == 40 and g.failed == 0 and g.complete
+
+
+@needs_singular
+@pytest.mark.parametrize("seed", [1, 5, 6])
+def test_limits_at_infinity_the_end_game_cannot_confirm_leave_the_group_complete_not_missing(seed):
+    # a point of a map over the square frame: the 4 paths of group 3-124 that go to infinity
+    # are confirmed by no seed's end game here (judged by their growth), and the ordinary
+    # recovery after it finds no other solution; the group is complete, not proven, with
+    # Singular's count of isolated solutions, never "152 of 156" or extra end points
+    robot = read_config(SPECIAL / "square_frame.txt").robot
+    lengths = [7.347368421052631, 7.3315789473684205, 7.9, 7.4]
+    cables = [0, 1, 3]
+    dim, poses = singular_peer.count(robot.a, robot.b, robot.g, robot.load, lengths, cables)
+    assert (dim, poses) == (0, 152)
+    robot = Robot(robot.a, robot.b, robot.g, robot.load, lengths)
+    g = group_of(solve(robot, sizes=[3], seed=seed), "3-124")
+    assert g.complete and g.special and g.failed == 0 and g.finite == poses, g.verdict
+    assert g.at_infinity == 156 - poses and g.verdict.startswith("complete, not proven"), g.verdict

@@ -4,6 +4,7 @@
 
 pub mod monodromy;
 pub mod special;
+use special::EndgameReport;
 pub mod start_systems;
 
 use crate::error::{DgpError, Result};
@@ -294,6 +295,8 @@ fn solve_m<const M: usize, const N: usize, const N1: usize>(
     let mut effort = Effort::default();
 
     let mut special_tried = false;
+    // the end game's report when its only special ends are limits at infinity judged by growth
+    let mut by_growth: Option<TautReport> = None;
     if opts.method != Method::General {
         let (data, adapted) = start_data(opts, group, M)?;
         let start = data.to_system::<M, N>()?;
@@ -318,10 +321,10 @@ fn solve_m<const M: usize, const N: usize, const N1: usize>(
             // paths. The end game tells them apart before the recovery's costly rounds.
             special_tried = true;
             let mut special_rng = ChaCha8Rng::seed_from_u64(opts.seed ^ SPECIAL_SEED);
-            if let Some(report) =
-                special::endgame_report::<M, N, N1>(robot, group, &target, &start, opts, &mut special_rng)
-            {
-                return Ok(report);
+            match special::endgame_report::<M, N, N1>(robot, group, &target, &start, opts, &mut special_rng) {
+                Some(EndgameReport::Special(report)) => return Ok(report),
+                Some(EndgameReport::ByGrowth(report)) => by_growth = Some(report),
+                None => {}
             }
         }
         // the double-double last resort (seconds a path) only after the generic start's paths
@@ -439,9 +442,10 @@ fn solve_m<const M: usize, const N: usize, const N1: usize>(
     if !settled && !special_tried && !effort.cancelled {
         let start = start_data(opts, group, M)?.0.to_system::<M, N>()?;
         let mut special_rng = ChaCha8Rng::seed_from_u64(opts.seed ^ SPECIAL_SEED);
-        if let Some(report) = special::endgame_report::<M, N, N1>(robot, group, &target, &start, opts, &mut special_rng)
-        {
-            return Ok(report);
+        match special::endgame_report::<M, N, N1>(robot, group, &target, &start, opts, &mut special_rng) {
+            Some(EndgameReport::Special(report)) => return Ok(report),
+            Some(EndgameReport::ByGrowth(report)) => by_growth = Some(report),
+            None => {}
         }
     }
     let mut solutions: Vec<TautSolution> = points
@@ -483,6 +487,12 @@ fn solve_m<const M: usize, const N: usize, const N1: usize>(
             solutions.iter().chain(&zero_tension),
         )
     };
+    if let Some(report) = by_growth.filter(|r| !complete && !cancelled && certified <= r.certified.max(r.isolated)) {
+        // every path of the end game finished and the ordinary recovery proved no more
+        // solutions (its extra end points, if any, are not certified): the missing paths end
+        // at infinity (judged by growth, so "complete, not proven"), not at missing solutions
+        return Ok(report);
+    }
     let finite = found_total;
     Ok(TautReport {
         group: group.to_vec(),

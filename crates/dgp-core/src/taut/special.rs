@@ -42,10 +42,22 @@ pub(super) struct PathCounts {
     pub first_failure: Option<String>,
 }
 
-/// The end game's report of a group, when the end points show a special robot: a path at a
-/// confirmed point at infinity, a singular solution that several paths reach, or a set of
-/// solutions of positive dimension. None when they do not (a generic robot whose hard paths
-/// the ordinary recovery is better placed to finish).
+/// The end game's report of a group.
+pub(super) enum EndgameReport {
+    /// The end points show a special robot: a path at a confirmed point at infinity, a
+    /// singular solution that several paths reach, or a set of solutions of positive
+    /// dimension.
+    Special(TautReport),
+    /// Every path finished, some at infinity judged by their growth alone, the others at
+    /// distinct nonsingular solutions: a special robot whose limits at infinity the end game
+    /// could not confirm, or a generic robot with a huge solution taken for one at infinity.
+    /// The ordinary recovery goes first; the report stands if it finds no more.
+    ByGrowth(TautReport),
+}
+
+/// The end game's report of a group; None when it shows nothing special and no path at
+/// infinity (a generic robot whose hard paths the ordinary recovery is better placed to
+/// finish) or when it was cancelled.
 pub(super) fn endgame_report<const M: usize, const N: usize, const N1: usize>(
     robot: &Robot,
     group: &[usize],
@@ -53,7 +65,7 @@ pub(super) fn endgame_report<const M: usize, const N: usize, const N1: usize>(
     start: &StartSystem<M, N>,
     opts: &SolveOptions,
     rng: &mut ChaCha8Rng,
-) -> Option<TautReport> {
+) -> Option<EndgameReport> {
     let harvest = opts.harvest(false);
     let solve = solve_to_the_end::<TautCables<M>, N, N1>(
         &TautCables,
@@ -83,7 +95,8 @@ pub(super) fn endgame_report<const M: usize, const N: usize, const N1: usize>(
         }
     }
     let special = counts.at_infinity_confirmed > 0 || clusters.iter().any(|c| c.kind != EndKind::Nonsingular);
-    if !special || solve.effort.cancelled {
+    let by_growth = counts.at_infinity > 0 && counts.failed == 0;
+    if !(special || by_growth) || solve.effort.cancelled {
         return None;
     }
     // isolated solutions: the nonsingular ones certified, the singular ones with multiplicity
@@ -119,7 +132,7 @@ pub(super) fn endgame_report<const M: usize, const N: usize, const N1: usize>(
         .collect();
     sort_solutions(&mut solutions);
     let continua = continua::<M, N, N1>(robot, group, target, &clusters);
-    Some(special_report(
+    let report = special_report(
         group,
         solutions,
         continua,
@@ -127,7 +140,12 @@ pub(super) fn endgame_report<const M: usize, const N: usize, const N1: usize>(
         opts,
         solve.effort.paths,
         solve.effort.rounds,
-    ))
+    );
+    Some(if special {
+        EndgameReport::Special(report)
+    } else {
+        EndgameReport::ByGrowth(report)
+    })
 }
 
 /// The report's counts and verdict from the classified end points.
