@@ -101,6 +101,13 @@ def main(argv: Sequence[str] | None = None) -> int:
         sys.stdout, sys.stderr = saved
     if out.failed:
         _silence_stdout()
+    if argv is None:
+        # The work is done and written: a signal from now on ends nothing half-done, and
+        # Python's finalisation would give it back its default action (the process killed
+        # by it, with no line and exit code -2 or -15), so it is ignored.
+        for name in ("SIGINT", "SIGTERM"):
+            if hasattr(signal, name):
+                signal.signal(getattr(signal, name), signal.SIG_IGN)
     if argv is None and abandoned():
         for stream in (sys.stdout, sys.stderr):
             try:

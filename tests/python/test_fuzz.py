@@ -429,7 +429,7 @@ def commands(folder: Path) -> dict[str, list[str]]:
     return {
         "solve": ["solve", str(EXAMPLES / "table_5_3.txt"), "-o", "solve_out", "--quiet"],
         "taut": ["taut", str(EXAMPLES / "table_5_2.json")],
-        "igp": ["igp", str(EXAMPLES / "igp_table_4_2.toml"), "--check"],
+        "igp": ["igp", str(EXAMPLES / "igp_2_cables.toml"), "--check", "--quiet"],
         "track": ["track", "bar.txt", "traj.csv", "-o", "track_out", "--quiet"],
         "search": ["search", "--cables", "2", "--budget", "20", "--quiet", "-o", "search_out"],
         "study": ["study", "study_out", "--samples", "3", "--sizes", "2", "--quiet", "--no-plots"],
