@@ -417,7 +417,7 @@ def candidate(robot: Robot, position: Sequence[float], seed: int) -> tuple[int, 
 def position_row(
     robot: Robot, position: Sequence[float], method: str, seed: int, starts: FamilyStarts | None
 ) -> dict[str, Any]:
-    """What a map over the position of G shows at one G (see the package's README section):
+    """What a map over the position of G shows at one G (see docs/map.md, "Over the position of G"):
 
         candidates        feasible solutions of the inverse problem with G there (length sets
                           at which G there is a stable equilibrium with every cable taut)

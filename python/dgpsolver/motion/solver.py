@@ -1,5 +1,5 @@
 """`track`: follow a robot's equilibrium along a cable-length trajectory (the engine's
-dgp_core::motion; the quasi-static model is described there and in the README)."""
+dgp_core::motion; the quasi-static model is described there and in docs/theory/motion.md)."""
 
 from __future__ import annotations
 
