@@ -14,7 +14,7 @@ import sys
 import numpy as np
 import pytest
 from conftest import EXAMPLES, ROOT
-from dgpsolver import Robot, read_config, solve
+from dgpsolver import Robot, read_config, solve, track
 
 sys.path.insert(0, str(ROOT / "bench"))
 import singular_peer
@@ -115,3 +115,21 @@ def test_limits_at_infinity_the_end_game_cannot_confirm_leave_the_group_complete
     g = group_of(solve(robot, sizes=[3], seed=seed), "3-124")
     assert g.complete and g.special and g.failed == 0 and g.finite == poses, g.verdict
     assert g.at_infinity == 156 - poses and g.verdict.startswith("complete, not proven"), g.verdict
+
+
+def test_track_follows_the_square_frames_stable_equilibrium_to_one_the_full_solve_finds():
+    # a special robot along a trajectory: the motion ends at a stable feasible equilibrium
+    # that the full solve at the final lengths (every group, through the end game) also finds
+    robot = read_config(SPECIAL / "square_frame.txt").robot
+    start, end = np.array(robot.lengths), np.array([7.0, 7.9, 7.5, 7.6])
+    t = np.linspace(0.0, 1.0, 41)
+    motion = track(robot, (t, start + np.outer(t, end - start)))
+    assert motion.complete and [e.kind for e in motion.events] == ["start", "end"]
+    final = Robot(robot.a, robot.b, robot.g, robot.load, end)
+    stable = solve(final).configurations(min_flag=1)
+    distances = [np.linalg.norm(c.position - motion.positions[-1]) for c in stable]
+    nearest = stable[int(np.argmin(distances))]
+    assert min(distances) < 1e-8 * np.mean(end)
+    q = motion.quaternions[-1] * np.sign(motion.quaternions[-1] @ nearest.quaternion)
+    assert np.allclose(q, nearest.quaternion, atol=1e-8)
+    assert tuple(np.flatnonzero(motion.taut[-1])) == tuple(nearest.group)
