@@ -19,7 +19,7 @@
 //!   never reaches.
 
 use crate::model::entries::entrywise_parameters;
-use crate::model::geometry::{cross_with, rotation, rotation_derivatives, rotation_on, skew};
+use crate::model::geometry::{cross_with, dot_with, rotate_with, rotation, rotation_derivatives, rotation_on, skew};
 use crate::model::pose::QuaternionSign;
 use crate::model::random::{balance_moment, random_complex, random_vec3, seed_pair};
 use crate::model::Vec3;
@@ -157,16 +157,6 @@ pub struct FreeCoefficients<Q, const M: usize> {
 
 entrywise_parameters!(FreeParams => FreeCoefficients { a, b, load, n, p, d });
 
-/// u . v for u on the ring of the unknowns and v on that of the parameters.
-fn dot_with<T: Ring + Mul<Q, Output = T>, Q: Copy>(u: &[T; 3], v: &[Q; 3]) -> T {
-    u[0] * v[0] + u[1] * v[1] + u[2] * v[2]
-}
-
-/// R v for the rotation on the unknowns' ring and v a parameter vector.
-fn rotate<T: Ring + Mul<Q, Output = T>, Q: Copy>(rot: &[[T; 3]; 3], v: &[Q; 3]) -> [T; 3] {
-    std::array::from_fn(|r| rot[r][0] * v[0] + rot[r][1] * v[1] + rot[r][2] * v[2])
-}
-
 impl<const M: usize, const N: usize, const N1: usize> System<N, N1> for FreeOrientation<M> {
     type Params = FreeParams<M>;
     type Coefficients<Q: Copy> = FreeCoefficients<Q, M>;
@@ -196,7 +186,7 @@ impl<const M: usize, const N: usize, const N1: usize> System<N, N1> for FreeOrie
         let mut moment: [T; 3] = std::array::from_fn(|r| x_cross_load[r] * s2);
         for i in 0..M {
             let lambda = w[7 + i];
-            let rb = rotate(&rot, &p.b[i]);
+            let rb = rotate_with(&rot, &p.b[i]);
             let arm: [T; 3] = std::array::from_fn(|r| xs[r] + rb[r]);
             let torque = cross_with(&arm, &p.a[i]);
             for r in 0..3 {
@@ -207,7 +197,7 @@ impl<const M: usize, const N: usize, const N1: usize> System<N, N1> for FreeOrie
         f[1..4].copy_from_slice(&force);
         f[4..7].copy_from_slice(&moment);
         for k in 0..M {
-            let rp = rotate(&rot, &p.p[k]);
+            let rp = rotate_with(&rot, &p.p[k]);
             let point: [T; 3] = std::array::from_fn(|r| xs[r] + rp[r]);
             f[7 + k] = dot_with(&point, &p.n[k]) - s2 * p.d[k];
         }

@@ -102,3 +102,15 @@ pub(crate) fn cross_with<T: Ring + Mul<P, Output = T>, P: Copy>(u: &[T; 3], v: &
         u[0] * v[1] - u[1] * v[0],
     ]
 }
+
+/// u . v for u on the ring of the unknowns and v on that of the parameters.
+#[inline(always)]
+pub(crate) fn dot_with<T: Ring + Mul<P, Output = T>, P: Copy>(u: &[T; 3], v: &[P; 3]) -> T {
+    u[0] * v[0] + u[1] * v[1] + u[2] * v[2]
+}
+
+/// R v for the rotation on the unknowns' ring and v on that of the parameters.
+#[inline(always)]
+pub(crate) fn rotate_with<T: Ring + Mul<P, Output = T>, P: Copy>(rot: &[[T; 3]; 3], v: &[P; 3]) -> [T; 3] {
+    std::array::from_fn(|r| rot[r][0] * v[0] + rot[r][1] * v[1] + rot[r][2] * v[2])
+}

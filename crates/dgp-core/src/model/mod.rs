@@ -28,7 +28,7 @@ pub mod random;
 pub mod system;
 
 // The rotation and the skew matrix keep their paths in the model, where the formulas use them.
-use geometry::{cross_with, rotation_derivatives, rotation_derivatives_on, rotation_on};
+use geometry::{cross_with, dot_with, rotation_derivatives, rotation_derivatives_on, rotation_on};
 pub use geometry::{rotation, skew};
 
 use continuation::linalg::Layout;
@@ -101,20 +101,6 @@ pub fn split<const M: usize, const N: usize>(z: &SVector<C, N>) -> Unknowns<M> {
 #[inline(always)]
 fn mat_vec(m: &[[C; 3]; 3], v: &Vec3) -> [C; 3] {
     std::array::from_fn(|r| m[r][0] * v[0] + m[r][1] * v[1] + m[r][2] * v[2])
-}
-
-#[inline(always)]
-fn cross(u: &[C; 3], v: &[C; 3]) -> [C; 3] {
-    [
-        u[1] * v[2] - u[2] * v[1],
-        u[2] * v[0] - u[0] * v[2],
-        u[0] * v[1] - u[1] * v[0],
-    ]
-}
-
-#[inline(always)]
-fn dot(u: &[C; 3], v: &[C; 3]) -> C {
-    u[0] * v[0] + u[1] * v[1] + u[2] * v[2]
 }
 
 /// Residual of the system at (z, p).
@@ -343,7 +329,7 @@ pub fn homogeneous_residual_and_jacobian_into<const M: usize, const N1: usize, c
     jac[at::<M, SOLVER_ORDER>(0, sc)] = s * -2.0;
 
     let load = [p.load[0], p.load[1], p.load[2]];
-    let x_cross_load = cross(&x, &load);
+    let x_cross_load = cross_with(&x, &load);
     let mut force: [C; 3] = std::array::from_fn(|r| load[r] * s3);
     let mut force_ds: [C; 3] = std::array::from_fn(|r| load[r] * s2 * 3.0);
     let mut moment: [C; 3] = std::array::from_fn(|r| x_cross_load[r] * s2);
@@ -368,18 +354,18 @@ pub fn homogeneous_residual_and_jacobian_into<const M: usize, const N1: usize, c
         let d_ds: [C; 3] = std::array::from_fn(|r| a[r] * s * 2.0 - x[r]);
         let arm: [C; 3] = std::array::from_fn(|r| x[r] * s + pi[r]);
 
-        f[1 + i] = dot(&d, &d) - p.r[i] * s2 * s2;
+        f[1 + i] = dot_with(&d, &d) - p.r[i] * s2 * s2;
         for r in 0..3 {
             jac[at::<M, SOLVER_ORDER>(1 + i, r)] = d[r] * s * -2.0;
         }
         for k in 0..4 {
-            jac[at::<M, SOLVER_ORDER>(1 + i, 3 + k)] = dot(&d, &cols[k]) * -2.0;
+            jac[at::<M, SOLVER_ORDER>(1 + i, 3 + k)] = dot_with(&d, &cols[k]) * -2.0;
         }
-        jac[at::<M, SOLVER_ORDER>(1 + i, sc)] = dot(&d, &d_ds) * 2.0 - p.r[i] * s3 * 4.0;
+        jac[at::<M, SOLVER_ORDER>(1 + i, sc)] = dot_with(&d, &d_ds) * 2.0 - p.r[i] * s3 * 4.0;
 
         lambda_sum += li;
-        let torque = cross(&arm, &a);
-        let x_cross_a = cross(&x, &a);
+        let torque = cross_with(&arm, &a);
+        let x_cross_a = cross_with(&x, &a);
         for r in 0..3 {
             force[r] += d[r] * li;
             force_ds[r] += d_ds[r] * li;
@@ -392,7 +378,7 @@ pub fn homogeneous_residual_and_jacobian_into<const M: usize, const N1: usize, c
             }
         }
         for k in 0..4 {
-            let ac = cross(&a, &cols[k]);
+            let ac = cross_with(&a, &cols[k]);
             for r in 0..3 {
                 force_dq[r][k] -= cols[k][r] * li;
                 moment_dq[r][k] -= ac[r] * li;
