@@ -11,7 +11,7 @@ use crate::error::{DgpError, Result};
 use crate::model::pose::{is_real, QuaternionSign};
 use crate::model::system::TautCables;
 use crate::model::{self, rotation, Params};
-use crate::robot::Robot;
+use crate::robot::{Robot, Scaling};
 use continuation::certify::{certify_set, Certification, SetCertification};
 use continuation::clusters::roots_near;
 use continuation::endpoints::SolutionSet;
@@ -448,6 +448,7 @@ fn solve_m<const M: usize, const N: usize, const N1: usize>(
             None => {}
         }
     }
+    let scaling = robot.scaling();
     let mut solutions: Vec<TautSolution> = points
         .iter()
         .enumerate()
@@ -459,7 +460,7 @@ fn solve_m<const M: usize, const N: usize, const N1: usize>(
                 .map_or(*z, |c| c.centre);
             let mut s = report_solution(robot, group, &target, &point);
             if let Some(proofs) = &proofs {
-                record_certificate(&mut s, robot, group, proofs, i);
+                record_certificate(&mut s, robot, &scaling, group, proofs, i);
             }
             s
         })
@@ -567,6 +568,7 @@ fn certify_splitting_pairs<const M: usize, const N: usize, const N1: usize>(
 fn record_certificate<const N: usize>(
     s: &mut TautSolution,
     robot: &Robot,
+    scaling: &Scaling,
     group: &[usize],
     proofs: &SetCertification<N>,
     i: usize,
@@ -575,7 +577,6 @@ fn record_certificate<const N: usize>(
     let record_box = |s: &mut TautSolution, radii: &SVector<f64, N>| {
         // from the dimensionless frame: positions scale with the length unit, tensions
         // tau_i = lambda_i rho_i with the force per length unit
-        let scaling = robot.scaling();
         let largest = |range: std::ops::Range<usize>, factor: &dyn Fn(usize) -> f64| {
             range.map(|k| radii[k] * factor(k)).fold(0.0, f64::max)
         };
@@ -583,7 +584,7 @@ fn record_certificate<const N: usize>(
         s.position_radius = Some(largest(0..3, &|_| scaling.length));
         s.orientation_radius = Some(largest(3..7, &|_| 1.0));
         s.tension_radius = Some(largest(7..N, &|k| {
-            scaling.lambda_to_user(C::from(1.0)).re * robot.lengths[group[k - 7]]
+            scaling.force / scaling.length * robot.lengths[group[k - 7]]
         }));
     };
     match (&proofs.certifications[i], overlap) {

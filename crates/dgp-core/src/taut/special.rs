@@ -108,6 +108,7 @@ pub(super) fn endgame_report<const M: usize, const N: usize, const N1: usize>(
     let proofs = opts
         .certify
         .then(|| certify_set::<TautCables<M>, N, N1>(&TautCables, &points, target, true));
+    let scaling = robot.scaling();
     let mut solutions: Vec<TautSolution> = isolated
         .iter()
         .enumerate()
@@ -125,7 +126,7 @@ pub(super) fn endgame_report<const M: usize, const N: usize, const N1: usize>(
                     cluster.paths
                 ));
             } else if let Some(proofs) = &proofs {
-                record_certificate(&mut s, robot, group, proofs, i);
+                record_certificate(&mut s, robot, &scaling, group, proofs, i);
             }
             s
         })
