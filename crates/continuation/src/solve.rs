@@ -48,6 +48,41 @@ pub enum PathEnd<const N: usize> {
     Failed(String),
 }
 
+/// How many paths of a solve ended at infinity and how many failed.
+#[derive(Clone, Debug, Default)]
+pub struct EndCounts {
+    pub paths: usize,
+    pub at_infinity: usize,
+    /// Limits at infinity confirmed by converged Cauchy estimates (the others judged by growth).
+    pub at_infinity_confirmed: usize,
+    pub failed: usize,
+    /// Why the first failed path failed.
+    pub first_failure: Option<String>,
+}
+
+impl EndCounts {
+    pub fn of<const N: usize>(ends: &[PathEnd<N>]) -> Self {
+        let mut counts = EndCounts {
+            paths: ends.len(),
+            ..EndCounts::default()
+        };
+        for end in ends {
+            match end {
+                PathEnd::AtInfinity { confirmed, .. } => {
+                    counts.at_infinity += 1;
+                    counts.at_infinity_confirmed += *confirmed as usize;
+                }
+                PathEnd::Failed(why) => {
+                    counts.failed += 1;
+                    counts.first_failure.get_or_insert_with(|| why.clone());
+                }
+                PathEnd::Finite { .. } => {}
+            }
+        }
+        counts
+    }
+}
+
 /// The ends of every path of a start set at a target.
 #[derive(Clone, Debug)]
 pub struct EndSolve<const N: usize> {

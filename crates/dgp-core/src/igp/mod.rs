@@ -35,7 +35,7 @@ use continuation::endgame::EndgameOptions;
 use continuation::harvest::{harvest_from, Effort, Harvest, HarvestOptions};
 use continuation::monodromy::{monodromy, MonodromyOptions};
 use continuation::solve::{
-    cluster_ends, group_continua, local_tangent, real_point_near, solve_to_the_end, EndKind, PathEnd,
+    cluster_ends, group_continua, local_tangent, real_point_near, solve_to_the_end, EndCounts, EndKind,
 };
 use continuation::tracker::condition_number;
 use families::{FixedOrientation, FixedParams, FreeOrientation, FreeParams, Seeded};
@@ -616,26 +616,18 @@ where
                 .iter()
                 .filter(|c| !matches!(c.kind, EndKind::PositiveDimensional { .. }))
                 .collect();
-            let mut counts = IgpEnds {
-                paths: solve.ends.len(),
+            let ends = EndCounts::of(&solve.ends);
+            let counts = IgpEnds {
+                paths: ends.paths,
                 finite: isolated.iter().map(|c| c.paths).sum(),
                 isolated: isolated.len(),
                 singular: isolated.iter().filter(|c| c.kind == EndKind::Singular).count(),
-                ..IgpEnds::default()
+                at_infinity: ends.at_infinity,
+                at_infinity_confirmed: ends.at_infinity_confirmed,
+                failed: ends.failed,
+                first_failure: ends.first_failure,
+                positive_dimensional: Vec::new(),
             };
-            for end in &solve.ends {
-                match end {
-                    PathEnd::AtInfinity { confirmed, .. } => {
-                        counts.at_infinity += 1;
-                        counts.at_infinity_confirmed += *confirmed as usize;
-                    }
-                    PathEnd::Failed(why) => {
-                        counts.failed += 1;
-                        counts.first_failure.get_or_insert_with(|| why.clone());
-                    }
-                    PathEnd::Finite { .. } => {}
-                }
-            }
             let continua = group_continua::<F::Symmetry, N>(&clusters)
                 .into_iter()
                 .map(|set| {

@@ -10,7 +10,7 @@ use crate::robot::Robot;
 use crate::taut::start_systems::{StartSystem, EXPECTED_BOUNDARY_SOLUTIONS, EXPECTED_SOLUTIONS};
 use continuation::certify::certify_set;
 use continuation::endgame::EndgameOptions;
-use continuation::solve::{cluster_ends, group_continua, real_point_near, solve_to_the_end, EndKind, PathEnd};
+use continuation::solve::{cluster_ends, group_continua, real_point_near, solve_to_the_end, EndCounts, EndKind};
 use nalgebra::SVector;
 use num_complex::Complex64 as C;
 use rand_chacha::ChaCha8Rng;
@@ -30,16 +30,6 @@ pub struct SolutionContinuum {
     pub real_point: Option<TautSolution>,
     /// What moves along it, in words.
     pub moves: String,
-}
-
-/// How the paths of a special group ended.
-#[derive(Clone, Debug, Default)]
-pub(super) struct PathCounts {
-    pub paths: usize,
-    pub at_infinity: usize,
-    pub at_infinity_confirmed: usize,
-    pub failed: usize,
-    pub first_failure: Option<String>,
 }
 
 /// The end game's report of a group.
@@ -77,23 +67,7 @@ pub(super) fn endgame_report<const M: usize, const N: usize, const N1: usize>(
         rng,
     );
     let clusters = cluster_ends::<TautCables<M>, N, N1>(&TautCables, target, &solve.ends);
-    let mut counts = PathCounts {
-        paths: solve.ends.len(),
-        ..PathCounts::default()
-    };
-    for end in &solve.ends {
-        match end {
-            PathEnd::AtInfinity { confirmed, .. } => {
-                counts.at_infinity += 1;
-                counts.at_infinity_confirmed += *confirmed as usize;
-            }
-            PathEnd::Failed(why) => {
-                counts.failed += 1;
-                counts.first_failure.get_or_insert_with(|| why.clone());
-            }
-            PathEnd::Finite { .. } => {}
-        }
-    }
+    let counts = EndCounts::of(&solve.ends);
     let special = counts.at_infinity_confirmed > 0 || clusters.iter().any(|c| c.kind != EndKind::Nonsingular);
     let by_growth = counts.at_infinity > 0 && counts.failed == 0;
     if !(special || by_growth) || solve.effort.cancelled {
@@ -154,7 +128,7 @@ fn special_report(
     group: &[usize],
     solutions: Vec<TautSolution>,
     continua: Vec<SolutionContinuum>,
-    counts: PathCounts,
+    counts: EndCounts,
     opts: &SolveOptions,
     tracked: usize,
     rounds: usize,
