@@ -9,6 +9,7 @@ pub mod stability;
 
 use crate::equilibria::stability::{is_stable, TautEquilibrium};
 use crate::error::{DgpError, Result};
+use crate::model::geometry::any_perpendicular;
 use crate::robot::Robot;
 use crate::taut::{solve_group, validate_group, SolveOptions, TautReport, TautSolution};
 use nalgebra::{Matrix3, Rotation3, Unit, Vector3};
@@ -142,11 +143,13 @@ pub fn solve_one_group(robot: &Robot, group: &[usize], opts: &SolveOptions) -> R
         return Ok(one_cable(robot, group[0]));
     }
     let report = solve_group(robot, group, opts)?;
+    let unit = robot.dimensionless();
+    let scaling = robot.scaling();
     let real: Vec<Equilibrium> = report
         .solutions
         .iter()
         .filter(|s| s.is_real)
-        .map(|s| classify(robot, group, s))
+        .map(|s| classify(&unit, &scaling, group, s))
         .collect();
     let complex = report.solutions.len() - real.len();
     Ok(GroupResult {
@@ -174,12 +177,16 @@ fn slack_cables_fit(robot: &Robot, group: &[usize], x: &Vector3<f64>, rot: &Matr
     })
 }
 
-fn classify(robot: &Robot, group: &[usize], s: &TautSolution) -> Equilibrium {
-    let x = Vector3::new(s.position[0].re, s.position[1].re, s.position[2].re);
+/// A real solution classified on the dimensionless robot `unit` (of `scaling`): in the user's
+/// units the squares of the lengths or of the load can leave the floating-point range
+/// (lengths of 1e160, loads of 1e-200). The position and tensions reported are the solve's.
+fn classify(unit: &Robot, scaling: &Scaling, group: &[usize], s: &TautSolution) -> Equilibrium {
+    let position = s.position.map(|c| c.re);
+    let x = v3(scaling.to_internal_point(position));
     let rot = Matrix3::from_fn(|r, c| s.rotation[r][c].re);
-    let taut_tensions: Vec<f64> = s.tensions.iter().map(|t| t.re).collect();
+    let taut_tensions: Vec<f64> = s.tensions.iter().map(|t| t.re / scaling.force).collect();
     let mut e = classify_pose(
-        robot,
+        unit,
         group,
         &x,
         &rot,
@@ -187,6 +194,10 @@ fn classify(robot: &Robot, group: &[usize], s: &TautSolution) -> Equilibrium {
         &taut_tensions,
         s.residual,
     );
+    e.position = position;
+    for (&i, t) in group.iter().zip(&s.tensions) {
+        e.tensions[i] = t.re;
+    }
     (e.certified, e.real_certified, e.box_radius) = (s.certified, s.real_certified, s.box_radius);
     (e.position_radius, e.orientation_radius, e.tension_radius) =
         (s.position_radius, s.orientation_radius, s.tension_radius);
@@ -267,8 +278,11 @@ pub fn classify_pose(
 /// One taut cable h: the cable hangs along the load, B_h = A_h + rho_h F/|F|, and G lies on
 /// that line at |b_h - g| from B_h, below it (stable, the pendulum at rest) or above it
 /// (unstable). The configuration is admissible when, for some rotation about the line,
-/// every other cable is slack.
-fn one_cable(robot: &Robot, h: usize) -> GroupResult {
+/// every other cable is slack. Solved on the dimensionless robot, whose squares stay finite
+/// in any units, and given back in the user's.
+fn one_cable(user: &Robot, h: usize) -> GroupResult {
+    let scaling = user.scaling();
+    let robot = &user.dimensionless();
     let load = v3(robot.load);
     let down = load.normalize();
     let anchor = v3(robot.a[h]) + down * robot.lengths[h];
@@ -300,10 +314,10 @@ fn one_cable(robot: &Robot, h: usize) -> GroupResult {
             (true, false) => Flag::NonnegativeTensions,
         };
         let mut tensions = vec![0.0; robot.cables()];
-        tensions[h] = load.norm();
+        tensions[h] = load.norm() * scaling.force;
         real.push(Equilibrium {
             flag,
-            position: [x[0], x[1], x[2]],
+            position: scaling.real_point_to_user([x[0], x[1], x[2]]),
             rotation: None,
             quaternion: None,
             tensions,
@@ -381,13 +395,4 @@ fn admissible_fraction(robot: &Robot, h: usize, x: &Vector3<f64>, base: &Matrix3
         .map(|(_, length)| length)
         .sum();
     (total / TAU).min(1.0)
-}
-
-fn any_perpendicular(v: &Vector3<f64>) -> Vector3<f64> {
-    let trial = if v[0].abs() < 0.9 * v.norm() {
-        Vector3::x()
-    } else {
-        Vector3::y()
-    };
-    v.cross(&trial)
 }

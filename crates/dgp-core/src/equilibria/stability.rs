@@ -16,11 +16,8 @@
 //! tangent basis, the eigenvalues and the neutral-direction test do not depend on the units
 //! of the input.
 
+use crate::model::geometry::skew;
 use nalgebra::{DMatrix, Matrix3, Matrix6, SymmetricEigen, Vector3};
-
-fn skew(u: &Vector3<f64>) -> Matrix3<f64> {
-    Matrix3::new(0.0, -u[2], u[1], u[2], 0.0, -u[0], -u[1], u[0], 0.0)
-}
 
 /// An equilibrium with the taut cables' data (in the dimensionless frame for the classification).
 pub struct TautEquilibrium<'a> {
