@@ -27,6 +27,7 @@ pub mod planar;
 
 use crate::equilibria::{classify_pose, solve_equilibria, Equilibrium, Flag};
 use crate::error::{DgpError, Result};
+use crate::model::geometry::quaternion;
 use crate::model::pose::motion_in_words;
 use crate::model::{rotation, Vec3};
 use crate::robot::Robot;
@@ -1001,44 +1002,10 @@ fn atan2(s: C, c: C) -> C {
     -C::i() * (c + C::i() * s).ln()
 }
 
-/// The unit quaternion of a (possibly complex) rotation matrix, of canonical sign: Shepperd's
-/// method, with the branch chosen on the real parts and continued analytically.
+/// The unit quaternion of a (possibly complex) rotation matrix (`geometry::quaternion`,
+/// Shepperd's method), of canonical sign.
 pub fn quaternion_of(r: &Matrix3<C>) -> Vector4<C> {
-    let re = r.map(|c| c.re);
-    let t = re.trace();
-    let q = if t > re[(0, 0)].max(re[(1, 1)]).max(re[(2, 2)]) {
-        let s = (C::from(1.0) + r.trace()).sqrt() * 2.0;
-        Vector4::new(
-            s / 4.0,
-            (r[(2, 1)] - r[(1, 2)]) / s,
-            (r[(0, 2)] - r[(2, 0)]) / s,
-            (r[(1, 0)] - r[(0, 1)]) / s,
-        )
-    } else if re[(0, 0)] >= re[(1, 1)] && re[(0, 0)] >= re[(2, 2)] {
-        let s = (C::from(1.0) + r[(0, 0)] - r[(1, 1)] - r[(2, 2)]).sqrt() * 2.0;
-        Vector4::new(
-            (r[(2, 1)] - r[(1, 2)]) / s,
-            s / 4.0,
-            (r[(0, 1)] + r[(1, 0)]) / s,
-            (r[(0, 2)] + r[(2, 0)]) / s,
-        )
-    } else if re[(1, 1)] >= re[(2, 2)] {
-        let s = (C::from(1.0) + r[(1, 1)] - r[(0, 0)] - r[(2, 2)]).sqrt() * 2.0;
-        Vector4::new(
-            (r[(0, 2)] - r[(2, 0)]) / s,
-            (r[(0, 1)] + r[(1, 0)]) / s,
-            s / 4.0,
-            (r[(1, 2)] + r[(2, 1)]) / s,
-        )
-    } else {
-        let s = (C::from(1.0) + r[(2, 2)] - r[(0, 0)] - r[(1, 1)]).sqrt() * 2.0;
-        Vector4::new(
-            (r[(1, 0)] - r[(0, 1)]) / s,
-            (r[(0, 2)] + r[(2, 0)]) / s,
-            (r[(1, 2)] + r[(2, 1)]) / s,
-            s / 4.0,
-        )
-    };
+    let q = quaternion(r);
     let zv = SVector::<C, 7>::from_fn(|k, _| if k >= 3 { q[k - 3] } else { C::from(0.0) });
     let zv = crate::model::pose::canonical(&zv);
     Vector4::new(zv[3], zv[4], zv[5], zv[6])

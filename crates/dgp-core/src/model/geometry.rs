@@ -3,7 +3,8 @@
 //!
 //! Quaternions are (q0, q1, q2, q3) with q0 the scalar part. The complex rotation is the
 //! homogeneous quadratic R(q) of the model (it equals the rotation when q.q = 1); the real
-//! one is that same formula on real entries, so both give the same numbers.
+//! one is that same formula on real entries, so both give the same numbers. Likewise the
+//! quaternion of a rotation matrix (Shepperd's method), complex and real.
 
 use continuation::numbers::Ring;
 use nalgebra::{ComplexField, Matrix3, Vector3, Vector4};
@@ -32,10 +33,52 @@ pub fn real_rotation(q: &Vector4<f64>) -> Matrix3<f64> {
     rotation(&q.map(C::from)).map(|c| c.re)
 }
 
-/// Unit quaternion of a real rotation matrix, sign chosen with q0 >= 0.
+/// The unit quaternion of a (possibly complex) rotation matrix, up to sign: Shepperd's
+/// method, the branch (the largest of q0^2, ..., q3^2, from the trace and the diagonal)
+/// chosen on the real parts and continued analytically. Exact at half-turns (trace -1) and
+/// at the identity.
+pub fn quaternion(r: &Matrix3<C>) -> Vector4<C> {
+    let re = r.map(|c| c.re);
+    let t = re.trace();
+    if t > re[(0, 0)].max(re[(1, 1)]).max(re[(2, 2)]) {
+        let s = (C::from(1.0) + r.trace()).sqrt() * 2.0;
+        Vector4::new(
+            s / 4.0,
+            (r[(2, 1)] - r[(1, 2)]) / s,
+            (r[(0, 2)] - r[(2, 0)]) / s,
+            (r[(1, 0)] - r[(0, 1)]) / s,
+        )
+    } else if re[(0, 0)] >= re[(1, 1)] && re[(0, 0)] >= re[(2, 2)] {
+        let s = (C::from(1.0) + r[(0, 0)] - r[(1, 1)] - r[(2, 2)]).sqrt() * 2.0;
+        Vector4::new(
+            (r[(2, 1)] - r[(1, 2)]) / s,
+            s / 4.0,
+            (r[(0, 1)] + r[(1, 0)]) / s,
+            (r[(0, 2)] + r[(2, 0)]) / s,
+        )
+    } else if re[(1, 1)] >= re[(2, 2)] {
+        let s = (C::from(1.0) + r[(1, 1)] - r[(0, 0)] - r[(2, 2)]).sqrt() * 2.0;
+        Vector4::new(
+            (r[(0, 2)] - r[(2, 0)]) / s,
+            (r[(0, 1)] + r[(1, 0)]) / s,
+            s / 4.0,
+            (r[(1, 2)] + r[(2, 1)]) / s,
+        )
+    } else {
+        let s = (C::from(1.0) + r[(2, 2)] - r[(0, 0)] - r[(1, 1)]).sqrt() * 2.0;
+        Vector4::new(
+            (r[(1, 0)] - r[(0, 1)]) / s,
+            (r[(0, 2)] + r[(2, 0)]) / s,
+            (r[(1, 2)] + r[(2, 1)]) / s,
+            s / 4.0,
+        )
+    }
+}
+
+/// Unit quaternion of a real rotation matrix (`quaternion` on real entries), sign chosen
+/// with q0 >= 0.
 pub fn real_quaternion(rot: &Matrix3<f64>) -> Vector4<f64> {
-    let uq = nalgebra::UnitQuaternion::from_matrix(rot);
-    let q = Vector4::new(uq.w, uq.i, uq.j, uq.k);
+    let q = quaternion(&rot.map(C::from)).map(|c| c.re);
     if q[0] < 0.0 {
         -q
     } else {
@@ -113,4 +156,37 @@ pub(crate) fn dot_with<T: Ring + Mul<P, Output = T>, P: Copy>(u: &[T; 3], v: &[P
 #[inline(always)]
 pub(crate) fn rotate_with<T: Ring + Mul<P, Output = T>, P: Copy>(rot: &[[T; 3]; 3], v: &[P; 3]) -> [T; 3] {
     std::array::from_fn(|r| rot[r][0] * v[0] + rot[r][1] * v[1] + rot[r][2] * v[2])
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use nalgebra::{Rotation3, Unit};
+
+    #[test]
+    fn the_quaternion_of_a_rotation_gives_it_back_at_half_turns_and_near_the_identity() {
+        let axes = [
+            Vector3::x(),
+            Vector3::y(),
+            Vector3::z(),
+            Vector3::new(1.0, 1.0, 0.0),
+            Vector3::new(1.0, 2.0, 3.0),
+            Vector3::new(-0.3, 0.9, -0.2),
+        ];
+        let pi = std::f64::consts::PI;
+        let mut rotations: Vec<Matrix3<f64>> = Vec::new();
+        for axis in &axes {
+            let n = axis.normalize();
+            // the exact half-turn 2 n n^T - I (trace -1), e.g. diag(-1, 1, -1) about y
+            rotations.push(n * n.transpose() * 2.0 - Matrix3::identity());
+            for angle in [0.0, 1e-12, 1e-8, 0.5, 2.0, pi - 1e-8, pi] {
+                rotations.push(Rotation3::from_axis_angle(&Unit::new_normalize(*axis), angle).into_inner());
+            }
+        }
+        for rot in &rotations {
+            let q = real_quaternion(rot);
+            assert!(q[0] >= 0.0 && (q.norm() - 1.0).abs() < 1e-14, "{q:?}");
+            assert!((real_rotation(&q) - rot).norm() < 1e-14, "{rot:?} -> {q:?}");
+        }
+    }
 }
