@@ -43,6 +43,92 @@ fn rotated_jacobian(q: &Vector4<C>, v: &Vec3) -> SMatrix<C, 3, 4> {
     SMatrix::<C, 3, 4>::from_fn(|r, k| dr[k][r][0] * v[0] + dr[k][r][1] * v[1] + dr[k][r][2] * v[2])
 }
 
+/// Adds a cable's terms to the homogenised force and moment balance about O: lambda
+/// (a_weight a - lever) to the force and lambda (lever x a) to the moment, where the lever
+/// runs from O to the platform anchor and a_weight is the power of s that a carries.
+#[inline(always)]
+fn add_cable<T: Ring + Mul<Q, Output = T>, Q: Copy>(
+    force: &mut [T; 3],
+    moment: &mut [T; 3],
+    lever: &[T; 3],
+    a: &[Q; 3],
+    a_weight: T,
+    lambda: T,
+) {
+    let torque = cross_with(lever, a);
+    for r in 0..3 {
+        force[r] = force[r] + (a_weight * a[r] - lever[r]) * lambda;
+        moment[r] = moment[r] + torque[r] * lambda;
+    }
+}
+
+/// `worst` and the residuals of the force and moment balance (f[first..first + 3] and
+/// f[first + 3..first + 6]), each relative to the size of its terms, whichever is largest:
+/// G at distance `xn` from O, and each cable given by |lambda|, |a| and |arm| (the arm R b
+/// from G to the platform anchor).
+fn balance_residual<const N: usize>(
+    mut worst: f64,
+    f: &SVector<C, N>,
+    first: usize,
+    load: f64,
+    xn: f64,
+    cables: impl Iterator<Item = (f64, f64, f64)>,
+) -> f64 {
+    let (mut force, mut moment) = (load, xn * load);
+    for (lambda, a, arm) in cables {
+        force += lambda * (a + xn + arm);
+        moment += lambda * (xn + arm) * a;
+    }
+    for r in 0..3 {
+        worst = worst
+            .max(f[first + r].norm() / force)
+            .max(f[first + 3 + r].norm() / moment.max(f64::MIN_POSITIVE));
+    }
+    worst
+}
+
+/// The methods of `System` that both families write alike: the parameters' coefficients
+/// entry by entry, path series from the formula, and the hand-written affine equations
+/// (`affine_residual_and_jacobian`, of degrees `degrees`) homogenised.
+macro_rules! affine_family_methods {
+    ($params:ident, $coefficients:ident) => {
+        fn coefficients<Q: Copy>(
+            &self,
+            p: &$params<M>,
+            dp: &$params<M>,
+            make: impl Fn(C, C) -> Q,
+        ) -> $coefficients<Q, M> {
+            p.coefficients(dp, make)
+        }
+
+        fn expansion<'a>(
+            &'a self,
+            patch: &SVector<C, N1>,
+            moving: $coefficients<Affine, M>,
+        ) -> SeriesExpansion<'a, Self, N, N1> {
+            SeriesExpansion::new(self, patch, moving)
+        }
+
+        fn homogeneous_residual_and_jacobian(
+            &self,
+            w: &SVector<C, N1>,
+            p: &$params<M>,
+            patch: &SVector<C, N1>,
+        ) -> (SVector<C, N1>, SMatrix<C, N1, N1>) {
+            homogenised(
+                |z| Self::affine_residual_and_jacobian::<N>(z, p),
+                &Self::degrees::<N>(),
+                w,
+                patch,
+            )
+        }
+
+        fn residual_and_jacobian(&self, z: &SVector<C, N>, p: &$params<M>) -> (SVector<C, N>, SMatrix<C, N, N>) {
+            Self::affine_residual_and_jacobian::<N>(z, p)
+        }
+    };
+}
+
 #[derive(Clone, Debug)]
 pub struct FreeParams<const M: usize> {
     pub a: [Vec3; M],
@@ -163,14 +249,7 @@ impl<const M: usize, const N: usize, const N1: usize> System<N, N1> for FreeOrie
     type Symmetry = QuaternionSign;
     type Expansion<'a> = SeriesExpansion<'a, Self, N, N1>;
 
-    fn coefficients<Q: Copy>(
-        &self,
-        p: &FreeParams<M>,
-        dp: &FreeParams<M>,
-        make: impl Fn(C, C) -> Q,
-    ) -> FreeCoefficients<Q, M> {
-        p.coefficients(dp, make)
-    }
+    affine_family_methods!(FreeParams, FreeCoefficients);
 
     fn equations<T: Ring + Mul<Q, Output = T>, Q: Copy>(&self, w: &[T; N1], p: &FreeCoefficients<Q, M>) -> [T; N1] {
         debug_assert_eq!(N, M + 7);
@@ -188,11 +267,7 @@ impl<const M: usize, const N: usize, const N1: usize> System<N, N1> for FreeOrie
             let lambda = w[7 + i];
             let rb = rotate_with(&rot, &p.b[i]);
             let arm: [T; 3] = std::array::from_fn(|r| xs[r] + rb[r]);
-            let torque = cross_with(&arm, &p.a[i]);
-            for r in 0..3 {
-                force[r] = force[r] + (s2 * p.a[i][r] - arm[r]) * lambda;
-                moment[r] = moment[r] + torque[r] * lambda;
-            }
+            add_cable(&mut force, &mut moment, &arm, &p.a[i], s2, lambda);
         }
         f[1..4].copy_from_slice(&force);
         f[4..7].copy_from_slice(&moment);
@@ -209,18 +284,9 @@ impl<const M: usize, const N: usize, const N1: usize> System<N, N1> for FreeOrie
         let (x, q, lambda) = Self::parts(z);
         let rot = rotation(&q);
         let xn = x.norm();
-        let (mut force, mut moment) = (p.load.norm(), xn * p.load.norm());
-        for i in 0..M {
-            let arm = (rot * p.b[i]).norm();
-            force += lambda[i].norm() * (p.a[i].norm() + xn + arm);
-            moment += lambda[i].norm() * (xn + arm) * p.a[i].norm();
-        }
-        let mut worst = f[0].norm() / q.norm_squared().max(1.0);
-        for r in 0..3 {
-            worst = worst
-                .max(f[1 + r].norm() / force)
-                .max(f[4 + r].norm() / moment.max(f64::MIN_POSITIVE));
-        }
+        let cables = (0..M).map(|i| (lambda[i].norm(), p.a[i].norm(), (rot * p.b[i]).norm()));
+        let unit = f[0].norm() / q.norm_squared().max(1.0);
+        let mut worst = balance_residual(unit, &f, 1, p.load.norm(), xn, cables);
         for k in 0..M {
             let scale = p.n[k].norm() * (xn + (rot * p.p[k]).norm()) + p.d[k].norm();
             worst = worst.max(f[7 + k].norm() / scale.max(f64::MIN_POSITIVE));
@@ -237,32 +303,6 @@ impl<const M: usize, const N: usize, const N1: usize> System<N, N1> for FreeOrie
             p: std::array::from_fn(|k| if self.at_g[k] { zero3() } else { random_vec3(rng, 0.3) }),
             d: std::array::from_fn(|_| random_complex(rng, 0.5)),
         }
-    }
-
-    fn expansion<'a>(
-        &'a self,
-        patch: &SVector<C, N1>,
-        moving: FreeCoefficients<Affine, M>,
-    ) -> SeriesExpansion<'a, Self, N, N1> {
-        SeriesExpansion::new(self, patch, moving)
-    }
-
-    fn homogeneous_residual_and_jacobian(
-        &self,
-        w: &SVector<C, N1>,
-        p: &FreeParams<M>,
-        patch: &SVector<C, N1>,
-    ) -> (SVector<C, N1>, SMatrix<C, N1, N1>) {
-        homogenised(
-            |z| Self::affine_residual_and_jacobian::<N>(z, p),
-            &Self::degrees::<N>(),
-            w,
-            patch,
-        )
-    }
-
-    fn residual_and_jacobian(&self, z: &SVector<C, N>, p: &FreeParams<M>) -> (SVector<C, N>, SMatrix<C, N, N>) {
-        Self::affine_residual_and_jacobian::<N>(z, p)
     }
 }
 
@@ -389,14 +429,7 @@ impl<const M: usize, const N: usize, const N1: usize> System<N, N1> for FixedOri
     type Symmetry = NoSymmetry;
     type Expansion<'a> = SeriesExpansion<'a, Self, N, N1>;
 
-    fn coefficients<Q: Copy>(
-        &self,
-        p: &FixedParams<M>,
-        dp: &FixedParams<M>,
-        make: impl Fn(C, C) -> Q,
-    ) -> FixedCoefficients<Q, M> {
-        p.coefficients(dp, make)
-    }
+    affine_family_methods!(FixedParams, FixedCoefficients);
 
     fn equations<T: Ring + Mul<Q, Output = T>, Q: Copy>(&self, w: &[T; N1], p: &FixedCoefficients<Q, M>) -> [T; N1] {
         debug_assert_eq!(N, M + 3);
@@ -409,11 +442,7 @@ impl<const M: usize, const N: usize, const N1: usize> System<N, N1> for FixedOri
         for i in 0..M {
             let lambda = w[3 + i];
             let lever: [T; 3] = std::array::from_fn(|r| x[r] + s * p.arm[i][r]);
-            let torque = cross_with(&lever, &p.a[i]);
-            for r in 0..3 {
-                force[r] = force[r] + (s * p.a[i][r] - lever[r]) * lambda;
-                moment[r] = moment[r] + torque[r] * lambda;
-            }
+            add_cable(&mut force, &mut moment, &lever, &p.a[i], s, lambda);
         }
         f[..3].copy_from_slice(&force);
         f[3..6].copy_from_slice(&moment);
@@ -427,18 +456,8 @@ impl<const M: usize, const N: usize, const N1: usize> System<N, N1> for FixedOri
         let f = affine_residual::<Self, N, N1>(self, z, p);
         let x = Vec3::new(z[0], z[1], z[2]);
         let xn = x.norm();
-        let (mut force, mut moment) = (p.load.norm(), xn * p.load.norm());
-        for i in 0..M {
-            let lambda = z[3 + i].norm();
-            force += lambda * (p.a[i].norm() + xn + p.arm[i].norm());
-            moment += lambda * (xn + p.arm[i].norm()) * p.a[i].norm();
-        }
-        let mut worst: f64 = 0.0;
-        for r in 0..3 {
-            worst = worst
-                .max(f[r].norm() / force)
-                .max(f[3 + r].norm() / moment.max(f64::MIN_POSITIVE));
-        }
+        let cables = (0..M).map(|i| (z[3 + i].norm(), p.a[i].norm(), p.arm[i].norm()));
+        let mut worst = balance_residual(0.0, &f, 0, p.load.norm(), xn, cables);
         for k in 0..Self::PLANES {
             let scale = p.n[k].norm() * xn + p.d[k].norm();
             worst = worst.max(f[6 + k].norm() / scale.max(f64::MIN_POSITIVE));
@@ -466,32 +485,6 @@ impl<const M: usize, const N: usize, const N1: usize> System<N, N1> for FixedOri
                 }
             }),
         }
-    }
-
-    fn expansion<'a>(
-        &'a self,
-        patch: &SVector<C, N1>,
-        moving: FixedCoefficients<Affine, M>,
-    ) -> SeriesExpansion<'a, Self, N, N1> {
-        SeriesExpansion::new(self, patch, moving)
-    }
-
-    fn homogeneous_residual_and_jacobian(
-        &self,
-        w: &SVector<C, N1>,
-        p: &FixedParams<M>,
-        patch: &SVector<C, N1>,
-    ) -> (SVector<C, N1>, SMatrix<C, N1, N1>) {
-        homogenised(
-            |z| Self::affine_residual_and_jacobian::<N>(z, p),
-            &Self::degrees::<N>(),
-            w,
-            patch,
-        )
-    }
-
-    fn residual_and_jacobian(&self, z: &SVector<C, N>, p: &FixedParams<M>) -> (SVector<C, N>, SMatrix<C, N, N>) {
-        Self::affine_residual_and_jacobian::<N>(z, p)
     }
 }
 
