@@ -49,6 +49,7 @@ INSTALL = [
 ]
 SHELL = {"sh", "bash", "shell"}
 PYTHON = {"python", "py"}
+RUN = SHELL | PYTHON | {"json", "toml"}
 FENCE = re.compile(r"^(?P<indent>[ \t]*)(?P<fence>`{3,}|~{3,})(?P<info>.*)$")
 
 
@@ -80,6 +81,18 @@ def code_blocks(path: Path) -> list[tuple[int, str, str, str]]:
 
 def relative(path: Path) -> str:
     return str(path.relative_to(ROOT))
+
+
+def blocks_to_run(path: Path) -> list[tuple[int, str, str, str]]:
+    """The blocks of a page that test_code_blocks_run goes through: all but the README's first
+    (the install commands)."""
+    blocks = code_blocks(path)
+    return blocks[1:] if path == README else blocks
+
+
+def pages_with_code() -> list[Path]:
+    """The Markdown files with at least one shell, Python, JSON or TOML block to go through."""
+    return [p for p in markdown_files() if any(b[1] in RUN for b in blocks_to_run(p))]
 
 
 def not_run() -> list[tuple[str, int, str]]:
@@ -120,13 +133,9 @@ def test_blocks_not_run_are_few_and_say_why():
     assert all(reason for _, _, reason in found), found
 
 
-@pytest.mark.parametrize("path", markdown_files(), ids=relative)
+@pytest.mark.parametrize("path", pages_with_code(), ids=relative)
 def test_code_blocks_run(path, tmp_path):
-    blocks = code_blocks(path)
-    if path == README:
-        blocks = blocks[1:]  # the install commands
-    if not any(b[1] in SHELL | PYTHON | {"json", "toml"} for b in blocks):
-        pytest.skip("no code to run")
+    blocks = blocks_to_run(path)
     for name in ("examples", ".venv"):
         (tmp_path / name).symlink_to(ROOT / name)
     env = dict(os.environ, MPLBACKEND="Agg", PYTHONDONTWRITEBYTECODE="1")
