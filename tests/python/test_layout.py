@@ -17,6 +17,7 @@ import sys
 from pathlib import Path
 
 from conftest import ROOT
+from layout_graph import tied_groups
 
 PACKAGE = ROOT / "python" / "dgpsolver"
 
@@ -128,42 +129,6 @@ def import_graph(root: Path) -> dict[str, dict[str, int]]:
         for target, line in imports(module, path, modules):
             edges.setdefault(target, line)
     return graph
-
-
-def tied_groups(graph: dict[str, dict[str, int]]) -> list[list[str]]:
-    """The groups of two or more modules that import each other, directly or not: the strongly
-    connected components of the graph (Tarjan), each sorted."""
-    index: dict[str, int] = {}
-    low: dict[str, int] = {}
-    stack: list[str] = []
-    on_stack: set[str] = set()
-    groups: list[list[str]] = []
-
-    def connect(v: str) -> None:
-        index[v] = low[v] = len(index)
-        stack.append(v)
-        on_stack.add(v)
-        for w in graph.get(v, {}):
-            if w not in index:
-                connect(w)
-                low[v] = min(low[v], low[w])
-            elif w in on_stack:
-                low[v] = min(low[v], index[w])
-        if low[v] == index[v]:
-            group = []
-            while True:
-                w = stack.pop()
-                on_stack.discard(w)
-                group.append(w)
-                if w == v:
-                    break
-            if len(group) > 1:
-                groups.append(sorted(group))
-
-    for v in sorted(graph):
-        if v not in index:
-            connect(v)
-    return sorted(groups)
 
 
 def cycles(graph: dict[str, dict[str, int]]) -> list[list[str]]:

@@ -17,6 +17,7 @@ import re
 from pathlib import Path
 
 from conftest import ROOT
+from layout_graph import tied_groups
 
 CRATES = {"continuation": ROOT / "crates" / "continuation" / "src", "dgp-core": ROOT / "crates" / "dgp-core" / "src"}
 
@@ -194,41 +195,6 @@ def resolve(path: list[str], here: list[str]) -> list[str] | None:
         return base + rest
     # a child of the current module (`use families::X` in igp/mod.rs): the same top-level module
     return None
-
-
-def tied_groups(graph: dict[str, dict[str, str]]) -> list[list[str]]:
-    """The strongly connected components of two or more modules (Tarjan), each sorted."""
-    index: dict[str, int] = {}
-    low: dict[str, int] = {}
-    stack: list[str] = []
-    on_stack: set[str] = set()
-    groups: list[list[str]] = []
-
-    def connect(v: str) -> None:
-        index[v] = low[v] = len(index)
-        stack.append(v)
-        on_stack.add(v)
-        for w in graph.get(v, {}):
-            if w not in index:
-                connect(w)
-                low[v] = min(low[v], low[w])
-            elif w in on_stack:
-                low[v] = min(low[v], index[w])
-        if low[v] == index[v]:
-            group = []
-            while True:
-                w = stack.pop()
-                on_stack.discard(w)
-                group.append(w)
-                if w == v:
-                    break
-            if len(group) > 1:
-                groups.append(sorted(group))
-
-    for v in sorted(graph):
-        if v not in index:
-            connect(v)
-    return sorted(groups)
 
 
 def describe(group: list[str], graph: dict[str, dict[str, str]]) -> str:

@@ -128,6 +128,17 @@ def test_study_keeps_its_samples_and_says_how_to_resume(tmp_path, signum, word):
     assert (folder / "study.json").exists() and leftovers(tmp_path) == []
 
 
+def python_output(code: str) -> str:
+    """The standard output of `python -c code`, run in ENV, which must exit with 0."""
+    return subprocess.run(
+        [sys.executable, "-c", code],
+        capture_output=True,
+        text=True,
+        check=True,
+        env=ENV,
+    ).stdout
+
+
 def mapped(pid: int) -> str:
     try:
         return Path(f"/proc/{pid}/maps").read_text()
@@ -177,14 +188,7 @@ def test_the_handlers_of_the_start_are_the_programs_only():
         "import signal, dgpsolver; print(signal.getsignal(signal.SIGINT) is signal.default_int_handler,"
         " signal.getsignal(signal.SIGTERM) is signal.SIG_DFL)"
     )
-    out = subprocess.run(
-        [sys.executable, "-c", code],
-        capture_output=True,
-        text=True,
-        check=True,
-        env=ENV,
-    ).stdout
-    assert out == "True True\n"
+    assert python_output(code) == "True True\n"
 
 
 def test_a_signal_while_the_engine_thread_starts_is_raised_after_the_start(monkeypatch):
@@ -264,11 +268,4 @@ def test_the_engine_has_looked_at_numpy_once_the_package_is_imported():
         "sys.setprofile(None)\n"
         "print(calls)\n"
     )
-    out = subprocess.run(
-        [sys.executable, "-c", code],
-        capture_output=True,
-        text=True,
-        check=True,
-        env=ENV,
-    ).stdout
-    assert out == "[]\n"
+    assert python_output(code) == "[]\n"

@@ -179,26 +179,9 @@ fn monodromy_and_parameter_homotopy_find_the_four_solutions() {
 
     // a real target: a + 2b > 0 > a - 2b, two conjugate pairs
     let target = AB([C::from(1.0), C::from(0.8)]);
-    let (mut harvest, mut effort) = (Harvest::<2, NoSymmetry>::default(), Effort::default());
-    let harvest_opts = HarvestOptions {
-        tracker: TrackerOptions::default(),
-        retries: 3,
-        real_target: true,
-        progress: None,
-        extended_last_resort: false,
-        first_rounds_only: false,
-    };
-    harvest_from::<TwoQuadrics, 2, 3>(
-        &TwoQuadrics,
-        &base,
-        &found.solutions,
-        &target,
-        Some(4),
-        &harvest_opts,
-        &mut rng,
-        &mut harvest,
-        &mut effort,
-    );
+    let mut effort = Effort::default();
+    let harvest_opts = harvest_options();
+    let harvest = harvest_four(&base, &found.solutions, &target, &harvest_opts, &mut rng, &mut effort);
     assert_eq!(harvest.points.len(), 4);
     let mut truth = SolutionSet::<2, NoSymmetry>::default();
     truth.extend(closed_form(&target));
@@ -206,37 +189,58 @@ fn monodromy_and_parameter_homotopy_find_the_four_solutions() {
         assert!(truth.find(z).is_some(), "{z:?} is not a root");
         assert!(TwoQuadrics.relative_residual(z, &target) < 1e-14);
     }
-    let real = harvest
-        .points
-        .points()
-        .iter()
-        .filter(|z| continuation::endpoints::is_real::<NoSymmetry, 2>(z))
-        .count();
-    assert_eq!(real, 0, "a - 2b < 0: x - y is imaginary, no root is real");
+    assert_eq!(
+        real_roots(&harvest),
+        0,
+        "a - 2b < 0: x - y is imaginary, no root is real"
+    );
 
     // and one whose four solutions are real: a > 2|b|
     let target = AB([C::from(1.0), C::from(0.3)]);
-    let mut harvest = Harvest::<2, NoSymmetry>::default();
+    let harvest = harvest_four(&base, &found.solutions, &target, &harvest_opts, &mut rng, &mut effort);
+    assert_eq!(real_roots(&harvest), 4);
+}
+
+/// Three retries, toward a real target (conjugates added), the default tracker.
+fn harvest_options() -> HarvestOptions {
+    HarvestOptions {
+        tracker: TrackerOptions::default(),
+        retries: 3,
+        real_target: true,
+        progress: None,
+        extended_last_resort: false,
+        first_rounds_only: false,
+    }
+}
+
+/// The roots at `target` continued from `starts`, roots at `base`, in a new harvest that
+/// stops once it holds four.
+fn harvest_four(
+    base: &AB,
+    starts: &[SVector<C, 2>],
+    target: &AB,
+    opts: &HarvestOptions,
+    rng: &mut ChaCha8Rng,
+    effort: &mut Effort,
+) -> Harvest<2, NoSymmetry> {
+    let mut harvest = Harvest::default();
     harvest_from::<TwoQuadrics, 2, 3>(
         &TwoQuadrics,
-        &base,
-        &found.solutions,
-        &target,
+        base,
+        starts,
+        target,
         Some(4),
-        &harvest_opts,
-        &mut rng,
+        opts,
+        rng,
         &mut harvest,
-        &mut effort,
+        effort,
     );
-    assert_eq!(
-        harvest
-            .points
-            .points()
-            .iter()
-            .filter(|z| continuation::endpoints::is_real::<NoSymmetry, 2>(z))
-            .count(),
-        4
-    );
+    harvest
+}
+
+fn real_roots(harvest: &Harvest<2, NoSymmetry>) -> usize {
+    let real = |z: &&SVector<C, 2>| continuation::endpoints::is_real::<NoSymmetry, 2>(z);
+    harvest.points.points().iter().filter(real).count()
 }
 
 #[test]
@@ -378,14 +382,7 @@ fn singular_roots_are_found_once_each_with_their_multiplicity() {
     let mut rng = ChaCha8Rng::seed_from_u64(7);
     let start = TwoQuadrics.random_point(&mut rng);
     let starts = closed_form(&start);
-    let options = HarvestOptions {
-        tracker: TrackerOptions::default(),
-        retries: 3,
-        real_target: true,
-        progress: None,
-        extended_last_resort: false,
-        first_rounds_only: false,
-    };
+    let options = harvest_options();
     for (target, roots, multiplicity) in [
         (AB([C::from(2.0), C::from(1.0)]), vec![(1.0, 1.0), (-1.0, -1.0)], 2),
         (AB([C::from(0.0), C::from(0.0)]), vec![(0.0, 0.0)], 4),

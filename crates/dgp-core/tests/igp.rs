@@ -5,7 +5,7 @@
 mod common;
 
 use dgp_core::igp::planar::Mode;
-use dgp_core::igp::{check_feasibility, solve_igp, Assignment, Geometry, IgpReport, PointOnPlane};
+use dgp_core::igp::{check_feasibility, solve_igp, Assignment, Geometry, IgpReport, IgpSolution, PointOnPlane};
 use dgp_core::taut::{solve_group, SolveOptions};
 use dgp_core::Robot;
 use nalgebra::{Matrix3, Rotation3, Vector3};
@@ -30,6 +30,27 @@ fn assert_residuals(r: &IgpReport) {
     for s in &r.solutions {
         assert!(s.residual < 1e-10, "{}: residual {:.1e}", r.case, s.residual);
     }
+}
+
+/// The inverse problem of `geometry` with the rotation (if given) and the points on planes
+/// assigned, solved with the default options.
+fn solve_spatial(geometry: &Geometry, rotation: Option<[[f64; 3]; 3]>, planes: Vec<PointOnPlane>) -> IgpReport {
+    solve_igp(
+        geometry,
+        &Assignment::Spatial { rotation, planes },
+        &SolveOptions::default(),
+    )
+    .unwrap()
+}
+
+/// G on the planes through `x` with these normals (one each).
+fn planes_through(x: Vector3<f64>, normals: &[Vector3<f64>]) -> Vec<PointOnPlane> {
+    let plane = |n: &Vector3<f64>| PointOnPlane {
+        point: [0.0; 3],
+        normal: [n.x, n.y, n.z],
+        offset: n.dot(&x),
+    };
+    normals.iter().map(plane).collect()
 }
 
 fn plane_through_g(g: [f64; 3], axis: usize) -> PointOnPlane {
@@ -59,15 +80,7 @@ fn table_4_1_orientation_and_plane_has_5_real_solutions() {
         normal: n,
         offset: 3.0 / s6,
     };
-    let report = solve_igp(
-        &geometry,
-        &Assignment::Spatial {
-            rotation: Some(identity),
-            planes: vec![plane],
-        },
-        &SolveOptions::default(),
-    )
-    .unwrap();
+    let report = solve_spatial(&geometry, Some(identity), vec![plane]);
     assert_eq!(report.expected, Some(5));
     assert_eq!(report.found, 5, "{report:?}");
     assert_eq!(
@@ -101,12 +114,7 @@ fn table_4_2_position_and_fifth_point_on_a_plane_has_32_solutions() {
         normal: vec3(&t["n"]),
         offset: t["d"].as_f64().unwrap(),
     });
-    let report = solve_igp(
-        &geometry,
-        &Assignment::Spatial { rotation: None, planes },
-        &SolveOptions::default(),
-    )
-    .unwrap();
+    let report = solve_spatial(&geometry, None, planes);
     assert_eq!(report.expected, Some(32));
     assert_eq!(report.generic, Some(32));
     assert_eq!(report.found, 32, "{}", report.found);
@@ -121,13 +129,7 @@ fn table_4_2_position_and_fifth_point_on_a_plane_has_32_solutions() {
         "{real} real"
     );
     let s = report.solutions.iter().find(|s| s.is_real).unwrap();
-    let robot = Robot {
-        a: geometry.a.clone(),
-        b: geometry.b.clone(),
-        g: geometry.g,
-        load: geometry.load,
-        lengths: s.lengths.iter().map(|l| l.re).collect(),
-    };
+    let robot = robot_at(&geometry, s);
     let dgp = solve_group(&robot, &[0, 1, 2, 3], &SolveOptions::default()).unwrap();
     assert!(dgp
         .solutions
@@ -171,16 +173,21 @@ fn random_rotation(rng: &mut ChaCha8Rng) -> [[f64; 3]; 3] {
     std::array::from_fn(|i| std::array::from_fn(|j| r[(i, j)]))
 }
 
-/// The DGP of the full group at a real solution's lengths returns that pose.
-fn dgp_finds_pose(geometry: &Geometry, report: &IgpReport) -> bool {
-    let s = report.solutions.iter().find(|s| s.is_real).expect("a real solution");
-    let robot = Robot {
+/// The robot of `geometry` with the (real parts of the) cable lengths of solution `s`.
+fn robot_at(geometry: &Geometry, s: &IgpSolution) -> Robot {
+    Robot {
         a: geometry.a.clone(),
         b: geometry.b.clone(),
         g: geometry.g,
         load: geometry.load,
         lengths: s.lengths.iter().map(|l| l.re).collect(),
-    };
+    }
+}
+
+/// The DGP of the full group at a real solution's lengths returns that pose.
+fn dgp_finds_pose(geometry: &Geometry, report: &IgpReport) -> bool {
+    let s = report.solutions.iter().find(|s| s.is_real).expect("a real solution");
+    let robot = robot_at(geometry, s);
     let group: Vec<usize> = (0..geometry.a.len()).collect();
     let dgp = solve_group(&robot, &group, &SolveOptions::default()).unwrap();
     dgp.solutions.iter().any(|d| {
@@ -202,15 +209,7 @@ fn three_cables_orientation_assigned_has_one_nontrivial_solution() {
     for _ in 0..3 {
         let geometry = random_geometry(&mut rng, 3);
         let rotation = Some(random_rotation(&mut rng));
-        let report = solve_igp(
-            &geometry,
-            &Assignment::Spatial {
-                rotation,
-                planes: vec![],
-            },
-            &SolveOptions::default(),
-        )
-        .unwrap();
+        let report = solve_spatial(&geometry, rotation, vec![]);
         assert_eq!(report.generic, Some(1));
         assert_eq!(report.found, 1);
         assert!(report.solutions[0].is_real, "the single solution of real data is real");
@@ -237,15 +236,7 @@ fn three_cables_orientation_assigned_with_delta_zero() {
     geometry.a[2] = [a[2][0] + shift.x, a[2][1] + shift.y, a[2][2]];
     let u3 = v(geometry.b[2]) - v(geometry.b[0]) - (v(geometry.a[2]) - v(geometry.a[0]));
     assert!((u2.x * u3.y - u2.y * u3.x).abs() < 1e-12, "Delta = 0");
-    let report = solve_igp(
-        &geometry,
-        &Assignment::Spatial {
-            rotation: Some(identity),
-            planes: vec![],
-        },
-        &SolveOptions::default(),
-    )
-    .unwrap();
+    let report = solve_spatial(&geometry, Some(identity), vec![]);
     assert_eq!(report.found, 1, "{report:?}");
     assert_residuals(&report);
     assert!(dgp_finds_pose(&geometry, &report));
@@ -257,12 +248,7 @@ fn three_cables_position_assigned_has_24_solutions() {
     let geometry = random_geometry(&mut rng, 3);
     let g = [0.5, -0.3, 11.0];
     let planes = (0..3).map(|k| plane_through_g(g, k)).collect();
-    let report = solve_igp(
-        &geometry,
-        &Assignment::Spatial { rotation: None, planes },
-        &SolveOptions::default(),
-    )
-    .unwrap();
+    let report = solve_spatial(&geometry, None, planes);
     assert_eq!(report.generic, Some(24));
     assert_eq!(report.found, 24);
     assert_residuals(&report);
@@ -293,12 +279,7 @@ fn three_cables_position_assigned_keeps_half_turns() {
     geometry.a = a.iter().map(|p| [p.x.re, p.y.re, p.z.re]).collect();
     geometry.load = [load.x.re, load.y.re, load.z.re];
     let planes = (0..3).map(|k| plane_through_g([x.x, x.y, x.z], k)).collect();
-    let report = solve_igp(
-        &geometry,
-        &Assignment::Spatial { rotation: None, planes },
-        &SolveOptions::default(),
-    )
-    .unwrap();
+    let report = solve_spatial(&geometry, None, planes);
     assert_eq!(report.found, 24);
     assert_residuals(&report);
     let found = report
@@ -318,15 +299,7 @@ fn four_cables_orientation_and_plane_counts() {
         normal: [0.2, -0.1, 1.0],
         offset: 10.0,
     };
-    let report = solve_igp(
-        &geometry,
-        &Assignment::Spatial {
-            rotation,
-            planes: vec![tilted],
-        },
-        &SolveOptions::default(),
-    )
-    .unwrap();
+    let report = solve_spatial(&geometry, rotation, vec![tilted]);
     assert_eq!((report.generic, report.found), (Some(5), 5));
     assert_residuals(&report);
     let vertical = PointOnPlane {
@@ -334,15 +307,7 @@ fn four_cables_orientation_and_plane_counts() {
         normal: [1.0, 0.4, 0.0],
         offset: 0.5,
     };
-    let report = solve_igp(
-        &geometry,
-        &Assignment::Spatial {
-            rotation,
-            planes: vec![vertical],
-        },
-        &SolveOptions::default(),
-    )
-    .unwrap();
+    let report = solve_spatial(&geometry, rotation, vec![vertical]);
     assert_eq!(
         (report.expected, report.found),
         (Some(4), 4),
@@ -362,12 +327,7 @@ fn four_cables_position_and_point_on_plane_has_32_solutions() {
         normal: [0.3, 0.9, -0.2],
         offset: 0.7,
     });
-    let report = solve_igp(
-        &geometry,
-        &Assignment::Spatial { rotation: None, planes },
-        &SolveOptions::default(),
-    )
-    .unwrap();
+    let report = solve_spatial(&geometry, None, planes);
     assert_eq!((report.generic, report.found), (Some(32), 32));
     assert_residuals(&report);
 }
@@ -415,23 +375,8 @@ fn five_cables_orientation_and_line_has_three_solutions() {
     let (p, u) = (Vector3::new(0.1, -0.2, 10.0), Vector3::new(0.3, 0.2, 1.0).normalize());
     let n1 = u.cross(&Vector3::x()).normalize();
     let n2 = u.cross(&n1);
-    let planes = [n1, n2]
-        .iter()
-        .map(|n| PointOnPlane {
-            point: [0.0; 3],
-            normal: [n.x, n.y, n.z],
-            offset: n.dot(&p),
-        })
-        .collect();
-    let report = solve_igp(
-        &geometry,
-        &Assignment::Spatial {
-            rotation: Some(rotation),
-            planes,
-        },
-        &SolveOptions::default(),
-    )
-    .unwrap();
+    let planes = planes_through(p, &[n1, n2]);
+    let report = solve_spatial(&geometry, Some(rotation), planes);
     assert_eq!(report.generic, Some(3));
     assert_eq!(report.found, 3);
     assert_residuals(&report);
@@ -449,12 +394,7 @@ fn six_cables_whole_pose_has_one_solution() {
     let rotation = Some(random_rotation(&mut rng));
     let g = [0.3, -0.4, 11.0];
     let planes = (0..3).map(|k| plane_through_g(g, k)).collect();
-    let report = solve_igp(
-        &geometry,
-        &Assignment::Spatial { rotation, planes },
-        &SolveOptions::default(),
-    )
-    .unwrap();
+    let report = solve_spatial(&geometry, rotation, planes);
     assert_eq!((report.generic, report.found), (Some(1), 1));
     assert_residuals(&report);
     let s = &report.solutions[0];
@@ -499,14 +439,10 @@ fn two_cables_planar_cases() {
     let frames = dgp_core::igp::planar_frames(&geometry).unwrap();
     let a1 = Vector3::new(geometry.a[0][0], geometry.a[0][1], geometry.a[0][2]);
     let g = a1 + frames.plane.column(0) * 4.0 + frames.plane.column(2) * 10.0;
-    let planes = [frames.plane.column(0).into_owned(), frames.plane.column(2).into_owned()]
-        .iter()
-        .map(|n| PointOnPlane {
-            point: [0.0; 3],
-            normal: [n.x, n.y, n.z],
-            offset: n.dot(&g),
-        })
-        .collect();
+    let planes = planes_through(
+        g,
+        &[frames.plane.column(0).into_owned(), frames.plane.column(2).into_owned()],
+    );
     let spatial = case(Assignment::Spatial { rotation: None, planes });
     assert_eq!(spatial.found, 8, "{spatial:?}");
     for s in &planar.solutions {
@@ -522,15 +458,7 @@ fn two_cables_planar_cases() {
 fn feasibility_check_finds_the_assigned_pose() {
     let mut rng = ChaCha8Rng::seed_from_u64(40);
     let geometry = random_geometry(&mut rng, 3);
-    let report = solve_igp(
-        &geometry,
-        &Assignment::Spatial {
-            rotation: Some(random_rotation(&mut rng)),
-            planes: vec![],
-        },
-        &SolveOptions::default(),
-    )
-    .unwrap();
+    let report = solve_spatial(&geometry, Some(random_rotation(&mut rng)), vec![]);
     let check = check_feasibility(&geometry, &report.solutions[0], &SolveOptions::default()).unwrap();
     assert!(check.assigned_found);
     let flag = report.solutions[0].equilibrium.as_ref().unwrap().flag;
