@@ -1,8 +1,10 @@
 """A user with pip and without the repository: `pip install <repository>` into a fresh virtual
-environment builds the wheel (maturin, the engine compiled with the repository's own target
-folder, so that a warm build reuses it), then, from a folder outside the repository, the
-installed `dgpsolver` lists its bundled examples, copies one and solves it; the package's
-py.typed and the examples are installed files, not links into the repository."""
+environment builds the wheel (maturin, the engine compiled in a target folder of its own under
+the repository's target/, PIP_TARGET, kept from one run to the next so that a second build is
+warm, while the environment is new each time and reached through a link of fixed path), then,
+from a folder outside the repository, the installed `dgpsolver` lists its bundled examples,
+copies one and solves it; the package's py.typed and the examples are installed files, not
+links into the repository."""
 
 from __future__ import annotations
 
@@ -18,6 +20,10 @@ from conftest import ROOT
 # Longest the build and the install may take (the engine compiled from nothing, the
 # dependencies downloaded, on a busy machine).
 INSTALL_SECONDS = 3600
+# The cargo target folder of the wheel's build: apart from target/release, which the
+# development builds (other features and flags) would otherwise rebuild in turn.
+PIP_TARGET = ROOT / "target" / "pip-install"
+PIP_LINK = PIP_TARGET / "venv"
 
 
 def clean_env(**extra: str) -> dict[str, str]:
@@ -32,20 +38,30 @@ def installed(tmp_path_factory):
     env_dir = tmp_path_factory.mktemp("venv")
     venv.EnvBuilder(with_pip=True, clear=True).create(env_dir)
     bin_dir = env_dir / ("Scripts" if os.name == "nt" else "bin")
+    # The build's interpreter is a build input (maturin gives its path to pyo3, whose build
+    # scripts run again when it changes, and with them the engine's extension): pip runs
+    # through a link of fixed path to the new environment, PIP_LINK.
+    python = bin_dir / "python"
+    if os.name != "nt":
+        PIP_TARGET.mkdir(parents=True, exist_ok=True)
+        PIP_LINK.unlink(missing_ok=True)
+        PIP_LINK.symlink_to(env_dir, target_is_directory=True)
+        python = PIP_LINK / "bin" / "python"
     started = time.monotonic()
     proc = subprocess.run(
-        [str(bin_dir / "python"), "-m", "pip", "install", "--disable-pip-version-check", str(ROOT)],
+        [str(python), "-m", "pip", "install", "--disable-pip-version-check", str(ROOT)],
         capture_output=True,
         text=True,
         cwd=env_dir,
-        env=clean_env(CARGO_TARGET_DIR=str(ROOT / "target")),
+        env=clean_env(CARGO_TARGET_DIR=str(PIP_TARGET)),
         timeout=INSTALL_SECONDS,
     )
     seconds = time.monotonic() - started
     where = f"pip install failed after {seconds:.0f} s\n{proc.stdout[-3000:]}\n{proc.stderr[-5000:]}"
     assert proc.returncode == 0, where
     print(f"\npip install {ROOT}: {seconds:.0f} s", file=sys.stderr)
-    return bin_dir, seconds
+    yield bin_dir, seconds
+    PIP_LINK.unlink(missing_ok=True)
 
 
 def dgpsolver(bin_dir, *args: str, cwd) -> subprocess.CompletedProcess:
