@@ -48,20 +48,22 @@ def installed(tmp_path_factory):
         PIP_LINK.symlink_to(env_dir, target_is_directory=True)
         python = PIP_LINK / "bin" / "python"
     started = time.monotonic()
-    proc = subprocess.run(
-        [str(python), "-m", "pip", "install", "--disable-pip-version-check", str(ROOT)],
-        capture_output=True,
-        text=True,
-        cwd=env_dir,
-        env=clean_env(CARGO_TARGET_DIR=str(PIP_TARGET)),
-        timeout=INSTALL_SECONDS,
-    )
-    seconds = time.monotonic() - started
-    where = f"pip install failed after {seconds:.0f} s\n{proc.stdout[-3000:]}\n{proc.stderr[-5000:]}"
-    assert proc.returncode == 0, where
-    print(f"\npip install {ROOT}: {seconds:.0f} s", file=sys.stderr)
-    yield bin_dir, seconds
-    PIP_LINK.unlink(missing_ok=True)
+    try:
+        proc = subprocess.run(
+            [str(python), "-m", "pip", "install", "--disable-pip-version-check", str(ROOT)],
+            capture_output=True,
+            text=True,
+            cwd=env_dir,
+            env=clean_env(CARGO_TARGET_DIR=str(PIP_TARGET)),
+            timeout=INSTALL_SECONDS,
+        )
+        seconds = time.monotonic() - started
+        where = f"pip install failed after {seconds:.0f} s\n{proc.stdout[-3000:]}\n{proc.stderr[-5000:]}"
+        assert proc.returncode == 0, where
+        print(f"\npip install {ROOT}: {seconds:.0f} s", file=sys.stderr)
+        yield bin_dir, seconds  # the installed scripts start through the link: kept until the end
+    finally:
+        PIP_LINK.unlink(missing_ok=True)
 
 
 def dgpsolver(bin_dir, *args: str, cwd) -> subprocess.CompletedProcess:
