@@ -320,11 +320,8 @@ fn solve_m<const M: usize, const N: usize, const N1: usize>(
             // to singular solutions, onto sets of solutions), or a generic one with hard
             // paths. The end game tells them apart before the recovery's costly rounds.
             special_tried = true;
-            let mut special_rng = ChaCha8Rng::seed_from_u64(opts.seed ^ SPECIAL_SEED);
-            match special::endgame_report::<M, N, N1>(robot, group, &target, &start, opts, &mut special_rng) {
-                Some(EndgameReport::Special(report)) => return Ok(report),
-                Some(EndgameReport::ByGrowth(report)) => by_growth = Some(report),
-                None => {}
+            if let Some(report) = endgame::<M, N, N1>(robot, group, &target, &start, opts, &mut by_growth) {
+                return Ok(report);
             }
         }
         // the double-double last resort (seconds a path) only after the generic start's paths
@@ -441,29 +438,15 @@ fn solve_m<const M: usize, const N: usize, const N1: usize>(
     };
     if !settled && !special_tried && !effort.cancelled {
         let start = start_data(opts, group, M)?.0.to_system::<M, N>()?;
-        let mut special_rng = ChaCha8Rng::seed_from_u64(opts.seed ^ SPECIAL_SEED);
-        match special::endgame_report::<M, N, N1>(robot, group, &target, &start, opts, &mut special_rng) {
-            Some(EndgameReport::Special(report)) => return Ok(report),
-            Some(EndgameReport::ByGrowth(report)) => by_growth = Some(report),
-            None => {}
+        if let Some(report) = endgame::<M, N, N1>(robot, group, &target, &start, opts, &mut by_growth) {
+            return Ok(report);
         }
     }
     let scaling = robot.scaling();
     let mut solutions: Vec<TautSolution> = points
         .iter()
         .enumerate()
-        .map(|(i, z)| {
-            // a certified point is reported as its box's centre: the box is around it
-            let point = proofs
-                .as_ref()
-                .and_then(|p| p.certifications[i].certificate())
-                .map_or(*z, |c| c.centre);
-            let mut s = report_solution(robot, group, &target, &point);
-            if let Some(proofs) = &proofs {
-                record_certificate(&mut s, robot, &scaling, group, proofs, i);
-            }
-            s
-        })
+        .map(|(i, z)| certified_solution(robot, group, &target, &scaling, z, proofs.as_ref(), i))
         .collect();
     sort_solutions(&mut solutions);
     let (zero_tension, solutions): (Vec<_>, Vec<_>) =
@@ -524,6 +507,27 @@ fn solve_m<const M: usize, const N: usize, const N1: usize>(
     })
 }
 
+/// The end game at the target, with its own random choices (the same whichever way a group
+/// comes to it): the report of a special robot, which stands as it is, or None, having kept
+/// in `by_growth` the report whose only special ends are limits at infinity judged by growth.
+fn endgame<const M: usize, const N: usize, const N1: usize>(
+    robot: &Robot,
+    group: &[usize],
+    target: &Params<M>,
+    start: &StartSystem<M, N>,
+    opts: &SolveOptions,
+    by_growth: &mut Option<TautReport>,
+) -> Option<TautReport> {
+    let mut special_rng = ChaCha8Rng::seed_from_u64(opts.seed ^ SPECIAL_SEED);
+    match special::endgame_report::<M, N, N1>(robot, group, target, start, opts, &mut special_rng)? {
+        EndgameReport::Special(report) => Some(report),
+        EndgameReport::ByGrowth(report) => {
+            *by_growth = Some(report);
+            None
+        }
+    }
+}
+
 /// Certify the end points. Those that fail may be inaccurate, or the end points of two
 /// paths that settled between two nearly coincident roots (one root met twice, its
 /// neighbour missing): each is replaced by the roots `clusters::roots_near` converges to
@@ -561,6 +565,27 @@ fn certify_splitting_pairs<const M: usize, const N: usize, const N1: usize>(
     }
     *points = split.into_points();
     certify_set::<TautCables<M>, N, N1>(&TautCables, points, target, true)
+}
+
+/// The solution at end point i, with its certificate when `proofs` holds them: a certified
+/// point is reported as its box's centre (the box is around it).
+fn certified_solution<const M: usize, const N: usize>(
+    robot: &Robot,
+    group: &[usize],
+    target: &Params<M>,
+    scaling: &Scaling,
+    point: &SVector<C, N>,
+    proofs: Option<&SetCertification<N>>,
+    i: usize,
+) -> TautSolution {
+    let centre = proofs
+        .and_then(|p| p.certifications[i].certificate())
+        .map_or(*point, |c| c.centre);
+    let mut s = report_solution(robot, group, target, &centre);
+    if let Some(proofs) = proofs {
+        record_certificate(&mut s, robot, scaling, group, proofs, i);
+    }
+    s
 }
 
 /// Copy point i's certificate into its solution; a box that overlaps another's is no proof

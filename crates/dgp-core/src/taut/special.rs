@@ -2,7 +2,7 @@
 //! of the start system tracked to the end by `continuation::solve`, each end classified,
 //! and the group reported by what its end points are rather than against the generic count.
 
-use super::{record_certificate, report_solution, sort_solutions, SolveOptions, TautReport, TautSolution};
+use super::{certified_solution, report_solution, sort_solutions, SolveOptions, TautReport, TautSolution};
 use crate::model::pose::{motion_in_words, QuaternionSign};
 use crate::model::system::TautCables;
 use crate::model::Params;
@@ -87,21 +87,15 @@ pub(super) fn endgame_report<const M: usize, const N: usize, const N1: usize>(
         .iter()
         .enumerate()
         .map(|(i, cluster)| {
-            // a certified point is reported as its box's centre: the box is around it
-            let certificate = proofs
-                .as_ref()
-                .filter(|_| cluster.kind != EndKind::Singular)
-                .and_then(|p| p.certifications[i].certificate());
-            let mut s = report_solution(robot, group, target, &certificate.map_or(cluster.point, |c| c.centre));
-            if cluster.kind == EndKind::Singular {
-                s.multiplicity = cluster.paths;
-                s.not_certified = Some(format!(
-                    "a singular solution of multiplicity {} (Krawczyk's test proves nonsingular ones only)",
-                    cluster.paths
-                ));
-            } else if let Some(proofs) = &proofs {
-                record_certificate(&mut s, robot, &scaling, group, proofs, i);
+            if cluster.kind != EndKind::Singular {
+                return certified_solution(robot, group, target, &scaling, &cluster.point, proofs.as_ref(), i);
             }
+            let mut s = report_solution(robot, group, target, &cluster.point);
+            s.multiplicity = cluster.paths;
+            s.not_certified = Some(format!(
+                "a singular solution of multiplicity {} (Krawczyk's test proves nonsingular ones only)",
+                cluster.paths
+            ));
             s
         })
         .collect();
