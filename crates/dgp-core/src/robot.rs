@@ -113,6 +113,28 @@ impl Robot {
         }
     }
 
+    /// The robot the engine solves, and the units that bring its results back: every length
+    /// divided by the mean cable length, the load by its magnitude (both computed without
+    /// overflow or underflow). In the user's units the squares of lengths or of the load can
+    /// leave the floating-point range (lengths of 1e160, loads of 1e-200), and residuals,
+    /// tensions and stability with them; on this robot they cannot. Positions scale back by
+    /// `Units::length`, tensions by `Units::force`; rotations, flags and stability are the same.
+    pub fn dimensionless(&self) -> (Robot, Units) {
+        let units = Units {
+            length: safe_mean(&self.lengths),
+            force: safe_norm(&self.load),
+        };
+        let scaled = |p: [f64; 3]| p.map(|c| c / units.length);
+        let robot = Robot {
+            a: self.a.iter().map(|&p| scaled(p)).collect(),
+            b: self.b.iter().map(|&p| scaled(p)).collect(),
+            g: scaled(self.g),
+            load: self.load.map(|c| c / units.force),
+            lengths: self.lengths.iter().map(|l| l / units.length).collect(),
+        };
+        (robot, units)
+    }
+
     /// Dimensionless parameters of the subproblem in which exactly the cables of `group`
     /// (0-based indices) are taut. M must equal the group's size.
     pub fn scaled_params<const M: usize>(&self, group: &[usize]) -> Params<M> {
@@ -126,6 +148,32 @@ impl Robot {
             r: std::array::from_fn(|k| C::from((self.lengths[group[k]] / s.length).powi(2))),
         }
     }
+}
+
+/// The units of a dimensionless robot (`Robot::dimensionless`): its results times these are
+/// the user's.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Units {
+    pub length: f64,
+    pub force: f64,
+}
+
+/// The mean of positive numbers, without overflow (the mean of 1.5e308 and 1.7e308).
+fn safe_mean(values: &[f64]) -> f64 {
+    let big = values.iter().copied().fold(0.0, f64::max);
+    if big == 0.0 {
+        return 0.0;
+    }
+    big * (values.iter().map(|v| v / big).sum::<f64>() / values.len() as f64)
+}
+
+/// The Euclidean norm without overflow or underflow of the squares (1e200 or 1e-200).
+fn safe_norm(v: &[f64; 3]) -> f64 {
+    let big = v.iter().fold(0.0, |m: f64, c| m.max(c.abs()));
+    if big == 0.0 || !big.is_finite() {
+        return big;
+    }
+    big * v.iter().map(|c| (c / big) * (c / big)).sum::<f64>().sqrt()
 }
 
 /// Internal frame: origin at the centroid of the base anchors, lengths divided by the mean

@@ -10,8 +10,8 @@ pub mod stability;
 use crate::equilibria::stability::{is_stable, TautEquilibrium};
 use crate::error::{DgpError, Result};
 use crate::model::geometry::any_perpendicular;
-use crate::robot::Robot;
-use crate::taut::{solve_group, validate_group, SolveOptions, TautReport, TautSolution};
+use crate::robot::{Robot, Units};
+use crate::taut::{solve_dimensionless, validate_group, SolveOptions, TautReport, TautSolution};
 use nalgebra::{Matrix3, Rotation3, Unit, Vector3};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -136,28 +136,49 @@ pub fn solve_equilibria(robot: &Robot, sizes: Option<&[usize]>, opts: &SolveOpti
     groups.par_iter().map(|g| solve_one_group(robot, g, opts)).collect()
 }
 
+/// Every equilibrium of one group, solved and classified on the dimensionless robot
+/// (`Robot::dimensionless`) and given back in the user's units.
 pub fn solve_one_group(robot: &Robot, group: &[usize], opts: &SolveOptions) -> Result<GroupResult> {
-    if group.len() == 1 {
-        robot.validate()?;
-        validate_group(robot, group)?;
-        return Ok(one_cable(robot, group[0]));
+    robot.validate()?;
+    validate_group(robot, group)?;
+    let (unit, units) = robot.dimensionless();
+    let mut result = if group.len() == 1 {
+        one_cable(&unit, group[0])
+    } else {
+        let report = solve_dimensionless(&unit, group, opts)?;
+        let real: Vec<Equilibrium> = report
+            .solutions
+            .iter()
+            .filter(|s| s.is_real)
+            .map(|s| classify(&unit, group, s))
+            .collect();
+        let complex = report.solutions.len() - real.len();
+        GroupResult {
+            group: group.to_vec(),
+            taut: Some(report),
+            real,
+            complex,
+        }
+    };
+    result.scale_to_user_units(&units);
+    Ok(result)
+}
+
+impl GroupResult {
+    /// From a dimensionless robot's units to the user's.
+    fn scale_to_user_units(&mut self, units: &Units) {
+        if let Some(report) = &mut self.taut {
+            report.scale_to_user_units(units);
+        }
+        for e in &mut self.real {
+            e.position = e.position.map(|c| c * units.length);
+            for t in &mut e.tensions {
+                *t *= units.force;
+            }
+            e.position_radius = e.position_radius.map(|r| r * units.length);
+            e.tension_radius = e.tension_radius.map(|r| r * units.force);
+        }
     }
-    let report = solve_group(robot, group, opts)?;
-    let unit = robot.dimensionless();
-    let scaling = robot.scaling();
-    let real: Vec<Equilibrium> = report
-        .solutions
-        .iter()
-        .filter(|s| s.is_real)
-        .map(|s| classify(&unit, &scaling, group, s))
-        .collect();
-    let complex = report.solutions.len() - real.len();
-    Ok(GroupResult {
-        group: group.to_vec(),
-        taut: Some(report),
-        real,
-        complex,
-    })
 }
 
 fn v3(p: [f64; 3]) -> Vector3<f64> {
@@ -177,16 +198,12 @@ fn slack_cables_fit(robot: &Robot, group: &[usize], x: &Vector3<f64>, rot: &Matr
     })
 }
 
-/// A real solution classified on the dimensionless robot `unit` (of `scaling`): in the user's
-/// units the squares of the lengths or of the load can leave the floating-point range
-/// (lengths of 1e160, loads of 1e-200). The position and tensions reported are the solve's.
-fn classify(unit: &Robot, scaling: &Scaling, group: &[usize], s: &TautSolution) -> Equilibrium {
-    let position = s.position.map(|c| c.re);
-    let x = v3(scaling.to_internal_point(position));
+fn classify(robot: &Robot, group: &[usize], s: &TautSolution) -> Equilibrium {
+    let x = Vector3::new(s.position[0].re, s.position[1].re, s.position[2].re);
     let rot = Matrix3::from_fn(|r, c| s.rotation[r][c].re);
-    let taut_tensions: Vec<f64> = s.tensions.iter().map(|t| t.re / scaling.force).collect();
+    let taut_tensions: Vec<f64> = s.tensions.iter().map(|t| t.re).collect();
     let mut e = classify_pose(
-        unit,
+        robot,
         group,
         &x,
         &rot,
@@ -194,10 +211,6 @@ fn classify(unit: &Robot, scaling: &Scaling, group: &[usize], s: &TautSolution) 
         &taut_tensions,
         s.residual,
     );
-    e.position = position;
-    for (&i, t) in group.iter().zip(&s.tensions) {
-        e.tensions[i] = t.re;
-    }
     (e.certified, e.real_certified, e.box_radius) = (s.certified, s.real_certified, s.box_radius);
     (e.position_radius, e.orientation_radius, e.tension_radius) =
         (s.position_radius, s.orientation_radius, s.tension_radius);
@@ -278,11 +291,8 @@ pub fn classify_pose(
 /// One taut cable h: the cable hangs along the load, B_h = A_h + rho_h F/|F|, and G lies on
 /// that line at |b_h - g| from B_h, below it (stable, the pendulum at rest) or above it
 /// (unstable). The configuration is admissible when, for some rotation about the line,
-/// every other cable is slack. Solved on the dimensionless robot, whose squares stay finite
-/// in any units, and given back in the user's.
-fn one_cable(user: &Robot, h: usize) -> GroupResult {
-    let scaling = user.scaling();
-    let robot = &user.dimensionless();
+/// every other cable is slack.
+fn one_cable(robot: &Robot, h: usize) -> GroupResult {
     let load = v3(robot.load);
     let down = load.normalize();
     let anchor = v3(robot.a[h]) + down * robot.lengths[h];
@@ -314,10 +324,10 @@ fn one_cable(user: &Robot, h: usize) -> GroupResult {
             (true, false) => Flag::NonnegativeTensions,
         };
         let mut tensions = vec![0.0; robot.cables()];
-        tensions[h] = load.norm() * scaling.force;
+        tensions[h] = load.norm();
         real.push(Equilibrium {
             flag,
-            position: scaling.real_point_to_user([x[0], x[1], x[2]]),
+            position: [x[0], x[1], x[2]],
             rotation: None,
             quaternion: None,
             tensions,

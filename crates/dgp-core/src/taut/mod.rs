@@ -11,7 +11,7 @@ use crate::error::{DgpError, Result};
 use crate::model::pose::{is_real, QuaternionSign};
 use crate::model::system::TautCables;
 use crate::model::{self, rotation, Params};
-use crate::robot::{Robot, Scaling};
+use crate::robot::{Robot, Scaling, Units};
 use continuation::certify::{certify_set, Certification, SetCertification};
 use continuation::clusters::roots_near;
 use continuation::endpoints::SolutionSet;
@@ -200,20 +200,61 @@ pub struct TautReport {
     pub positive_dimensional: Vec<special::SolutionContinuum>,
 }
 
-/// Solve the subproblem in which exactly the cables of `group` (0-based) are taut.
+/// Solve the subproblem in which exactly the cables of `group` (0-based) are taut: on the
+/// dimensionless robot (`Robot::dimensionless`), the report given back in the user's units.
 pub fn solve_group(robot: &Robot, group: &[usize], opts: &SolveOptions) -> Result<TautReport> {
     robot.validate()?;
     validate_group(robot, group)?;
+    let (unit, units) = robot.dimensionless();
+    let mut report = solve_dimensionless(&unit, group, opts)?;
+    report.scale_to_user_units(&units);
+    Ok(report)
+}
+
+/// `solve_group` of a robot that is already dimensionless, in its units.
+pub(crate) fn solve_dimensionless(unit: &Robot, group: &[usize], opts: &SolveOptions) -> Result<TautReport> {
     match group.len() {
-        2 => solve_m::<2, 9, 10>(robot, group, opts),
-        3 => solve_m::<3, 10, 11>(robot, group, opts),
-        4 => solve_m::<4, 11, 12>(robot, group, opts),
-        5 => solve_m::<5, 12, 13>(robot, group, opts),
-        6 => solve_m::<6, 13, 14>(robot, group, opts),
+        2 => solve_m::<2, 9, 10>(unit, group, opts),
+        3 => solve_m::<3, 10, 11>(unit, group, opts),
+        4 => solve_m::<4, 11, 12>(unit, group, opts),
+        5 => solve_m::<5, 12, 13>(unit, group, opts),
+        6 => solve_m::<6, 13, 14>(unit, group, opts),
         k => Err(DgpError::InvalidGroup(format!(
             "{k} taut cable{}: the homotopy engine handles groups of 2 to 6",
             if k == 1 { "" } else { "s" }
         ))),
+    }
+}
+
+impl TautReport {
+    /// From a dimensionless robot's units to the user's: every solution, and the points of
+    /// the sets of positive dimension.
+    pub(crate) fn scale_to_user_units(&mut self, units: &Units) {
+        let continua = self.positive_dimensional.iter_mut().flat_map(|c| {
+            let real = c.real_point.as_mut();
+            std::iter::once(&mut c.point).chain(real)
+        });
+        for s in self
+            .solutions
+            .iter_mut()
+            .chain(self.zero_tension.iter_mut())
+            .chain(continua)
+        {
+            s.scale_to_user_units(units);
+        }
+    }
+}
+
+impl TautSolution {
+    /// Position, tensions and their radii from a dimensionless robot's units to the user's
+    /// (the orientation and the relative figures have no unit).
+    fn scale_to_user_units(&mut self, units: &Units) {
+        self.position = self.position.map(|c| c * units.length);
+        for t in &mut self.tensions {
+            *t *= units.force;
+        }
+        self.position_radius = self.position_radius.map(|r| r * units.length);
+        self.tension_radius = self.tension_radius.map(|r| r * units.force);
     }
 }
 
