@@ -34,7 +34,7 @@ TO = [9.89, 15.76, 8.98, 15.26]
 
 # The phases, timed in a child process of their own (its peak memory is its own).
 PHASES = """
-import json, os, resource, sys, time
+import dataclasses, json, os, resource, sys, time
 import dgpsolver
 from dgpsolver import _core
 from dgpsolver.motion import read_trajectory
@@ -47,7 +47,7 @@ start = time.perf_counter()
 traj = read_trajectory(path, robot.cables)
 times["read"] = time.perf_counter() - start
 start = time.perf_counter()
-text = _core.track_json(robot.a, robot.b, robot.g, robot.load, traj.lengths[0], traj.to_json(), threads=threads)
+text = _core.track_json(dataclasses.replace(robot, lengths=traj.lengths[0]), traj.to_json(), threads=threads)
 times["engine"] = time.perf_counter() - start
 start = time.perf_counter()
 result = TrackResult._from_core_text(text, robot)

@@ -1,21 +1,34 @@
 """Type stubs of the compiled engine binding."""
 
-from collections.abc import Sequence
-from typing import Any
+from collections.abc import Mapping, Sequence
+from typing import Any, Protocol
 
 import numpy.typing as npt
 
 __version__: str
 
-def validate_robot(
-    a: npt.ArrayLike, b: npt.ArrayLike, g: npt.ArrayLike, load: npt.ArrayLike, lengths: npt.ArrayLike
-) -> None: ...
+class _Geometry(Protocol):
+    @property
+    def a(self) -> npt.ArrayLike: ...
+    @property
+    def b(self) -> npt.ArrayLike: ...
+    @property
+    def g(self) -> npt.ArrayLike: ...
+    @property
+    def load(self) -> npt.ArrayLike: ...
+
+class _Robot(_Geometry, Protocol):
+    @property
+    def lengths(self) -> npt.ArrayLike: ...
+
+# A robot crosses as one object: a dgpsolver.Robot (or anything with its five fields a, b,
+# g, load, lengths), or a mapping of them; an inverse problem's geometry without lengths.
+RobotLike = _Robot | Mapping[str, npt.ArrayLike]
+GeometryLike = _Geometry | Mapping[str, npt.ArrayLike]
+
+def validate_robot(robot: RobotLike) -> None: ...
 def solve_taut(
-    a: npt.ArrayLike,
-    b: npt.ArrayLike,
-    g: npt.ArrayLike,
-    load: npt.ArrayLike,
-    lengths: npt.ArrayLike,
+    robot: RobotLike,
     group: Sequence[int] | None = None,
     method: str = "parameter-then-general",
     threads: int | None = None,
@@ -24,11 +37,7 @@ def solve_taut(
     progress: Progress | None = None,
 ) -> dict[str, Any]: ...
 def solve_group_equilibria(
-    a: npt.ArrayLike,
-    b: npt.ArrayLike,
-    g: npt.ArrayLike,
-    load: npt.ArrayLike,
-    lengths: npt.ArrayLike,
+    robot: RobotLike,
     group: Sequence[int],
     method: str = "parameter-then-general",
     threads: int | None = None,
@@ -58,32 +67,23 @@ class FamilyStarts:
     def from_json(text: str) -> FamilyStarts: ...
 
 def family_starts_for(
-    a: npt.ArrayLike,
-    b: npt.ArrayLike,
-    g: npt.ArrayLike,
-    load: npt.ArrayLike,
-    lengths: npt.ArrayLike,
+    robot: RobotLike,
     groups: Sequence[Sequence[int]],
     threads: int | None = None,
     seed: int = 1,
     progress: Progress | None = None,
 ) -> FamilyStarts: ...
 def cable_groups(n: int, sizes: Sequence[int] | None = None) -> list[list[int]]: ...
+def tracker_defaults() -> tuple[dict[str, int], dict[str, float]]: ...
 def solve_igp_json(
-    a: npt.ArrayLike,
-    b: npt.ArrayLike,
-    g: npt.ArrayLike,
-    load: npt.ArrayLike,
+    problem: GeometryLike,
     assignment: str,
     seed: int = 1,
     threads: int | None = None,
     progress: Progress | None = None,
 ) -> str: ...
 def check_igp_json(
-    a: npt.ArrayLike,
-    b: npt.ArrayLike,
-    g: npt.ArrayLike,
-    load: npt.ArrayLike,
+    problem: GeometryLike,
     solution: str,
     seed: int = 1,
     threads: int | None = None,
@@ -95,11 +95,7 @@ def realsearch_sensitivities(m: int, p: npt.ArrayLike, z: npt.ArrayLike) -> Any:
 def realsearch_newton(m: int, p: npt.ArrayLike, z: npt.ArrayLike) -> dict[str, Any]: ...
 def realsearch_split(m: int, p: npt.ArrayLike, z: npt.ArrayLike) -> Any: ...
 def track_json(
-    a: npt.ArrayLike,
-    b: npt.ArrayLike,
-    g: npt.ArrayLike,
-    load: npt.ArrayLike,
-    lengths: npt.ArrayLike,
+    robot: RobotLike,
     trajectory: str,
     start: str = '"LowestEnergy"',
     stride: int = 0,

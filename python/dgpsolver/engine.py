@@ -28,16 +28,16 @@ import time
 from collections.abc import Iterator
 from typing import Any, Callable, Protocol, TextIO, TypeVar
 
+from . import _core
 from .errors import PROG
 
 T = TypeVar("T")
 
 SEED_LIMIT = 2**64  # the engine's seeds are unsigned 64-bit integers
 
-# The path tracker's settings that can be changed, with the engine's defaults (dgp-core
-# TrackerOptions::default): counts, then numbers.
-TRACKER_COUNTS = {"max_steps": 20_000, "max_corrector_iterations": 3}
-TRACKER_NUMBERS = {"corrector_tolerance": 1e-7, "min_step": 1e-9, "max_step": 0.5}
+# The path tracker's settings that can be changed, with the engine's defaults (the
+# continuation crate's TrackerOptions::default): counts, then numbers.
+TRACKER_COUNTS, TRACKER_NUMBERS = _core.tracker_defaults()
 
 
 # Seconds a cancelled engine call is waited for: it returns within one path's time (0.2 s

@@ -1,11 +1,11 @@
 """The cable robot as the user describes it, and its JSON file format.
 
-Any units: every solve runs on the robot's dimensionless form (`Robot.dimensionless`: lengths
-divided by the mean cable length, forces by |load|) and its results are scaled back, so they
-scale exactly with the input. Magnitudes are bounded so that the results stay representable
-in double precision: every coordinate, length and load component at most MAX_MAGNITUDE, the
-mean cable length and |load| at least MIN_MAGNITUDE, every coordinate within
-MAX_RELATIVE_SIZE mean cable lengths of the origin.
+Any units: the engine solves every robot in its own dimensionless frame (origin at the
+centroid of the base anchors, lengths divided by the mean cable length, forces by |load|)
+and gives its results back in the robot's units, so they scale with the input. Magnitudes
+are bounded so that the results stay representable in double precision: every coordinate,
+length and load component at most MAX_MAGNITUDE, the mean cable length and |load| at least
+MIN_MAGNITUDE, every coordinate within MAX_RELATIVE_SIZE mean cable lengths of the origin.
 """
 
 from __future__ import annotations
@@ -103,7 +103,13 @@ def to_user_units(values: Any, unit: float, what: str) -> np.ndarray:
     """Dimensionless results times their unit; a ValueError where that leaves the
     floating-point range (what: "position", "tension", ...)."""
     with np.errstate(over="ignore", invalid="ignore"):
-        out = np.asarray(np.asarray(values) * unit)
+        return finite_results(np.asarray(values) * unit, what)
+
+
+def finite_results(values: Any, what: str) -> np.ndarray:
+    """The engine's results in the robot's units as an array; a ValueError where they left
+    the floating-point range (what: "position", "tension", ...)."""
+    out = np.asarray(values)
     if not np.all(np.isfinite(out)):
         kind = "force" if what.startswith("tension") else "length"
         raise ValueError(
@@ -225,7 +231,7 @@ class Robot:
             if getattr(self, name).shape != (3,):
                 raise ValueError(f"{name} must have shape (3,), got shape {getattr(self, name).shape}")
         _check_magnitudes(self)
-        _core.validate_robot(self.a, self.b, self.g, self.load, self.lengths)
+        _core.validate_robot(self)
 
     @property
     def cables(self) -> int:
@@ -297,5 +303,11 @@ class Robot:
 # panic with a traceback. So it is done now, while the package is imported: the `dgpsolver`
 # program's start-up handlers end it cleanly during the imports (errors.at_program_start).
 _core.validate_robot(
-    np.array([[0.0, 0.0, 1.0]]), np.zeros((1, 3)), np.zeros(3), np.array([0.0, 0.0, 1.0]), np.array([1.0])
+    {
+        "a": np.array([[0.0, 0.0, 1.0]]),
+        "b": np.zeros((1, 3)),
+        "g": np.zeros(3),
+        "load": np.array([0.0, 0.0, 1.0]),
+        "lengths": np.array([1.0]),
+    }
 )

@@ -118,14 +118,15 @@ def test_methods_agree(thesis):
         assert r.used_general == (method == "general")
 
 
-def test_core_accepts_lists_and_arrays(thesis):
+def test_core_accepts_lists_arrays_and_robots(thesis):
     t = thesis["table_5_2"]
-    as_lists = _core.solve_taut(t["a"], t["b"], [0, 0, 0], t["load"], t["rho"])
-    as_arrays = _core.solve_taut(
-        np.array(t["a"]), np.array(t["b"]), np.zeros(3), np.array(t["load"]), np.array(t["rho"]), group=np.array([0, 1])
-    )
-    assert as_lists["found"] == as_arrays["found"] == 24
+    lists = dict(a=t["a"], b=t["b"], g=[0, 0, 0], load=t["load"], lengths=t["rho"])
+    as_lists = _core.solve_taut(lists)
+    as_arrays = _core.solve_taut({k: np.array(v) for k, v in lists.items()}, group=np.array([0, 1]))
+    as_robot = _core.solve_taut(Robot(**lists))
+    assert as_lists["found"] == as_arrays["found"] == as_robot["found"] == 24
     assert np.array_equal(as_lists["solutions"]["position"], as_arrays["solutions"]["position"])
+    assert np.array_equal(as_lists["solutions"]["position"], as_robot["solutions"]["position"])
     assert set(as_lists) >= {
         "expected",
         "found",

@@ -56,7 +56,7 @@ def test_cable_count(n):
     if n == 0:
         kw = robot_kwargs(a=np.zeros((0, 3)), b=np.zeros((0, 3)), lengths=[])
     with raises_one_line(f"invalid robot: {n} cables given, between 1 and 6"):
-        _core.solve_taut(**kw)
+        _core.solve_taut(kw)
 
 
 def test_one_to_six_cables_accepted():
@@ -81,7 +81,7 @@ def test_invalid_robot(field, value, message):
     with raises_one_line(f"invalid robot: {message}"):
         Robot(**robot_kwargs(**{field: value}))
     with raises_one_line(f"invalid robot: {message}"):
-        _core.solve_taut(**robot_kwargs(**{field: value}))
+        _core.solve_taut(robot_kwargs(**{field: value}))
 
 
 @pytest.mark.parametrize(
@@ -119,7 +119,7 @@ def test_wrong_shapes_and_types(field, value, message):
 )
 def test_core_wrong_shapes(field, value, message):
     with raises_one_line(message):
-        _core.solve_taut(**robot_kwargs(**{field: value}))
+        _core.solve_taut(robot_kwargs(**{field: value}))
 
 
 @pytest.mark.parametrize(
@@ -143,7 +143,7 @@ def test_invalid_group(group, message):
 @pytest.mark.parametrize("group", [[0, 3], [-1, 0], "01", [0.5, 1]])
 def test_core_invalid_group(group):
     with raises_one_line("group|cable"):
-        _core.solve_taut(**robot_kwargs(), group=group)
+        _core.solve_taut(robot_kwargs(), group=group)
 
 
 def test_invalid_options(thesis):

@@ -202,4 +202,4 @@ def test_bad_group_in_the_binding(thesis, group, message):
 
     t = thesis["table_5_2"]
     with pytest.raises(ValueError, match=message):
-        _core.solve_group_equilibria(t["a"], t["b"], [0, 0, 0], t["load"], t["rho"], group)
+        _core.solve_group_equilibria(dict(a=t["a"], b=t["b"], g=[0, 0, 0], load=t["load"], lengths=t["rho"]), group)

@@ -263,8 +263,8 @@ def test_the_engine_has_looked_at_numpy_once_the_package_is_imported():
         "calls = []\n"
         "sys.setprofile(lambda frame, event, arg:"
         " calls.append(frame.f_code.co_filename) if event == 'call' else None)\n"
-        "_core.validate_robot(np.array([[0.0, 0, 1]]), np.zeros((1, 3)), np.zeros(3), np.array([0.0, 0, 1]),"
-        " np.array([1.0]))\n"
+        "_core.validate_robot(dict(a=np.array([[0.0, 0, 1]]), b=np.zeros((1, 3)), g=np.zeros(3),"
+        " load=np.array([0.0, 0, 1]), lengths=np.array([1.0])))\n"
         "sys.setprofile(None)\n"
         "print(calls)\n"
     )

@@ -63,7 +63,8 @@ def test_group_solve_releases_the_gil(thesis):
     from dgpsolver import _core
 
     t = thesis["table_5_4"]
-    args = (t["a"], t["b"], [0, 0, 0], t["load"], t["rho"], [0, 1, 2, 3, 4])
+    robot = dict(a=t["a"], b=t["b"], g=[0, 0, 0], load=t["load"], lengths=t["rho"])
+    args = (robot, [0, 1, 2, 3, 4])
     assert_releases_the_gil(_core.solve_group_equilibria, *args)
 
 

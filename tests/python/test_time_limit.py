@@ -74,8 +74,7 @@ def test_a_limit_in_another_thread_cancels_the_group(tmp_path):
 
 def test_a_handle_changes_no_result():
     # the same engine call with and without a progress handle: the same solutions, bit for bit
-    unit = read_config(EXAMPLES / "table_5_3.txt").robot.dimensionless()
-    args = (unit.a, unit.b, unit.g, unit.load, unit.lengths, [0, 1, 2])
+    args = (read_config(EXAMPLES / "table_5_3.txt").robot, [0, 1, 2])
     handle = _core.Progress()
     plain = _core.solve_group_equilibria(*args, threads=1)
     watched = _core.solve_group_equilibria(*args, threads=1, progress=handle)

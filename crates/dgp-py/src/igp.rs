@@ -2,42 +2,39 @@
 //! (the engine's serde types), so the Python layer builds and reads plain dictionaries.
 
 use crate::progress::PyProgress;
-use crate::{points, value_error, vector3, Settings};
+use crate::{field, points, value_error, vector3, Settings};
 use dgp_core::igp::{check_feasibility, solve_igp, Assignment, Geometry, IgpSolution};
 use pyo3::prelude::*;
 
-fn geometry<'py>(
-    py: Python<'py>,
-    a: &Bound<'py, PyAny>,
-    b: &Bound<'py, PyAny>,
-    g: &Bound<'py, PyAny>,
-    load: &Bound<'py, PyAny>,
-) -> PyResult<Geometry> {
-    Ok(Geometry {
-        a: points(py, a, "a")?,
-        b: points(py, b, "b")?,
-        g: vector3(py, g, "g")?,
-        load: vector3(py, load, "load")?,
-    })
+/// The geometry of an inverse problem as it crosses from Python: an `IgpProblem`, or any
+/// object or mapping with a, b, g and load (a robot without its lengths).
+struct PyGeometry(Geometry);
+
+impl<'py> FromPyObject<'py> for PyGeometry {
+    fn extract_bound(obj: &Bound<'py, PyAny>) -> PyResult<Self> {
+        let py = obj.py();
+        Ok(PyGeometry(Geometry {
+            a: points(py, &field(obj, "a")?, "a")?,
+            b: points(py, &field(obj, "b")?, "b")?,
+            g: vector3(py, &field(obj, "g")?, "g")?,
+            load: vector3(py, &field(obj, "load")?, "load")?,
+        }))
+    }
 }
 
 /// Every solution of an inverse problem; `assignment` is the JSON of the engine's
 /// `Assignment`. Returns the JSON of the report. progress: a `Progress` handle.
 #[pyfunction]
-#[pyo3(signature = (a, b, g, load, assignment, seed=1, threads=None, progress=None))]
-#[allow(clippy::too_many_arguments)]
+#[pyo3(signature = (problem, assignment, seed=1, threads=None, progress=None))]
 fn solve_igp_json<'py>(
     py: Python<'py>,
-    a: &Bound<'py, PyAny>,
-    b: &Bound<'py, PyAny>,
-    g: &Bound<'py, PyAny>,
-    load: &Bound<'py, PyAny>,
+    problem: PyGeometry,
     assignment: &str,
     seed: u64,
     threads: Option<i64>,
     progress: Option<&Bound<'py, PyProgress>>,
 ) -> PyResult<String> {
-    let geometry = geometry(py, a, b, g, load)?;
+    let geometry = problem.0;
     let assignment: Assignment =
         serde_json::from_str(assignment).map_err(|e| value_error(format!("assignment: {e}")))?;
     let call = Settings::new(seed, threads).progress(progress).call()?;
@@ -47,20 +44,16 @@ fn solve_igp_json<'py>(
 
 /// The DGP at the lengths of one IGP solution (JSON of `IgpSolution`): JSON of the check.
 #[pyfunction]
-#[pyo3(signature = (a, b, g, load, solution, seed=1, threads=None, progress=None))]
-#[allow(clippy::too_many_arguments)]
+#[pyo3(signature = (problem, solution, seed=1, threads=None, progress=None))]
 fn check_igp_json<'py>(
     py: Python<'py>,
-    a: &Bound<'py, PyAny>,
-    b: &Bound<'py, PyAny>,
-    g: &Bound<'py, PyAny>,
-    load: &Bound<'py, PyAny>,
+    problem: PyGeometry,
     solution: &str,
     seed: u64,
     threads: Option<i64>,
     progress: Option<&Bound<'py, PyProgress>>,
 ) -> PyResult<String> {
-    let geometry = geometry(py, a, b, g, load)?;
+    let geometry = problem.0;
     let solution: IgpSolution = serde_json::from_str(solution).map_err(|e| value_error(format!("solution: {e}")))?;
     let call = Settings::new(seed, threads).progress(progress).call()?;
     let check = call.run(py, |opts| check_feasibility(&geometry, &solution, opts))?;

@@ -343,54 +343,53 @@ fn solution_set<'py>(py: Python<'py>, solutions: &[TautSolution], cables: usize)
     Ok(d)
 }
 
-pub(crate) fn robot_from_arrays<'py>(
-    py: Python<'py>,
-    a: &Bound<'py, PyAny>,
-    b: &Bound<'py, PyAny>,
-    g: &Bound<'py, PyAny>,
-    load: &Bound<'py, PyAny>,
-    lengths: &Bound<'py, PyAny>,
-) -> PyResult<Robot> {
-    Ok(Robot {
-        a: points(py, a, "a")?,
-        b: points(py, b, "b")?,
-        g: vector3(py, g, "g")?,
-        load: vector3(py, load, "load")?,
-        lengths: vector(py, lengths, "lengths")?,
-    })
+/// One field of a robot or of a problem as it crosses from Python: the attribute `name` of
+/// the object (a `dgpsolver.Robot`, an `IgpProblem`), or its entry in a mapping.
+pub(crate) fn field<'py>(obj: &Bound<'py, PyAny>, name: &str) -> PyResult<Bound<'py, PyAny>> {
+    let missing = || value_error(format!("robot: expected a, b, g, load and lengths, got no {name}"));
+    match obj.downcast::<PyDict>() {
+        Ok(map) => map.get_item(name)?.ok_or_else(missing),
+        Err(_) => obj.getattr(name).map_err(|_| missing()),
+    }
+}
+
+/// A robot as it crosses from Python, converted once for every function of the module: a
+/// `dgpsolver.Robot`, or any object or mapping with a, b, g, load and lengths, each read as
+/// the engine's checks read arrays (the messages name the field, its shape or entry).
+pub(crate) struct PyRobot(pub Robot);
+
+impl<'py> FromPyObject<'py> for PyRobot {
+    fn extract_bound(obj: &Bound<'py, PyAny>) -> PyResult<Self> {
+        let py = obj.py();
+        Ok(PyRobot(Robot {
+            a: points(py, &field(obj, "a")?, "a")?,
+            b: points(py, &field(obj, "b")?, "b")?,
+            g: vector3(py, &field(obj, "g")?, "g")?,
+            load: vector3(py, &field(obj, "load")?, "load")?,
+            lengths: vector(py, &field(obj, "lengths")?, "lengths")?,
+        }))
+    }
 }
 
 /// Check a robot as the engine would before solving; raises ValueError naming the problem.
 #[pyfunction]
-fn validate_robot<'py>(
-    py: Python<'py>,
-    a: &Bound<'py, PyAny>,
-    b: &Bound<'py, PyAny>,
-    g: &Bound<'py, PyAny>,
-    load: &Bound<'py, PyAny>,
-    lengths: &Bound<'py, PyAny>,
-) -> PyResult<()> {
-    robot_from_arrays(py, a, b, g, load, lengths)?
-        .validate()
-        .map_err(|e| value_error(e.to_string()))
+fn validate_robot(robot: PyRobot) -> PyResult<()> {
+    robot.0.validate().map_err(|e| value_error(e.to_string()))
 }
 
 /// Every equilibrium of the robot with exactly the cables of `group` (0-based) taut.
 ///
-/// a, b: (n, 3) base and platform anchors (b in the platform frame); g: load point in the
-/// platform frame; load: (3,) load vector; lengths: (n,) cable lengths. Returns a dict of the
-/// report's counts and, under "solutions" and "zero_tension", dicts of numpy arrays.
-/// progress: a `Progress` handle to watch or cancel the call from another thread.
+/// robot: a `dgpsolver.Robot` or a mapping with a, b: (n, 3) base and platform anchors (b in
+/// the platform frame); g: load point in the platform frame; load: (3,) load vector;
+/// lengths: (n,) cable lengths. Returns a dict of the report's counts and, under "solutions"
+/// and "zero_tension", dicts of numpy arrays. progress: a `Progress` handle to watch or
+/// cancel the call from another thread.
 #[pyfunction]
-#[pyo3(signature = (a, b, g, load, lengths, group=None, method="parameter-then-general", threads=None, seed=1, starts=None, progress=None))]
+#[pyo3(signature = (robot, group=None, method="parameter-then-general", threads=None, seed=1, starts=None, progress=None))]
 #[allow(clippy::too_many_arguments)]
 fn solve_taut<'py>(
     py: Python<'py>,
-    a: &Bound<'py, PyAny>,
-    b: &Bound<'py, PyAny>,
-    g: &Bound<'py, PyAny>,
-    load: &Bound<'py, PyAny>,
-    lengths: &Bound<'py, PyAny>,
+    robot: PyRobot,
     group: Option<&Bound<'py, PyAny>>,
     method: &str,
     threads: Option<i64>,
@@ -398,7 +397,7 @@ fn solve_taut<'py>(
     starts: Option<&Bound<'py, starts::PyFamilyStarts>>,
     progress: Option<&Bound<'py, progress::PyProgress>>,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let robot = robot_from_arrays(py, a, b, g, load, lengths)?;
+    let robot = robot.0;
     let group = match group {
         Some(obj) => cable_group(obj)?,
         None => (0..robot.a.len()).collect(),
@@ -520,6 +519,34 @@ fn group_result_dict<'py>(py: Python<'py>, r: &GroupResult) -> PyResult<Bound<'p
     Ok(d)
 }
 
+/// The path-tracking settings a user may change: name, whether it is a whole count, and the
+/// engine's default. The Python package reads its defaults from here (`tracker_defaults`).
+fn tracker_settings() -> [(&'static str, bool, f64); 5] {
+    let t = TrackerOptions::default();
+    [
+        ("max_steps", true, t.max_steps as f64),
+        ("max_corrector_iterations", true, t.max_corrector_iterations as f64),
+        ("corrector_tolerance", false, t.corrector_tolerance),
+        ("min_step", false, t.min_step),
+        ("max_step", false, t.max_step),
+    ]
+}
+
+/// The defaults of the path-tracking settings a user may change: (counts, numbers), two
+/// dicts of name -> default, in the order the messages list them.
+#[pyfunction]
+fn tracker_defaults(py: Python<'_>) -> PyResult<(Bound<'_, PyDict>, Bound<'_, PyDict>)> {
+    let (counts, numbers) = (PyDict::new_bound(py), PyDict::new_bound(py));
+    for (name, whole, default) in tracker_settings() {
+        if whole {
+            counts.set_item(name, default as u64)?;
+        } else {
+            numbers.set_item(name, default)?;
+        }
+    }
+    Ok((counts, numbers))
+}
+
 /// Path-tracking settings over the defaults; unknown keys and non-positive values are refused.
 pub(crate) fn tracker_options(settings: Option<&Bound<'_, PyDict>>) -> PyResult<TrackerOptions> {
     let mut t = TrackerOptions::default();
@@ -549,10 +576,11 @@ pub(crate) fn tracker_options(settings: Option<&Bound<'_, PyDict>>) -> PyResult<
             "min_step" => t.min_step = number,
             "max_step" => t.max_step = number,
             _ => {
+                let known: Vec<&str> = tracker_settings().iter().map(|s| s.0).collect();
                 return Err(value_error(format!(
-                    "invalid option: unknown tracker setting {key} (use max_steps, max_corrector_iterations, \
-                     corrector_tolerance, min_step, max_step)"
-                )))
+                    "invalid option: unknown tracker setting {key} (use {})",
+                    known.join(", ")
+                )));
             }
         }
     }
@@ -575,15 +603,11 @@ pub(crate) fn tracker_options(settings: Option<&Bound<'_, PyDict>>) -> PyResult<
 /// min_step, max_step. progress: a `Progress` handle to watch or cancel the call.
 /// certify: prove each solution (Krawczyk's test); without it no group is proven complete.
 #[pyfunction]
-#[pyo3(signature = (a, b, g, load, lengths, group, method="parameter-then-general", threads=None, seed=1, tracker=None, starts=None, progress=None, certify=true))]
+#[pyo3(signature = (robot, group, method="parameter-then-general", threads=None, seed=1, tracker=None, starts=None, progress=None, certify=true))]
 #[allow(clippy::too_many_arguments)]
 fn solve_group_equilibria<'py>(
     py: Python<'py>,
-    a: &Bound<'py, PyAny>,
-    b: &Bound<'py, PyAny>,
-    g: &Bound<'py, PyAny>,
-    load: &Bound<'py, PyAny>,
-    lengths: &Bound<'py, PyAny>,
+    robot: PyRobot,
     group: &Bound<'py, PyAny>,
     method: &str,
     threads: Option<i64>,
@@ -593,7 +617,7 @@ fn solve_group_equilibria<'py>(
     progress: Option<&Bound<'py, progress::PyProgress>>,
     certify: bool,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let robot = robot_from_arrays(py, a, b, g, load, lengths)?;
+    let robot = robot.0;
     let group = cable_group(group)?;
     let call = Settings::new(seed, threads)
         .method(method)
@@ -621,6 +645,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(validate_robot, m)?)?;
     m.add_function(wrap_pyfunction!(solve_group_equilibria, m)?)?;
     m.add_function(wrap_pyfunction!(cable_groups, m)?)?;
+    m.add_function(wrap_pyfunction!(tracker_defaults, m)?)?;
     igp::register(m)?;
     motion::register(m)?;
     starts::register(m)?;

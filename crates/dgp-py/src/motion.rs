@@ -1,7 +1,7 @@
 //! Binding of the motion tracker (`dgp_core::motion`). The trajectory, the start and the
 //! result cross as JSON documents of the engine's serde types.
 
-use crate::{robot_from_arrays, value_error, Settings};
+use crate::{value_error, PyRobot, Settings};
 use dgp_core::motion::{track, Start, TrackOptions, Trajectory};
 use pyo3::prelude::*;
 
@@ -9,22 +9,17 @@ use pyo3::prelude::*;
 /// `Trajectory` ({"t": [...], "lengths": [[...], ...]}), `start` that of `Start`
 /// ("LowestEnergy", {"Index": i}, {"Pose": {...}}). Returns the JSON of `TrackResult`.
 #[pyfunction]
-#[pyo3(signature = (a, b, g, load, lengths, trajectory, start="\"LowestEnergy\"", stride=0, seed=1, threads=None))]
-#[allow(clippy::too_many_arguments)]
-fn track_json<'py>(
-    py: Python<'py>,
-    a: &Bound<'py, PyAny>,
-    b: &Bound<'py, PyAny>,
-    g: &Bound<'py, PyAny>,
-    load: &Bound<'py, PyAny>,
-    lengths: &Bound<'py, PyAny>,
+#[pyo3(signature = (robot, trajectory, start="\"LowestEnergy\"", stride=0, seed=1, threads=None))]
+fn track_json(
+    py: Python<'_>,
+    robot: PyRobot,
     trajectory: &str,
     start: &str,
     stride: usize,
     seed: u64,
     threads: Option<i64>,
 ) -> PyResult<String> {
-    let robot = robot_from_arrays(py, a, b, g, load, lengths)?;
+    let robot = robot.0;
     let trajectory: Trajectory =
         serde_json::from_str(trajectory).map_err(|e| value_error(format!("trajectory: {e}")))?;
     let start: Start = serde_json::from_str(start).map_err(|e| value_error(format!("start: {e}")))?;

@@ -1,7 +1,7 @@
 //! Bindings of the start systems adapted to a family of robots (dgp_core::taut::family_starts).
 
 use crate::progress::PyProgress;
-use crate::{cable_group, robot_from_arrays, value_error, Settings};
+use crate::{cable_group, value_error, PyRobot, Settings};
 use dgp_core::taut::{family_starts, FamilyStarts};
 use pyo3::prelude::*;
 use std::sync::Arc;
@@ -40,23 +40,18 @@ impl PyFamilyStarts {
     }
 }
 
-/// Start systems for `groups` of the family of the robot (a, b, g, load, lengths).
+/// Start systems for `groups` of the family of the robot.
 #[pyfunction]
-#[pyo3(signature = (a, b, g, load, lengths, groups, threads=None, seed=1, progress=None))]
-#[allow(clippy::too_many_arguments)]
+#[pyo3(signature = (robot, groups, threads=None, seed=1, progress=None))]
 fn family_starts_for<'py>(
     py: Python<'py>,
-    a: &Bound<'py, PyAny>,
-    b: &Bound<'py, PyAny>,
-    g: &Bound<'py, PyAny>,
-    load: &Bound<'py, PyAny>,
-    lengths: &Bound<'py, PyAny>,
+    robot: PyRobot,
     groups: Vec<Bound<'py, PyAny>>,
     threads: Option<i64>,
     seed: u64,
     progress: Option<&Bound<'py, PyProgress>>,
 ) -> PyResult<PyFamilyStarts> {
-    let robot = robot_from_arrays(py, a, b, g, load, lengths)?;
+    let robot = robot.0;
     let groups: Vec<Vec<usize>> = groups.iter().map(cable_group).collect::<PyResult<_>>()?;
     let call = Settings::new(seed, threads).progress(progress).call()?;
     let starts = call.run(py, |opts| family_starts(&robot, &groups, opts))?;

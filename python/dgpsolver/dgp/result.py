@@ -21,7 +21,7 @@ import numpy.typing as npt
 
 from ..counts import GENERIC_COUNTS
 from ..io.output import RESULT_FORMAT, dumps, result_document, write_results
-from ..robot import Robot, to_user_units
+from ..robot import Robot, finite_results
 
 FLAG_NAMES = {-3: "complex", -2: "not admissible", -1: "admissible", 0: "nonnegative tensions", 1: "feasible"}
 
@@ -94,18 +94,15 @@ class Configuration:
         return np.asarray(self.position - self.rotation @ np.asarray(g, dtype=np.float64))
 
     @classmethod
-    def from_dict(
-        cls, group: Sequence[int], d: Mapping[str, Any], length: float = 1.0, force: float = 1.0
-    ) -> Configuration:
-        """From the engine's dict (or a to_dict() of this class); position and tensions are
-        multiplied by the units `length` and `force` (those of a dimensionless robot)."""
+    def from_dict(cls, group: Sequence[int], d: Mapping[str, Any]) -> Configuration:
+        """From the engine's dict (or a to_dict() of this class), in the robot's units."""
         return cls(
             group=tuple(int(i) for i in group),
             flag=int(d["flag"]),
-            position=_array(to_user_units(_array(d["position"], (3,)), length, "position"), (3,)),
+            position=_array(finite_results(_array(d["position"], (3,)), "position"), (3,)),
             rotation=_optional_array(d["rotation"], (3, 3)),
             quaternion=_optional_array(d["quaternion"], (4,)),
-            tensions=_array(to_user_units(_array(d["tensions"], (-1,)), force, "tension"), (-1,)),
+            tensions=_array(finite_results(_array(d["tensions"], (-1,)), "tension"), (-1,)),
             stable=bool(d["stable"]),
             hessian_eigenvalues=_array(d["hessian_eigenvalues"], (-1,)),
             residual=float(d["residual"]),
@@ -113,17 +110,17 @@ class Configuration:
             certified=bool(d.get("certified", False)),
             real_certified=bool(d.get("real_certified", False)),
             box_radius=_optional_radius(d.get("box_radius")),
-            position_radius=_optional_radius(d.get("position_radius"), length),
+            position_radius=_optional_radius(d.get("position_radius")),
             orientation_radius=_optional_radius(d.get("orientation_radius")),
-            tension_radius=_optional_radius(d.get("tension_radius"), force),
+            tension_radius=_optional_radius(d.get("tension_radius")),
         )
 
 
-def _optional_radius(value: Any, unit: float = 1.0) -> float | None:
-    """A half-width in the unit given (None when absent or not finite)."""
+def _optional_radius(value: Any) -> float | None:
+    """A half-width (None when absent or not finite)."""
     if value is None:
         return None
-    radius = float(value) * unit
+    radius = float(value)
     return radius if np.isfinite(radius) else None
 
 
@@ -206,7 +203,7 @@ class GroupResult:
         return self.count(1)
 
     @classmethod
-    def _from_core(cls, d: Mapping[str, Any], length: float = 1.0, force: float = 1.0) -> GroupResult:
+    def _from_core(cls, d: Mapping[str, Any]) -> GroupResult:
         group = tuple(int(i) for i in d["group"])
         taut = d["taut"] or {}
         return cls(
@@ -219,7 +216,7 @@ class GroupResult:
             complex=int(d["complex"]),
             used_general=bool(taut.get("used_general", False)),
             paths_tracked=int(taut.get("paths_tracked", 0)),
-            configurations=tuple(Configuration.from_dict(group, e, length, force) for e in d["real"]),
+            configurations=tuple(Configuration.from_dict(group, e) for e in d["real"]),
             proven_complete=bool(d.get("proven_complete", False)),
             verdict=str(
                 d.get("verdict")
@@ -229,32 +226,28 @@ class GroupResult:
                     else f"INCOMPLETE ({taut.get('found')}/{taut.get('expected')})"
                 )
             ),
-            **_path_counts(taut, length, force),
+            **_path_counts(taut),
         )
 
 
-def _path_counts(d: Mapping[str, Any], length: float = 1.0, force: float = 1.0) -> dict[str, Any]:
-    """What the paths of a group's solve ended at, from the engine's report (its real points
-    of sets of solutions multiplied by the units of a dimensionless robot) or result.json."""
+def _path_counts(d: Mapping[str, Any]) -> dict[str, Any]:
+    """What the paths of a group's solve ended at, from the engine's report or result.json
+    (real points of sets of solutions in the robot's units)."""
     counts = {
         k: int(d.get(k) or 0)
         for k in ("paths", "finite", "isolated", "singular", "at_infinity", "at_infinity_confirmed", "failed")
     }
 
-    def in_units(c: Mapping[str, Any]) -> dict[str, Any]:
+    def as_floats(c: Mapping[str, Any]) -> dict[str, Any]:
         point = c.get("real_point")
         if point is not None:
-            point = {
-                "position": [float(v) * length for v in point["position"]],
-                "quaternion": [float(v) for v in point["quaternion"]],
-                "tensions": [float(v) * force for v in point["tensions"]],
-            }
+            point = {key: [float(v) for v in point[key]] for key in ("position", "quaternion", "tensions")}
         return {**c, "real_point": point}
 
     return {
         **counts,
         "special": bool(d.get("special", False)),
-        "positive_dimensional": tuple(in_units(c) for c in d.get("positive_dimensional") or ()),
+        "positive_dimensional": tuple(as_floats(c) for c in d.get("positive_dimensional") or ()),
     }
 
 

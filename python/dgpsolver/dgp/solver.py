@@ -69,15 +69,10 @@ def family_starts(
     if not isinstance(centre, Robot):
         raise TypeError(f"centre must be a dgpsolver.Robot, got {type(centre).__name__}")
     groups = [g for g in cable_groups(centre.cables, sizes) if len(g) >= 2]
-    unit = centre.dimensionless()
     handle = _core.Progress()
     return call(
         _core.family_starts_for,
-        unit.a,
-        unit.b,
-        unit.g,
-        unit.load,
-        unit.lengths,
+        centre,
         groups,
         threads=threads_option(threads),
         seed=seed_option(seed),
@@ -116,8 +111,9 @@ def solve(
     certify: prove every solution with Krawczyk's test (the default); without it no group
     of two or more cables is proven complete, and the solve takes about a tenth less time
     (bench/bench_certify.py).
-    The engine solves the robot's dimensionless form (Robot.dimensionless): classification
-    and stability do not depend on the units, positions and tensions are scaled back.
+    Any units: the engine solves the robot in its own dimensionless frame and gives
+    positions and tensions back in the robot's units; classification and stability do not
+    depend on the units.
     Raises ValueError for an invalid robot or option.
     """
     if not isinstance(robot, Robot):
@@ -133,19 +129,13 @@ def solve(
         raise ValueError(f"invalid option: certify must be True or False, got {shown(certify)}")
     deadline = None if time_limit is None else time.monotonic() + _seconds(time_limit)
     groups = cable_groups(robot.cables, sizes)
-    unit = robot.dimensionless()
-    length, force = robot.length_unit, robot.force_unit
 
     def solve_group(
         group: list[int], group_method: str, handle: _core.Progress, heartbeat: Callable[[], None] | None
     ) -> GroupResult:
         d = call(
             _core.solve_group_equilibria,
-            unit.a,
-            unit.b,
-            unit.g,
-            unit.load,
-            unit.lengths,
+            robot,
             group,
             method=group_method,
             threads=threads,
@@ -157,7 +147,7 @@ def solve(
             heartbeat=heartbeat,
             handle=handle,
         )
-        return GroupResult._from_core(d, length, force)
+        return GroupResult._from_core(d)
 
     results: list[GroupResult] = []
     unsolved: list[str] = []

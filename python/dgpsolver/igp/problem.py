@@ -25,9 +25,9 @@ Every problem in a file is a ValueError "<file>:<line>: <where>: <problem>", whe
 field as written in the file (e.g. `[assign] planes[0].normal`) and the line is where that
 field is written (found in the text: without it when it cannot be found).
 
-Any units: the engine solves the problem's dimensionless form (`IgpProblem.dimensionless`:
-lengths divided by the RMS distance of the base anchors to their centroid, forces by
-|load|); the magnitudes are bounded as a robot's (dgpsolver.robot).
+Any units: the engine solves the problem in its own dimensionless frame (lengths divided by
+the RMS distance of the base anchors to their centroid, forces by |load|, as
+`IgpProblem.dimensionless` does); the magnitudes are bounded as a robot's (dgpsolver.robot).
 """
 
 from __future__ import annotations
@@ -395,7 +395,7 @@ def igp_problem(
     problem = IgpProblem(assignment={"Spatial": {"rotation": None, "planes": []}}, source=source, **arrays)
     # the geometry checked as the engine will (placeholder lengths of the robot's size)
     unit = problem.length_unit if np.all(np.isfinite(arrays["a"])) else 1.0
-    _core.validate_robot(arrays["a"], arrays["b"], arrays["g"], arrays["load"], np.full(n, unit))
+    _core.validate_robot({**arrays, "lengths": np.full(n, unit)})
     assignment, lengths = _assignment(assign, arrays["g"].tolist(), n)
     problem = IgpProblem(assignment=assignment, source=source, **arrays)
     _check_magnitudes(problem, lengths)

@@ -1,14 +1,13 @@
 """Solving an inverse problem: every solution, real ones first (IgpResult), and the DGP at a
 real solution's lengths (IgpResult.check: would the robot settle there?).
 
-The engine solves the problem's dimensionless form (IgpProblem.dimensionless); positions,
-lengths, tensions and distances are scaled back (`raw` holds the engine's document in the
-user's units, as --json prints it).
+Any units: the engine solves the problem in its own dimensionless frame and gives positions,
+lengths, tensions and distances back in the problem's units (`raw` holds the engine's
+document, as --json prints it).
 """
 
 from __future__ import annotations
 
-import copy
 import json
 from dataclasses import dataclass, field
 from typing import Any, Callable
@@ -17,7 +16,7 @@ import numpy as np
 
 from .. import _core
 from ..engine import call, paths_heartbeat, seed_option, threads_option
-from ..robot import to_user_units
+from ..robot import finite_results
 from .problem import IgpProblem
 
 # Relative pose distance below which a DGP solution is the assigned pose (dgp-core igp::SAME_POSE).
@@ -51,13 +50,12 @@ class IgpSolution:
     stable: bool | None
     hessian_eigenvalues: np.ndarray | None
     raw: dict[str, Any] = field(repr=False)
-    engine: dict[str, Any] = field(default_factory=dict, repr=False)  # the engine's document (dimensionless)
     multiplicity: int = 1  # paths ending here at a special target (> 1: a singular solution)
 
     @classmethod
-    def from_engine(cls, engine: dict[str, Any], length: float = 1.0, force: float = 1.0) -> IgpSolution:
-        """From the engine's document of a dimensionless problem, scaled back by its units."""
-        d = _in_user_units(engine, length, force)
+    def from_engine(cls, d: dict[str, Any]) -> IgpSolution:
+        """From the engine's document of one solution (in the problem's units)."""
+        _check_finite(d)
         eq = d.get("equilibrium")
         flags = {"NotAdmissible": -2, "Admissible": -1, "NonnegativeTensions": 0, "Feasible": 1}
         theta = d.get("theta")
@@ -77,7 +75,6 @@ class IgpSolution:
             stable=None if eq is None else bool(eq["stable"]),
             hessian_eigenvalues=None if eq is None else np.asarray(eq["hessian_eigenvalues"]),
             raw=d,
-            engine=engine,
             multiplicity=int(d.get("multiplicity", 1)),
         )
 
@@ -113,9 +110,9 @@ class IgpEnds:
     positive_dimensional: list[IgpContinuum]
 
     @classmethod
-    def from_engine(cls, d: dict[str, Any], length: float, force: float) -> IgpEnds:
+    def from_engine(cls, d: dict[str, Any]) -> IgpEnds:
         def solution(s: dict[str, Any] | None) -> IgpSolution | None:
-            return None if s is None else IgpSolution.from_engine(s, length, force)
+            return None if s is None else IgpSolution.from_engine(s)
 
         return cls(
             paths=int(d["paths"]),
@@ -166,26 +163,17 @@ class IgpEnds:
         return lines
 
 
-def _in_user_units(d: dict[str, Any], length: float, force: float) -> dict[str, Any]:
-    """An engine solution document with its lengths and forces multiplied by the units."""
-    out = copy.deepcopy(d)
-
-    def scaled(value: Any, unit: float, what: str) -> Any:
-        return to_user_units(np.asarray(value, dtype=float), unit, what).tolist()
-
-    for key, unit, what in (
-        ("position", length, "position"),
-        ("lengths", length, "cable length"),
-        ("tensions", force, "tension"),
-    ):
-        out[key] = scaled(d[key], unit, what)
+def _check_finite(d: dict[str, Any]) -> None:
+    """A ValueError where an engine solution document's lengths or forces left the
+    floating-point range."""
+    for key, what in (("position", "position"), ("lengths", "cable length"), ("tensions", "tension")):
+        finite_results(np.asarray(d[key], dtype=float), what)
     if d.get("distance") is not None:
-        out["distance"] = float(to_user_units(d["distance"], length, "distance"))
+        finite_results(float(d["distance"]), "distance")
     eq = d.get("equilibrium")
     if eq is not None:
-        out["equilibrium"]["position"] = scaled(eq["position"], length, "position")
-        out["equilibrium"]["tensions"] = scaled(eq["tensions"], force, "tension")
-    return out
+        finite_results(np.asarray(eq["position"], dtype=float), "position")
+        finite_results(np.asarray(eq["tensions"], dtype=float), "tension")
 
 
 @dataclass
@@ -269,17 +257,12 @@ class IgpResult:
         if not s.is_real:
             raise ValueError(f"solution {index + 1} is complex: only real solutions can be checked")
         p = self.problem
-        # the engine's document with the dimensionless problem (raw alone: with the problem as given)
-        unit, engine, length = (p.dimensionless(), s.engine, p.length_unit) if s.engine else (p, s.raw, 1.0)
         handle = _core.Progress()
         doc = json.loads(
             call(
                 _core.check_igp_json,
-                unit.a,
-                unit.b,
-                unit.g,
-                unit.load,
-                json.dumps(engine),
+                p,
+                json.dumps(s.raw),
                 seed=self.seed,
                 threads=threads_option(threads),
                 handle=handle,
@@ -289,7 +272,7 @@ class IgpResult:
         feasible = [
             (
                 tuple(group),
-                to_user_units(np.asarray(e["position"]), length, "position"),
+                finite_results(np.asarray(e["position"]), "position"),
                 None if e["rotation"] is None else np.asarray(e["rotation"]),
             )
             for group, e in doc["feasible"]
@@ -299,7 +282,7 @@ class IgpResult:
             assigned_found=doc["assigned_found"],
             unique=doc["unique"],
             complete=doc["complete"],
-            assigned_feasible=_assigned_feasible(engine, doc, p.cables),
+            assigned_feasible=_assigned_feasible(s.raw, doc, p.cables),
         )
 
 
@@ -331,32 +314,27 @@ def solve_igp(
     signal (Ctrl-C) cancels the engine's solve, which returns within about one path's time.
     Raises ValueError for an invalid problem or option."""
     seed = seed_option(seed)
-    unit = problem.dimensionless()
     handle = _core.Progress()
     doc = json.loads(
         call(
             _core.solve_igp_json,
-            unit.a,
-            unit.b,
-            unit.g,
-            unit.load,
-            json.dumps(unit.assignment),
+            problem,
+            json.dumps(problem.assignment),
             seed=seed,
             threads=threads_option(threads),
             handle=handle,
             heartbeat=paths_heartbeat(progress, handle),
         )
     )
-    length, force = problem.length_unit, problem.force_unit
     return IgpResult(
         problem=problem,
         case=doc["case"],
         expected=doc["expected"],
         generic=doc["generic"],
-        solutions=[IgpSolution.from_engine(s, length, force) for s in doc["solutions"]],
+        solutions=[IgpSolution.from_engine(s) for s in doc["solutions"]],
         trivial=doc["trivial"],
         paths_tracked=doc["paths_tracked"],
         complete=doc["complete"],
         seed=seed,
-        ends=None if doc.get("ends") is None else IgpEnds.from_engine(doc["ends"], length, force),
+        ends=None if doc.get("ends") is None else IgpEnds.from_engine(doc["ends"]),
     )

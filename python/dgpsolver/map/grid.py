@@ -201,21 +201,16 @@ def dependence(group: Sequence[int], axes: Sequence[Axis]) -> tuple[int, ...]:
 
 def solve_group(robot: Robot, group: Sequence[int], method: str, seed: int, starts: FamilyStarts | None) -> GroupResult:
     """One group of taut cables of `robot`, on one engine thread, as dgpsolver.solve does it."""
-    unit = robot.dimensionless()
     d = call(
         _core.solve_group_equilibria,
-        unit.a,
-        unit.b,
-        unit.g,
-        unit.load,
-        unit.lengths,
+        robot,
         list(group),
         method=method,
         threads=1,
         seed=seed,
         starts=starts,
     )
-    return GroupResult._from_core(d, robot.length_unit, robot.force_unit)
+    return GroupResult._from_core(d)
 
 
 @dataclass(frozen=True, eq=False)

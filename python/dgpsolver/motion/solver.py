@@ -3,6 +3,7 @@ dgp_core::motion; the quasi-static model is described there and in docs/theory/m
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import numbers
 from collections.abc import Sequence
@@ -68,11 +69,7 @@ def track(
     start_doc = _start_document(start, robot.cables)
     text = call(
         _core.track_json,
-        robot.a,
-        robot.b,
-        robot.g,
-        robot.load,
-        traj.lengths[0],
+        dataclasses.replace(robot, lengths=traj.lengths[0]),
         traj.to_json(),
         start=json.dumps(start_doc),
         stride=stride,

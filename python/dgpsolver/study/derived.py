@@ -120,7 +120,7 @@ def solve_sample(
         complete = True
         proof = {"proven complete": 0, "complete, not proven": 0, "incomplete": 0}
         for h in range(len(cables)):  # one taut cable: closed form on the derived robot
-            d = _core.solve_group_equilibria(sub.a, sub.b, sub.g, sub.load, sub.lengths, [h])
+            d = _core.solve_group_equilibria(sub, [h])
             flags = np.array([e["flag"] for e in d["real"]], int)
             _count(counts, flags)
             feasible_groups += [group_name([cables[h]])] * int(np.sum(flags == 1))

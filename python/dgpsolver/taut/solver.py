@@ -11,7 +11,7 @@ import numpy as np
 
 from .. import _core
 from ..engine import call, paths_heartbeat, seed_option, shown, threads_option
-from ..robot import Robot, to_user_units
+from ..robot import Robot, finite_results
 
 METHODS = ("parameter", "parameter-then-general", "general")
 
@@ -49,7 +49,7 @@ class SolutionSet:
     unique nonsingular solution is proven to lie in a box around the point; real_certified
     (k,) bool, the solution is proven real (its box is centred on the real space); box_radius
     (k,) float, the box's largest half-width over the coordinates, in the engine's
-    dimensionless frame (Robot.dimensionless), NaN when not certified; position_radius,
+    dimensionless frame (lengths in mean cable lengths), NaN when not certified; position_radius,
     orientation_radius, tension_radius (k,) float: its half-widths around each coordinate of
     the position (length unit), of the quaternion and of the tensions (force unit, the largest
     over the cables), NaN when not certified; not_certified (k,) object: why a solution is
@@ -74,9 +74,9 @@ class SolutionSet:
     tension_radius: np.ndarray
 
     @classmethod
-    def _from_core(cls, d: Mapping[str, Any], length: float = 1.0, force: float = 1.0) -> SolutionSet:
-        """From the engine's arrays of a dimensionless robot, scaled back by its units (an
-        engine without certificates: nothing certified)."""
+    def _from_core(cls, d: Mapping[str, Any]) -> SolutionSet:
+        """From the engine's arrays, in the robot's units (an engine without certificates:
+        nothing certified)."""
         k = len(d["position"])
         fields = {key: d[key] for key in _FIELDS[:8]}
         fields["certified"] = np.asarray(d.get("certified", np.zeros(k, bool)), dtype=bool)
@@ -85,10 +85,10 @@ class SolutionSet:
         reasons = d.get("not_certified", ["the engine gave no certificate"] * k)
         fields["not_certified"] = np.empty(k, dtype=object)
         fields["not_certified"][:] = list(reasons)
-        fields["position"] = to_user_units(d["position"], length, "position")
-        fields["tensions"] = to_user_units(d["tensions"], force, "tension")
-        for key, unit in (("position_radius", length), ("orientation_radius", 1.0), ("tension_radius", force)):
-            fields[key] = np.asarray(d.get(key, np.full(k, np.nan)), dtype=np.float64) * unit
+        fields["position"] = finite_results(d["position"], "position")
+        fields["tensions"] = finite_results(d["tensions"], "tension")
+        for key in ("position_radius", "orientation_radius", "tension_radius"):
+            fields[key] = np.asarray(d.get(key, np.full(k, np.nan)), dtype=np.float64)
         return cls(**fields)
 
     def __len__(self) -> int:
@@ -150,7 +150,7 @@ class TautResult:
     verdict: str = ""
 
     @classmethod
-    def _from_core(cls, d: Mapping[str, Any], length: float = 1.0, force: float = 1.0) -> TautResult:
+    def _from_core(cls, d: Mapping[str, Any]) -> TautResult:
         verdict = d.get("verdict") or (
             "complete, not proven (no certificates)" if d["complete"] else f"INCOMPLETE ({d['found']}/{d['expected']})"
         )
@@ -164,8 +164,8 @@ class TautResult:
             paths_tracked=int(d["paths_tracked"]),
             rounds=int(d["rounds"]),
             used_general=bool(d["used_general"]),
-            solutions=SolutionSet._from_core(d["solutions"], length, force),
-            zero_tension=SolutionSet._from_core(d["zero_tension"], length, force),
+            solutions=SolutionSet._from_core(d["solutions"]),
+            zero_tension=SolutionSet._from_core(d["zero_tension"]),
             certified=int(d.get("certified", 0)),
             proven_complete=bool(d.get("proven_complete", False)),
             verdict=str(verdict),
@@ -214,8 +214,8 @@ def solve_taut(
     whatever the number of threads; starts: start systems adapted to the robot's family
     (dgpsolver.family_starts), for faster solves; progress(done, total): called every second
     or so while the engine runs, with the paths tracked and planned so far. A signal (Ctrl-C)
-    cancels the engine's solve, which returns within about one path's time. The engine solves the robot's
-    dimensionless form (Robot.dimensionless); positions and tensions are scaled back.
+    cancels the engine's solve, which returns within about one path's time. Positions and
+    tensions are in the robot's units.
     Raises ValueError for an invalid robot, group or option.
     """
     if not isinstance(robot, Robot):
@@ -223,16 +223,11 @@ def solve_taut(
     group_list = None if group is None else [_index(i) for i in group]
     seed = seed_option(seed)
     threads = threads_option(threads)
-    unit = robot.dimensionless()
     handle = _core.Progress()
     heartbeat = paths_heartbeat(progress, handle)
     d = call(
         _core.solve_taut,
-        unit.a,
-        unit.b,
-        unit.g,
-        unit.load,
-        unit.lengths,
+        robot,
         group=group_list,
         method=method,
         threads=threads,
@@ -241,7 +236,7 @@ def solve_taut(
         handle=handle,
         heartbeat=heartbeat,
     )
-    return TautResult._from_core(d, robot.length_unit, robot.force_unit)
+    return TautResult._from_core(d)
 
 
 def _index(i: Any) -> int:
