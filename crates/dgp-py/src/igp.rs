@@ -2,25 +2,9 @@
 //! (the engine's serde types), so the Python layer builds and reads plain dictionaries.
 
 use crate::progress::PyProgress;
-use crate::{field, points, value_error, vector3, Settings};
-use dgp_core::igp::{check_feasibility, solve_igp, Assignment, Geometry, IgpSolution};
+use crate::{value_error, PyGeometry, Settings};
+use dgp_core::igp::{check_feasibility, solve_igp, Assignment, IgpSolution};
 use pyo3::prelude::*;
-
-/// The geometry of an inverse problem as it crosses from Python: an `IgpProblem`, or any
-/// object or mapping with a, b, g and load (a robot without its lengths).
-struct PyGeometry(Geometry);
-
-impl<'py> FromPyObject<'py> for PyGeometry {
-    fn extract_bound(obj: &Bound<'py, PyAny>) -> PyResult<Self> {
-        let py = obj.py();
-        Ok(PyGeometry(Geometry {
-            a: points(py, &field(obj, "a")?, "a")?,
-            b: points(py, &field(obj, "b")?, "b")?,
-            g: vector3(py, &field(obj, "g")?, "g")?,
-            load: vector3(py, &field(obj, "load")?, "load")?,
-        }))
-    }
-}
 
 /// Every solution of an inverse problem; `assignment` is the JSON of the engine's
 /// `Assignment`. Returns the JSON of the report. progress: a `Progress` handle.

@@ -8,6 +8,7 @@
 
 use continuation::tracker::TrackerOptions;
 use dgp_core::equilibria::{self, group_name, solve_one_group, Equilibrium, GroupResult};
+use dgp_core::igp::Geometry;
 use dgp_core::taut::special::SolutionContinuum;
 use dgp_core::taut::{solve_group, SolveOptions, TautReport, TautSolution};
 use dgp_core::{DgpError, Robot};
@@ -353,21 +354,32 @@ pub(crate) fn field<'py>(obj: &Bound<'py, PyAny>, name: &str) -> PyResult<Bound<
     }
 }
 
-/// A robot as it crosses from Python, converted once for every function of the module: a
-/// `dgpsolver.Robot`, or any object or mapping with a, b, g, load and lengths, each read as
-/// the engine's checks read arrays (the messages name the field, its shape or entry).
-pub(crate) struct PyRobot(pub Robot);
+/// The geometry of a robot or of an inverse problem as it crosses from Python: an
+/// `IgpProblem`, or any object or mapping with a, b, g and load, each read as the engine's
+/// checks read arrays (the messages name the field, its shape or entry).
+pub(crate) struct PyGeometry(pub Geometry);
 
-impl<'py> FromPyObject<'py> for PyRobot {
+impl<'py> FromPyObject<'py> for PyGeometry {
     fn extract_bound(obj: &Bound<'py, PyAny>) -> PyResult<Self> {
         let py = obj.py();
-        Ok(PyRobot(Robot {
+        Ok(PyGeometry(Geometry {
             a: points(py, &field(obj, "a")?, "a")?,
             b: points(py, &field(obj, "b")?, "b")?,
             g: vector3(py, &field(obj, "g")?, "g")?,
             load: vector3(py, &field(obj, "load")?, "load")?,
-            lengths: vector(py, &field(obj, "lengths")?, "lengths")?,
         }))
+    }
+}
+
+/// A robot as it crosses from Python, converted once for every function of the module: a
+/// `dgpsolver.Robot`, or any object or mapping with a geometry (`PyGeometry`) and lengths.
+pub(crate) struct PyRobot(pub Robot);
+
+impl<'py> FromPyObject<'py> for PyRobot {
+    fn extract_bound(obj: &Bound<'py, PyAny>) -> PyResult<Self> {
+        let Geometry { a, b, g, load } = PyGeometry::extract_bound(obj)?.0;
+        let lengths = vector(obj.py(), &field(obj, "lengths")?, "lengths")?;
+        Ok(PyRobot(Robot { a, b, g, load, lengths }))
     }
 }
 
