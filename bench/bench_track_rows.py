@@ -3,8 +3,8 @@
 -o DIR (timeline.csv, events.csv, track.json), for a few N. For each N it prints the file's
 size, the command's wall time and peak memory (its own process, from wait4), and where the
 time goes, measured in another process through the library: reading the file, the engine
-call (the Rust tracker, with the JSON it reads and writes), building the result from the
-engine's JSON, writing the three files.
+call (the Rust tracker, the arrays it reads and the columns it returns), building the
+result from the engine's columns, writing the three files.
 
     .venv/bin/python bench/bench_track_rows.py [--samples 1000,10000,100000] [--threads 1]
 
@@ -47,11 +47,11 @@ start = time.perf_counter()
 traj = read_trajectory(path, robot.cables)
 times["read"] = time.perf_counter() - start
 start = time.perf_counter()
-text = _core.track_json(dataclasses.replace(robot, lengths=traj.lengths[0]), traj.to_json(), threads=threads)
+columns = _core.track(dataclasses.replace(robot, lengths=traj.lengths[0]), traj.t, traj.lengths, threads=threads)
 times["engine"] = time.perf_counter() - start
 start = time.perf_counter()
-result = TrackResult._from_core_text(text, robot)
-del text
+result = TrackResult._from_core(columns, robot)
+del columns
 times["result"] = time.perf_counter() - start
 start = time.perf_counter()
 result.write(folder)

@@ -122,6 +122,17 @@ def test_core_wrong_shapes(field, value, message):
         _core.solve_taut(robot_kwargs(**{field: value}))
 
 
+def test_a_missing_field_is_named_with_the_fields_of_what_is_read():
+    robot = robot_kwargs()
+    del robot["lengths"]
+    with raises_one_line("robot: expected a, b, g, load and lengths, got no lengths"):
+        _core.solve_taut(robot)
+    geometry = robot_kwargs()
+    del geometry["load"], geometry["lengths"]
+    with raises_one_line("geometry: expected a, b, g and load, got no load"):
+        _core.solve_igp(geometry, {})
+
+
 @pytest.mark.parametrize(
     "group,message",
     [

@@ -151,11 +151,35 @@ impl Robot {
 }
 
 /// The units of a dimensionless robot (`Robot::dimensionless`): its results times these are
-/// the user's.
+/// the user's. They are the mean cable length and |load| computed without overflow or
+/// underflow (`safe_mean`, `safe_norm`), because a user's robot may have lengths of 1e300 or
+/// a load of 1e-300, and with the formulas of Python's `Robot.length_unit` and `force_unit`,
+/// so that the study's dimensionless columns and the engine's units agree bit for bit.
+/// `length_scale` and `norm` serve the internal frame (`scaling`) of a robot that is already
+/// dimensionless, where no overflow can occur; changing them would move every internal
+/// parameter at the rounding level, and some special groups are sensitive to that.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Units {
     pub length: f64,
     pub force: f64,
+}
+
+impl Units {
+    /// A point's position, tensions and their radii from these units to the user's (an
+    /// orientation and the relative figures have no unit): the one rule for the solutions
+    /// of `taut` and the equilibria of `equilibria`, real or complex.
+    pub fn point_to_user<T: std::ops::MulAssign<f64>>(
+        &self,
+        position: &mut [T; 3],
+        tensions: &mut [T],
+        position_radius: &mut Option<f64>,
+        tension_radius: &mut Option<f64>,
+    ) {
+        position.iter_mut().for_each(|c| *c *= self.length);
+        tensions.iter_mut().for_each(|t| *t *= self.force);
+        *position_radius = position_radius.map(|r| r * self.length);
+        *tension_radius = tension_radius.map(|r| r * self.force);
+    }
 }
 
 /// The mean of positive numbers, without overflow (the mean of 1.5e308 and 1.7e308).

@@ -158,3 +158,29 @@ fn hand_written_evaluations_equal_the_generic_formula() {
         families::<6, 13, 14, 9, 10>(&mut rng);
     }
 }
+
+/// A point where the equations are not finite must not pass for a solution: the residual of
+/// the inverse problem's families is NaN there (a maximum over f64::max would drop the NaN).
+#[test]
+fn a_residual_that_is_not_finite_is_not_small() {
+    let mut rng = ChaCha8Rng::seed_from_u64(5);
+    let (p, z) = Seeded::<6, 7>::seed(&FixedOrientation::<3>, &mut rng);
+    assert!(
+        <FixedOrientation<3> as System<6, 7>>::relative_residual(&FixedOrientation, &z, &p) < 1e-10,
+        "the seed solves its system"
+    );
+    let mut bad = z;
+    bad[3] = C::new(f64::NAN, 0.0);
+    assert!(<FixedOrientation<3> as System<6, 7>>::relative_residual(&FixedOrientation, &bad, &p).is_nan());
+    let free = FreeOrientation::<3> {
+        at_g: [true, false, false],
+    };
+    let (p, z) = Seeded::<10, 11>::seed(&free, &mut rng);
+    assert!(
+        System::<10, 11>::relative_residual(&free, &z, &p) < 1e-10,
+        "the seed solves its system"
+    );
+    let mut bad = z;
+    bad[8] = C::new(f64::NAN, 0.0);
+    assert!(System::<10, 11>::relative_residual(&free, &bad, &p).is_nan());
+}

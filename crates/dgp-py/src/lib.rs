@@ -30,6 +30,14 @@ pub(crate) fn value_error(msg: impl Into<String>) -> PyErr {
     PyValueError::new_err(msg.into())
 }
 
+/// An engine document as Python objects (dicts, lists, floats), for results whose shape is
+/// a tree rather than columns. Through serde_json's value, so a non-finite number is None,
+/// as in the JSON files the command writes: absent, not a number to compute with.
+pub(crate) fn to_python<'py, T: serde::Serialize>(py: Python<'py>, value: &T) -> PyResult<Bound<'py, PyAny>> {
+    let document = serde_json::to_value(value).map_err(|e| value_error(e.to_string()))?;
+    pythonize::pythonize(py, &document).map_err(|e| value_error(e.to_string()))
+}
+
 /// A shape written the way numpy prints it: (3,), (2, 3).
 pub(crate) fn shape_text(shape: &[usize]) -> String {
     match shape {
@@ -344,10 +352,15 @@ fn solution_set<'py>(py: Python<'py>, solutions: &[TautSolution], cables: usize)
     Ok(d)
 }
 
+/// What a robot and an inverse problem's geometry are read from, for the message of a
+/// missing field.
+const ROBOT_FIELDS: &str = "robot: expected a, b, g, load and lengths";
+const GEOMETRY_FIELDS: &str = "geometry: expected a, b, g and load";
+
 /// One field of a robot or of a problem as it crosses from Python: the attribute `name` of
 /// the object (a `dgpsolver.Robot`, an `IgpProblem`), or its entry in a mapping.
-pub(crate) fn field<'py>(obj: &Bound<'py, PyAny>, name: &str) -> PyResult<Bound<'py, PyAny>> {
-    let missing = || value_error(format!("robot: expected a, b, g, load and lengths, got no {name}"));
+pub(crate) fn field<'py>(obj: &Bound<'py, PyAny>, name: &str, expected: &str) -> PyResult<Bound<'py, PyAny>> {
+    let missing = || value_error(format!("{expected}, got no {name}"));
     match obj.downcast::<PyDict>() {
         Ok(map) => map.get_item(name)?.ok_or_else(missing),
         Err(_) => obj.getattr(name).map_err(|_| missing()),
@@ -359,15 +372,22 @@ pub(crate) fn field<'py>(obj: &Bound<'py, PyAny>, name: &str) -> PyResult<Bound<
 /// checks read arrays (the messages name the field, its shape or entry).
 pub(crate) struct PyGeometry(pub Geometry);
 
+impl PyGeometry {
+    fn read(obj: &Bound<'_, PyAny>, expected: &str) -> PyResult<Self> {
+        let py = obj.py();
+        let field = |name| field(obj, name, expected);
+        Ok(PyGeometry(Geometry {
+            a: points(py, &field("a")?, "a")?,
+            b: points(py, &field("b")?, "b")?,
+            g: vector3(py, &field("g")?, "g")?,
+            load: vector3(py, &field("load")?, "load")?,
+        }))
+    }
+}
+
 impl<'py> FromPyObject<'py> for PyGeometry {
     fn extract_bound(obj: &Bound<'py, PyAny>) -> PyResult<Self> {
-        let py = obj.py();
-        Ok(PyGeometry(Geometry {
-            a: points(py, &field(obj, "a")?, "a")?,
-            b: points(py, &field(obj, "b")?, "b")?,
-            g: vector3(py, &field(obj, "g")?, "g")?,
-            load: vector3(py, &field(obj, "load")?, "load")?,
-        }))
+        PyGeometry::read(obj, GEOMETRY_FIELDS)
     }
 }
 
@@ -377,8 +397,8 @@ pub(crate) struct PyRobot(pub Robot);
 
 impl<'py> FromPyObject<'py> for PyRobot {
     fn extract_bound(obj: &Bound<'py, PyAny>) -> PyResult<Self> {
-        let Geometry { a, b, g, load } = PyGeometry::extract_bound(obj)?.0;
-        let lengths = vector(obj.py(), &field(obj, "lengths")?, "lengths")?;
+        let Geometry { a, b, g, load } = PyGeometry::read(obj, ROBOT_FIELDS)?.0;
+        let lengths = vector(obj.py(), &field(obj, "lengths", ROBOT_FIELDS)?, "lengths")?;
         Ok(PyRobot(Robot { a, b, g, load, lengths }))
     }
 }
@@ -531,29 +551,62 @@ fn group_result_dict<'py>(py: Python<'py>, r: &GroupResult) -> PyResult<Bound<'p
     Ok(d)
 }
 
-/// The path-tracking settings a user may change: name, whether it is a whole count, and the
-/// engine's default. The Python package reads its defaults from here (`tracker_defaults`).
-fn tracker_settings() -> [(&'static str, bool, f64); 5] {
-    let t = TrackerOptions::default();
-    [
-        ("max_steps", true, t.max_steps as f64),
-        ("max_corrector_iterations", true, t.max_corrector_iterations as f64),
-        ("corrector_tolerance", false, t.corrector_tolerance),
-        ("min_step", false, t.min_step),
-        ("max_step", false, t.max_step),
-    ]
+/// A path-tracking setting a user may change: its name, whether it is a whole count, and
+/// how it is read from and written to the engine's options.
+struct TrackerSetting {
+    name: &'static str,
+    whole: bool,
+    get: fn(&TrackerOptions) -> f64,
+    set: fn(&mut TrackerOptions, f64),
 }
+
+/// The settings a user may change, in the order the messages list them. The Python package
+/// reads its defaults from here (`tracker_defaults`), and `tracker_options` writes through it.
+const TRACKER_SETTINGS: [TrackerSetting; 5] = [
+    TrackerSetting {
+        name: "max_steps",
+        whole: true,
+        get: |t| t.max_steps as f64,
+        set: |t, v| t.max_steps = v as usize,
+    },
+    TrackerSetting {
+        name: "max_corrector_iterations",
+        whole: true,
+        get: |t| t.max_corrector_iterations as f64,
+        set: |t, v| t.max_corrector_iterations = v as usize,
+    },
+    TrackerSetting {
+        name: "corrector_tolerance",
+        whole: false,
+        get: |t| t.corrector_tolerance,
+        set: |t, v| t.corrector_tolerance = v,
+    },
+    TrackerSetting {
+        name: "min_step",
+        whole: false,
+        get: |t| t.min_step,
+        set: |t, v| t.min_step = v,
+    },
+    TrackerSetting {
+        name: "max_step",
+        whole: false,
+        get: |t| t.max_step,
+        set: |t, v| t.max_step = v,
+    },
+];
 
 /// The defaults of the path-tracking settings a user may change: (counts, numbers), two
 /// dicts of name -> default, in the order the messages list them.
 #[pyfunction]
 fn tracker_defaults(py: Python<'_>) -> PyResult<(Bound<'_, PyDict>, Bound<'_, PyDict>)> {
     let (counts, numbers) = (PyDict::new_bound(py), PyDict::new_bound(py));
-    for (name, whole, default) in tracker_settings() {
-        if whole {
-            counts.set_item(name, default as u64)?;
+    let defaults = TrackerOptions::default();
+    for setting in &TRACKER_SETTINGS {
+        let default = (setting.get)(&defaults);
+        if setting.whole {
+            counts.set_item(setting.name, default as u64)?;
         } else {
-            numbers.set_item(name, default)?;
+            numbers.set_item(setting.name, default)?;
         }
     }
     Ok((counts, numbers))
@@ -565,36 +618,23 @@ pub(crate) fn tracker_options(settings: Option<&Bound<'_, PyDict>>) -> PyResult<
     let Some(settings) = settings else { return Ok(t) };
     for (key, value) in settings.iter() {
         let key: String = key.extract()?;
+        let Some(setting) = TRACKER_SETTINGS.iter().find(|s| s.name == key) else {
+            let known: Vec<&str> = TRACKER_SETTINGS.iter().map(|s| s.name).collect();
+            return Err(value_error(format!(
+                "invalid option: unknown tracker setting {key} (use {})",
+                known.join(", ")
+            )));
+        };
         let bad = || {
             value_error(format!(
                 "invalid option: tracker setting {key} must be a positive number, got {value}"
             ))
         };
         let number: f64 = value.extract().map_err(|_| bad())?;
-        if !(number.is_finite() && number > 0.0) {
+        if !(number.is_finite() && number > 0.0) || (setting.whole && number.fract() != 0.0) {
             return Err(bad());
         }
-        let count = || -> PyResult<usize> {
-            if number.fract() == 0.0 {
-                Ok(number as usize)
-            } else {
-                Err(bad())
-            }
-        };
-        match key.as_str() {
-            "max_steps" => t.max_steps = count()?,
-            "max_corrector_iterations" => t.max_corrector_iterations = count()?,
-            "corrector_tolerance" => t.corrector_tolerance = number,
-            "min_step" => t.min_step = number,
-            "max_step" => t.max_step = number,
-            _ => {
-                let known: Vec<&str> = tracker_settings().iter().map(|s| s.0).collect();
-                return Err(value_error(format!(
-                    "invalid option: unknown tracker setting {key} (use {})",
-                    known.join(", ")
-                )));
-            }
-        }
+        (setting.set)(&mut t, number);
     }
     if t.min_step > t.max_step {
         return Err(value_error(format!(

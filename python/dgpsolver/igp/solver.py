@@ -8,7 +8,6 @@ document, as --json prints it).
 
 from __future__ import annotations
 
-import json
 from dataclasses import dataclass, field
 from typing import Any, Callable
 
@@ -258,16 +257,14 @@ class IgpResult:
             raise ValueError(f"solution {index + 1} is complex: only real solutions can be checked")
         p = self.problem
         handle = _core.Progress()
-        doc = json.loads(
-            call(
-                _core.check_igp_json,
-                p,
-                json.dumps(s.raw),
-                seed=self.seed,
-                threads=threads_option(threads),
-                handle=handle,
-                heartbeat=paths_heartbeat(progress, handle),
-            )
+        doc = call(
+            _core.check_igp,
+            p,
+            s.raw,
+            seed=self.seed,
+            threads=threads_option(threads),
+            handle=handle,
+            heartbeat=paths_heartbeat(progress, handle),
         )
         feasible = [
             (
@@ -315,16 +312,14 @@ def solve_igp(
     Raises ValueError for an invalid problem or option."""
     seed = seed_option(seed)
     handle = _core.Progress()
-    doc = json.loads(
-        call(
-            _core.solve_igp_json,
-            problem,
-            json.dumps(problem.assignment),
-            seed=seed,
-            threads=threads_option(threads),
-            handle=handle,
-            heartbeat=paths_heartbeat(progress, handle),
-        )
+    doc = call(
+        _core.solve_igp,
+        problem,
+        problem.assignment,
+        seed=seed,
+        threads=threads_option(threads),
+        handle=handle,
+        heartbeat=paths_heartbeat(progress, handle),
     )
     return IgpResult(
         problem=problem,

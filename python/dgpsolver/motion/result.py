@@ -8,7 +8,6 @@ import io
 import json
 import math
 import os
-from array import array
 from collections.abc import Iterator
 from dataclasses import dataclass, field
 from typing import Any, TextIO
@@ -59,10 +58,6 @@ class Event:
         return self.kind if self.cable is None else f"{self.kind} {self.cable + 1}"
 
 
-def _nan(v: Any) -> float:
-    return math.nan if v is None else float(v)
-
-
 def _taut_text(cables: Any) -> str:
     return ",".join(str(int(i) + 1) for i in cables)
 
@@ -97,33 +92,26 @@ class TrackResult:
 
     @classmethod
     def _from_core(
-        cls, doc: dict[str, Any], robot: Robot, source: str | None = None, options: dict[str, Any] | None = None
+        cls, d: dict[str, Any], robot: Robot, source: str | None = None, options: dict[str, Any] | None = None
     ) -> TrackResult:
-        columns = _Columns(robot.cables)
-        for r in doc["rows"]:
-            columns.add(r)
-        return columns.result(doc, robot, source, options)
-
-    @classmethod
-    def _from_core_text(
-        cls, text: str, robot: Robot, source: str | None = None, options: dict[str, Any] | None = None
-    ) -> TrackResult:
-        """From the engine's JSON text, its rows decoded one at a time into the arrays (as a
-        list of dicts, a million rows would take gigabytes)."""
-        head = '{"rows":['
-        if not text.startswith(head):  # not the engine's compact layout: all at once
-            return cls._from_core(json.loads(text), robot, source, options)
-        columns = _Columns(robot.cables)
-        decoder = json.JSONDecoder()
-        pos = len(head)
-        while text[pos] != "]":
-            row, pos = decoder.raw_decode(text, pos)
-            columns.add(row)
-            if text[pos] == ",":
-                pos += 1
-        rest = text[pos + 1 :]  # ',"events":[...],...}' or '}'
-        doc = json.loads("{" + rest[1:]) if rest.startswith(",") else {}
-        return columns.result(doc, robot, source, options)
+        """From the engine's timeline: its rows as columns (numpy arrays), its events as dicts."""
+        return TrackResult(
+            t=d["t"],
+            positions=d["positions"],
+            quaternions=d["quaternions"],
+            tensions=d["tensions"],
+            taut=d["taut"],
+            margin=d["margin"],
+            other_stable=d["other_stable"],
+            sample=d["sample"],
+            event=d["event"],
+            events=[_event(e) for e in d["events"]],
+            robot=robot,
+            stable_at_start=int(d["stable_at_start"]),
+            complete=bool(d["complete"]),
+            source=source,
+            options=dict(options or {}),
+        )
 
     @property
     def samples(self) -> np.ndarray:
@@ -343,57 +331,6 @@ class TrackResult:
                 plot_timeline(self, os.path.join(staging, "timeline.png"))
                 animate(self, os.path.join(staging, "track.gif"))
                 html_view(self, os.path.join(staging, "track.html"))
-
-
-class _Columns:
-    """The engine's rows gathered into flat arrays, one row at a time."""
-
-    def __init__(self, cables: int):
-        self.n = cables
-        self.t, self.positions, self.quaternions = array("d"), array("d"), array("d")
-        self.tensions, self.margin = array("d"), array("d")
-        self.taut = array("b")
-        self.other_stable, self.sample, self.event = array("q"), array("q"), array("q")
-
-    def add(self, r: dict[str, Any]) -> None:
-        self.t.append(r["t"])
-        self.positions.extend(r["position"])
-        self.quaternions.extend(r["quaternion"])
-        self.tensions.extend(r["tensions"])
-        taut = [0] * self.n
-        for i in r["taut"]:
-            taut[i] = 1
-        self.taut.extend(taut)
-        self.margin.append(_nan(r["margin"]))
-        self.other_stable.append(-1 if r["other_stable"] is None else r["other_stable"])
-        self.sample.append(-1 if r["sample"] is None else r["sample"])
-        self.event.append(-1 if r["event"] is None else r["event"])
-
-    def result(
-        self, doc: dict[str, Any], robot: Robot, source: str | None, options: dict[str, Any] | None
-    ) -> TrackResult:
-        """doc: the engine's document but for its rows (events, stable_at_start, complete)."""
-
-        def floats(a: array[float], width: int) -> np.ndarray:
-            return np.array(a, dtype=np.float64).reshape(-1, width)
-
-        return TrackResult(
-            t=np.array(self.t, dtype=np.float64),
-            positions=floats(self.positions, 3),
-            quaternions=floats(self.quaternions, 4),
-            tensions=floats(self.tensions, self.n),
-            taut=np.array(self.taut, dtype=bool).reshape(-1, self.n),
-            margin=np.array(self.margin, dtype=np.float64),
-            other_stable=np.array(self.other_stable, dtype=np.int64),
-            sample=np.array(self.sample, dtype=np.int64),
-            event=np.array(self.event, dtype=np.int64),
-            events=[_event(e) for e in doc["events"]],
-            robot=robot,
-            stable_at_start=int(doc["stable_at_start"]),
-            complete=bool(doc["complete"]),
-            source=source,
-            options=dict(options or {}),
-        )
 
 
 def fold_tensions(

@@ -4,7 +4,6 @@ dgp_core::motion; the quasi-static model is described there and in docs/theory/m
 from __future__ import annotations
 
 import dataclasses
-import json
 import numbers
 from collections.abc import Sequence
 from typing import Any, Union
@@ -67,14 +66,15 @@ def track(
     stride = integer_option(stride, "stride", minimum=0)
     seed = seed_option(seed)
     start_doc = _start_document(start, robot.cables)
-    text = call(
-        _core.track_json,
+    columns = call(
+        _core.track,
         dataclasses.replace(robot, lengths=traj.lengths[0]),
-        traj.to_json(),
-        start=json.dumps(start_doc),
+        traj.t,
+        traj.lengths,
+        start=start_doc,
         stride=stride,
         seed=seed,
         threads=threads_option(threads),
     )
     options = {"start": start_doc, "stride": stride, "seed": seed, "trajectory": traj.source}
-    return TrackResult._from_core_text(text, robot, source=source, options=options)
+    return TrackResult._from_core(columns, robot, source=source, options=options)

@@ -15,7 +15,6 @@ header (spreadsheets write one) is allowed. Every problem is one ValueError
 
 from __future__ import annotations
 
-import json
 import math
 import os
 import stat
@@ -55,16 +54,6 @@ class Trajectory:
     @property
     def cables(self) -> int:
         return int(self.lengths.shape[1])
-
-    def to_document(self) -> dict[str, Any]:
-        return {"t": self.t.tolist(), "lengths": self.lengths.tolist()}
-
-    def to_json(self) -> str:
-        """json.dumps(to_document()), the document the engine reads, built a block of samples
-        at a time (a million samples need no million Python lists at once)."""
-        block = 10_000
-        rows = ", ".join(json.dumps(self.lengths[k : k + block].tolist())[1:-1] for k in range(0, self.samples, block))
-        return f'{{"t": {json.dumps(self.t.tolist())}, "lengths": [{rows}]}}'
 
 
 def make_trajectory(t: Any, lengths: Any, source: str = "<trajectory>") -> Trajectory:

@@ -171,12 +171,12 @@ impl GroupResult {
             report.scale_to_user_units(units);
         }
         for e in &mut self.real {
-            e.position = e.position.map(|c| c * units.length);
-            for t in &mut e.tensions {
-                *t *= units.force;
-            }
-            e.position_radius = e.position_radius.map(|r| r * units.length);
-            e.tension_radius = e.tension_radius.map(|r| r * units.force);
+            units.point_to_user(
+                &mut e.position,
+                &mut e.tensions,
+                &mut e.position_radius,
+                &mut e.tension_radius,
+            );
         }
     }
 }

@@ -62,6 +62,16 @@ fn add_cable<T: Ring + Mul<Q, Output = T>, Q: Copy>(
     }
 }
 
+/// The larger of two relative residuals, NaN winning: `f64::max` drops a NaN, and a point
+/// where the equations are not finite would then pass for exact.
+fn worse(a: f64, b: f64) -> f64 {
+    if a.is_nan() || b.is_nan() {
+        f64::NAN
+    } else {
+        a.max(b)
+    }
+}
+
 /// `worst` and the residuals of the force and moment balance (f[first..first + 3] and
 /// f[first + 3..first + 6]), each relative to the size of its terms, whichever is largest:
 /// G at distance `xn` from O, and each cable given by |lambda|, |a| and |arm| (the arm R b
@@ -80,9 +90,10 @@ fn balance_residual<const N: usize>(
         moment += lambda * (xn + arm) * a;
     }
     for r in 0..3 {
-        worst = worst
-            .max(f[first + r].norm() / force)
-            .max(f[first + 3 + r].norm() / moment.max(f64::MIN_POSITIVE));
+        worst = worse(
+            worse(worst, f[first + r].norm() / force),
+            f[first + 3 + r].norm() / moment.max(f64::MIN_POSITIVE),
+        );
     }
     worst
 }
@@ -289,7 +300,7 @@ impl<const M: usize, const N: usize, const N1: usize> System<N, N1> for FreeOrie
         let mut worst = balance_residual(unit, &f, 1, p.load.norm(), xn, cables);
         for k in 0..M {
             let scale = p.n[k].norm() * (xn + (rot * p.p[k]).norm()) + p.d[k].norm();
-            worst = worst.max(f[7 + k].norm() / scale.max(f64::MIN_POSITIVE));
+            worst = worse(worst, f[7 + k].norm() / scale.max(f64::MIN_POSITIVE));
         }
         worst
     }
@@ -460,7 +471,7 @@ impl<const M: usize, const N: usize, const N1: usize> System<N, N1> for FixedOri
         let mut worst = balance_residual(0.0, &f, 0, p.load.norm(), xn, cables);
         for k in 0..Self::PLANES {
             let scale = p.n[k].norm() * xn + p.d[k].norm();
-            worst = worst.max(f[6 + k].norm() / scale.max(f64::MIN_POSITIVE));
+            worst = worse(worst, f[6 + k].norm() / scale.max(f64::MIN_POSITIVE));
         }
         worst
     }

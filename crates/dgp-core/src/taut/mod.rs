@@ -249,12 +249,12 @@ impl TautSolution {
     /// Position, tensions and their radii from a dimensionless robot's units to the user's
     /// (the orientation and the relative figures have no unit).
     fn scale_to_user_units(&mut self, units: &Units) {
-        self.position = self.position.map(|c| c * units.length);
-        for t in &mut self.tensions {
-            *t *= units.force;
-        }
-        self.position_radius = self.position_radius.map(|r| r * units.length);
-        self.tension_radius = self.tension_radius.map(|r| r * units.force);
+        units.point_to_user(
+            &mut self.position,
+            &mut self.tensions,
+            &mut self.position_radius,
+            &mut self.tension_radius,
+        );
     }
 }
 
