@@ -68,6 +68,20 @@ def test_isolated_solutions_with_multiplicity_are_singulars_count(example, name,
 
 
 @needs_singular
+@needs_singular
+def test_the_mirror_triangle_moved_at_the_rounding_level_is_still_complete():
+    """The base anchors moved by 1e-15 relative, as rounding moves them: the paths to
+    infinity (s ~ rho^(1/3), winding number 3) still end there, none failed, and the
+    isolated solutions are Singular's count for the exact robot."""
+    robot = read_config(SPECIAL / "mirror_triangle.txt").robot
+    _, poses = singular_peer.count(robot.a, robot.b, robot.g, robot.load, robot.lengths, [0, 1, 2])
+    rng = np.random.default_rng(1)
+    for _ in range(4):
+        a = robot.a * (1 + 1e-15 * rng.uniform(-1, 1, robot.a.shape))
+        g = group_of(solve(Robot(a, robot.b, robot.g, robot.load, robot.lengths), sizes=[3]), "3-123")
+        assert g.failed == 0 and g.complete and g.finite == poses == g.paths - g.at_infinity
+
+
 def test_anchors_on_one_vertical_line_give_a_curve_of_equilibria_turning_about_it():
     robot = read_config(SPECIAL / "collinear_two_cables.txt").robot
     dim, _ = singular_peer.count(robot.a, robot.b, robot.g, robot.load, robot.lengths, [0, 1])

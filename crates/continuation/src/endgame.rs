@@ -291,8 +291,40 @@ fn diverging(valuations: &[f64], s: f64) -> bool {
 
 /// Where the end game fails (chords near a singular point at infinity, which double
 /// precision cannot follow), a path that still grows: |s| / |w| below 1e-3 and shrinking
-/// with an exponent of at least 0.1 at each of the last three radii.
+/// with an exponent of at least 0.1 at each of the last three radii; or below 1e-2 with
+/// the exponent settled at the last four radii (within 5 % of their mean, at least 0.2). A
+/// path with a fractional exponent (s ~ rho^(1/3), winding number 3: the mirror triangle's
+/// paths to infinity) shrinks s slowly, to only 1e-3 at radius 1e-11, where double
+/// precision ends the loops; at a finite limit the exponent falls towards 0 instead of
+/// settling.
 fn growing(valuations: &[f64], s: f64) -> bool {
+    let settled = match valuations {
+        [.., a, b, c, d] => {
+            let mean = (a + b + c + d) / 4.0;
+            mean >= 0.2 && [a, b, c, d].iter().all(|v| (**v - mean).abs() <= 0.05 * mean)
+        }
+        _ => false,
+    };
     let [.., a, b, c] = valuations else { return false };
-    [a, b, c].iter().all(|v| **v >= 0.1) && s <= 1e-3
+    ([a, b, c].iter().all(|v| **v >= 0.1) && s <= 1e-3) || (settled && s <= 1e-2)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::growing;
+
+    /// The valuations of |s| along the radii of a path with s ~ rho^(1/3) (winding number
+    /// 3), as the mirror triangle's paths to infinity give them, and of a path that levels
+    /// off at a finite limit (s tends to a nonzero value: the exponent falls towards 0).
+    #[test]
+    fn a_settled_fractional_exponent_is_growth_and_a_falling_one_is_not() {
+        let third = [0.18, 0.2, 0.25, 0.31, 0.332, 0.3336, 0.3331, 0.3334];
+        assert!(growing(&third, 1.2e-3), "s ~ rho^(1/3) at 1e-3");
+        assert!(!growing(&third, 5e-2), "s still large: not yet judged");
+        let levelling = [0.33, 0.3, 0.22, 0.12, 0.05];
+        assert!(!growing(&levelling, 1.2e-3));
+        let unsettled = [0.2, 0.33, 0.25, 0.4];
+        assert!(!growing(&unsettled, 5e-3), "an exponent that has not settled, s above 1e-3");
+        assert!(growing(&unsettled, 5e-4), "the former rule still holds below 1e-3");
+    }
 }
