@@ -62,6 +62,10 @@ def _taut_text(cables: Any) -> str:
     return ",".join(str(int(i) + 1) for i in cables)
 
 
+# The timeline's columns, one entry per row, as the engine returns them (`_core.track`).
+_COLUMNS = ("t", "positions", "quaternions", "tensions", "taut", "margin", "other_stable", "sample", "event")
+
+
 @dataclass(frozen=True)
 class TrackResult:
     """One row per sample and per event, in time order (K rows).
@@ -96,15 +100,7 @@ class TrackResult:
     ) -> TrackResult:
         """From the engine's timeline: its rows as columns (numpy arrays), its events as dicts."""
         return TrackResult(
-            t=d["t"],
-            positions=d["positions"],
-            quaternions=d["quaternions"],
-            tensions=d["tensions"],
-            taut=d["taut"],
-            margin=d["margin"],
-            other_stable=d["other_stable"],
-            sample=d["sample"],
-            event=d["event"],
+            **{name: d[name] for name in _COLUMNS},
             events=[_event(e) for e in d["events"]],
             robot=robot,
             stable_at_start=int(d["stable_at_start"]),
