@@ -324,7 +324,10 @@ mod tests {
         let levelling = [0.33, 0.3, 0.22, 0.12, 0.05];
         assert!(!growing(&levelling, 1.2e-3));
         let unsettled = [0.2, 0.33, 0.25, 0.4];
-        assert!(!growing(&unsettled, 5e-3), "an exponent that has not settled, s above 1e-3");
+        assert!(
+            !growing(&unsettled, 5e-3),
+            "an exponent that has not settled, s above 1e-3"
+        );
         assert!(growing(&unsettled, 5e-4), "the former rule still holds below 1e-3");
     }
 }
