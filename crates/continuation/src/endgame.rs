@@ -284,9 +284,17 @@ const MAX_FAILED_LOOPS: usize = 3;
 /// m = 1), with |s| / |w| already below 1e-4. A path to a huge finite solution shrinks s
 /// too until it nears its limit, so this judgement is reported as such, not as a proof.
 fn diverging(valuations: &[f64], s: f64) -> bool {
-    let [.., a, b, c] = valuations else { return false };
-    let mean = (a + b + c) / 3.0;
-    mean >= 0.2 && [a, b, c].iter().all(|v| (*v - mean).abs() <= 0.15 * mean) && s <= 1e-4
+    settled(valuations, 3, 0.15) && s <= 1e-4
+}
+
+/// The last `count` estimates of the exponent within `spread` (relative) of their mean, and
+/// that mean at least 0.2.
+fn settled(valuations: &[f64], count: usize, spread: f64) -> bool {
+    let Some(last) = valuations.len().checked_sub(count).map(|k| &valuations[k..]) else {
+        return false;
+    };
+    let mean = last.iter().sum::<f64>() / count as f64;
+    mean >= 0.2 && last.iter().all(|v| (v - mean).abs() <= spread * mean)
 }
 
 /// Where the end game fails (chords near a singular point at infinity, which double
@@ -298,15 +306,8 @@ fn diverging(valuations: &[f64], s: f64) -> bool {
 /// precision ends the loops; at a finite limit the exponent falls towards 0 instead of
 /// settling.
 fn growing(valuations: &[f64], s: f64) -> bool {
-    let settled = match valuations {
-        [.., a, b, c, d] => {
-            let mean = (a + b + c + d) / 4.0;
-            mean >= 0.2 && [a, b, c, d].iter().all(|v| (**v - mean).abs() <= 0.05 * mean)
-        }
-        _ => false,
-    };
     let [.., a, b, c] = valuations else { return false };
-    ([a, b, c].iter().all(|v| **v >= 0.1) && s <= 1e-3) || (settled && s <= 1e-2)
+    ([a, b, c].iter().all(|v| **v >= 0.1) && s <= 1e-3) || (settled(valuations, 4, 0.05) && s <= 1e-2)
 }
 
 #[cfg(test)]
