@@ -315,9 +315,9 @@ pub fn track_leg<S: System<N, N1>, const N: usize, const N1: usize>(
     LegEnd::Finite(refined)
 }
 
-/// Track a solution z0 at `chain[0]` through the chain of parameter points and return the
-/// end point at the last one, Newton-refined in affine coordinates, canonical. None when a
-/// leg fails or ends at infinity.
+/// Track a solution z0 at `chain[0]` through the chain of parameter points (and the
+/// system's waypoints between two of them) and return the end point at the last one,
+/// Newton-refined in affine coordinates, canonical. None when a leg fails or ends at infinity.
 pub fn track_through<S: System<N, N1>, const N: usize, const N1: usize>(
     system: &S,
     chain: &[&S::Params],
@@ -326,10 +326,17 @@ pub fn track_through<S: System<N, N1>, const N: usize, const N1: usize>(
     opts: &TrackerOptions,
 ) -> Option<SVector<C, N>> {
     let mut z = z0;
-    for leg in chain.windows(2) {
-        match track_leg(system, leg[0], leg[1], gamma, &z, opts) {
-            LegEnd::Finite(end) => z = end,
-            _ => return None,
+    for segment in chain.windows(2) {
+        let waypoints = system.waypoints(segment[0], segment[1]);
+        let points: Vec<&S::Params> = std::iter::once(segment[0])
+            .chain(waypoints.iter())
+            .chain(std::iter::once(segment[1]))
+            .collect();
+        for leg in points.windows(2) {
+            match track_leg(system, leg[0], leg[1], gamma, &z, opts) {
+                LegEnd::Finite(end) => z = end,
+                _ => return None,
+            }
         }
     }
     Some(S::Symmetry::canonical(&z))

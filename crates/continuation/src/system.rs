@@ -81,6 +81,16 @@ pub trait System<const N: usize, const N1: usize>: Sync {
     /// A random complex parameter point (monodromy loops, detours of re-tracking rounds).
     fn random_point(&self, rng: &mut ChaCha8Rng) -> Self::Params;
 
+    /// Parameter points that a segment from `from` to `to` passes through, in order; none by
+    /// default. A path moves at a speed proportional to the change of the parameters relative
+    /// to their size, so a parameter that grows from 0 to 1e8 along one segment asks for
+    /// steps below `min_step` at its start. A system whose parameters can change by orders
+    /// of magnitude splits such a segment into legs that each change them by a bounded
+    /// factor (`parameter_homotopy::track_through` follows them).
+    fn waypoints(&self, _from: &Self::Params, _to: &Self::Params) -> Vec<Self::Params> {
+        Vec::new()
+    }
+
     /// An expansion for paths on the patch, parameters moving as `moving`.
     fn expansion<'a>(&'a self, patch: &SVector<C, N1>, moving: Self::Coefficients<Affine>) -> Self::Expansion<'a>;
 

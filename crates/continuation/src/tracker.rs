@@ -68,7 +68,8 @@ pub struct TrackerOptions {
     pub target_predictor_error: f64,
     /// A step whose predictor error exceeds this is rejected.
     pub max_predictor_error: f64,
-    /// A path whose unknowns grow past this norm is declared diverging.
+    /// A path whose unknowns grow past this norm (times that of its start, when above 1) is
+    /// declared diverging.
     pub divergence_norm: f64,
     /// Where double precision fails, track the rest of the path in double-double arithmetic
     /// (`precision::track_extended`): the last resort of the paths that failed twice.
@@ -271,6 +272,9 @@ fn track_with<H: Homotopy<N>, S, const N: usize>(
         return finish(z0, 0.0, PathStatus::SingularJacobian, 0, 0, false, None);
     }
     let (mut t, mut z) = (0.0, z0);
+    // On the patch through the start, |w| >= |w0|: the path diverges when it grows that much
+    // beyond where it started (a leg that starts at a solution of size 1e8 does not).
+    let divergence = opts.divergence_norm * z0.norm().max(1.0);
     let mut prepared = prepare(&z, t, &lu);
     let mut step = first_step(&prepared);
 
@@ -323,7 +327,7 @@ fn track_with<H: Homotopy<N>, S, const N: usize>(
                         (extended, extended_steps) = (false, 0);
                     }
                 }
-                if zc.norm() > opts.divergence_norm {
+                if zc.norm() > divergence {
                     return finish(
                         zc,
                         t_next,

@@ -108,6 +108,7 @@ fn params<const M: usize>(p: &[f64]) -> Result<Params<M>> {
         b: std::array::from_fn(|i| v(std::array::from_fn(|c| r.b[i][c] - r.g[c]))),
         load: v(r.load),
         r: std::array::from_fn(|i| C::from(r.lengths[i] * r.lengths[i])),
+        arm: Vec3::zeros(),
     })
 }
 

@@ -8,6 +8,11 @@ use serde::{Deserialize, Serialize};
 
 pub const MAX_CABLES: usize = 6;
 
+/// How far from the platform G may lie, in platform sizes, before the model takes its
+/// moments about a point of the platform instead (`Robot::reference_point`): beyond it
+/// the cable vectors a_i - x - R b_i would lose more than three digits to terms of G's size.
+pub const FAR_LOAD_POINT: f64 = 1e3;
+
 /// An n-cable robot (n <= 6) in the user's units.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Robot {
@@ -135,17 +140,44 @@ impl Robot {
         (robot, units)
     }
 
+    /// The point of the platform (platform frame) whose position the model of `group`
+    /// solves for, and about which the moments are taken: G, as in the thesis, unless G lies
+    /// more than `FAR_LOAD_POINT` platform sizes from the centroid of the group's platform
+    /// anchors; then that centroid, and the load's moment about it enters the equations.
+    pub fn reference_point(&self, group: &[usize]) -> [f64; 3] {
+        let centroid = |cables: &mut dyn Iterator<Item = usize>| {
+            let (mut c, mut n) = ([0.0; 3], 0.0);
+            for i in cables {
+                (0..3).for_each(|k| c[k] += self.b[i][k]);
+                n += 1.0;
+            }
+            c.map(|v| v / n)
+        };
+        let whole = centroid(&mut (0..self.cables()));
+        let spread = self.b.iter().map(|&p| norm(sub(p, whole))).fold(0.0, f64::max);
+        let size = if spread > 0.0 { spread } else { self.length_scale() };
+        let centre = centroid(&mut group.iter().copied());
+        if norm(sub(self.g, centre)) > FAR_LOAD_POINT * size {
+            centre
+        } else {
+            self.g
+        }
+    }
+
     /// Dimensionless parameters of the subproblem in which exactly the cables of `group`
-    /// (0-based indices) are taut. M must equal the group's size.
+    /// (0-based indices) are taut, about the group's `reference_point`. M must equal the
+    /// group's size.
     pub fn scaled_params<const M: usize>(&self, group: &[usize]) -> Params<M> {
         assert_eq!(group.len(), M);
         let s = self.scaling();
         let v = |p: [f64; 3]| Vec3::new(C::from(p[0]), C::from(p[1]), C::from(p[2]));
+        let reference = self.reference_point(group);
         Params {
             a: std::array::from_fn(|k| v(s.to_internal_point(self.a[group[k]]))),
-            b: std::array::from_fn(|k| v(s.to_internal_vector(sub(self.b[group[k]], self.g)))),
+            b: std::array::from_fn(|k| v(s.to_internal_vector(sub(self.b[group[k]], reference)))),
             load: v(self.load.map(|c| c / s.force)),
             r: std::array::from_fn(|k| C::from((self.lengths[group[k]] / s.length).powi(2))),
+            arm: v(s.to_internal_vector(sub(self.g, reference))),
         }
     }
 }

@@ -5,6 +5,7 @@
 mod common;
 
 use continuation::progress::Progress;
+use continuation::tracker::TrackerOptions;
 use dgp_core::igp::{solve_igp, Assignment, Geometry, PointOnPlane};
 use dgp_core::sampling::HexagonSampler;
 use dgp_core::taut::{solve_group, Method, SolveOptions, TautReport};
@@ -82,17 +83,24 @@ fn a_solve_cancelled_before_it_starts_tracks_nothing_and_claims_nothing() {
     }
 }
 
-/// Table 5.2's robot with G 1e8 times the robot's size away from the platform anchors: its
-/// group's paths are long (two minutes for the group).
-fn far_g_robot() -> dgp_core::Robot {
-    let mut robot = common::robot(&common::tables()["table_5_2"]);
-    robot.g = [0.0, 0.0, 1e8];
-    robot
+/// Options whose paths are long: steps of at most 1e-5 make each path 100,000 steps,
+/// about a second of work, whatever the robot.
+fn with_long_paths(progress: &Arc<Progress>) -> SolveOptions {
+    let options = with_handle(progress);
+    SolveOptions {
+        tracker: TrackerOptions {
+            max_step: 1e-5,
+            initial_step: 1e-6,
+            max_steps: 10_000_000,
+            ..options.tracker
+        },
+        ..options
+    }
 }
 
 #[test]
 fn a_cancel_stops_a_long_group_within_a_path() {
-    let robot = far_g_robot();
+    let robot = common::robot(&common::tables()["table_5_2"]);
     let progress = Arc::new(Progress::new());
     let watcher = {
         let progress = progress.clone();
@@ -106,7 +114,7 @@ fn a_cancel_stops_a_long_group_within_a_path() {
             Instant::now()
         })
     };
-    let r = solve_group(&robot, &[0, 1], &with_handle(&progress)).unwrap();
+    let r = solve_group(&robot, &[0, 1], &with_long_paths(&progress)).unwrap();
     let returned = Instant::now();
     let cancelled_at = watcher.join().unwrap();
     let late = returned.saturating_duration_since(cancelled_at);

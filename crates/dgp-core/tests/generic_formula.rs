@@ -10,7 +10,7 @@ use continuation::system::{
     generic_parameter_derivative, generic_residual_and_jacobian, jet_affine_jacobian, Parameters, System,
 };
 use dgp_core::igp::families::{FixedOrientation, FreeOrientation, Seeded};
-use dgp_core::model::random::random_params;
+use dgp_core::model::random::{random_params, random_params_with_arm};
 use dgp_core::model::system::TautCables;
 use nalgebra::{SMatrix, SVector};
 use num_complex::Complex64 as C;
@@ -121,6 +121,9 @@ fn jacobian_on_rings<S: System<N, N1>, const N: usize, const N1: usize>(
 fn taut<const M: usize, const N: usize, const N1: usize>(rng: &mut ChaCha8Rng) {
     let (p, dp) = (random_params::<M>(rng), random_params::<M>(rng));
     compare::<TautCables<M>, N, N1>(&TautCables, &p, &dp, rng, &format!("{M} taut cables"));
+    // moments about a reference point other than G: the load's arm moves along the path too
+    let (p, dp) = (random_params_with_arm::<M>(rng), random_params_with_arm::<M>(rng));
+    compare::<TautCables<M>, N, N1>(&TautCables, &p, &dp, rng, &format!("{M} taut cables, load's arm"));
 }
 
 fn families<const M: usize, const N: usize, const N1: usize, const NF: usize, const NF1: usize>(rng: &mut ChaCha8Rng) {

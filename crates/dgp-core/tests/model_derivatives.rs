@@ -1,7 +1,7 @@
 //! The analytic Jacobians of the model against central finite differences, and the seed
 //! construction against the residual.
 
-use dgp_core::model::random::{random_params, seed_pair};
+use dgp_core::model::random::{random_params_with_arm, seed_pair};
 use dgp_core::model::{parameter_derivative, parameter_jacobian, residual, residual_and_jacobian, Params};
 use nalgebra::{SMatrix, SVector};
 use num_complex::Complex64 as C;
@@ -10,7 +10,7 @@ use rand_chacha::ChaCha8Rng;
 
 fn check<const M: usize, const N: usize>(seed: u64) {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    let p = random_params::<M>(&mut rng);
+    let p = random_params_with_arm::<M>(&mut rng);
     let z = SVector::<C, N>::from_fn(|i, _| C::new(0.3 + 0.1 * i as f64, -0.2 + 0.05 * i as f64));
     let (f, jac) = residual_and_jacobian::<M, N>(&z, &p);
     assert!((f - residual::<M, N>(&z, &p)).norm() < 1e-14);
@@ -34,7 +34,7 @@ fn check<const M: usize, const N: usize>(seed: u64) {
         assert!(err < 1e-8, "m = {M}: d/dp_{k} differs by {err}");
     }
     // The directional derivative is the parameter Jacobian applied to the direction.
-    let dir = random_params::<M>(&mut rng);
+    let dir = random_params_with_arm::<M>(&mut rng);
     let directional = parameter_derivative::<M, N>(&z, &p, &dir);
     let via_matrix = &pjac * nalgebra::DVector::from_vec(dir.to_flat());
     assert!((directional - via_matrix.fixed_rows::<N>(0)).norm() < 1e-12);
@@ -70,7 +70,7 @@ fn seed_pairs_solve_the_system() {
 fn check_homogeneous<const M: usize, const N: usize, const N1: usize>(seed: u64) {
     use dgp_core::model::{homogeneous_parameter_derivative, homogeneous_residual_and_jacobian};
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    let p = random_params::<M>(&mut rng);
+    let p = random_params_with_arm::<M>(&mut rng);
     let w = SVector::<C, N1>::from_fn(|i, _| C::new(0.3 + 0.1 * i as f64, -0.2 + 0.05 * i as f64));
     let patch = SVector::<C, N1>::from_fn(|i, _| C::new(0.2 - 0.03 * i as f64, 0.1 * (i % 3) as f64));
     let eval = |w: &SVector<C, N1>, p: &Params<M>| homogeneous_residual_and_jacobian::<M, N1>(w, p, &patch);
@@ -83,7 +83,7 @@ fn check_homogeneous<const M: usize, const N: usize, const N1: usize>(seed: u64)
         let err = (fd - jac.column(k)).norm() / (1.0 + fd.norm());
         assert!(err < 1e-8, "m = {M}: homogeneous d/dw_{k} differs by {err}");
     }
-    let dir = random_params::<M>(&mut rng);
+    let dir = random_params_with_arm::<M>(&mut rng);
     let flat = p.to_flat();
     let step: Vec<C> = dir.to_flat().iter().map(|d| d * h).collect();
     let up: Vec<C> = flat.iter().zip(&step).map(|(a, b)| a + b).collect();

@@ -8,7 +8,7 @@ use continuation::numbers::series::{Affine, Series};
 use continuation::parameter_homotopy::ParameterHomotopy;
 use continuation::tracker::{pade_prediction, refine, taylor_coefficients, Homotopy, PathExpansion, TaylorHomotopy};
 use dgp_core::model::expansion::ResidualExpansion;
-use dgp_core::model::random::random_params;
+use dgp_core::model::random::random_params_with_arm;
 use dgp_core::model::system::TautCables;
 use dgp_core::model::{
     homogeneous_parameter_derivative, homogeneous_residual_and_jacobian, homogeneous_residual_on, RingParams,
@@ -22,7 +22,10 @@ use rand_chacha::ChaCha8Rng;
 
 fn series_residual<const M: usize, const N1: usize>() {
     let mut rng = ChaCha8Rng::seed_from_u64(M as u64);
-    let (p, dp) = (random_params::<M>(&mut rng), random_params::<M>(&mut rng));
+    let (p, dp) = (
+        random_params_with_arm::<M>(&mut rng),
+        random_params_with_arm::<M>(&mut rng),
+    );
     let w = SVector::<C, N1>::from_fn(|i, _| C::new(0.4 - 0.07 * i as f64, 0.1 + 0.03 * i as f64));
     let patch = SVector::<C, N1>::from_fn(|i, _| C::new(0.1 * i as f64, -0.2));
     let (f, jac) = homogeneous_residual_and_jacobian::<M, N1>(&w, &p, &patch);
@@ -55,7 +58,10 @@ fn series_residual<const M: usize, const N1: usize>() {
 /// at x_0 + .. + x_{k-1} u^{k-1}.
 fn expansion_matches_series<const M: usize, const N1: usize>() {
     let mut rng = ChaCha8Rng::seed_from_u64(10 + M as u64);
-    let (p, dp) = (random_params::<M>(&mut rng), random_params::<M>(&mut rng));
+    let (p, dp) = (
+        random_params_with_arm::<M>(&mut rng),
+        random_params_with_arm::<M>(&mut rng),
+    );
     let x: [SVector<C, N1>; 5] = std::array::from_fn(|k| {
         SVector::from_fn(|i, _| {
             C::new(0.4 - 0.07 * i as f64 + 0.1 * k as f64, 0.1 + 0.03 * (i * k) as f64) / (1.0 + k as f64)

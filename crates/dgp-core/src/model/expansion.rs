@@ -79,6 +79,10 @@ pub struct ResidualExpansion<const M: usize, const N1: usize> {
     rot: [[Coefficients; 3]; 3],
     xs: [Coefficients; 3],
     x_cross_load: [Coefficients; 3],
+    /// R g and (R g) x F, the load's moment about the reference point; unused while g is zero.
+    load_arm: [Coefficients; 3],
+    load_turn: [Coefficients; 3],
+    load_at_reference: bool,
     arm: [[Coefficients; 3]; M],
     d: [[Coefficients; 3]; M],
     torque: [[Coefficients; 3]; M],
@@ -101,6 +105,9 @@ impl<const M: usize, const N1: usize> ResidualExpansion<M, N1> {
             rot: [z3; 3],
             xs: z3,
             x_cross_load: z3,
+            load_arm: z3,
+            load_turn: z3,
+            load_at_reference: true,
             arm: [z3; M],
             d: [z3; M],
             torque: [z3; M],
@@ -110,6 +117,8 @@ impl<const M: usize, const N1: usize> ResidualExpansion<M, N1> {
     /// Start again on the path through w_0, with the parameters (values and directions)
     /// there. One expansion serves every step of a path, which spares building it anew.
     pub fn restart(&mut self, w0: &SVector<C, N1>, params: RingParams<Affine, M>) {
+        let zero = |p: &Affine| p.c0 == ZERO && p.c1 == ZERO;
+        self.load_at_reference = params.arm.iter().all(zero);
         self.params = params;
         for (w, v) in self.w.iter_mut().zip(w0.iter()) {
             *w = [ZERO; ORDERS];
@@ -152,6 +161,16 @@ impl<const M: usize, const N1: usize> ResidualExpansion<M, N1> {
         for r in 0..3 {
             self.x_cross_load[r][K] = xl[r];
         }
+        if !self.load_at_reference {
+            let g = &self.params.arm;
+            for r in 0..3 {
+                self.load_arm[r][K] = (0..3).fold(ZERO, |sum, c| sum + times::<K>(&self.rot[r][c], &g[c]));
+            }
+            let turn = cross_times::<K>(&self.load_arm, &self.params.load);
+            for r in 0..3 {
+                self.load_turn[r][K] = turn[r];
+            }
+        }
         for i in 0..M {
             let (a, b) = (&self.params.a[i], &self.params.b[i]);
             for r in 0..3 {
@@ -173,6 +192,12 @@ impl<const M: usize, const N1: usize> ResidualExpansion<M, N1> {
         let load = &self.params.load;
         let mut force: [C; 3] = std::array::from_fn(|r| times::<K>(&self.s3, &load[r]));
         let mut moment: [C; 3] = std::array::from_fn(|r| product::<K>(&self.x_cross_load[r], &self.s2));
+        if !self.load_at_reference {
+            let s = &self.w[M + 7];
+            for (r, m) in moment.iter_mut().enumerate() {
+                *m += product::<K>(&self.load_turn[r], s);
+            }
+        }
         for i in 0..M {
             let lambda = &self.w[7 + i];
             let d = &self.d[i];

@@ -190,3 +190,20 @@ mod tests {
         }
     }
 }
+
+/// A radius about R(q) v of R(q') v for every q' with |q'_k - q_k| <= r_k (q given as
+/// (q_k, r_k)), in ball arithmetic: zero when v is.
+pub fn rotated_radius(q: [(C, f64); 4], v: &super::Vec3) -> f64 {
+    use continuation::numbers::ball::Ball;
+    if v.iter().all(|c| *c == C::new(0.0, 0.0)) {
+        return 0.0;
+    }
+    let (rot, _) = rotation_on(q.map(|(c, r)| Ball::new(c, r)));
+    let point = rotation(&Vector4::new(q[0].0, q[1].0, q[2].0, q[3].0)) * v;
+    let turned = rotate_with(&rot, &[v[0], v[1], v[2]]);
+    // the point's own rounding: a few ulps of |v| |q|^2
+    let size = v.iter().map(|c| c.norm()).sum::<f64>() * q.iter().map(|(c, r)| (c.norm() + r).powi(2)).sum::<f64>();
+    (0..3)
+        .map(|k| turned[k].rad + (turned[k].mid - point[k]).norm() + 16.0 * f64::EPSILON * size)
+        .fold(0.0, f64::max)
+}

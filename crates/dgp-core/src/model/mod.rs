@@ -1,7 +1,8 @@
 //! The polynomial system of an m-cable platform with all m cables taut.
 //!
 //! Unknowns (N = 7 + m), in this order:
-//!   x = (x, y, z)          position of the load point G in the fixed frame,
+//!   x = (x, y, z)          position of the platform's reference point P in the fixed frame
+//!                          (G itself unless G lies far from the platform, `Robot::reference_point`),
 //!   q = (q0, q1, q2, q3)   unit quaternion of the platform orientation (R = R(q)),
 //!   lambda_i = tau_i / rho_i   tension per unit length of cable i.
 //!
@@ -9,7 +10,11 @@
 //!   q.q - 1 = 0                                         (unit quaternion)
 //!   d_i.d_i - r_i = 0,   d_i = a_i - x - R b_i          (cable lengths, r_i = rho_i^2)
 //!   sum lambda_i d_i + F = 0                            (force balance)
-//!   sum lambda_i (x + R b_i) x a_i + x x F = 0          (moment balance about O)
+//!   sum lambda_i (x + R b_i) x a_i + (x + R g) x F = 0  (moment balance about O)
+//! with b_i and g, the load's arm, relative to P. With P = G (g = 0) these are the thesis'
+//! equations; a reference point on the platform keeps every unknown of the platform's size
+//! when G lies far from it (G at 1e8 times the robot: the terms of G's size would cancel
+//! in the cable vectors and take every digit).
 //!
 //! The geometric constraints (3.8) with the equilibrium (3.9) of the thesis, not the
 //! eliminated minors: every equation has degree <= 4 and few terms. The unit quaternion
@@ -28,7 +33,7 @@ pub mod random;
 pub mod system;
 
 // The rotation and the skew matrix keep their paths in the model, where the formulas use them.
-use geometry::{cross_with, dot_with, rotation_derivatives, rotation_derivatives_on, rotation_on};
+use geometry::{cross_with, dot_with, rotate_with, rotation_derivatives, rotation_derivatives_on, rotation_on};
 pub use geometry::{rotation, skew};
 
 use continuation::linalg::Layout;
@@ -44,34 +49,58 @@ pub type Vec3 = Vector3<C>;
 #[derive(Clone, Debug, PartialEq)]
 pub struct Params<const M: usize> {
     pub a: [Vec3; M],
+    /// Platform anchors relative to the reference point, in the platform frame.
     pub b: [Vec3; M],
     pub load: Vec3,
     /// Squared cable lengths.
     pub r: [C; M],
+    /// The load's point of application G relative to the reference point, in the platform
+    /// frame: zero when the reference point is G.
+    pub arm: Vec3,
 }
 
 impl<const M: usize> Params<M> {
-    pub const LEN: usize = 7 * M + 3;
+    pub const LEN: usize = 7 * M + 6;
+    /// The length of the flat vectors stored before the load's arm: the start systems,
+    /// whose reference point is G.
+    pub const LEN_WITHOUT_ARM: usize = 7 * M + 3;
 
-    /// Flat parameter vector: a_1..a_m, b_1..b_m, F, r_1..r_m.
+    /// Flat parameter vector: a_1..a_m, b_1..b_m, F, r_1..r_m, g.
     pub fn to_flat(&self) -> Vec<C> {
         let mut v = Vec::with_capacity(Self::LEN);
         self.a.iter().for_each(|a| v.extend(a.iter()));
         self.b.iter().for_each(|b| v.extend(b.iter()));
         v.extend(self.load.iter());
         v.extend(self.r.iter());
+        v.extend(self.arm.iter());
         v
     }
 
+    /// From a flat vector of `LEN` entries, or of `LEN_WITHOUT_ARM` (the arm is then zero).
     pub fn from_flat(v: &[C]) -> Self {
-        assert_eq!(v.len(), Self::LEN, "parameter vector of wrong length");
+        assert!(
+            v.len() == Self::LEN || v.len() == Self::LEN_WITHOUT_ARM,
+            "parameter vector of wrong length"
+        );
         let vec3 = |k: usize| Vec3::new(v[k], v[k + 1], v[k + 2]);
         Params {
             a: std::array::from_fn(|i| vec3(3 * i)),
             b: std::array::from_fn(|i| vec3(3 * M + 3 * i)),
             load: vec3(6 * M),
             r: std::array::from_fn(|i| v[6 * M + 3 + i]),
+            arm: if v.len() == Self::LEN {
+                vec3(7 * M + 3)
+            } else {
+                Vec3::zeros()
+            },
         }
+    }
+
+    /// Whether the moment of the load about the reference point is identically zero
+    /// (P = G): the formulas then skip its term.
+    #[inline(always)]
+    pub fn load_at_reference(&self) -> bool {
+        self.arm.iter().all(|c| *c == C::new(0.0, 0.0))
     }
 
     /// `self + s * (other - self)`.
@@ -80,7 +109,7 @@ impl<const M: usize> Params<M> {
     }
 }
 
-entries::entrywise_parameters!(Params => RingParams { a, b, load, r });
+entries::entrywise_parameters!(Params => RingParams { a, b, load, r, arm });
 
 /// The unknown vector split into its parts.
 pub struct Unknowns<const M: usize> {
@@ -110,7 +139,7 @@ pub fn residual<const M: usize, const N: usize>(z: &SVector<C, N>, p: &Params<M>
     let mut f = SVector::<C, N>::zeros();
     f[0] = u.q.dot(&u.q) - C::new(1.0, 0.0);
     let mut force = p.load;
-    let mut moment = u.x.cross(&p.load);
+    let mut moment = (u.x + rot * p.arm).cross(&p.load);
     for i in 0..M {
         let pi = rot * p.b[i];
         let d = p.a[i] - u.x - pi;
@@ -178,7 +207,7 @@ pub fn parameter_derivative<const M: usize, const N: usize>(
     let rot = rotation(&u.q);
     let mut g = SVector::<C, N>::zeros();
     let mut force = dp.load;
-    let mut moment = u.x.cross(&dp.load);
+    let mut moment = (u.x + rot * p.arm).cross(&dp.load) + (rot * dp.arm).cross(&p.load);
     for i in 0..M {
         let d = p.a[i] - u.x - rot * p.b[i];
         let dd = dp.a[i] - rot * dp.b[i];
@@ -221,7 +250,7 @@ pub fn equation_scales<const M: usize, const N: usize>(z: &SVector<C, N>, p: &Pa
     s[0] = 1.0;
     let xn = u.x.norm();
     let mut force = p.load.norm();
-    let mut moment = xn * p.load.norm();
+    let mut moment = (xn + (rot * p.arm).norm()) * p.load.norm();
     for i in 0..M {
         let pi = rot * p.b[i];
         let d = p.a[i] - u.x - pi;
@@ -243,7 +272,7 @@ pub fn equation_scales<const M: usize, const N: usize>(z: &SVector<C, N>, p: &Pa
 /// growing without bound along complex parameter values); in these coordinates they stay
 /// bounded and well conditioned. Setting s = 1 gives back the affine equations:
 ///   q.q - s^2,  d_h.d_h - s^4 r_i with d_h = s^2 a_i - s x - R b_i,
-///   sum lambda_i d_h + s^3 F,  sum lambda_i (s x + R b_i) x a_i + s^2 x x F.
+///   sum lambda_i d_h + s^3 F,  sum lambda_i (s x + R b_i) x a_i + s (s x + R g) x F.
 pub fn homogeneous_residual_and_jacobian<const M: usize, const N1: usize>(
     w: &SVector<C, N1>,
     p: &Params<M>,
@@ -385,6 +414,24 @@ pub fn homogeneous_residual_and_jacobian_into<const M: usize, const N1: usize, c
             }
         }
     }
+    if !p.load_at_reference() {
+        // s (R g) x F: the load's moment about the reference point
+        let cols: [[C; 3]; 4] = std::array::from_fn(|k| mat_vec(&dr[k], &p.arm));
+        let rg: [C; 3] = std::array::from_fn(|r| {
+            (cols[0][r] * q[0] + cols[1][r] * q[1] + cols[2][r] * q[2] + cols[3][r] * q[3]) * 0.5
+        });
+        let turn = cross_with(&rg, &load);
+        for r in 0..3 {
+            moment[r] += turn[r] * s;
+            moment_ds[r] += turn[r];
+        }
+        for k in 0..4 {
+            let ck = cross_with(&cols[k], &load);
+            for r in 0..3 {
+                moment_dq[r][k] += ck[r] * s;
+            }
+        }
+    }
     for r in 0..3 {
         f[fr + r] = force[r];
         f[mr + r] = moment[r];
@@ -417,7 +464,7 @@ pub fn homogeneous_parameter_derivative<const M: usize, const N1: usize>(
     let s2 = s * s;
     let mut g = SVector::<C, N1>::zeros();
     let mut force = dp.load * (s2 * s);
-    let mut moment = x.cross(&dp.load) * s2;
+    let mut moment = x.cross(&dp.load) * s2 + ((rot * p.arm).cross(&dp.load) + (rot * dp.arm).cross(&p.load)) * s;
     for i in 0..M {
         let pi = rot * p.b[i];
         let d = p.a[i] * s2 - x * s - pi;
@@ -438,6 +485,7 @@ pub struct RingParams<P, const M: usize> {
     pub b: [[P; 3]; M],
     pub load: [P; 3],
     pub r: [P; M],
+    pub arm: [P; 3],
 }
 
 impl<P, const M: usize> RingParams<P, M> {
@@ -478,8 +526,9 @@ pub fn homogeneous_equations_on<T: Ring + Mul<P, Output = T>, P: Copy, const M: 
     f[0] = qq - s2;
     let xs: [T; 3] = std::array::from_fn(|r| x[r] * s);
     let x_cross_load = cross_with(&x, &p.load);
+    let load_turn = cross_with(&rotate_with(&rot, &p.arm), &p.load);
     let mut force: [T; 3] = std::array::from_fn(|r| s3 * p.load[r]);
-    let mut moment: [T; 3] = std::array::from_fn(|r| x_cross_load[r] * s2);
+    let mut moment: [T; 3] = std::array::from_fn(|r| x_cross_load[r] * s2 + load_turn[r] * s);
     for i in 0..M {
         let li = w[7 + i];
         let (a, b) = (&p.a[i], &p.b[i]);
@@ -507,9 +556,9 @@ pub fn homogeneous_equations_on<T: Ring + Mul<P, Output = T>, P: Copy, const M: 
 ///   d_i.d_i - r_i:                 -2 d_i in x, -2 d_i . (dR/dq_k b_i) in q_k
 ///   sum lambda_i d_i + F:          -sum lambda_i in x (diagonal), -sum lambda_i dR/dq_k b_i
 ///                                  in q_k, d_i in lambda_i
-///   sum lambda_i (x + R b_i) x a_i + x x F:
+///   sum lambda_i (x + R b_i) x a_i + (x + R g) x F:
 ///                                  -skew(F + sum lambda_i a_i) in x,
-///                                  sum lambda_i (dR/dq_k b_i) x a_i in q_k,
+///                                  sum lambda_i (dR/dq_k b_i) x a_i + (dR/dq_k g) x F in q_k,
 ///                                  (x + R b_i) x a_i in lambda_i
 pub fn affine_jacobian_on<T: Ring + Mul<C, Output = T>, const M: usize, const N: usize>(
     z: &[T; N],
@@ -562,6 +611,12 @@ pub fn affine_jacobian_on<T: Ring + Mul<C, Output = T>, const M: usize, const N:
             }
         }
         lambda_sum = lambda_sum + li;
+    }
+    for k in 0..4 {
+        let turn = cross_with(&rotate_with(&dr[k], &p.arm), &p.load);
+        for r in 0..3 {
+            jac[3 + k][mr + r] = jac[3 + k][mr + r] + turn[r];
+        }
     }
     let v = crossed_with_x;
     let skew = [[zero, -v[2], v[1]], [v[2], zero, -v[0]], [-v[1], v[0], zero]];

@@ -31,6 +31,17 @@ pub fn random_params<const M: usize>(rng: &mut ChaCha8Rng) -> Params<M> {
         b: std::array::from_fn(|_| random_vec3(rng, 0.3)),
         load: random_vec3(rng, 1.0),
         r: std::array::from_fn(|_| C::from(1.0) + random_complex(rng, 0.5)),
+        arm: Vec3::zeros(),
+    }
+}
+
+/// Random complex parameters with the load applied away from the reference point (a
+/// random arm g), for the tests of the formulas' load-moment term.
+pub fn random_params_with_arm<const M: usize>(rng: &mut ChaCha8Rng) -> Params<M> {
+    let p = random_params::<M>(rng);
+    Params {
+        arm: random_vec3(rng, 0.5),
+        ..p
     }
 }
 
@@ -77,7 +88,16 @@ pub fn seed_pair<const M: usize, const N: usize>(
     for i in 0..M {
         z[7 + i] = lambda[i];
     }
-    (Params { a, b, load, r }, z)
+    (
+        Params {
+            a,
+            b,
+            load,
+            r,
+            arm: Vec3::zeros(),
+        },
+        z,
+    )
 }
 
 /// Move the base anchors `a_i` (i in `taut`) by the smallest amount that balances the

@@ -16,6 +16,11 @@ use num_complex::Complex64 as C;
 use rand_chacha::ChaCha8Rng;
 use std::ops::Mul;
 
+/// The factor by which the load's arm may grow along one leg of a parameter homotopy.
+const ARM_LEG_GROWTH: f64 = 10.0;
+/// Phases of the waypoints: successive multiples of the golden angle never repeat.
+const GOLDEN_ANGLE: f64 = 2.399_963_229_728_653;
+
 /// The system of an m-cable platform with all m cables taut: N = 7 + m unknowns
 /// (x, q, lambda), N1 = N + 1 homogeneous coordinates.
 #[derive(Clone, Copy, Debug, Default)]
@@ -27,7 +32,7 @@ impl<const M: usize> FlatParameters for Params<M> {
     }
 
     fn from_flat(v: &[C]) -> Option<Self> {
-        (v.len() == Params::<M>::LEN).then(|| Params::from_flat(v))
+        (v.len() == Params::<M>::LEN || v.len() == Params::<M>::LEN_WITHOUT_ARM).then(|| Params::from_flat(v))
     }
 }
 
@@ -64,6 +69,37 @@ impl<const M: usize, const N: usize, const N1: usize> System<N, N1> for TautCabl
 
     fn random_point(&self, rng: &mut ChaCha8Rng) -> Params<M> {
         super::random::random_params::<M>(rng)
+    }
+
+    /// A load's arm that changes by more than `ARM_LEG_GROWTH` (G far from the platform,
+    /// while the start systems have it zero) grows through points where only the arm
+    /// differs from the far end's parameters, by that factor from one to the next, each
+    /// turned by its own complex phase so that no leg runs along real robots.
+    fn waypoints(&self, from: &Params<M>, to: &Params<M>) -> Vec<Params<M>> {
+        let (near, far, outward) = if from.arm.norm() <= to.arm.norm() {
+            (from, to, true)
+        } else {
+            (to, from, false)
+        };
+        let (small, big) = (near.arm.norm().max(1.0), far.arm.norm());
+        if big <= ARM_LEG_GROWTH * small {
+            return Vec::new();
+        }
+        let legs = (big / small).log(ARM_LEG_GROWTH).ceil() as i32;
+        let direction = far.arm / C::from(big);
+        let mut points: Vec<Params<M>> = (0..legs)
+            .map(|j| {
+                let phase = C::from_polar(1.0, 0.7 + GOLDEN_ANGLE * j as f64);
+                Params {
+                    arm: direction * (phase * small * ARM_LEG_GROWTH.powi(j)),
+                    ..far.clone()
+                }
+            })
+            .collect();
+        if !outward {
+            points.reverse();
+        }
+        points
     }
 
     fn expansion(&self, patch: &SVector<C, N1>, moving: RingParams<Affine, M>) -> ResidualExpansion<M, N1> {

@@ -89,12 +89,14 @@ fn evaluate_m<const M: usize, const N: usize>(
         b: std::array::from_fn(|k| complex3(&frame.b[taut[k]])),
         load: complex3(&frame.load),
         r: std::array::from_fn(|k| C::from(rho[taut[k]] * rho[taut[k]])),
+        arm: zero,
     };
     let dp = Params::<M> {
         a: [zero; M],
         b: [zero; M],
         load: zero,
         r: std::array::from_fn(|k| C::from(2.0 * rho[taut[k]] * rate[taut[k]])),
+        arm: zero,
     };
     let zc = SVector::<C, N>::from_fn(|i, _| C::from(z[i]));
     let (f, jac) = model::residual_and_jacobian::<M, N>(&zc, &p);

@@ -624,30 +624,35 @@ fn certified_solution<const M: usize, const N: usize>(
         .map_or(*point, |c| c.centre);
     let mut s = report_solution(robot, group, target, &centre);
     if let Some(proofs) = proofs {
-        record_certificate(&mut s, robot, scaling, group, proofs, i);
+        record_certificate(&mut s, robot, scaling, group, &target.arm, proofs, i);
     }
     s
 }
 
 /// Copy point i's certificate into its solution; a box that overlaps another's is no proof
 /// of a distinct solution.
+#[allow(clippy::too_many_arguments)]
 fn record_certificate<const N: usize>(
     s: &mut TautSolution,
     robot: &Robot,
     scaling: &Scaling,
     group: &[usize],
+    arm: &model::Vec3,
     proofs: &SetCertification<N>,
     i: usize,
 ) {
     let overlap = proofs.overlapping.iter().find(|&&(a, b)| a == i || b == i);
-    let record_box = |s: &mut TautSolution, radii: &SVector<f64, N>| {
+    let record_box = |s: &mut TautSolution, centre: &SVector<C, N>, radii: &SVector<f64, N>| {
         // from the dimensionless frame: positions scale with the length unit, tensions
         // tau_i = lambda_i rho_i with the force per length unit
         let largest = |range: std::ops::Range<usize>, factor: &dyn Fn(usize) -> f64| {
             range.map(|k| radii[k] * factor(k)).fold(0.0, f64::max)
         };
+        // G = x + R g: its box adds that of the arm turned by every rotation of the box
+        let q = std::array::from_fn(|k| (centre[3 + k], radii[3 + k]));
+        let turned = model::geometry::rotated_radius(q, arm);
         s.box_radius = Some(radii.max());
-        s.position_radius = Some(largest(0..3, &|_| scaling.length));
+        s.position_radius = Some((0..3).map(|k| (radii[k] + turned) * scaling.length).fold(0.0, f64::max));
         s.orientation_radius = Some(largest(3..7, &|_| 1.0));
         s.tension_radius = Some(largest(7..N, &|k| {
             scaling.force / scaling.length * robot.lengths[group[k - 7]]
@@ -657,11 +662,11 @@ fn record_certificate<const N: usize>(
         (Certification::Certified(c), None) => {
             s.certified = true;
             s.real_certified = c.real;
-            record_box(s, &c.radii);
+            record_box(s, &c.centre, &c.radii);
         }
         (Certification::Certified(c), Some(_)) => {
             // the indices are those of the end points before sorting: not the user's
-            record_box(s, &c.radii);
+            record_box(s, &c.centre, &c.radii);
             s.not_certified =
                 Some("its box overlaps that of another end point (one solution may be counted twice)".into());
         }
@@ -759,21 +764,27 @@ fn report_solution<const M: usize, const N: usize>(
     let u = model::split::<M, N>(z);
     let (_, jac) = model::residual_and_jacobian::<M, N>(z, target);
     let condition = condition_number(&jac);
+    let rot = rotation(&u.q);
 
-    // The solution in the user's units, checked against the unscaled equations.
-    let position = scaling.point_to_user([u.x[0], u.x[1], u.x[2]]);
+    // The solution in the user's units, checked against the unscaled equations about the
+    // same reference point; the position reported is G's.
+    let reference = robot.reference_point(group);
+    let load_point = u.x + rot * target.arm;
+    let position = scaling.point_to_user([load_point[0], load_point[1], load_point[2]]);
     let lambda: Vec<C> = u.lambda.iter().map(|&l| scaling.lambda_to_user(l)).collect();
+    let relative =
+        |p: [f64; 3]| -> model::Vec3 { std::array::from_fn::<C, 3, _>(|c| C::from(p[c] - reference[c])).into() };
     let user_params = Params::<M> {
         a: std::array::from_fn(|k| robot.a[group[k]].map(C::from).into()),
-        b: std::array::from_fn(|k| {
-            std::array::from_fn::<C, 3, _>(|c| C::from(robot.b[group[k]][c] - robot.g[c])).into()
-        }),
+        b: std::array::from_fn(|k| relative(robot.b[group[k]])),
         load: robot.load.map(C::from).into(),
         r: std::array::from_fn(|k| C::from(robot.lengths[group[k]].powi(2))),
+        arm: relative(robot.g),
     };
     let mut user_z = *z;
+    let reference_position = scaling.point_to_user([u.x[0], u.x[1], u.x[2]]);
     for c in 0..3 {
-        user_z[c] = position[c];
+        user_z[c] = reference_position[c];
     }
     for i in 0..M {
         user_z[7 + i] = lambda[i];
@@ -786,7 +797,6 @@ fn report_solution<const M: usize, const N: usize>(
     } else {
         None
     };
-    let rot = rotation(&u.q);
     TautSolution {
         position,
         quaternion: [u.q[0], u.q[1], u.q[2], u.q[3]],

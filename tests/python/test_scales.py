@@ -1,0 +1,105 @@
+"""Robots of very different scales: the load's point of application G far from the platform.
+
+The model takes its moments about a point of the platform when G lies more than
+FAR_LOAD_POINT (1e3) platform sizes away, so that no unknown is of G's size. The counts are
+the generic ones (the robot is generic apart from where G is), and every real solution is
+checked in 50-digit arithmetic against the thesis' equations about G itself, which the
+engine no longer solves for such a robot."""
+
+from __future__ import annotations
+
+import itertools
+
+import mpmath as mp
+import numpy as np
+import pytest
+from conftest import EXAMPLES
+from dgpsolver import Robot, read_config, solve_taut
+
+# the generic counts: solutions with every cable taut, and zero-tension ones of two cables
+GENERIC = {2: (24, 16), 3: (156, 0), 4: (216, 0)}
+FAR_LOAD_POINT = 1e3
+
+
+def with_load_point(robot: Robot, g) -> Robot:
+    return Robot(a=robot.a, b=robot.b, g=np.asarray(g, dtype=float), load=robot.load, lengths=robot.lengths)
+
+
+def rotation(q):
+    q0, q1, q2, q3 = q
+    return mp.matrix(
+        [
+            [q0**2 + q1**2 - q2**2 - q3**2, 2 * (q1 * q2 - q0 * q3), 2 * (q1 * q3 + q0 * q2)],
+            [2 * (q1 * q2 + q0 * q3), q0**2 - q1**2 + q2**2 - q3**2, 2 * (q2 * q3 - q0 * q1)],
+            [2 * (q1 * q3 - q0 * q2), 2 * (q2 * q3 + q0 * q1), q0**2 - q1**2 - q2**2 + q3**2],
+        ]
+    )
+
+
+def relative_errors(robot: Robot, group, position, quaternion, tensions):
+    """Cable lengths, force and moment balance about G in the user's frame, each relative
+    to the size of its terms, at 50 digits from the reported (double) values."""
+    with mp.workdps(50):
+        q = [mp.mpf(float(c.real)) for c in quaternion]
+        norm = mp.sqrt(sum(c * c for c in q))
+        rot = rotation([c / norm for c in q])
+        x = [mp.mpf(float(c.real)) for c in position]
+        g = [mp.mpf(c) for c in robot.g]
+        force = [mp.mpf(c) for c in robot.load]
+        moment = [mp.mpf(0)] * 3
+        lengths, force_size, moment_size = [], sum(abs(c) for c in force), mp.mpf(0)
+        for k, i in enumerate(group):
+            arm = [sum(rot[r, c] * (mp.mpf(robot.b[i][c]) - g[c]) for c in range(3)) for r in range(3)]
+            d = [mp.mpf(robot.a[i][r]) - x[r] - arm[r] for r in range(3)]
+            length = mp.sqrt(sum(c * c for c in d))
+            lengths.append(abs(length - robot.lengths[i]) / robot.lengths[i])
+            tau = mp.mpf(float(tensions[k].real))
+            pull = [tau * c / length for c in d]
+            force = [force[r] + pull[r] for r in range(3)]
+            turn = [arm[1] * pull[2] - arm[2] * pull[1], arm[2] * pull[0] - arm[0] * pull[2], arm[0] * pull[1] - arm[1] * pull[0]]
+            moment = [moment[r] + turn[r] for r in range(3)]
+            force_size += abs(tau)
+            moment_size += abs(tau) * mp.sqrt(sum(c * c for c in arm))
+        return (
+            float(max(lengths)),
+            float(mp.sqrt(sum(c * c for c in force)) / force_size),
+            float(mp.sqrt(sum(c * c for c in moment)) / moment_size),
+        )
+
+
+@pytest.mark.parametrize("m", [2, 3, 4])
+def test_a_load_point_1e8_from_the_platform_gets_every_solution_proven(m):
+    robot = with_load_point(read_config(EXAMPLES / "table_5_3.txt").robot, [0.01, -0.02, 1e8])
+    for group in itertools.combinations(range(4), m):
+        report = solve_taut(robot, list(group))
+        assert report.proven_complete, (group, report.verdict)
+        assert (report.found, report.found_zero_tension) == GENERIC[m]
+        s = report.solutions
+        real = np.flatnonzero(s.is_real)
+        assert len(real) > 0
+        for k in real:
+            worst = relative_errors(robot, group, s.position[k], s.quaternion[k], s.tensions[k])
+            assert max(worst) < 1e-7, (group, k, worst)
+
+
+def test_the_two_formulations_agree_where_the_model_changes_its_reference_point():
+    """G just inside and just outside FAR_LOAD_POINT platform sizes: one robot solved about
+    G, the other about the platform's centroid; their equilibria differ by what the move of
+    G by 2e-6 of its distance makes them differ, not by the change of formulation."""
+    base = read_config(EXAMPLES / "table_5_2.txt").robot
+    centre = np.mean(base.b, axis=0)
+    size = max(np.linalg.norm(p - centre) for p in base.b)
+    direction = np.array([0.3, -0.2, 1.0]) / np.linalg.norm([0.3, -0.2, 1.0])
+    reports = [
+        solve_taut(with_load_point(base, centre + (1 + side * 1e-6) * FAR_LOAD_POINT * size * direction), [0, 1])
+        for side in (-1, 1)
+    ]
+    assert all(r.proven_complete and (r.found, r.found_zero_tension) == GENERIC[2] for r in reports)
+    real = [r.solutions.position[r.solutions.is_real].real for r in reports]
+    tensions = [r.solutions.tensions[r.solutions.is_real].real for r in reports]
+    assert len(real[0]) == len(real[1]) > 0
+    scale = float(np.mean(base.lengths)) + FAR_LOAD_POINT * size
+    for p, t in zip(real[0], tensions[0]):
+        k = int(np.argmin(np.linalg.norm(real[1] - p, axis=1)))
+        assert np.linalg.norm(real[1][k] - p) < 1e-4 * scale
+        assert np.allclose(tensions[1][k], t, rtol=1e-3, atol=1e-6 * np.abs(t).max())
