@@ -56,8 +56,10 @@ def relative_errors(robot: Robot, group, position, quaternion, tensions):
             tau = mp.mpf(float(tensions[k].real))
             pull = [tau * c / length for c in d]
             force = [force[r] + pull[r] for r in range(3)]
-            turn = [arm[1] * pull[2] - arm[2] * pull[1], arm[2] * pull[0] - arm[0] * pull[2], arm[0] * pull[1] - arm[1] * pull[0]]
-            moment = [moment[r] + turn[r] for r in range(3)]
+            moment = [
+                moment[r] + arm[(r + 1) % 3] * pull[(r + 2) % 3] - arm[(r + 2) % 3] * pull[(r + 1) % 3]
+                for r in range(3)
+            ]
             force_size += abs(tau)
             moment_size += abs(tau) * mp.sqrt(sum(c * c for c in arm))
         return (

@@ -158,10 +158,50 @@ pub(crate) fn rotate_with<T: Ring + Mul<P, Output = T>, P: Copy>(rot: &[[T; 3]; 
     std::array::from_fn(|r| rot[r][0] * v[0] + rot[r][1] * v[1] + rot[r][2] * v[2])
 }
 
+/// A radius about R(q) v of R(q') v for every q' with |q'_k - q_k| <= r_k (q given as
+/// (q_k, r_k)), in ball arithmetic: zero when v is.
+pub fn rotated_radius(q: [(C, f64); 4], v: &super::Vec3) -> f64 {
+    use continuation::numbers::ball::Ball;
+    if v.iter().all(|c| *c == C::new(0.0, 0.0)) {
+        return 0.0;
+    }
+    let (rot, _) = rotation_on(q.map(|(c, r)| Ball::new(c, r)));
+    let point = rotation(&Vector4::new(q[0].0, q[1].0, q[2].0, q[3].0)) * v;
+    let turned = rotate_with(&rot, &[v[0], v[1], v[2]]);
+    // the point's own rounding: a few ulps of |v| |q|^2
+    let size = v.iter().map(|c| c.norm()).sum::<f64>() * q.iter().map(|(c, r)| (c.norm() + r).powi(2)).sum::<f64>();
+    (0..3)
+        .map(|k| turned[k].rad + (turned[k].mid - point[k]).norm() + 16.0 * f64::EPSILON * size)
+        .fold(0.0, f64::max)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
     use nalgebra::{Rotation3, Unit};
+
+    #[test]
+    fn the_rotated_radius_holds_every_rotation_of_the_box() {
+        let q = [
+            (C::new(0.6, 0.1), 1e-3),
+            (C::new(-0.5, 0.0), 2e-3),
+            (C::new(0.4, -0.2), 1e-3),
+            (C::new(0.3, 0.05), 5e-4),
+        ];
+        let v = super::super::Vec3::new(C::new(1e8, 0.0), C::new(-2.0, 0.5), C::new(3e7, 0.0));
+        let radius = rotated_radius(q, &v);
+        let centre = rotation(&Vector4::new(q[0].0, q[1].0, q[2].0, q[3].0)) * v;
+        let mut widest: f64 = 0.0;
+        for k in 0..256 {
+            // corners and points on the boundary of the box, each coordinate at its radius
+            let turn = |j: usize| C::from_polar(q[j].1, 0.37 * (k * (j + 1)) as f64);
+            let moved = Vector4::new(q[0].0 + turn(0), q[1].0 + turn(1), q[2].0 + turn(2), q[3].0 + turn(3));
+            let off = rotation(&moved) * v - centre;
+            widest = widest.max(off.iter().map(|c| c.norm()).fold(0.0, f64::max));
+        }
+        assert!(widest <= radius && radius < 10.0 * widest, "{widest:e} {radius:e}");
+        assert_eq!(rotated_radius(q, &super::super::Vec3::zeros()), 0.0);
+    }
 
     #[test]
     fn the_quaternion_of_a_rotation_gives_it_back_at_half_turns_and_near_the_identity() {
@@ -189,21 +229,4 @@ mod tests {
             assert!((real_rotation(&q) - rot).norm() < 1e-14, "{rot:?} -> {q:?}");
         }
     }
-}
-
-/// A radius about R(q) v of R(q') v for every q' with |q'_k - q_k| <= r_k (q given as
-/// (q_k, r_k)), in ball arithmetic: zero when v is.
-pub fn rotated_radius(q: [(C, f64); 4], v: &super::Vec3) -> f64 {
-    use continuation::numbers::ball::Ball;
-    if v.iter().all(|c| *c == C::new(0.0, 0.0)) {
-        return 0.0;
-    }
-    let (rot, _) = rotation_on(q.map(|(c, r)| Ball::new(c, r)));
-    let point = rotation(&Vector4::new(q[0].0, q[1].0, q[2].0, q[3].0)) * v;
-    let turned = rotate_with(&rot, &[v[0], v[1], v[2]]);
-    // the point's own rounding: a few ulps of |v| |q|^2
-    let size = v.iter().map(|c| c.norm()).sum::<f64>() * q.iter().map(|(c, r)| (c.norm() + r).powi(2)).sum::<f64>();
-    (0..3)
-        .map(|k| turned[k].rad + (turned[k].mid - point[k]).norm() + 16.0 * f64::EPSILON * size)
-        .fold(0.0, f64::max)
 }
