@@ -212,13 +212,14 @@ def run_shell(args: list[str], redirect: str, cwd, env: dict | None = None) -> s
 
 
 def far_g_robot(folder: Path) -> Path:
-    """Table 5.2's robot with G 1e8 times the robot's size away, as `folder/far_g.txt`: its
-    group of two cables takes minutes."""
+    """Table 5.2's robot with G 1e13 times the robot's size away, as `folder/far_g.txt`:
+    beyond what double precision follows even about a point of the platform, its group of
+    two cables takes seconds (13 s on one core) and ends INCOMPLETE."""
     path = folder / "far_g.txt"
     path.write_text(
         (EXAMPLES / "table_5_2.txt")
         .read_text()
-        .replace("Coordinates Point G: 0, 0, 0", "Coordinates Point G: 0, 0, 1e8")
+        .replace("Coordinates Point G: 0, 0, 0", "Coordinates Point G: 0, 0, 1e13")
     )
     return path
 

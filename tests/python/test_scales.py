@@ -14,7 +14,7 @@ import mpmath as mp
 import numpy as np
 import pytest
 from conftest import EXAMPLES
-from dgpsolver import Robot, read_config, solve_taut
+from dgpsolver import Robot, read_config, solve, solve_taut
 
 # the generic counts: solutions with every cable taut, and zero-tension ones of two cables
 GENERIC = {2: (24, 16), 3: (156, 0), 4: (216, 0)}
@@ -105,3 +105,17 @@ def test_the_two_formulations_agree_where_the_model_changes_its_reference_point(
         k = int(np.argmin(np.linalg.norm(real[1] - p, axis=1)))
         assert np.linalg.norm(real[1][k] - p) < 1e-4 * scale
         assert np.allclose(tensions[1][k], t, rtol=1e-3, atol=1e-6 * np.abs(t).max())
+
+
+def test_a_load_point_1e8_below_the_platform_hangs_stable():
+    """The potential -F.G reaches its least value over the admissible poses (a compact set):
+    there the platform hangs in a stable equilibrium, so one must be found and classified
+    stable, as with G near the platform; its G lies below every base anchor along the load."""
+    base = read_config(EXAMPLES / "table_5_3.txt").robot
+    result = solve(with_load_point(base, [0.01, -0.02, 1e8]), sizes=[2, 3, 4])
+    assert result.proven_complete
+    stable = [c for c in result.configurations(1) if c.stable]
+    assert stable, "no stable equilibrium"
+    lowest = max(stable, key=lambda c: c.position[2])
+    assert lowest.position[2] > 0.99e8 and np.all(lowest.tensions >= 0)
+    assert np.all(np.asarray(lowest.hessian_eigenvalues) > 0)

@@ -197,6 +197,8 @@ fn reduced_hessian_matches_finite_differences_of_the_energy() {
                     a: &a,
                     b: &b,
                     lambda: &lambda,
+                    arm: Vector3::zeros(),
+                    load: Vector3::zeros(),
                 };
                 let n = eq.tangent_basis();
                 let h = eq.hessian();
@@ -227,6 +229,70 @@ fn reduced_hessian_matches_finite_differences_of_the_energy() {
         }
     }
     assert!(checked > 20);
+}
+
+/// About a reference point P other than G the second variation gains the load's block, and
+/// must be the one about G in the coordinates (u_P, phi): u_G = u_P + phi x R g, so
+/// H_P = T^T H_G T with T = [[I, -skew(R g)], [0, I]] (the second-order part of the change
+/// of coordinates multiplies the force balance, zero at an equilibrium).
+#[test]
+fn the_second_variation_about_a_platform_point_is_the_one_about_g_in_its_coordinates() {
+    let t = tables();
+    let mut checked = 0;
+    for name in ["table_5_3", "table_5_4"] {
+        let r = robot(&t[name]);
+        for result in solve_equilibria(&r, Some(&[2, 3, 4]), &SolveOptions::default()).unwrap() {
+            for e in result.real.iter().filter(|e| e.flag >= Flag::NotAdmissible) {
+                let x = Vector3::from(e.position);
+                let rot = Matrix3::from_fn(|i, j| e.rotation.unwrap()[i][j]);
+                let g = Vector3::from(r.g);
+                let centre = result
+                    .group
+                    .iter()
+                    .map(|&i| Vector3::from(r.b[i]))
+                    .sum::<Vector3<f64>>()
+                    / result.group.len() as f64;
+                let arm = g - centre;
+                let a: Vec<_> = result.group.iter().map(|&i| Vector3::from(r.a[i])).collect();
+                let lambda: Vec<_> = result.group.iter().map(|&i| e.tensions[i] / r.lengths[i]).collect();
+                let about = |reference: Vector3<f64>| -> Vec<Vector3<f64>> {
+                    result
+                        .group
+                        .iter()
+                        .map(|&i| Vector3::from(r.b[i]) - reference)
+                        .collect()
+                };
+                let (b_g, b_p) = (about(g), about(centre));
+                let at_g = TautEquilibrium {
+                    x,
+                    rotation: rot,
+                    a: &a,
+                    b: &b_g,
+                    lambda: &lambda,
+                    arm: Vector3::zeros(),
+                    load: Vector3::zeros(),
+                };
+                let at_p = TautEquilibrium {
+                    x: x - rot * arm,
+                    rotation: rot,
+                    a: &a,
+                    b: &b_p,
+                    lambda: &lambda,
+                    arm,
+                    load: Vector3::from(r.load),
+                };
+                let mut change = nalgebra::Matrix6::<f64>::identity();
+                change
+                    .fixed_view_mut::<3, 3>(0, 3)
+                    .copy_from(&(-dgp_core::model::skew(&(rot * arm))));
+                let expected = change.transpose() * at_g.hessian() * change;
+                let error = (at_p.hessian() - expected).norm() / expected.norm();
+                assert!(error < 1e-9, "{name} {:?}: relative difference {error:e}", result.group);
+                checked += 1;
+            }
+        }
+    }
+    assert!(checked > 20, "{checked}");
 }
 
 /// The share of the free rotation of a one-cable equilibrium in which every other cable is

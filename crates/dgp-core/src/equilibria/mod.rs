@@ -236,24 +236,28 @@ pub fn classify_pose(
     taut_tensions: &[f64],
     residual: f64,
 ) -> Equilibrium {
-    let g = v3(robot.g);
     let load = v3(robot.load).norm();
     // the dimensionless frame of the taut cables: lengths over their mean length, forces
-    // over |load| (the slack cables' lengths change neither the pose nor its eigenvalues)
+    // over |load| (the slack cables' lengths change neither the pose nor its eigenvalues),
+    // about the point the group's model takes its moments about
     let length = taut_length_unit(group.iter().map(|&i| robot.lengths[i]));
+    let reference = v3(robot.reference_point(group));
+    let arm = v3(robot.g) - reference;
     let a: Vec<Vector3<f64>> = group.iter().map(|&i| v3(robot.a[i]) / length).collect();
-    let b: Vec<Vector3<f64>> = group.iter().map(|&i| (v3(robot.b[i]) - g) / length).collect();
+    let b: Vec<Vector3<f64>> = group.iter().map(|&i| (v3(robot.b[i]) - reference) / length).collect();
     let lambda: Vec<f64> = group
         .iter()
         .zip(taut_tensions)
         .map(|(&i, t)| (t / load) / (robot.lengths[i] / length))
         .collect();
     let eq = TautEquilibrium {
-        x: x / length,
+        x: (x - rot * arm) / length,
         rotation: *rot,
         a: &a,
         b: &b,
         lambda: &lambda,
+        arm: arm / length,
+        load: v3(robot.load) / load,
     };
     let eigenvalues = eq.reduced_hessian_eigenvalues();
     let stable = is_stable(&eigenvalues, eq.hessian_size());

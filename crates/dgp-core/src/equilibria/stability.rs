@@ -10,6 +10,14 @@
 //! [d_i^T, (r_i x d_i)^T] (equation (5.13)); the equilibrium is stable when H restricted to it
 //! (H_r = N^T H N, equation (5.14)) is positive definite.
 //!
+//! About a reference point P of the platform other than G (G far away, see
+//! `Robot::reference_point`), u moves P, b_i are relative to P, and the load's potential
+//! -F.(x + R g) adds its own second variation in phi: (F.r_g) I - (F r_g^T + r_g F^T)/2 with
+//! r_g = R g (from the same expansion of exp(skew(phi))). It depends on the orientation
+//! alone, which the solution gives to rounding, so it counts in the scale of a neutral
+//! eigenvalue by its rounding only: with G 1e8 times the robot away it is 1e8 times the
+//! cables' part, and a tolerance relative to all of it would call every equilibrium neutral.
+//!
 //! The classification (`equilibria::classify_pose`) evaluates all this in the dimensionless
 //! frame of the taut cables (lengths over their mean length, forces over |load|; a slack
 //! cable's length changes nothing): there u and phi have the same units, so the orthonormal
@@ -21,20 +29,44 @@ use nalgebra::{DMatrix, Matrix3, Matrix6, SymmetricEigen, Vector3};
 
 /// An equilibrium with the taut cables' data (in the dimensionless frame for the classification).
 pub struct TautEquilibrium<'a> {
-    /// Position of G.
+    /// Position of the reference point (G, unless `arm` is not zero).
     pub x: Vector3<f64>,
     pub rotation: Matrix3<f64>,
     /// Base anchors of the taut cables.
     pub a: &'a [Vector3<f64>],
-    /// Platform anchors of the taut cables relative to G, in the platform frame.
+    /// Platform anchors of the taut cables relative to the reference point, in the platform frame.
     pub b: &'a [Vector3<f64>],
     /// tau_i / rho_i of the taut cables.
     pub lambda: &'a [f64],
+    /// G relative to the reference point, in the platform frame (zero: the reference is G).
+    pub arm: Vector3<f64>,
+    /// The load, in the units of the tensions per length times a length.
+    pub load: Vector3<f64>,
 }
+
+/// The weight of the load's block in `hessian_size`: its rounding, a few ulps.
+const LOAD_BLOCK_ROUNDING: f64 = 1e-7;
 
 impl TautEquilibrium<'_> {
     /// The 6 x 6 second variation H of the Lagrangian in (u, phi).
     pub fn hessian(&self) -> Matrix6<f64> {
+        self.cables_hessian() + self.load_hessian()
+    }
+
+    /// The load's part of H: zero about G.
+    fn load_hessian(&self) -> Matrix6<f64> {
+        let mut h = Matrix6::zeros();
+        if self.arm != Vector3::zeros() {
+            let r = self.rotation * self.arm;
+            let f = self.load;
+            let block = Matrix3::identity() * f.dot(&r) - (f * r.transpose() + r * f.transpose()) * 0.5;
+            h.fixed_view_mut::<3, 3>(3, 3).copy_from(&block);
+        }
+        h
+    }
+
+    /// The cables' part of H.
+    fn cables_hessian(&self) -> Matrix6<f64> {
         let mut h = Matrix6::zeros();
         for i in 0..self.a.len() {
             let r = self.rotation * self.b[i];
@@ -92,11 +124,17 @@ impl TautEquilibrium<'_> {
         values
     }
 
-    /// The size of the second variation, |H| (Frobenius norm): the scale against which an
-    /// eigenvalue counts as zero. Rounding in H and in the pose moves the eigenvalues by
-    /// amounts proportional to it.
+    /// The size of the second variation, |H| (Frobenius norm) of the cables' part and the
+    /// rounding of the load's: the scale against which an eigenvalue counts as zero.
+    /// Rounding in H and in the pose moves the eigenvalues by amounts proportional to it.
     pub fn hessian_size(&self) -> f64 {
-        self.hessian().norm()
+        let load = self.load_hessian();
+        let cables = self.cables_hessian().norm();
+        if load == Matrix6::zeros() {
+            cables
+        } else {
+            cables + LOAD_BLOCK_ROUNDING * load.norm()
+        }
     }
 }
 

@@ -401,6 +401,8 @@ impl Tracker<'_> {
             a: &a,
             b: &b,
             lambda: &lambda,
+            arm: Vector3::zeros(),
+            load: Vector3::zeros(),
         };
         let basis = eq.tangent_basis();
         if basis.ncols() == 0 {
