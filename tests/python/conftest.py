@@ -15,6 +15,7 @@ from contextlib import redirect_stderr, redirect_stdout
 from pathlib import Path
 
 import dgpsolver
+import mpmath as mp
 import numpy as np
 import pytest
 from dgpsolver import Robot, TautResult, solve_taut
@@ -244,3 +245,16 @@ def started(command: list[str], cwd: Path, pause: float = 0.0) -> subprocess.Pop
         if pause:
             time.sleep(pause)
     return proc
+
+
+def exact_rotation(q):
+    """The rotation matrix of the quaternion q (entries of any number type, mpmath's for the
+    checks in many digits), without normalising q."""
+    q0, q1, q2, q3 = q
+    return mp.matrix(
+        [
+            [q0**2 + q1**2 - q2**2 - q3**2, 2 * (q1 * q2 - q0 * q3), 2 * (q1 * q3 + q0 * q2)],
+            [2 * (q1 * q2 + q0 * q3), q0**2 - q1**2 + q2**2 - q3**2, 2 * (q2 * q3 - q0 * q1)],
+            [2 * (q1 * q3 - q0 * q2), 2 * (q2 * q3 + q0 * q1), q0**2 - q1**2 - q2**2 + q3**2],
+        ]
+    )

@@ -13,7 +13,7 @@ from __future__ import annotations
 import mpmath as mp
 import numpy as np
 import pytest
-from conftest import EXAMPLES
+from conftest import EXAMPLES, exact_rotation
 from dgpsolver import Robot, read_config, solve_taut
 
 GRID = 2.0**-24
@@ -32,17 +32,6 @@ def dyadic_record() -> Robot:
     return robot
 
 
-def rotation(q):
-    q0, q1, q2, q3 = q
-    return mp.matrix(
-        [
-            [q0**2 + q1**2 - q2**2 - q3**2, 2 * (q1 * q2 - q0 * q3), 2 * (q1 * q3 + q0 * q2)],
-            [2 * (q1 * q2 + q0 * q3), q0**2 - q1**2 + q2**2 - q3**2, 2 * (q2 * q3 - q0 * q1)],
-            [2 * (q1 * q3 - q0 * q2), 2 * (q2 * q3 + q0 * q1), q0**2 - q1**2 - q2**2 + q3**2],
-        ]
-    )
-
-
 def cross(u, v):
     return [u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0]]
 
@@ -50,7 +39,7 @@ def cross(u, v):
 def equations(robot: Robot, v):
     """Unit quaternion, cable lengths, force balance, moment balance about G (b relative to G)."""
     x, q, tau = v[0:3], v[3:7], v[7:]
-    rot = rotation(q)
+    rot = exact_rotation(q)
     f = [sum(c * c for c in q) - 1]
     force = [mp.mpf(c) for c in robot.load]
     moment = [mp.mpf(0)] * 3

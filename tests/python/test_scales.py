@@ -13,7 +13,7 @@ import itertools
 import mpmath as mp
 import numpy as np
 import pytest
-from conftest import EXAMPLES
+from conftest import EXAMPLES, exact_rotation
 from dgpsolver import Robot, read_config, solve, solve_taut
 
 # the generic counts: solutions with every cable taut, and zero-tension ones of two cables
@@ -25,24 +25,13 @@ def with_load_point(robot: Robot, g) -> Robot:
     return Robot(a=robot.a, b=robot.b, g=np.asarray(g, dtype=float), load=robot.load, lengths=robot.lengths)
 
 
-def rotation(q):
-    q0, q1, q2, q3 = q
-    return mp.matrix(
-        [
-            [q0**2 + q1**2 - q2**2 - q3**2, 2 * (q1 * q2 - q0 * q3), 2 * (q1 * q3 + q0 * q2)],
-            [2 * (q1 * q2 + q0 * q3), q0**2 - q1**2 + q2**2 - q3**2, 2 * (q2 * q3 - q0 * q1)],
-            [2 * (q1 * q3 - q0 * q2), 2 * (q2 * q3 + q0 * q1), q0**2 - q1**2 - q2**2 + q3**2],
-        ]
-    )
-
-
 def relative_errors(robot: Robot, group, position, quaternion, tensions):
     """Cable lengths, force and moment balance about G in the user's frame, each relative
     to the size of its terms, at 50 digits from the reported (double) values."""
     with mp.workdps(50):
         q = [mp.mpf(float(c.real)) for c in quaternion]
         norm = mp.sqrt(sum(c * c for c in q))
-        rot = rotation([c / norm for c in q])
+        rot = exact_rotation([c / norm for c in q])
         x = [mp.mpf(float(c.real)) for c in position]
         g = [mp.mpf(c) for c in robot.g]
         force = [mp.mpf(c) for c in robot.load]
