@@ -116,7 +116,8 @@ impl TautEquilibrium<'_> {
         if n.ncols() == 0 {
             return Vec::new();
         }
-        let h = DMatrix::from_fn(6, 6, |r, c| self.hessian()[(r, c)]);
+        let hessian = self.hessian();
+        let h = DMatrix::from_fn(6, 6, |r, c| hessian[(r, c)]);
         let reduced = n.transpose() * h * &n;
         let sym = (&reduced + reduced.transpose()) * 0.5;
         let mut values: Vec<f64> = SymmetricEigen::new(sym).eigenvalues.iter().copied().collect();
@@ -128,13 +129,7 @@ impl TautEquilibrium<'_> {
     /// rounding of the load's: the scale against which an eigenvalue counts as zero.
     /// Rounding in H and in the pose moves the eigenvalues by amounts proportional to it.
     pub fn hessian_size(&self) -> f64 {
-        let load = self.load_hessian();
-        let cables = self.cables_hessian().norm();
-        if load == Matrix6::zeros() {
-            cables
-        } else {
-            cables + LOAD_BLOCK_ROUNDING * load.norm()
-        }
+        self.cables_hessian().norm() + LOAD_BLOCK_ROUNDING * self.load_hessian().norm()
     }
 }
 

@@ -162,7 +162,7 @@ pub(crate) fn rotate_with<T: Ring + Mul<P, Output = T>, P: Copy>(rot: &[[T; 3]; 
 /// (q_k, r_k)), in ball arithmetic: zero when v is.
 pub fn rotated_radius(q: [(C, f64); 4], v: &super::Vec3) -> f64 {
     use continuation::numbers::ball::Ball;
-    if v.iter().all(|c| *c == C::new(0.0, 0.0)) {
+    if *v == super::Vec3::zeros() {
         return 0.0;
     }
     let (rot, _) = rotation_on(q.map(|(c, r)| Ball::new(c, r)));

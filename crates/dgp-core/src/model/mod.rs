@@ -76,12 +76,14 @@ impl<const M: usize> Params<M> {
         v
     }
 
+    /// Whether a flat vector of `len` entries holds parameters: `LEN`, or `LEN_WITHOUT_ARM`.
+    pub fn fits_flat(len: usize) -> bool {
+        len == Self::LEN || len == Self::LEN_WITHOUT_ARM
+    }
+
     /// From a flat vector of `LEN` entries, or of `LEN_WITHOUT_ARM` (the arm is then zero).
     pub fn from_flat(v: &[C]) -> Self {
-        assert!(
-            v.len() == Self::LEN || v.len() == Self::LEN_WITHOUT_ARM,
-            "parameter vector of wrong length"
-        );
+        assert!(Self::fits_flat(v.len()), "parameter vector of wrong length");
         let vec3 = |k: usize| Vec3::new(v[k], v[k + 1], v[k + 2]);
         Params {
             a: std::array::from_fn(|i| vec3(3 * i)),
@@ -100,7 +102,7 @@ impl<const M: usize> Params<M> {
     /// (P = G): the formulas then skip its term.
     #[inline(always)]
     pub fn load_at_reference(&self) -> bool {
-        self.arm.iter().all(|c| *c == C::new(0.0, 0.0))
+        self.arm == Vec3::zeros()
     }
 
     /// `self + s * (other - self)`.

@@ -32,7 +32,7 @@ impl<const M: usize> FlatParameters for Params<M> {
     }
 
     fn from_flat(v: &[C]) -> Option<Self> {
-        (v.len() == Params::<M>::LEN || v.len() == Params::<M>::LEN_WITHOUT_ARM).then(|| Params::from_flat(v))
+        Params::<M>::fits_flat(v.len()).then(|| Params::from_flat(v))
     }
 }
 

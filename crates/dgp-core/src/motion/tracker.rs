@@ -408,7 +408,8 @@ impl Tracker<'_> {
         if basis.ncols() == 0 {
             return (Vec::new(), basis, nalgebra::DMatrix::zeros(0, 0));
         }
-        let h = nalgebra::DMatrix::from_fn(6, 6, |r, c| eq.hessian()[(r, c)]);
+        let hessian = eq.hessian();
+        let h = nalgebra::DMatrix::from_fn(6, 6, |r, c| hessian[(r, c)]);
         let reduced = basis.transpose() * h * &basis;
         let sym = (&reduced + reduced.transpose()) * 0.5;
         let eig = nalgebra::SymmetricEigen::new(sym);
