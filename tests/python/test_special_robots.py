@@ -48,7 +48,7 @@ def rotation(q: np.ndarray) -> np.ndarray:
         ("square_frame.txt", "3-123", True),
         ("square_frame.txt", "4-1234", False),
         ("square_equal_lengths.txt", "3-123", True),
-        ("mirror_triangle.txt", "3-123", False),
+        ("mirror_triangle.txt", "3-123", True),
     ],
 )
 def test_isolated_solutions_with_multiplicity_are_singulars_count(example, name, proven):
@@ -111,6 +111,9 @@ def test_similar_hexagons_have_no_equilibrium_with_six_taut_cables():
     g = group_of(solve(robot, sizes=[6]), "6-123456")
     assert g.special and g.isolated == 0 and not g.positive_dimensional
     assert g.at_infinity == g.paths == 40 and g.failed == 0 and g.complete
+    # every path's limit at infinity confirmed by the end game's estimates (winding number
+    # 2: |s| down to the rounding of the data's square root), none judged by growth alone
+    assert g.at_infinity_confirmed == 40 and g.proven_complete and g.verdict == "proven complete", g.verdict
 
 
 @needs_singular

@@ -63,6 +63,23 @@ const CLOSED: f64 = 1e-7;
 /// Below this |s| / |w| a limit is at infinity: the double-precision end points of paths to
 /// solutions that are merely huge (|z| up to ~1e9) lie above it.
 const AT_INFINITY: f64 = 1e-10;
+/// The relative size of a change of the parameters within their rounding (a hundred ulps:
+/// the user's decimals rounded, then scaled).
+const PARAMETER_ROUNDING: f64 = 1e-14;
+/// A limit at infinity may be moved by the rounding of the parameters to this |s| / |w| at
+/// most (1e6 times the size of the solutions that are not at infinity).
+const ROUNDED_TO_INFINITY: f64 = 1e-6;
+
+/// Below this |s| / |w| a limit of winding number c is at infinity. A cycle of c paths to
+/// infinity has s ~ rho^(j/c), j >= 1, along the parameter line: a change of the target
+/// within its rounding (|rho| ~ `PARAMETER_ROUNDING`) puts its limit at |s| up to about
+/// `PARAMETER_ROUNDING`^(1/c), a finite point 1e7 times the robot's size away for c = 2. The
+/// similar hexagons' paths to infinity end so (winding number 2, |s| 2e-9 to 2e-8 on
+/// their patches): their limits at infinity in exact data are huge solutions of the rounded data.
+fn at_infinity(winding: usize) -> f64 {
+    let rounded = PARAMETER_ROUNDING.powf(1.0 / winding.max(1) as f64);
+    AT_INFINITY.max(rounded.min(ROUNDED_TO_INFINITY))
+}
 
 /// The limit of a path at the target, in projective coordinates on its patch.
 #[derive(Clone, Debug)]
@@ -186,7 +203,7 @@ impl<'a, S: System<N, N1>, const N: usize, const N1: usize> ApproachLine<'a, S, 
             return None;
         }
         let (s, ds) = (estimate[N].norm(), (estimate[N] - before[N]).norm());
-        if s <= AT_INFINITY * estimate.norm() {
+        if s <= at_infinity(*winding) * estimate.norm() {
             return Some(Limit::AtInfinity {
                 w: *estimate,
                 winding: *winding,
@@ -209,6 +226,8 @@ impl<'a, S: System<N, N1>, const N: usize, const N1: usize> ApproachLine<'a, S, 
         let (mut rho, mut w) = (rho0, *w0);
         let mut previous: Option<(SVector<C, N1>, usize)> = None;
         let mut failed_loops = 0;
+        // the last two loops had the same winding number: their estimates converge
+        let mut converging = false;
         let mut valuations: Vec<f64> = Vec::new();
         let mut s_before = w[N].norm() / w.norm();
         for k in 0..opts.max_radii {
@@ -216,6 +235,7 @@ impl<'a, S: System<N, N1>, const N: usize, const N1: usize> ApproachLine<'a, S, 
                 match self.cauchy_loop(rho, &w, patch, opts) {
                     Some(loop_end) => {
                         failed_loops = 0;
+                        converging = previous.as_ref().is_some_and(|(_, c)| *c == loop_end.1);
                         if let Some(limit) = Self::agreed(&previous, &loop_end, opts) {
                             return limit;
                         }
@@ -225,6 +245,7 @@ impl<'a, S: System<N, N1>, const N: usize, const N1: usize> ApproachLine<'a, S, 
                     // or a loop that does not close in time: the next, smaller radius
                     None => {
                         failed_loops += 1;
+                        converging = false;
                         previous = None;
                         if failed_loops >= MAX_FAILED_LOOPS {
                             if growing(&valuations, s_before) {
@@ -258,13 +279,21 @@ impl<'a, S: System<N, N1>, const N: usize, const N1: usize> ApproachLine<'a, S, 
             valuations.push((s / s_before).ln() / opts.ratio.ln());
             s_before = s;
             // judged by growth once the loops had their chance to confirm the limit
-            if diverging(&valuations, s) && (k >= opts.first_loop + 2 || failed_loops > 0) {
+            if diverging(&valuations, s) && k >= opts.first_loop + 2 && !converging {
                 return Limit::AtInfinity {
                     w,
                     winding: 0,
                     confirmed: false,
                 };
             }
+        }
+        // loops that kept their winding number without agreeing, on a path that grows
+        if growing(&valuations, s_before) {
+            return Limit::AtInfinity {
+                w,
+                winding: 0,
+                confirmed: false,
+            };
         }
         Limit::Failed(format!(
             "the end game's estimates did not converge down to radius {:.1e}",
