@@ -108,3 +108,51 @@ def test_a_load_point_1e8_below_the_platform_hangs_stable():
     lowest = max(stable, key=lambda c: c.position[2])
     assert lowest.position[2] > 0.99e8 and np.all(lowest.tensions >= 0)
     assert np.all(np.asarray(lowest.hessian_eigenvalues) > 0)
+
+
+def short_cable_robot(factor: float) -> Robot:
+    """A 4-cable robot (anchors +-1, platform +-0.3) with cables `factor` times as long as
+    its anchors' distances: they cannot reach each other's anchors."""
+    rng = np.random.default_rng(5)
+    a = rng.uniform(-1, 1, (4, 3))
+    a[:, 2] = 0
+    b = rng.uniform(-0.3, 0.3, (4, 3))
+    return Robot(a, b, np.zeros(3), [0, 0, 1.0], factor * (1 + rng.uniform(size=4)))
+
+
+def unreachable(robot: Robot, i: int, j: int) -> bool:
+    """In a real pose | |AiAj| - |BiBj| | <= rho_i + rho_j: the pair cannot reach when not."""
+    gap = np.linalg.norm(robot.a[i] - robot.a[j]) - np.linalg.norm(robot.b[i] - robot.b[j])
+    return abs(gap) > robot.lengths[i] + robot.lengths[j]
+
+
+@pytest.mark.parametrize("factor", [1e-8, 0.2])
+def test_cables_that_cannot_reach_give_no_real_configuration_proven_by_the_triangle_inequality(factor):
+    # a group with a pair of cables that cannot reach has no equilibrium, whatever its
+    # complex solutions: proven at once; the others are solved as ever (at 0.2 the pairs
+    # 1-4 and 2-3 reach, the other four do not, nor does any pair at 1e-8)
+    robot = short_cable_robot(factor)
+    result = solve(robot, sizes=[1, 2, 3, 4])
+    assert result.complete and result.proven_complete
+    solved = []
+    for g in result.groups:
+        if len(g.group) == 1:
+            assert g.verdict == "proven complete (closed form)" and g.configurations
+            continue
+        if not any(unreachable(robot, i, j) for i, j in itertools.combinations(g.group, 2)):
+            solved.append(g.name)
+            assert not g.unreachable and g.finite == sum(GENERIC[2]) and g.proven_complete, g.verdict
+            continue
+        i, j = (int(c) - 1 for c in g.unreachable.split(" cannot reach")[0].split()[1::2])
+        assert {i, j} <= set(g.group) and unreachable(robot, i, j), g.unreachable
+        assert g.proven_complete and not g.configurations and g.paths == 0
+        assert g.verdict.startswith("proven: no real configuration (cables "), g.verdict
+    assert solved == ([] if factor < 1e-3 else ["2-14", "2-23"])
+
+
+def test_cables_that_can_reach_are_solved_in_the_complex_field():
+    # the same anchors with cables long enough for every pair: nothing is skipped
+    robot = short_cable_robot(1.0)
+    assert not any(unreachable(robot, i, j) for i, j in itertools.combinations(range(4), 2))
+    for g in solve(robot, sizes=[2]).groups:
+        assert not g.unreachable and g.proven_complete and g.finite == sum(GENERIC[2]), g.verdict

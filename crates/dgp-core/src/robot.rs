@@ -13,6 +13,10 @@ pub const MAX_CABLES: usize = 6;
 /// the cable vectors a_i - x - R b_i would lose more than three digits to terms of G's size.
 pub const FAR_LOAD_POINT: f64 = 1e3;
 
+/// The relative margin of the reach test (`Robot::unreachable_pair`): far above the
+/// rounding of its norms (a few ulps), so that a pair it rejects cannot reach.
+pub const REACH_MARGIN: f64 = 1e-9;
+
 /// An n-cable robot (n <= 6) in the user's units.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Robot {
@@ -162,6 +166,25 @@ impl Robot {
         } else {
             self.g
         }
+    }
+
+    /// Two cables of `group` that cannot both be taut in any real pose, with the factor by
+    /// which the distances of their base and of their platform anchors differ, relative to
+    /// the two cables' lengths: in a real pose | |A_i A_j| - |B_i B_j| | <= rho_i + rho_j
+    /// (the triangle inequality along A_i, B_i, B_j, A_j). The pair with the largest
+    /// factor, when it is above 1 + `REACH_MARGIN`; None when every pair can reach.
+    pub fn unreachable_pair(&self, group: &[usize]) -> Option<(usize, usize, f64)> {
+        let mut worst: Option<(usize, usize, f64)> = None;
+        for (k, &i) in group.iter().enumerate() {
+            for &j in &group[k + 1..] {
+                let gap = norm(sub(self.a[i], self.a[j])) - norm(sub(self.b[i], self.b[j]));
+                let factor = gap.abs() / (self.lengths[i] + self.lengths[j]);
+                if factor > 1.0 + REACH_MARGIN && worst.is_none_or(|(_, _, w)| factor > w) {
+                    worst = Some((i, j, factor));
+                }
+            }
+        }
+        worst
     }
 
     /// Dimensionless parameters of the subproblem in which exactly the cables of `group`

@@ -474,6 +474,7 @@ fn report_counts<'py>(py: Python<'py>, report: &TautReport) -> PyResult<Bound<'p
     d.set_item("at_infinity_confirmed", report.at_infinity_confirmed)?;
     d.set_item("failed", report.failed)?;
     d.set_item("special", report.special)?;
+    d.set_item("unreachable", report.unreachable.clone())?;
     let continua = report
         .positive_dimensional
         .iter()

@@ -148,7 +148,10 @@ class GroupResult:
     which at_infinity_confirmed by the end game), failed: paths; special: solved as a special
     robot, every path to its end (the counts then say what the end points are, and found may
     be below expected with the group complete); positive_dimensional: one dict per set of
-    solutions of positive dimension (dimension, paths, moves, real_point or None).
+    solutions of positive dimension (dimension, paths, moves, real_point or None);
+    unreachable: why two of the cables cannot both be taut (their anchors farther apart than
+    the cables and the platform span): the group has no real configuration, proven, and its
+    complex solutions are not computed (found 0, paths 0); "" otherwise.
     """
 
     group: tuple[int, ...]
@@ -173,6 +176,7 @@ class GroupResult:
     failed: int = 0
     special: bool = False
     positive_dimensional: tuple[dict[str, Any], ...] = ()
+    unreachable: str = ""
 
     @property
     def name(self) -> str:
@@ -247,6 +251,7 @@ def _path_counts(d: Mapping[str, Any]) -> dict[str, Any]:
     return {
         **counts,
         "special": bool(d.get("special", False)),
+        "unreachable": str(d.get("unreachable") or ""),
         "positive_dimensional": tuple(as_floats(c) for c in d.get("positive_dimensional") or ()),
     }
 

@@ -49,10 +49,15 @@ def size_table(result: DgpResult) -> list[str]:
         if m == 1:
             field = "closed form"
         else:
-            found, expected = sum(g.found or 0 for g in gs), sum(g.expected or 0 for g in gs)
-            field = f"{found}/{expected}" + ("" if all(g.complete for g in gs) else " INCOMPLETE")
+            # groups whose cables cannot reach are not solved in the complex field
+            solved = [g for g in gs if not g.unreachable]
+            found, expected = sum(g.found or 0 for g in solved), sum(g.expected or 0 for g in solved)
+            field = f"{found}/{expected}" + ("" if all(g.complete for g in gs) else " INCOMPLETE") if solved else ""
             if any(g.special for g in gs):
                 field += " (special: fewer isolated solutions)"
+            if len(solved) < len(gs):
+                unreachable = f"{len(gs) - len(solved)} unreachable"
+                field = f"{field} ({unreachable})" if field else unreachable
         proven = f"{sum(g.proven_complete for g in gs)}/{len(gs)}"
         rows.append([str(m), str(len(gs))] + [str(c) for c in counts] + [field, proven])
     return ["counts per number of taut cables"] + _aligned(header, rows)

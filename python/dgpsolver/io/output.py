@@ -96,6 +96,8 @@ def _count_line(name: str, cells: Iterable[Any]) -> str:
 def _found_text(g: GroupLike) -> str:
     if g.expected is None:
         return "closed form"
+    if g.unreachable:
+        return "not solved: no real configuration"
     if g.special:
         # a special robot: the isolated solutions found, not a count against the generic one
         text = f"{g.isolated} isolated of {g.paths} paths, {g.at_infinity} at infinity"
@@ -195,7 +197,10 @@ def group_summary_text(g: GroupLike) -> str:
         lines.append("one taut cable: closed form (A, B, G aligned with the load), A-B-G order listed")
     else:
         lines.append(f"complex solutions: {g.complex}")
-        lines.append(f"solutions in the complex field: {g.found} found, {g.expected} expected")
+        if g.unreachable:
+            lines.append(f"no real configuration: {g.unreachable}; the complex field was not solved")
+        else:
+            lines.append(f"solutions in the complex field: {g.found} found, {g.expected} expected")
         if g.expected_zero_tension:
             lines.append(
                 f"isolated solutions with a zero tension: {g.found_zero_tension} found,"
@@ -251,7 +256,17 @@ def configuration_document(conf: ConfigurationLike, g: npt.ArrayLike) -> dict[st
 
 def _ends_document(g: GroupLike) -> dict[str, Any]:
     """What the paths of a group's solve ended at (see schema.md)."""
-    keys = ("paths", "finite", "isolated", "singular", "at_infinity", "at_infinity_confirmed", "failed", "special")
+    keys = (
+        "paths",
+        "finite",
+        "isolated",
+        "singular",
+        "at_infinity",
+        "at_infinity_confirmed",
+        "failed",
+        "special",
+        "unreachable",
+    )
     return {**{k: getattr(g, k) for k in keys}, "positive_dimensional": [dict(c) for c in g.positive_dimensional]}
 
 

@@ -132,6 +132,12 @@ class TautResult:
     member of a parametrised family has no more nonsingular isolated solutions than the
     generic member); verdict: "proven complete", "complete, not proven (why)", "not proven
     (...)" or "INCOMPLETE (found/expected)".
+
+    special: solved as a special robot, every path to its end (found may then be below
+    expected with the group complete: the other paths end at infinity or on sets of
+    solutions, see verdict); unreachable: why two of the cables cannot both be taut, the
+    group then has no real configuration, proven, and is not solved in the complex field
+    ("" otherwise).
     """
 
     group: tuple[int, ...]
@@ -148,6 +154,8 @@ class TautResult:
     certified: int = 0
     proven_complete: bool = False
     verdict: str = ""
+    special: bool = False
+    unreachable: str = ""
 
     @classmethod
     def _from_core(cls, d: Mapping[str, Any]) -> TautResult:
@@ -169,11 +177,23 @@ class TautResult:
             certified=int(d.get("certified", 0)),
             proven_complete=bool(d.get("proven_complete", False)),
             verdict=str(verdict),
+            special=bool(d.get("special", False)),
+            unreachable=str(d.get("unreachable") or ""),
         )
 
     def summary(self) -> str:
         """A few lines: the group, the counts found against expected, and a warning when short."""
         cables = ", ".join(str(i + 1) for i in self.group)
+        if self.unreachable or self.special:
+            # no count against the generic one: the verdict says what the paths ended at
+            found = (
+                f"not solved: {self.unreachable}"
+                if self.unreachable
+                else f"{self.found} found ({self.expected}, the generic count, is an upper bound here)"
+            )
+            return "\n".join(
+                [f"taut cables: {cables}", f"solutions with every tension nonzero: {found}", f"verdict: {self.verdict}"]
+            )
         counts = f"{self.found} found, {self.expected} expected ({len(self.solutions.real())} real)"
         lines = [f"taut cables: {cables}", f"solutions with every tension nonzero: {counts}"]
         if self.expected_zero_tension or self.found_zero_tension:

@@ -198,6 +198,10 @@ pub struct TautReport {
     /// Sets of solutions of positive dimension that paths end on.
     #[serde(default)]
     pub positive_dimensional: Vec<special::SolutionContinuum>,
+    /// Why two of the group's cables cannot both be taut (`Robot::unreachable_pair`): the
+    /// group then has no real configuration and was not solved; empty otherwise.
+    #[serde(default)]
+    pub unreachable: String,
 }
 
 /// Solve the subproblem in which exactly the cables of `group` (0-based) are taut: on the
@@ -213,6 +217,11 @@ pub fn solve_group(robot: &Robot, group: &[usize], opts: &SolveOptions) -> Resul
 
 /// `solve_group` of a robot that is already dimensionless, in its units.
 pub(crate) fn solve_dimensionless(unit: &Robot, group: &[usize], opts: &SolveOptions) -> Result<TautReport> {
+    if (2..=6).contains(&group.len()) {
+        if let Some((i, j, factor)) = unit.unreachable_pair(group) {
+            return Ok(TautReport::unreachable(group, i, j, factor));
+        }
+    }
     match group.len() {
         2 => solve_m::<2, 9, 10>(unit, group, opts),
         3 => solve_m::<3, 10, 11>(unit, group, opts),
@@ -227,6 +236,52 @@ pub(crate) fn solve_dimensionless(unit: &Robot, group: &[usize], opts: &SolveOpt
 }
 
 impl TautReport {
+    /// A group with two cables that cannot reach (`Robot::unreachable_pair`): no real
+    /// configuration has them both taut, so the group has no equilibrium, proven by the
+    /// triangle inequality. Its solutions in the complex field are not computed: they are not
+    /// configurations, and with cables far shorter than the anchors' distances they are
+    /// too ill-conditioned for double precision.
+    pub(crate) fn unreachable(group: &[usize], i: usize, j: usize, factor: f64) -> Self {
+        let m = group.len();
+        let reason = format!(
+            "cables {} and {} cannot reach: |A{0}A{1}| and |B{0}B{1}| differ by {} times rho{0} + rho{1}",
+            i + 1,
+            j + 1,
+            if factor < 1e4 {
+                format!("{factor:.4}")
+            } else {
+                format!("{factor:.3e}")
+            }
+        );
+        TautReport {
+            group: group.to_vec(),
+            expected: EXPECTED_SOLUTIONS[m],
+            found: 0,
+            expected_zero_tension: EXPECTED_BOUNDARY_SOLUTIONS[m],
+            found_zero_tension: 0,
+            solutions: Vec::new(),
+            zero_tension: Vec::new(),
+            paths_tracked: 0,
+            rounds: 0,
+            used_general: false,
+            complete: true,
+            cancelled: false,
+            certified: 0,
+            proven_complete: true,
+            verdict: format!("proven: no real configuration ({reason}); complex solutions not computed"),
+            paths: 0,
+            finite: 0,
+            isolated: 0,
+            singular: 0,
+            at_infinity: 0,
+            at_infinity_confirmed: 0,
+            failed: 0,
+            special: false,
+            positive_dimensional: Vec::new(),
+            unreachable: reason,
+        }
+    }
+
     /// From a dimensionless robot's units to the user's: every solution, and the points of
     /// the sets of positive dimension.
     pub(crate) fn scale_to_user_units(&mut self, units: &Units) {
@@ -545,6 +600,7 @@ fn solve_m<const M: usize, const N: usize, const N1: usize>(
         failed: expected_total.saturating_sub(finite),
         special: false,
         positive_dimensional: Vec::new(),
+        unreachable: String::new(),
     })
 }
 

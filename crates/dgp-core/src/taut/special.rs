@@ -197,6 +197,7 @@ fn special_report(
         failed: counts.failed,
         special: true,
         positive_dimensional: continua,
+        unreachable: String::new(),
     }
 }
 
