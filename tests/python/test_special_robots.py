@@ -14,7 +14,7 @@ import sys
 import numpy as np
 import pytest
 from conftest import EXAMPLES, ROOT
-from dgpsolver import Robot, read_config, solve, track
+from dgpsolver import Robot, read_config, solve, solve_taut, track
 
 sys.path.insert(0, str(ROOT / "bench"))
 import singular_peer
@@ -150,3 +150,15 @@ def test_track_follows_the_square_frames_stable_equilibrium_to_one_the_full_solv
     q = motion.quaternions[-1] * np.sign(motion.quaternions[-1] @ nearest.quaternion)
     assert np.allclose(q, nearest.quaternion, atol=1e-8)
     assert tuple(np.flatnonzero(motion.taut[-1])) == tuple(nearest.group)
+
+
+@needs_singular
+def test_the_taut_api_of_a_special_group_says_what_its_paths_ended_at_not_a_shortfall():
+    # the square frame's cables 1-3: 152 isolated solutions (Singular), 4 paths at infinity;
+    # the summary must not call the 4 missing from the generic 156 "INCOMPLETE"
+    robot = read_config(SPECIAL / "square_frame.txt").robot
+    _, poses = singular_peer.count(robot.a, robot.b, robot.g, robot.load, robot.lengths, [0, 1, 2])
+    r = solve_taut(robot, [0, 1, 2])
+    assert r.special and r.complete and r.found == poses == 152
+    text = r.summary()
+    assert "INCOMPLETE" not in text and "152 found" in text and text.endswith(f"verdict: {r.verdict}"), text
