@@ -121,17 +121,39 @@ def short_cable_robot(factor: float) -> Robot:
 
 
 def unreachable(robot: Robot, i: int, j: int) -> bool:
-    """In a real pose | |AiAj| - |BiBj| | <= rho_i + rho_j: the pair cannot reach when not."""
-    gap = np.linalg.norm(robot.a[i] - robot.a[j]) - np.linalg.norm(robot.b[i] - robot.b[j])
-    return abs(gap) > robot.lengths[i] + robot.lengths[j]
+    """In a real pose A_i, B_i, B_j, A_j close a quadrilateral: no side is longer than the
+    other three together. The pair cannot reach when one is."""
+    sides = [
+        np.linalg.norm(robot.a[i] - robot.a[j]),
+        np.linalg.norm(robot.b[i] - robot.b[j]),
+        robot.lengths[i],
+        robot.lengths[j],
+    ]
+    return 2 * max(sides) > sum(sides)
 
 
-@pytest.mark.parametrize("factor", [1e-8, 0.2])
-def test_cables_that_cannot_reach_give_no_real_configuration_proven_by_the_triangle_inequality(factor):
+def one_cable_far_longer() -> Robot:
+    """Cable 2 1e3 times longer than where every pair reaches: it cannot be taut together
+    with any other."""
+    robot = short_cable_robot(0.5)
+    lengths = np.array(robot.lengths)
+    lengths[1] *= 1e3
+    return Robot(robot.a, robot.b, robot.g, robot.load, lengths)
+
+
+@pytest.mark.parametrize(
+    "robot, solvable",
+    [
+        (short_cable_robot(1e-8), []),
+        # at 0.2 the pairs 1-4 and 2-3 reach, the other four do not
+        (short_cable_robot(0.2), ["2-14", "2-23"]),
+        (one_cable_far_longer(), ["2-13", "2-14", "2-34", "3-134"]),
+    ],
+    ids=["cables 1e-8", "cables 0.2", "one cable 1e3 times longer"],
+)
+def test_cables_that_cannot_reach_give_no_real_configuration_proven_by_the_triangle_inequality(robot, solvable):
     # a group with a pair of cables that cannot reach has no equilibrium, whatever its
-    # complex solutions: proven at once; the others are solved as ever (at 0.2 the pairs
-    # 1-4 and 2-3 reach, the other four do not, nor does any pair at 1e-8)
-    robot = short_cable_robot(factor)
+    # complex solutions: proven at once; the others are solved as ever
     result = solve(robot, sizes=[1, 2, 3, 4])
     assert result.complete and result.proven_complete
     solved = []
@@ -141,18 +163,18 @@ def test_cables_that_cannot_reach_give_no_real_configuration_proven_by_the_trian
             continue
         if not any(unreachable(robot, i, j) for i, j in itertools.combinations(g.group, 2)):
             solved.append(g.name)
-            assert not g.unreachable and g.finite == sum(GENERIC[2]) and g.proven_complete, g.verdict
+            assert not g.unreachable and g.finite == sum(GENERIC[len(g.group)]) and g.proven_complete, g.verdict
             continue
         i, j = (int(c) - 1 for c in g.unreachable.split(" cannot reach")[0].split()[1::2])
         assert {i, j} <= set(g.group) and unreachable(robot, i, j), g.unreachable
         assert g.proven_complete and not g.configurations and g.paths == 0
         assert g.verdict.startswith("proven: no real configuration (cables "), g.verdict
-    assert solved == ([] if factor < 1e-3 else ["2-14", "2-23"])
+    assert solved == solvable
 
 
 def test_cables_that_can_reach_are_solved_in_the_complex_field():
-    # the same anchors with cables long enough for every pair: nothing is skipped
-    robot = short_cable_robot(1.0)
+    # the same anchors with cables that every pair can reach: nothing is skipped
+    robot = short_cable_robot(0.5)
     assert not any(unreachable(robot, i, j) for i, j in itertools.combinations(range(4), 2))
     for g in solve(robot, sizes=[2]).groups:
         assert not g.unreachable and g.proven_complete and g.finite == sum(GENERIC[2]), g.verdict

@@ -279,7 +279,7 @@ impl<'a, S: System<N, N1>, const N: usize, const N1: usize> ApproachLine<'a, S, 
             valuations.push((s / s_before).ln() / opts.ratio.ln());
             s_before = s;
             // judged by growth once the loops had their chance to confirm the limit
-            if diverging(&valuations, s) && k >= opts.first_loop + 2 && !converging {
+            if diverging(&valuations, s) && (k >= opts.first_loop + 2 || failed_loops > 0) && !converging {
                 return Limit::AtInfinity {
                     w,
                     winding: 0,

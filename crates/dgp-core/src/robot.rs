@@ -13,6 +13,52 @@ pub const MAX_CABLES: usize = 6;
 /// the cable vectors a_i - x - R b_i would lose more than three digits to terms of G's size.
 pub const FAR_LOAD_POINT: f64 = 1e3;
 
+/// A side of the quadrilateral A_i, B_i, B_j, A_j of two taut cables.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Side {
+    /// |A_i A_j|
+    Base,
+    /// |B_i B_j|
+    Platform,
+    /// The length of this cable (0-based).
+    Cable(usize),
+}
+
+/// Two cables that cannot both be taut (`Robot::unreachable_pair`), 0-based: `side` is
+/// `factor` times as long as the other three sides together.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Unreachable {
+    pub i: usize,
+    pub j: usize,
+    pub side: Side,
+    pub factor: f64,
+}
+
+impl Unreachable {
+    /// "cables 1 and 3 cannot reach: |A1A3| is 1.9200 times rho1 + rho3 + |B1B3|".
+    pub fn describe(&self) -> String {
+        let (i, j) = (self.i + 1, self.j + 1);
+        let base = format!("|A{i}A{j}|");
+        let platform = format!("|B{i}B{j}|");
+        let (rho_i, rho_j) = (format!("rho{i}"), format!("rho{j}"));
+        let (longest, others) = match self.side {
+            Side::Base => (base, [rho_i, rho_j, platform]),
+            Side::Platform => (platform, [rho_i, rho_j, base]),
+            Side::Cable(k) if k == self.i => (rho_i, [rho_j, base, platform]),
+            Side::Cable(_) => (rho_j, [rho_i, base, platform]),
+        };
+        let factor = if self.factor < 1e4 {
+            format!("{:.4}", self.factor)
+        } else {
+            format!("{:.3e}", self.factor)
+        };
+        format!(
+            "cables {i} and {j} cannot reach: {longest} is {factor} times {}",
+            others.join(" + ")
+        )
+    }
+}
+
 /// The relative margin of the reach test (`Robot::unreachable_pair`): far above the
 /// rounding of its norms (a few ulps), so that a pair it rejects cannot reach.
 pub const REACH_MARGIN: f64 = 1e-9;
@@ -168,19 +214,29 @@ impl Robot {
         }
     }
 
-    /// Two cables of `group` that cannot both be taut in any real pose, with the factor by
-    /// which the distances of their base and of their platform anchors differ, relative to
-    /// the two cables' lengths: in a real pose | |A_i A_j| - |B_i B_j| | <= rho_i + rho_j
-    /// (the triangle inequality along A_i, B_i, B_j, A_j). The pair with the largest
-    /// factor, when it is above 1 + `REACH_MARGIN`; None when every pair can reach.
-    pub fn unreachable_pair(&self, group: &[usize]) -> Option<(usize, usize, f64)> {
-        let mut worst: Option<(usize, usize, f64)> = None;
+    /// Two cables of `group` that cannot both be taut in any real pose. In a real pose A_i,
+    /// B_i, B_j, A_j close a quadrilateral with sides rho_i, |B_i B_j|, rho_j, |A_i A_j|, so
+    /// no side is longer than the other three together. The pair whose longest side exceeds
+    /// that sum by the largest factor, when the factor is above 1 + `REACH_MARGIN`, with
+    /// the side and the factor; None when every pair can reach.
+    pub fn unreachable_pair(&self, group: &[usize]) -> Option<Unreachable> {
+        let mut worst: Option<Unreachable> = None;
         for (k, &i) in group.iter().enumerate() {
             for &j in &group[k + 1..] {
-                let gap = norm(sub(self.a[i], self.a[j])) - norm(sub(self.b[i], self.b[j]));
-                let factor = gap.abs() / (self.lengths[i] + self.lengths[j]);
-                if factor > 1.0 + REACH_MARGIN && worst.is_none_or(|(_, _, w)| factor > w) {
-                    worst = Some((i, j, factor));
+                let sides = [
+                    (Side::Base, norm(sub(self.a[i], self.a[j]))),
+                    (Side::Platform, norm(sub(self.b[i], self.b[j]))),
+                    (Side::Cable(i), self.lengths[i]),
+                    (Side::Cable(j), self.lengths[j]),
+                ];
+                let perimeter: f64 = sides.iter().map(|(_, l)| l).sum();
+                let (side, longest) = sides
+                    .into_iter()
+                    .max_by(|p, q| p.1.total_cmp(&q.1))
+                    .expect("four sides");
+                let factor = longest / (perimeter - longest);
+                if factor > 1.0 + REACH_MARGIN && worst.as_ref().is_none_or(|w| factor > w.factor) {
+                    worst = Some(Unreachable { i, j, side, factor });
                 }
             }
         }

@@ -149,8 +149,8 @@ class GroupResult:
     robot, every path to its end (the counts then say what the end points are, and found may
     be below expected with the group complete); positive_dimensional: one dict per set of
     solutions of positive dimension (dimension, paths, moves, real_point or None);
-    unreachable: why two of the cables cannot both be taut (their anchors farther apart than
-    the cables and the platform span): the group has no real configuration, proven, and its
+    unreachable: why two of the cables cannot both be taut (a side of the quadrilateral
+    A_i B_i B_j A_j longer than the other three together): the group has no real configuration, proven, and its
     complex solutions are not computed (found 0, paths 0); "" otherwise.
     """
 

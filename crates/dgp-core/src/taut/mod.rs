@@ -218,8 +218,8 @@ pub fn solve_group(robot: &Robot, group: &[usize], opts: &SolveOptions) -> Resul
 /// `solve_group` of a robot that is already dimensionless, in its units.
 pub(crate) fn solve_dimensionless(unit: &Robot, group: &[usize], opts: &SolveOptions) -> Result<TautReport> {
     if (2..=6).contains(&group.len()) {
-        if let Some((i, j, factor)) = unit.unreachable_pair(group) {
-            return Ok(TautReport::unreachable(group, i, j, factor));
+        if let Some(pair) = unit.unreachable_pair(group) {
+            return Ok(TautReport::unreachable(group, &pair));
         }
     }
     match group.len() {
@@ -241,18 +241,9 @@ impl TautReport {
     /// triangle inequality. Its solutions in the complex field are not computed: they are not
     /// configurations, and with cables far shorter than the anchors' distances they are
     /// too ill-conditioned for double precision.
-    pub(crate) fn unreachable(group: &[usize], i: usize, j: usize, factor: f64) -> Self {
+    pub(crate) fn unreachable(group: &[usize], pair: &crate::robot::Unreachable) -> Self {
         let m = group.len();
-        let reason = format!(
-            "cables {} and {} cannot reach: |A{0}A{1}| and |B{0}B{1}| differ by {} times rho{0} + rho{1}",
-            i + 1,
-            j + 1,
-            if factor < 1e4 {
-                format!("{factor:.4}")
-            } else {
-                format!("{factor:.3e}")
-            }
-        );
+        let reason = pair.describe();
         TautReport {
             group: group.to_vec(),
             expected: EXPECTED_SOLUTIONS[m],
