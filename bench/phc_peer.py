@@ -184,8 +184,11 @@ def phc_binary() -> str:
 
 
 def phc_command(input_file, output_file, threads: int = 1) -> list[str]:
-    """Command line of the blackbox solver; -tN spreads path tracking over N tasks."""
-    cmd = [phc_binary(), "-b"]
+    """Command line of the blackbox solver; -tN spreads path tracking over N tasks. -0 fixes
+    the seed of phc's random numbers: with a seed from the clock its mixed volume of the
+    two-cable system came out 0 in about one run of many, and phc fell back on a
+    linear-product start system of 4968 paths (45 minutes instead of one)."""
+    cmd = [phc_binary(), "-0", "-b"]
     if threads > 1:
         cmd.append(f"-t{int(threads)}")
     return cmd + [str(input_file), str(output_file)]

@@ -1,4 +1,4 @@
-"""Independent truth from PHCpack: its blackbox solver (`phc -b`, Debian package phcpack,
+"""Independent truth from PHCpack: its blackbox solver (`phc -0 -b`, Debian package phcpack,
 installed by scripts/install.sh) solves the DGP polynomial system written apart from the
 engine's model (bench/phc_peer.py: position, unit quaternion and one multiplier per cable,
 moments about the origin, total-degree and polyhedral homotopies of its own). The real
