@@ -217,11 +217,6 @@ pub fn solve_group(robot: &Robot, group: &[usize], opts: &SolveOptions) -> Resul
 
 /// `solve_group` of a robot that is already dimensionless, in its units.
 pub(crate) fn solve_dimensionless(unit: &Robot, group: &[usize], opts: &SolveOptions) -> Result<TautReport> {
-    if (2..=6).contains(&group.len()) {
-        if let Some(pair) = unit.unreachable_pair(group) {
-            return Ok(TautReport::unreachable(group, &pair));
-        }
-    }
     match group.len() {
         2 => solve_m::<2, 9, 10>(unit, group, opts),
         3 => solve_m::<3, 10, 11>(unit, group, opts),
@@ -375,6 +370,9 @@ fn solve_m<const M: usize, const N: usize, const N1: usize>(
     group: &[usize],
     opts: &SolveOptions,
 ) -> Result<TautReport> {
+    if let Some(pair) = robot.unreachable_pair(group) {
+        return Ok(TautReport::unreachable(group, &pair));
+    }
     let target = robot.scaled_params::<M>(group);
     let expected_total = EXPECTED_SOLUTIONS[M] + EXPECTED_BOUNDARY_SOLUTIONS[M];
     let mut rng = ChaCha8Rng::seed_from_u64(opts.seed);
