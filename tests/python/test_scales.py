@@ -15,6 +15,7 @@ import numpy as np
 import pytest
 from conftest import EXAMPLES, exact_rotation
 from dgpsolver import Robot, read_config, solve, solve_taut
+from dgpsolver.dgp.tables import size_table
 
 # the generic counts: solutions with every cable taut, and zero-tension ones of two cables
 GENERIC = {2: (24, 16), 3: (156, 0), 4: (216, 0)}
@@ -170,6 +171,13 @@ def test_cables_that_cannot_reach_give_no_real_configuration_proven_by_the_trian
         assert g.proven_complete and not g.configurations and g.paths == 0
         assert g.verdict.startswith("proven: no real configuration (cables "), g.verdict
     assert solved == solvable
+    # the size table counts the unreachable groups apart from the solved ones
+    rows = {int(row.split()[0]): row for row in size_table(result)[2:]}
+    for m in (2, 3, 4):
+        skipped = sum(len(g.group) == m and g.name not in solved for g in result.groups)
+        assert (f"{skipped} unreachable" in rows[m]) == (skipped > 0), rows[m]
+        count = sum(len(g.group) == m and g.name in solved for g in result.groups) * GENERIC[m][0]
+        assert (f" {count}/{count}" in rows[m]) == (count > 0), rows[m]
 
 
 def test_cables_that_can_reach_are_solved_in_the_complex_field():

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 from ..io.output import ends_lines, verdict_text
 from ..robot import column_format
-from .result import DgpResult
+from .result import DgpResult, GroupResult
 
 
 def _aligned(header: list[str], rows: list[list[str]], left: int = 0) -> list[str]:
@@ -46,21 +46,26 @@ def size_table(result: DgpResult) -> list[str]:
     for m in sorted({len(g.group) for g in result.groups}):
         gs = [g for g in result.groups if len(g.group) == m]
         counts = [sum(getattr(g, k) for g in gs) for k in ("real", "admissible", "nonnegative", "feasible")]
-        if m == 1:
-            field = "closed form"
-        else:
-            # groups whose cables cannot reach are not solved in the complex field
-            solved = [g for g in gs if not g.unreachable]
-            found, expected = sum(g.found or 0 for g in solved), sum(g.expected or 0 for g in solved)
-            field = f"{found}/{expected}" + ("" if all(g.complete for g in gs) else " INCOMPLETE") if solved else ""
-            if any(g.special for g in gs):
-                field += " (special: fewer isolated solutions)"
-            if len(solved) < len(gs):
-                unreachable = f"{len(gs) - len(solved)} unreachable"
-                field = f"{field} ({unreachable})" if field else unreachable
+        field = "closed form" if m == 1 else _complex_field_cell(gs)
         proven = f"{sum(g.proven_complete for g in gs)}/{len(gs)}"
         rows.append([str(m), str(len(gs))] + [str(c) for c in counts] + [field, proven])
     return ["counts per number of taut cables"] + _aligned(header, rows)
+
+
+def _complex_field_cell(groups: list[GroupResult]) -> str:
+    """Found / expected over the solved groups, then what is special about the others (groups
+    whose cables cannot reach are not solved in the complex field)."""
+    solved = [g for g in groups if not g.unreachable]
+    parts = []
+    if solved:
+        found, expected = sum(g.found or 0 for g in solved), sum(g.expected or 0 for g in solved)
+        parts.append(f"{found}/{expected}" + ("" if all(g.complete for g in solved) else " INCOMPLETE"))
+    if any(g.special for g in groups):
+        parts.append("(special: fewer isolated solutions)")
+    if len(solved) < len(groups):
+        unreachable = f"{len(groups) - len(solved)} unreachable"
+        parts.append(f"({unreachable})" if solved else unreachable)
+    return " ".join(parts)
 
 
 def verdict_lines(result: DgpResult) -> list[str]:
