@@ -110,17 +110,24 @@ impl TautEquilibrium<'_> {
         DMatrix::from_fn(6, dims, |r, c| eig.eigenvectors[(r, order[c])])
     }
 
-    /// Eigenvalues of the reduced Hessian N^T H N, in increasing order.
-    pub fn reduced_hessian_eigenvalues(&self) -> Vec<f64> {
+    /// The tangent basis N (`tangent_basis`) and the reduced Hessian N^T H N, symmetrised;
+    /// None when the constraints leave no free direction.
+    pub fn reduced_hessian(&self) -> Option<(DMatrix<f64>, DMatrix<f64>)> {
         let n = self.tangent_basis();
         if n.ncols() == 0 {
-            return Vec::new();
+            return None;
         }
-        let hessian = self.hessian();
-        let h = DMatrix::from_fn(6, 6, |r, c| hessian[(r, c)]);
-        let reduced = n.transpose() * h * &n;
+        let reduced = n.transpose() * self.hessian() * &n;
         let sym = (&reduced + reduced.transpose()) * 0.5;
-        let mut values: Vec<f64> = SymmetricEigen::new(sym).eigenvalues.iter().copied().collect();
+        Some((n, sym))
+    }
+
+    /// Eigenvalues of the reduced Hessian N^T H N, in increasing order.
+    pub fn reduced_hessian_eigenvalues(&self) -> Vec<f64> {
+        let Some((_, reduced)) = self.reduced_hessian() else {
+            return Vec::new();
+        };
+        let mut values: Vec<f64> = SymmetricEigen::new(reduced).eigenvalues.iter().copied().collect();
         values.sort_by(f64::total_cmp);
         values
     }

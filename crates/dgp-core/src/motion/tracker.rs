@@ -404,15 +404,14 @@ impl Tracker<'_> {
             arm: Vector3::zeros(),
             load: Vector3::zeros(),
         };
-        let basis = eq.tangent_basis();
-        if basis.ncols() == 0 {
-            return (Vec::new(), basis, nalgebra::DMatrix::zeros(0, 0));
-        }
-        let hessian = eq.hessian();
-        let h = nalgebra::DMatrix::from_fn(6, 6, |r, c| hessian[(r, c)]);
-        let reduced = basis.transpose() * h * &basis;
-        let sym = (&reduced + reduced.transpose()) * 0.5;
-        let eig = nalgebra::SymmetricEigen::new(sym);
+        let Some((basis, reduced)) = eq.reduced_hessian() else {
+            return (
+                Vec::new(),
+                nalgebra::DMatrix::zeros(6, 0),
+                nalgebra::DMatrix::zeros(0, 0),
+            );
+        };
+        let eig = nalgebra::SymmetricEigen::new(reduced);
         (eig.eigenvalues.iter().copied().collect(), basis, eig.eigenvectors)
     }
 
