@@ -36,6 +36,7 @@
 
 use crate::endpoints::{SolutionSet, Symmetry};
 use crate::linalg::Lu;
+use crate::newton::{newton, Code, Measure, Rules};
 use crate::numbers::ball::{Ball, BallDD};
 use crate::numbers::double_double::{solve_dd, solve_dd_columns, ComplexDD, DoubleDouble};
 use crate::numbers::Ring;
@@ -216,25 +217,24 @@ fn refine_extended<S: System<N, N1>, const N: usize, const N1: usize>(
     real: bool,
 ) -> Option<[ComplexDD; N]> {
     let on_real = |c: C| if real { C::new(c.re, 0.0) } else { c };
-    let mut c: [ComplexDD; N] = std::array::from_fn(|i| ComplexDD::new(on_real(z[i])));
-    let size = |v: &[ComplexDD; N]| v.iter().map(|x| x.to_c().norm()).fold(0.0, f64::max);
+    let start: [ComplexDD; N] = std::array::from_fn(|i| ComplexDD::new(on_real(z[i])));
     let one = ComplexDD::new(C::new(1.0, 0.0));
-    for _ in 0..EXTENDED_NEWTON {
-        let f = system.equations(&homogeneous_box::<ComplexDD, N, N1>(c, one), coefficients);
-        let step = solve_dd(
-            system.affine_jacobian_on(&c, coefficients),
+    // an update at double-double rounding: the next ones would only repeat it; the point
+    // is the centre whatever the last update (Krawczyk's test judges it)
+    let rules = Rules::plain(EXTENDED_NEWTON, 1e-30, Measure::Mixed);
+    let outcome = newton(start, &rules, |c| {
+        let f = system.equations(&homogeneous_box::<ComplexDD, N, N1>(*c, one), coefficients);
+        let mut step = solve_dd(
+            system.affine_jacobian_on(c, coefficients),
             std::array::from_fn(|i| -f[i]),
         )?;
-        c = std::array::from_fn(|i| c[i] + step[i]);
         if real {
-            c.iter_mut().for_each(|v| v.im = DoubleDouble::new(0.0));
+            // the start is real: real updates keep it so
+            step.iter_mut().for_each(|v| v.im = DoubleDouble::new(0.0));
         }
-        // an update at double-double rounding: the next ones would only repeat it
-        if size(&step) <= 1e-30 * (1.0 + size(&c)) {
-            break;
-        }
-    }
-    Some(c)
+        Some(step)
+    });
+    (outcome.code != Code::Singular).then_some(outcome.point)
 }
 
 /// Krawczyk's test around the double-double refinement c of z, everything in double-double

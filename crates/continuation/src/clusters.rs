@@ -19,6 +19,7 @@
 //! mu = 0 in the chart l = l^ / mu (condition ~1e7 there), where the same search is made.
 
 use crate::linalg::Lu;
+use crate::newton::{newton, Measure, Rules};
 use crate::numbers::double_double::{solve_dd, ComplexDD, DualDD};
 use crate::numbers::series::{Affine, Series};
 use crate::numbers::Ring;
@@ -150,9 +151,13 @@ impl<const N: usize, const N1: usize> Chart<N, N1> {
             c0,
             c1: C::new(0.0, 0.0),
         });
-        let mut c: [ComplexDD; N1] = std::array::from_fn(|i| ComplexDD::new(y[i]));
-        let scale = 1.0 + y.norm();
-        for _ in 0..ITERATIONS {
+        let start: [ComplexDD; N1] = std::array::from_fn(|i| ComplexDD::new(y[i]));
+        // updates measured against the start's size; one as large as the start diverges
+        let rules = Rules {
+            max_update: 1.0,
+            ..Rules::plain(ITERATIONS, CONVERGED, Measure::Absolute(1.0 + y.norm()))
+        };
+        let outcome = newton(start, &rules, |c| {
             let mut f = [zero; N1];
             let jac: [[ComplexDD; N1]; N1] = std::array::from_fn(|k| {
                 let along: [DualDD; N1] = std::array::from_fn(|i| DualDD {
@@ -165,17 +170,10 @@ impl<const N: usize, const N1: usize> Chart<N, N1> {
                 }
                 column.map(|e| e.d)
             });
-            let step = solve_dd(jac, std::array::from_fn(|i| -f[i]))?;
-            c = std::array::from_fn(|i| c[i] + step[i]);
-            let size = step.iter().map(|s| s.to_c().norm_sqr()).sum::<f64>().sqrt();
-            if !size.is_finite() || size > scale {
-                return None;
-            }
-            if size < CONVERGED * scale {
-                return Some(SVector::from_fn(|i, _| c[i].to_c()));
-            }
-        }
-        None
+            solve_dd(jac, std::array::from_fn(|i| -f[i]))
+        });
+        let c = outcome.converged_point()?;
+        Some(SVector::from_fn(|i, _| c[i].to_c()))
     }
 
     /// The two estimates y + t v of a pair of roots near y (see the module comment), or None

@@ -2,7 +2,8 @@
 //!
 //! Layers, each using only those above it:
 //! * `numbers`: the rings one formula is evaluated on (complex doubles, truncated power
-//!   series, double-double numbers and their duals); `linalg`: small LU factorisations.
+//!   series, double-double numbers and their duals); `linalg`: small LU factorisations;
+//!   `newton`: Newton's method and its stopping rules, for any of these arithmetics.
 //! * `system`: the `System` trait, a parametrised system in projective form written once
 //!   over any ring, from which residuals, Jacobians, parameter derivatives, path series and
 //!   double-double evaluations follow; `expansion`: its generic path series.
@@ -27,6 +28,7 @@ pub mod expansion;
 pub mod harvest;
 pub mod linalg;
 pub mod monodromy;
+pub mod newton;
 pub mod numbers;
 pub mod parameter_homotopy;
 pub mod precision;

@@ -19,6 +19,7 @@
 //! and corrector), at a millisecond a step; the harvest uses it as the last resort for the
 //! paths that failed twice.
 
+use crate::newton::{newton, Measure, Rules};
 use crate::numbers::double_double::{solve_dd, ComplexDD};
 use crate::progress::interrupted;
 use nalgebra::SVector;
@@ -39,10 +40,6 @@ const MAX_ITERATIONS: usize = 8;
 /// A first update larger than this (relative) starts too far from a solution.
 const MAX_FIRST_UPDATE: f64 = 1e-3;
 
-fn norm<const N: usize>(v: &[ComplexDD; N]) -> f64 {
-    v.iter().map(|c| c.to_c().norm_sqr()).sum::<f64>().sqrt()
-}
-
 /// Newton's method on H(., t) = 0 from z, requiring contraction at every iteration; the
 /// converged point rounded to doubles, or None.
 pub fn polish_extended<H: ExtendedSystem<N>, const N: usize>(
@@ -50,22 +47,20 @@ pub fn polish_extended<H: ExtendedSystem<N>, const N: usize>(
     z: &SVector<C, N>,
     t: f64,
 ) -> Option<SVector<C, N>> {
-    let mut w: [ComplexDD; N] = std::array::from_fn(|i| ComplexDD::new(z[i]));
-    let mut previous = f64::INFINITY;
-    for k in 1..=MAX_ITERATIONS {
-        let (f, jac) = h.extended_system(&w, t);
-        let dw = solve_dd(jac, f.map(|c| -c))?;
-        w = std::array::from_fn(|i| w[i] + dw[i]);
-        let size = norm(&dw) / norm(&w);
-        if !size.is_finite() || (k == 1 && size > MAX_FIRST_UPDATE) || (k > 1 && size > 0.25 * previous) {
-            return None;
-        }
-        if size < TOLERANCE || (k > 1 && size * size * size < TOLERANCE * previous * previous) {
-            return Some(SVector::from_fn(|i, _| w[i].to_c()));
-        }
-        previous = size;
-    }
-    None
+    let rules = Rules {
+        quadratic_stop: Some(TOLERANCE),
+        max_first_update: MAX_FIRST_UPDATE,
+        contraction: Some(0.25),
+        ..Rules::plain(MAX_ITERATIONS, TOLERANCE, Measure::Relative)
+    };
+    let w = newton(to_dd(z), &rules, |w| extended_update(h, w, t)).converged_point()?;
+    Some(to_doubles(&w))
+}
+
+/// The Newton update at (w, t): -H_w^-1 H, all in double-double arithmetic.
+fn extended_update<H: ExtendedSystem<N>, const N: usize>(h: &H, w: &[ComplexDD; N], t: f64) -> Option<[ComplexDD; N]> {
+    let (f, jac) = h.extended_system(w, t);
+    solve_dd(jac, f.map(|c| -c))
 }
 
 /// Steps allowed to a path tracked in double-double arithmetic (at most the tracker's own
@@ -95,33 +90,20 @@ fn to_doubles<const N: usize>(w: &[ComplexDD; N]) -> SVector<C, N> {
 /// the converged point and the relative size of its first update.
 fn correct_extended<H: ExtendedSystem<N>, const N: usize>(
     h: &H,
-    mut w: [ComplexDD; N],
+    w: [ComplexDD; N],
     t: f64,
 ) -> Option<([ComplexDD; N], f64)> {
-    let (mut previous, mut first) = (f64::INFINITY, 0.0);
-    for k in 1..=4 {
-        let (f, jac) = h.extended_system(&w, t);
-        let dw = solve_dd(jac, f.map(|c| -c))?;
-        w = std::array::from_fn(|i| w[i] + dw[i]);
-        let size = norm(&dw) / (1.0 + norm(&w));
-        if k == 1 {
-            first = size;
-        }
-        if !size.is_finite() {
-            return None;
-        }
-        if k > 1 && size > 0.25 * previous {
-            // updates that stop contracting this small are the noise of the evaluation
-            // (condition numbers beyond 1e20, at |z| ~ 1e6): converged as far as it can
-            return (previous < EXTENDED_NOISE_FLOOR).then_some((w, first));
-        }
-        let tolerance = EXTENDED_CORRECTOR_TOLERANCE;
-        if size < tolerance || (k > 1 && size * size * size < tolerance * previous * previous) {
-            return Some((w, first));
-        }
-        previous = size;
-    }
-    None
+    // updates that stop contracting below the noise floor are the noise of the evaluation
+    // (condition numbers beyond 1e20, at |z| ~ 1e6): converged as far as it can
+    let rules = Rules {
+        quadratic_stop: Some(EXTENDED_CORRECTOR_TOLERANCE),
+        contraction: Some(0.25),
+        noise_floor: EXTENDED_NOISE_FLOOR,
+        ..Rules::plain(4, EXTENDED_CORRECTOR_TOLERANCE, Measure::Mixed)
+    };
+    let outcome = newton(w, &rules, |w| extended_update(h, w, t));
+    let first = outcome.first_update;
+    Some((outcome.converged_point()?, first))
 }
 
 /// dw/dt = -H_w^{-1} H_t at (w, t). Both in double-double arithmetic: where H_w's condition

@@ -9,6 +9,7 @@
 //! works on fixed-size nalgebra vectors, so the small dense systems (N <= 14) stay on the stack.
 
 use crate::linalg::{self, Layout, Lu};
+use crate::newton::{newton, Code, Measure, Rules};
 use crate::progress::interrupted;
 // The path expansion is part of a problem's definition (`system`); the tracker only drives it.
 pub use crate::system::PathExpansion;
@@ -496,32 +497,35 @@ fn refine_with<H: Homotopy<N>, const N: usize>(
         };
         (f, jac)
     };
-    let (mut f, mut jac) = evaluate(&z);
-    let (mut best, mut best_residual) = (z, f.norm());
-    let mut current = z;
-    let mut previous = f64::INFINITY;
-    for _ in 0..iterations {
-        let Some(dz) = linalg::solve(jac, &(-f)) else { break };
-        current += dz;
-        let size = rel_norm(&dz, &current);
-        // The last update: it reached rounding, or Newton's quadratic convergence (next
-        // update ~ size^3 / previous^2) would only move the point by rounding.
-        let last = size < 1e-15
-            || (previous.is_finite() && size * size * size < 1e-16 * previous * previous)
-            || (size <= ROUNDING_UPDATE && size > 0.25 * previous);
-        (f, jac) = evaluate(&current);
+    // The last update: it reached rounding, or Newton's quadratic convergence (next update
+    // ~ size^3 / previous^2) would only move the point by rounding, or updates stopped
+    // contracting at rounding. The point kept is the iterate of least residual.
+    let rules = Rules {
+        quadratic_stop: Some(1e-16),
+        noise_floor: ROUNDING_UPDATE,
+        ..Rules::plain(iterations, 1e-15, Measure::Mixed)
+    };
+    let (mut best, mut best_residual) = (z, f64::INFINITY);
+    let mut record = |z: &SVector<C, N>, residual: f64| {
+        if residual < best_residual {
+            (best, best_residual) = (*z, residual);
+        }
+    };
+    let outcome = newton(z, &rules, |z| {
+        let (f, jac) = evaluate(z);
         let residual = f.norm();
         if !residual.is_finite() {
-            break;
+            return None;
         }
-        if residual < best_residual {
-            best = current;
-            best_residual = residual;
+        record(z, residual);
+        linalg::solve(jac, &(-f))
+    });
+    if !matches!(outcome.code, Code::Singular | Code::NotFinite) {
+        // the last iterate, not evaluated by the iteration
+        let residual = evaluate(&outcome.point).0.norm();
+        if residual.is_finite() {
+            record(&outcome.point, residual);
         }
-        if last {
-            break;
-        }
-        previous = size;
     }
     (best, best_residual)
 }

@@ -14,6 +14,7 @@ use crate::model::pose::{canonical, is_real, pose_distance};
 use crate::model::{self, Params, Vec3};
 use crate::robot::Robot;
 use continuation::linalg;
+use continuation::newton::{self as iteration, Code, Measure, Rules};
 use continuation::tracker::ROUNDING_UPDATE;
 use nalgebra::{DMatrix, SVector};
 use num_complex::Complex64 as C;
@@ -216,25 +217,21 @@ fn converged(residual: f64, update: f64) -> bool {
 
 /// Newton's method from z: the last iterate, its relative residual and the relative size of
 /// the last update (infinite when the Jacobian was singular or the update not finite).
-fn newton_one<const M: usize, const N: usize>(params: &Params<M>, mut z: SVector<C, N>) -> (SVector<C, N>, f64, f64) {
-    let mut update = f64::INFINITY;
-    for _ in 0..NEWTON_ITERATIONS {
-        let previous = update;
-        let (f, jac) = model::residual_and_jacobian::<M, N>(&z, params);
-        let Some(dz) = linalg::solve(jac, &(-f)) else {
-            update = f64::INFINITY;
-            break;
-        };
-        if !dz.iter().all(|c| c.re.is_finite() && c.im.is_finite()) {
-            update = f64::INFINITY;
-            break;
-        }
-        z += dz;
-        update = dz.norm() / (1.0 + z.norm());
-        if update <= 1e-15 || (update <= ROUNDING_UPDATE && update > 0.25 * previous) {
-            break;
-        }
-    }
+fn newton_one<const M: usize, const N: usize>(params: &Params<M>, z: SVector<C, N>) -> (SVector<C, N>, f64, f64) {
+    // updates that stop contracting at rounding end it too
+    let rules = Rules {
+        noise_floor: ROUNDING_UPDATE,
+        ..Rules::plain(NEWTON_ITERATIONS, 1e-15, Measure::Mixed)
+    };
+    let outcome = iteration::newton(z, &rules, |z| {
+        let (f, jac) = model::residual_and_jacobian::<M, N>(z, params);
+        linalg::solve(jac, &(-f))
+    });
+    let update = match outcome.code {
+        Code::Singular | Code::NotFinite => f64::INFINITY,
+        _ => outcome.last_update,
+    };
+    let z = outcome.point;
     let residual = model::relative_residual::<M, N>(&z, params);
     (z, if residual.is_finite() { residual } else { f64::INFINITY }, update)
 }

@@ -9,6 +9,7 @@ use crate::equilibria::{solve_equilibria, Flag, GroupResult};
 use crate::error::{DgpError, Result};
 use crate::model::geometry::{any_perpendicular, real_quaternion, real_rotation};
 use crate::robot::Robot;
+use continuation::newton::{newton, Measure, Rules};
 use nalgebra::{DVector, Matrix3, Rotation3, Vector3, Vector4};
 
 /// A state on the branch, dimensionless.
@@ -332,23 +333,19 @@ impl Tracker<'_> {
     /// from st itself.
     pub(super) fn newton(&self, st: &State, t: f64, seg: usize, iterations: usize) -> Option<State> {
         let (rho, rate) = self.lengths(seg, t);
-        let mut z = st.z();
-        let mut last = f64::INFINITY;
-        for it in 0..iterations {
-            let (f, jac, _) = evaluate(&self.frame, &st.taut, &z, &rho, &rate);
-            let dz = jac.lu().solve(&f)?;
-            let size = dz.amax();
-            if !size.is_finite() || (it >= 2 && size > 0.5 * last) {
-                return None;
-            }
-            z -= dz;
-            if size <= 1e-13 * (1.0 + z.amax()) {
-                let (f, _, _) = evaluate(&self.frame, &st.taut, &z, &rho, &rate);
-                return (f.amax() <= 1e-11).then(|| st.with_z(t, &z));
-            }
-            last = size;
-        }
-        None
+        // from the third update on each must halve at least
+        let rules = Rules {
+            contraction: Some(0.5),
+            contraction_from: 3,
+            ..Rules::plain(iterations, 1e-13, Measure::Mixed)
+        };
+        let z = newton(st.z(), &rules, |z| {
+            let (f, jac, _) = evaluate(&self.frame, &st.taut, z, &rho, &rate);
+            jac.lu().solve(&f).map(|dz| -dz)
+        })
+        .converged_point()?;
+        let (f, _, _) = evaluate(&self.frame, &st.taut, &z, &rho, &rate);
+        (f.amax() <= 1e-11).then(|| st.with_z(t, &z))
     }
 
     /// dz/dt at st on segment seg.
