@@ -157,16 +157,17 @@ pub fn newton<V: Iterate>(x0: V, rules: &Rules, mut update: impl FnMut(&V) -> Op
             outcome.code = Code::Singular;
             return outcome;
         };
-        if !dx.size().is_finite() {
+        let step = dx.size();
+        if !step.is_finite() {
             // the point stays the last finite iterate
             outcome.code = Code::NotFinite;
             return outcome;
         }
         outcome.point = outcome.point.plus(&dx);
         let size = match rules.measure {
-            Measure::Relative => dx.size() / outcome.point.size(),
-            Measure::Mixed => dx.size() / (1.0 + outcome.point.size()),
-            Measure::Absolute(scale) => dx.size() / scale,
+            Measure::Relative => step / outcome.point.size(),
+            Measure::Mixed => step / (1.0 + outcome.point.size()),
+            Measure::Absolute(scale) => step / scale,
         };
         outcome.last_update = size;
         if k == 1 {
@@ -175,7 +176,7 @@ pub fn newton<V: Iterate>(x0: V, rules: &Rules, mut update: impl FnMut(&V) -> Op
             outcome.contraction = size / previous;
         }
         let stalled = k > 1 && size > rules.contraction.unwrap_or(0.25) * previous;
-        let checked = k >= rules.contraction_from.max(2);
+        let checked = k >= rules.contraction_from;
         let code = if !size.is_finite() {
             Some(Code::NotFinite)
         } else if k == 1 && size > rules.max_first_update {
