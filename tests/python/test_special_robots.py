@@ -118,10 +118,11 @@ def test_similar_hexagons_have_no_equilibrium_with_six_taut_cables():
 
 @needs_singular
 @pytest.mark.parametrize("seed", [1, 5, 6])
-def test_limits_at_infinity_the_end_game_cannot_confirm_leave_the_group_complete_not_missing(seed):
+def test_limits_at_infinity_near_a_singular_point_are_confirmed_whatever_the_seed(seed):
     # a point of a map over the square frame: the 4 paths of group 3-124 that go to infinity
-    # are confirmed by no seed's end game here (judged by their growth), and the ordinary
-    # recovery after it finds no other solution; the group is complete, not proven, with
+    # reach a singular point there, where double precision follows the end game's loops
+    # down to one radius only; that loop's estimate and the growth exponent it explains
+    # (s ~ rho^(m/c)) confirm each limit, whatever the seed: proven complete with
     # Singular's count of isolated solutions, never "152 of 156" or extra end points
     robot = read_config(SPECIAL / "square_frame.txt").robot
     lengths = [7.347368421052631, 7.3315789473684205, 7.9, 7.4]
@@ -131,7 +132,8 @@ def test_limits_at_infinity_the_end_game_cannot_confirm_leave_the_group_complete
     robot = Robot(robot.a, robot.b, robot.g, robot.load, lengths)
     g = group_of(solve(robot, sizes=[3], seed=seed), "3-124")
     assert g.complete and g.special and g.failed == 0 and g.finite == poses, g.verdict
-    assert g.at_infinity == 156 - poses and g.verdict.startswith("complete, not proven"), g.verdict
+    assert g.at_infinity == g.at_infinity_confirmed == 156 - poses, g.verdict
+    assert g.proven_complete and g.verdict == "proven complete", g.verdict
 
 
 def test_track_follows_the_square_frames_stable_equilibrium_to_one_the_full_solve_finds():

@@ -60,6 +60,11 @@ impl Default for EndgameOptions {
 /// the sheets of a cycle at radius r are about r^(1/c) apart, far more than the tracking's
 /// rounding.
 const CLOSED: f64 = 1e-7;
+/// Near a singular point at infinity the loops drift (to 1e-6 of |w| on the square frame's
+/// paths of winding number 2): a loop has also come back when it is this close to its start
+/// and `SHEETS_APART` times closer than after any earlier winding.
+const LOOSELY_CLOSED: f64 = 1e-4;
+const SHEETS_APART: f64 = 1e-3;
 /// Below this |s| / |w| a limit is at infinity: the double-precision end points of paths to
 /// solutions that are merely huge (|z| up to ~1e9) lie above it.
 const AT_INFINITY: f64 = 1e-10;
@@ -176,15 +181,19 @@ impl<'a, S: System<N, N1>, const N: usize, const N1: usize> ApproachLine<'a, S, 
             }
         };
         let (mut sum, mut current) = (SVector::<C, N1>::zeros(), *w);
+        let mut nearest_sheet = 0.0f64;
         for winding in 1..=opts.max_winding {
             for j in 0..k {
                 current = self.leg(vertex(j), vertex(j + 1), &current, patch)?;
                 sum += current;
             }
-            if (current - w).norm() <= CLOSED * w.norm() {
+            let gap = (current - w).norm();
+            let loosely = gap <= LOOSELY_CLOSED * w.norm() && gap <= SHEETS_APART * nearest_sheet;
+            if gap <= CLOSED * w.norm() || loosely {
                 let samples = (winding * k) as f64;
                 return Some((sum / C::from(samples), winding));
             }
+            nearest_sheet = if winding == 1 { gap } else { nearest_sheet.min(gap) };
         }
         None
     }
@@ -216,6 +225,20 @@ impl<'a, S: System<N, N1>, const N: usize, const N1: usize> ApproachLine<'a, S, 
         })
     }
 
+    /// A limit at infinity confirmed by one loop where the next one fails (near a singular
+    /// point at infinity double precision follows the loops down to a radius or two): the
+    /// loop's estimate has s at infinity and its winding number c explains the path's
+    /// growth, the exponent of |s| ~ rho^v settled near a multiple m / c (Puiseux: the
+    /// exponents of a cycle of c paths are multiples of 1 / c).
+    fn explained_growth((estimate, winding): &(SVector<C, N1>, usize), valuations: &[f64]) -> Option<Limit<N1>> {
+        let at_infinity = estimate[N].norm() <= at_infinity(*winding) * estimate.norm();
+        (at_infinity && explains(*winding, valuations)).then_some(Limit::AtInfinity {
+            w: *estimate,
+            winding: *winding,
+            confirmed: true,
+        })
+    }
+
     /// The limit at the target of the path through w at P(rho0), followed inwards along the
     /// ray to the target at radii |rho0| ratio^k. At infinity when the path's valuation
     /// settles: |s| / |w| shrinking by the same power of the ratio at each of the last
@@ -244,6 +267,9 @@ impl<'a, S: System<N, N1>, const N: usize, const N1: usize> ApproachLine<'a, S, 
                     // a chord that passed too close to another point of the discriminant,
                     // or a loop that does not close in time: the next, smaller radius
                     None => {
+                        if let Some(limit) = previous.as_ref().and_then(|p| Self::explained_growth(p, &valuations)) {
+                            return limit;
+                        }
                         failed_loops += 1;
                         converging = false;
                         previous = None;
@@ -326,6 +352,15 @@ fn settled(valuations: &[f64], count: usize, spread: f64) -> bool {
     mean >= 0.2 && last.iter().all(|v| (v - mean).abs() <= spread * mean)
 }
 
+/// The exponent of |s| ~ rho^v settled at the last two radii (within 15 %) near a multiple
+/// m / c, m >= 1, of 1 / c (within 30 % of their spacing 1 / c).
+fn explains(winding: usize, valuations: &[f64]) -> bool {
+    let [.., a, b] = valuations else { return false };
+    let (v, c) = ((a + b) / 2.0, winding.max(1) as f64);
+    let m = (v * c).round();
+    settled(valuations, 2, 0.15) && m >= 1.0 && (v - m / c).abs() <= 0.3 / c
+}
+
 /// Where the end game fails (chords near a singular point at infinity, which double
 /// precision cannot follow), a path that still grows: |s| / |w| below 1e-3 and shrinking
 /// with an exponent of at least 0.1 at each of the last three radii; or below 1e-2 with
@@ -341,7 +376,20 @@ fn growing(valuations: &[f64], s: f64) -> bool {
 
 #[cfg(test)]
 mod tests {
-    use super::growing;
+    use super::{explains, growing};
+
+    /// The valuations of a path of the square frame's group 4-1234 to a singular point at
+    /// infinity (s ~ rho^(3/2), winding number 2) and of one levelling off at a finite limit.
+    #[test]
+    fn a_winding_number_explains_the_exponents_that_are_its_multiples() {
+        let three_halves = [1.621, 1.557, 1.527];
+        assert!(explains(2, &three_halves));
+        assert!(!explains(1, &three_halves), "1.54 is no integer");
+        assert!(!explains(3, &three_halves), "nor near a multiple of 1/3");
+        assert!(explains(1, &[1.02, 1.006]));
+        assert!(!explains(2, &[0.3, 0.05]), "a falling exponent has not settled");
+        assert!(!explains(4, &[0.05, 0.052]), "below 1 / c: no multiple");
+    }
 
     /// The valuations of |s| along the radii of a path with s ~ rho^(1/3) (winding number
     /// 3), as the mirror triangle's paths to infinity give them, and of a path that levels
