@@ -225,11 +225,12 @@ impl<'a, S: System<N, N1>, const N: usize, const N1: usize> ApproachLine<'a, S, 
         })
     }
 
-    /// A limit at infinity confirmed by one loop where the next one fails (near a singular
-    /// point at infinity double precision follows the loops down to a radius or two): the
-    /// loop's estimate has s at infinity and its winding number c explains the path's
-    /// growth, the exponent of |s| ~ rho^v settled near a multiple m / c (Puiseux: the
-    /// exponents of a cycle of c paths are multiples of 1 / c).
+    /// A limit at infinity confirmed by one loop: its estimate has s at infinity and its
+    /// winding number c explains the path's growth, the exponent of |s| ~ rho^v settled
+    /// near a multiple m / c (Puiseux: the exponents of a cycle of c paths are multiples of
+    /// 1 / c). Two independent measures of one expansion agree, so the second loop is spared
+    /// (near a singular point at infinity double precision follows the loops down to a
+    /// radius or two only).
     fn explained_growth((estimate, winding): &(SVector<C, N1>, usize), valuations: &[f64]) -> Option<Limit<N1>> {
         let at_infinity = estimate[N].norm() <= at_infinity(*winding) * estimate.norm();
         (at_infinity && explains(*winding, valuations)).then_some(Limit::AtInfinity {
@@ -244,7 +245,8 @@ impl<'a, S: System<N, N1>, const N: usize, const N1: usize> ApproachLine<'a, S, 
     /// settles: |s| / |w| shrinking by the same power of the ratio at each of the last
     /// radii (s ~ rho^(m/c); at a finite limit, huge or not, s tends to a nonzero value).
     /// Otherwise, from the radius `first_loop`, Cauchy loops until two successive estimates
-    /// agree with the same winding number.
+    /// agree with the same winding number, or one puts the limit at infinity with a winding
+    /// number that explains the growth (`explained_growth`).
     pub fn limit(&self, rho0: C, w0: &SVector<C, N1>, patch: &SVector<C, N1>, opts: &EndgameOptions) -> Limit<N1> {
         let (mut rho, mut w) = (rho0, *w0);
         let mut previous: Option<(SVector<C, N1>, usize)> = None;
@@ -259,7 +261,9 @@ impl<'a, S: System<N, N1>, const N: usize, const N1: usize> ApproachLine<'a, S, 
                     Some(loop_end) => {
                         failed_loops = 0;
                         converging = previous.as_ref().is_some_and(|(_, c)| *c == loop_end.1);
-                        if let Some(limit) = Self::agreed(&previous, &loop_end, opts) {
+                        if let Some(limit) = Self::agreed(&previous, &loop_end, opts)
+                            .or_else(|| Self::explained_growth(&loop_end, &valuations))
+                        {
                             return limit;
                         }
                         previous = Some(loop_end);
