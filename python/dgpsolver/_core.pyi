@@ -26,7 +26,7 @@ class _Robot(_Geometry, Protocol):
 RobotLike = _Robot | Mapping[str, npt.ArrayLike]
 GeometryLike = _Geometry | Mapping[str, npt.ArrayLike]
 
-def validate_robot(robot: RobotLike) -> None: ...
+def validate_robot(robot: RobotLike, distinct_anchors: bool = False) -> None: ...
 def solve_taut(
     robot: RobotLike,
     group: Sequence[int] | None = None,

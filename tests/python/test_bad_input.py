@@ -67,8 +67,6 @@ def test_one_to_six_cables_accepted():
 @pytest.mark.parametrize(
     "field,value,message",
     [
-        ("a", [[0, 0, 0], [0, 0, 0], [0, 12, 0]], "base anchors A1 and A2 coincide"),
-        ("b", [[1, 0, 0], [0, 1, 0], [1, 0, 0]], "platform anchors B1 and B3 coincide"),
         ("load", [0, 0, 0], "the load is zero"),
         ("lengths", [7.5, -1.0, 9.5], "length of cable 2 is -1, it must be positive"),
         ("lengths", [7.5, 10.0, 0.0], "length of cable 3 is 0, it must be positive"),
@@ -82,6 +80,22 @@ def test_invalid_robot(field, value, message):
         Robot(**robot_kwargs(**{field: value}))
     with raises_one_line(f"invalid robot: {message}"):
         _core.solve_taut(robot_kwargs(**{field: value}))
+
+
+def test_one_cable_given_twice_is_refused_and_a_shared_anchor_is_not():
+    a, b = [[0, 0, 0], [0, 0, 0], [0, 12, 0]], [[1, 0, 0], [1, 0, 0], [0, 0, 1]]
+    message = r"invalid robot: cables 1 and 2 are one cable \(A1 = A2 and B1 = B2\): give it once"
+    with raises_one_line(message):
+        Robot(**robot_kwargs(a=a, b=b))
+    with raises_one_line(message):
+        _core.solve_taut(robot_kwargs(a=a, b=b))
+    # two cables from one winch, or to one platform point: robots people build
+    assert Robot(**robot_kwargs(a=a)).cables == Robot(**robot_kwargs(b=b)).cables == 3
+    # the inverse problem needs distinct anchors
+    with raises_one_line("invalid robot: base anchors A1 and A2 coincide"):
+        _core.validate_robot(robot_kwargs(a=a), distinct_anchors=True)
+    with raises_one_line("invalid robot: platform anchors B1 and B2 coincide"):
+        _core.validate_robot(robot_kwargs(b=b), distinct_anchors=True)
 
 
 @pytest.mark.parametrize(

@@ -77,7 +77,10 @@ def robot_doc(**changes) -> dict:
         (robot_doc(load=[0, "ten", 10]), "load[1] is 'ten', not a number"),
         (robot_doc(lengths=[10.29326, None]), "lengths[1] is None, not a number"),
         (robot_doc(lengths=[10.29326]), "lengths must have shape (2,)"),
-        (robot_doc(a=[[0, 0, 0], [0, 0, 0]]), "invalid robot: base anchors A1 and A2 coincide"),
+        (
+            robot_doc(a=[[0, 0, 0], [0, 0, 0]], b=[[1, 0, 0], [1, 0, 0]]),
+            "invalid robot: cables 1 and 2 are one cable (A1 = A2 and B1 = B2): give it once",
+        ),
         ([1, 2, 3], "expected an object"),
     ],
 )

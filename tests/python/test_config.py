@@ -181,10 +181,12 @@ MALFORMED = {
         5,
         "invalid robot: length of cable 2 is -1, it must be positive",
     ),
-    "coinciding anchors": (
-        GOOD.replace("-6.213115, 7.171288, 0.506044", "3.823126, 8.816128, 1.541947"),
+    "one cable twice": (
+        GOOD.replace("-6.213115, 7.171288, 0.506044", "3.823126, 8.816128, 1.541947").replace(
+            "-2.104132, 2.813451, 1.176657", "1.962229, 3.138447, 1.186822"
+        ),
         1,
-        "invalid robot: base anchors A1 and A2 coincide",
+        "invalid robot: cables 1 and 2 are one cable (A1 = A2 and B1 = B2): give it once",
     ),
     "zero load": (replace_line("Load:", "Load: 0, 0, 0"), 4, "invalid robot: the load is zero"),
     "group size": (replace_line("Cable Groups:", "Cable Groups: 2, 3"), 6, "no group of 3 cables, the robot has 2"),

@@ -164,3 +164,38 @@ def test_the_taut_api_of_a_special_group_says_what_its_paths_ended_at_not_a_shor
     assert r.special and r.complete and r.found == poses == 152
     text = r.summary()
     assert "INCOMPLETE" not in text and "152 found" in text and text.endswith(f"verdict: {r.verdict}"), text
+
+
+@needs_singular
+@pytest.mark.parametrize(
+    "shared,b,size",
+    [
+        # a bar platform with two cables at each end (B1 = B4, B2 = B3)
+        ("platform", [[1, 0, 0], [-1, 0, 0], [-1, 0, 0], [1, 0, 0]], 2),
+        # two cables from one winch point (A1 = A2)
+        ("base", [[1, 1, 0], [-1, 1, 0], [-1, -1, 0], [1, -1, 0]], 3),
+    ],
+)
+def test_anchors_shared_by_two_cables_give_singulars_counts_or_name_the_curves(shared, b, size):
+    a = [[5, 5, 0], [-5, 5, 0], [-5, -5, 0], [5, -5, 0]]
+    if shared == "base":
+        a[1] = a[0]
+    robot = Robot(a, b, [0, 0, -0.5], [0, 0, 10], [7.2, 7.6, 7.9, 7.4])
+    result = solve(robot, sizes=[size])
+    dimensions = []
+    # from one winch: the groups with both its cables (the others are generic, and dense
+    # for Singular: 5 s each)
+    groups = [g for g in result.groups if shared == "platform" or {0, 1} <= set(g.group)]
+    assert len(groups) == (6 if shared == "platform" else 2)
+    for g in groups:
+        dim, poses = singular_peer.count(robot.a, robot.b, robot.g, robot.load, robot.lengths, list(g.group))
+        dimensions.append(dim)
+        assert g.complete and g.failed == 0, (g.name, g.verdict)
+        if dim == 0:
+            assert g.finite == poses and g.proven_complete and not g.positive_dimensional, (g.name, g.verdict)
+        else:
+            # a pair of cables to one platform point, or from one winch: the platform turns
+            # about the vertical line through that point, a curve of equilibria
+            assert dim == 1 and g.positive_dimensional and not g.proven_complete, (g.name, g.verdict)
+            assert all(c["dimension"] == 1 and "turns about" in c["moves"] for c in g.positive_dimensional)
+    assert 0 in dimensions and (shared == "base" or 1 in dimensions)

@@ -96,7 +96,7 @@ pub fn robot(m: usize, p: &[f64]) -> Result<Robot> {
             Slot::LoadPoint(c) => r.g[c] = v,
         }
     }
-    r.validate()?;
+    r.validate_distinct_anchors()?;
     Ok(r)
 }
 

@@ -87,6 +87,13 @@ fn sub(u: [f64; 3], v: [f64; 3]) -> [f64; 3] {
     [u[0] - v[0], u[1] - v[1], u[2] - v[2]]
 }
 
+/// Pairs of cables (i, j), i < j, with anchors at one point.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct CoincidentAnchors {
+    pub base: Vec<(usize, usize)>,
+    pub platform: Vec<(usize, usize)>,
+}
+
 impl Robot {
     pub fn cables(&self) -> usize {
         self.a.len()
@@ -133,19 +140,55 @@ impl Robot {
         if norm(self.load) == 0.0 {
             return bad("the load is zero: the platform position would be undetermined".into());
         }
-        let scale = self.length_scale();
-        let tol = 1e-9 * scale;
-        for i in 0..n {
-            for j in i + 1..n {
-                if norm(sub(self.a[i], self.a[j])) <= tol {
-                    return bad(format!("base anchors A{} and A{} coincide", i + 1, j + 1));
-                }
-                if norm(sub(self.b[i], self.b[j])) <= tol {
-                    return bad(format!("platform anchors B{} and B{} coincide", i + 1, j + 1));
-                }
-            }
+        // anchors may coincide (two cables from one winch, or to one platform point: the
+        // groups with both taut are special robots, solved to the end), but not both pairs:
+        // two cables with the same ends are one cable, whose tension split is free
+        let same = self.coincident_pairs();
+        if let Some(&(i, j)) = same.base.iter().find(|pair| same.platform.contains(pair)) {
+            return bad(format!(
+                "cables {} and {} are one cable (A{} = A{} and B{} = B{}): give it once",
+                i + 1,
+                j + 1,
+                i + 1,
+                j + 1,
+                i + 1,
+                j + 1
+            ));
         }
         Ok(())
+    }
+
+    /// `validate`, and no two base anchors nor two platform anchors at one point: the
+    /// inverse problem, the family starts' centres and the search for geometries need
+    /// distinct anchors.
+    pub fn validate_distinct_anchors(&self) -> Result<()> {
+        self.validate()?;
+        let same = self.coincident_pairs();
+        let bad = |msg: String| Err(DgpError::InvalidRobot(msg));
+        if let Some(&(i, j)) = same.base.first() {
+            return bad(format!("base anchors A{} and A{} coincide", i + 1, j + 1));
+        }
+        if let Some(&(i, j)) = same.platform.first() {
+            return bad(format!("platform anchors B{} and B{} coincide", i + 1, j + 1));
+        }
+        Ok(())
+    }
+
+    /// The pairs of cables (i < j) whose base anchors, or platform anchors, lie at one point
+    /// (within 1e-9 of the mean cable length).
+    pub fn coincident_pairs(&self) -> CoincidentAnchors {
+        let tol = 1e-9 * self.length_scale();
+        let n = self.a.len().min(self.b.len());
+        let pairs = |points: &[[f64; 3]]| -> Vec<(usize, usize)> {
+            (0..n)
+                .flat_map(|i| (i + 1..n).map(move |j| (i, j)))
+                .filter(|&(i, j)| norm(sub(points[i], points[j])) <= tol)
+                .collect()
+        };
+        CoincidentAnchors {
+            base: pairs(&self.a),
+            platform: pairs(&self.b),
+        }
     }
 
     /// Characteristic length: the mean cable length.

@@ -404,9 +404,17 @@ impl<'py> FromPyObject<'py> for PyRobot {
 }
 
 /// Check a robot as the engine would before solving; raises ValueError naming the problem.
+/// With `distinct_anchors`, as the inverse problem does: no two anchors of the base, nor of
+/// the platform, at one point.
 #[pyfunction]
-fn validate_robot(robot: PyRobot) -> PyResult<()> {
-    robot.0.validate().map_err(|e| value_error(e.to_string()))
+#[pyo3(signature = (robot, distinct_anchors = false))]
+fn validate_robot(robot: PyRobot, distinct_anchors: bool) -> PyResult<()> {
+    let checked = if distinct_anchors {
+        robot.0.validate_distinct_anchors()
+    } else {
+        robot.0.validate()
+    };
+    checked.map_err(|e| value_error(e.to_string()))
 }
 
 /// Every equilibrium of the robot with exactly the cables of `group` (0-based) taut.

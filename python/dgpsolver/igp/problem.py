@@ -88,7 +88,7 @@ class IgpProblem:
     @property
     def length_unit(self) -> float:
         """The unit of lengths of the dimensionless form: the RMS distance of the base
-        anchors to their centroid (1 for coinciding anchors, which the engine refuses)."""
+        anchors to their centroid (1 for base anchors at one point, which the engine refuses)."""
         centred = self.a - self.a.mean(axis=0)
         big = float(np.abs(centred).max()) if centred.size else 0.0
         if big == 0.0 or not math.isfinite(big):
@@ -395,7 +395,7 @@ def igp_problem(
     problem = IgpProblem(assignment={"Spatial": {"rotation": None, "planes": []}}, source=source, **arrays)
     # the geometry checked as the engine will (placeholder lengths of the robot's size)
     unit = problem.length_unit if np.all(np.isfinite(arrays["a"])) else 1.0
-    _core.validate_robot({**arrays, "lengths": np.full(n, unit)})
+    _core.validate_robot({**arrays, "lengths": np.full(n, unit)}, distinct_anchors=True)
     assignment, lengths = _assignment(assign, arrays["g"].tolist(), n)
     problem = IgpProblem(assignment=assignment, source=source, **arrays)
     _check_magnitudes(problem, lengths)

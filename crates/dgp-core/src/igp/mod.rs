@@ -230,7 +230,7 @@ impl Geometry {
             load: self.load,
             lengths: vec![size; self.a.len()],
         }
-        .validate()?;
+        .validate_distinct_anchors()?;
         if self.a.len() < 2 {
             return Err(DgpError::InvalidRobot("the inverse problem needs 2 to 6 cables".into()));
         }

@@ -902,7 +902,7 @@ const FAMILY_ATTEMPTS: u64 = 3;
 /// not complete after a few attempts is left out, so that it keeps the generic start: an
 /// adapted start is always complete.
 pub fn family_starts(centre: &Robot, groups: &[Vec<usize>], opts: &SolveOptions) -> Result<FamilyStarts> {
-    centre.validate()?;
+    centre.validate_distinct_anchors()?;
     let mut out = Vec::new();
     for (index, group) in groups.iter().enumerate() {
         validate_group(centre, group)?;
