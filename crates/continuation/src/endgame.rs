@@ -271,6 +271,8 @@ impl<'a, S: System<N, N1>, const N: usize, const N1: usize> ApproachLine<'a, S, 
                     // a chord that passed too close to another point of the discriminant,
                     // or a loop that does not close in time: the next, smaller radius
                     None => {
+                        // the previous loop's estimate, judged again with the exponent of
+                        // one more radius: it may have settled since
                         if let Some(limit) = previous.as_ref().and_then(|p| Self::explained_growth(p, &valuations)) {
                             return limit;
                         }

@@ -145,14 +145,9 @@ impl Robot {
         // two cables with the same ends are one cable, whose tension split is free
         let same = self.coincident_pairs();
         if let Some(&(i, j)) = same.base.iter().find(|pair| same.platform.contains(pair)) {
+            let (i, j) = (i + 1, j + 1);
             return bad(format!(
-                "cables {} and {} are one cable (A{} = A{} and B{} = B{}): give it once",
-                i + 1,
-                j + 1,
-                i + 1,
-                j + 1,
-                i + 1,
-                j + 1
+                "cables {i} and {j} are one cable (A{i} = A{j} and B{i} = B{j}): give it once"
             ));
         }
         Ok(())

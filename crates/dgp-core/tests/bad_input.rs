@@ -42,27 +42,23 @@ fn unequal_counts() {
     assert!(error_of(&r).contains("cable lengths"));
 }
 
+/// The error of a robot that `validate` accepts and `validate_distinct_anchors` refuses.
+fn distinct_anchors_error(r: &Robot) -> String {
+    assert!(r.validate().is_ok());
+    r.validate_distinct_anchors().unwrap_err().to_string()
+}
+
 #[test]
 fn coincident_anchors() {
     // one anchor shared by two cables is a robot people build; both shared is one cable
     let mut r = robot(3);
     r.a[2] = r.a[0];
-    assert!(r.validate().is_ok());
-    assert!(r
-        .validate_distinct_anchors()
-        .unwrap_err()
-        .to_string()
-        .contains("A1 and A3 coincide"));
+    assert!(distinct_anchors_error(&r).contains("A1 and A3 coincide"));
     r.b[2] = r.b[0];
     assert!(error_of(&r).contains("cables 1 and 3 are one cable (A1 = A3 and B1 = B3)"));
     let mut r = robot(3);
     r.b[1] = r.b[0];
-    assert!(r.validate().is_ok());
-    assert!(r
-        .validate_distinct_anchors()
-        .unwrap_err()
-        .to_string()
-        .contains("B1 and B2 coincide"));
+    assert!(distinct_anchors_error(&r).contains("B1 and B2 coincide"));
 }
 
 #[test]
