@@ -1,4 +1,5 @@
-"""Robots of very different scales: the load's point of application G far from the platform.
+"""Robots of very different scales: the load's point of application G far from the platform,
+cables far longer than the spread of their anchors.
 
 The model takes its moments about a point of the platform when G lies more than
 FAR_LOAD_POINT (1e3) platform sizes away, so that no unknown is of G's size. The counts are
@@ -109,6 +110,41 @@ def test_a_load_point_1e8_below_the_platform_hangs_stable():
     lowest = max(stable, key=lambda c: c.position[2])
     assert lowest.position[2] > 0.99e8 and np.all(lowest.tensions >= 0)
     assert np.all(np.asarray(lowest.hessian_eigenvalues) > 0)
+
+
+def hanging(depth: float) -> Robot:
+    """A 4-cable robot (anchors +-1 in the plane z = 0, platform +-0.3) with the lengths of
+    a pose `depth` below its anchors: for depths of 1e3 and more the cables are nearly
+    parallel, and the Jacobian's condition at every solution is about depth squared."""
+    rng = np.random.default_rng(5)
+    a = rng.uniform(-1, 1, (4, 3))
+    a[:, 2] = 0
+    b = rng.uniform(-0.3, 0.3, (4, 3))
+    pose = np.array([0.1, -0.2, depth])
+    return Robot(a, b, np.zeros(3), [0, 0, 1.0], np.linalg.norm(a - pose - b, axis=1))
+
+
+@pytest.mark.parametrize(
+    "depth, groups",
+    [(1e3, [(1, 2)]), (1e4, list(itertools.combinations(range(4), 2)))],
+    ids=["1e3, group 2-23", "1e4, every pair"],
+)
+def test_nearly_parallel_cables_are_a_generic_robot_with_every_solution_proven(depth, groups):
+    # a generic robot whose paths are hard near the target, not a special one: the generic
+    # counts, certified (the end game's tests of singular ends once took its ill-conditioned
+    # roots for sets of solutions, and left these groups INCOMPLETE), and every real
+    # solution a solution of the thesis' equations in 50-digit arithmetic
+    robot = hanging(depth)
+    for group in groups:
+        report = solve_taut(robot, list(group))
+        assert report.proven_complete and not report.special, (group, report.verdict)
+        assert (report.found, report.found_zero_tension) == GENERIC[2]
+        s = report.solutions
+        real = np.flatnonzero(s.is_real)
+        assert len(real) > 0
+        for k in real:
+            worst = relative_errors(robot, group, s.position[k], s.quaternion[k], s.tensions[k])
+            assert max(worst) < 1e-7, (group, k, worst)
 
 
 def short_cable_robot(factor: float) -> Robot:

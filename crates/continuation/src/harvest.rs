@@ -180,6 +180,9 @@ pub fn harvest_from<S: System<N, N1>, const N: usize, const N1: usize>(
     complete(harvest);
     let first_round = effort.rounds;
     let mut failed_twice = Vec::new();
+    if opts.first_rounds_only && suspects.len() * 8 > starts.len() {
+        return;
+    }
     if missing(harvest) && !suspects.is_empty() && opts.retries > 0 {
         let again = track_all(
             system,

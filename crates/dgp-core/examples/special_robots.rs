@@ -21,8 +21,8 @@ fn main() {
         let clock = Instant::now();
         let r = solve_group(&case.robot, &case.group, &SolveOptions::default()).unwrap();
         println!(
-            "{} {:?}: {:.2} s, {} paths: finite {} (isolated {}, singular {}), zero-tension {}, at infinity {} ({} confirmed), failed {}, {} set(s) of positive dimension; {}",
-            case.name, case.group, clock.elapsed().as_secs_f64(), r.paths, r.finite, r.isolated, r.singular, r.found_zero_tension, r.at_infinity, r.at_infinity_confirmed, r.failed, r.positive_dimensional.len(), r.verdict
+            "{} {:?}: {:.2} s, {} tracked in {} rounds{}, {} paths: finite {} (isolated {}, singular {}), zero-tension {}, at infinity {} ({} confirmed), failed {}, {} set(s) of positive dimension; {}",
+            case.name, case.group, clock.elapsed().as_secs_f64(), r.paths_tracked, r.rounds, if r.used_general { " (with solves from scratch)" } else { "" }, r.paths, r.finite, r.isolated, r.singular, r.found_zero_tension, r.at_infinity, r.at_infinity_confirmed, r.failed, r.positive_dimensional.len(), r.verdict
         );
         for set in &r.positive_dimensional {
             println!(

@@ -13,6 +13,15 @@ pub const MAX_CABLES: usize = 6;
 /// the cable vectors a_i - x - R b_i would lose more than three digits to terms of G's size.
 pub const FAR_LOAD_POINT: f64 = 1e3;
 
+/// Cables this many times longer than the spread of their anchors are nearly parallel
+/// (`Robot::slenderness`): the split of the tensions and the platform's turn about the
+/// cables are fixed by terms of the spread's size, and the Jacobian's condition at every
+/// solution grows with the square of the ratio (1e6 at 1,000). Such a group is a generic
+/// one with hard paths, not a special one: the end game's tests of singular and
+/// positive-dimensional ends, made for well-scaled robots, would mistake its
+/// ill-conditioned roots for them.
+pub const NEARLY_PARALLEL: f64 = 100.0;
+
 /// A side of the quadrilateral A_i, B_i, B_j, A_j of two taut cables.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Side {
@@ -252,6 +261,23 @@ impl Robot {
         }
     }
 
+    /// The mean length of the cables of `group` over the spread of their anchors (the
+    /// larger of the base's and the platform's largest distance between two anchors): how
+    /// nearly parallel the cables are (`NEARLY_PARALLEL`); infinite for anchors all shared.
+    pub fn slenderness(&self, group: &[usize]) -> f64 {
+        let spread = |points: &[[f64; 3]]| {
+            let mut largest: f64 = 0.0;
+            for (k, &i) in group.iter().enumerate() {
+                for &j in &group[k + 1..] {
+                    largest = largest.max(norm(sub(points[i], points[j])));
+                }
+            }
+            largest
+        };
+        let length = group.iter().map(|&i| self.lengths[i]).sum::<f64>() / group.len().max(1) as f64;
+        length / spread(&self.a).max(spread(&self.b))
+    }
+
     /// Two cables of `group` that cannot both be taut in any real pose. In a real pose A_i,
     /// B_i, B_j, A_j close a quadrilateral with sides rho_i, |B_i B_j|, rho_j, |A_i A_j|, so
     /// no side is longer than the other three together. The pair whose longest side exceeds
@@ -371,5 +397,31 @@ impl Scaling {
     /// lambda = tau / rho has units of force per length.
     pub fn lambda_to_user(&self, lambda: C) -> C {
         lambda * (self.force / self.length)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn slenderness_is_the_mean_length_over_the_larger_spread_of_the_anchors() {
+        let robot = Robot {
+            a: vec![[0.0, 0.0, 0.0], [2.0, 0.0, 0.0], [0.0, 0.0, 0.0]],
+            b: vec![[0.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 1.0, 0.0]],
+            g: [0.0; 3],
+            load: [0.0, 0.0, 1.0],
+            lengths: vec![300.0, 500.0, 700.0],
+        };
+        assert_eq!(robot.slenderness(&[0, 1]), 200.0);
+        assert!(robot.slenderness(&[0, 1]) > NEARLY_PARALLEL);
+        assert_eq!(robot.slenderness(&[0, 2]), 500.0);
+        assert_eq!(robot.slenderness(&[0, 1, 2]), 250.0);
+        // two cables from one winch to one platform point: no spread at all
+        let shared = Robot {
+            b: vec![[0.0; 3]; 3],
+            ..robot
+        };
+        assert!(shared.slenderness(&[0, 2]).is_infinite());
     }
 }

@@ -11,7 +11,7 @@ use crate::error::{DgpError, Result};
 use crate::model::pose::{is_real, QuaternionSign};
 use crate::model::system::TautCables;
 use crate::model::{self, rotation, Params};
-use crate::robot::{Robot, Scaling, Units};
+use crate::robot::{Robot, Scaling, Units, NEARLY_PARALLEL};
 use continuation::certify::{certify_set, Certification, SetCertification};
 use continuation::clusters::roots_near;
 use continuation::endpoints::SolutionSet;
@@ -400,10 +400,12 @@ fn solve_m<const M: usize, const N: usize, const N1: usize>(
             &mut harvest,
             &mut effort,
         );
-        if harvest.points.len() != expected_total && !effort.cancelled {
+        if harvest.points.len() != expected_total && !effort.cancelled && robot.slenderness(group) <= NEARLY_PARALLEL {
             // Short of the generic count, or over it: a special robot (paths to infinity,
             // to singular solutions, onto sets of solutions), or a generic one with hard
             // paths. The end game tells them apart before the recovery's costly rounds.
+            // Nearly parallel cables make hard paths, not special ends: the recovery first
+            // (their end game, at the end, only if it falls short).
             special_tried = true;
             if let Some(report) = endgame::<M, N, N1>(robot, group, &target, &start, opts, &mut by_growth) {
                 return Ok(report);
