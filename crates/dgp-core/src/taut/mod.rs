@@ -385,39 +385,57 @@ fn solve_m<const M: usize, const N: usize, const N1: usize>(
     if opts.method != Method::General {
         let (data, adapted) = start_data(opts, group, M)?;
         let start = data.to_system::<M, N>()?;
-        // the first round and the re-tracking of its suspect paths only
-        let first_rounds = HarvestOptions {
-            first_rounds_only: true,
-            ..opts.harvest(false)
+        // Nearly parallel cables make hard paths near the target, not special ends (see
+        // `NEARLY_PARALLEL`): no first look for the end game, and a recovery that goes from
+        // the careful re-tracking straight to the double-double last resort, which tracks
+        // every path that failed twice whatever the rounds between find (group 3-123 of a
+        // robot hanging 1e4 times its spread below its anchors: two rounds through random
+        // points, 10 s, found 34 of the 84 solutions missing, then the last resort tracked
+        // the 90 paths that had failed twice and found all). The end game only if the
+        // recovery falls short.
+        let slender = robot.slenderness(group) > NEARLY_PARALLEL;
+        if !slender {
+            // the first round and the re-tracking of its suspect paths only
+            let first_rounds = HarvestOptions {
+                first_rounds_only: true,
+                ..opts.harvest(false)
+            };
+            harvest_group::<M, N, N1>(
+                &start.params,
+                &start.solutions,
+                &target,
+                expected_total,
+                &first_rounds,
+                &mut rng,
+                &mut harvest,
+                &mut effort,
+            );
+        }
+        if !slender && harvest.points.len() != expected_total && !effort.cancelled {
+            // Short of the generic count, or over it: a special robot (paths to infinity,
+            // to singular solutions, onto sets of solutions), or a generic one with hard
+            // paths. The end game tells them apart before the recovery's costly rounds.
+            special_tried = true;
+            if let Some(report) = endgame::<M, N, N1>(robot, group, &target, &start, opts, &mut by_growth) {
+                return Ok(report);
+            }
+        }
+        // the double-double last resort (seconds a path) only after the generic start's
+        // paths, unless the cables are nearly parallel
+        let recovery = if slender {
+            HarvestOptions {
+                retries: opts.retries.min(1),
+                ..opts.harvest(true)
+            }
+        } else {
+            opts.harvest(!adapted)
         };
         harvest_group::<M, N, N1>(
             &start.params,
             &start.solutions,
             &target,
             expected_total,
-            &first_rounds,
-            &mut rng,
-            &mut harvest,
-            &mut effort,
-        );
-        if harvest.points.len() != expected_total && !effort.cancelled && robot.slenderness(group) <= NEARLY_PARALLEL {
-            // Short of the generic count, or over it: a special robot (paths to infinity,
-            // to singular solutions, onto sets of solutions), or a generic one with hard
-            // paths. The end game tells them apart before the recovery's costly rounds.
-            // Nearly parallel cables make hard paths, not special ends: the recovery first
-            // (their end game, at the end, only if it falls short).
-            special_tried = true;
-            if let Some(report) = endgame::<M, N, N1>(robot, group, &target, &start, opts, &mut by_growth) {
-                return Ok(report);
-            }
-        }
-        // the double-double last resort (seconds a path) only after the generic start's paths
-        harvest_group::<M, N, N1>(
-            &start.params,
-            &start.solutions,
-            &target,
-            expected_total,
-            &opts.harvest(!adapted),
+            &recovery,
             &mut rng,
             &mut harvest,
             &mut effort,
