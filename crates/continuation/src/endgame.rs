@@ -134,6 +134,22 @@ impl<'a, S: System<N, N1>, const N: usize, const N1: usize> ApproachLine<'a, S, 
         self.leg_with(a, b, w, patch, false)
     }
 
+    /// `leg` with the tracker's ordinary steps, at most `PLAIN_LEG_STEPS` of them: the
+    /// straight leg of a path that may end at a well-conditioned point (3 to 5 steps from
+    /// the end game's start point), whose failure sends the path to the Cauchy end game
+    /// anyway. A path to a singular limit or to infinity took 80 to 100 steps to fail, and
+    /// as many again with careful steps: 1 to 2 ms a path thrown away.
+    pub fn plain_leg(&self, a: C, b: C, w: &SVector<C, N1>, patch: &SVector<C, N1>) -> Option<SVector<C, N1>> {
+        let (from, to) = (self.at(a), self.at(b));
+        let h = ParameterHomotopy::on_patch(self.system, &from, &to, C::from(1.0), *patch);
+        let tracker = TrackerOptions {
+            max_steps: PLAIN_LEG_STEPS,
+            ..self.tracker
+        };
+        let result = track_pade(&h, *w, &tracker);
+        (result.status == PathStatus::Success).then(|| refine(&h, result.z, 1.0, 3).0)
+    }
+
     /// `leg`, finished in double-double arithmetic where double precision runs out when
     /// `extended` (the legs along the ray: a failed loop only moves the loops inwards, a
     /// failed leg along the ray ends the path).
@@ -333,6 +349,9 @@ impl<'a, S: System<N, N1>, const N: usize, const N1: usize> ApproachLine<'a, S, 
         ))
     }
 }
+
+/// Steps (accepted and rejected) of a `plain_leg`.
+const PLAIN_LEG_STEPS: usize = 24;
 
 /// Steps of a leg's double-double continuation (about a millisecond each).
 const EXTENDED_LEG_STEPS: usize = 1_000;

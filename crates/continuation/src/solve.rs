@@ -262,7 +262,7 @@ fn finish_path<S: System<N, N1>, const N: usize, const N1: usize>(
     let patch = homotopy.patch;
     let affine = |w: &SVector<C, N1>| SVector::<C, N>::from_fn(|i, _| w[i] / w[N]);
     if !endgame_only {
-        if let Some(w) = line.leg(rho0, C::from(0.0), &w0, &patch) {
+        if let Some(w) = line.plain_leg(rho0, C::from(0.0), &w0, &patch) {
             if w[N].norm() > 1e-6 * w.norm() {
                 let at_target = AtParameters {
                     system,
