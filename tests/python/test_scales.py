@@ -60,6 +60,16 @@ def relative_errors(robot: Robot, group, position, quaternion, tensions):
         )
 
 
+def assert_real_solutions_solve_the_equations(robot: Robot, group, s) -> None:
+    """At least one real solution, and each within 1e-7 of solving the thesis' equations
+    (relative to their terms) in 50-digit arithmetic."""
+    real = np.flatnonzero(s.is_real)
+    assert len(real) > 0
+    for k in real:
+        worst = relative_errors(robot, group, s.position[k], s.quaternion[k], s.tensions[k])
+        assert max(worst) < 1e-7, (group, k, worst)
+
+
 @pytest.mark.parametrize("m", [2, 3, 4])
 def test_a_load_point_1e8_from_the_platform_gets_every_solution_proven(m):
     robot = with_load_point(read_config(EXAMPLES / "table_5_3.txt").robot, [0.01, -0.02, 1e8])
@@ -67,12 +77,7 @@ def test_a_load_point_1e8_from_the_platform_gets_every_solution_proven(m):
         report = solve_taut(robot, list(group))
         assert report.proven_complete, (group, report.verdict)
         assert (report.found, report.found_zero_tension) == GENERIC[m]
-        s = report.solutions
-        real = np.flatnonzero(s.is_real)
-        assert len(real) > 0
-        for k in real:
-            worst = relative_errors(robot, group, s.position[k], s.quaternion[k], s.tensions[k])
-            assert max(worst) < 1e-7, (group, k, worst)
+        assert_real_solutions_solve_the_equations(robot, group, report.solutions)
 
 
 def test_the_two_formulations_agree_where_the_model_changes_its_reference_point():
@@ -139,12 +144,7 @@ def test_nearly_parallel_cables_are_a_generic_robot_with_every_solution_proven(d
         report = solve_taut(robot, list(group))
         assert report.proven_complete and not report.special, (group, report.verdict)
         assert (report.found, report.found_zero_tension) == GENERIC[2]
-        s = report.solutions
-        real = np.flatnonzero(s.is_real)
-        assert len(real) > 0
-        for k in real:
-            worst = relative_errors(robot, group, s.position[k], s.quaternion[k], s.tensions[k])
-            assert max(worst) < 1e-7, (group, k, worst)
+        assert_real_solutions_solve_the_equations(robot, group, report.solutions)
 
 
 def short_cable_robot(factor: float) -> Robot:
