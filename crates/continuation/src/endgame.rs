@@ -134,14 +134,18 @@ impl<'a, S: System<N, N1>, const N: usize, const N1: usize> ApproachLine<'a, S, 
         self.leg_with(a, b, w, patch, false)
     }
 
+    /// The straight homotopy from P(a) to P(b) on the patch.
+    fn chord(&self, a: C, b: C, patch: &SVector<C, N1>) -> ParameterHomotopy<'a, S, N, N1> {
+        ParameterHomotopy::on_patch(self.system, &self.at(a), &self.at(b), C::from(1.0), *patch)
+    }
+
     /// `leg` with the tracker's ordinary steps, at most `PLAIN_LEG_STEPS` of them: the
     /// straight leg of a path that may end at a well-conditioned point (3 to 5 steps from
     /// the end game's start point), whose failure sends the path to the Cauchy end game
     /// anyway. A path to a singular limit or to infinity took 80 to 100 steps to fail, and
     /// as many again with careful steps: 1 to 2 ms a path thrown away.
     pub fn plain_leg(&self, a: C, b: C, w: &SVector<C, N1>, patch: &SVector<C, N1>) -> Option<SVector<C, N1>> {
-        let (from, to) = (self.at(a), self.at(b));
-        let h = ParameterHomotopy::on_patch(self.system, &from, &to, C::from(1.0), *patch);
+        let h = self.chord(a, b, patch);
         let tracker = TrackerOptions {
             max_steps: PLAIN_LEG_STEPS,
             ..self.tracker
@@ -161,8 +165,7 @@ impl<'a, S: System<N, N1>, const N: usize, const N1: usize> ApproachLine<'a, S, 
         patch: &SVector<C, N1>,
         extended: bool,
     ) -> Option<SVector<C, N1>> {
-        let (from, to) = (self.at(a), self.at(b));
-        let h = ParameterHomotopy::on_patch(self.system, &from, &to, C::from(1.0), *patch);
+        let h = self.chord(a, b, patch);
         let mut result = track_pade(&h, *w, &self.tracker);
         if result.status != PathStatus::Success {
             // careful steps before giving up: a chord can pass close to a point of the

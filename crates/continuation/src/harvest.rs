@@ -89,6 +89,13 @@ pub struct HarvestOptions {
     pub first_rounds_only: bool,
 }
 
+/// A first round with more than 1 / `MANY_SUSPECTS` of its paths failed or sharing an end
+/// point shows a special target, not paths that jumped: a caller that only looks at what
+/// the ends are (`HarvestOptions::first_rounds_only`) gets them without the careful
+/// re-tracking (the similar hexagons' 39 of 40 suspects took longer to re-track than a
+/// generic robot takes to solve).
+const MANY_SUSPECTS: usize = 8;
+
 pub fn random_gamma(rng: &mut ChaCha8Rng) -> C {
     C::from_polar(1.0, rng.gen_range(0.0..std::f64::consts::TAU))
 }
@@ -180,7 +187,7 @@ pub fn harvest_from<S: System<N, N1>, const N: usize, const N1: usize>(
     complete(harvest);
     let first_round = effort.rounds;
     let mut failed_twice = Vec::new();
-    if opts.first_rounds_only && suspects.len() * 8 > starts.len() {
+    if opts.first_rounds_only && suspects.len() * MANY_SUSPECTS > starts.len() {
         return;
     }
     if missing(harvest) && !suspects.is_empty() && opts.retries > 0 {

@@ -410,14 +410,15 @@ fn solve_m<const M: usize, const N: usize, const N1: usize>(
                 &mut harvest,
                 &mut effort,
             );
-        }
-        if !slender && harvest.points.len() != expected_total && !effort.cancelled {
-            // Short of the generic count, or over it: a special robot (paths to infinity,
-            // to singular solutions, onto sets of solutions), or a generic one with hard
-            // paths. The end game tells them apart before the recovery's costly rounds.
-            special_tried = true;
-            if let Some(report) = endgame::<M, N, N1>(robot, group, &target, &start, opts, &mut by_growth) {
-                return Ok(report);
+            if harvest.points.len() != expected_total && !effort.cancelled {
+                // Short of the generic count, or over it: a special robot (paths to
+                // infinity, to singular solutions, onto sets of solutions), or a generic one
+                // with hard paths. The end game tells them apart before the recovery's
+                // costly rounds.
+                special_tried = true;
+                if let Some(report) = endgame::<M, N, N1>(robot, group, &target, &start, opts, &mut by_growth) {
+                    return Ok(report);
+                }
             }
         }
         // the double-double last resort (seconds a path) only after the generic start's
