@@ -81,12 +81,25 @@ pub struct HarvestOptions {
     pub real_target: bool,
     /// Path counts and cancel flag shared with a watching thread.
     pub progress: Option<Arc<Progress>>,
-    /// When solutions are still missing after the rounds, finish the paths that failed
-    /// twice in double-double arithmetic (`TrackerOptions::extended_finish`).
-    pub extended_last_resort: bool,
+    /// Whether, and when, paths are finished in double-double arithmetic.
+    pub extended: Extended,
     /// Only the first round and the re-tracking of its suspect paths: no rounds through
     /// random points, no last resort (a caller that first looks at what the ends are).
     pub first_rounds_only: bool,
+}
+
+/// When a harvest finishes paths in double-double arithmetic
+/// (`TrackerOptions::extended_finish`), a millisecond a step.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Extended {
+    Never,
+    /// When solutions are still missing after the rounds, the paths that failed twice.
+    LastResort,
+    /// Already in the careful re-tracking of the first round's suspect paths, where double
+    /// precision stops, with no rounds after it: for targets where that re-tracking fails
+    /// on the same last stretch as the first round (ill-conditioned solutions on every
+    /// path), so that a last resort would track the same paths again.
+    InRetracking,
 }
 
 /// A first round with more than 1 / `MANY_SUSPECTS` of its paths failed or sharing an end
@@ -197,7 +210,10 @@ pub fn harvest_from<S: System<N, N1>, const N: usize, const N1: usize>(
             gamma,
             starts,
             &suspects,
-            &opts.tracker.cautious(),
+            &TrackerOptions {
+                extended_finish: opts.extended == Extended::InRetracking,
+                ..opts.tracker.cautious()
+            },
             progress,
             effort,
         );
@@ -211,7 +227,7 @@ pub fn harvest_from<S: System<N, N1>, const N: usize, const N1: usize>(
         again.into_iter().flatten().for_each(|z| harvest.add(z));
         complete(harvest);
     }
-    if opts.first_rounds_only {
+    if opts.first_rounds_only || opts.extended == Extended::InRetracking {
         return;
     }
     while expected.is_some() && missing(harvest) && effort.rounds - first_round < opts.retries {
@@ -235,7 +251,7 @@ pub fn harvest_from<S: System<N, N1>, const N: usize, const N1: usize>(
         ends.into_iter().flatten().for_each(|z| harvest.add(z));
         complete(harvest);
     }
-    if opts.extended_last_resort
+    if opts.extended == Extended::LastResort
         && expected.is_some()
         && missing(harvest)
         && !failed_twice.is_empty()

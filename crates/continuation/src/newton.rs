@@ -72,9 +72,9 @@ pub struct Rules {
     /// goes on).
     pub contraction: Option<f64>,
     pub contraction_from: usize,
-    /// An update that stops contracting (more than a quarter of the one before, or the
-    /// `contraction` fraction) where it or the one before is below this is the evaluation's
-    /// rounding noise: converged as far as the arithmetic allows.
+    /// An update from `contraction_from` on that stops contracting (more than a quarter of
+    /// the one before, or the `contraction` fraction) where it or the one before is below
+    /// this is the evaluation's rounding noise: converged as far as the arithmetic allows.
     pub noise_floor: f64,
 }
 
@@ -183,7 +183,7 @@ pub fn newton<V: Iterate>(x0: V, rules: &Rules, mut update: impl FnMut(&V) -> Op
             Some(Code::TooFar)
         } else if size > rules.max_update {
             Some(Code::Diverged)
-        } else if stalled && size.min(previous) <= rules.noise_floor {
+        } else if stalled && checked && size.min(previous) <= rules.noise_floor {
             Some(Code::AtNoise)
         } else if stalled && checked && rules.contraction.is_some() {
             Some(Code::NotContracting)

@@ -93,13 +93,18 @@ fn correct_extended<H: ExtendedSystem<N>, const N: usize>(
     w: [ComplexDD; N],
     t: f64,
 ) -> Option<([ComplexDD; N], f64)> {
-    // updates that stop contracting below the noise floor are the noise of the evaluation
-    // (condition numbers beyond 1e20, at |z| ~ 1e6): converged as far as it can
+    // Updates that stop contracting below the noise floor are the noise of the evaluation
+    // (condition numbers beyond 1e20, at |z| ~ 1e6): converged as far as it can. The second
+    // update need not contract: at an ill-conditioned point (nearly parallel cables,
+    // condition ~1e8) it is as large as the first, then the iteration converges
+    // quadratically (2e-8, 2e-8, 5e-15, 3e-21); judged on the second update, such points
+    // were rejected above the noise floor, and taken unconverged below it.
     let rules = Rules {
         quadratic_stop: Some(EXTENDED_CORRECTOR_TOLERANCE),
         contraction: Some(0.25),
+        contraction_from: 3,
         noise_floor: EXTENDED_NOISE_FLOOR,
-        ..Rules::plain(4, EXTENDED_CORRECTOR_TOLERANCE, Measure::Mixed)
+        ..Rules::plain(5, EXTENDED_CORRECTOR_TOLERANCE, Measure::Mixed)
     };
     let outcome = newton(w, &rules, |w| extended_update(h, w, t));
     let first = outcome.first_update;

@@ -14,7 +14,7 @@
 
 use crate::endgame::{ApproachLine, EndgameOptions, Limit};
 use crate::endpoints::{same_solution, SolutionSet, Symmetry};
-use crate::harvest::{harvest_from, Effort, Harvest, HarvestOptions};
+use crate::harvest::{harvest_from, Effort, Extended, Harvest, HarvestOptions};
 use crate::parameter_homotopy::{AtParameters, ParameterHomotopy};
 use crate::progress::track_each;
 use crate::system::System;
@@ -116,7 +116,7 @@ pub fn solve_to_the_end<S: System<N, N1>, const N: usize, const N1: usize>(
         // distinct nonsingular partner there
         let options = HarvestOptions {
             real_target: false,
-            extended_last_resort: false,
+            extended: Extended::Never,
             first_rounds_only: false,
             ..harvest_options.clone()
         };
@@ -445,6 +445,7 @@ fn on_slice<S: System<N, N1>, const N: usize, const N1: usize>(
         y += v * o;
     }
     let scale = 1.0 + z.norm();
+    let (mut best, mut stalled) = (f64::INFINITY, 0);
     for _ in 0..40 {
         let (f, jacobian) = system.residual_and_jacobian(&y, p);
         let residual = DVector::from_fn(N + d, |r, _| {
@@ -454,8 +455,19 @@ fn on_slice<S: System<N, N1>, const N: usize, const N1: usize>(
                 directions[r - N].dotc(&(y - z)) - offsets[r - N]
             }
         });
-        if residual.norm() <= 1e-11 * scale && system.relative_residual(&y, p) <= 1e-11 {
+        let size = residual.norm();
+        if size <= 1e-11 * scale && system.relative_residual(&y, p) <= 1e-11 {
             return Some(y);
+        }
+        // Gauss-Newton contracts fast onto a set the slice meets; a residual that has not
+        // halved in SLICE_STALL iterations levels off at the slice's distance from the root
+        if size < 0.5 * best {
+            (best, stalled) = (size, 0);
+        } else {
+            stalled += 1;
+            if stalled >= SLICE_STALL {
+                return None;
+            }
         }
         let augmented = DMatrix::from_fn(N + d, N, |r, c| {
             if r < N {
@@ -472,6 +484,11 @@ fn on_slice<S: System<N, N1>, const N: usize, const N1: usize>(
     }
     None
 }
+
+/// Gauss-Newton iterations on a slice without the residual halving after which the slice
+/// misses the solutions (where sets of solutions meet, up to 4 such iterations came before
+/// convergence: G on a base anchor in the inverse problem).
+const SLICE_STALL: usize = 8;
 
 /// Offsets of the slices, relative to the point's size: two of them, so that a root that
 /// happens to lie on one slice does not pass for a set of solutions.

@@ -118,6 +118,14 @@ pub trait System<const N: usize, const N1: usize>: Sync {
         (*f, *jac) = self.homogeneous_residual_and_jacobian(w, p, patch);
     }
 
+    /// The degrees d_k of the N homogeneous equations, if the system states them. The
+    /// double-double Jacobian is then its affine one (`affine_jacobian_on`) scaled by
+    /// s^(d_k - 1), with one dual pass for the column of s, instead of a dual pass of the
+    /// formula per unknown.
+    fn homogeneous_degrees(&self) -> Option<[u32; N]> {
+        None
+    }
+
     /// Unknowns that each equation holds with degree at most one (the multipliers of a
     /// balance), if the system has some (see `LinearUnknowns`).
     fn linear_unknowns(&self) -> Option<LinearUnknowns<N>> {
@@ -283,9 +291,67 @@ where
     SVector::from_fn(|i, _| f[i].to_c())
 }
 
-/// The homogeneous residual and its Jacobian (column-major) in double-double arithmetic,
-/// by dual numbers on the generic formula.
+/// Below this |s| / |w| the affine point w / s of `extended_residual_and_jacobian` is left
+/// alone (it is near overflow at s = 0): the Jacobian is taken by dual numbers throughout.
+const AFFINE_JACOBIAN_DOWN_TO: f64 = 1e-12;
+
+/// The homogeneous residual and its Jacobian (column-major) in double-double arithmetic:
+/// for a system that states its degrees, the residual and the column of s from one dual
+/// pass and the other columns from its affine Jacobian at z = w / s, since
+/// dH_k/dw_c = s^(d_k - 1) dF_k/dz_c; else `dual_extended_residual_and_jacobian`.
 pub fn extended_residual_and_jacobian<S, const N: usize, const N1: usize>(
+    system: &S,
+    w: &[ComplexDD; N1],
+    p: &S::Params,
+    patch: &SVector<C, N1>,
+) -> ([ComplexDD; N1], [[ComplexDD; N1]; N1])
+where
+    S: System<N, N1> + ?Sized,
+{
+    let size = w.iter().map(|c| c.to_c().norm_sqr()).sum::<f64>().sqrt();
+    let Some(degrees) = system.homogeneous_degrees() else {
+        return dual_extended_residual_and_jacobian(system, w, p, patch);
+    };
+    let s = w[N];
+    if s.to_c().norm() <= AFFINE_JACOBIAN_DOWN_TO * size {
+        return dual_extended_residual_and_jacobian(system, w, p, patch);
+    }
+    let zero = ComplexDD::new(C::new(0.0, 0.0));
+    let one = ComplexDD::new(C::new(1.0, 0.0));
+    let fixed = system.coefficients(p, p, |c0, _| Affine {
+        c0,
+        c1: C::new(0.0, 0.0),
+    });
+    let along_s: [DualDD; N1] = std::array::from_fn(|i| DualDD {
+        v: w[i],
+        d: if i == N { one } else { zero },
+    });
+    let column_s = residual_on(system, &along_s, &fixed, patch);
+    let inverse = s.inv();
+    let z: [ComplexDD; N] = std::array::from_fn(|i| w[i] * inverse);
+    let affine = system.affine_jacobian_on(&z, &system.coefficients(p, p, |c, _| c));
+    let mut powers = [one; 8];
+    for d in 1..powers.len() {
+        powers[d] = powers[d - 1] * s;
+    }
+    let jac = std::array::from_fn(|c| {
+        if c == N {
+            return column_s.map(|e| e.d);
+        }
+        std::array::from_fn(|row| {
+            if row == N {
+                ComplexDD::new(patch[c])
+            } else {
+                affine[c][row] * powers[degrees[row] as usize - 1]
+            }
+        })
+    });
+    (column_s.map(|e| e.v), jac)
+}
+
+/// The homogeneous residual and its Jacobian (column-major) in double-double arithmetic,
+/// by dual numbers on the generic formula, one pass per unknown: the reference.
+pub fn dual_extended_residual_and_jacobian<S, const N: usize, const N1: usize>(
     system: &S,
     w: &[ComplexDD; N1],
     p: &S::Params,

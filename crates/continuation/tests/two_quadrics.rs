@@ -5,7 +5,7 @@
 
 use continuation::endpoints::{NoSymmetry, SolutionSet};
 use continuation::expansion::SeriesExpansion;
-use continuation::harvest::{harvest_from, Effort, Harvest, HarvestOptions};
+use continuation::harvest::{harvest_from, Effort, Extended, Harvest, HarvestOptions};
 use continuation::linalg::{Layout, Lu};
 use continuation::monodromy::{monodromy, MonodromyOptions};
 use continuation::numbers::series::Affine;
@@ -208,7 +208,7 @@ fn harvest_options() -> HarvestOptions {
         retries: 3,
         real_target: true,
         progress: None,
-        extended_last_resort: false,
+        extended: Extended::Never,
         first_rounds_only: false,
     }
 }

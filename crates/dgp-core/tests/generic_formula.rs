@@ -6,8 +6,10 @@
 //! the certificates take over a box is held to the affine one and to enclosing it.
 
 use continuation::numbers::ball::Ball;
+use continuation::numbers::double_double::ComplexDD;
 use continuation::system::{
-    generic_parameter_derivative, generic_residual_and_jacobian, jet_affine_jacobian, Parameters, System,
+    dual_extended_residual_and_jacobian, extended_residual_and_jacobian, generic_parameter_derivative,
+    generic_residual_and_jacobian, jet_affine_jacobian, Parameters, System,
 };
 use dgp_core::igp::families::{FixedOrientation, FreeOrientation, Seeded};
 use dgp_core::model::random::{random_params, random_params_with_arm};
@@ -68,6 +70,49 @@ fn compare<S: System<N, N1>, const N: usize, const N1: usize>(
         "{what}: affine Jacobian"
     );
     jacobian_on_rings(system, &z, p, rng, what);
+    for s in [C::from(1.0), w[N], C::new(3e-7, -4e-7)] {
+        let at = SVector::<C, N1>::from_fn(|i, _| if i < N { w[i] } else { s });
+        extended_against_duals(system, &at, p, &patch, what);
+    }
+}
+
+/// The double-double Jacobian (from the affine one, for a system that states its degrees)
+/// against dual numbers on the formula, one pass per unknown, to double-double accuracy:
+/// at s = 1, at a random s and next to infinity.
+fn extended_against_duals<S: System<N, N1>, const N: usize, const N1: usize>(
+    system: &S,
+    w: &SVector<C, N1>,
+    p: &S::Params,
+    patch: &SVector<C, N1>,
+    what: &str,
+) {
+    // a point with digits beyond double precision
+    let wide: [ComplexDD; N1] =
+        std::array::from_fn(|i| ComplexDD::new(w[i]) + ComplexDD::new(w[i] * 1e-20 * (i as f64 + 0.5)));
+    let (f, jac) = extended_residual_and_jacobian(system, &wide, p, patch);
+    let (g, reference) = dual_extended_residual_and_jacobian(system, &wide, p, patch);
+    let distance = |a: &[ComplexDD], b: &[ComplexDD]| {
+        let (mut diff, mut size) = (0.0f64, 0.0f64);
+        for (x, y) in a.iter().zip(b) {
+            let d = *x - *y;
+            diff = diff.max(d.to_c().norm() + (d - ComplexDD::new(d.to_c())).to_c().norm());
+            size = size.max(y.to_c().norm());
+        }
+        diff / size.max(1e-300)
+    };
+    assert!(
+        distance(&f, &g) < 1e-28,
+        "{what}: double-double residual differs by {:.1e}",
+        distance(&f, &g)
+    );
+    for c in 0..N1 {
+        let d = distance(&jac[c], &reference[c]);
+        assert!(
+            d < 1e-26,
+            "{what}: double-double Jacobian column {c} differs by {d:.1e} at s = {:.1e}",
+            w[N]
+        );
+    }
 }
 
 /// The Jacobian on rings that the certificates evaluate over boxes: on numbers, the affine

@@ -33,7 +33,7 @@ use crate::model::{rotation, Vec3};
 use crate::robot::Robot;
 use crate::taut::SolveOptions;
 use continuation::endgame::EndgameOptions;
-use continuation::harvest::{harvest_from, Effort, Harvest, HarvestOptions};
+use continuation::harvest::{harvest_from, Effort, Extended, Harvest, HarvestOptions};
 use continuation::monodromy::{monodromy, MonodromyOptions};
 use continuation::solve::{
     cluster_ends, group_continua, local_tangent, real_point_near, solve_to_the_end, EndCounts, EndKind,
@@ -576,7 +576,7 @@ where
         retries: opts.retries,
         real_target: true,
         progress: opts.progress.clone(),
-        extended_last_resort: false,
+        extended: Extended::Never,
         first_rounds_only: false,
     };
     harvest_from::<F, N, N1>(

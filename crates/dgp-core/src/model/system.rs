@@ -54,6 +54,15 @@ impl<const M: usize, const N: usize, const N1: usize> System<N, N1> for TautCabl
         model::affine_jacobian_on::<T, M, N>(z, p)
     }
 
+    /// q.q - s^2 of degree 2, the cable lengths 4, the force and moment balances 3.
+    fn homogeneous_degrees(&self) -> Option<[u32; N]> {
+        Some(std::array::from_fn(|k| match k {
+            0 => 2,
+            k if k <= M => 4,
+            _ => 3,
+        }))
+    }
+
     fn relative_residual(&self, z: &SVector<C, N>, p: &Params<M>) -> f64 {
         model::relative_residual::<M, N>(z, p)
     }

@@ -15,7 +15,7 @@ use crate::robot::{Robot, Scaling, Units, NEARLY_PARALLEL};
 use continuation::certify::{certify_set, Certification, SetCertification};
 use continuation::clusters::roots_near;
 use continuation::endpoints::SolutionSet;
-use continuation::harvest::{harvest_from, Effort, Harvest, HarvestOptions};
+use continuation::harvest::{harvest_from, Effort, Extended, Harvest, HarvestOptions};
 use continuation::monodromy::MonodromyOptions;
 use continuation::progress::Progress;
 use continuation::tracker::{condition_number, TrackerOptions};
@@ -319,13 +319,13 @@ impl SolveOptions {
     /// real, and at the complex targets of family starts no conjugate passes its checks.
     /// The double-double last resort too, except after a from-scratch solve: its paths end
     /// where the first solve's did, and the last resort costs seconds a path.
-    fn harvest(&self, extended_last_resort: bool) -> HarvestOptions {
+    fn harvest(&self, extended: Extended) -> HarvestOptions {
         HarvestOptions {
             tracker: self.tracker,
             retries: self.retries,
             real_target: true,
             progress: self.progress.clone(),
-            extended_last_resort,
+            extended,
             first_rounds_only: false,
         }
     }
@@ -379,26 +379,26 @@ fn solve_m<const M: usize, const N: usize, const N1: usize>(
     let mut harvest = Harvest::default();
     let mut effort = Effort::default();
 
+    // Nearly parallel cables make hard paths near the target, not special ends (see
+    // `NEARLY_PARALLEL`): no first look for the end game, and a recovery that finishes
+    // the paths in double-double arithmetic already in the careful re-tracking of the
+    // first round's suspect paths: every such re-tracking in double precision failed on
+    // the same last stretch (group 3-123 of a robot hanging 1e4 times its spread below its
+    // anchors: the first round reached 64 of the 156 solutions, its paths failing 1e-4 to
+    // 1e-3 before the target, the careful re-tracking 8 more, and two rounds through random
+    // points, 10 s, 34 of the 84 missing). The end game only if the recovery falls short.
+    let slender = robot.slenderness(group) > NEARLY_PARALLEL;
     let mut special_tried = false;
     // the end game's report when its only special ends are limits at infinity judged by growth
     let mut by_growth: Option<TautReport> = None;
     if opts.method != Method::General {
         let (data, adapted) = start_data(opts, group, M)?;
         let start = data.to_system::<M, N>()?;
-        // Nearly parallel cables make hard paths near the target, not special ends (see
-        // `NEARLY_PARALLEL`): no first look for the end game, and a recovery that goes from
-        // the careful re-tracking straight to the double-double last resort, which tracks
-        // every path that failed twice whatever the rounds between find (group 3-123 of a
-        // robot hanging 1e4 times its spread below its anchors: two rounds through random
-        // points, 10 s, found 34 of the 84 solutions missing, then the last resort tracked
-        // the 90 paths that had failed twice and found all). The end game only if the
-        // recovery falls short.
-        let slender = robot.slenderness(group) > NEARLY_PARALLEL;
         if !slender {
             // the first round and the re-tracking of its suspect paths only
             let first_rounds = HarvestOptions {
                 first_rounds_only: true,
-                ..opts.harvest(false)
+                ..opts.harvest(Extended::Never)
             };
             harvest_group::<M, N, N1>(
                 &start.params,
@@ -424,12 +424,11 @@ fn solve_m<const M: usize, const N: usize, const N1: usize>(
         // the double-double last resort (seconds a path) only after the generic start's
         // paths, unless the cables are nearly parallel
         let recovery = if slender {
-            HarvestOptions {
-                retries: opts.retries.min(1),
-                ..opts.harvest(true)
-            }
+            opts.harvest(Extended::InRetracking)
+        } else if adapted {
+            opts.harvest(Extended::Never)
         } else {
-            opts.harvest(!adapted)
+            opts.harvest(Extended::LastResort)
         };
         harvest_group::<M, N, N1>(
             &start.params,
@@ -456,7 +455,7 @@ fn solve_m<const M: usize, const N: usize, const N1: usize>(
                 &generic.solutions,
                 &target,
                 expected_total,
-                &opts.harvest(true),
+                &opts.harvest(Extended::LastResort),
                 &mut generic_rng,
                 &mut harvest,
                 &mut effort,
@@ -487,13 +486,19 @@ fn solve_m<const M: usize, const N: usize, const N1: usize>(
             let (base, result) = monodromy::solve_generic::<M, N, N1>(rng.gen(), &mono);
             effort.paths += result.paths_tracked;
             effort.cancelled |= result.cancelled;
-            let last_resort = opts.method == Method::General || attempt > 0;
+            let extended = if slender {
+                Extended::InRetracking
+            } else if opts.method == Method::General || attempt > 0 {
+                Extended::LastResort
+            } else {
+                Extended::Never
+            };
             harvest_group::<M, N, N1>(
                 &base,
                 &result.solutions,
                 &target,
                 expected_total,
-                &opts.harvest(last_resort),
+                &opts.harvest(extended),
                 &mut rng,
                 &mut harvest,
                 &mut effort,
@@ -526,7 +531,7 @@ fn solve_m<const M: usize, const N: usize, const N1: usize>(
                 &start.solutions,
                 &target,
                 expected_total,
-                &opts.harvest(true),
+                &opts.harvest(Extended::LastResort),
                 &mut rng,
                 &mut again,
                 &mut effort,
@@ -971,7 +976,7 @@ fn family_start<const M: usize, const N: usize, const N1: usize>(
             &generic.solutions,
             &target,
             expected_total,
-            &opts.harvest(true),
+            &opts.harvest(Extended::LastResort),
             &mut rng,
             &mut harvest,
             &mut effort,
@@ -1018,7 +1023,7 @@ mod tests {
             &start.solutions,
             &target,
             total,
-            &SolveOptions::default().harvest(true),
+            &SolveOptions::default().harvest(Extended::LastResort),
             &mut rng,
             &mut harvest,
             &mut effort,

@@ -10,6 +10,7 @@ use crate::robot::Robot;
 use crate::taut::start_systems::{StartSystem, EXPECTED_BOUNDARY_SOLUTIONS, EXPECTED_SOLUTIONS};
 use continuation::certify::certify_set;
 use continuation::endgame::EndgameOptions;
+use continuation::harvest::Extended;
 use continuation::solve::{cluster_ends, group_continua, real_point_near, solve_to_the_end, EndCounts, EndKind};
 use nalgebra::SVector;
 use num_complex::Complex64 as C;
@@ -56,7 +57,7 @@ pub(super) fn endgame_report<const M: usize, const N: usize, const N1: usize>(
     opts: &SolveOptions,
     rng: &mut ChaCha8Rng,
 ) -> Option<EndgameReport> {
-    let harvest = opts.harvest(false);
+    let harvest = opts.harvest(Extended::Never);
     let solve = solve_to_the_end::<TautCables<M>, N, N1>(
         &TautCables,
         &start.params,
