@@ -253,6 +253,43 @@ mod tests {
         assert!(out.contraction > 0.5);
     }
 
+    /// Updates of the given sizes, one per iteration, from a point of size 1.
+    fn updates_of(sizes: &[f64]) -> impl FnMut(&SVector<C, 1>) -> Option<SVector<C, 1>> + '_ {
+        let mut k = 0;
+        move |_| {
+            k += 1;
+            Some(SVector::from([C::new(sizes[(k - 1).min(sizes.len() - 1)], 0.0)]))
+        }
+    }
+
+    #[test]
+    fn a_second_update_that_overshoots_is_judged_from_contraction_from_on() {
+        // at an ill-conditioned point: the second update as large as the first, then
+        // quadratic convergence
+        let sizes = [2e-8, 2.1e-8, 4.7e-15, 2.8e-21, 1e-30];
+        let rules = Rules {
+            quadratic_stop: Some(1e-18),
+            contraction: Some(0.25),
+            noise_floor: 1e-7,
+            ..Rules::plain(5, 1e-18, Measure::Absolute(1.0))
+        };
+        // judged on the second update: taken as noise, unconverged after two iterations
+        let early = newton(SVector::from([C::new(1.0, 0.0)]), &rules, updates_of(&sizes));
+        assert_eq!((early.code, early.iterations), (Code::AtNoise, 2));
+        let late = Rules {
+            contraction_from: 3,
+            ..rules
+        };
+        let out = newton(SVector::from([C::new(1.0, 0.0)]), &late, updates_of(&sizes));
+        assert_eq!((out.code, out.iterations), (Code::Converged, 3));
+        // above the noise floor the early rule rejects it
+        let big = [2e-6, 2.1e-6, 4.7e-11, 2.8e-21, 1e-30];
+        let early = newton(SVector::from([C::new(1.0, 0.0)]), &rules, updates_of(&big));
+        assert_eq!(early.code, Code::NotContracting);
+        let out = newton(SVector::from([C::new(1.0, 0.0)]), &late, updates_of(&big));
+        assert_eq!(out.code, Code::Converged);
+    }
+
     #[test]
     fn updates_that_stall_at_the_noise_floor_count_as_converged() {
         // an update that halves until 1e-12, then stays there: noise
