@@ -96,9 +96,11 @@ pub enum Extended {
     /// When solutions are still missing after the rounds, the paths that failed twice.
     LastResort,
     /// Already in the careful re-tracking of the first round's suspect paths, where double
-    /// precision stops, with no rounds after it: for targets where that re-tracking fails
+    /// precision stops, and no last resort: for targets where that re-tracking would fail
     /// on the same last stretch as the first round (ill-conditioned solutions on every
-    /// path), so that a last resort would track the same paths again.
+    /// path), and where a path or two is all that fails (the end game's generic start
+    /// point: one path in double-double arithmetic instead of a round of every path through
+    /// a random point).
     InRetracking,
 }
 
@@ -227,7 +229,7 @@ pub fn harvest_from<S: System<N, N1>, const N: usize, const N1: usize>(
         again.into_iter().flatten().for_each(|z| harvest.add(z));
         complete(harvest);
     }
-    if opts.first_rounds_only || opts.extended == Extended::InRetracking {
+    if opts.first_rounds_only {
         return;
     }
     while expected.is_some() && missing(harvest) && effort.rounds - first_round < opts.retries {

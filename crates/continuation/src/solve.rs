@@ -113,10 +113,11 @@ pub fn solve_to_the_end<S: System<N, N1>, const N: usize, const N1: usize>(
         let line = ApproachLine::new(system, target, start, harvest_options.tracker);
         let near = line.at(rho0);
         // P(rho0) is complex and generic: no conjugates, and every start solution has a
-        // distinct nonsingular partner there
+        // distinct nonsingular partner there; a path that fails twice on the way is
+        // finished in double-double arithmetic before any round through a random point
         let options = HarvestOptions {
             real_target: false,
-            extended: Extended::Never,
+            extended: Extended::InRetracking,
             first_rounds_only: false,
             ..harvest_options.clone()
         };

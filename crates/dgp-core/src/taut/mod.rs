@@ -331,6 +331,16 @@ impl SolveOptions {
     }
 }
 
+/// The recovery of a group of nearly parallel cables: its suspect paths re-tracked
+/// carefully and finished in double-double arithmetic where double precision stops, and no
+/// rounds through random points (in double precision they fail on the same last stretch).
+fn slender_harvest(opts: &SolveOptions) -> HarvestOptions {
+    HarvestOptions {
+        retries: opts.retries.min(1),
+        ..opts.harvest(Extended::InRetracking)
+    }
+}
+
 /// `harvest_from` on the all-taut system of m cables, every solution expected.
 #[allow(clippy::too_many_arguments)]
 fn harvest_group<const M: usize, const N: usize, const N1: usize>(
@@ -424,7 +434,7 @@ fn solve_m<const M: usize, const N: usize, const N1: usize>(
         // the double-double last resort (seconds a path) only after the generic start's
         // paths, unless the cables are nearly parallel
         let recovery = if slender {
-            opts.harvest(Extended::InRetracking)
+            slender_harvest(opts)
         } else if adapted {
             opts.harvest(Extended::Never)
         } else {
@@ -486,19 +496,19 @@ fn solve_m<const M: usize, const N: usize, const N1: usize>(
             let (base, result) = monodromy::solve_generic::<M, N, N1>(rng.gen(), &mono);
             effort.paths += result.paths_tracked;
             effort.cancelled |= result.cancelled;
-            let extended = if slender {
-                Extended::InRetracking
+            let harvest_options = if slender {
+                slender_harvest(opts)
             } else if opts.method == Method::General || attempt > 0 {
-                Extended::LastResort
+                opts.harvest(Extended::LastResort)
             } else {
-                Extended::Never
+                opts.harvest(Extended::Never)
             };
             harvest_group::<M, N, N1>(
                 &base,
                 &result.solutions,
                 &target,
                 expected_total,
-                &opts.harvest(extended),
+                &harvest_options,
                 &mut rng,
                 &mut harvest,
                 &mut effort,
