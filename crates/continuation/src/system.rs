@@ -330,10 +330,8 @@ where
     let inverse = s.inv();
     let z: [ComplexDD; N] = std::array::from_fn(|i| w[i] * inverse);
     let affine = system.affine_jacobian_on(&z, &system.coefficients(p, p, |c, _| c));
-    let mut powers = [one; 8];
-    for d in 1..powers.len() {
-        powers[d] = powers[d - 1] * s;
-    }
+    // s^(d_k - 1), row by row
+    let scales: [ComplexDD; N] = std::array::from_fn(|row| (1..degrees[row]).fold(one, |power, _| power * s));
     let jac = std::array::from_fn(|c| {
         if c == N {
             return column_s.map(|e| e.d);
@@ -342,7 +340,7 @@ where
             if row == N {
                 ComplexDD::new(patch[c])
             } else {
-                affine[c][row] * powers[degrees[row] as usize - 1]
+                affine[c][row] * scales[row]
             }
         })
     });
