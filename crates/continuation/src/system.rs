@@ -308,10 +308,10 @@ pub fn extended_residual_and_jacobian<S, const N: usize, const N1: usize>(
 where
     S: System<N, N1> + ?Sized,
 {
-    let size = w.iter().map(|c| c.to_c().norm_sqr()).sum::<f64>().sqrt();
     let Some(degrees) = system.homogeneous_degrees() else {
         return dual_extended_residual_and_jacobian(system, w, p, patch);
     };
+    let size = w.iter().map(|c| c.to_c().norm_sqr()).sum::<f64>().sqrt();
     let s = w[N];
     if s.to_c().norm() <= AFFINE_JACOBIAN_DOWN_TO * size {
         return dual_extended_residual_and_jacobian(system, w, p, patch);

@@ -331,13 +331,20 @@ impl SolveOptions {
     }
 }
 
-/// The recovery of a group of nearly parallel cables: its suspect paths re-tracked
-/// carefully and finished in double-double arithmetic where double precision stops, and no
-/// rounds through random points (in double precision they fail on the same last stretch).
-fn slender_harvest(opts: &SolveOptions) -> HarvestOptions {
-    HarvestOptions {
-        retries: opts.retries.min(1),
-        ..opts.harvest(Extended::InRetracking)
+/// The options of a recovery harvest: with the double-double last resort or without it,
+/// and for a group of nearly parallel cables its suspect paths re-tracked carefully and
+/// finished in double-double arithmetic where double precision stops, with no rounds
+/// through random points (in double precision they fail on the same last stretch).
+fn recovery_harvest(opts: &SolveOptions, slender: bool, last_resort: bool) -> HarvestOptions {
+    if slender {
+        HarvestOptions {
+            retries: opts.retries.min(1),
+            ..opts.harvest(Extended::InRetracking)
+        }
+    } else if last_resort {
+        opts.harvest(Extended::LastResort)
+    } else {
+        opts.harvest(Extended::Never)
     }
 }
 
@@ -433,13 +440,7 @@ fn solve_m<const M: usize, const N: usize, const N1: usize>(
         }
         // the double-double last resort (seconds a path) only after the generic start's
         // paths, unless the cables are nearly parallel
-        let recovery = if slender {
-            slender_harvest(opts)
-        } else if adapted {
-            opts.harvest(Extended::Never)
-        } else {
-            opts.harvest(Extended::LastResort)
-        };
+        let recovery = recovery_harvest(opts, slender, !adapted);
         harvest_group::<M, N, N1>(
             &start.params,
             &start.solutions,
@@ -496,19 +497,13 @@ fn solve_m<const M: usize, const N: usize, const N1: usize>(
             let (base, result) = monodromy::solve_generic::<M, N, N1>(rng.gen(), &mono);
             effort.paths += result.paths_tracked;
             effort.cancelled |= result.cancelled;
-            let harvest_options = if slender {
-                slender_harvest(opts)
-            } else if opts.method == Method::General || attempt > 0 {
-                opts.harvest(Extended::LastResort)
-            } else {
-                opts.harvest(Extended::Never)
-            };
+            let last_resort = opts.method == Method::General || attempt > 0;
             harvest_group::<M, N, N1>(
                 &base,
                 &result.solutions,
                 &target,
                 expected_total,
-                &harvest_options,
+                &recovery_harvest(opts, slender, last_resort),
                 &mut rng,
                 &mut harvest,
                 &mut effort,
