@@ -46,7 +46,7 @@ def rotation(q: np.ndarray) -> np.ndarray:
     "example, name, proven",
     [
         ("square_frame.txt", "3-123", True),
-        ("square_frame.txt", "4-1234", False),
+        ("square_frame.txt", "4-1234", True),
         ("square_equal_lengths.txt", "3-123", True),
         ("mirror_triangle.txt", "3-123", True),
     ],

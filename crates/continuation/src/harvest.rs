@@ -2,7 +2,9 @@
 //! parameter homotopy with re-tracking rounds and conjugate completion.
 
 use crate::endpoints::{first_occurrence, same_solution, SolutionSet, Symmetry};
-use crate::parameter_homotopy::{track_through, AtParameters, TRACKED_END_RESIDUAL};
+use crate::parameter_homotopy::{
+    distance_from_target, time_at_distance, track_crossing, track_through, AtParameters, Crossing, TRACKED_END_RESIDUAL,
+};
 use crate::progress::{cancelled, track_each, Progress};
 use crate::system::System;
 use crate::tracker::{refine, TrackerOptions};
@@ -15,14 +17,31 @@ use std::sync::Arc;
 /// Distinct end points gathered over the rounds.
 pub struct Harvest<const N: usize, S: Symmetry<N>> {
     pub points: SolutionSet<N, S>,
+    /// Where the first round's paths crossed the end game's start point, when asked for
+    /// (`HarvestOptions::crossings_at`).
+    pub crossings: Option<Crossings<N>>,
 }
 
 impl<const N: usize, S: Symmetry<N>> Default for Harvest<N, S> {
     fn default() -> Self {
         Harvest {
             points: SolutionSet::default(),
+            crossings: None,
         }
     }
+}
+
+/// The first round's paths where they crossed the point P(rho0) = target + rho0 (start -
+/// target) of the parameter line, at |rho0| = the end game's start radius: a group that
+/// turns out special starts its end game there (`solve::solve_to_the_end`), each path a
+/// short leg on from its crossing, instead of tracking the start set again.
+#[derive(Clone, Debug)]
+pub struct Crossings<const N: usize> {
+    pub rho0: C,
+    /// Per start solution, in their order: None for a path that failed before P(rho0).
+    pub points: Vec<Option<Crossing<N>>>,
+    /// Per start solution, the first round's end point at the target (None: failed).
+    pub ends: Vec<Option<SVector<C, N>>>,
 }
 
 impl<const N: usize, Sym: Symmetry<N>> Harvest<N, Sym> {
@@ -86,6 +105,9 @@ pub struct HarvestOptions {
     /// Only the first round and the re-tracking of its suspect paths: no rounds through
     /// random points, no last resort (a caller that first looks at what the ends are).
     pub first_rounds_only: bool,
+    /// Record where the first round's paths cross the parameter point at this distance
+    /// from the target (`Harvest::crossings`).
+    pub crossings_at: Option<f64>,
 }
 
 /// When a harvest finishes paths in double-double arithmetic
@@ -171,16 +193,37 @@ pub fn harvest_from<S: System<N, N1>, const N: usize, const N1: usize>(
     let progress = opts.progress.as_deref();
     let all: Vec<usize> = (0..starts.len()).collect();
     let gamma = first_gamma(rng);
-    let ends = track_all(
-        system,
-        &[start, target],
-        gamma,
-        starts,
-        &all,
-        &opts.tracker,
-        progress,
-        effort,
-    );
+    let ends = match opts.crossings_at {
+        None => track_all(
+            system,
+            &[start, target],
+            gamma,
+            starts,
+            &all,
+            &opts.tracker,
+            progress,
+            effort,
+        ),
+        Some(radius) => {
+            let checkpoint = time_at_distance(gamma, radius);
+            let tracker = TrackerOptions {
+                checkpoint: Some(checkpoint),
+                ..opts.tracker
+            };
+            let (tracked, skipped) = track_each(progress, &all, |&i| {
+                Some(track_crossing(system, start, target, gamma, starts[i], &tracker))
+            });
+            effort.paths += all.len() - skipped;
+            effort.cancelled |= skipped > 0;
+            let (ends, points): (Vec<_>, _) = tracked.into_iter().map(|t| t.unwrap_or((None, None))).unzip();
+            harvest.crossings = Some(Crossings {
+                rho0: distance_from_target(gamma, checkpoint),
+                points,
+                ends: ends.clone(),
+            });
+            ends
+        }
+    };
     effort.rounds += 1;
     let points: Vec<SVector<C, N>> = ends.iter().flatten().copied().collect();
     let owner = first_occurrence::<S::Symmetry, N>(&points);

@@ -17,7 +17,9 @@ use crate::system::{
     extended_parameter_derivative, extended_residual, extended_residual_and_jacobian, Parameters, System,
     SystemExpansion,
 };
-use crate::tracker::{refine, refine_extended, track_pade, Homotopy, PathStatus, TaylorHomotopy, TrackerOptions};
+use crate::tracker::{
+    refine, refine_extended, track_pade, Homotopy, PathResult, PathStatus, TaylorHomotopy, TrackerOptions,
+};
 use nalgebra::{SMatrix, SVector};
 use num_complex::Complex64 as C;
 
@@ -68,7 +70,7 @@ impl<'a, S: System<N, N1>, const N: usize, const N1: usize> ParameterHomotopy<'a
     }
 
     fn s(&self, t: f64) -> C {
-        self.gamma * t / (C::from(1.0) + (self.gamma - 1.0) * t)
+        gamma_trick(self.gamma, t)
     }
 
     fn ds_dt(&self, t: f64) -> C {
@@ -154,6 +156,32 @@ impl<'a, S: System<N, N1>, const N: usize, const N1: usize> TaylorHomotopy<N1> f
     }
 }
 
+/// s(t) = gamma t / (1 + (gamma - 1) t).
+fn gamma_trick(gamma: C, t: f64) -> C {
+    gamma * t / (C::from(1.0) + (gamma - 1.0) * t)
+}
+
+/// 1 - s(t): where the homotopy's parameters are at time t on the line from its target
+/// towards its start, target + rho (start - target).
+pub fn distance_from_target(gamma: C, t: f64) -> C {
+    C::from(1.0) - gamma_trick(gamma, t)
+}
+
+/// The time t at which |1 - s(t)| = r (0 < r < 1), to rounding: it falls from 1 at t = 0
+/// to 0 at t = 1.
+pub fn time_at_distance(gamma: C, r: f64) -> f64 {
+    let (mut below, mut above) = (0.0, 1.0);
+    for _ in 0..60 {
+        let t = 0.5 * (below + above);
+        if distance_from_target(gamma, t).norm() > r {
+            below = t;
+        } else {
+            above = t;
+        }
+    }
+    above
+}
+
 /// The affine system at one parameter point, for Newton's method there.
 pub struct AtParameters<'a, S: System<N, N1>, const N: usize, const N1: usize> {
     pub system: &'a S,
@@ -221,16 +249,51 @@ pub fn track_leg<S: System<N, N1>, const N: usize, const N1: usize>(
     z0: &SVector<C, N>,
     opts: &TrackerOptions,
 ) -> LegEnd<N> {
+    track_leg_crossing(system, from, to, gamma, z0, opts).0
+}
+
+/// Where a path crossed `TrackerOptions::checkpoint`: its last accepted point before it, in
+/// affine coordinates, at the parameters p0 + s (p1 - p0) of its homotopy.
+#[derive(Clone, Debug)]
+pub struct Crossing<const N: usize> {
+    pub s: C,
+    pub z: SVector<C, N>,
+}
+
+/// `track_leg`, with the path's crossing of `opts.checkpoint` when it got there.
+pub fn track_leg_crossing<S: System<N, N1>, const N: usize, const N1: usize>(
+    system: &S,
+    from: &S::Params,
+    to: &S::Params,
+    gamma: C,
+    z0: &SVector<C, N>,
+    opts: &TrackerOptions,
+) -> (LegEnd<N>, Option<Crossing<N>>) {
     let (h, w0) = ParameterHomotopy::through(system, from, to, gamma, z0);
-    let mut res = track_pade(&h, w0, opts);
+    let res = track_pade(&h, w0, opts);
+    let crossing = res.before_checkpoint.map(|(w, t)| Crossing {
+        s: h.s(t),
+        z: SVector::<C, N>::from_fn(|i, _| w[i] / w[N]),
+    });
+    (leg_end(system, &h, res, to, opts), crossing)
+}
+
+/// How the leg of `h` whose tracking gave `res` ends (see `LegEnd`).
+fn leg_end<S: System<N, N1>, const N: usize, const N1: usize>(
+    system: &S,
+    h: &ParameterHomotopy<S, N, N1>,
+    mut res: PathResult<N1>,
+    to: &S::Params,
+    opts: &TrackerOptions,
+) -> LegEnd<N> {
     if res.status != PathStatus::Success && opts.extended_finish {
         // Double precision ran out: the rest of the path in double-double arithmetic, from
         // where it stopped, else (a point too inaccurate for Newton's method to converge
         // from) from the last point before its corrector first stagnated.
         let steps = opts.max_steps.min(EXTENDED_MAX_STEPS);
-        let dd = track_extended(&h, &res.z, res.t, EXTENDED_FIRST_STEP, steps).or_else(|| {
+        let dd = track_extended(h, &res.z, res.t, EXTENDED_FIRST_STEP, steps).or_else(|| {
             (res.healthy.1 < res.t)
-                .then(|| track_extended(&h, &res.healthy.0, res.healthy.1, EXTENDED_FIRST_STEP, steps))
+                .then(|| track_extended(h, &res.healthy.0, res.healthy.1, EXTENDED_FIRST_STEP, steps))
                 .flatten()
         });
         if let Some(w) = dd {
@@ -263,7 +326,7 @@ pub fn track_leg<S: System<N, N1>, const N: usize, const N1: usize>(
     // double-precision residual is only rounding-limited.
     let near_infinity = res.extended || at_infinity < NEAR_INFINITY;
     let polished = if near_infinity {
-        polish_extended(&h, &res.z, 1.0)
+        polish_extended(h, &res.z, 1.0)
     } else {
         None
     };
@@ -273,13 +336,13 @@ pub fn track_leg<S: System<N, N1>, const N: usize, const N1: usize>(
         // |z|^2 that cancel (1e-7), so it is no test.
         Some(w) => (affine(&w), f64::INFINITY),
         // Double precision ran out on the way: extended residuals at least.
-        None if res.extended => (affine(&refine_extended(&h, res.z, 1.0, 30).0), TRACKED_END_RESIDUAL),
+        None if res.extended => (affine(&refine_extended(h, res.z, 1.0, 30).0), TRACKED_END_RESIDUAL),
         None => {
             // A path that stalled is finished by Newton's method at t = 1, first on the
             // projective system (well conditioned near infinity, where such paths end), then
             // on the affine one.
             let tracked = res.status == PathStatus::Success;
-            let w = if tracked { res.z } else { refine(&h, res.z, 1.0, 30).0 };
+            let w = if tracked { res.z } else { refine(h, res.z, 1.0, 30).0 };
             let iterations = if tracked { 4 } else { 30 };
             (
                 refine(&at_target, affine(&w), 1.0, iterations).0,
@@ -299,7 +362,7 @@ pub fn track_leg<S: System<N, N1>, const N: usize, const N1: usize>(
         // stopped outside the region where the double-double steps contract).
         let w = SVector::<C, N1>::from_fn(|i, _| if i < N { refined[i] } else { C::from(1.0) });
         let on_patch = w / h.patch.dot(&w); // on the patch: patch . w = 1
-        if let Some(w) = polish_extended(&h, &on_patch, 1.0) {
+        if let Some(w) = polish_extended(h, &on_patch, 1.0) {
             refined = affine(&w);
             residual = system.relative_residual(&refined, to);
         }
@@ -340,4 +403,28 @@ pub fn track_through<S: System<N, N1>, const N: usize, const N1: usize>(
         }
     }
     Some(S::Symmetry::canonical(&z))
+}
+
+/// `track_through` from `from` to `to`, with the path's crossing of `opts.checkpoint` when
+/// the system puts no waypoints between them (none otherwise: the checkpoint is a time of
+/// the straight homotopy).
+pub fn track_crossing<S: System<N, N1>, const N: usize, const N1: usize>(
+    system: &S,
+    from: &S::Params,
+    to: &S::Params,
+    gamma: C,
+    z0: SVector<C, N>,
+    opts: &TrackerOptions,
+) -> (Option<SVector<C, N>>, Option<Crossing<N>>) {
+    if !system.waypoints(from, to).is_empty() {
+        let plain = TrackerOptions {
+            checkpoint: None,
+            ..*opts
+        };
+        return (track_through(system, &[from, to], gamma, z0, &plain), None);
+    }
+    match track_leg_crossing(system, from, to, gamma, &z0, opts) {
+        (LegEnd::Finite(end), crossing) => (Some(S::Symmetry::canonical(&end)), crossing),
+        (_, crossing) => (None, crossing),
+    }
 }

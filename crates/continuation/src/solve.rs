@@ -13,11 +13,11 @@
 //! singular one tells an isolated root from a point of a set of solutions.
 
 use crate::endgame::{ApproachLine, EndgameOptions, Limit};
-use crate::endpoints::{same_solution, SolutionSet, Symmetry};
-use crate::harvest::{harvest_from, Effort, Extended, Harvest, HarvestOptions};
-use crate::parameter_homotopy::{AtParameters, ParameterHomotopy};
+use crate::endpoints::{first_occurrence, same_solution, SolutionSet, Symmetry};
+use crate::harvest::{harvest_from, Crossings, Effort, Extended, Harvest, HarvestOptions};
+use crate::parameter_homotopy::{track_leg, AtParameters, Crossing, LegEnd, ParameterHomotopy};
 use crate::progress::track_each;
-use crate::system::System;
+use crate::system::{Parameters, System};
 use crate::tracker::{condition_number, refine};
 use nalgebra::{DMatrix, DVector, SVector};
 use num_complex::Complex64 as C;
@@ -98,6 +98,7 @@ pub struct EndSolve<const N: usize> {
 /// discriminant near the target: the whole solve is then run again along another ray (every
 /// path along the same one, so that the limits stay a bijection's), up to `RAYS` rays, and
 /// the run with the fewest failed paths is kept.
+#[allow(clippy::too_many_arguments)]
 pub fn solve_to_the_end<S: System<N, N1>, const N: usize, const N1: usize>(
     system: &S,
     start: &S::Params,
@@ -105,39 +106,81 @@ pub fn solve_to_the_end<S: System<N, N1>, const N: usize, const N1: usize>(
     target: &S::Params,
     harvest_options: &HarvestOptions,
     endgame: &EndgameOptions,
+    crossings: Option<&Crossings<N>>,
     rng: &mut ChaCha8Rng,
 ) -> EndSolve<N> {
-    // one ray at a random angle: the start set carried near the target, every path finished
-    let along_a_ray = |rng: &mut ChaCha8Rng| -> EndSolve<N> {
-        let rho0 = C::from_polar(endgame.start_radius, rng.gen_range(0.0..std::f64::consts::TAU));
-        let line = ApproachLine::new(system, target, start, harvest_options.tracker);
-        let near = line.at(rho0);
-        // P(rho0) is complex and generic: no conjugates, and every start solution has a
-        // distinct nonsingular partner there; a path that fails twice on the way is
-        // finished in double-double arithmetic before any round through a random point
-        let options = HarvestOptions {
-            real_target: false,
-            extended: Extended::InRetracking,
-            first_rounds_only: false,
-            ..harvest_options.clone()
-        };
-        let (mut harvest, mut effort) = (Harvest::default(), Effort::default());
-        harvest_from(
-            system,
-            start,
-            starts,
-            &near,
-            Some(starts.len()),
-            &options,
-            rng,
-            &mut harvest,
-            &mut effort,
-        );
-        let points = harvest.points.into_points();
+    // P(rho0) is complex and generic: no conjugates, and every start solution has a
+    // distinct nonsingular partner there; a path that fails twice on the way is finished in
+    // double-double arithmetic before any round through a random point
+    let options = HarvestOptions {
+        real_target: false,
+        extended: Extended::InRetracking,
+        first_rounds_only: false,
+        crossings_at: None,
+        ..harvest_options.clone()
+    };
+    let line = ApproachLine::new(system, target, start, harvest_options.tracker);
+    // one ray: the start set carried near the target (from the first round's crossings, or
+    // at a random angle), every path finished
+    let along_a_ray = |rng: &mut ChaCha8Rng, crossings: Option<&Crossings<N>>| -> EndSolve<N> {
+        let mut effort = Effort::default();
+        let carried = crossings.and_then(|crossings| {
+            let points = carry_crossings(
+                system,
+                start,
+                starts,
+                target,
+                &line,
+                crossings,
+                &options,
+                rng,
+                &mut effort,
+            );
+            points.map(|points| (crossings.rho0, points))
+        });
+        let (rho0, points) = carried.unwrap_or_else(|| {
+            let rho0 = C::from_polar(endgame.start_radius, rng.gen_range(0.0..std::f64::consts::TAU));
+            let mut harvest = Harvest::default();
+            let near = line.at(rho0);
+            harvest_from(
+                system,
+                start,
+                starts,
+                &near,
+                Some(starts.len()),
+                &options,
+                rng,
+                &mut harvest,
+                &mut effort,
+            );
+            let points = harvest.points.into_points().into_iter();
+            (rho0, points.map(|z| (z, Beyond::Unknown)).collect())
+        });
         let progress = harvest_options.progress.as_deref();
         let finish = |z: &SVector<C, N>, endgame_only: bool| finish_path(&line, rho0, z, endgame, endgame_only);
-        let (mut ends, skipped) = track_each(progress, &points, |z| Some(finish(z, false)));
-        effort.paths += points.len() - skipped;
+        // a first round's path that went on from P(rho0) to a well-conditioned end point
+        // is that path's end (if no other path reaches it, checked below), as when tracked
+        // straight there from P(rho0); one that failed goes to the Cauchy end game
+        let (mut ends, skipped) = track_each(progress, &points, |(z, beyond)| {
+            Some(match beyond {
+                Beyond::Unknown => finish(z, false),
+                Beyond::Reached(end) => match well_conditioned_end(system, target, end) {
+                    Some(z) => PathEnd::Finite { z, winding: 1 },
+                    None => finish(z, true),
+                },
+                Beyond::Failed => finish(z, true),
+            })
+        });
+        // paths tracked on from P(rho0): all but those whose first-round end stands
+        let reused = points
+            .iter()
+            .zip(&ends)
+            .filter(|((_, beyond), end)| {
+                matches!(beyond, Beyond::Reached(_)) && matches!(end, Some(PathEnd::Finite { .. }))
+            })
+            .count();
+        let points: Vec<SVector<C, N>> = points.into_iter().map(|(z, _)| z).collect();
+        effort.paths += points.len() - skipped - reused;
         effort.cancelled |= skipped > 0;
         // Two paths tracked straight to one point: a singular solution met by paths of winding
         // number one each (or a path that jumped): both go through the end game.
@@ -195,13 +238,13 @@ pub fn solve_to_the_end<S: System<N, N1>, const N: usize, const N1: usize>(
         EndSolve { ends, effort }
     };
     let failures = |solve: &EndSolve<N>| solve.ends.iter().filter(|e| matches!(e, PathEnd::Failed(_))).count();
-    let mut best = along_a_ray(rng);
+    let mut best = along_a_ray(rng, crossings);
     let mut effort = best.effort;
     for _ in 1..RAYS {
         if failures(&best) == 0 || effort.cancelled {
             break;
         }
-        let again = along_a_ray(rng);
+        let again = along_a_ray(rng, None);
         (effort.paths, effort.rounds, effort.cancelled) = (
             effort.paths + again.effort.paths,
             effort.rounds + again.effort.rounds,
@@ -213,6 +256,85 @@ pub fn solve_to_the_end<S: System<N, N1>, const N: usize, const N1: usize>(
     }
     best.effort = effort;
     best
+}
+
+/// The start set at the end game's start point P(rho0) from a first round's crossings of
+/// it: a short leg from each crossing, and the paths without one, or whose legs met, tracked
+/// there from the start. None when they make no complete set of distinct points.
+#[allow(clippy::too_many_arguments)]
+fn carry_crossings<S: System<N, N1>, const N: usize, const N1: usize>(
+    system: &S,
+    start: &S::Params,
+    starts: &[SVector<C, N>],
+    target: &S::Params,
+    line: &ApproachLine<S, N, N1>,
+    crossings: &Crossings<N>,
+    options: &HarvestOptions,
+    rng: &mut ChaCha8Rng,
+    effort: &mut Effort,
+) -> Option<Vec<(SVector<C, N>, Beyond<N>)>> {
+    if crossings.points.len() != starts.len() || crossings.ends.len() != starts.len() {
+        return None;
+    }
+    let near = line.at(crossings.rho0);
+    let direction = start.delta(target);
+    let progress = options.progress.as_deref();
+    let (legs, skipped) = track_each(progress, &crossings.points, |crossing| {
+        let Some(Crossing { s, z }) = crossing else {
+            return Some(None);
+        };
+        let from = start.shifted(&direction, *s);
+        match track_leg(system, &from, &near, C::from(1.0), z, &options.tracker) {
+            LegEnd::Finite(end) => Some(Some(S::Symmetry::canonical(&end))),
+            _ => Some(None),
+        }
+    });
+    effort.paths += crossings.points.iter().flatten().count();
+    effort.rounds += 1;
+    if skipped > 0 {
+        effort.cancelled = true;
+        return None;
+    }
+    let reached: Vec<(usize, SVector<C, N>)> = legs
+        .iter()
+        .enumerate()
+        .filter_map(|(i, end)| end.flatten().map(|z| (i, z)))
+        .collect();
+    let owner = first_occurrence::<S::Symmetry, N>(&reached.iter().map(|(_, z)| *z).collect::<Vec<_>>());
+    let shared = |k: usize| owner[k] != k || owner.iter().enumerate().any(|(j, &o)| o == k && j != k);
+    let mut set = SolutionSet::<N, S::Symmetry>::default();
+    let mut points = Vec::new();
+    let mut missing: Vec<usize> = (0..starts.len()).filter(|&i| legs[i].flatten().is_none()).collect();
+    for (k, &(i, z)) in reached.iter().enumerate() {
+        if shared(k) {
+            missing.push(i);
+        } else {
+            set.insert(z);
+            points.push((z, crossings.ends[i].map_or(Beyond::Failed, Beyond::Reached)));
+        }
+    }
+    if !missing.is_empty() {
+        missing.sort_unstable();
+        let subset: Vec<SVector<C, N>> = missing.iter().map(|&i| starts[i]).collect();
+        let mut harvest = Harvest::default();
+        harvest_from(
+            system,
+            start,
+            &subset,
+            &near,
+            Some(subset.len()),
+            options,
+            rng,
+            &mut harvest,
+            effort,
+        );
+        for z in harvest.points.into_points() {
+            if set.insert(z).is_none() {
+                points.push((z, Beyond::Unknown));
+            }
+        }
+    }
+    (set.len() == starts.len()).then_some(points)
 }
 
 /// Rays to the target tried at most (see `solve_to_the_end`).
@@ -263,23 +385,11 @@ fn finish_path<S: System<N, N1>, const N: usize, const N1: usize>(
     let patch = homotopy.patch;
     let affine = |w: &SVector<C, N1>| SVector::<C, N>::from_fn(|i, _| w[i] / w[N]);
     if !endgame_only {
-        if let Some(w) = line.plain_leg(rho0, C::from(0.0), &w0, &patch) {
-            if w[N].norm() > 1e-6 * w.norm() {
-                let at_target = AtParameters {
-                    system,
-                    params: &target,
-                };
-                let (z, _) = refine(&at_target, affine(&w), 1.0, 4);
-                let (_, jacobian) = system.residual_and_jacobian(&z, &target);
-                if system.relative_residual(&z, &target) <= DIRECT_RESIDUAL
-                    && condition_number(&jacobian) <= WELL_CONDITIONED
-                {
-                    return PathEnd::Finite {
-                        z: S::Symmetry::canonical(&z),
-                        winding: 1,
-                    };
-                }
-            }
+        if let Some(z) = line
+            .plain_leg(rho0, C::from(0.0), &w0, &patch)
+            .and_then(|w| well_conditioned_end(system, &target, &affine(&w)))
+        {
+            return PathEnd::Finite { z, winding: 1 };
         }
     }
     match line.limit(rho0, &w0, &patch, endgame) {
@@ -304,6 +414,36 @@ fn finish_path<S: System<N, N1>, const N: usize, const N1: usize>(
         Limit::AtInfinity { winding, confirmed, .. } => PathEnd::AtInfinity { winding, confirmed },
         Limit::Failed(why) => PathEnd::Failed(why),
     }
+}
+
+/// A path's end point at the target tracked straight there, refined: the canonical point
+/// when it is well-conditioned (not a singular solution approached), else None.
+fn well_conditioned_end<S: System<N, N1>, const N: usize, const N1: usize>(
+    system: &S,
+    target: &S::Params,
+    z: &SVector<C, N>,
+) -> Option<SVector<C, N>> {
+    // |s| / |w| > 1e-6 on the patch
+    if z.norm() >= 1e6 || z.norm().is_nan() {
+        return None;
+    }
+    let at_target = AtParameters { system, params: target };
+    let (z, _) = refine(&at_target, *z, 1.0, 4);
+    let (_, jacobian) = system.residual_and_jacobian(&z, target);
+    (system.relative_residual(&z, target) <= DIRECT_RESIDUAL && condition_number(&jacobian) <= WELL_CONDITIONED)
+        .then(|| S::Symmetry::canonical(&z))
+}
+
+/// What is known of a path beyond the end game's start point P(rho0) from a first round
+/// that passed there (`harvest::Crossings`).
+#[derive(Clone, Copy, Debug)]
+enum Beyond<const N: usize> {
+    /// Nothing: the path was tracked to P(rho0) from the start.
+    Unknown,
+    /// The first round's path went on to this end point at the target.
+    Reached(SVector<C, N>),
+    /// It failed, or ended at infinity.
+    Failed,
 }
 
 /// What a cluster of finite end points is.

@@ -75,6 +75,9 @@ pub struct TrackerOptions {
     /// Where double precision fails, track the rest of the path in double-double arithmetic
     /// (`precision::track_extended`): the last resort of the paths that failed twice.
     pub extended_finish: bool,
+    /// A path time whose crossing is recorded (`PathResult::before_checkpoint`): the end
+    /// game starts where a first round's paths passed, at no cost to the paths.
+    pub checkpoint: Option<f64>,
 }
 
 impl Default for TrackerOptions {
@@ -90,6 +93,7 @@ impl Default for TrackerOptions {
             max_predictor_error: 1e-2,
             divergence_norm: 1e8,
             extended_finish: false,
+            checkpoint: None,
         }
     }
 }
@@ -133,6 +137,9 @@ pub struct PathResult<const N: usize> {
     /// precision running out), or the last accepted point when it never did: where a
     /// continuation in higher precision starts.
     pub healthy: (SVector<C, N>, f64),
+    /// The last accepted point (z, t) before `TrackerOptions::checkpoint`, when an accepted
+    /// step crossed it.
+    pub before_checkpoint: Option<(SVector<C, N>, f64)>,
 }
 
 fn rel_norm<const N: usize>(dz: &SVector<C, N>, z: &SVector<C, N>) -> f64 {
@@ -258,7 +265,8 @@ fn track_with<H: Homotopy<N>, S, const N: usize>(
     let mut extended = false;
     let (mut stagnations, mut extended_steps, mut ever_extended) = (0usize, 0usize, false);
     let mut healthy: Option<(SVector<C, N>, f64)> = None;
-    let finish = |z, t, status, a, r, extended, healthy: Option<(SVector<C, N>, f64)>| PathResult {
+    let mut before_checkpoint = None;
+    let finish = |z, t, status, a, r, extended, healthy: Option<(SVector<C, N>, f64)>, before_checkpoint| PathResult {
         z,
         t,
         status,
@@ -266,11 +274,12 @@ fn track_with<H: Homotopy<N>, S, const N: usize>(
         rejected_steps: r,
         extended,
         healthy: healthy.unwrap_or((z, t)),
+        before_checkpoint,
     };
     let mut lu = Lu::workspace(h.jacobian_layout());
     h.residual_and_jacobian_into(&z0, 0.0, &mut SVector::zeros(), lu.matrix_mut());
     if !h.factorise_jacobian(&mut lu) {
-        return finish(z0, 0.0, PathStatus::SingularJacobian, 0, 0, false, None);
+        return finish(z0, 0.0, PathStatus::SingularJacobian, 0, 0, false, None, None);
     }
     let (mut t, mut z) = (0.0, z0);
     // On the patch through the start, |w| >= |w0|: the path diverges when it grows that much
@@ -289,6 +298,7 @@ fn track_with<H: Homotopy<N>, S, const N: usize>(
                 rejected,
                 ever_extended,
                 healthy,
+                before_checkpoint,
             );
         }
         if accepted + rejected >= opts.max_steps {
@@ -300,6 +310,7 @@ fn track_with<H: Homotopy<N>, S, const N: usize>(
                 rejected,
                 ever_extended,
                 healthy,
+                before_checkpoint,
             );
         }
         let t_next = if step >= 1.0 - t { 1.0 } else { t + step };
@@ -337,7 +348,11 @@ fn track_with<H: Homotopy<N>, S, const N: usize>(
                         rejected,
                         ever_extended,
                         healthy,
+                        before_checkpoint,
                     );
+                }
+                if opts.checkpoint.is_some_and(|c| t < c && c <= t_next) {
+                    before_checkpoint = Some((z, t));
                 }
                 prepared = prepare(&zc, t_next, &lu);
                 (t, z) = (t_next, zc);
@@ -358,12 +373,30 @@ fn track_with<H: Homotopy<N>, S, const N: usize>(
                     } else {
                         PathStatus::StepSizeTooSmall
                     };
-                    return finish(z, t, status, accepted, rejected, ever_extended, healthy);
+                    return finish(
+                        z,
+                        t,
+                        status,
+                        accepted,
+                        rejected,
+                        ever_extended,
+                        healthy,
+                        before_checkpoint,
+                    );
                 }
             }
         }
     }
-    finish(z, t, PathStatus::Success, accepted, rejected, ever_extended, healthy)
+    finish(
+        z,
+        t,
+        PathStatus::Success,
+        accepted,
+        rejected,
+        ever_extended,
+        healthy,
+        before_checkpoint,
+    )
 }
 
 /// Track the solution `z0` of H(., 0) = 0 to t = 1 with a Runge-Kutta 4 predictor, whose

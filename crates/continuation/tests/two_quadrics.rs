@@ -210,6 +210,7 @@ fn harvest_options() -> HarvestOptions {
         progress: None,
         extended: Extended::Never,
         first_rounds_only: false,
+        crossings_at: None,
     }
 }
 
@@ -394,6 +395,7 @@ fn singular_roots_are_found_once_each_with_their_multiplicity() {
             &target,
             &options,
             &EndgameOptions::default(),
+            None,
             &mut rng,
         );
         assert_eq!(solve.ends.len(), 4);

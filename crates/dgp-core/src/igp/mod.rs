@@ -578,6 +578,7 @@ where
         progress: opts.progress.clone(),
         extended: Extended::Never,
         first_rounds_only: false,
+        crossings_at: None,
     };
     harvest_from::<F, N, N1>(
         family,
@@ -609,6 +610,11 @@ where
             target,
             &harvest_opts,
             &EndgameOptions::default(),
+            // the ray at a random angle: from the first round's crossings, the paths onto
+            // the circles of poses with G on a base anchor ended at q = (1, 1, -1, 1) / 2,
+            // where the set's tangent picked up the tensions (0.3 %), instead of at
+            // generic points of the circles
+            None,
             &mut rng,
         );
         if !solve.effort.cancelled {

@@ -14,8 +14,9 @@ use crate::model::{self, rotation, Params};
 use crate::robot::{Robot, Scaling, Units, NEARLY_PARALLEL};
 use continuation::certify::{certify_set, Certification, SetCertification};
 use continuation::clusters::roots_near;
+use continuation::endgame::EndgameOptions;
 use continuation::endpoints::SolutionSet;
-use continuation::harvest::{harvest_from, Effort, Extended, Harvest, HarvestOptions};
+use continuation::harvest::{harvest_from, Crossings, Effort, Extended, Harvest, HarvestOptions};
 use continuation::monodromy::MonodromyOptions;
 use continuation::progress::Progress;
 use continuation::tracker::{condition_number, TrackerOptions};
@@ -327,6 +328,7 @@ impl SolveOptions {
             progress: self.progress.clone(),
             extended,
             first_rounds_only: false,
+            crossings_at: None,
         }
     }
 }
@@ -408,13 +410,17 @@ fn solve_m<const M: usize, const N: usize, const N1: usize>(
     let mut special_tried = false;
     // the end game's report when its only special ends are limits at infinity judged by growth
     let mut by_growth: Option<TautReport> = None;
+    // where the first round's paths crossed the end game's start point
+    let mut crossings = None;
     if opts.method != Method::General {
         let (data, adapted) = start_data(opts, group, M)?;
         let start = data.to_system::<M, N>()?;
         if !slender {
             // the first round and the re-tracking of its suspect paths only
+            // the paths' crossings of the end game's start point kept, should it come to that
             let first_rounds = HarvestOptions {
                 first_rounds_only: true,
+                crossings_at: Some(EndgameOptions::default().start_radius),
                 ..opts.harvest(Extended::Never)
             };
             harvest_group::<M, N, N1>(
@@ -427,30 +433,37 @@ fn solve_m<const M: usize, const N: usize, const N1: usize>(
                 &mut harvest,
                 &mut effort,
             );
+            crossings = harvest.crossings.take();
             if harvest.points.len() != expected_total && !effort.cancelled {
                 // Short of the generic count, or over it: a special robot (paths to
                 // infinity, to singular solutions, onto sets of solutions), or a generic one
                 // with hard paths. The end game tells them apart before the recovery's
                 // costly rounds.
                 special_tried = true;
-                if let Some(report) = endgame::<M, N, N1>(robot, group, &target, &start, opts, &mut by_growth) {
+                if let Some(report) =
+                    endgame::<M, N, N1>(robot, group, &target, &start, opts, crossings.as_ref(), &mut by_growth)
+                {
                     return Ok(report);
                 }
             }
         }
-        // the double-double last resort (seconds a path) only after the generic start's
-        // paths, unless the cables are nearly parallel
-        let recovery = recovery_harvest(opts, slender, !adapted);
-        harvest_group::<M, N, N1>(
-            &start.params,
-            &start.solutions,
-            &target,
-            expected_total,
-            &recovery,
-            &mut rng,
-            &mut harvest,
-            &mut effort,
-        );
+        // The recovery, unless the first round met the count (its end points are distinct
+        // solutions: all of them, which the certificates below prove or refute); the
+        // double-double last resort only after the generic start's paths, unless the
+        // cables are nearly parallel.
+        if harvest.points.len() != expected_total {
+            let recovery = recovery_harvest(opts, slender, !adapted);
+            harvest_group::<M, N, N1>(
+                &start.params,
+                &start.solutions,
+                &target,
+                expected_total,
+                &recovery,
+                &mut rng,
+                &mut harvest,
+                &mut effort,
+            );
+        }
         if adapted && harvest.points.len() < expected_total && !effort.cancelled {
             // Paths from starts adapted to a family's centre robot can all stall short of a
             // pair of huge solutions (|G| ~ 1e7 times the robot, condition ~1e22) that the
@@ -554,7 +567,9 @@ fn solve_m<const M: usize, const N: usize, const N1: usize>(
     };
     if !settled && !special_tried && !effort.cancelled {
         let start = start_data(opts, group, M)?.0.to_system::<M, N>()?;
-        if let Some(report) = endgame::<M, N, N1>(robot, group, &target, &start, opts, &mut by_growth) {
+        if let Some(report) =
+            endgame::<M, N, N1>(robot, group, &target, &start, opts, crossings.as_ref(), &mut by_growth)
+        {
             return Ok(report);
         }
     }
@@ -633,10 +648,11 @@ fn endgame<const M: usize, const N: usize, const N1: usize>(
     target: &Params<M>,
     start: &StartSystem<M, N>,
     opts: &SolveOptions,
+    crossings: Option<&Crossings<N>>,
     by_growth: &mut Option<TautReport>,
 ) -> Option<TautReport> {
     let mut special_rng = ChaCha8Rng::seed_from_u64(opts.seed ^ SPECIAL_SEED);
-    match special::endgame_report::<M, N, N1>(robot, group, target, start, opts, &mut special_rng)? {
+    match special::endgame_report::<M, N, N1>(robot, group, target, start, opts, crossings, &mut special_rng)? {
         EndgameReport::Special(report) => Some(report),
         EndgameReport::ByGrowth(report) => {
             *by_growth = Some(report);

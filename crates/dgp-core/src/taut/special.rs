@@ -10,7 +10,7 @@ use crate::robot::Robot;
 use crate::taut::start_systems::{StartSystem, EXPECTED_BOUNDARY_SOLUTIONS, EXPECTED_SOLUTIONS};
 use continuation::certify::certify_set;
 use continuation::endgame::EndgameOptions;
-use continuation::harvest::Extended;
+use continuation::harvest::{Crossings, Extended};
 use continuation::solve::{cluster_ends, group_continua, real_point_near, solve_to_the_end, EndCounts, EndKind};
 use nalgebra::SVector;
 use num_complex::Complex64 as C;
@@ -55,6 +55,7 @@ pub(super) fn endgame_report<const M: usize, const N: usize, const N1: usize>(
     target: &Params<M>,
     start: &StartSystem<M, N>,
     opts: &SolveOptions,
+    crossings: Option<&Crossings<N>>,
     rng: &mut ChaCha8Rng,
 ) -> Option<EndgameReport> {
     let harvest = opts.harvest(Extended::Never);
@@ -65,6 +66,7 @@ pub(super) fn endgame_report<const M: usize, const N: usize, const N1: usize>(
         target,
         &harvest,
         &EndgameOptions::default(),
+        crossings,
         rng,
     );
     let clusters = cluster_ends::<TautCables<M>, N, N1>(&TautCables, target, &solve.ends);
