@@ -261,7 +261,7 @@ pub struct Crossing<const N: usize> {
 }
 
 /// `track_leg`, with the path's crossing of `opts.checkpoint` when it got there.
-pub fn track_leg_crossing<S: System<N, N1>, const N: usize, const N1: usize>(
+fn track_leg_crossing<S: System<N, N1>, const N: usize, const N1: usize>(
     system: &S,
     from: &S::Params,
     to: &S::Params,
