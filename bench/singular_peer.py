@@ -24,11 +24,15 @@ def _rational(v: float) -> Fraction:
     return Fraction(repr(float(v)))
 
 
-def singular_input(a: Sequence[Sequence[float]], b: Sequence[Sequence[float]], g: Sequence[float],
-                   load: Sequence[float], lengths: Sequence[float], group: Sequence[int]) -> str:
-    """Singular's input for the all-taut system of the cables `group` (0-based)."""
-    lam = [f"l{k + 1}" for k in range(len(group))]
-    names = ["x", "y", "z", "q0", "q1", "q2", "q3"] + lam
+def _variables(group: Sequence[int]) -> list[str]:
+    return ["x", "y", "z", "q0", "q1", "q2", "q3"] + [f"l{k + 1}" for k in range(len(group))]
+
+
+def _ideal(a: Sequence[Sequence[float]], b: Sequence[Sequence[float]], g: Sequence[float],
+           load: Sequence[float], lengths: Sequence[float], group: Sequence[int]) -> str:
+    """The ring and the ideal I of the all-taut system of the cables `group` (0-based)."""
+    names = _variables(group)
+    lam = names[7:]
 
     def c(v: Fraction) -> str:
         return f"({v.numerator}/{v.denominator})"
@@ -53,8 +57,12 @@ def singular_input(a: Sequence[Sequence[float]], b: Sequence[Sequence[float]], g
                  f"({p[0]}*{c(ai[1])}-{p[1]}*{c(ai[0])})"]
         moment = [moment[r] + f"+{lam[k]}*{cross[r]}" for r in range(3)]
     equations += force + moment
-    return (f"ring r = {PRIME}, ({','.join(names)}), dp;\nideal I = {','.join(equations)};\n"
-            "ideal J = std(I);\nprint(dim(J)); print(vdim(J));\nquit;\n")
+    return f"ring r = {PRIME}, ({','.join(names)}), dp;\nideal I = {','.join(equations)};\n"
+
+
+def singular_input(a, b, g, load, lengths, group: Sequence[int]) -> str:
+    """Singular's input for the all-taut system of the cables `group` (0-based)."""
+    return _ideal(a, b, g, load, lengths, group) + "ideal J = std(I);\nprint(dim(J)); print(vdim(J));\nquit;\n"
 
 
 def count(a, b, g, load, lengths, group: Sequence[int], timeout: float = 600) -> tuple[int, int]:
@@ -64,6 +72,24 @@ def count(a, b, g, load, lengths, group: Sequence[int], timeout: float = 600) ->
                          capture_output=True, text=True, timeout=timeout, check=True).stdout.split()
     dim, vdim = int(out[0]), int(out[1])
     return dim, (vdim // 2 if dim == 0 else (0 if dim < 0 else -1))
+
+
+def local_multiplicity(a, b, g, load, lengths, group: Sequence[int], point: Sequence[Fraction],
+                       timeout: float = 600) -> int:
+    """The multiplicity of the exact rational solution `point` (x, q, lambda_i = tau_i /
+    rho_i): vdim of the ideal moved to the origin, in a local ordering (ds); 0 when the
+    point is no solution."""
+    names = _variables(group)
+
+    def c(v: Fraction) -> str:
+        return f"({v.numerator}/{v.denominator})"
+
+    shift = ",".join(f"{n}+{c(Fraction(v))}" for n, v in zip(names, point, strict=True))
+    text = (_ideal(a, b, g, load, lengths, group) + f"ring s = {PRIME}, ({','.join(names)}), ds;\n"
+            f"map phi = r, {shift};\nideal J = std(phi(I));\nprint(vdim(J));\nquit;\n")
+    out = subprocess.run(["Singular", "-q"], input=text, capture_output=True, text=True, timeout=timeout,
+                         check=True).stdout.split()
+    return int(out[0])
 
 
 if __name__ == "__main__":

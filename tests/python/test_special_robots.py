@@ -10,6 +10,7 @@ from __future__ import annotations
 import re
 import shutil
 import sys
+from fractions import Fraction
 
 import numpy as np
 import pytest
@@ -199,3 +200,74 @@ def test_anchors_shared_by_two_cables_give_singulars_counts_or_name_the_curves(s
             assert dim == 1 and g.positive_dimensional and not g.proven_complete, (g.name, g.verdict)
             assert all(c["dimension"] == 1 and "turns about" in c["moves"] for c in g.positive_dimensional)
     assert 0 in dimensions and (shared == "base" or 1 in dimensions)
+
+
+def exact_multipliers(robot: Robot, cables: list[int]) -> list[Fraction]:
+    """lambda_i = tau_i / rho_i of the pose at the identity rotation with G where the file puts
+    it, from the force and moment balance in exact rationals (6 equations, solved by
+    elimination on the normal equations and checked exactly)."""
+    a = [[Fraction(float(v)) for v in robot.a[i]] for i in cables]
+    b = [[Fraction(float(v)) for v in robot.b[i]] for i in cables]
+    f = [Fraction(float(v)) for v in robot.load]
+    g = [Fraction(float(v)) for v in robot.g]
+
+    def cross(u, v):
+        return [u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0]]
+
+    # at R = I, x = G: d_i = A_i - B_i; sum lambda_i d_i = -F, sum lambda_i B_i x A_i = -G x F
+    columns = [[a[k][r] - b[k][r] for r in range(3)] + cross(b[k], a[k]) for k in range(len(cables))]
+    rhs = [-v for v in f] + [-v for v in cross(g, f)]
+    n = len(cables)
+    normal = [[sum(columns[i][r] * columns[j][r] for r in range(6)) for j in range(n)]
+              + [sum(columns[i][r] * rhs[r] for r in range(6))] for i in range(n)]
+    for c in range(n):
+        p = next(i for i in range(c, n) if normal[i][c] != 0)
+        normal[c], normal[p] = normal[p], normal[c]
+        for i in range(n):
+            if i != c:
+                factor = normal[i][c] / normal[c][c]
+                normal[i] = [x - factor * y for x, y in zip(normal[i], normal[c])]
+    lam = [normal[i][n] / normal[i][i] for i in range(n)]
+    assert all(sum(lam[k] * columns[k][r] for k in range(n)) == rhs[r] for r in range(6)), "no equilibrium"
+    return lam
+
+
+@needs_singular
+def test_a_constructed_double_root_is_listed_once_with_multiplicity_two_and_proven():
+    """examples/special/double_root.txt (bench/double_root_robot.py): five cables in integer
+    data whose equilibrium at the identity rotation, with G at the height where the Jacobian's
+    determinant vanishes, is a double root. Singular gives the group's count and the local
+    multiplicity at that pose (in a local ordering); the engine must list the pose once,
+    with multiplicity 2 and a region proven to hold two solutions, and the group proven
+    complete. G one unit lower keeps the pose an equilibrium, a simple one there."""
+    robot = read_config(SPECIAL / "double_root.txt").robot
+    cables = [0, 1, 2, 3, 4]
+    lam = exact_multipliers(robot, cables)
+    pose = [Fraction(float(v)) for v in robot.g] + [Fraction(1), Fraction(0), Fraction(0), Fraction(0)]
+    args = (robot.a, robot.b, robot.g, robot.load, robot.lengths, cables)
+    assert singular_peer.local_multiplicity(*args, pose + lam) == 2
+    lower = np.array(robot.g) + [0, 0, 1]
+    assert singular_peer.local_multiplicity(robot.a, robot.b, lower, robot.load, robot.lengths, cables,
+                                            [Fraction(float(v)) for v in lower] + pose[3:] + lam) == 1
+    dim, poses = singular_peer.count(*args)
+    assert dim == 0
+
+    r = solve_taut(robot, cables)
+    sols = r.solutions
+    double = np.flatnonzero(sols.multiplicity > 1)
+    assert len(double) == 1, sols.multiplicity
+    k = double[0]
+    assert sols.multiplicity[k] == 2 and sols.certified[k], sols.not_certified[k]
+    # the listed point is the pose, within the region's radii
+    assert np.all(np.abs(sols.position[k] - robot.g) <= sols.position_radius[k])
+    assert np.allclose(sols.tensions[k], [float(v) * L for v, L in zip(lam, robot.lengths)], rtol=1e-6)
+    assert sols.position_radius[k] < 1e-3 * np.mean(robot.lengths)
+    assert int(np.sum(sols.multiplicity)) + len(r.zero_tension) == poses
+    assert r.special and r.proven_complete and r.verdict == "proven complete", r.verdict
+    assert "1 singular" in r.summary()
+
+    g = group_of(solve(robot, sizes=[5]), "5-12345")
+    assert (g.finite, g.isolated, g.singular, g.failed) == (poses, poses - 1, 1, 0)
+    assert g.proven_complete and g.verdict == "proven complete"
+    double = [c for c in g.configurations if c.multiplicity > 1]
+    assert len(double) == 1 and double[0].certified and double[0].multiplicity == 2

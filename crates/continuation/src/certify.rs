@@ -36,6 +36,7 @@
 
 use crate::endpoints::{SolutionSet, Symmetry};
 use crate::linalg::Lu;
+use crate::multiplicity::certify_multiplicity;
 use crate::newton::{newton, Code, Measure, Rules};
 use crate::numbers::ball::{Ball, BallDD};
 use crate::numbers::double_double::{solve_dd, solve_dd_columns, ComplexDD, DoubleDouble};
@@ -61,6 +62,10 @@ pub struct Certificate<const N: usize> {
     pub radii: SVector<f64, N>,
     /// The box is centred on the real space and the parameters are real: the solution is real.
     pub real: bool,
+    /// Solutions in the box counted with multiplicity: 1 for Krawczyk's test (one
+    /// nonsingular solution), k for a region around a singular solution
+    /// (`multiplicity::certify_multiplicity`).
+    pub multiplicity: usize,
 }
 
 #[derive(Clone, Debug, PartialEq)]
@@ -92,7 +97,7 @@ impl<const N: usize> Certification<N> {
 }
 
 /// The affine coordinates (z, s = 1) on balls, for the generic formula.
-fn homogeneous_box<T: Copy, const N: usize, const N1: usize>(z: [T; N], one: T) -> [T; N1] {
+pub(crate) fn homogeneous_box<T: Copy, const N: usize, const N1: usize>(z: [T; N], one: T) -> [T; N1] {
     std::array::from_fn(|i| if i < N { z[i] } else { one })
 }
 
@@ -169,6 +174,7 @@ pub fn certify<S: System<N, N1>, const N: usize, const N1: usize>(
                 centre,
                 radii,
                 real: true,
+                multiplicity: 1,
             });
         }
     }
@@ -178,6 +184,7 @@ pub fn certify<S: System<N, N1>, const N: usize, const N1: usize>(
                 centre: *z,
                 radii,
                 real: false,
+                multiplicity: 1,
             })
         }
         Err(reason) => reason,
@@ -327,7 +334,12 @@ fn certify_extended<S: System<N, N1>, const N: usize, const N1: usize>(
             } else {
                 rounded
             };
-            return Ok(Certificate { centre, radii, real });
+            return Ok(Certificate {
+                centre,
+                radii,
+                real,
+                multiplicity: 1,
+            });
         }
         // Near a singular point |M| grows like kappa r: the test passes for step + kappa r^2
         // < r, between the roots of that quadratic; aim at their geometric mean sqrt(step /
@@ -465,6 +477,42 @@ pub fn certify_set<S: System<N, N1>, const N: usize, const N1: usize>(
     p: &S::Params,
     real_parameters: bool,
 ) -> SetCertification<N> {
+    certify_ends(system, points, &vec![1; points.len()], p, real_parameters)
+}
+
+/// One point's certificate: Krawczyk's test for a simple end point, a region holding
+/// `multiplicity` solutions for the end point of several paths.
+fn certify_end<S: System<N, N1>, const N: usize, const N1: usize>(
+    system: &S,
+    z: &SVector<C, N>,
+    multiplicity: usize,
+    p: &S::Params,
+    real_parameters: bool,
+) -> Certification<N> {
+    if multiplicity == 1 {
+        return certify(system, z, p, real_parameters);
+    }
+    match certify_multiplicity(system, z, p, multiplicity) {
+        Ok(region) => Certification::Certified(Certificate {
+            centre: region.centre,
+            radii: region.radii,
+            real: false,
+            multiplicity,
+        }),
+        Err(why) => Certification::NotCertified(why),
+    }
+}
+
+/// `certify_set` for end points each reached by `multiplicities[i]` paths: the end point
+/// of one path gets Krawczyk's test, that of several a region proven to hold that many
+/// solutions counted with multiplicity; all boxes pairwise disjoint modulo the symmetry.
+pub fn certify_ends<S: System<N, N1>, const N: usize, const N1: usize>(
+    system: &S,
+    points: &[SVector<C, N>],
+    multiplicities: &[usize],
+    p: &S::Params,
+    real_parameters: bool,
+) -> SetCertification<N> {
     // At real parameters the conjugate of a certified box is a certified box of the
     // conjugate solution: one certificate serves both points of a conjugate pair.
     let partner = if real_parameters {
@@ -477,7 +525,7 @@ pub fn certify_set<S: System<N, N1>, const N: usize, const N1: usize>(
         .enumerate()
         .map(|(i, z)| match partner[i] {
             Some(j) if j < i => Certification::NotCertified(String::new()), // filled from j below
-            _ => certify(system, z, p, real_parameters),
+            _ => certify_end(system, z, multiplicities[i], p, real_parameters),
         })
         .collect();
     for i in 0..points.len() {
@@ -498,14 +546,15 @@ pub fn certify_set<S: System<N, N1>, const N: usize, const N1: usize>(
                     centre,
                     radii: c.radii,
                     real: false,
+                    multiplicity: c.multiplicity,
                 };
-                if box_of_conjugate.contains(&points[i]) {
+                if box_of_conjugate.contains(&points[i]) && c.multiplicity == multiplicities[i] {
                     Certification::Certified(box_of_conjugate)
                 } else {
-                    certify(system, &points[i], p, real_parameters)
+                    certify_end(system, &points[i], multiplicities[i], p, real_parameters)
                 }
             }
-            Certification::NotCertified(_) => certify(system, &points[i], p, real_parameters),
+            Certification::NotCertified(_) => certify_end(system, &points[i], multiplicities[i], p, real_parameters),
         };
     }
     // the symmetry changes signs of coordinates: the image of a box has the same radii

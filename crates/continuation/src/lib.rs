@@ -28,6 +28,7 @@ pub mod expansion;
 pub mod harvest;
 pub mod linalg;
 pub mod monodromy;
+pub mod multiplicity;
 pub mod newton;
 pub mod numbers;
 pub mod parameter_homotopy;

@@ -451,3 +451,49 @@ fn the_trace_test_accepts_the_four_solutions_and_finds_the_one_left_out() {
         );
     }
 }
+
+/// Multiplicity certificates against the closed form: at a = 2b the roots x = y = +-sqrt(b)
+/// are double (corank one), a region around each holds exactly two solutions and no other
+/// count is accepted; a pair of simple roots 1e-5 apart passes as a region of two, a simple
+/// root as a region of one; at a = b = 0 the Jacobian vanishes (corank two) and nothing is
+/// claimed.
+#[test]
+fn a_region_around_a_double_root_is_proven_to_hold_two_solutions() {
+    use continuation::multiplicity::certify_multiplicity;
+    let double = AB([C::from(2.0), C::from(1.0)]);
+    for root in [[1.0, 1.0], [-1.0, -1.0]] {
+        // an end game's estimate: off the root by 1e-9
+        let z = SVector::from([C::new(root[0] + 1e-9, 2e-10), C::new(root[1] - 3e-10, 0.0)]);
+        let proof = certify_multiplicity::<TwoQuadrics, 2, 3>(&TwoQuadrics, &z, &double, 2).expect("double root");
+        assert_eq!(proof.multiplicity, 2);
+        // the region is small and holds the root
+        assert!((0..2).all(|i| (proof.centre[i] - C::from(root[i])).norm() < proof.radii[i] && proof.radii[i] < 1e-2));
+        // and it is disjoint from the other double root's
+        for claim in [1, 3, 4] {
+            let wrong = certify_multiplicity::<TwoQuadrics, 2, 3>(&TwoQuadrics, &z, &double, claim);
+            assert!(wrong.is_err(), "a double root is not {claim}-fold: {wrong:?}");
+        }
+    }
+    // a - 2b = 1e-10: (x - y)^2 = 1e-10, two simple roots 1e-5 apart near (1, 1)
+    let split = AB([C::from(2.0 + 1e-10), C::from(1.0)]);
+    let near = SVector::from([C::from(1.0), C::from(1.0)]);
+    let pair = certify_multiplicity::<TwoQuadrics, 2, 3>(&TwoQuadrics, &near, &split, 2).expect("a close pair");
+    let roots = closed_form(&split);
+    assert_eq!(
+        roots
+            .iter()
+            .filter(|r| (0..2).all(|i| (r[i] - pair.centre[i]).norm() < pair.radii[i]))
+            .count(),
+        2,
+        "both roots of the pair in the region"
+    );
+    // a simple root: a region of one
+    let generic = AB([C::new(0.7, -0.2), C::new(0.3, 0.4)]);
+    let simple = closed_form(&generic)[0];
+    assert!(certify_multiplicity::<TwoQuadrics, 2, 3>(&TwoQuadrics, &simple, &generic, 1).is_ok());
+    // corank two at the origin of a = b = 0 (multiplicity 4): not certified
+    let zero = AB([C::from(0.0), C::from(0.0)]);
+    let origin = SVector::from([C::new(1e-9, 0.0), C::new(0.0, -1e-9)]);
+    let why = certify_multiplicity::<TwoQuadrics, 2, 3>(&TwoQuadrics, &origin, &zero, 4).unwrap_err();
+    assert!(why.contains("corank 2"), "{why}");
+}

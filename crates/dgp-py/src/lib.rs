@@ -530,6 +530,7 @@ pub(crate) fn equilibrium_dict<'py>(py: Python<'py>, e: &Equilibrium) -> PyResul
     d.set_item("stable", e.stable)?;
     d.set_item("residual", e.residual)?;
     d.set_item("admissible_fraction", e.admissible_fraction)?;
+    d.set_item("multiplicity", e.multiplicity)?;
     d.set_item("certified", e.certified)?;
     d.set_item("real_certified", e.real_certified)?;
     d.set_item("box_radius", e.box_radius)?;

@@ -55,6 +55,9 @@ class Configuration:
     quaternion and of the tensions. None when the engine does not give them (one taut cable,
     solved in closed form, counts as certified). False / None for results read from files
     written before certificates.
+    multiplicity: the paths of the start system ending there, above one for a singular
+    solution of a special robot; it is then certified by a region proven to hold that many
+    solutions counted with multiplicity, and the radii are those of the region.
     """
 
     group: tuple[int, ...]
@@ -69,6 +72,7 @@ class Configuration:
     admissible_fraction: float | None
     certified: bool = False
     real_certified: bool = False
+    multiplicity: int = 1
     box_radius: float | None = None
     position_radius: float | None = None
     orientation_radius: float | None = None
@@ -109,6 +113,7 @@ class Configuration:
             admissible_fraction=None if d.get("admissible_fraction") is None else float(d["admissible_fraction"]),
             certified=bool(d.get("certified", False)),
             real_certified=bool(d.get("real_certified", False)),
+            multiplicity=int(d.get("multiplicity", 1)),
             box_radius=_optional_radius(d.get("box_radius")),
             position_radius=_optional_radius(d.get("position_radius")),
             orientation_radius=_optional_radius(d.get("orientation_radius")),

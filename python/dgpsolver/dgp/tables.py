@@ -60,8 +60,15 @@ def _complex_field_cell(groups: list[GroupResult]) -> str:
     if solved:
         found, expected = sum(g.found or 0 for g in solved), sum(g.expected or 0 for g in solved)
         parts.append(f"{found}/{expected}" + ("" if all(g.complete for g in solved) else " INCOMPLETE"))
-    if any(g.special for g in groups):
-        parts.append("(special: fewer isolated solutions)")
+    special = [g for g in groups if g.special]
+    if special:
+        notes = []
+        if any((g.finite or 0) < (g.expected or 0) for g in special):
+            notes.append("fewer isolated solutions")
+        singular = sum(g.singular or 0 for g in special)
+        if singular:
+            notes.append(f"{singular} singular, counted once")
+        parts.append(f"(special: {', '.join(notes) or 'see below'})")
     if len(solved) < len(groups):
         unreachable = f"{len(groups) - len(solved)} unreachable"
         parts.append(f"({unreachable})" if solved else unreachable)

@@ -244,6 +244,7 @@ def configuration_document(conf: ConfigurationLike, g: npt.ArrayLike) -> dict[st
         "hessian_eigenvalues": _list(conf.hessian_eigenvalues),
         "residual": _finite(conf.residual),
         "admissible_fraction": conf.admissible_fraction,
+        "multiplicity": conf.multiplicity,
         "certified": conf.certified,
         "real_certified": conf.real_certified,
         "box_radius": None if conf.box_radius is None else _finite(conf.box_radius),

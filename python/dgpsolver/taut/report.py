@@ -45,6 +45,7 @@ def _solutions_json(sols: SolutionSet, group: Sequence[int]) -> list[dict[str, A
                 "condition": _finite_or_none(sols.condition[k]),
                 # 1-based cable number, as everywhere in the CLI
                 "zero_tension_cable": group[slack] + 1 if slack >= 0 else None,
+                "multiplicity": int(sols.multiplicity[k]),
                 "certified": bool(sols.certified[k]),
                 "real_certified": bool(sols.real_certified[k]),
                 "box_radius": _finite_or_none(sols.box_radius[k]),
@@ -76,9 +77,12 @@ def result_json(result: TautResult) -> dict[str, Any]:
     }
 
 
-def certificate(certified: bool, real_certified: bool) -> str:
+def certificate(certified: bool, real_certified: bool, multiplicity: int = 1) -> str:
     """The certificate column: "real" (proven to be a real solution), "box" (a unique
-    solution proven in a small box, realness not proven), "none"."""
+    solution proven in a small box, realness not proven), "2-fold" (a region proven to hold
+    two solutions counted with multiplicity: a singular solution), "none"."""
+    if certified and multiplicity > 1:
+        return f"{multiplicity}-fold"
     return "real" if real_certified else "box" if certified else "none"
 
 
@@ -95,7 +99,7 @@ def table(
         cells += [f"{v:.4f}" for v in e]
         cells += [force(v) for v in real.tensions[k]]
         cells.append(f"{real.residual[k]:.1e}")
-        cells.append(certificate(bool(real.certified[k]), bool(real.real_certified[k])))
+        cells.append(certificate(bool(real.certified[k]), bool(real.real_certified[k]), int(real.multiplicity[k])))
         rows.append(cells)
     widths = [max([len(h)] + [len(r[c]) for r in rows]) for c, h in enumerate(header)]
 

@@ -31,6 +31,7 @@ _FIELDS = (
     "position_radius",
     "orientation_radius",
     "tension_radius",
+    "multiplicity",
 )
 
 
@@ -55,6 +56,12 @@ class SolutionSet:
     over the cables), NaN when not certified; not_certified (k,) object: why a solution is
     not certified (a str), None when it is. A certified solution is reported as its box's
     centre.
+
+    multiplicity (k,) int: the paths of the start system ending at the solution, 1 for a
+    simple one. Above one (a singular solution of a special robot) the certificate is a
+    region around the point proven to hold exactly that many solutions counted with
+    multiplicity, none of them on a set of positive dimension (a reduction to one equation
+    and the argument principle in ball arithmetic); the box radii are those of the region.
     """
 
     position: np.ndarray
@@ -72,6 +79,7 @@ class SolutionSet:
     position_radius: np.ndarray
     orientation_radius: np.ndarray
     tension_radius: np.ndarray
+    multiplicity: np.ndarray
 
     @classmethod
     def _from_core(cls, d: Mapping[str, Any]) -> SolutionSet:
@@ -89,6 +97,7 @@ class SolutionSet:
         fields["tensions"] = finite_results(d["tensions"], "tension")
         for key in ("position_radius", "orientation_radius", "tension_radius"):
             fields[key] = np.asarray(d.get(key, np.full(k, np.nan)), dtype=np.float64)
+        fields["multiplicity"] = np.asarray(d.get("multiplicity", np.ones(k, np.int64)), dtype=np.int64)
         return cls(**fields)
 
     def __len__(self) -> int:
@@ -186,10 +195,16 @@ class TautResult:
         cables = ", ".join(str(i + 1) for i in self.group)
         if self.unreachable or self.special:
             # no count against the generic one: the verdict says what the paths ended at
+            singular = int(np.sum(self.solutions.multiplicity > 1))
+            with_multiplicity = (
+                f", {int(np.sum(self.solutions.multiplicity))} with multiplicity ({singular} singular)"
+                if singular
+                else ""
+            )
             found = (
                 f"not solved: {self.unreachable}"
                 if self.unreachable
-                else f"{self.found} found ({self.expected}, the generic count, is an upper bound here)"
+                else f"{self.found} found{with_multiplicity} ({self.expected}, the generic count, is an upper bound here)"
             )
             return "\n".join(
                 [f"taut cables: {cables}", f"solutions with every tension nonzero: {found}", f"verdict: {self.verdict}"]

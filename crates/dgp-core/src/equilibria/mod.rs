@@ -47,6 +47,11 @@ pub struct Equilibrium {
     pub residual: f64,
     /// For one taut cable: fraction of the free rotation in which every slack cable is slack.
     pub admissible_fraction: Option<f64>,
+    /// Paths ending at the solution (`TautSolution::multiplicity`): above one for a singular
+    /// solution of a special robot, whose certificate is a region holding that many
+    /// solutions counted with multiplicity.
+    #[serde(default = "crate::taut::one")]
+    pub multiplicity: usize,
     /// The engine's certificate (`TautSolution::certified`, `real_certified`); one taut
     /// cable is solved in closed form and counts as certified.
     #[serde(default)]
@@ -212,6 +217,7 @@ fn classify(robot: &Robot, group: &[usize], s: &TautSolution) -> Equilibrium {
         s.residual,
     );
     (e.certified, e.real_certified, e.box_radius) = (s.certified, s.real_certified, s.box_radius);
+    e.multiplicity = s.multiplicity;
     (e.position_radius, e.orientation_radius, e.tension_radius) =
         (s.position_radius, s.orientation_radius, s.tension_radius);
     e
@@ -283,6 +289,7 @@ pub fn classify_pose(
         stable,
         residual,
         admissible_fraction: None,
+        multiplicity: 1,
         certified: false,
         real_certified: false,
         box_radius: None,
@@ -339,6 +346,7 @@ fn one_cable(robot: &Robot, h: usize) -> GroupResult {
             stable: below || reach == 0.0,
             residual: 0.0,
             admissible_fraction: Some(fraction),
+            multiplicity: 1,
             certified: true,
             real_certified: true,
             box_radius: None,

@@ -125,12 +125,8 @@ pub struct IgpSolution {
     pub equilibrium: Option<Equilibrium>,
     /// Paths of the generic set that end here at a special target: more than one for a
     /// singular solution.
-    #[serde(default = "one")]
+    #[serde(default = "crate::taut::one")]
     pub multiplicity: usize,
-}
-
-fn one() -> usize {
-    1
 }
 
 /// How the paths of the generic set ended at a special target (a position on a base

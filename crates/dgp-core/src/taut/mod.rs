@@ -136,7 +136,8 @@ pub struct TautSolution {
     pub multiplicity: usize,
 }
 
-fn one() -> usize {
+/// serde's default of a multiplicity: one path, a simple solution.
+pub(crate) fn one() -> usize {
     1
 }
 

@@ -8,7 +8,7 @@ use crate::model::system::TautCables;
 use crate::model::Params;
 use crate::robot::Robot;
 use crate::taut::start_systems::{StartSystem, EXPECTED_BOUNDARY_SOLUTIONS, EXPECTED_SOLUTIONS};
-use continuation::certify::certify_set;
+use continuation::certify::certify_ends;
 use continuation::endgame::EndgameOptions;
 use continuation::harvest::{Crossings, Extended};
 use continuation::solve::{cluster_ends, group_continua, real_point_near, solve_to_the_end, EndCounts, EndKind};
@@ -82,23 +82,27 @@ pub(super) fn endgame_report<const M: usize, const N: usize, const N1: usize>(
         .filter(|c| !matches!(c.kind, EndKind::PositiveDimensional { .. }))
         .collect();
     let points: Vec<SVector<C, N>> = isolated.iter().map(|c| c.point).collect();
+    // a singular solution's region must hold as many solutions, with multiplicity, as
+    // paths end there (the parameter homotopy theorem's count)
+    let multiplicities: Vec<usize> = isolated
+        .iter()
+        .map(|c| if c.kind == EndKind::Singular { c.paths } else { 1 })
+        .collect();
     let proofs = opts
         .certify
-        .then(|| certify_set::<TautCables<M>, N, N1>(&TautCables, &points, target, true));
+        .then(|| certify_ends::<TautCables<M>, N, N1>(&TautCables, &points, &multiplicities, target, true));
     let scaling = robot.scaling();
     let mut solutions: Vec<TautSolution> = isolated
         .iter()
         .enumerate()
         .map(|(i, cluster)| {
-            if cluster.kind != EndKind::Singular {
-                return certified_solution(robot, group, target, &scaling, &cluster.point, proofs.as_ref(), i);
+            let mut s = certified_solution(robot, group, target, &scaling, &cluster.point, proofs.as_ref(), i);
+            if cluster.kind == EndKind::Singular {
+                s.multiplicity = cluster.paths;
+                if let Some(why) = &s.not_certified {
+                    s.not_certified = Some(format!("a singular solution of multiplicity {}: {why}", cluster.paths));
+                }
             }
-            let mut s = report_solution(robot, group, target, &cluster.point);
-            s.multiplicity = cluster.paths;
-            s.not_certified = Some(format!(
-                "a singular solution of multiplicity {} (Krawczyk's test proves nonsingular ones only)",
-                cluster.paths
-            ));
             s
         })
         .collect();
@@ -137,6 +141,7 @@ fn special_report(
     let singular = isolated.clone().filter(|s| s.multiplicity > 1).count();
     let finite: usize = isolated.clone().map(|s| s.multiplicity).sum();
     let certified = isolated.clone().filter(|s| s.certified).count();
+    let singular_uncertified = isolated.clone().filter(|s| s.multiplicity > 1 && !s.certified).count();
     let distinct = solutions.len() + zero_tension.len();
     let complete = counts.failed == 0;
     let unconfirmed = counts.at_infinity - counts.at_infinity_confirmed;
@@ -154,14 +159,14 @@ fn special_report(
         let mut why = Vec::new();
         if !opts.certify {
             why.push("certification off".to_string());
-        } else if certified + singular < distinct {
+        } else if certified + singular_uncertified < distinct {
             why.push(format!(
                 "{} nonsingular solution(s) not certified",
-                distinct - certified - singular
+                distinct - certified - singular_uncertified
             ));
         }
-        if singular > 0 {
-            why.push(format!("{singular} singular solution(s) not certified"));
+        if opts.certify && singular_uncertified > 0 {
+            why.push(format!("{singular_uncertified} singular solution(s) not certified"));
         }
         if unconfirmed > 0 {
             why.push(format!("{unconfirmed} path(s) judged at infinity by their growth"));
