@@ -29,7 +29,7 @@ from dgpsolver import Robot, read_config, solve  # noqa: E402
 
 CASES = [("square_frame.txt", "3-123"), ("square_frame.txt", "4-1234"), ("square_equal_lengths.txt", "3-123"),
          ("square_equal_lengths.txt", "4-1234"), ("mirror_triangle.txt", "3-123"),
-         ("collinear_two_cables.txt", "2-12"), ("similar_hexagons.txt", "6-123456")]
+         ("collinear_two_cables.txt", "2-12"), ("similar_hexagons.txt", "6-123456"), ("double_root.txt", "5-12345")]
 
 
 def generic_neighbour(robot: Robot, seed: int = 1) -> Robot:
