@@ -154,6 +154,15 @@ impl<const N: usize, S: Symmetry<N>> SolutionSet<N, S> {
     }
 }
 
+/// Whether each point equals another point of the list (modulo the symmetry): end points
+/// that two paths share, one of which may have jumped.
+pub fn shared_points<S: Symmetry<N>, const N: usize>(points: &[SVector<C, N>]) -> Vec<bool> {
+    let owner = first_occurrence::<S, N>(points);
+    let mut count = vec![0usize; points.len()];
+    owner.iter().for_each(|&o| count[o] += 1);
+    owner.iter().map(|&o| count[o] > 1).collect()
+}
+
 /// Index of the first earlier point equal to each point (itself when it is new).
 pub fn first_occurrence<S: Symmetry<N>, const N: usize>(points: &[SVector<C, N>]) -> Vec<usize> {
     let mut distinct = SolutionSet::<N, S>::default();

@@ -1,7 +1,7 @@
 //! Solving at a target parameter point from a complete solution set at a start point:
 //! parameter homotopy with re-tracking rounds and conjugate completion.
 
-use crate::endpoints::{first_occurrence, same_solution, SolutionSet, Symmetry};
+use crate::endpoints::{same_solution, shared_points, SolutionSet, Symmetry};
 use crate::parameter_homotopy::{
     distance_from_target, time_at_distance, track_crossing, track_through, AtParameters, Crossing, TRACKED_END_RESIDUAL,
 };
@@ -226,15 +226,14 @@ pub fn harvest_from<S: System<N, N1>, const N: usize, const N1: usize>(
     };
     effort.rounds += 1;
     let points: Vec<SVector<C, N>> = ends.iter().flatten().copied().collect();
-    let owner = first_occurrence::<S::Symmetry, N>(&points);
+    let shared = shared_points::<S::Symmetry, N>(&points);
     let mut suspects = Vec::new();
     let mut k = 0;
     for (i, end) in ends.iter().enumerate() {
         match end {
             None => suspects.push(i),
             Some(_) => {
-                let shared = owner[k] != k || owner.iter().enumerate().any(|(j, &o)| o == k && j != k);
-                if shared {
+                if shared[k] {
                     suspects.push(i);
                 }
                 k += 1;

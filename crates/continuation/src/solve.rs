@@ -13,7 +13,7 @@
 //! singular one tells an isolated root from a point of a set of solutions.
 
 use crate::endgame::{ApproachLine, EndgameOptions, Limit};
-use crate::endpoints::{first_occurrence, same_solution, SolutionSet, Symmetry};
+use crate::endpoints::{same_solution, shared_points, SolutionSet, Symmetry};
 use crate::harvest::{harvest_from, Crossings, Effort, Extended, Harvest, HarvestOptions};
 use crate::parameter_homotopy::{track_leg, AtParameters, Crossing, LegEnd, ParameterHomotopy};
 use crate::progress::track_each;
@@ -300,13 +300,12 @@ fn carry_crossings<S: System<N, N1>, const N: usize, const N1: usize>(
         .enumerate()
         .filter_map(|(i, end)| end.flatten().map(|z| (i, z)))
         .collect();
-    let owner = first_occurrence::<S::Symmetry, N>(&reached.iter().map(|(_, z)| *z).collect::<Vec<_>>());
-    let shared = |k: usize| owner[k] != k || owner.iter().enumerate().any(|(j, &o)| o == k && j != k);
+    let shared = shared_points::<S::Symmetry, N>(&reached.iter().map(|(_, z)| *z).collect::<Vec<_>>());
     let mut set = SolutionSet::<N, S::Symmetry>::default();
     let mut points = Vec::new();
     let mut missing: Vec<usize> = (0..starts.len()).filter(|&i| legs[i].flatten().is_none()).collect();
     for (k, &(i, z)) in reached.iter().enumerate() {
-        if shared(k) {
+        if shared[k] {
             missing.push(i);
         } else {
             set.insert(z);

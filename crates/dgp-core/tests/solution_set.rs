@@ -76,3 +76,19 @@ fn first_occurrence_points_to_the_earliest_equal_distinct_point() {
     }
     assert!(owner.iter().enumerate().any(|(i, &o)| o != i));
 }
+
+#[test]
+fn shared_points_are_those_equal_to_another_point_of_the_list() {
+    use continuation::endpoints::shared_points;
+    use dgp_core::model::pose::QuaternionSign;
+    let mut rng = ChaCha8Rng::seed_from_u64(5);
+    let points = clustered_points(&mut rng);
+    let shared = shared_points::<QuaternionSign, N>(&points);
+    let owner = first_occurrence(&points);
+    for (i, p) in points.iter().enumerate() {
+        // a point is shared when its distinct class holds another point
+        let expected = points.iter().enumerate().any(|(j, _)| j != i && owner[j] == owner[i]);
+        assert_eq!(shared[i], expected, "point {i}: {p:?}");
+    }
+    assert!(shared.iter().any(|&s| s) && shared.iter().any(|&s| !s));
+}
