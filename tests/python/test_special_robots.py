@@ -218,8 +218,11 @@ def exact_multipliers(robot: Robot, cables: list[int]) -> list[Fraction]:
     columns = [[a[k][r] - b[k][r] for r in range(3)] + cross(b[k], a[k]) for k in range(len(cables))]
     rhs = [-v for v in f] + [-v for v in cross(g, f)]
     n = len(cables)
-    normal = [[sum(columns[i][r] * columns[j][r] for r in range(6)) for j in range(n)]
-              + [sum(columns[i][r] * rhs[r] for r in range(6))] for i in range(n)]
+    normal = [
+        [sum(columns[i][r] * columns[j][r] for r in range(6)) for j in range(n)]
+        + [sum(columns[i][r] * rhs[r] for r in range(6))]
+        for i in range(n)
+    ]
     for c in range(n):
         p = next(i for i in range(c, n) if normal[i][c] != 0)
         normal[c], normal[p] = normal[p], normal[c]
@@ -247,8 +250,18 @@ def test_a_constructed_double_root_is_listed_once_with_multiplicity_two_and_prov
     args = (robot.a, robot.b, robot.g, robot.load, robot.lengths, cables)
     assert singular_peer.local_multiplicity(*args, pose + lam) == 2
     lower = np.array(robot.g) + [0, 0, 1]
-    assert singular_peer.local_multiplicity(robot.a, robot.b, lower, robot.load, robot.lengths, cables,
-                                            [Fraction(float(v)) for v in lower] + pose[3:] + lam) == 1
+    assert (
+        singular_peer.local_multiplicity(
+            robot.a,
+            robot.b,
+            lower,
+            robot.load,
+            robot.lengths,
+            cables,
+            [Fraction(float(v)) for v in lower] + pose[3:] + lam,
+        )
+        == 1
+    )
     dim, poses = singular_peer.count(*args)
     assert dim == 0
 

@@ -62,7 +62,7 @@ pub struct MultiplicityCertificate<const N: usize> {
 const DISC_RADII: [f64; 5] = [1e-7, 1e-6, 1e-5, 1e-4, 1e-3];
 /// Arcs of the circle at first, and at most after splitting those whose enclosure is too wide.
 const FIRST_ARCS: usize = 32;
-const MOST_ARCS: usize = 4096;
+const MOST_ARCS: usize = 256;
 /// A second singular value below this fraction of the largest: corank two or more.
 const SECOND_NULL: f64 = 1e-6;
 
@@ -178,8 +178,25 @@ fn reduction<S: System<N, N1>, const N: usize, const N1: usize>(
     Ok(reduction)
 }
 
+/// G_w = U'^H J(X) W over the disc `disc` of z and the box b of w (gw[l][j]: column l).
+fn block_w<S: System<N, N1>, const N: usize, const N1: usize>(
+    system: &S,
+    coefficients: &S::Coefficients<C>,
+    red: &Reduction<N>,
+    disc: Ball,
+    b: &[Ball],
+) -> Vec<Vec<Ball>> {
+    let jw = system.affine_jacobian_on(&red.point(disc, b), coefficients);
+    red.w
+        .iter()
+        .map(|column| red.project(&times(&jw, &column.map(Ball::point))).0)
+        .collect()
+}
+
 /// Krawczyk's operator of w -> G(z, w) for z in the disc Z = (zm, eps), around wm over the
-/// box b: it holds every zero of G(z, .) in b for every z in Z.
+/// box b, with gw enclosing G_w over Z and b (or a larger set): it holds every zero of
+/// G(z, .) in b for every z in Z.
+#[allow(clippy::too_many_arguments)]
 fn krawczyk<S: System<N, N1>, const N: usize, const N1: usize>(
     system: &S,
     coefficients: &S::Coefficients<C>,
@@ -188,6 +205,7 @@ fn krawczyk<S: System<N, N1>, const N: usize, const N1: usize>(
     eps: f64,
     wm: &[C],
     b: &[Ball],
+    gw: &[Vec<Ball>],
 ) -> Vec<Ball> {
     let one = Ball::point(C::new(1.0, 0.0));
     let centre: Vec<Ball> = wm.iter().map(|&x| Ball::point(x)).collect();
@@ -200,13 +218,6 @@ fn krawczyk<S: System<N, N1>, const N: usize, const N1: usize>(
     // G_z over the disc at w = wm: U'^H J(X) v
     let jz = system.affine_jacobian_on(&red.point(disc, &centre), coefficients);
     let (gz, _) = red.project(&times(&jz, &red.v.map(Ball::point)));
-    // G_w over the disc and the box: U'^H J(X) W
-    let jw = system.affine_jacobian_on(&red.point(disc, b), coefficients);
-    let gw: Vec<Vec<Ball>> = red
-        .w
-        .iter()
-        .map(|column| red.project(&times(&jw, &column.map(Ball::point))).0)
-        .collect(); // gw[l][j]: column l
     let spread = Ball::new(C::new(0.0, 0.0), eps);
     (0..wm.len())
         .map(|j| {
@@ -234,7 +245,8 @@ fn existence_box<S: System<N, N1>, const N: usize, const N1: usize>(
     let mut rho = vec![radius * radius + 1e-15 * scale; n];
     for _ in 0..6 {
         let b: Vec<Ball> = rho.iter().map(|&r| Ball::new(C::new(0.0, 0.0), r)).collect();
-        let k = krawczyk(system, coefficients, red, C::new(0.0, 0.0), radius, &centre, &b);
+        let gw = block_w(system, coefficients, red, Ball::new(C::new(0.0, 0.0), radius), &b);
+        let k = krawczyk(system, coefficients, red, C::new(0.0, 0.0), radius, &centre, &b, &gw);
         if k.iter()
             .zip(&rho)
             .all(|(kj, &r)| kj.strictly_inside(C::new(0.0, 0.0), r))
@@ -253,15 +265,21 @@ fn existence_box<S: System<N, N1>, const N: usize, const N1: usize>(
     None
 }
 
-/// An enclosure of h over the arc of the circle |z| = r between the angles a < b, given the
-/// box `b0` that holds w(z) for every z of the disc the arcs lie in.
+/// The box `b0` that holds w(z) for every z of the disc D' the arcs lie in, and G_w over
+/// D' and b0 (one enclosure serves every arc).
+struct Cylinder<'a> {
+    b0: &'a [Ball],
+    gw: Vec<Vec<Ball>>,
+}
+
+/// An enclosure of h over the arc of the circle |z| = r between the angles a < b.
 fn arc_enclosure<S: System<N, N1>, const N: usize, const N1: usize>(
     system: &S,
     coefficients: &S::Coefficients<C>,
     red: &Reduction<N>,
     r: f64,
     (a, b): (f64, f64),
-    b0: &[Ball],
+    cylinder: &Cylinder,
 ) -> Ball {
     let one = Ball::point(C::new(1.0, 0.0));
     let zm = C::from_polar(r, 0.5 * (a + b));
@@ -281,9 +299,17 @@ fn arc_enclosure<S: System<N, N1>, const N: usize, const N1: usize>(
             wm[j] -= g[j].mid * red.y[j];
         }
     }
-    // w over the arc's disc: Krawczyk's operator around wm over b0, then over its own image
-    let mut box_w = krawczyk(system, coefficients, red, zm, eps, &wm, b0);
-    box_w = krawczyk(system, coefficients, red, zm, eps, &wm, &box_w);
+    // the operator's slopes run from wm to the zero: wm must lie in b0, where G_w is enclosed
+    if !wm
+        .iter()
+        .zip(cylinder.b0)
+        .all(|(&m, b)| Ball::point(m).strictly_inside(b.mid, b.rad))
+    {
+        return Ball::new(C::new(0.0, 0.0), f64::INFINITY);
+    }
+    // w over the arc's disc: Krawczyk's operator around wm over b0 (its part from the box,
+    // |I - Y G_w| |b0|, is of order r^3: no second pass needed)
+    let box_w = krawczyk(system, coefficients, red, zm, eps, &wm, cylinder.b0, &cylinder.gw);
     let xm = red.point(Ball::point(zm), &wm.iter().map(|&x| Ball::point(x)).collect::<Vec<_>>());
     // x(Z) - x_m, held in a disc around 0 per coordinate (so that the segment to x_m lies in it)
     let shift: Vec<Ball> = box_w.iter().zip(&wm).map(|(k, &m)| *k - Ball::point(m)).collect();
@@ -309,7 +335,7 @@ fn winding<S: System<N, N1>, const N: usize, const N1: usize>(
     coefficients: &S::Coefficients<C>,
     red: &Reduction<N>,
     r: f64,
-    b0: &[Ball],
+    cylinder: &Cylinder,
 ) -> Option<i64> {
     let mut pending: Vec<(f64, f64)> = (0..FIRST_ARCS)
         .rev()
@@ -328,7 +354,7 @@ fn winding<S: System<N, N1>, const N: usize, const N1: usize>(
     let mut arguments = Vec::new(); // principal arguments of the enclosures' centres, in order
     let mut arcs = FIRST_ARCS;
     while let Some((a, b)) = pending.pop() {
-        let h = arc_enclosure(system, coefficients, red, r, (a, b), b0);
+        let h = arc_enclosure(system, coefficients, red, r, (a, b), cylinder);
         if h.is_finite() && h.mag() > 0.0 && h.rad <= 0.5 * h.mid.norm() * (1.0 - 1e-9) {
             arguments.push(h.mid.arg());
             continue;
@@ -374,7 +400,11 @@ pub fn certify_multiplicity<S: System<N, N1>, const N: usize, const N1: usize>(
         let Some(b0) = existence_box(system, &coefficients, &red, outer, scale) else {
             continue;
         };
-        let Some(count) = winding(system, &coefficients, &red, r, &b0) else {
+        let cylinder = Cylinder {
+            b0: &b0,
+            gw: block_w(system, &coefficients, &red, Ball::new(C::new(0.0, 0.0), outer), &b0),
+        };
+        let Some(count) = winding(system, &coefficients, &red, r, &cylinder) else {
             continue;
         };
         if count == expected as i64 {

@@ -201,10 +201,11 @@ class TautResult:
                 if singular
                 else ""
             )
+            bound = f"({self.expected}, the generic count, is an upper bound here)"
             found = (
                 f"not solved: {self.unreachable}"
                 if self.unreachable
-                else f"{self.found} found{with_multiplicity} ({self.expected}, the generic count, is an upper bound here)"
+                else f"{self.found} found{with_multiplicity} {bound}"
             )
             return "\n".join(
                 [f"taut cables: {cables}", f"solutions with every tension nonzero: {found}", f"verdict: {self.verdict}"]
