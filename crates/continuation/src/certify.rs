@@ -41,7 +41,7 @@ use crate::newton::{newton, Code, Measure, Rules};
 use crate::numbers::ball::{Ball, BallDD};
 use crate::numbers::double_double::{solve_dd, solve_dd_columns, ComplexDD, DoubleDouble};
 use crate::numbers::Ring;
-use crate::system::System;
+use crate::system::{homogeneous_box, System};
 use nalgebra::SVector;
 use num_complex::Complex64 as C;
 use rayon::prelude::*;
@@ -94,11 +94,6 @@ impl<const N: usize> Certification<N> {
             Certification::NotCertified(_) => None,
         }
     }
-}
-
-/// The affine coordinates (z, s = 1) on balls, for the generic formula.
-pub(crate) fn homogeneous_box<T: Copy, const N: usize, const N1: usize>(z: [T; N], one: T) -> [T; N1] {
-    std::array::from_fn(|i| if i < N { z[i] } else { one })
 }
 
 /// Outcome of one Krawczyk test.

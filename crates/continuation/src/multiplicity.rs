@@ -38,9 +38,8 @@
 //! is what the paths ending there must match. A Jacobian of corank two or more is left
 //! uncertified.
 
-use crate::certify::{homogeneous_box, MAX_RADIUS};
 use crate::numbers::ball::Ball;
-use crate::system::System;
+use crate::system::{homogeneous_box, System};
 use nalgebra::{DMatrix, SVector};
 use num_complex::Complex64 as C;
 use std::f64::consts::PI;
@@ -60,6 +59,9 @@ pub struct MultiplicityCertificate<const N: usize> {
 /// that gives the expected count is kept (a larger disc may take in another solution, a
 /// smaller one may miss a near one of a close pair or fall under rounding).
 const DISC_RADII: [f64; 5] = [1e-7, 1e-6, 1e-5, 1e-4, 1e-3];
+/// Largest half-width of the box of w, relative to 1 + |c|: beyond it the reduction is no
+/// longer local.
+const LARGEST_BOX: f64 = 1e-4;
 /// Arcs of the circle at first, and at most after splitting those whose enclosure is too wide.
 const FIRST_ARCS: usize = 32;
 const MOST_ARCS: usize = 256;
@@ -258,7 +260,7 @@ fn existence_box<S: System<N, N1>, const N: usize, const N1: usize>(
             .zip(&rho)
             .map(|(kj, &r)| (2.0 * kj.mag()).max(2.0 * r))
             .collect();
-        if rho.iter().any(|r| !r.is_finite() || *r > MAX_RADIUS.sqrt() * scale) {
+        if rho.iter().any(|r| !r.is_finite() || *r > LARGEST_BOX * scale) {
             return None;
         }
     }

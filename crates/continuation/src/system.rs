@@ -443,3 +443,9 @@ pub fn homogenised<const N: usize, const N1: usize>(
     }
     (h, jac)
 }
+
+/// The affine coordinates (z, s = 1) in homogeneous form, for the generic formula on any
+/// numbers (balls in `certify` and `multiplicity`).
+pub fn homogeneous_box<T: Copy, const N: usize, const N1: usize>(z: [T; N], one: T) -> [T; N1] {
+    std::array::from_fn(|i| if i < N { z[i] } else { one })
+}

@@ -31,6 +31,7 @@ DESCRIPTIONS = {
     "igp_table_4_1.toml": "inverse problem of thesis Table 4.1: 4 cables, orientation assigned, G on a plane",
     "igp_table_4_2.toml": "inverse problem of thesis Table 4.2: 4 cables, position of G assigned, B5 on a plane",
     "special/collinear_two_cables.txt": "special: 2 cables anchored on one vertical line, a curve of equilibria",
+    "special/double_root.txt": "special: 5 cables with an exact double root, proven 2-fold",
     "special/mirror_triangle.txt": "special: 3 cables, a symmetric triangle with equal lengths",
     "special/similar_hexagons.txt": "special: 6 cables between similar hexagons, no equilibrium with all taut",
     "special/square_equal_lengths.txt": "special: 4 cables, a square frame with equal lengths",
