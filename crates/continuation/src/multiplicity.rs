@@ -180,91 +180,11 @@ fn reduction<S: System<N, N1>, const N: usize, const N1: usize>(
     Ok(reduction)
 }
 
-/// G_w = U'^H J(X) W over the disc `disc` of z and the box b of w (gw[l][j]: column l).
-fn block_w<S: System<N, N1>, const N: usize, const N1: usize>(
-    system: &S,
-    coefficients: &S::Coefficients<C>,
-    red: &Reduction<N>,
-    disc: Ball,
-    b: &[Ball],
-) -> Vec<Vec<Ball>> {
-    let jw = system.affine_jacobian_on(&red.point(disc, b), coefficients);
-    red.w
-        .iter()
-        .map(|column| red.project(&times(&jw, &column.map(Ball::point))).0)
-        .collect()
-}
-
-/// Krawczyk's operator of w -> G(z, w) for z in the disc Z = (zm, eps), around wm over the
-/// box b, with gw enclosing G_w over Z and b (or a larger set): it holds every zero of
-/// G(z, .) in b for every z in Z.
-#[allow(clippy::too_many_arguments)]
-fn krawczyk<S: System<N, N1>, const N: usize, const N1: usize>(
-    system: &S,
-    coefficients: &S::Coefficients<C>,
-    red: &Reduction<N>,
-    zm: C,
-    eps: f64,
-    wm: &[C],
-    b: &[Ball],
-    gw: &[Vec<Ball>],
-) -> Vec<Ball> {
-    let one = Ball::point(C::new(1.0, 0.0));
-    let centre: Vec<Ball> = wm.iter().map(|&x| Ball::point(x)).collect();
-    let disc = Ball::new(zm, eps);
-    let f = system.equations(
-        &homogeneous_box::<Ball, N, N1>(red.point(Ball::point(zm), &centre), one),
-        coefficients,
-    );
-    let (g, _) = red.project(&std::array::from_fn(|i| f[i]));
-    // G_z over the disc at w = wm: U'^H J(X) v
-    let jz = system.affine_jacobian_on(&red.point(disc, &centre), coefficients);
-    let (gz, _) = red.project(&times(&jz, &red.v.map(Ball::point)));
-    let spread = Ball::new(C::new(0.0, 0.0), eps);
-    (0..wm.len())
-        .map(|j| {
-            let y = C::new(red.y[j], 0.0);
-            let mut k = centre[j] - (g[j] + gz[j] * spread) * y;
-            for l in 0..wm.len() {
-                let delta = if l == j { one } else { zero() };
-                k = k + (delta - gw[l][j] * y) * (b[l] - centre[l]);
-            }
-            k
-        })
-        .collect()
-}
-
-/// A box of w proven to hold exactly one zero of G(z, .) for every z with |z| <= radius.
-fn existence_box<S: System<N, N1>, const N: usize, const N1: usize>(
-    system: &S,
-    coefficients: &S::Coefficients<C>,
-    red: &Reduction<N>,
-    radius: f64,
-    scale: f64,
-) -> Option<Vec<Ball>> {
-    let n = N - 1;
-    let centre = vec![C::new(0.0, 0.0); n];
-    let mut rho = vec![radius * radius + 1e-15 * scale; n];
-    for _ in 0..6 {
-        let b: Vec<Ball> = rho.iter().map(|&r| Ball::new(C::new(0.0, 0.0), r)).collect();
-        let gw = block_w(system, coefficients, red, Ball::new(C::new(0.0, 0.0), radius), &b);
-        let k = krawczyk(system, coefficients, red, C::new(0.0, 0.0), radius, &centre, &b, &gw);
-        if k.iter()
-            .zip(&rho)
-            .all(|(kj, &r)| kj.strictly_inside(C::new(0.0, 0.0), r))
-        {
-            return Some(b);
-        }
-        rho = k
-            .iter()
-            .zip(&rho)
-            .map(|(kj, &r)| (2.0 * kj.mag()).max(2.0 * r))
-            .collect();
-        if rho.iter().any(|r| !r.is_finite() || *r > LARGEST_BOX * scale) {
-            return None;
-        }
-    }
-    None
+/// The equations of the system at its target's coefficients, reduced at c.
+struct Reduced<'a, S: System<N, N1>, const N: usize, const N1: usize> {
+    system: &'a S,
+    coefficients: S::Coefficients<C>,
+    red: Reduction<N>,
 }
 
 /// The box `b0` that holds w(z) for every z of the disc D' the arcs lie in, and G_w over
@@ -274,110 +194,160 @@ struct Cylinder<'a> {
     gw: Vec<Vec<Ball>>,
 }
 
-/// An enclosure of h over the arc of the circle |z| = r between the angles a < b.
-fn arc_enclosure<S: System<N, N1>, const N: usize, const N1: usize>(
-    system: &S,
-    coefficients: &S::Coefficients<C>,
-    red: &Reduction<N>,
-    r: f64,
-    (a, b): (f64, f64),
-    cylinder: &Cylinder,
-) -> Ball {
-    let one = Ball::point(C::new(1.0, 0.0));
-    let zm = C::from_polar(r, 0.5 * (a + b));
-    // every point of the arc is within 2 r sin((b - a) / 4) of its middle; the slack covers
-    // the rounding of zm
-    let eps = 2.0 * r * (0.25 * (b - a)).sin() * (1.0 + 1e-12) + 4.0 * f64::EPSILON * r;
-    // w at the arc's middle by simplified Newton (the preconditioner is S'^-1)
-    let mut wm = vec![C::new(0.0, 0.0); N - 1];
-    for _ in 0..4 {
-        let w: Vec<Ball> = wm.iter().map(|&x| Ball::point(x)).collect();
-        let f = system.equations(
-            &homogeneous_box::<Ball, N, N1>(red.point(Ball::point(zm), &w), one),
-            coefficients,
-        );
-        let (g, _) = red.project(&std::array::from_fn(|i| f[i]));
-        for j in 0..N - 1 {
-            wm[j] -= g[j].mid * red.y[j];
-        }
+impl<S: System<N, N1>, const N: usize, const N1: usize> Reduced<'_, S, N, N1> {
+    /// (G, g) at the point x of balls: one evaluation of F.
+    fn project_at(&self, x: [Ball; N]) -> (Vec<Ball>, Ball) {
+        let one = Ball::point(C::new(1.0, 0.0));
+        let f = self
+            .system
+            .equations(&homogeneous_box::<Ball, N, N1>(x, one), &self.coefficients);
+        self.red.project(&std::array::from_fn(|i| f[i]))
     }
-    // the operator's slopes run from wm to the zero: wm must lie in b0, where G_w is enclosed
-    if !wm
-        .iter()
-        .zip(cylinder.b0)
-        .all(|(&m, b)| Ball::point(m).strictly_inside(b.mid, b.rad))
-    {
-        return Ball::new(C::new(0.0, 0.0), f64::INFINITY);
-    }
-    // w over the arc's disc: Krawczyk's operator around wm over b0 (its part from the box,
-    // |I - Y G_w| |b0|, is of order r^3: no second pass needed)
-    let box_w = krawczyk(system, coefficients, red, zm, eps, &wm, cylinder.b0, &cylinder.gw);
-    let xm = red.point(Ball::point(zm), &wm.iter().map(|&x| Ball::point(x)).collect::<Vec<_>>());
-    // x(Z) - x_m, held in a disc around 0 per coordinate (so that the segment to x_m lies in it)
-    let shift: Vec<Ball> = box_w.iter().zip(&wm).map(|(k, &m)| *k - Ball::point(m)).collect();
-    let dx = red.direction(Ball::new(C::new(0.0, 0.0), eps), &shift);
-    let dx: [Ball; N] = std::array::from_fn(|i| Ball::new(C::new(0.0, 0.0), dx[i].mag()));
-    let hull: [Ball; N] = std::array::from_fn(|i| xm[i] + dx[i]);
-    let f = system.equations(&homogeneous_box::<Ball, N, N1>(xm, one), coefficients);
-    let (_, h) = red.project(&std::array::from_fn(|i| f[i]));
-    // u^H J(X) first, where the midpoints cancel to about the smallest singular value, then
-    // times dx (J dx first would take |J| |dx| into every row)
-    let jac = system.affine_jacobian_on(&hull, coefficients);
-    let dh = (0..N).fold(zero(), |sum, k| {
-        let row: [Ball; N] = std::array::from_fn(|i| jac[k][i]);
-        sum + Reduction::<N>::dot(&red.u_row, &row) * dx[k]
-    });
-    h + dh
-}
 
-/// The number of zeros of h in |z| < r counted with multiplicity, or None when an arc's
-/// enclosure could not be kept away from 0 within `MOST_ARCS` arcs.
-fn winding<S: System<N, N1>, const N: usize, const N1: usize>(
-    system: &S,
-    coefficients: &S::Coefficients<C>,
-    red: &Reduction<N>,
-    r: f64,
-    cylinder: &Cylinder,
-) -> Option<i64> {
-    let mut pending: Vec<(f64, f64)> = (0..FIRST_ARCS)
-        .rev()
-        .map(|k| {
-            let step = 2.0 * PI / FIRST_ARCS as f64;
-            (
-                k as f64 * step,
-                if k + 1 == FIRST_ARCS {
-                    2.0 * PI
-                } else {
-                    (k + 1) as f64 * step
-                },
-            )
-        })
-        .collect();
-    let mut arguments = Vec::new(); // principal arguments of the enclosures' centres, in order
-    let mut arcs = FIRST_ARCS;
-    while let Some((a, b)) = pending.pop() {
-        let h = arc_enclosure(system, coefficients, red, r, (a, b), cylinder);
-        if h.is_finite() && h.mag() > 0.0 && h.rad <= 0.5 * h.mid.norm() * (1.0 - 1e-9) {
-            arguments.push(h.mid.arg());
-            continue;
-        }
-        arcs += 1;
-        if arcs > MOST_ARCS {
-            return None;
-        }
-        let middle = 0.5 * (a + b);
-        pending.push((middle, b));
-        pending.push((a, middle));
+    /// G_w = U'^H J(X) W over the disc `disc` of z and the box b of w (gw[l][j]: column l).
+    fn block_w(&self, disc: Ball, b: &[Ball]) -> Vec<Vec<Ball>> {
+        let jw = self
+            .system
+            .affine_jacobian_on(&self.red.point(disc, b), &self.coefficients);
+        self.red
+            .w
+            .iter()
+            .map(|column| self.red.project(&times(&jw, &column.map(Ball::point))).0)
+            .collect()
     }
-    // each enclosure's argument lies within pi/6 of its centre's: the jump between two
-    // consecutive ones is the nearest multiple of 2 pi to the centres' difference
-    let turns: i64 = (0..arguments.len())
-        .map(|k| {
-            let next = arguments[(k + 1) % arguments.len()];
-            ((arguments[k] - next) / (2.0 * PI)).round() as i64
-        })
-        .sum();
-    Some(turns)
+
+    /// Krawczyk's operator of w -> G(z, w) for z in the disc Z = (zm, eps), around wm over
+    /// the box b, with gw enclosing G_w over Z and b (or a larger set): it holds every zero
+    /// of G(z, .) in b for every z in Z. Also h at (zm, wm), from the same evaluation of F.
+    fn krawczyk(&self, zm: C, eps: f64, wm: &[C], b: &[Ball], gw: &[Vec<Ball>]) -> (Vec<Ball>, Ball) {
+        let red = &self.red;
+        let one = Ball::point(C::new(1.0, 0.0));
+        let centre: Vec<Ball> = wm.iter().map(|&x| Ball::point(x)).collect();
+        let (g, h) = self.project_at(red.point(Ball::point(zm), &centre));
+        // G_z over the disc at w = wm: U'^H J(X) v
+        let jz = self
+            .system
+            .affine_jacobian_on(&red.point(Ball::new(zm, eps), &centre), &self.coefficients);
+        let (gz, _) = red.project(&times(&jz, &red.v.map(Ball::point)));
+        let spread = Ball::new(C::new(0.0, 0.0), eps);
+        let k = (0..wm.len())
+            .map(|j| {
+                let y = C::new(red.y[j], 0.0);
+                let mut k = centre[j] - (g[j] + gz[j] * spread) * y;
+                for l in 0..wm.len() {
+                    let delta = if l == j { one } else { zero() };
+                    k = k + (delta - gw[l][j] * y) * (b[l] - centre[l]);
+                }
+                k
+            })
+            .collect();
+        (k, h)
+    }
+
+    /// A box of w proven to hold exactly one zero of G(z, .) for every z with |z| <= radius.
+    fn existence_box(&self, radius: f64, scale: f64) -> Option<Vec<Ball>> {
+        let n = N - 1;
+        let centre = vec![C::new(0.0, 0.0); n];
+        let mut rho = vec![radius * radius + 1e-15 * scale; n];
+        for _ in 0..6 {
+            let b: Vec<Ball> = rho.iter().map(|&r| Ball::new(C::new(0.0, 0.0), r)).collect();
+            let gw = self.block_w(Ball::new(C::new(0.0, 0.0), radius), &b);
+            let (k, _) = self.krawczyk(C::new(0.0, 0.0), radius, &centre, &b, &gw);
+            if k.iter()
+                .zip(&rho)
+                .all(|(kj, &r)| kj.strictly_inside(C::new(0.0, 0.0), r))
+            {
+                return Some(b);
+            }
+            rho = k
+                .iter()
+                .zip(&rho)
+                .map(|(kj, &r)| (2.0 * kj.mag()).max(2.0 * r))
+                .collect();
+            if rho.iter().any(|r| !r.is_finite() || *r > LARGEST_BOX * scale) {
+                return None;
+            }
+        }
+        None
+    }
+
+    /// An enclosure of h over the arc of the circle |z| = r between the angles a < b.
+    fn arc_enclosure(&self, r: f64, (a, b): (f64, f64), cylinder: &Cylinder) -> Ball {
+        let red = &self.red;
+        let zm = C::from_polar(r, 0.5 * (a + b));
+        // every point of the arc is within 2 r sin((b - a) / 4) of its middle; the slack
+        // covers the rounding of zm
+        let eps = 2.0 * r * (0.25 * (b - a)).sin() * (1.0 + 1e-12) + 4.0 * f64::EPSILON * r;
+        // w at the arc's middle by simplified Newton (the preconditioner is S'^-1)
+        let mut wm = vec![C::new(0.0, 0.0); N - 1];
+        for _ in 0..4 {
+            let w: Vec<Ball> = wm.iter().map(|&x| Ball::point(x)).collect();
+            let (g, _) = self.project_at(red.point(Ball::point(zm), &w));
+            for j in 0..N - 1 {
+                wm[j] -= g[j].mid * red.y[j];
+            }
+        }
+        // the operator's slopes run from wm to the zero: wm must lie in b0, where G_w is
+        // enclosed
+        if !wm
+            .iter()
+            .zip(cylinder.b0)
+            .all(|(&m, b)| Ball::point(m).strictly_inside(b.mid, b.rad))
+        {
+            return Ball::new(C::new(0.0, 0.0), f64::INFINITY);
+        }
+        // w over the arc's disc: Krawczyk's operator around wm over b0 (its part from the
+        // box, |I - Y G_w| |b0|, is of order r^3: no second pass needed); h at x_m with it
+        let (box_w, h) = self.krawczyk(zm, eps, &wm, cylinder.b0, &cylinder.gw);
+        let xm = red.point(Ball::point(zm), &wm.iter().map(|&x| Ball::point(x)).collect::<Vec<_>>());
+        // x(Z) - x_m, held in a disc around 0 per coordinate (so that the segment to x_m
+        // lies in it)
+        let shift: Vec<Ball> = box_w.iter().zip(&wm).map(|(k, &m)| *k - Ball::point(m)).collect();
+        let dx = red.direction(Ball::new(C::new(0.0, 0.0), eps), &shift);
+        let dx: [Ball; N] = std::array::from_fn(|i| Ball::new(C::new(0.0, 0.0), dx[i].mag()));
+        let hull: [Ball; N] = std::array::from_fn(|i| xm[i] + dx[i]);
+        // u^H J(X) first, where the midpoints cancel to about the smallest singular value,
+        // then times dx (J dx first would take |J| |dx| into every row)
+        let jac = self.system.affine_jacobian_on(&hull, &self.coefficients);
+        let dh = (0..N).fold(zero(), |sum, k| {
+            let row: [Ball; N] = std::array::from_fn(|i| jac[k][i]);
+            sum + Reduction::<N>::dot(&red.u_row, &row) * dx[k]
+        });
+        h + dh
+    }
+
+    /// The number of zeros of h in |z| < r counted with multiplicity, or None when an arc's
+    /// enclosure could not be kept away from 0 within `MOST_ARCS` arcs.
+    fn winding(&self, r: f64, cylinder: &Cylinder) -> Option<i64> {
+        let step = 2.0 * PI / FIRST_ARCS as f64;
+        let end = |k: usize| if k == FIRST_ARCS { 2.0 * PI } else { k as f64 * step };
+        let mut pending: Vec<(f64, f64)> = (0..FIRST_ARCS).rev().map(|k| (end(k), end(k + 1))).collect();
+        let mut arguments = Vec::new(); // principal arguments of the enclosures' centres, in order
+        let mut arcs = FIRST_ARCS;
+        while let Some((a, b)) = pending.pop() {
+            let h = self.arc_enclosure(r, (a, b), cylinder);
+            if h.is_finite() && h.mag() > 0.0 && h.rad <= 0.5 * h.mid.norm() * (1.0 - 1e-9) {
+                arguments.push(h.mid.arg());
+                continue;
+            }
+            arcs += 1;
+            if arcs > MOST_ARCS {
+                return None;
+            }
+            let middle = 0.5 * (a + b);
+            pending.push((middle, b));
+            pending.push((a, middle));
+        }
+        // each enclosure's argument lies within pi/6 of its centre's: the jump between two
+        // consecutive ones is the nearest multiple of 2 pi to the centres' difference
+        let turns: i64 = (0..arguments.len())
+            .map(|k| {
+                let next = arguments[(k + 1) % arguments.len()];
+                ((arguments[k] - next) / (2.0 * PI)).round() as i64
+            })
+            .sum();
+        Some(turns)
+    }
 }
 
 /// Prove that a region around `point` (a singular end point, with a Jacobian of corank one)
@@ -391,22 +361,26 @@ pub fn certify_multiplicity<S: System<N, N1>, const N: usize, const N1: usize>(
     if !point.iter().all(|c| c.re.is_finite() && c.im.is_finite()) {
         return Err("the point is not finite".into());
     }
-    let red = reduction(system, point, p)?;
-    let coefficients = system.coefficients(p, p, |c, _| c);
+    let reduced = Reduced {
+        system,
+        coefficients: system.coefficients(p, p, |c, _| c),
+        red: reduction(system, point, p)?,
+    };
+    let red = &reduced.red;
     let scale = 1.0 + point.iter().map(|c| c.norm()).fold(0.0, f64::max);
     let mut counts = Vec::new();
     for relative in DISC_RADII {
         let r = relative * scale;
         // the arcs' discs reach out to r + 2 r sin(pi / (2 FIRST_ARCS))
         let outer = r * (1.0 + 2.0 * (PI / (2.0 * FIRST_ARCS as f64)).sin() * (1.0 + 1e-9));
-        let Some(b0) = existence_box(system, &coefficients, &red, outer, scale) else {
+        let Some(b0) = reduced.existence_box(outer, scale) else {
             continue;
         };
         let cylinder = Cylinder {
             b0: &b0,
-            gw: block_w(system, &coefficients, &red, Ball::new(C::new(0.0, 0.0), outer), &b0),
+            gw: reduced.block_w(Ball::new(C::new(0.0, 0.0), outer), &b0),
         };
-        let Some(count) = winding(system, &coefficients, &red, r, &cylinder) else {
+        let Some(count) = reduced.winding(r, &cylinder) else {
             continue;
         };
         if count == expected as i64 {
