@@ -33,6 +33,7 @@ def test_table_4_1_has_five_real_solutions_on_the_plane():
     problem = read_igp(EXAMPLES / "igp_table_4_1.toml")
     result = solve_igp(problem)
     assert result.complete and result.expected == 5 and result.found == 5
+    assert result.proven_complete and result.certified == 5
     assert len(result.real) == TABLES["table_4_1"]["real_potential_solutions"]
     n = np.array(TABLES["table_4_1"]["n_times_sqrt6"]) / math.sqrt(6)
     for s in result.real:
@@ -166,6 +167,7 @@ def test_g_on_a_base_anchor_is_two_circles_of_poses_not_missing_solutions(tmp_pa
     problem = read_igp(path)
     result = solve_igp(problem)
     assert result.complete and result.found == 0 and result.ends is not None
+    assert not result.proven_complete, "sets of positive dimension: no proof"
     ends = result.ends
     assert (ends.paths, ends.isolated, ends.failed) == (24, 0, 0)
     assert [c.dimension for c in ends.positive_dimensional] == [1, 1]
@@ -183,13 +185,46 @@ def test_g_on_a_base_anchor_is_two_circles_of_poses_not_missing_solutions(tmp_pa
     assert main(["igp", str(path), "--json"]) == 0
     doc = json.loads(capsys.readouterr().out)
     assert doc["ends"]["paths"] == 24 and len(doc["ends"]["positive_dimensional"]) == 2
+    assert doc["proven_complete"] is False
+
+
+def test_the_established_count_met_by_certified_distinct_solutions_is_proven(capsys):
+    problem = read_igp(EXAMPLES / "igp_3_cables_position.toml")
+    result = solve_igp(problem)
+    assert result.expected == 24 and result.proven_complete
+    assert result.certified == result.found == 24 and all(s.certified for s in result.solutions)
+    assert "proven complete" in result.summary()
+    # independent of the certificates: 24 pairwise distinct points, each of them a solution
+    # (G where assigned; the real ones balanced, recomputed from the pose alone)
+    poses = np.array([np.concatenate([s.position, s.rotation.ravel(), s.tensions]) for s in result.solutions])
+    gaps = np.linalg.norm(poses[:, None, :] - poses[None, :, :], axis=2) + np.eye(24)
+    assert gaps.min() > 1e-6
+    for s in result.solutions:
+        assert np.allclose(s.position, [3.0, 4.0, 7.0]) and s.residual < 1e-9
+    for s in result.real:
+        check_equilibrium(problem, s)
+    assert main(["igp", str(EXAMPLES / "igp_3_cables_position.toml"), "--json"]) == 0
+    doc = json.loads(capsys.readouterr().out)
+    assert doc["proven_complete"] is True and doc["certified"] == 24
+    assert all(s["certified"] for s in doc["solutions"])
+
+
+def test_solutions_without_certificates_prove_nothing():
+    # the planar cases' closed forms are not certified: complete by the polynomial's
+    # degree, but not proven
+    t = TABLES["table_5_2"]
+    problem = igp_problem(t["a"], t["b"], t["load"], {"plane_position": [5.0, 9.0]})
+    result = solve_igp(problem)
+    assert result.complete and result.found == 8
+    assert result.certified == 0 and not result.proven_complete
+    assert "complete, not proven (0 of 8 certified)" in result.summary()
 
 
 def test_the_identity_rotation_is_a_vertical_line_of_positions(tmp_path, capsys):
     # R = I: G under A3 with cable 3 vertical carries the load at any height
     path = special_problem(tmp_path, "rodrigues = [0.0, 0.0, 0.0]")
     result = solve_igp(read_igp(path))
-    assert result.complete and result.found == 0
+    assert result.complete and result.found == 0 and not result.proven_complete
     [c] = result.ends.positive_dimensional
     assert c.dimension == 1 and "G moves along (0.000, 0.000" in c.moves
     assert np.allclose(c.real_point.position.real[:2], [0.0, 12.0], atol=1e-9)

@@ -445,12 +445,13 @@ pub struct SetCertification<const N: usize> {
 impl<const N: usize> SetCertification<N> {
     /// Points proven to be distinct solutions: certified and in no overlapping pair.
     pub fn distinct_certified(&self) -> usize {
-        (0..self.certifications.len())
-            .filter(|&i| {
-                self.certifications[i].certificate().is_some()
-                    && !self.overlapping.iter().any(|&(a, b)| a == i || b == i)
-            })
-            .count()
+        (0..self.certifications.len()).filter(|&i| self.is_distinct(i)).count()
+    }
+
+    /// Whether point i is proven a solution distinct from the others' (certified, and in
+    /// no overlapping pair).
+    pub fn is_distinct(&self, i: usize) -> bool {
+        self.certifications[i].certificate().is_some() && !self.overlapping.iter().any(|&(a, b)| a == i || b == i)
     }
 
     pub fn real_certified(&self) -> usize {

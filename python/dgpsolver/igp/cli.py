@@ -104,6 +104,8 @@ def _run_igp(args: Any) -> int:
             "found": result.found,
             "generic": result.generic,
             "complete": result.complete,
+            "proven_complete": result.proven_complete,
+            "certified": result.certified,
             "trivial": result.trivial,
             "ends": None
             if result.ends is None

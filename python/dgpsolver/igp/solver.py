@@ -50,6 +50,9 @@ class IgpSolution:
     hessian_eigenvalues: np.ndarray | None
     raw: dict[str, Any] = field(repr=False)
     multiplicity: int = 1  # paths ending here at a special target (> 1: a singular solution)
+    # proven: a box around it holds exactly one solution (Krawczyk's test; for a singular
+    # one, `multiplicity` counted with multiplicity) and overlaps no other solution's box
+    certified: bool = False
 
     @classmethod
     def from_engine(cls, d: dict[str, Any]) -> IgpSolution:
@@ -75,6 +78,7 @@ class IgpSolution:
             hessian_eigenvalues=None if eq is None else np.asarray(eq["hessian_eigenvalues"]),
             raw=d,
             multiplicity=int(d.get("multiplicity", 1)),
+            certified=bool(d.get("certified", False)),
         )
 
 
@@ -215,6 +219,14 @@ class IgpResult:
     complete: bool
     seed: int = 1
     ends: IgpEnds | None = None  # at a special target: what every path's end is
+    # proven that none is missing: an established count met by certified, distinct solutions
+    # (or, at a special target, every path finished and every finite end certified)
+    proven_complete: bool = False
+
+    @property
+    def certified(self) -> int:
+        """Solutions proven (`IgpSolution.certified`)."""
+        return sum(s.certified for s in self.solutions)
 
     @property
     def found(self) -> int:
@@ -237,12 +249,20 @@ class IgpResult:
             text += f"; {self.ends.summary()}"
             if not self.complete:
                 text += f"; INCOMPLETE: {self.ends.failed} path(s) not finished"
-            return text
+            return text + self._proof()
         if self.expected is None and self.generic is not None:
             text += f" (no established count; {self.generic} at a random complex point of this family)"
         if not self.complete:
             text += "; INCOMPLETE: solutions are missing"
-        return text
+        return text + self._proof()
+
+    def _proof(self) -> str:
+        """What the certificates prove, in words."""
+        if self.proven_complete:
+            return "; proven complete (every solution certified)"
+        if self.found and self.complete:
+            return f"; complete, not proven ({self.certified} of {self.found} certified)"
+        return ""
 
     def check(
         self, index: int, threads: int | None = None, progress: Callable[[int, int], None] | None = None
@@ -332,4 +352,5 @@ def solve_igp(
         complete=doc["complete"],
         seed=seed,
         ends=None if doc.get("ends") is None else IgpEnds.from_engine(doc["ends"]),
+        proven_complete=bool(doc.get("proven_complete", False)),
     )

@@ -32,6 +32,7 @@ use crate::model::pose::motion_in_words;
 use crate::model::{rotation, Vec3};
 use crate::robot::Robot;
 use crate::taut::SolveOptions;
+use continuation::certify::certify_ends;
 use continuation::endgame::EndgameOptions;
 use continuation::harvest::{harvest_from, Effort, Extended, Harvest, HarvestOptions};
 use continuation::monodromy::{monodromy, MonodromyOptions};
@@ -127,6 +128,11 @@ pub struct IgpSolution {
     /// singular solution.
     #[serde(default = "crate::taut::one")]
     pub multiplicity: usize,
+    /// Proven: a box around the solution (in the dimensionless frame) holds exactly one
+    /// solution (Krawczyk's test), or `multiplicity` counted with multiplicity for a
+    /// singular one, and it overlaps no other solution's box.
+    #[serde(default)]
+    pub certified: bool,
 }
 
 /// How the paths of the generic set ended at a special target (a position on a base
@@ -183,6 +189,17 @@ pub struct IgpReport {
     pub paths_tracked: usize,
     /// Every solution was found (never for a cancelled solve).
     pub complete: bool,
+    /// Solutions certified (`IgpSolution::certified`).
+    #[serde(default)]
+    pub certified: usize,
+    /// Proven that no solution is missing: the count is established for the assignment and
+    /// met by the generic set, every end point is certified and distinct, and their count
+    /// with multiplicity is the generic one (an upper bound of the isolated solutions at
+    /// any data), or at a special target every path was finished, at finite points all
+    /// certified or at confirmed limits at infinity, with no set of positive dimension
+    /// (the parameter homotopy theorem, as for a special group of the DGP).
+    #[serde(default)]
+    pub proven_complete: bool,
     /// The solve was cancelled (`SolveOptions::progress`) before it tracked every path.
     #[serde(default)]
     pub cancelled: bool,
@@ -443,6 +460,7 @@ fn spatial(
         let lambda: Vec<C> = end.lambda.iter().map(|&l| l * (force / length)).collect();
         user_solution(geometry, x, end.q, &lambda, Some(end.condition), planes).map(|mut s| {
             s.multiplicity = end.multiplicity;
+            s.certified = end.certified;
             s
         })
     };
@@ -475,15 +493,26 @@ fn spatial(
         Some(ends) => ends.failed == 0,
         None => expected.map_or(found == ends.generic, |e| found == e),
     };
+    let all_certified = ends.points.iter().all(|p| p.certified);
+    let with_multiplicity: usize = ends.points.iter().map(|p| p.multiplicity).sum();
+    let proven_complete = !ends.cancelled
+        && all_certified
+        && expected == Some(ends.generic)
+        && match &special {
+            None => with_multiplicity == ends.generic,
+            Some(e) => e.failed == 0 && e.positive_dimensional.is_empty() && e.at_infinity == e.at_infinity_confirmed,
+        };
     Ok(IgpReport {
         case,
         expected,
         generic: Some(ends.generic),
         found,
+        certified: solutions.iter().filter(|s| s.certified).count(),
         solutions,
         trivial,
         paths_tracked: ends.paths,
         complete: complete && !ends.cancelled,
+        proven_complete,
         cancelled: ends.cancelled,
         ends: special,
     })
@@ -505,6 +534,8 @@ struct EndPoint {
     lambda: Vec<C>,
     condition: f64,
     multiplicity: usize,
+    /// Proven a distinct solution (`IgpSolution::certified`).
+    certified: bool,
 }
 
 struct SpecialEnds {
@@ -587,7 +618,7 @@ where
         &mut harvest,
         &mut effort,
     );
-    let end_point = |z: &SVector<C, N>, multiplicity: usize| {
+    let end_point = |z: &SVector<C, N>, multiplicity: usize, certified: bool| {
         let (x, q, lambda) = split(z);
         EndPoint {
             x,
@@ -595,7 +626,16 @@ where
             lambda,
             condition: condition_number(&family.residual_and_jacobian(z, target).1),
             multiplicity,
+            certified,
         }
+    };
+    // which end points are proven distinct solutions (none when certificates are off)
+    let proven = |points: &[SVector<C, N>], multiplicities: &[usize]| -> Vec<bool> {
+        if !opts.certify || points.is_empty() {
+            return vec![false; points.len()];
+        }
+        let proofs = certify_ends::<F, N, N1>(family, points, multiplicities, target, true);
+        (0..points.len()).map(|i| proofs.is_distinct(i)).collect()
     };
     if harvest.points.points().len() != generic.1.len() && !effort.cancelled {
         // a special target: the generic count is an upper bound, so say what the ends are
@@ -644,8 +684,8 @@ where
                     ContinuumEnds {
                         dimension: set.dimension,
                         paths: set.paths,
-                        point: end_point(&set.point, 1),
-                        real_point: real.as_ref().map(|r| end_point(r, 1)),
+                        point: end_point(&set.point, 1, false),
+                        real_point: real.as_ref().map(|r| end_point(r, 1, false)),
                         moves: tangent.first().map_or("no free direction found".into(), |t| {
                             motion_in_words(
                                 t,
@@ -658,10 +698,15 @@ where
                     }
                 })
                 .collect();
+            let points: Vec<SVector<C, N>> = isolated.iter().map(|c| c.point).collect();
+            let multiplicities: Vec<usize> = isolated
+                .iter()
+                .map(|c| if c.kind == EndKind::Singular { c.paths } else { 1 })
+                .collect();
+            let certified = proven(&points, &multiplicities);
             return Ends {
-                points: isolated
-                    .iter()
-                    .map(|c| end_point(&c.point, if c.kind == EndKind::Singular { c.paths } else { 1 }))
+                points: (0..points.len())
+                    .map(|i| end_point(&points[i], multiplicities[i], certified[i]))
                     .collect(),
                 generic: generic.1.len(),
                 paths: effort.paths + solve.effort.paths,
@@ -671,8 +716,18 @@ where
         }
         effort.cancelled = true;
     }
+    let points = harvest.points.points();
+    let certified = if effort.cancelled {
+        vec![false; points.len()]
+    } else {
+        proven(points, &vec![1; points.len()])
+    };
     Ends {
-        points: harvest.points.points().iter().map(|z| end_point(z, 1)).collect(),
+        points: points
+            .iter()
+            .zip(certified)
+            .map(|(z, certified)| end_point(z, 1, certified))
+            .collect(),
         generic: generic.1.len(),
         paths: effort.paths,
         cancelled: effort.cancelled,
@@ -777,6 +832,7 @@ fn user_solution(
         distance: None,
         equilibrium,
         multiplicity: 1,
+        certified: false,
     })
 }
 
@@ -994,6 +1050,9 @@ fn planar_case(geometry: &Geometry, assignment: &Assignment) -> Result<IgpReport
         trivial,
         paths_tracked: 0,
         complete: found == expected,
+        // the planar cases' roots of one polynomial are not certified
+        certified: 0,
+        proven_complete: false,
         cancelled: false,
         ends: None,
     })
