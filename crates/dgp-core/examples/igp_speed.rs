@@ -1,5 +1,6 @@
 //! Time of the spatial inverse problems: the generic solution set of each family (monodromy,
 //! once per process) and the solve of random robots from it (parameter homotopy).
+//! Each robot is solved certified and without certificates, alternating, with the ratio.
 //! Run: RAYON_NUM_THREADS=1 cargo run --release -p dgp-core --example igp_speed [-- ROBOTS]
 
 use dgp_core::igp::{solve_igp, Assignment, Geometry, PointOnPlane};
@@ -79,16 +80,20 @@ fn case(name: &str, rng: &mut ChaCha8Rng) -> (Geometry, Assignment) {
 fn main() {
     let robots: usize = std::env::args().nth(1).and_then(|n| n.parse().ok()).unwrap_or(20);
     let opts = SolveOptions::default();
+    let uncertified = SolveOptions {
+        certify: false,
+        ..SolveOptions::default()
+    };
     let cases = [
         "3 cables, G",
         "4 cables, orientation and G on a plane",
         "4 cables, G and a point on a plane",
         "5 cables, orientation and G on a line",
     ];
-    let (mut total_first, mut total_rest) = (0.0, 0.0);
+    let (mut total_first, mut total_rest, mut total_plain) = (0.0, 0.0, 0.0);
     for name in cases {
         let mut rng = ChaCha8Rng::seed_from_u64(7);
-        let (mut first, mut rest, mut complete, mut paths) = (0.0, 0.0, 0, 0);
+        let (mut first, mut rest, mut plain, mut complete, mut proven, mut paths) = (0.0, 0.0, 0.0, 0, 0, 0);
         for k in 0..=robots {
             let (geometry, assignment) = case(name, &mut rng);
             let clock = Instant::now();
@@ -98,13 +103,27 @@ fn main() {
                 first = seconds
             } else {
                 rest += seconds;
-                paths += report.paths_tracked
+                paths += report.paths_tracked;
+                // the same robot without certificates, alternating with the certified solve
+                let clock = Instant::now();
+                solve_igp(&geometry, &assignment, &uncertified).expect("a valid problem");
+                plain += clock.elapsed().as_secs_f64();
             }
             complete += report.complete as usize;
+            proven += report.proven_complete as usize;
         }
-        println!("{name}: generic set and first robot {first:.3} s; {robots} more robots {rest:.3} s ({paths} paths); complete {complete}/{}", robots + 1);
+        println!(
+            "{name}: generic set and first robot {first:.3} s; {robots} more robots {rest:.3} s certified, \
+             {plain:.3} s without certificates (ratio {:.2}; {paths} paths); complete {complete}/{}, proven {proven}",
+            rest / plain,
+            robots + 1
+        );
         total_first += first;
         total_rest += rest;
+        total_plain += plain;
     }
-    println!("total: first robots {total_first:.3} s, others {total_rest:.3} s");
+    println!(
+        "total: first robots {total_first:.3} s, others {total_rest:.3} s certified, {total_plain:.3} s without (ratio {:.2})",
+        total_rest / total_plain
+    );
 }
