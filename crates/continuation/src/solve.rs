@@ -471,6 +471,18 @@ pub struct EndCluster<const N: usize> {
     pub kind: EndKind<N>,
 }
 
+impl<const N: usize> EndCluster<N> {
+    /// Solutions there counted with multiplicity, as the parameter homotopy theorem counts
+    /// them: the paths ending at a singular solution, one at a nonsingular one.
+    pub fn multiplicity(&self) -> usize {
+        if self.kind == EndKind::Singular {
+            self.paths
+        } else {
+            1
+        }
+    }
+}
+
 /// The finite ends clustered (modulo the symmetry) and classified.
 pub fn cluster_ends<S: System<N, N1>, const N: usize, const N1: usize>(
     system: &S,

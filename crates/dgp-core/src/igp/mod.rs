@@ -189,9 +189,6 @@ pub struct IgpReport {
     pub paths_tracked: usize,
     /// Every solution was found (never for a cancelled solve).
     pub complete: bool,
-    /// Solutions certified (`IgpSolution::certified`).
-    #[serde(default)]
-    pub certified: usize,
     /// Proven that no solution is missing: the count is established for the assignment and
     /// met by the generic set, every end point is certified and distinct, and their count
     /// with multiplicity is the generic one (an upper bound of the isolated solutions at
@@ -507,7 +504,6 @@ fn spatial(
         expected,
         generic: Some(ends.generic),
         found,
-        certified: solutions.iter().filter(|s| s.certified).count(),
         solutions,
         trivial,
         paths_tracked: ends.paths,
@@ -699,10 +695,7 @@ where
                 })
                 .collect();
             let points: Vec<SVector<C, N>> = isolated.iter().map(|c| c.point).collect();
-            let multiplicities: Vec<usize> = isolated
-                .iter()
-                .map(|c| if c.kind == EndKind::Singular { c.paths } else { 1 })
-                .collect();
+            let multiplicities: Vec<usize> = isolated.iter().map(|c| c.multiplicity()).collect();
             let certified = proven(&points, &multiplicities);
             return Ends {
                 points: (0..points.len())
@@ -1051,7 +1044,6 @@ fn planar_case(geometry: &Geometry, assignment: &Assignment) -> Result<IgpReport
         paths_tracked: 0,
         complete: found == expected,
         // the planar cases' roots of one polynomial are not certified
-        certified: 0,
         proven_complete: false,
         cancelled: false,
         ends: None,

@@ -84,10 +84,7 @@ pub(super) fn endgame_report<const M: usize, const N: usize, const N1: usize>(
     let points: Vec<SVector<C, N>> = isolated.iter().map(|c| c.point).collect();
     // a singular solution's region must hold as many solutions, with multiplicity, as
     // paths end there (the parameter homotopy theorem's count)
-    let multiplicities: Vec<usize> = isolated
-        .iter()
-        .map(|c| if c.kind == EndKind::Singular { c.paths } else { 1 })
-        .collect();
+    let multiplicities: Vec<usize> = isolated.iter().map(|c| c.multiplicity()).collect();
     let proofs = opts
         .certify
         .then(|| certify_ends::<TautCables<M>, N, N1>(&TautCables, &points, &multiplicities, target, true));
