@@ -74,6 +74,25 @@ def count(a, b, g, load, lengths, group: Sequence[int], timeout: float = 600) ->
     return dim, (vdim // 2 if dim == 0 else (0 if dim < 0 else -1))
 
 
+def curve_degree(a, b, g, load, lengths, group: Sequence[int], timeout: float = 600) -> int:
+    """The degree of the group's set of solutions of dimension 1 (the sum of its curves'
+    degrees): vdim of the ideal with one generic hyperplane added, which misses the isolated
+    solutions and meets each curve in as many points as its degree, halved for the twin
+    curve at -q of a curve that does not turn the platform (a line of tensions free along a
+    dependence of the wrenches at a fixed pose counts 1)."""
+    names = _variables(group)
+    coefficients = [3, -5, 7, 2, 11, -13, 17, 19, -23, 29, 31, -37, 41]
+    plane = "+".join(f"({c})*{n}" for c, n in zip(coefficients, names)) + "-43"
+    text = (_ideal(a, b, g, load, lengths, group)
+            + f"ideal J = std(I + ideal({plane}));\nprint(dim(J)); print(vdim(J));\nquit;\n")
+    out = subprocess.run(["Singular", "-q"], input=text, capture_output=True, text=True, timeout=timeout,
+                         check=True).stdout.split()
+    dim, vdim = int(out[0]), int(out[1])
+    if dim != 0:
+        raise ValueError(f"the solution set has dimension {dim + 1} or more: no curve degree")
+    return vdim // 2
+
+
 def local_multiplicity(a, b, g, load, lengths, group: Sequence[int], point: Sequence[Fraction],
                        timeout: float = 600) -> int:
     """The multiplicity of the exact rational solution `point` (x, q, lambda_i = tau_i /

@@ -105,6 +105,40 @@ def test_anchors_on_one_vertical_line_give_a_curve_of_equilibria_turning_about_i
 
 
 @needs_singular
+def test_equal_lengths_give_lines_of_tensions_at_fixed_poses_one_set_each():
+    """The square robot with equal lengths, group 4-1234: at some poses the four cables'
+    wrenches are dependent and the tensions are free along the dependence, a line of
+    equilibria at a fixed pose. Each line is one set, whatever the end game's points on it:
+    their number is Singular's degree of the solution set's 1-dimensional part (lines have
+    degree 1), and at the real ones the wrench matrix, computed here from the pose alone, has
+    rank 3 with the load in its range."""
+    robot = read_config(SPECIAL / "square_equal_lengths.txt").robot
+    lines = singular_peer.curve_degree(robot.a, robot.b, robot.g, robot.load, robot.lengths, [0, 1, 2, 3])
+    g = group_of(solve(robot, sizes=[4]), "4-1234")
+    assert g.complete and g.failed == 0 and not g.proven_complete
+    assert len(g.positive_dimensional) == lines, (len(g.positive_dimensional), lines)
+    assert g.finite + g.at_infinity + sum(c["paths"] for c in g.positive_dimensional) == g.paths
+    real = [c["real_point"] for c in g.positive_dimensional if c["real_point"] is not None]
+    assert real, "the square robot's vertical lines of equilibria are real"
+    for c in g.positive_dimensional:
+        assert c["dimension"] == 1 and c["moves"] == "G stays in place, the tensions change", c["moves"]
+    for point in real:
+        x, r = np.array(point["position"]), rotation(np.array(point["quaternion"]))
+        columns = []
+        for i in range(4):
+            arm = r @ (robot.b[i] - robot.g)
+            d = robot.a[i] - x - arm
+            assert abs(np.linalg.norm(d) - robot.lengths[i]) < 1e-9 * robot.lengths[i]
+            columns.append(np.concatenate([d, np.cross(x + arm, robot.a[i])]))
+        wrenches = np.array(columns).T
+        sigma = np.linalg.svd(wrenches, compute_uv=False)
+        assert sigma[3] < 1e-9 * sigma[0] < sigma[2], sigma
+        load = np.concatenate([robot.load, np.cross(x, robot.load)])
+        multipliers = np.linalg.lstsq(wrenches, -load, rcond=None)[0]
+        assert np.linalg.norm(wrenches @ multipliers + load) < 1e-9 * np.linalg.norm(load)
+
+
+@needs_singular
 def test_similar_hexagons_have_no_equilibrium_with_six_taut_cables():
     robot = read_config(SPECIAL / "similar_hexagons.txt").robot
     dim, poses = singular_peer.count(robot.a, robot.b, robot.g, robot.load, robot.lengths, list(range(6)))

@@ -657,6 +657,13 @@ pub struct EndContinuum<const N: usize> {
     pub tangent: Vec<SVector<C, N>>,
 }
 
+/// A coordinate is constant along a set when no unit tangent of it moves the coordinate by
+/// more than this. The tangents come from secants of slices 1e-4 of the point's size apart;
+/// where the set has a soft direction (next to a half-turn pose of a symmetric robot: its
+/// singular value 1e-5 of the largest), their coordinates that do not move still come out
+/// at 1e-9 to 1e-6, while those that move are of order 1.
+pub const CONSTANT_ALONG_SET: f64 = 1e-4;
+
 /// The end points on sets of positive dimension grouped into sets: two end points are on
 /// one set when they have its dimension and the same values in the coordinates that are
 /// constant along it (those its tangent leaves unchanged).
@@ -668,16 +675,22 @@ pub fn group_continua<Sym: Symmetry<N>, const N: usize>(clusters: &[EndCluster<N
         };
         let point = Sym::canonical(&cluster.point);
         let scale = 1.0 + point.norm();
-        let fixed: Vec<(usize, C)> = (0..N)
-            .filter(|&k| tangent.iter().all(|t| t[k].norm() < 1e-6))
-            .map(|k| (k, point[k]))
+        let constant: Vec<usize> = (0..N)
+            .filter(|&k| tangent.iter().all(|t| t[k].norm() < CONSTANT_ALONG_SET))
             .collect();
-        let same = |(f, set): &(Vec<(usize, C)>, EndContinuum<N>)| {
-            set.dimension == *dimension
-                && f.len() == fixed.len()
+        let values = |z: &SVector<C, N>| constant.iter().map(|&k| (k, z[k])).collect::<Vec<_>>();
+        // the canonical representative may be either member of the point's class along the
+        // set (a sign chosen from coordinates that move): the set's constant values are
+        // compared with both
+        let (fixed, image) = (values(&point), values(&Sym::image(&point)));
+        let agree = |f: &[(usize, C)], g: &[(usize, C)]| {
+            f.len() == g.len()
                 && f.iter()
-                    .zip(&fixed)
+                    .zip(g)
                     .all(|((i, a), (j, b))| i == j && (a - b).norm() <= 1e-6 * scale)
+        };
+        let same = |(f, set): &(Vec<(usize, C)>, EndContinuum<N>)| {
+            set.dimension == *dimension && (agree(f, &fixed) || agree(f, &image))
         };
         match sets.iter_mut().find(|s| same(s)) {
             Some((_, set)) => set.paths += cluster.paths,
@@ -711,6 +724,10 @@ pub fn local_tangent<S: System<N, N1>, const N: usize, const N1: usize>(
         let slice = &slice_directions(&directions, corank, d)[..];
         // generic complex coefficients, fixed so that the test is reproducible
         let coefficients: Vec<C> = (0..d).map(|k| C::from_polar(1.0, 0.7 + 1.3 * k as f64)).collect();
+        // the secants are taken from the set's point on the slice through z, not from z: an
+        // end point off the set by 1e-10 (a Cauchy estimate) tilts a secant of length 1e-4
+        // by 1e-6, and the coordinates that are constant along the set seem to move
+        let centre = on_slice(system, z, p, slice, &vec![C::from(0.0); d]).unwrap_or(*z);
         let mut found = Vec::new();
         for offset in SLICE_OFFSETS {
             let offsets: Vec<C> = coefficients.iter().map(|c| c * offset * scale).collect();
@@ -724,7 +741,7 @@ pub fn local_tangent<S: System<N, N1>, const N: usize, const N1: usize>(
         }
         // the secants at offsets h and 3h are h a + h^2 b and 3h a + 9h^2 b: 9 s(h) - s(3h)
         // is along the tangent a to second order
-        let secant = (found[0] - z) * C::from(9.0) - (found[1] - z);
+        let secant = (found[0] - centre) * C::from(9.0) - (found[1] - centre);
         let mut t = secant / C::from(secant.norm());
         for earlier in &tangent {
             let e: &SVector<C, N> = earlier;

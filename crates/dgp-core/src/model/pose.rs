@@ -103,10 +103,12 @@ pub fn motion_in_words<const N: usize>(
     let dx = &t.as_slice()[0..3];
     let (turn, shift, dl) = (size(&omega), size(dx), size(&t.as_slice()[tensions]));
     let mut words = Vec::new();
-    if turn > 1e-6 {
+    // the tangent's rounding near a soft direction is 1e-9 to 1e-6 (`CONSTANT_ALONG_SET`)
+    let moves = continuation::solve::CONSTANT_ALONG_SET;
+    if turn > moves {
         words.push(format!("the platform turns about the axis ({})", unit(&omega)));
     }
-    if shift > 1e-6 {
+    if shift > moves {
         words.push(format!("G moves along ({})", unit(dx)));
     } else {
         words.push("G stays in place".into());
