@@ -75,11 +75,12 @@ def count(a, b, g, load, lengths, group: Sequence[int], timeout: float = 600) ->
 
 
 def curve_degree(a, b, g, load, lengths, group: Sequence[int], timeout: float = 600) -> int:
-    """The degree of the group's set of solutions of dimension 1 (the sum of its curves'
-    degrees): vdim of the ideal with one generic hyperplane added, which misses the isolated
-    solutions and meets each curve in as many points as its degree, halved for the twin
-    curve at -q of a curve that does not turn the platform (a line of tensions free along a
-    dependence of the wrenches at a fixed pose counts 1)."""
+    """The degree of the group's set of solutions of dimension 1 in the unknowns (x, q,
+    lambda), the sum of its curves' degrees: vdim of the ideal with one generic hyperplane
+    added, which misses the isolated solutions and meets each curve in as many points as
+    its degree. A line of tensions at a fixed pose has degree 1 and a twin line at -q; a
+    full turn of the platform about an axis is one curve through q and -q, of degree 4 (q
+    linear in the cosine and sine of the half angle, x quadratic)."""
     names = _variables(group)
     coefficients = [3, -5, 7, 2, 11, -13, 17, 19, -23, 29, 31, -37, 41]
     plane = "+".join(f"({c})*{n}" for c, n in zip(coefficients, names)) + "-43"
@@ -90,7 +91,7 @@ def curve_degree(a, b, g, load, lengths, group: Sequence[int], timeout: float = 
     dim, vdim = int(out[0]), int(out[1])
     if dim != 0:
         raise ValueError(f"the solution set has dimension {dim + 1} or more: no curve degree")
-    return vdim // 2
+    return vdim
 
 
 def local_multiplicity(a, b, g, load, lengths, group: Sequence[int], point: Sequence[Fraction],

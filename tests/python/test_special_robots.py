@@ -31,6 +31,15 @@ def group_of(result, name):
     return next(g for g in result.groups if g.name == name)
 
 
+def full_turns_degree(sets) -> int:
+    """The degree in (x, q, lambda) of the curves reported as full turns of the platform
+    about a vertical line: each is one curve through q and -q, a conic in q (linear in the
+    cosine and sine of the half angle), of degree 4 when G moves on a circle (x quadratic in
+    them) and 2 when G stays on the axis."""
+    assert all("turns about" in c["moves"] for c in sets)
+    return sum(2 if "G stays in place" in c["moves"] else 4 for c in sets)
+
+
 def rotation(q: np.ndarray) -> np.ndarray:
     q0, q1, q2, q3 = q / np.linalg.norm(q)
     return np.array(
@@ -89,6 +98,9 @@ def test_anchors_on_one_vertical_line_give_a_curve_of_equilibria_turning_about_i
     assert dim == 1
     g = group_of(solve(robot, sizes=[2]), "2-12")
     assert g.isolated == 0 and g.failed == 0 and g.positive_dimensional
+    # one set per curve: their degrees add up to Singular's
+    degree = singular_peer.curve_degree(robot.a, robot.b, robot.g, robot.load, robot.lengths, [0, 1])
+    assert full_turns_degree(g.positive_dimensional) == degree, (len(g.positive_dimensional), degree)
     assert g.complete and not g.proven_complete and "positive dimension" in g.verdict
     for c in g.positive_dimensional:
         assert c["dimension"] == 1
@@ -110,10 +122,11 @@ def test_equal_lengths_give_lines_of_tensions_at_fixed_poses_one_set_each():
     wrenches are dependent and the tensions are free along the dependence, a line of
     equilibria at a fixed pose. Each line is one set, whatever the end game's points on it:
     their number is Singular's degree of the solution set's 1-dimensional part (lines have
-    degree 1), and at the real ones the wrench matrix, computed here from the pose alone, has
+    degree 1, and a twin at -q), and at the real ones the wrench matrix, computed here from the pose alone, has
     rank 3 with the load in its range."""
     robot = read_config(SPECIAL / "square_equal_lengths.txt").robot
-    lines = singular_peer.curve_degree(robot.a, robot.b, robot.g, robot.load, robot.lengths, [0, 1, 2, 3])
+    # each line at q has its twin at -q: one set of poses
+    lines = singular_peer.curve_degree(robot.a, robot.b, robot.g, robot.load, robot.lengths, [0, 1, 2, 3]) // 2
     g = group_of(solve(robot, sizes=[4]), "4-1234")
     assert g.complete and g.failed == 0 and not g.proven_complete
     assert len(g.positive_dimensional) == lines, (len(g.positive_dimensional), lines)
@@ -233,6 +246,9 @@ def test_anchors_shared_by_two_cables_give_singulars_counts_or_name_the_curves(s
             # about the vertical line through that point, a curve of equilibria
             assert dim == 1 and g.positive_dimensional and not g.proven_complete, (g.name, g.verdict)
             assert all(c["dimension"] == 1 and "turns about" in c["moves"] for c in g.positive_dimensional)
+            # one set per curve: their degrees add up to Singular's
+            degree = singular_peer.curve_degree(robot.a, robot.b, robot.g, robot.load, robot.lengths, list(g.group))
+            assert full_turns_degree(g.positive_dimensional) == degree, (g.name, g.positive_dimensional, degree)
     assert 0 in dimensions and (shared == "base" or 1 in dimensions)
 
 
