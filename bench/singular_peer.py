@@ -60,6 +60,12 @@ def _ideal(a: Sequence[Sequence[float]], b: Sequence[Sequence[float]], g: Sequen
     return f"ring r = {PRIME}, ({','.join(names)}), dp;\nideal I = {','.join(equations)};\n"
 
 
+def _singular(text: str, timeout: float) -> list[str]:
+    """Singular's printed values for the input `text`."""
+    return subprocess.run(["Singular", "-q"], input=text, capture_output=True, text=True, timeout=timeout,
+                          check=True).stdout.split()
+
+
 def singular_input(a, b, g, load, lengths, group: Sequence[int]) -> str:
     """Singular's input for the all-taut system of the cables `group` (0-based)."""
     return _ideal(a, b, g, load, lengths, group) + "ideal J = std(I);\nprint(dim(J)); print(vdim(J));\nquit;\n"
@@ -68,8 +74,7 @@ def singular_input(a, b, g, load, lengths, group: Sequence[int]) -> str:
 def count(a, b, g, load, lengths, group: Sequence[int], timeout: float = 600) -> tuple[int, int]:
     """(dimension, number of poses with multiplicity) of the group's solution set; the
     number is -1 for a set of positive dimension and 0 for none."""
-    out = subprocess.run(["Singular", "-q"], input=singular_input(a, b, g, load, lengths, group),
-                         capture_output=True, text=True, timeout=timeout, check=True).stdout.split()
+    out = _singular(singular_input(a, b, g, load, lengths, group), timeout)
     dim, vdim = int(out[0]), int(out[1])
     return dim, (vdim // 2 if dim == 0 else (0 if dim < 0 else -1))
 
@@ -86,8 +91,7 @@ def curve_degree(a, b, g, load, lengths, group: Sequence[int], timeout: float = 
     plane = "+".join(f"({c})*{n}" for c, n in zip(coefficients, names)) + "-43"
     text = (_ideal(a, b, g, load, lengths, group)
             + f"ideal J = std(I + ideal({plane}));\nprint(dim(J)); print(vdim(J));\nquit;\n")
-    out = subprocess.run(["Singular", "-q"], input=text, capture_output=True, text=True, timeout=timeout,
-                         check=True).stdout.split()
+    out = _singular(text, timeout)
     dim, vdim = int(out[0]), int(out[1])
     if dim != 0:
         raise ValueError(f"the solution set has dimension {dim + 1} or more: no curve degree")
@@ -107,8 +111,7 @@ def local_multiplicity(a, b, g, load, lengths, group: Sequence[int], point: Sequ
     shift = ",".join(f"{n}+{c(Fraction(v))}" for n, v in zip(names, point, strict=True))
     text = (_ideal(a, b, g, load, lengths, group) + f"ring s = {PRIME}, ({','.join(names)}), ds;\n"
             f"map phi = r, {shift};\nideal J = std(phi(I));\nprint(vdim(J));\nquit;\n")
-    out = subprocess.run(["Singular", "-q"], input=text, capture_output=True, text=True, timeout=timeout,
-                         check=True).stdout.split()
+    out = _singular(text, timeout)
     return int(out[0])
 
 

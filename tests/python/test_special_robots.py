@@ -132,7 +132,7 @@ def test_equal_lengths_give_lines_of_tensions_at_fixed_poses_one_set_each():
     assert len(g.positive_dimensional) == lines, (len(g.positive_dimensional), lines)
     assert g.finite + g.at_infinity + sum(c["paths"] for c in g.positive_dimensional) == g.paths
     real = [c["real_point"] for c in g.positive_dimensional if c["real_point"] is not None]
-    assert real, "the square robot's vertical lines of equilibria are real"
+    assert real, "some of the square robot's lines of tensions lie at real poses"
     for c in g.positive_dimensional:
         assert c["dimension"] == 1 and c["moves"] == "G stays in place, the tensions change", c["moves"]
     for point in real:
